@@ -1,0 +1,47 @@
+"""Execute notebooks in place so that their stored outputs are the ones the book shows.
+
+Usage: python tools/execute_notebooks.py [notebooks/X.ipynb ...]   (default: all of notebooks/)
+
+Each notebook runs in a fresh kernel with the working directory set to ``notebooks/``,
+a fixed matplotlib backend and hash seed, so two runs give the same text outputs
+(nbval compares them).  The file is rewritten atomically.
+"""
+
+import os
+import sys
+from pathlib import Path
+
+import nbformat
+from nbclient import NotebookClient
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "src"))
+from gspnav.io import atomic_write_text  # noqa: E402
+
+
+def execute(path, timeout=900):
+    path = Path(path).resolve()
+    nb = nbformat.read(path, as_version=4)
+    os.environ.setdefault("PYTHONHASHSEED", "0")
+    os.environ["MPLBACKEND"] = "module://matplotlib_inline.backend_inline"
+    client = NotebookClient(nb, timeout=timeout, kernel_name="python3",
+                            resources={"metadata": {"path": str(path.parent)}})
+    client.execute()
+    nb.metadata.pop("widgets", None) if not _has_widgets(nb) else None
+    atomic_write_text(path, nbformat.writes(nb) + "\n")
+    print(f"executed {path.relative_to(ROOT)}")
+
+
+def _has_widgets(nb):
+    state = nb.metadata.get("widgets", {}).get("application/vnd.jupyter.widget-state+json", {})
+    return bool(state.get("state"))
+
+
+def main(argv):
+    paths = argv or sorted(str(p) for p in (ROOT / "notebooks").glob("*.ipynb"))
+    for p in paths:
+        execute(p)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
