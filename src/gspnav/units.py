@@ -32,3 +32,12 @@ PPM = 1e-6                       #: one part per million (dimensionless)
 PERCENT = 1e-2                   #: one per cent (dimensionless)
 MICRO_G_MPS2 = 1e-6 * G0_MPS2    #: one micro-g in m/s^2
 MILLI_G_MPS2 = 1e-3 * G0_MPS2    #: one milli-g in m/s^2
+
+# --- "per g" drift units (added with gspnav.errors).  "Per g" uses the listing's g
+# (G_LISTING_MPS2), as the listing's m2 = m1/g and d2r/g do.  Note that
+# 1 arcsec/s = 1 deg/h exactly (3600 arcsec per degree, 3600 s per hour).
+DEG_PER_H_PER_G = DEG_PER_H / G_LISTING_MPS2          #: 1 deg/h per g in rad/s per m/s^2
+DEG_PER_H_PER_G2 = DEG_PER_H / G_LISTING_MPS2 ** 2    #: 1 deg/h per g^2 in rad/s per (m/s^2)^2
+ARCSEC_PER_S_PER_G = ARCSEC / G_LISTING_MPS2          #: listing's m2 = d2r/g
+ARCSEC_PER_S_PER_G2 = ARCSEC / G_LISTING_MPS2 ** 2    #: listing's m5 = d2r/g^2
+PERCENT_G_LISTING_MPS2 = PERCENT * G_LISTING_MPS2     #: listing's m4 = 0.01*g (bias unit "% of g")
