@@ -1,0 +1,51 @@
+# The workbook's commands.  Two are all a reader needs:
+#   make book   – the rendered HTML book in _build/html (from the stored notebook outputs)
+#   make test   – the whole test suite (unit tests, nbval, regeneration checks, strict book build)
+# Both create or reuse the virtual environment .venv from environment.txt.
+
+PYTHON ?= python3.11
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+
+.PHONY: book test unit nbval regen strict-book render-check notebooks dashboard benchmarks lab clean env
+
+env: $(STAMP)
+
+$(STAMP): environment.txt pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check -r environment.txt
+	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	touch $(STAMP)
+
+book: $(STAMP)
+	$(VENV)/bin/jupyter-book build . --builder html -W --keep-going
+	@echo "book: $(CURDIR)/_build/html/index.html"
+
+test: $(STAMP)
+	$(PY) tools/run_tests.py
+
+# The steps of `make test`, one by one
+unit: $(STAMP)
+	$(PY) tools/run_tests.py unit
+nbval: $(STAMP)
+	$(PY) tools/run_tests.py nbval
+regen: $(STAMP)
+	$(PY) tools/run_tests.py regen
+strict-book: $(STAMP)
+	$(PY) tools/run_tests.py book
+render-check: $(STAMP)
+	$(PY) tools/run_tests.py render
+
+# Re-execute every chapter notebook in place (after a change in the package)
+notebooks: $(STAMP)
+	$(PY) tools/execute_notebooks.py
+
+benchmarks: $(STAMP)
+	for b in benchmarks/bench_*.py; do $(PY) $$b || exit 1; done
+
+lab: $(STAMP)
+	$(VENV)/bin/jupyter lab --ip=127.0.0.1 --no-browser notebooks/
+
+clean:
+	rm -rf _build .pytest_cache

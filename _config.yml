@@ -1,0 +1,55 @@
+# Jupyter Book 1.x configuration (https://jupyterbook.org/en/stable/customize/config.html)
+title: "GSP navigation errors: influence functions, GNSS correction and Kalman estimation"
+author: "The gspnav workbook authors"
+copyright: "2026"
+logo: ""
+only_build_toc_files: true
+exclude_patterns: [_build, .venv, "**.ipynb_checkpoints", README.md, CONTRIBUTING.md, node_modules, data, tests, benchmarks, tools, src]
+
+execute:
+  # The book shows the outputs stored in the notebooks; they are checked by nbval (make test).
+  execute_notebooks: "off"
+
+parse:
+  myst_enable_extensions:
+    - amsmath
+    - dollarmath
+    - colon_fence
+    - deflist
+    - substitution
+
+bibtex_bibfiles:
+  - book/references.bib
+
+html:
+  use_repository_button: false
+  use_issues_button: false
+  use_edit_page_button: false
+  use_download_button: false
+  home_page_in_navbar: true
+
+launch_buttons:
+  notebook_interface: none
+  binderhub_url: ""
+  thebe: false
+
+latex:
+  latex_documents:
+    targetname: gspnav.tex
+
+sphinx:
+  extra_extensions:
+    - sphinx-mathjax-offline
+  config:
+    bibtex_reference_style: author_year
+    bibtex_default_style: plain
+    numfig: true
+    math_numfig: true
+    math_eqref_format: "({number})"
+    nb_merge_streams: true
+    suppress_warnings: ["mystnb.unknown_mime_type"]
+    html_show_copyright: true
+    html_last_updated_fmt: ""
+    mathjax3_config:
+      tex:
+        tags: ams

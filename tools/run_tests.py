@@ -1,0 +1,117 @@
+"""The workbook's test command (``make test``): every step, in order, each one must pass.
+
+Steps
+-----
+unit    pytest on tests/ (the package's unit and property tests)
+nbval   pytest --nbval on every chapter notebook (strict: stored outputs must match a fresh run)
+regen   regeneration checks: generated code and generated data are byte-identical to a rerun
+book    strict Jupyter Book build (-W --keep-going) into _build/html
+render  the built book renders offline in headless Chromium: MathJax typesets, no request
+        leaves 127.0.0.1 (skipped with a message when Chromium is absent, unless CI is set)
+
+``python tools/run_tests.py [step ...]`` runs some steps only.  The last line printed is
+``summary: N passed, N failed`` over all pytest tests plus one per check command.
+"""
+
+import os
+import subprocess
+import sys
+import time
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+PY = sys.executable
+REPORTS = ROOT / "_build" / "test-reports"
+
+#: Regeneration checks: each command exits non-zero and names the file when a rerun differs.
+REGEN_CHECKS = [
+    [PY, "-m", "gspnav.trajectory", "--check"],
+    [PY, "-m", "gspnav.derive", "--check"],
+]
+
+counts = {"passed": 0, "failed": 0}
+
+
+def _run(cmd, **kw):
+    print("+", " ".join(str(c) for c in cmd), flush=True)
+    return subprocess.run(cmd, cwd=ROOT, **kw).returncode
+
+
+def _pytest(name, args):
+    REPORTS.mkdir(parents=True, exist_ok=True)
+    xml = REPORTS / f"{name}.xml"
+    rc = _run([PY, "-m", "pytest", "-p", "no:cacheprovider", f"--junitxml={xml}", *args])
+    if rc == 5:
+        print(f"{name}: pytest collected no tests — that is a failure here", flush=True)
+        counts["failed"] += 1
+        return False
+    if xml.exists():
+        suite = ET.parse(xml).getroot()
+        suites = [suite] if suite.tag == "testsuite" else list(suite)
+        tests = sum(int(s.get("tests", 0)) for s in suites)
+        bad = sum(int(s.get("failures", 0)) + int(s.get("errors", 0)) for s in suites)
+        skipped = sum(int(s.get("skipped", 0)) for s in suites)
+        counts["passed"] += tests - bad - skipped
+        counts["failed"] += bad
+    if rc != 0 and not xml.exists():
+        counts["failed"] += 1
+    return rc == 0
+
+
+def _check(cmd):
+    ok = _run(cmd) == 0
+    counts["passed" if ok else "failed"] += 1
+    return ok
+
+
+def step_unit():
+    return _pytest("unit", ["tests", "-q"])
+
+
+def step_nbval():
+    notebooks = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "notebooks").glob("*.ipynb"))
+    if not notebooks:
+        print("nbval: no notebooks found", flush=True)
+        counts["failed"] += 1
+        return False
+    return _pytest("nbval", ["--nbval", "--nbval-sanitize-with", "tools/nbval_sanitize.cfg",
+                             "--nbval-current-env", "-q", *notebooks])
+
+
+def step_regen():
+    return all([_check(c) for c in REGEN_CHECKS])
+
+
+def step_book():
+    jb = str(Path(PY).with_name("jupyter-book"))
+    return _check([jb, "build", ".", "--builder", "html", "-W", "--keep-going"])
+
+
+def step_render():
+    return _check([PY, "tools/check_offline_render.py"])
+
+
+STEPS = {"unit": step_unit, "nbval": step_nbval, "regen": step_regen,
+         "book": step_book, "render": step_render}
+
+
+def main(argv):
+    names = argv or list(STEPS)
+    unknown = [n for n in names if n not in STEPS]
+    if unknown:
+        sys.exit(f"unknown step(s) {unknown}; allowed: {list(STEPS)}")
+    os.environ.setdefault("PYTHONHASHSEED", "0")
+    os.environ.setdefault("MPLBACKEND", "Agg")
+    ok = True
+    for n in names:
+        t0 = time.monotonic()
+        passed = STEPS[n]()
+        print(f"== step {n}: {'ok' if passed else 'FAILED'} ({time.monotonic() - t0:.1f} s)", flush=True)
+        ok &= passed
+    print(f"summary: {counts['passed']} passed, {counts['failed']} failed", flush=True)
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
