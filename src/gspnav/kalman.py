@@ -1,0 +1,617 @@
+"""Static-parameter Kalman filter of the thesis, in Joseph form, and its batch check.
+
+The thesis (§1.3, §2.4 c), listing Г.3 "Фильтр Калмана") estimates a *constant*
+parameter vector — there is no process model and no process noise::
+
+    z_k = H_k x + eps_k,       eps_k ~ N(0, R_k),      x ~ N(x0, P0)      thesis (1.3.6)
+
+    S_k = H_k P_{k-1} H_kᵀ + R_k                                           (1.3.8)
+    K_k = P_{k-1} H_kᵀ S_k⁻¹                                               (1.3.8)
+    x_k = x_{k-1} + K_k (z_k − H_k x_{k-1})                                (1.3.7)
+    P_k = (I − K_k H_k) P_{k-1} (I − K_k H_k)ᵀ + K_k R_k K_kᵀ       (Joseph form)
+    P_k = P_{k-1} − K_k H_k P_{k-1}                    (1.3.9), listing ``P(:,:,j)``
+
+This module is generic: it knows nothing about influence functions, units or
+the normalization.  The caller (``gspnav.scenarios``/``gspnav.correction``)
+builds ``H`` and ``z``.  In the thesis's use the state is the 3σ-normalized
+error vector (listing ``DP_3S``), ``P0 = I``, ``R = 1e-4·I`` (listing ``RP``),
+and the measurement is ``z = reference − telemetry = −H_SI p`` (listing
+``dRV = RV − RVp``), so with ``H`` the influence functions ∂(telemetry)/∂p a
+converged estimate is ≈ −(injected error) unless the caller flips the sign of
+``H`` (see CONTRIBUTING "Sign convention of errors").
+
+Numerical choices
+-----------------
+* ``S`` is factorized by Cholesky, ``S = L Lᵀ``; ``K`` is obtained by two
+  triangular solves (never an explicit inverse).
+* The standardized innovation is ``y_std = L⁻¹ (z − H x)``: under the model it
+  is N(0, I_m), and ``NIS = |y_std|²`` is χ²(m).
+* The Joseph form keeps ``P`` symmetric positive semi-definite for any gain and
+  is far less sensitive to rounding than (1.3.9); the result is symmetrized
+  explicitly, ``P ← (P + Pᵀ)/2``, so that it is *exactly* symmetric.
+* The covariance recursion (``P``, ``K``, ``S``, ``L``) does not depend on the
+  measurements.  With ``H`` shared by a batch of runs it is computed once and
+  only the state recursion is run for the whole batch at once.
+
+The independent check :func:`batch_least_squares` solves the same problem in
+information (least-squares) form with an orthogonal (QR) factorization of the
+whitened, column-equilibrated stacked design matrix, which squares neither the
+condition number nor the column scaling.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+from scipy.linalg import lapack as _lapack
+from scipy.linalg import solve_triangular as _solve_triangular
+
+__all__ = [
+    "FilterResult",
+    "CovarianceSequence",
+    "LeastSquaresResult",
+    "update",
+    "update_listing",
+    "covariance_sequence",
+    "run_filter",
+    "batch_least_squares",
+]
+
+#: Relative tolerance on the asymmetry of an input covariance (R, P0, P).
+SYMMETRY_RTOL = 1e-10
+
+
+# --------------------------------------------------------------------------- validation
+def _as_float_array(a, name):
+    try:
+        arr = np.asarray(a, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a real numeric array; got {type(a).__name__}") from exc
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite; it contains NaN or inf")
+    return arr
+
+
+def _check_spd(M, name):
+    """Raise ValueError unless every matrix in the stack ``M (..., k, k)`` is SPD."""
+    scale = np.max(np.abs(M)) if M.size else 0.0
+    if np.max(np.abs(M - np.swapaxes(M, -1, -2)), initial=0.0) > SYMMETRY_RTOL * max(scale, 1e-300):
+        raise ValueError(f"{name} must be symmetric positive definite; it is not symmetric")
+    try:
+        np.linalg.cholesky(M)
+    except np.linalg.LinAlgError as exc:
+        raise ValueError(f"{name} must be symmetric positive definite; Cholesky failed") from exc
+
+
+def _check_shape(arr, name, shapes):
+    """``shapes``: list of allowed shape tuples (``None`` entries are wildcards)."""
+    for shp in shapes:
+        if arr.ndim == len(shp) and all(s is None or s == a for s, a in zip(shp, arr.shape)):
+            return
+    allowed = " or ".join(str(tuple("*" if s is None else s for s in shp)) for shp in shapes)
+    raise ValueError(f"{name} has shape {arr.shape}; expected {allowed}")
+
+
+# --------------------------------------------------------------------------- single update
+def _update_2d(x, P, z, H, R):
+    """Joseph update for one run without checks. Shapes as in :func:`update`."""
+    n = P.shape[0]
+    HP = H @ P                                   # (m, n)
+    S = HP @ H.T + R                             # (1.3.8) innovation covariance
+    S = 0.5 * (S + S.T)
+    L, info = _lapack.dpotrf(S, lower=1, clean=1)
+    if info != 0:
+        raise np.linalg.LinAlgError("innovation covariance S is not positive definite")
+    Kt, _ = _lapack.dpotrs(L, HP, lower=1)       # S⁻¹ H P = Kᵀ  (S, P symmetric)
+    K = Kt.T                                     # (n, m)  (1.3.8)
+    y = z - H @ x                                # innovation
+    x_new = x + K @ y                            # (1.3.7)
+    A = np.eye(n) - K @ H
+    P_new = A @ P @ A.T + K @ R @ Kt             # Joseph form
+    P_new = 0.5 * (P_new + P_new.T)
+    y_std, _ = _lapack.dtrtrs(L, y, lower=1)     # L⁻¹ y
+    return x_new, P_new, K, y_std, S, L
+
+
+def update(x, P, z, H, R):
+    """One Joseph-form measurement update of a static state.
+
+    Parameters
+    ----------
+    x : array_like, shape (n,)
+        Prior estimate.
+    P : array_like, shape (n, n)
+        Prior covariance (symmetric positive definite).
+    z : array_like, shape (m,)
+        Measurement.
+    H : array_like, shape (m, n)
+        Measurement matrix, ``z = H x + eps``.
+    R : array_like, shape (m, m)
+        Measurement-noise covariance (symmetric positive definite).
+
+    Returns
+    -------
+    x : ndarray, shape (n,)
+        Posterior estimate, thesis (1.3.7).
+    P : ndarray, shape (n, n)
+        Posterior covariance, Joseph form ``(I−KH)P(I−KH)ᵀ + KRKᵀ``, symmetrized.
+    K : ndarray, shape (n, m)
+        Gain ``P Hᵀ S⁻¹``, thesis (1.3.8), from a Cholesky factorization of ``S``.
+    y_std : ndarray, shape (m,)
+        Standardized innovation ``L⁻¹(z − H x)`` with ``S = L Lᵀ``.
+    S : ndarray, shape (m, m)
+        Innovation covariance ``H P Hᵀ + R``.
+
+    Raises
+    ------
+    ValueError
+        Non-finite input, inconsistent shapes, ``P`` or ``R`` not SPD (the
+        message names the input).
+    """
+    x = _as_float_array(x, "x")
+    P = _as_float_array(P, "P")
+    z = _as_float_array(z, "z")
+    H = _as_float_array(H, "H")
+    R = _as_float_array(R, "R")
+    _check_shape(x, "x", [(None,)])
+    n = x.shape[0]
+    _check_shape(P, "P", [(n, n)])
+    _check_shape(z, "z", [(None,)])
+    m = z.shape[0]
+    _check_shape(H, "H", [(m, n)])
+    _check_shape(R, "R", [(m, m)])
+    _check_spd(P, "P")
+    _check_spd(R, "R")
+    x_new, P_new, K, y_std, S, _ = _update_2d(x, P, z, H, R)
+    return x_new, P_new, K, y_std, S
+
+
+def update_listing(x, P, z, H, R):
+    """The listing's update, simple covariance form ``P − K H P`` (thesis (1.3.9)).
+
+    Listing Г.3::
+
+        K(:,:,j)=P(:,:,j-1)*H(:,:,j)'*(H(:,:,j)*P(:,:,j-1)*H(:,:,j)'+RP)^(-1);
+        X_oc(:,j)=X_oc(:,j-1)+K(:,:,j)*(Z(:,N)-H(:,:,j)*X_oc(:,j-1));
+        P(:,:,j)=P(:,:,j-1)-K(:,:,j)*H(:,:,j)*P(:,:,j-1);
+
+    ``S`` is solved (not inverted explicitly; the difference from MATLAB's
+    ``^(-1)`` is rounding only) and ``P`` is *not* symmetrized, as in the
+    listing.  In exact arithmetic this equals :func:`update`; in floating point
+    the difference of two nearly equal matrices may lose symmetry and positive
+    definiteness when a measurement is much more informative than the prior.
+
+    Parameters and returns are those of :func:`update`.
+    """
+    x = _as_float_array(x, "x")
+    P = _as_float_array(P, "P")
+    z = _as_float_array(z, "z")
+    H = _as_float_array(H, "H")
+    R = _as_float_array(R, "R")
+    _check_shape(x, "x", [(None,)])
+    n = x.shape[0]
+    _check_shape(P, "P", [(n, n)])
+    _check_shape(z, "z", [(None,)])
+    m = z.shape[0]
+    _check_shape(H, "H", [(m, n)])
+    _check_shape(R, "R", [(m, m)])
+    _check_spd(R, "R")
+    x_new, P_new, K, y_std, S, _ = _update_listing_2d(x, P, z, H, R)
+    return x_new, P_new, K, y_std, S
+
+
+def _update_listing_2d(x, P, z, H, R):
+    HP = H @ P
+    S = HP @ H.T + R
+    Kt = np.linalg.solve(S.T, H @ P.T)          # Kᵀ = S⁻ᵀ (P Hᵀ)ᵀ, no symmetry assumed
+    K = Kt.T
+    y = z - H @ x
+    x_new = x + K @ y
+    P_new = P - K @ HP                           # (1.3.9), listing P(:,:,j)
+    try:
+        L = np.linalg.cholesky(0.5 * (S + S.T))
+        y_std = _solve_triangular(L, y, lower=True, check_finite=False)
+    except np.linalg.LinAlgError:                # S indefinite after P degraded
+        L = np.full_like(S, np.nan)
+        y_std = np.full_like(y, np.nan)
+    return x_new, P_new, K, y_std, S, L
+
+
+# --------------------------------------------------------------------------- sequences
+@dataclass(frozen=True)
+class CovarianceSequence:
+    """The measurement-independent part of the filter (gains and covariances).
+
+    Attributes
+    ----------
+    P : ndarray, shape (..., M+1, n, n)
+        ``P[..., 0] = P0``, ``P[..., k]`` after the k-th update.
+    K : ndarray, shape (..., M, n, m)
+        Gains.
+    S : ndarray, shape (..., M, m, m)
+        Innovation covariances.
+    L : ndarray, shape (..., M, m, m)
+        Lower Cholesky factors of ``S`` (NaN where ``S`` is indefinite, which
+        can only happen with ``form="listing"``).
+    form : str
+        ``"joseph"`` or ``"listing"``.
+    """
+
+    P: np.ndarray
+    K: np.ndarray
+    S: np.ndarray
+    L: np.ndarray
+    form: str
+
+
+@dataclass(frozen=True)
+class FilterResult:
+    """Output of :func:`run_filter`. A leading batch axis ``B`` is present iff the input had one.
+
+    Attributes
+    ----------
+    x : ndarray, shape ([B,] M+1, n)
+        Estimates; ``x[..., 0, :] = x0`` (listing ``X_oc(:,1)``), ``x[..., k, :]``
+        after the k-th update.
+    P : ndarray, shape ([B,] M+1, n, n)
+        Covariances (a read-only broadcast view when ``H`` is shared by the batch).
+    K : ndarray, shape ([B,] M, n, m)
+        Gains.
+    y_std : ndarray, shape ([B,] M, m)
+        Standardized innovations ``L_k⁻¹(z_k − H_k x_{k−1})``.
+    nis : ndarray, shape ([B,] M)
+        Normalized innovation squared ``|y_std|²`` (χ²(m) under the model).
+    S : ndarray, shape ([B,] M, m, m)
+        Innovation covariances.
+    form : str
+        ``"joseph"`` or ``"listing"``.
+    """
+
+    x: np.ndarray
+    P: np.ndarray
+    K: np.ndarray
+    y_std: np.ndarray
+    nis: np.ndarray
+    S: np.ndarray
+    form: str
+
+
+def _covariance_2d(H_seq, R_seq, P0, form):
+    """One covariance sequence, H_seq (M, m, n), R_seq (M, m, m).  Lean loop: LAPACK calls."""
+    M, m, n = H_seq.shape
+    P = np.empty((M + 1, n, n))
+    K = np.empty((M, n, m))
+    S = np.empty((M, m, m))
+    L = np.empty((M, m, m))
+    P[0] = P0
+    I = np.eye(n)
+    Pk = P0.copy()
+    joseph = form == "joseph"
+    potrf, potrs = _lapack.dpotrf, _lapack.dpotrs
+    for k in range(M):
+        Hk = H_seq[k]
+        Rk = R_seq[k]
+        HP = Hk @ Pk                                   # (m, n)
+        Sk = HP @ Hk.T                                 # (1.3.8)  H P Hᵀ + R
+        Sk += Rk
+        if joseph:
+            # potrf reads the lower triangle only: S is used as exactly symmetric.
+            Lk, info = potrf(Sk, lower=1, clean=1)
+            if info != 0:
+                raise np.linalg.LinAlgError(f"innovation covariance S at update {k} is not positive definite")
+            Kt, _ = potrs(Lk, HP, lower=1)             # Kᵀ = S⁻¹ H P       (1.3.8)
+            Kk = Kt.T
+            A = I - Kk @ Hk
+            Pk = A @ Pk @ A.T                          # Joseph form ...
+            Pk += (Kk @ Rk) @ Kt                       # ... + K R Kᵀ
+            Pk += Pk.T
+            Pk *= 0.5                                  # exactly symmetric
+        else:
+            Kk = np.linalg.solve(Sk.T, Hk @ Pk.T).T    # P Hᵀ S⁻¹ (listing: ^(-1))
+            Pk = Pk - Kk @ HP                          # (1.3.9), listing P(:,:,j)
+            Lk, info = potrf(0.5 * (Sk + Sk.T), lower=1, clean=1)
+            if info != 0:
+                Lk = np.full((m, m), np.nan)
+        P[k + 1] = Pk
+        K[k] = Kk
+        S[k] = Sk
+        L[k] = Lk
+    return P, K, S, L
+
+
+def _covariance_stacked(H_seq, R_seq, P0, form):
+    """Batched over runs: H_seq (B, M, m, n), R_seq (M, m, m)."""
+    B, M, m, n = H_seq.shape
+    P = np.empty((B, M + 1, n, n))
+    K = np.empty((B, M, n, m))
+    S = np.empty((B, M, m, m))
+    L = np.empty((B, M, m, m))
+    P[:, 0] = P0
+    I = np.eye(n)
+    Pk = np.broadcast_to(P0, (B, n, n)).copy()
+    T = lambda a: np.swapaxes(a, -1, -2)  # noqa: E731
+    for k in range(M):
+        Hk = H_seq[:, k]
+        Rk = R_seq[k]
+        HP = Hk @ Pk
+        Sk = HP @ T(Hk) + Rk
+        if form == "joseph":
+            Sk = 0.5 * (Sk + T(Sk))
+            try:
+                Lk = np.linalg.cholesky(Sk)
+            except np.linalg.LinAlgError as exc:
+                raise np.linalg.LinAlgError(f"innovation covariance S at update {k} is not positive definite") from exc
+            Kt = np.linalg.solve(Sk, HP)               # Kᵀ = S⁻¹ H P  (solve, no inverse)
+            Kk = T(Kt)
+            A = I - Kk @ Hk
+            Pk = A @ Pk @ T(A) + (Kk @ Rk) @ Kt        # Joseph form
+            Pk = 0.5 * (Pk + T(Pk))
+        else:
+            Kk = T(np.linalg.solve(T(Sk), Hk @ T(Pk)))
+            Pk = Pk - Kk @ HP
+            try:
+                Lk = np.linalg.cholesky(0.5 * (Sk + T(Sk)))
+            except np.linalg.LinAlgError:
+                Lk = np.full((B, m, m), np.nan)
+        P[:, k + 1] = Pk
+        K[:, k] = Kk
+        S[:, k] = Sk
+        L[:, k] = Lk
+    return P, K, S, L
+
+
+def _prepare_H_R_P0(H_seq, R, P0):
+    H_seq = _as_float_array(H_seq, "H_seq")
+    _check_shape(H_seq, "H_seq", [(None, None, None), (None, None, None, None)])
+    M, m, n = H_seq.shape[-3:]
+    if M < 1 or m < 1 or n < 1:
+        raise ValueError(f"H_seq has shape {H_seq.shape}; every dimension must be ≥ 1")
+    R = _as_float_array(R, "R")
+    _check_shape(R, "R", [(m, m), (M, m, m)])
+    _check_spd(R, "R")
+    R_seq = np.broadcast_to(R, (M, m, m))
+    P0 = _as_float_array(P0, "P0")
+    _check_shape(P0, "P0", [(n, n)])
+    _check_spd(P0, "P0")
+    return H_seq, R_seq, P0
+
+
+def _check_form(form):
+    if form not in ("joseph", "listing"):
+        raise ValueError(f"form must be 'joseph' or 'listing'; got {form!r}")
+
+
+def covariance_sequence(H_seq, R, P0, *, form="joseph"):
+    """Gains and covariances of the static filter (independent of the measurements).
+
+    Parameters
+    ----------
+    H_seq : array_like, shape (M, m, n) or (B, M, m, n)
+        Measurement matrices, shared or one sequence per run.
+    R : array_like, shape (m, m) or (M, m, m)
+        Measurement-noise covariance, constant or per update (shared by runs).
+    P0 : array_like, shape (n, n)
+        Prior covariance.
+    form : {"joseph", "listing"}
+        Covariance update: Joseph form (default) or the listing's ``P − KHP``.
+
+    Returns
+    -------
+    CovarianceSequence
+        With a leading ``B`` axis iff ``H_seq`` has one.  Cache it when the same
+        ``H`` and ``R`` are used for many measurement sets.
+    """
+    _check_form(form)
+    H_seq, R_seq, P0 = _prepare_H_R_P0(H_seq, R, P0)
+    if H_seq.ndim == 3:
+        P, K, S, L = _covariance_2d(H_seq, R_seq, P0, form)
+    else:
+        P, K, S, L = _covariance_stacked(H_seq, R_seq, P0, form)
+    return CovarianceSequence(P=P, K=K, S=S, L=L, form=form)
+
+
+def run_filter(z_seq, H_seq, R, x0, P0, *, form="joseph", covariance=None):
+    """Run the static-parameter filter over a measurement sequence (thesis (1.3.7)–(1.3.9)).
+
+    The recursion over the M updates is sequential; everything is vectorized
+    over the optional leading batch axis ``B`` of runs.
+
+    Parameters
+    ----------
+    z_seq : array_like, shape (M, m) or (B, M, m)
+        Measurements (one run, or B runs).
+    H_seq : array_like, shape (M, m, n) or (B, M, m, n)
+        Measurement matrices; shared by all runs or one sequence per run.
+    R : array_like, shape (m, m) or (M, m, m)
+        Measurement-noise covariance (SPD), constant or per update.
+    x0 : array_like, shape (n,) or (B, n)
+        Prior estimate (listing ``X_oc(:,1)=0``).
+    P0 : array_like, shape (n, n)
+        Prior covariance (listing ``P(:,:,1)=eye(30)``).
+    form : {"joseph", "listing"}
+        Joseph form (default) or the listing's simple form ``P − KHP``.
+    covariance : CovarianceSequence, optional
+        A precomputed :func:`covariance_sequence` for the same ``H_seq``, ``R``,
+        ``P0`` and ``form`` (not re-validated against them).
+
+    Returns
+    -------
+    FilterResult
+    """
+    _check_form(form)
+    z_seq = _as_float_array(z_seq, "z_seq")
+    _check_shape(z_seq, "z_seq", [(None, None), (None, None, None)])
+    batched = z_seq.ndim == 3
+    H_seq, R_seq, P0 = _prepare_H_R_P0(H_seq, R, P0)
+    M, m, n = H_seq.shape[-3:]
+    if z_seq.shape[-2:] != (M, m):
+        raise ValueError(f"z_seq has shape {z_seq.shape}; expected ([B,] {M}, {m}) to match H_seq {H_seq.shape}")
+    if H_seq.ndim == 4 and (not batched or H_seq.shape[0] != z_seq.shape[0]):
+        raise ValueError(f"H_seq has shape {H_seq.shape}; a per-run H needs z_seq of shape "
+                         f"({H_seq.shape[0]}, {M}, {m}), got {z_seq.shape}")
+    B = z_seq.shape[0] if batched else None
+    x0 = _as_float_array(x0, "x0")
+    if batched:
+        _check_shape(x0, "x0", [(n,), (B, n)])
+    else:
+        _check_shape(x0, "x0", [(n,)])
+
+    if covariance is None:
+        covariance = covariance_sequence(H_seq, R_seq if R_seq.ndim == 3 else R, P0, form=form)
+    elif covariance.form != form or covariance.K.shape[-3:] != (M, n, m):
+        raise ValueError("covariance does not match H_seq/form")
+    K, L, S, P = covariance.K, covariance.L, covariance.S, covariance.P
+
+    zb = z_seq if batched else z_seq[None]                        # (B', M, m)
+    Bn = zb.shape[0]
+    xk = np.broadcast_to(x0, (Bn, n)).astype(float, copy=True)
+    X = np.empty((Bn, M + 1, n))
+    Y = np.empty((Bn, M, m))
+    X[:, 0] = xk
+    per_run = H_seq.ndim == 4
+    if per_run:
+        for k in range(M):
+            y = zb[:, k] - np.einsum("bij,bj->bi", H_seq[:, k], xk)       # innovation
+            xk = xk + np.einsum("bij,bj->bi", K[:, k], y)                 # (1.3.7)
+            Y[:, k] = y
+            X[:, k + 1] = xk
+    else:
+        HT = np.swapaxes(H_seq, -1, -2)
+        KT = np.swapaxes(K, -1, -2)
+        for k in range(M):
+            y = zb[:, k] - xk @ HT[k]                                     # innovation
+            xk = xk + y @ KT[k]                                           # (1.3.7)
+            Y[:, k] = y
+            X[:, k + 1] = xk
+    Y = _standardize(L if per_run else L[None], Y)                        # L⁻¹ y
+    nis = np.einsum("...i,...i->...", Y, Y)
+
+    if per_run:
+        Pout, Kout, Sout = P, K, S
+    elif batched:
+        Pout = np.broadcast_to(P, (Bn,) + P.shape)
+        Kout = np.broadcast_to(K, (Bn,) + K.shape)
+        Sout = np.broadcast_to(S, (Bn,) + S.shape)
+    else:
+        Pout, Kout, Sout = P, K, S
+    if not batched:
+        X, Y, nis = X[0], Y[0], nis[0]
+    return FilterResult(x=X, P=Pout, K=Kout, y_std=Y, nis=nis, S=Sout, form=form)
+
+
+def _standardize(L, Y):
+    """``L⁻¹ y`` for stacks: L (B|1, M, m, m) lower, Y (B, M, m); NaN where L is NaN."""
+    ok = np.all(np.isfinite(L), axis=(-1, -2))
+    if np.all(ok):
+        return np.linalg.solve(L, Y[..., None])[..., 0]
+    out = np.full_like(Y, np.nan)
+    Lb = np.broadcast_to(L, Y.shape[:2] + L.shape[-2:])
+    okb = np.broadcast_to(ok, Y.shape[:2])
+    out[okb] = np.linalg.solve(Lb[okb], Y[okb][..., None])[..., 0]
+    return out
+
+
+# --------------------------------------------------------------------------- batch LS
+class LeastSquaresResult(NamedTuple):
+    """Output of :func:`batch_least_squares` (unpacks as ``x, P, cond_info, cond_equil``).
+
+    Attributes
+    ----------
+    x : ndarray, shape ([B,] n)
+        Estimate after all M measurements.
+    P : ndarray, shape ([B,] n, n)
+        Its covariance ``(P0⁻¹ + Σ HᵀR⁻¹H)⁻¹``.
+    cond_information : float or ndarray ([B],)
+        2-norm condition number of the information matrix
+        ``J = P0⁻¹ + Σ H_kᵀ R_k⁻¹ H_k`` as given (no scaling).
+    cond_equilibrated : float or ndarray ([B],)
+        Condition number of ``D J D`` with ``D`` the column equilibration used in
+        the solution — the one that governs the accuracy of the QR solve is the
+        square root of this (the QR works on ``A D`` with ``J = AᵀA``).
+    """
+
+    x: np.ndarray
+    P: np.ndarray
+    cond_information: np.ndarray
+    cond_equilibrated: np.ndarray
+
+
+def batch_least_squares(z_seq, H_seq, R, x0, P0):
+    """Independent information-form solution of the static estimation problem.
+
+    ``x̂ = (P0⁻¹ + Σ H_kᵀR_k⁻¹H_k)⁻¹ (P0⁻¹x0 + Σ H_kᵀR_k⁻¹z_k)``,
+    ``P = (P0⁻¹ + Σ H_kᵀR_k⁻¹H_k)⁻¹`` — the minimizer of
+    ``|x − x0|²_{P0⁻¹} + Σ |z_k − H_k x|²_{R_k⁻¹}``, which the recursive filter
+    reaches after M updates in exact arithmetic.
+
+    Method: whiten with the Cholesky factors ``P0 = L0 L0ᵀ``, ``R_k = Lr Lrᵀ``,
+    stack ``A = [L0⁻¹; Lr⁻¹H_1; …; Lr⁻¹H_M]`` ((n + M m) × n) and
+    ``b = [L0⁻¹x0; Lr⁻¹z_1; …]``, scale the columns of ``A`` to unit norm
+    (``D``), and solve by a thin QR, ``A D = Q T``: ``x̂ = D T⁻¹ Qᵀ b``,
+    ``P = D T⁻¹ T⁻ᵀ D``.  The information matrix ``J = AᵀA`` is never formed
+    for the solve, so the error grows with ``cond(A D) = √cond(D J D)`` rather
+    than with ``cond(J)``.
+
+    Parameters
+    ----------
+    z_seq : array_like, shape (M, m) or (B, M, m)
+    H_seq : array_like, shape (M, m, n) or (B, M, m, n)
+    R : array_like, shape (m, m) or (M, m, m)
+    x0 : array_like, shape (n,) or (B, n)
+    P0 : array_like, shape (n, n)
+
+    Returns
+    -------
+    LeastSquaresResult
+    """
+    z_seq = _as_float_array(z_seq, "z_seq")
+    _check_shape(z_seq, "z_seq", [(None, None), (None, None, None)])
+    batched = z_seq.ndim == 3
+    H_seq, R_seq, P0 = _prepare_H_R_P0(H_seq, R, P0)
+    M, m, n = H_seq.shape[-3:]
+    if z_seq.shape[-2:] != (M, m):
+        raise ValueError(f"z_seq has shape {z_seq.shape}; expected ([B,] {M}, {m}) to match H_seq {H_seq.shape}")
+    if H_seq.ndim == 4 and (not batched or H_seq.shape[0] != z_seq.shape[0]):
+        raise ValueError(f"H_seq has shape {H_seq.shape}; a per-run H needs z_seq of shape "
+                         f"({H_seq.shape[0]}, {M}, {m}), got {z_seq.shape}")
+    x0 = _as_float_array(x0, "x0")
+    _check_shape(x0, "x0", [(n,), (z_seq.shape[0], n)] if batched else [(n,)])
+
+    L0 = np.linalg.cholesky(P0)
+    Lr = np.linalg.cholesky(R_seq)                                  # (M, m, m)
+    Hw = _solve_triangular(Lr, H_seq, lower=True, check_finite=False) if H_seq.ndim == 3 else \
+        _solve_triangular(Lr[None], H_seq, lower=True, check_finite=False)
+    zw = _solve_triangular(Lr, z_seq[..., None], lower=True, check_finite=False)[..., 0]
+    L0inv = _solve_triangular(L0, np.eye(n), lower=True, check_finite=False)
+    x0w = x0 @ L0inv.T                                              # (…, n)
+
+    lead = H_seq.shape[:-3]                                         # () or (B,)
+    A = np.concatenate([np.broadcast_to(L0inv, lead + (n, n)), Hw.reshape(lead + (M * m, n))], axis=-2)
+    zlead = z_seq.shape[:-2]
+    b = np.concatenate([np.broadcast_to(x0w, zlead + (n,)), zw.reshape(zlead + (M * m,))], axis=-1)
+
+    d = 1.0 / np.linalg.norm(A, axis=-2)                            # column equilibration D
+    Q, T = np.linalg.qr(A * d[..., None, :])                        # thin QR
+    if H_seq.ndim == 3:
+        qtb = b @ Q                                                 # ([B,] n)
+        xs = _solve_triangular(T, qtb.T if batched else qtb, lower=False, check_finite=False)
+        xs = xs.T if batched else xs
+    else:
+        qtb = np.einsum("bkn,bk->bn", Q, b)
+        xs = _solve_triangular(T, qtb[..., None], lower=False, check_finite=False)[..., 0]
+    x_hat = xs * d
+    Tinv = _solve_triangular(T, np.broadcast_to(np.eye(n), T.shape), lower=False, check_finite=False)
+    P = (Tinv @ np.swapaxes(Tinv, -1, -2)) * d[..., :, None] * d[..., None, :]
+    P = 0.5 * (P + np.swapaxes(P, -1, -2))
+
+    sv = np.linalg.svd(A, compute_uv=False)
+    cond_info = (sv[..., 0] / sv[..., -1]) ** 2
+    sv_e = np.linalg.svd(T, compute_uv=False)
+    cond_equil = (sv_e[..., 0] / sv_e[..., -1]) ** 2
+    if batched and H_seq.ndim == 3:
+        P = np.broadcast_to(P, (z_seq.shape[0], n, n))
+        cond_info = np.broadcast_to(cond_info, (z_seq.shape[0],))
+        cond_equil = np.broadcast_to(cond_equil, (z_seq.shape[0],))
+    return LeastSquaresResult(x=x_hat, P=P, cond_information=cond_info, cond_equilibrated=cond_equil)
