@@ -1,0 +1,132 @@
+"""Normal gravitation with J2 in launch-inertial axes and its gradient (the listing's ``grav311``).
+
+The thesis calls ``grav311(R, C2)`` (Appendix Г, blocks Г.2 and Г.3) but never defines it
+(§Г.4.1).  We define it as the gradient of the normal potential truncated after J2,
+
+.. math::
+
+    U(\\mathbf r) = \\frac{\\mu}{r}\\Bigl[1 - J_2 \\Bigl(\\frac{a}{r}\\Bigr)^2
+                    \\frac{3\\sin^2\\varphi - 1}{2}\\Bigr],
+    \\qquad \\sin\\varphi = \\frac{\\mathbf r\\cdot\\hat{\\mathbf e}}{r},
+
+with :math:`\\hat{\\mathbf e}` the Earth's spin axis in launch axes (listing ``C2``):
+
+.. math::
+
+    \\mathbf g = \\nabla U = -\\frac{\\mu}{r^3}\\mathbf r
+      - \\frac{3}{2}\\frac{J_2 \\mu a^2}{r^5}
+        \\Bigl[\\Bigl(1 - 5\\frac{z^2}{r^2}\\Bigr)\\mathbf r + 2 z\\,\\hat{\\mathbf e}\\Bigr],
+    \\qquad z = \\mathbf r\\cdot\\hat{\\mathbf e},
+
+which is the component form of RTKLIB ``deq()`` (GLONASS ICD A.3.1.2) and Groves (2013)
+eq. (2.141) with the polar axis along :math:`\\hat{\\mathbf e}`.  It is gravitation only: the
+frame is inertial (listing ``Vp(n)=Vp(n-1)+(Wp(n)-Wp(n-1))+gp(n-1)*dt``).
+
+The gradient (Jacobian) :math:`G = \\partial\\mathbf g/\\partial\\mathbf r`, with
+:math:`k = \\tfrac32 J_2\\mu a^2`,
+
+.. math::
+
+    G = -\\frac{\\mu}{r^3}\\Bigl(I - 3\\frac{\\mathbf r\\mathbf r^T}{r^2}\\Bigr)
+        - k\\Bigl[\\Bigl(\\frac{1}{r^5} - \\frac{5z^2}{r^7}\\Bigr) I
+        + \\Bigl(\\frac{35 z^2}{r^9} - \\frac{5}{r^7}\\Bigr)\\mathbf r\\mathbf r^T
+        - \\frac{10 z}{r^7}(\\mathbf r\\hat{\\mathbf e}^T + \\hat{\\mathbf e}\\mathbf r^T)
+        + \\frac{2}{r^5}\\hat{\\mathbf e}\\hat{\\mathbf e}^T\\Bigr],
+
+symmetric and trace-free (Laplace) outside the masses.  The central part is the thesis's
+:math:`G_r(t)` (§2.3, formula before (2.3.3)); its launch-point approximation is
+:math:`G_0` (2.3.3).
+"""
+
+import numpy as np
+
+from gspnav import earth
+
+#: Earth's spin axis in the launch axes of the reference site (listing ``C2``), shape (3,).
+SPIN_AXIS_REF = earth.spin_axis(earth.REFERENCE_SITE)
+
+
+def _axis(spin_axis):
+    e = SPIN_AXIS_REF if spin_axis is None else np.asarray(spin_axis, dtype=float)
+    if e.shape != (3,) or not np.all(np.isfinite(e)) or abs(np.linalg.norm(e) - 1.0) > 1e-12:
+        raise ValueError(f"spin_axis must be a finite unit vector of shape (3,), got {e!r}")
+    return e
+
+
+def _check_r(r_m):
+    r = np.asarray(r_m, dtype=float)
+    if r.ndim < 1 or r.shape[-1] != 3:
+        raise ValueError(f"r_m must have shape (..., 3), got {r.shape}")
+    return r
+
+
+def gravity(r_m, spin_axis=None, j2=earth.J2, gm_m3ps2=earth.GM_M3PS2, a_m=earth.A_M):
+    """Gravitational acceleration with J2 (the listing's ``grav311``).
+
+    Parameters
+    ----------
+    r_m : array_like, shape (..., 3)
+        Geocentric position in launch-inertial axes, m.
+    spin_axis : array_like, shape (3,), optional
+        Unit spin axis in launch axes (listing ``C2``); default :data:`SPIN_AXIS_REF`.
+    j2, gm_m3ps2, a_m : float, optional
+        J2, GM (m^3/s^2) and the reference radius (m); default PZ-90 (:mod:`gspnav.earth`).
+        ``j2=0`` gives the central field.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        Gravitational acceleration in launch axes, m/s^2.
+    """
+    r = _check_r(r_m)
+    e = _axis(spin_axis)
+    x, y, w = r[..., 0], r[..., 1], r[..., 2]
+    rr = x * x + y * y + w * w
+    z = x * e[0] + y * e[1] + w * e[2]
+    inv_r2 = 1.0 / rr
+    inv_r3 = inv_r2 / np.sqrt(rr)
+    mu_r3 = gm_m3ps2 * inv_r3
+    k = 1.5 * j2 * gm_m3ps2 * a_m * a_m * inv_r3 * inv_r2          # 1.5 J2 mu a^2 / r^5
+    c_r = -mu_r3 - k * (1.0 - 5.0 * z * z * inv_r2)
+    c_e = -2.0 * k * z
+    g = np.empty(np.broadcast_shapes(r.shape), dtype=float)
+    g[..., 0] = c_r * x + c_e * e[0]
+    g[..., 1] = c_r * y + c_e * e[1]
+    g[..., 2] = c_r * w + c_e * e[2]
+    return g
+
+
+def gravity_gradient(r_m, spin_axis=None, j2=earth.J2, gm_m3ps2=earth.GM_M3PS2, a_m=earth.A_M):
+    """Analytic gradient ``G = dg/dr`` of :func:`gravity` (module docstring formula).
+
+    Parameters
+    ----------
+    r_m : array_like, shape (..., 3)
+        Geocentric position in launch-inertial axes, m.
+    spin_axis, j2, gm_m3ps2, a_m
+        As in :func:`gravity`.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+        ``G[..., i, j] = d g_i / d r_j``, 1/s^2; symmetric, trace zero.
+    """
+    r = _check_r(r_m)
+    e = _axis(spin_axis)
+    rr = np.einsum("...i,...i->...", r, r)
+    z = r @ e
+    inv_r2 = 1.0 / rr
+    inv_r3 = inv_r2 / np.sqrt(rr)
+    inv_r5 = inv_r3 * inv_r2
+    inv_r7 = inv_r5 * inv_r2
+    k = 1.5 * j2 * gm_m3ps2 * a_m * a_m
+    eye = np.eye(3)
+    rrT = r[..., :, None] * r[..., None, :]
+    reT = r[..., :, None] * e[None, :]
+    s = lambda a: np.asarray(a)[..., None, None]  # noqa: E731  (scalar field -> matrix)
+    central = -gm_m3ps2 * (s(inv_r3) * eye - 3.0 * s(inv_r5) * rrT)
+    zonal = (s(inv_r5 - 5.0 * z * z * inv_r7) * eye
+             + s(35.0 * z * z * inv_r7 * inv_r2 - 5.0 * inv_r7) * rrT
+             - s(10.0 * z * inv_r7) * (reT + np.swapaxes(reT, -1, -2))
+             + s(2.0 * inv_r5) * np.outer(e, e))
+    return central - k * zonal

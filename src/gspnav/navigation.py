@@ -1,0 +1,86 @@
+"""The listing's navigation integrator (Appendix Г, block Г.3, the ``else`` branch).
+
+.. code-block:: matlab
+
+    Wp(n,:) = [t(n), Wp(n-1,2:end) + 0.5*(dDWp(n-1,:) + dDWp(n,:))*dt];      % apparent velocity
+    Vp(n,:) = Vp(n-1,:) + (Wp(n,2:4) - Wp(n-1,2:4)) + gp(n-1,:)*dt;
+    Rp(n,:) = Rp(n-1,:) + 0.5*(Vp(n,:) + Vp(n-1,:))*dt;
+    gp(n,:) = grav311(Rp(n,:), C2);
+
+i.e. with the apparent-velocity increment ``dW_n = (wdot_{n-1} + wdot_n) dt / 2`` (trapezoid),
+
+    V_n = V_{n-1} + dW_n + g(R_{n-1}) dt,    R_n = R_{n-1} + (V_n + V_{n-1}) dt / 2.
+
+Gravity enters to first order (Euler, at the previous point), the apparent velocity and the
+position by the trapezoidal rule.  The scheme is the on-board algorithm, not an accurate ODE
+solver: it differs from the continuous trajectory by its own truncation error (see
+:func:`gspnav.trajectory.generate`), which cancels in the listing's ETM − TMS differences
+because both are produced by this same integrator.
+"""
+
+import numpy as np
+
+from gspnav import earth, gravity as _gravity
+
+
+def integrate(flight, wdot, r0=None, v0=None):
+    """Integrate apparent acceleration into geocentric position and inertial velocity.
+
+    Parameters
+    ----------
+    flight : gspnav.trajectory.Flight
+        Supplies the time step ``flight.dt`` (s), the number of samples ``N`` and the site
+        (whose spin axis enters gravity), and the default initial state ``flight.r[0]``,
+        ``flight.v[0]``.
+    wdot : array_like, shape (..., N, 3)
+        Apparent acceleration (specific force) in launch-inertial axes on the grid
+        ``flight.t``, m/s^2.  Leading axes are a batch (e.g. a set of instrument-error
+        realisations) and are integrated independently, vectorized.
+    r0 : array_like, shape (..., 3), optional
+        Initial geocentric position, m; broadcast against the batch shape.  Default
+        ``flight.r[0]``.
+    v0 : array_like, shape (..., 3), optional
+        Initial inertial velocity, m/s (listing ``Vp(1,:)``, includes ``dV0``).  Default
+        ``flight.v[0]``.
+
+    Returns
+    -------
+    r : ndarray, shape (..., N, 3)
+        Geocentric position in launch axes, m (listing ``Rp``).
+    v : ndarray, shape (..., N, 3)
+        Inertial velocity in launch axes, m/s (listing ``Vp``).
+
+    Raises
+    ------
+    ValueError
+        If ``wdot`` does not have shape (..., N, 3) or contains non-finite values, or if
+        ``r0``/``v0`` do not broadcast to (..., 3).
+    """
+    n = len(flight.t)
+    w = np.asarray(wdot, dtype=float)
+    if w.ndim < 2 or w.shape[-2:] != (n, 3):
+        raise ValueError(f"wdot must have shape (..., {n}, 3) for this flight, got {w.shape}")
+    if not np.all(np.isfinite(w)):
+        raise ValueError("wdot contains non-finite values (NaN or inf)")
+    batch = w.shape[:-2]
+    try:
+        r_init = np.broadcast_to(np.asarray(flight.r[0] if r0 is None else r0, float), batch + (3,))
+        v_init = np.broadcast_to(np.asarray(flight.v[0] if v0 is None else v0, float), batch + (3,))
+    except ValueError as exc:
+        raise ValueError(f"r0 and v0 must broadcast to shape {batch + (3,)}: {exc}") from None
+    dt = float(flight.dt)
+    e = earth.spin_axis(flight.site)
+    half_dt = 0.5 * dt
+    # Move time to the front so that each step works on contiguous (batch..., 3) slices.
+    wt = np.moveaxis(w, -2, 0)
+    r = np.empty((n,) + batch + (3,))
+    v = np.empty((n,) + batch + (3,))
+    r[0] = r_init
+    v[0] = v_init
+    g_prev = _gravity.gravity(r[0], spin_axis=e)
+    for k in range(1, n):
+        dw = (wt[k - 1] + wt[k]) * half_dt
+        v[k] = v[k - 1] + dw + g_prev * dt
+        r[k] = r[k - 1] + (v[k] + v[k - 1]) * half_dt
+        g_prev = _gravity.gravity(r[k], spin_axis=e)
+    return np.moveaxis(r, 0, -2), np.moveaxis(v, 0, -2)
