@@ -1,0 +1,342 @@
+"""Influence functions H = ∂(on-board r, v)/∂p of the 30 errors along a flight.
+
+Built from the code that :mod:`gspnav.derive` emitted from :mod:`gspnav.derivation`:
+
+1. drift-angle integrals ∫1, ∫Ẇ, ∫ẆxẆy, ∫ẆyẆz (:func:`drift_angle_integrals`), with the
+   timing of the injection (``"listing"``: ``Σ_{k≤n} f_k Δt`` as the listing's
+   ``Al_t(n) = Al_t(n-1)·Al_tn(n)``; ``"trapezoid"``: cumulative trapezoid, θ(0) = 0);
+2. the acceleration Jacobian ∂ẇ/∂p (N, 3, 30)
+   (:func:`gspnav.generated.influence_integrands.acceleration_jacobian`);
+3. its increments by the trapezoid, δΔW_n = (J_{n-1} + J_n) Δt/2 (the on-board apparent
+   velocity, listing ``Wp``);
+4. the exact linearization of the on-board navigation step (listing Г.3, thesis (2.3.1)):
+   (δR_n, δV_n) = M_n (δR_{n-1}, δV_{n-1}) + [Δt/2 E; E] δΔW_n, with
+   M_n = [[E + Δt²G/2, ΔtE], [ΔtG, E]] and G = ∂g/∂r (J2) at the reference R_{n-1}
+   (:func:`gspnav.generated.navigation_step.step_jacobian`,
+   :func:`gspnav.generated.gravity_gradient.gravity_gradient`); δR_0 = 0, δV_0 = dv0.
+
+The recursion of step 4 is sequential in time; it is solved by a two-pass blocked scan
+(blocks of ≈√N steps processed together, vectorized over blocks and over the 30 columns),
+exact to rounding.
+
+Sign convention: H is the derivative of the on-board (telemetry) solution; the listing's
+measurement ``dRV = RV − RVp`` (reference − telemetry) is ≈ −H p.
+
+Also here: the listing's running integrals and closed forms (Г.1), and the thesis's
+constant-G0, first-order-Φ approximation (§2.3) for comparison.
+"""
+
+import numpy as np
+
+from gspnav import earth
+from gspnav.errors import INDEX, N_PARAMETERS
+from gspnav.generated import gravity_gradient as _gg
+from gspnav.generated import influence_integrands as _ii
+from gspnav.generated import navigation_step as _ns
+
+TIMINGS = ("listing", "trapezoid")
+ROWS = ("r_x", "r_y", "r_z", "v_x", "v_y", "v_z")
+_DV0 = [INDEX["dv0_x"], INDEX["dv0_y"], INDEX["dv0_z"]]
+
+
+def _check_timing(timing):
+    if timing not in TIMINGS:
+        raise ValueError(f"timing: must be one of {TIMINGS}, got {timing!r}")
+
+
+def cumtrapz(f, dt, axis=0):
+    """Cumulative trapezoid from 0 along ``axis`` (first value 0), the listing's running integral.
+
+    ``F_n = F_{n-1} + (f_{n-1} + f_n) dt/2`` (listing Г.1 ``S(i,:)=S(i-1,:)+0.5*(...)*dt``).
+    """
+    f = np.moveaxis(np.asarray(f, dtype=float), axis, 0)
+    out = np.empty_like(f)
+    out[0] = 0.0
+    np.cumsum((f[1:] + f[:-1]) * (0.5 * dt), axis=0, out=out[1:])
+    return np.moveaxis(out, 0, axis)
+
+
+def _flight_arrays(flight):
+    t = np.asarray(flight.t, dtype=float)
+    wdot = np.asarray(flight.wdot, dtype=float)
+    dt = float(flight.dt)
+    if t.ndim != 1 or wdot.shape != (t.size, 3) or t.size < 2:
+        raise ValueError(f"flight: need t (N,) and wdot (N, 3) with N >= 2, got {t.shape}, {wdot.shape}")
+    return t, wdot, dt
+
+
+def drift_angle_integrals(flight, timing="listing"):
+    """The running integrals that make the drift angles: ∫1, ∫Ẇ, ∫ẆxẆy, ∫ẆyẆz.
+
+    Parameters
+    ----------
+    flight : gspnav.trajectory.Flight
+    timing : {"listing", "trapezoid"}
+        ``"listing"``: ``Σ_{k=0..n} f(t_k) Δt`` (the listing's product includes the sample's
+        own increment and starts at t_0, see :mod:`gspnav.injection`); ``"trapezoid"``:
+        cumulative trapezoid from 0.
+
+    Returns
+    -------
+    int_1 : (N,), int_wdot : (N, 3), int_wdot_xy : (N,), int_wdot_yz : (N,)
+    """
+    _check_timing(timing)
+    _, wdot, dt = _flight_arrays(flight)
+    f = np.empty((wdot.shape[0], 6))
+    f[:, 0] = 1.0
+    f[:, 1:4] = wdot
+    f[:, 4] = wdot[:, 0] * wdot[:, 1]
+    f[:, 5] = wdot[:, 1] * wdot[:, 2]
+    if timing == "listing":
+        F = np.cumsum(f * dt, axis=0)
+    else:
+        F = cumtrapz(f, dt)
+    return F[:, 0], F[:, 1:4], F[:, 4], F[:, 5]
+
+
+def acceleration_jacobian(flight, timing="listing"):
+    """∂ẇ_TM/∂p along the flight, (N, 3, 30) (thesis §2.1 M matrices, per SI unit)."""
+    _, wdot, _ = _flight_arrays(flight)
+    return _ii.acceleration_jacobian(wdot, *drift_angle_integrals(flight, timing))
+
+
+def apparent_velocity_jacobian(flight, timing="listing"):
+    """∂W_TM/∂p, (N, 3, 30): the trapezoid of :func:`acceleration_jacobian` (listing ``Wp``).
+
+    The dv0 columns are zero here (dv0 is not an apparent-velocity error).
+    """
+    _, _, dt = _flight_arrays(flight)
+    return cumtrapz(acceleration_jacobian(flight, timing), dt)
+
+
+def gravity_gradient_along(flight, r_m=None):
+    """J2 gravity gradient (N, 3, 3) at the flight's positions (generated code, PZ-90 constants)."""
+    r = np.asarray(flight.r if r_m is None else r_m, dtype=float)
+    return _gg.gravity_gradient(r, earth.GM_M3PS2, earth.J2, earth.A_M, earth.spin_axis(flight.site))
+
+
+def _block_scan(M, u, x0, hdt, block=None):
+    """Solve x_n = M_n x_{n-1} + [hdt·u_n; u_n], n = 1..N-1, x_0 given.
+
+    M : (N-1, 6, 6), u : (N-1, 3, K), x0 : (6, K).  Returns x : (N, 6, K).
+    Two passes over blocks of ``block`` (≈√N) steps, vectorized over blocks and columns:
+    pass 1 finds each block's transition matrix and zero-start response, a short
+    sequential loop over the blocks gives the block start states, pass 2 recomputes the
+    responses from those starts.  Exact to rounding (no approximation of the recursion).
+    """
+    n1, K = M.shape[0], u.shape[-1]
+    L = block or max(1, int(round(np.sqrt(n1))))
+    B = -(-n1 // L)
+    # padded flat arrays; index n = b*L + k (views [b, k] into them, no reordering copies)
+    Mp = np.empty((B * L, 6, 6))
+    Mp[:n1] = M
+    Mp[n1:] = np.eye(6)
+    Mb = Mp.reshape(B, L, 6, 6)
+    cp = np.empty((B * L, 6, K))
+    np.multiply(u, hdt, out=cp[:n1, :3])
+    cp[:n1, 3:] = u
+    cp[n1:] = 0.0
+    cb = cp.reshape(B, L, 6, K)
+    # pass 1: block transition Φ_b and zero-start response y_b
+    Phi = np.broadcast_to(np.eye(6), (B, 6, 6)).copy()
+    y = np.zeros((B, 6, K))
+    yn = np.empty_like(y)
+    for k in range(L):
+        Phi = Mb[:, k] @ Phi
+        np.matmul(Mb[:, k], y, out=yn)
+        yn += cb[:, k]
+        y, yn = yn, y
+    starts = np.empty((B, 6, K))
+    x = x0
+    for b in range(B):
+        starts[b] = x
+        x = Phi[b] @ x + y[b]
+    # pass 2: the true responses from the block starts, written in place into the result
+    res = np.empty((1 + B * L, 6, K))
+    res[0] = x0
+    rb = res[1:].reshape(B, L, 6, K)
+    x = starts
+    for k in range(L):
+        xk = rb[:, k]
+        np.matmul(Mb[:, k], x, out=xk)
+        xk += cb[:, k]
+        x = xk
+    return res[:n1 + 1]
+
+
+def propagate(flight, dW, x0=None, gravity=True, r_m=None, du=None):
+    """Propagate apparent-velocity errors through the linearized on-board navigation.
+
+    Parameters
+    ----------
+    flight : gspnav.trajectory.Flight
+    dW : (N, 3, K) apparent-velocity error (∂W/∂p per column), m/s per unit; may be
+        ``None`` if ``du`` is given
+    x0 : (6, K), optional
+        Initial (δR_0, δV_0); default zero.
+    gravity : bool
+        ``False`` drops the gradient (G = 0): then δV = δV_0 + δW and δR = its trapezoid.
+    r_m : (N, 3), optional
+        Positions where G is evaluated (default ``flight.r``, the error-free on-board solution).
+    du : (N-1, 3, K), optional
+        The increments δΔW_n directly (saves a cumulative sum and a difference).
+
+    Returns
+    -------
+    (N, 6, K) rows (δr_x, δr_y, δr_z, δv_x, δv_y, δv_z)
+    """
+    _, _, dt = _flight_arrays(flight)
+    if du is None:
+        dW = np.asarray(dW, dtype=float)
+        du = np.diff(dW, axis=0)                                    # δΔW_n, n = 1..N-1
+    n, K = du.shape[0] + 1, du.shape[-1]
+    x0 = np.zeros((6, K)) if x0 is None else np.asarray(x0, dtype=float)
+    if not gravity:
+        out = np.empty((n, 6, K))
+        out[:, 3:] = x0[3:] + np.concatenate([np.zeros((1, 3, K)), np.cumsum(du, axis=0)])
+        out[:, :3] = x0[:3] + cumtrapz(out[:, 3:], dt)
+        return out
+    G = gravity_gradient_along(flight, r_m)[:-1]                    # at R_{n-1}
+    M = _ns.step_jacobian(np.full(n - 1, dt), G)
+    return _block_scan(M, du, x0, 0.5 * dt)
+
+
+def influence_functions(flight, timing="listing", gravity=True):
+    """H = ∂[r_x, r_y, r_z, v_x, v_y, v_z]_TM/∂p along the flight, SI per SI unit.
+
+    Parameters
+    ----------
+    flight : gspnav.trajectory.Flight
+        ``t`` (N,), ``wdot`` (N, 3), ``r`` (N, 3) (reference = error-free on-board solution),
+        ``dt``, ``site``.
+    timing : {"listing", "trapezoid"}
+        Drift-angle timing, as in :func:`gspnav.injection.simulate_telemetry` (whose
+        default, ``"listing"``, it matches).
+    gravity : bool
+        Include the gravity-gradient feedback δv̇ = δẇ + G δr (default); ``False`` gives the
+        listing's gravity-free ``DR_*``/``DW_*`` (+ dv0).
+
+    Returns
+    -------
+    H : ndarray, shape (N, 6, 30)
+        Columns in :data:`gspnav.errors.PARAMETER_NAMES` order; rows :data:`ROWS`.
+        The listing's measurement is ``z = reference − telemetry ≈ −H p``.
+    """
+    _, _, dt = _flight_arrays(flight)
+    J = acceleration_jacobian(flight, timing)
+    du = J[1:] + J[:-1]
+    du *= 0.5 * dt                                                  # δΔW_n, trapezoid (listing Wp)
+    x0 = np.zeros((6, N_PARAMETERS))
+    x0[3 + np.arange(3), _DV0] = 1.0                                # δV_0 = dv0
+    return propagate(flight, None, x0=x0, gravity=gravity, du=du)
+
+
+# ------------------------------------------------------------------ the listing's closed forms
+def running_integrals(flight):
+    """The listing's running integrals (Г.1), cumulative trapezoid from the flight's Ẇ.
+
+    Returns
+    -------
+    dict of ndarrays: ``W`` (N, 3), ``S``, ``S1`` (N, 3), ``B1`` (N, 3), ``B2`` (N, 2),
+    ``B3`` (N, 5), ``L1`` (N, 3), ``L2`` (N, 3), ``L3`` (N, 3), ``L11`` (N, 5)
+    (definitions in :data:`gspnav.derivation.RUNNING_INTEGRALS`).
+    """
+    _, wd, dt = _flight_arrays(flight)
+    W = cumtrapz(wd, dt)
+    S = cumtrapz(W, dt)
+    S1 = cumtrapz(S, dt)
+    B1 = cumtrapz(np.stack([W[:, 1] * wd[:, 2], W[:, 0] * wd[:, 2], W[:, 0] * wd[:, 1]], axis=1), dt)
+    B2 = cumtrapz(np.stack([wd[:, 0] * wd[:, 1], wd[:, 1] * wd[:, 2]], axis=1), dt)
+    B3 = cumtrapz(np.stack([wd[:, 0] * B2[:, 0], wd[:, 1] * B2[:, 0], wd[:, 2] * B2[:, 0],
+                            wd[:, 0] * B2[:, 1], wd[:, 1] * B2[:, 1]], axis=1), dt)
+    L1 = cumtrapz(B1, dt)
+    L2 = cumtrapz(np.stack([W[:, 0] * W[:, 2], W[:, 1] * W[:, 2], W[:, 0] * W[:, 1]], axis=1), dt)
+    L3 = cumtrapz(W ** 2, dt)
+    L11 = cumtrapz(B3, dt)
+    return dict(W=W, S=S, S1=S1, B1=B1, B2=B2, B3=B3, L1=L1, L2=L2, L3=L3, L11=L11)
+
+
+def listing_closed_forms(flight):
+    """The listing's gravity-free influence functions: (``DW`` (N, 3, 30), ``DR`` (N, 3, 30)), per SI unit."""
+    t, _, _ = _flight_arrays(flight)
+    I = running_integrals(flight)
+    dw = _ii.velocity_closed_form(t, I["W"], I["S"], I["B1"], I["B3"])
+    dr = _ii.position_closed_form(t, I["S"], I["S1"], I["L1"], I["L2"], I["L3"], I["L11"])
+    return dw, dr
+
+
+# ------------------------------------------------------------------ thesis §2.3 G0 approximation
+def thesis_g0(kind="thesis", flight=None):
+    """Constant gradient G0 (3, 3) of thesis §2.3.
+
+    kind : ``"thesis"`` λ·diag(−1, 2, −1), λ = μ/a³ (= 1.536e-6 1/s², the text's 1.54e-6;
+    (2.3.3) as derived - the printed third row (2, 2, −1) is a misprint, §4 item 41);
+    ``"printed"`` λ·[[−1,0,0],[0,2,0],[2,2,−1]] as printed; ``"launch"``: the full J2 G at
+    the flight's launch point (needs ``flight``).
+    """
+    lam = earth.GM_M3PS2 / earth.A_M ** 3
+    if kind == "thesis":
+        return lam * np.diag([-1.0, 2.0, -1.0])
+    if kind == "printed":
+        return lam * np.array([[-1.0, 0, 0], [0, 2.0, 0], [2.0, 2.0, -1.0]])
+    if kind == "launch":
+        if flight is None:
+            raise ValueError("flight: required for kind='launch'")
+        return gravity_gradient_along(flight)[0]
+    raise ValueError(f"kind: must be 'thesis', 'printed' or 'launch', got {kind!r}")
+
+
+def influence_functions_g0(flight, g0="thesis", timing="listing"):
+    """H by the thesis's first-order-Φ formulas with constant G0, (N, 6, 30).
+
+    Thesis (2.3.8)-(2.3.12): δV = ∫M + G0 ∭M, δR = ∬M + G0 ∫∫∫∫M (repeated cumulative
+    trapezoids of the acceleration Jacobian M), and for the initial velocity (2.3.7)
+    V_V0 = E + ½t²G0, r_V0 = Et + ⅙t³G0.
+
+    Parameters
+    ----------
+    g0 : str or (3, 3) array
+        See :func:`thesis_g0`, or an explicit matrix.
+    """
+    t, _, dt = _flight_arrays(flight)
+    G0 = thesis_g0(g0, flight) if isinstance(g0, str) else np.asarray(g0, dtype=float)
+    M = acceleration_jacobian(flight, timing)
+    I1 = cumtrapz(M, dt)
+    I2 = cumtrapz(I1, dt)
+    I3 = cumtrapz(I2, dt)
+    I4 = cumtrapz(I3, dt)
+    for k, j in enumerate(_DV0):                                     # impulse at t = 0
+        I1[:, k, j] += 1.0
+        I2[:, k, j] += t
+        I3[:, k, j] += t ** 2 / 2
+        I4[:, k, j] += t ** 3 / 6
+    H = np.empty((t.size, 6, N_PARAMETERS))
+    H[:, :3] = I2 + np.einsum("ij,njk->nik", G0, I4)
+    H[:, 3:] = I1 + np.einsum("ij,njk->nik", G0, I3)
+    return H
+
+
+def relative_difference(H_approx, H_ref, t_s=None, t_max_s=None):
+    """Per-column error of an approximation, relative to the column's maximum magnitude.
+
+    Parameters
+    ----------
+    H_approx, H_ref : (N, 6, 30)
+    t_s : (N,), optional, with ``t_max_s``: only samples with t ≤ t_max_s.
+
+    Returns
+    -------
+    dict: ``position`` (30,) = max_t |ΔH_r| / max_t |H_r| (max over the 3 position rows),
+    ``velocity`` (30,) likewise, ``position_abs`` (30,) m per unit, ``velocity_abs`` (30,).
+    """
+    A, R = np.asarray(H_approx), np.asarray(H_ref)
+    if t_s is not None and t_max_s is not None:
+        keep = np.asarray(t_s) <= t_max_s
+        A, R = A[keep], R[keep]
+    out = {}
+    for name, sl in (("position", slice(0, 3)), ("velocity", slice(3, 6))):
+        d = np.abs(A[:, sl] - R[:, sl]).max(axis=(0, 1))
+        ref = np.abs(R[:, sl]).max(axis=(0, 1))
+        out[name] = np.divide(d, ref, out=np.zeros_like(d), where=ref > 0)
+        out[name + "_abs"] = d
+    return out
