@@ -1,0 +1,634 @@
+"""Error injection: the on-board (telemetry, "TMS") navigation solution for given instrument errors.
+
+This is the listing's *nonlinear* truth model (Appendix Г, block Г.3, "Формирование кажущейся
+скорости с добавлением ИО и решение НЗ"), not the sum of influence functions::
+
+    dDWp_(n,:) = dDW(n,2:4) .* (1+dro') + dtau';                       % scale factor, bias
+    om_x(n) = dOMro(1)*dDWp_(n,1)*dt + dOMeps(1)*dDWp_(n,3)*dt + dOMh(1)*dDWp_(n,2)*dt
+              + dOMnu(1)*dDWp_(n,1)*dDWp_(n,2)*dt + dOMtau(1)*dt;
+    om_y(n) = dOMro(2)*dDWp_(n,2)*dt + dOMeps(2)*dDWp_(n,3)*dt + dOMh(2)*dDWp_(n,1)*dt
+              + dOMnu(2)*dDWp_(n,1)*dDWp_(n,2)*dt + dOMtau(2)*dt;
+    om_z(n) = dOMro(3)*dDWp_(n,3)*dt + dOMeps(3)*dDWp_(n,1)*dt + dOMh(3)*dDWp_(n,2)*dt
+              + dOMnu(3)*dDWp_(n,2)*dDWp_(n,3)*dt + dOMtau(3)*dt;
+    Al_tn(:,:,n) = [1 -om_z om_y; om_z 1 -om_x; -om_y om_x 1];          % I + [om]x
+    Al_t(:,:,n)  = Al_t(:,:,n-1) * Al_tn(:,:,n);     Al_t(:,:,1) = Al0 * Al_tn(:,:,1);
+    dDWp(n,:)    = Al_t(:,:,n) * Del * dDWp_(n,:)';
+    Al0 = [1 -dABG(1) dABG(3); dABG(1) 1 -dABG(2); -dABG(3) dABG(2) 1];  % I + [theta0]x
+    Del = [1 0 dD(1); dD(2) 1 dD(3); 0 0 1];
+    Vp(1,:) = ... + dV0;                                                  % initial velocity
+
+followed by the trapezoid for the apparent velocity and the navigation integrator
+(:func:`gspnav.navigation.integrate`, the same as for the reference).
+
+Conventions
+-----------
+* Parameters in SI, in :data:`gspnav.errors.PARAMETER_NAMES` order; a value is *actual minus
+  nominal* (what the on-board algorithm ignores): it is *added* to the instrument output.
+* ``Al0 = I + [θ0]×`` with ``θ0 = (β0, γ0, α0)``: α0 is the initial platform angle about the
+  launch z axis, β0 about x, γ0 about y (read off the listing's ``Al0``; the drift increments
+  ``om`` are about x, y, z in the same way).
+* The platform matrix maps the ideal (launch-axes) apparent acceleration to the one the
+  platform-mounted accelerometers measure and the computer integrates as if it were in launch
+  axes.
+
+The listing's one-sample timing
+-------------------------------
+``om(n)`` is computed from the sample at ``t_n`` and applied at the same ``n``, and the
+product starts with ``Al_tn(1)`` at ``t_1 = 0``.  Hence (0-based index ``i``, ``t_i = i dt``)
+the drift angle used at ``t_i`` is ``Σ_{k=0..i} ω(t_k) dt`` — a right-endpoint rectangle rule
+plus the extra term ``ω(t_0) dt``: the platform is already drifted by one cycle at lift-off
+and the angle leads the true ``∫_0^{t_i} ω dt`` by ``≈ dt (ω(t_0) + ω(t_i))/2``.  For a
+constant drift that is a constant angle ``ω dt`` (0.0033″ for ω_τ = 0.055″/s): negligible
+against α0, β0, γ0, and a relative error ``dt/t`` of the drift angle itself.  ``timing =
+"trapezoid"`` replaces the increments by ``(ω(t_{k-1}) + ω(t_k)) dt / 2`` for ``k ≥ 1`` and
+``0`` at ``k = 0``, i.e. the trapezoidal drift angle ``θ(t_0) = 0``.
+
+Exact evaluation of the ordered product
+---------------------------------------
+The listing multiplies ~9000 near-identity matrices sequentially.  Writing ``I + D_k`` for the
+factors, the ordered product expands exactly (Peano–Baker / Dyson series of the discrete
+product) as
+
+    Π_{k=0..i} (I + D_k) = I + S1_i + S2_i + S3_i + …,
+    S1_i = Σ_{k≤i} D_k,      S{j}_i = Σ_{k≤i} S{j−1}_{k−1} D_k,
+
+each term being a cumulative sum over time of a product of the previous term (one sample
+back) with the increment: a vectorized ``cumsum`` over the time axis for the whole batch.  The
+series terminates exactly at order N and is bounded by ``a^j/j!`` with ``a = Σ‖D_k‖``; it is
+summed until that bound falls below 1e-17 (five terms for all 30 errors at 3σ, ``a ≈ 1e-3``),
+so it equals the sequential product to rounding — and is in fact more accurate than the
+sequential product, whose rounding grows like ``N·eps`` (about 1e-13 in the matrix entries).
+``model="listing"`` uses ``D_k = [om_k]×`` and ``Al0 = I + [θ0]×`` exactly as printed (not
+orthogonal: ``det(I + [om]×) = 1 + |om|²``, and ``Al0`` stretches vectors by
+``sqrt(1 + |θ0|²)`` to first order in the orthogonal part).  ``model="exact"`` uses the proper
+rotations ``I + D_k = exp([om_k]×)`` (Rodrigues) and ``Al0 = exp([θ0]×)``; the result is
+orthonormal to rounding.  ``Del`` (axis non-orthogonality) is not a rotation in either model.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import weakref
+
+from gspnav import earth
+from gspnav import errors as _errors
+from gspnav import gravity as _gravity
+from gspnav import navigation
+
+__all__ = [
+    "MODELS",
+    "TIMINGS",
+    "INTEGRATORS",
+    "simulate_telemetry",
+    "measured_wdot",
+    "propagate_deviation",
+    "reference_residuals",
+    "platform_matrix",
+    "drift_increments",
+    "ordered_product",
+    "ordered_product_sequential",
+    "skew",
+    "rotation_exp",
+]
+
+#: Platform-rotation models: the listing's small-angle matrices, or proper rotations.
+MODELS = ("listing", "exact")
+#: Drift-angle timing: the listing's (om from sample n applied at n), or the trapezoid.
+TIMINGS = ("listing", "trapezoid")
+#: Solvers of the navigation recursion: ``gspnav.navigation.integrate`` step by step, or the
+#: vectorized fixed-point solution of the same discrete equations for the deviation.
+INTEGRATORS = ("sequential", "fixed_point")
+#: Convergence of the fixed-point iteration: max change of the position deviation, m.
+FIXED_POINT_TOL_M = 1e-10
+_MAX_FIXED_POINT_ITER = 60
+
+#: Series terms are summed until their bound a^j/j! falls below this (relative to I).
+SERIES_TOL = 1e-17
+_MAX_ORDER = 60
+
+_I = _errors.INDEX
+_SL = {g: slice(_I[f"{g}_x"], _I[f"{g}_x"] + 3) for g in
+       ("omega_eps", "omega_h", "omega_nu", "omega_rho", "omega_tau", "rho", "tau", "dv0")}
+
+
+# --------------------------------------------------------------------------- small helpers
+def skew(w):
+    """Cross-product matrix ``[w]×`` (so that ``[w]× u = w × u``).
+
+    Parameters
+    ----------
+    w : array_like, shape (..., 3)
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+        ``[[0, −w_z, w_y], [w_z, 0, −w_x], [−w_y, w_x, 0]]`` (listing ``Al_tn − I``).
+    """
+    w = np.asarray(w, dtype=float)
+    out = np.zeros(w.shape[:-1] + (3, 3))
+    out[..., 0, 1], out[..., 0, 2] = -w[..., 2], w[..., 1]
+    out[..., 1, 0], out[..., 1, 2] = w[..., 2], -w[..., 0]
+    out[..., 2, 0], out[..., 2, 1] = -w[..., 1], w[..., 0]
+    return out
+
+
+def _exp_coefficients(phi2):
+    """``sin φ/φ`` and ``(1 − cos φ)/φ²`` from ``φ²``, accurate for tiny φ."""
+    phi = np.sqrt(phi2)
+    small = phi2 < 1e-6
+    with np.errstate(invalid="ignore", divide="ignore"):
+        a = np.where(small, 1.0 - phi2 / 6.0 + phi2 * phi2 / 120.0, np.sin(phi) / np.where(small, 1.0, phi))
+        b = np.where(small, 0.5 - phi2 / 24.0 + phi2 * phi2 / 720.0,
+                     (1.0 - np.cos(phi)) / np.where(small, 1.0, phi2))
+    return a, b
+
+
+def rotation_exp(w, minus_identity=False):
+    """Rotation matrix ``exp([w]×)`` by Rodrigues' formula (orthonormal).
+
+    Parameters
+    ----------
+    w : array_like, shape (..., 3)
+        Rotation vector, rad.
+    minus_identity : bool
+        Return ``exp([w]×) − I`` (keeps full relative precision for tiny angles).
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+    """
+    w = np.asarray(w, dtype=float)
+    K = skew(w)
+    a, b = _exp_coefficients(np.einsum("...i,...i->...", w, w))
+    D = a[..., None, None] * K + b[..., None, None] * (K @ K)
+    return D if minus_identity else D + np.eye(3)
+
+
+# --------------------------------------------------------------------------- the model
+def _as_error_array(errors):
+    """(30,) or (B, 30) SI array from a mapping or array; ValueError naming ``errors``."""
+    if hasattr(errors, "keys"):
+        return _errors.as_vector(errors, name="errors")
+    try:
+        arr = np.asarray(errors, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"errors: must be a mapping name -> SI value or an array of shape (30,) "
+                         f"or (B, 30); got {type(errors).__name__}") from exc
+    n = _errors.N_PARAMETERS
+    if arr.ndim == 1:
+        return _errors.as_vector(arr, name="errors")
+    if arr.ndim != 2 or arr.shape[1] != n or arr.shape[0] < 1:
+        raise ValueError(f"errors: expected shape ({n},) or (B, {n}) in gspnav.errors.PARAMETER_NAMES "
+                         f"order, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        bad = np.argwhere(~np.isfinite(arr))[:5].tolist()
+        raise ValueError(f"errors: values must be finite; non-finite at [run, parameter] {bad}")
+    return arr
+
+
+def _check_option(name, value, allowed):
+    if value not in allowed:
+        raise ValueError(f"{name} must be one of {allowed}; got {value!r}")
+
+
+def _corrupted_wdot(wdot, p):
+    """Listing ``dDWp_ = dDW .* (1+dro') + dtau'``: (…, N, 3)."""
+    return wdot * (1.0 + p[..., None, _SL["rho"]]) + p[..., None, _SL["tau"]]
+
+
+def drift_increments(wdot_c, p, dt):
+    """Drift-angle increments per cycle, listing ``om_x``, ``om_y``, ``om_z``.
+
+    Parameters
+    ----------
+    wdot_c : array_like, shape (..., N, 3)
+        Scale/bias-corrupted apparent acceleration (listing ``dDWp_``), m/s².
+    p : array_like, shape (..., 30)
+        Parameters (SI); only the five drift groups are used.
+    dt : float
+        Navigation cycle, s.
+
+    Returns
+    -------
+    ndarray, shape (..., N, 3)
+        ``om`` (rad): x: ω_ρx Ẇx + ω_εx Ẇz + ω_hx Ẇy + ω_νx Ẇx Ẇy + ω_τx;
+        y: ω_ρy Ẇy + ω_εy Ẇz + ω_hy Ẇx + ω_νy Ẇx Ẇy + ω_τy;
+        z: ω_ρz Ẇz + ω_εz Ẇx + ω_hz Ẇy + ω_νz Ẇy Ẇz + ω_τz; all times ``dt``.
+    """
+    w = np.asarray(wdot_c, dtype=float)
+    p = np.asarray(p, dtype=float)[..., None, :]                  # (…, 1, 30)
+    wx, wy, wz = w[..., 0], w[..., 1], w[..., 2]
+    e, h, nu, rho, tau = (p[..., _SL[g]] for g in ("omega_eps", "omega_h", "omega_nu", "omega_rho", "omega_tau"))
+    om = np.empty(np.broadcast_shapes(w.shape, p.shape[:-1] + (3,)))
+    wxy = wx * wy
+    om[..., 0] = rho[..., 0] * wx + e[..., 0] * wz + h[..., 0] * wy + nu[..., 0] * wxy + tau[..., 0]
+    om[..., 1] = rho[..., 1] * wy + e[..., 1] * wz + h[..., 1] * wx + nu[..., 1] * wxy + tau[..., 1]
+    om[..., 2] = rho[..., 2] * wz + e[..., 2] * wx + h[..., 2] * wy + nu[..., 2] * (wy * wz) + tau[..., 2]
+    om *= dt
+    return om
+
+
+def _skew_times(M, o, out, tmp):
+    """``out = M [o]×`` in component-first layout: M, out (3, 3, …), o (3, …), tmp (3, …).
+
+    Columns of ``[o]×``: (0, o_z, −o_y), (−o_z, 0, o_x), (o_y, −o_x, 0).  In-place (no
+    temporaries: large fresh arrays cost page faults that dominate the arithmetic).
+    """
+    ox, oy, oz = o[0], o[1], o[2]
+    np.multiply(M[:, 1], oz, out=out[:, 0])
+    np.multiply(M[:, 2], oy, out=tmp)
+    out[:, 0] -= tmp
+    np.multiply(M[:, 2], ox, out=out[:, 1])
+    np.multiply(M[:, 0], oz, out=tmp)
+    out[:, 1] -= tmp
+    np.multiply(M[:, 0], oy, out=out[:, 2])
+    np.multiply(M[:, 1], ox, out=tmp)
+    out[:, 2] -= tmp
+    return out
+
+
+def _skew_cf(o, out=None):
+    """``[o]×`` component-first: o (3, …) -> (3, 3, …)."""
+    if out is None:
+        out = np.empty((3, 3) + o.shape[1:])
+    out[0, 0] = out[1, 1] = out[2, 2] = 0.0
+    out[0, 1], out[0, 2] = -o[2], o[1]
+    out[1, 0], out[1, 2] = o[2], -o[0]
+    out[2, 0], out[2, 1] = -o[1], o[0]
+    return out
+
+
+def _to_cf(x):
+    """(…, N, 3) -> component-first (3, …, N), contiguous."""
+    return np.ascontiguousarray(np.moveaxis(x, -1, 0))
+
+
+def _series(om_cf, model, tol):
+    """Σ_j S_j, component-first (3, 3, …, N): the ordered product minus I.
+
+    ``om_cf`` (3, …, N): rotation increments per sample (already re-timed).  Increments:
+    listing ``D = [om]×``; exact ``D = exp([om]×) − I = a [om]× + b [om]×²``.
+    Works in four preallocated buffers.
+    """
+    om2 = np.einsum("i...,i...->...", om_cf, om_cf)
+    a_bound = float(np.max(np.sum(np.sqrt(om2), axis=-1), initial=0.0))
+    shape = (3, 3) + om_cf.shape[1:]
+    S, prev, inc, total = (np.empty(shape) for _ in range(4))
+    tmp = np.empty(om_cf.shape)
+    if model == "listing":
+        _skew_cf(np.cumsum(om_cf, axis=-1), out=S)                 # S1 = [θ]×, θ = Σ om
+    else:
+        ca, cb = _exp_coefficients(om2)
+        K = _skew_cf(om_cf, out=prev)
+        _skew_times(K, om_cf, inc, tmp)                            # [om]×²
+        inc *= cb
+        K *= ca
+        inc += K                                                   # D = exp([om]×) − I
+        np.cumsum(inc, axis=-1, out=S)                             # S1 = Σ D
+    np.copyto(total, S)
+    bound, j = a_bound, 1
+    while True:
+        bound *= a_bound / (j + 1)                                 # a^(j+1)/(j+1)!
+        if bound < tol:
+            break
+        if j >= _MAX_ORDER:
+            raise ValueError(f"errors: accumulated platform rotation {a_bound:.3g} rad is too large "
+                             "for the product series; use smaller drift errors")
+        prev[..., 0] = 0.0                                         # S_j at k−1
+        prev[..., 1:] = S[..., :-1]
+        _skew_times(prev, om_cf, inc, tmp)                         # S_j,k−1 [om_k]×
+        if model == "exact":                                       # S_j,k−1 (a[om]× + b[om]×²)
+            _skew_times(inc, om_cf, prev, tmp)
+            prev *= cb
+            inc *= ca
+            inc += prev
+        np.cumsum(inc, axis=-1, out=S)                             # S_{j+1}
+        total += S
+        j += 1
+    return total
+
+
+def ordered_product(om, *, model="listing", minus_identity=True, tol=SERIES_TOL):
+    """Inclusive ordered products ``Π_{k=0..i} (I + D_k)`` (left to right) for every ``i``.
+
+    ``I + D_k = I + [om_k]×`` (listing ``Al_tn``) or ``exp([om_k]×)`` (``model="exact"``).
+    Exact series evaluation (module docstring): ``I + S1 + S2 + …`` with
+    ``S1 = cumsum(D)``, ``S{j+1}_i = Σ_{k≤i} S{j}_{k−1} D_k``, summed until the bound
+    ``a^j/j!``, ``a = max over the batch of Σ_k |om_k|`` (≥ Σ‖D_k‖₂), is below ``tol``.
+    Everything is vectorized over time and batch; only the few orders loop.
+
+    Parameters
+    ----------
+    om : array_like, shape (..., N, 3)
+        Rotation increments, rad.  Leading axes are a batch.
+    model : {"listing", "exact"}
+    minus_identity : bool
+        Return the product minus ``I`` (default; keeps the small part exact).
+    tol : float
+        Truncation bound relative to ``I``.
+
+    Returns
+    -------
+    ndarray, shape (..., N, 3, 3)
+    """
+    _check_option("model", model, MODELS)
+    om = np.asarray(om, dtype=float)
+    total = _series(_to_cf(om), model, tol)                       # (3, 3, …, N)
+    out = np.moveaxis(total, (0, 1), (-2, -1))
+    if not minus_identity:
+        out = out + np.eye(3)
+    return out
+
+
+def ordered_product_sequential(om, *, model="listing"):
+    """Reference implementation: the listing's sequential ``Al_t(n) = Al_t(n-1)*Al_tn(n)``.
+
+    Parameters
+    ----------
+    om : array_like, shape (..., N, 3)
+    model : {"listing", "exact"}
+
+    Returns
+    -------
+    ndarray, shape (..., N, 3, 3)
+        ``Π_{k=0..i} (I + D_k)`` (including ``I``), one 3×3 matrix product per step.
+    """
+    _check_option("model", model, MODELS)
+    om = np.asarray(om, dtype=float)
+    F = np.eye(3) + (skew(om) if model == "listing" else rotation_exp(om, minus_identity=True))
+    out = np.empty_like(F)
+    acc = np.broadcast_to(np.eye(3), F.shape[:-3] + (3, 3)).copy()
+    for i in range(F.shape[-3]):
+        acc = acc @ F[..., i, :, :]
+        out[..., i, :, :] = acc
+    return out
+
+
+def _retime(om, timing):
+    """Listing timing (unchanged) or trapezoidal increments (zero at t0)."""
+    if timing == "trapezoid":
+        om_t = np.zeros_like(om)
+        om_t[..., 1:, :] = 0.5 * (om[..., 1:, :] + om[..., :-1, :])
+        return om_t
+    return om
+
+
+def _al0(p, model):
+    theta0 = p[..., [_I["beta0"], _I["gamma0"], _I["alpha0"]]]     # about x, y, z
+    if model == "listing":
+        return np.eye(3) + skew(theta0)                            # listing Al0
+    return rotation_exp(theta0)
+
+
+def _del(p):
+    Del = np.broadcast_to(np.eye(3), p.shape[:-1] + (3, 3)).copy()
+    Del[..., 0, 2] = p[..., _I["delta1"]]
+    Del[..., 1, 0] = p[..., _I["delta2"]]
+    Del[..., 1, 2] = p[..., _I["delta3"]]
+    return Del                                                     # listing Del
+
+
+def platform_matrix(flight, errors, *, model="listing", timing="listing"):
+    """The platform matrix ``Al_t(t)`` of the listing for every sample.
+
+    Parameters
+    ----------
+    flight : gspnav.trajectory.Flight
+    errors : mapping or array_like, shape (30,) or (B, 30)
+        SI values (mapping: missing names are 0).
+    model : {"listing", "exact"}
+    timing : {"listing", "trapezoid"}
+
+    Returns
+    -------
+    ndarray, shape ([B,] N, 3, 3)
+        ``Al0 · Π_{k≤i} Al_tn(k)``.
+    """
+    _check_option("model", model, MODELS)
+    _check_option("timing", timing, TIMINGS)
+    p = _as_error_array(errors)
+    wc = _corrupted_wdot(np.asarray(flight.wdot, dtype=float), p)
+    om = _retime(drift_increments(wc, p, float(flight.dt)), timing)
+    Pm = ordered_product(om, model=model, minus_identity=False)
+    return _al0(p, model)[..., None, :, :] @ Pm
+
+
+def measured_wdot(flight, errors, *, model="listing", timing="listing"):
+    """Apparent acceleration as measured and used on board, listing ``dDWp``.
+
+    ``Al_t(t) · Del · (Ẇ ⊙ (1+ρ) + τ)``.
+
+    Parameters
+    ----------
+    flight : gspnav.trajectory.Flight
+        ``flight.wdot`` (N, 3) is the true apparent acceleration (listing ``dDW``).
+    errors : mapping or array_like, shape (30,) or (B, 30)
+    model : {"listing", "exact"}
+    timing : {"listing", "trapezoid"}
+
+    Returns
+    -------
+    ndarray, shape ([B,] N, 3)
+        m/s², launch axes as assumed by the on-board algorithm.
+    """
+    _check_option("model", model, MODELS)
+    _check_option("timing", timing, TIMINGS)
+    p = _as_error_array(errors)
+    wdot = np.asarray(flight.wdot, dtype=float)
+    wc = _corrupted_wdot(wdot, p)                                  # dDWp_
+    u = wc @ np.swapaxes(_del(p), -1, -2)                          # Del * dDWp_
+    om = _retime(drift_increments(wc, p, float(flight.dt)), timing)  # om_x, om_y, om_z
+    total = _series(_to_cf(om), model, SERIES_TOL)                 # Π Al_tn − I, (3, 3, …, N)
+    uc = _to_cf(u)                                                 # (3, …, N)
+    v = uc.copy()                                                  # Π Al_tn · u = u + total u
+    for j in range(3):
+        total[:, j] *= uc[j]
+        v += total[:, j]
+    v = np.moveaxis(v, 0, -1)                                      # (…, N, 3)
+    return v @ np.swapaxes(_al0(p, model), -1, -2)                 # Al0 · …
+
+
+# --------------------------------------------------------------------------- navigation
+_REFERENCE_CACHE = weakref.WeakKeyDictionary()
+
+
+def _reference_terms(flight):
+    """Spin axis and gravity along the reference, cached per flight object."""
+    try:
+        return _REFERENCE_CACHE[flight]
+    except (KeyError, TypeError):
+        pass
+    e = earth.spin_axis(flight.site)
+    g = _gravity.gravity(np.asarray(flight.r, dtype=float), spin_axis=e)
+    terms = (e, g)
+    try:
+        _REFERENCE_CACHE[flight] = terms
+    except TypeError:
+        pass
+    return terms
+
+
+def reference_residuals(flight):
+    """The reference's own residuals in the navigation recursion (rounding level if consistent).
+
+    Returns
+    -------
+    e_r : ndarray, shape (N−1, 3)
+        ``r_n − r_{n−1} − (v_n + v_{n−1}) dt/2``, m.
+    e_v : ndarray, shape (N−1, 3)
+        ``v_n − v_{n−1} − (ẇ_{n−1} + ẇ_n) dt/2 − g(r_{n−1}) dt``, m/s.
+    """
+    dt = float(flight.dt)
+    e, g = _reference_terms(flight)
+    r, v, w = (np.asarray(a, dtype=float) for a in (flight.r, flight.v, flight.wdot))
+    e_v = v[1:] - v[:-1] - 0.5 * (w[1:] + w[:-1]) * dt - g[:-1] * dt
+    e_r = r[1:] - r[:-1] - 0.5 * (v[1:] + v[:-1]) * dt
+    return e_r, e_v
+
+
+def propagate_deviation(flight, dwdot, *, dr0=None, dv0=None, start=0):
+    """Deviation of the navigation solution from the reference, by a vectorized fixed point.
+
+    Solves the listing's discrete navigation recursion (:mod:`gspnav.navigation`)::
+
+        v_n = v_{n−1} + (ẇ_{n−1} + ẇ_n) dt/2 + g(r_{n−1}) dt,   r_n = r_{n−1} + (v_n + v_{n−1}) dt/2
+
+    for the measured ``ẇ = flight.wdot + dwdot``, written for ``Δr = r − flight.r``,
+    ``Δv = v − flight.v``::
+
+        Δv_n = Δv_{n−1} + (δẇ_{n−1} + δẇ_n) dt/2 + [g(r_ref,n−1 + Δr_{n−1}) − g(r_ref,n−1)] dt
+        Δr_n = Δr_{n−1} + (Δv_n + Δv_{n−1}) dt/2
+
+    which is exact when the reference itself solves the recursion (``flight.r``, ``flight.v``
+    are ``navigation.integrate(flight, flight.wdot)``); the reference's rounding residuals
+    (:func:`reference_residuals`, ~1e-9 m per step) are deliberately not re-integrated, so
+    zero errors give exactly zero deviation.  Given
+    ``Δr`` at all samples the right-hand sides are cumulative sums, so the solution is the
+    fixed point of a Picard iteration in which every sweep is a vectorized gravity
+    evaluation and two ``cumsum``; it is a discrete Volterra iteration, whose error after k
+    sweeps is bounded by ``(‖G‖ T²)^k/(2k)!`` (‖G‖ ≈ 2.8e-6 s⁻², T = flight length: about
+    nine sweeps for a 530 s flight).  The fixed point *is* the sequential solution; it
+    differs from :func:`gspnav.navigation.integrate` only by rounding, and is more accurate
+    than it because it accumulates small deviations rather than 6.4e6 m positions.
+
+    Parameters
+    ----------
+    flight : gspnav.trajectory.Flight
+    dwdot : array_like, shape ([B,] N, 3)
+        Error of the apparent acceleration, measured − true, m/s².
+    dr0, dv0 : array_like, shape ([B,] 3), optional
+        Deviations at sample ``start`` (default 0).
+    start : int
+        First sample (e.g. the correction, where the listing resets to the reference).
+        Samples before ``start`` are returned as 0.
+
+    Returns
+    -------
+    dr, dv : ndarray, shape ([B,] N, 3)
+        Telemetry minus reference, m and m/s.
+    """
+    n = len(flight.t)
+    d = np.asarray(dwdot, dtype=float)
+    if d.ndim < 2 or d.shape[-2:] != (n, 3):
+        raise ValueError(f"dwdot must have shape (..., {n}, 3) for this flight, got {d.shape}")
+    if not np.all(np.isfinite(d)):
+        raise ValueError("dwdot must be finite; it contains NaN or inf")
+    if not (isinstance(start, (int, np.integer)) and 0 <= start < n):
+        raise ValueError(f"start must be an integer sample index in [0, {n - 1}], got {start!r}")
+    batch = d.shape[:-2]
+    dr0 = np.zeros(batch + (3,)) if dr0 is None else np.broadcast_to(np.asarray(dr0, float), batch + (3,))
+    dv0 = np.zeros(batch + (3,)) if dv0 is None else np.broadcast_to(np.asarray(dv0, float), batch + (3,))
+    for name, a in (("dr0", dr0), ("dv0", dv0)):
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"{name} must be finite")
+    dt = float(flight.dt)
+    e, g_ref = _reference_terms(flight)
+    r_ref = np.asarray(flight.r, dtype=float)
+    sl = slice(start, n)
+    m = n - start
+    # forcing of the velocity recursion without the gravity difference, n = start+1 … N−1
+    f_v = 0.5 * (d[..., start + 1:, :] + d[..., start:-1, :]) * dt
+    cf_v = np.cumsum(f_v, axis=-2)
+    dr = np.zeros(batch + (m, 3))
+    dr[..., 0, :] = dr0
+    dv = np.empty(batch + (m, 3))
+    dv[..., 0, :] = dv0
+    r_prev = r_ref[start:-1]
+    g_prev = g_ref[start:-1]
+    for _ in range(_MAX_FIXED_POINT_ITER):
+        dg = _gravity.gravity(r_prev + dr[..., :-1, :], spin_axis=e) - g_prev     # at n−1
+        dv[..., 1:, :] = dv0[..., None, :] + cf_v + np.cumsum(dg, axis=-2) * dt
+        inc = 0.5 * (dv[..., 1:, :] + dv[..., :-1, :]) * dt
+        new = dr0[..., None, :] + np.cumsum(inc, axis=-2)
+        change = np.max(np.abs(new - dr[..., 1:, :]), initial=0.0)
+        dr[..., 1:, :] = new
+        if change <= FIXED_POINT_TOL_M:
+            break
+    else:
+        raise ValueError(f"dwdot: the fixed-point navigation did not converge "
+                         f"(last change {change:.3g} m); the deviation is too large")
+    # one more velocity sweep with the final positions (consistent pair)
+    dg = _gravity.gravity(r_prev + dr[..., :-1, :], spin_axis=e) - g_prev
+    dv[..., 1:, :] = dv0[..., None, :] + cf_v + np.cumsum(dg, axis=-2) * dt
+    if start == 0:
+        return dr, dv
+    out_r = np.zeros(batch + (n, 3))
+    out_v = np.zeros(batch + (n, 3))
+    out_r[..., sl, :] = dr
+    out_v[..., sl, :] = dv
+    return out_r, out_v
+
+
+def simulate_telemetry(flight, errors, *, model="listing", timing="listing", integrator="sequential"):
+    """On-board navigation solution for given instrument errors (listing block Г.3).
+
+    Parameters
+    ----------
+    flight : gspnav.trajectory.Flight
+        Reference flight: ``t`` (N,), ``wdot`` (N, 3), ``r``, ``v`` (N, 3), ``dt``, ``site``.
+    errors : mapping or array_like, shape (30,) or (B, 30)
+        Instrument errors in SI, actual minus nominal: a mapping name → value (names of
+        :data:`gspnav.errors.PARAMETER_NAMES`, missing = 0) or arrays in that order; a
+        leading axis ``B`` is a batch of error sets, simulated together.
+    model : {"listing", "exact"}
+        Platform rotation: the listing's products of small-angle matrices, or proper
+        rotations (see module docstring).
+    timing : {"listing", "trapezoid"}
+        Drift-angle timing (see module docstring).
+    integrator : {"sequential", "fixed_point"}
+        ``"sequential"``: :func:`gspnav.navigation.integrate` (the reference's integrator,
+        step by step).  ``"fixed_point"``: :func:`propagate_deviation`, the same discrete
+        equations solved vectorized over time (equal to rounding; much faster).
+
+    Returns
+    -------
+    r : ndarray, shape ([B,] N, 3)
+        Geocentric position of the telemetry solution, m (listing ``Rp``).
+    v : ndarray, shape ([B,] N, 3)
+        Inertial velocity, m/s (listing ``Vp``); ``v[..., 0, :] = flight.v[0] + dv0``.
+
+    Notes
+    -----
+    The filter's measurement is ``z = reference − telemetry = (flight.r − r, flight.v − v)``
+    (listing ``dRV = RV − RVp``), i.e. ``≈ −H p`` with ``H = ∂(r, v)/∂p``.  Zero errors
+    reproduce ``flight.r``, ``flight.v`` (same integrator).  The listing's loop stops at the
+    last full block of 16 cycles before the end of the data; here every sample is simulated.
+
+    Raises
+    ------
+    ValueError
+        Unknown parameter names, wrong shapes, non-finite values, unknown options.
+    """
+    _check_option("model", model, MODELS)
+    _check_option("timing", timing, TIMINGS)
+    _check_option("integrator", integrator, INTEGRATORS)
+    p = _as_error_array(errors)
+    wdot_m = measured_wdot(flight, p, model=model, timing=timing)
+    dv0 = p[..., _SL["dv0"]]
+    if integrator == "fixed_point":
+        dr, dv = propagate_deviation(flight, wdot_m - np.asarray(flight.wdot, dtype=float), dv0=dv0)
+        return np.asarray(flight.r) + dr, np.asarray(flight.v) + dv
+    v0 = np.asarray(flight.v[0], dtype=float) + dv0                # Vp(1,:) = … + dV0
+    r0 = np.broadcast_to(np.asarray(flight.r[0], dtype=float), v0.shape)
+    return navigation.integrate(flight, wdot_m, r0=r0, v0=v0)

@@ -1,0 +1,265 @@
+"""Tests of gspnav.injection: the listing's nonlinear error-injection model and its navigation."""
+
+import math
+
+import numpy as np
+import pytest
+
+from gspnav import errors, injection as inj, navigation, trajectory
+from gspnav.trajectory import Flight
+
+P3 = errors.LISTING_3SIGMA_VECTOR
+#: bound of the gravity-gradient norm near the Earth (2 mu / r^3 at the surface), 1/s^2
+G_MAX = 3.1e-6
+
+
+@pytest.fixture(scope="module")
+def flight():
+    return trajectory.load_reference()
+
+
+def sub_flight(f, start=0, stop=None):
+    """Samples [start, stop) of a flight as a Flight (time kept)."""
+    s = slice(start, stop)
+    return Flight(t=f.t[s], wdot=f.wdot[s], r=f.r[s], v=f.v[s], dt=f.dt, site=f.site)
+
+
+@pytest.fixture(scope="module")
+def short_flight(flight):
+    """The first 20 s of the reference flight (for closed forms)."""
+    return sub_flight(flight, 0, int(round(20.0 / flight.dt)) + 1)
+
+
+def assert_within(actual, desired, bound):
+    """|actual − desired| ≤ bound elementwise (bound broadcast)."""
+    err = np.abs(np.asarray(actual) - np.asarray(desired))
+    bound = np.broadcast_to(bound, err.shape)
+    worst = np.unravel_index(np.argmax(err - bound), err.shape)
+    assert np.all(err <= bound), f"at {worst}: |error| {err[worst]:.3e} > bound {bound[worst]:.3e}"
+
+
+# ----------------------------------------------------------------------------- reference
+@pytest.mark.parametrize("integrator", inj.INTEGRATORS)
+def test_zero_errors_reproduce_reference(flight, integrator):
+    for e in ({}, np.zeros(30), np.zeros((2, 30))):
+        r, v = inj.simulate_telemetry(flight, e, integrator=integrator)
+        np.testing.assert_allclose(r, np.broadcast_to(flight.r, r.shape), rtol=0, atol=1e-9)
+        np.testing.assert_allclose(v, np.broadcast_to(flight.v, v.shape), rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(inj.measured_wdot(flight, {}), flight.wdot)
+
+
+def test_reference_satisfies_the_recursion(flight):
+    """The fixed-point solver assumes the reference solves the navigation recursion."""
+    e_r, e_v = inj.reference_residuals(flight)
+    assert np.abs(e_r).max() < 1e-6 and np.abs(e_v).max() < 1e-9
+
+
+def test_fixed_point_equals_sequential_integrator(flight):
+    """Same discrete equations, two solvers: equal to the sequential solver's rounding."""
+    p = np.stack([P3, -0.5 * P3])
+    r1, v1 = inj.simulate_telemetry(flight, p)
+    r2, v2 = inj.simulate_telemetry(flight, p, integrator="fixed_point")
+    assert np.abs(flight.r - r1).max() > 10.0                      # a real deviation
+    np.testing.assert_allclose(r2, r1, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(v2, v1, rtol=0, atol=1e-9)
+
+
+def test_propagate_deviation_from_a_later_start(flight):
+    """Restart at sample s with zero deviation (what the correction does) == integrate from s."""
+    s = 3000
+    dw = inj.measured_wdot(flight, P3) - flight.wdot
+    dr, dv = inj.propagate_deviation(flight, dw, start=s)
+    assert np.all(dr[:s] == 0) and np.all(dv[:s] == 0)
+    sub = sub_flight(flight, s)
+    r, v = navigation.integrate(sub, flight.wdot[s:] + dw[s:], r0=flight.r[s], v0=flight.v[s])
+    np.testing.assert_allclose(dr[s:], r - flight.r[s:], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(dv[s:], v - flight.v[s:], rtol=0, atol=1e-9)
+
+
+# ----------------------------------------------------------------------------- the product
+@pytest.mark.parametrize("model", inj.MODELS)
+@pytest.mark.parametrize("scale", [1.0, 30.0])
+def test_series_equals_sequential_product(flight, model, scale):
+    """The cumulative-sum (series) evaluation equals the listing's sequential matrix product."""
+    p = scale * P3
+    wc = flight.wdot * (1 + p[21:24]) + p[24:27]
+    om = inj.drift_increments(wc, p, flight.dt)
+    seq = inj.ordered_product_sequential(om, model=model)
+    ser = inj.ordered_product(om, model=model, minus_identity=False)
+    assert np.abs(seq - np.eye(3)).max() > 1e-4 * scale                      # not trivial
+    np.testing.assert_allclose(ser, seq, rtol=0, atol=1e-13)
+    # the batch axis: two sets at once
+    both = inj.ordered_product(np.stack([om, -om]), model=model, minus_identity=False)
+    np.testing.assert_allclose(both[0], ser, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(both[1], inj.ordered_product_sequential(-om, model=model), atol=1e-13)
+
+
+def test_exact_model_is_orthonormal_listing_is_not(flight):
+    A_exact = inj.platform_matrix(flight, P3, model="exact")
+    A_list = inj.platform_matrix(flight, P3, model="listing")
+    AtA = np.einsum("nji,njk->nik", A_exact, A_exact)
+    np.testing.assert_allclose(AtA, np.broadcast_to(np.eye(3), AtA.shape), atol=1e-14)
+    np.testing.assert_allclose(np.linalg.det(A_exact), 1.0, atol=1e-14)
+    # listing: Al0 = I + [θ0]× stretches by ~|θ0|²/2; the products add Σ|om|²
+    th0 = P3[[1, 2, 0]]
+    det_list = np.linalg.det(A_list)
+    np.testing.assert_allclose(det_list[0], 1 + th0 @ th0, rtol=0, atol=1e-12)
+    # to first order both are the same rotation
+    np.testing.assert_allclose(A_list, A_exact, rtol=0, atol=2 * (th0 @ th0) + 1e-8)
+
+
+def test_listing_timing_one_sample_lead(flight):
+    """Constant ω_τ: listing angle at t_i is ω (t_i + dt); trapezoid gives ω t_i.
+
+    (The product of n equal factors (I + ω dt [e_x]×) has sin-like entry nωdt − C(n,3)(ωdt)³,
+    i.e. θ(1 − θ²/6): relative tolerance θ_max²/6 ≈ 3.3e-9.)
+    """
+    w = 0.055 * math.pi / 180 / 3600
+    e = {"omega_tau_x": w}
+    A_l = inj.platform_matrix(flight, e)
+    A_t = inj.platform_matrix(flight, e, timing="trapezoid")
+    i = np.arange(flight.n)
+    th = w * flight.t[-1]
+    np.testing.assert_allclose(A_l[:, 2, 1], w * (i + 1) * flight.dt, rtol=th**2 / 5, atol=1e-22)
+    np.testing.assert_allclose(A_t[:, 2, 1], w * i * flight.dt, rtol=th**2 / 5, atol=1e-22)
+    np.testing.assert_array_equal(A_t[0], np.eye(3))
+
+
+def test_attitude_axes_match_listing_al0(flight):
+    """Al0 = [1 -α γ; α 1 -β; -γ β 1] and Del = [1 0 δ1; δ2 1 δ3; 0 0 1], as printed."""
+    a, b, g, d1, d2, d3 = 1e-5, 2e-5, 3e-5, 4e-5, 5e-5, 6e-5
+    e = dict(alpha0=a, beta0=b, gamma0=g, delta1=d1, delta2=d2, delta3=d3)
+    Al0 = np.array([[1, -a, g], [a, 1, -b], [-g, b, 1]])
+    Del = np.array([[1, 0, d1], [d2, 1, d3], [0, 0, 1]])
+    np.testing.assert_allclose(inj.measured_wdot(flight, e), flight.wdot @ (Al0 @ Del).T, rtol=1e-15, atol=1e-14)
+
+
+def test_drift_coupling_as_listing(flight):
+    """om_x/om_y/om_z couple the drift kinds with the components as in the listing."""
+    rng = np.random.default_rng(7)
+    p = rng.normal(size=30) * 1e-8
+    w = flight.wdot[:50]
+    om = inj.drift_increments(w, p, 0.06)
+    I = errors.INDEX
+    x, y, z = w[:, 0], w[:, 1], w[:, 2]
+    c = lambda n: p[I[n]]  # noqa: E731
+    ox = c("omega_rho_x") * x + c("omega_eps_x") * z + c("omega_h_x") * y + c("omega_nu_x") * x * y + c("omega_tau_x")
+    oy = c("omega_rho_y") * y + c("omega_eps_y") * z + c("omega_h_y") * x + c("omega_nu_y") * x * y + c("omega_tau_y")
+    oz = c("omega_rho_z") * z + c("omega_eps_z") * x + c("omega_h_z") * y + c("omega_nu_z") * y * z + c("omega_tau_z")
+    np.testing.assert_allclose(om, 0.06 * np.stack([ox, oy, oz], axis=-1), rtol=1e-13)
+
+
+# ----------------------------------------------------------------------------- closed forms
+def test_bias_gives_half_tau_t_squared(short_flight):
+    """Bias τ only: δẇ = τ exactly; dv = τ t, dr = τ t²/2 up to the gravity gradient (G t²/6, /12)."""
+    f = short_flight
+    tau = np.array([3e-5, -2e-5, 1e-5])
+    e = dict(tau_x=tau[0], tau_y=tau[1], tau_z=tau[2])
+    np.testing.assert_allclose(inj.measured_wdot(f, e) - f.wdot, np.broadcast_to(tau, f.wdot.shape),
+                               rtol=0, atol=1e-15)
+    r, v = inj.simulate_telemetry(f, e)
+    t = f.t[1:, None]
+    dv, dr = v[1:] - f.v[1:], r[1:] - f.r[1:]
+    assert_within(dv, tau * t, np.abs(tau).max() * t * 1.2 * G_MAX * t**2 / 6 + 1e-11)
+    assert_within(dr, 0.5 * tau * t**2, np.abs(tau).max() * t**2 * 1.2 * G_MAX * t**2 / 12 + 1e-8)
+
+
+def test_scale_factor_gives_rho_W(short_flight):
+    """Scale factor ρ only: the apparent-velocity error is ρ ⊙ W exactly, the velocity ≈ ρ ⊙ W."""
+    f = short_flight
+    rho = np.array([3e-5, -3e-5, 2e-5])
+    e = dict(rho_x=rho[0], rho_y=rho[1], rho_z=rho[2])
+    dw = inj.measured_wdot(f, e) - f.wdot
+    W = np.concatenate([np.zeros((1, 3)), np.cumsum(0.5 * (f.wdot[1:] + f.wdot[:-1]) * f.dt, axis=0)])
+    dW = np.concatenate([np.zeros((1, 3)), np.cumsum(0.5 * (dw[1:] + dw[:-1]) * f.dt, axis=0)])
+    np.testing.assert_allclose(dW, rho * W, rtol=1e-12, atol=1e-15)
+    r, v = inj.simulate_telemetry(f, e)
+    t = f.t[:, None]
+    scale = np.abs(rho * W).max()
+    assert_within(v - f.v, rho * W, scale * 1.2 * G_MAX * t**2 / 2 + 1e-12)
+
+
+def test_initial_velocity_error(short_flight):
+    f = short_flight
+    dv0 = np.array([0.02, -0.01, 0.015])
+    r, v = inj.simulate_telemetry(f, dict(dv0_x=dv0[0], dv0_y=dv0[1], dv0_z=dv0[2]))
+    np.testing.assert_allclose(v[0] - f.v[0], dv0, rtol=1e-10)
+    t = f.t[:, None]
+    assert_within(r - f.r, dv0 * t, 0.02 * t * 1.2 * G_MAX * t**2 / 6 + 1e-8)
+
+
+# ----------------------------------------------------------------------------- linearity
+@pytest.mark.parametrize("group", list(errors.GROUPS))
+def test_linearity_for_small_errors(flight, group):
+    """f(2p) − f(0) ≈ 2 (f(p) − f(0)); the residual is quadratic (halves p -> quarter residual)."""
+    p = np.where(errors.group_mask(group), P3, 0.0)
+    batch = np.stack([p / 2, p, 2 * p])
+    r, v = inj.simulate_telemetry(flight, batch, integrator="fixed_point")
+    for d in (r - flight.r, v - flight.v):                                    # (3, N, 3)
+        scale = np.abs(d[2]).max()
+        resid_big = np.abs(d[2] - 2 * d[1]).max()
+        resid_small = np.abs(d[1] - 2 * d[0]).max()
+        assert resid_big <= 1e-3 * scale + 1e-9, (group, resid_big / scale)
+        if resid_big > 1e-6 * scale:                                          # visible nonlinearity
+            assert 3.0 < resid_big / resid_small < 5.0, (group, resid_big / resid_small)
+
+
+def test_exact_and_listing_models_agree_to_second_order(flight):
+    r1, v1 = inj.simulate_telemetry(flight, P3, integrator="fixed_point")
+    r2, v2 = inj.simulate_telemetry(flight, P3, model="exact", integrator="fixed_point")
+    dv = np.abs(v1 - flight.v).max()
+    assert np.abs(v2 - v1).max() < 2e-3 * dv
+
+
+# ----------------------------------------------------------------------------- batch, bad input
+def test_batch_equals_loop(flight):
+    rng = np.random.default_rng(8)
+    batch = np.stack([errors.sample(P3, rng) for _ in range(3)])
+    r, v = inj.simulate_telemetry(flight, batch, integrator="fixed_point")
+    assert r.shape == (3, flight.n, 3)
+    for b in range(3):
+        rb, vb = inj.simulate_telemetry(flight, batch[b], integrator="fixed_point")
+        np.testing.assert_allclose(r[b], rb, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(v[b], vb, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(inj.measured_wdot(flight, batch)[b], inj.measured_wdot(flight, batch[b]),
+                                   rtol=0, atol=1e-15)
+    rs, vs = inj.simulate_telemetry(flight, batch[:2])                     # sequential, batched
+    for b in range(2):
+        rb, vb = inj.simulate_telemetry(flight, batch[b])
+        np.testing.assert_allclose(rs[b], rb, rtol=0, atol=1e-9)
+    m = errors.as_mapping(batch[0])
+    np.testing.assert_array_equal(inj.measured_wdot(flight, m), inj.measured_wdot(flight, batch[0]))
+
+
+@pytest.mark.parametrize(
+    "bad, match",
+    [
+        ({"tau_w": 1.0}, "errors"),
+        ({"tau_x": float("nan")}, "errors"),
+        (np.full(30, np.inf), "errors"),
+        (np.zeros(29), "errors"),
+        (np.zeros((2, 31)), "errors"),
+        (np.array([[0.0] * 29 + [np.nan]]), "errors"),
+        ("alpha0", "errors"),
+    ],
+)
+def test_bad_errors_raise_value_error(short_flight, bad, match):
+    with pytest.raises(ValueError, match=match):
+        inj.simulate_telemetry(short_flight, bad)
+
+
+@pytest.mark.parametrize("kw, match", [(dict(model="small"), "model"), (dict(timing="late"), "timing"),
+                                       (dict(integrator="rk4"), "integrator")])
+def test_bad_options_raise_value_error(short_flight, kw, match):
+    with pytest.raises(ValueError, match=match):
+        inj.simulate_telemetry(short_flight, {}, **kw)
+
+
+def test_propagate_deviation_bad_input(short_flight):
+    n = short_flight.n
+    with pytest.raises(ValueError, match="dwdot"):
+        inj.propagate_deviation(short_flight, np.zeros((n - 1, 3)))
+    with pytest.raises(ValueError, match="dwdot"):
+        inj.propagate_deviation(short_flight, np.full((n, 3), np.nan))
+    with pytest.raises(ValueError, match="start"):
+        inj.propagate_deviation(short_flight, np.zeros((n, 3)), start=n)
