@@ -1,0 +1,76 @@
+"""Tests of gspnav.derivation: every claimed identity holds; the text comparisons are as recorded."""
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from gspnav import derivation as D
+from gspnav.errors import PARAMETER_NAMES
+
+IDS = D.all_identities()
+
+
+@pytest.mark.parametrize("identity", IDS, ids=[i.name for i in IDS])
+def test_identity_holds(identity):
+    assert identity.holds(), identity.name
+
+
+def test_every_parameter_has_four_closed_form_identities():
+    ids = D.closed_form_identities()
+    assert len(ids) == 4 * 30
+    assert {i.meta["parameter"] for i in ids} == set(PARAMETER_NAMES)
+
+
+def test_text_comparison_verdicts():
+    verdict = {c["label"]: c["agrees"] for c in D.text_comparisons()}
+    disagree = {k for k, v in verdict.items() if not v}
+    assert disagree == {
+        "(2.1.7) M_tau", "(2.1.12) M_delta", "§2.2 item 2 (δ)", "§2.2 item 4 (ω_τ)",
+        "(2.1.21) ΔB_ω_ε (first formula)", "(2.1.22) ΔB_ω_ρ (first formula)",
+        "(2.1.23) ΔB_ω_h (first formula)", "(2.1.24) M_ω_ν (second formula, per g² units)"}
+    assert verdict["(2.1.19) M_theta"] and verdict["(2.1.7) M_rho"] and verdict["(2.1.20) M_omega_tau"]
+
+
+def test_jacobian_against_numeric_model():
+    """The symbolic Jacobian equals a central difference of the model with W(t) = polynomials."""
+    model, _, _ = D.measurement_model()
+    J = D.acceleration_jacobian()
+    rng = np.random.default_rng(3)
+    coef = rng.integers(-3, 4, size=(3, 3))
+    u = sp.Symbol("u")
+    lam = {D.W[i].func: sp.Lambda(u, sum(int(coef[i, k]) * u ** (k + 1) for k in range(3))) for i in range(3)}
+    wd = [sp.diff(lam[D.W[i].func](D.s), D.s) for i in range(3)]
+    lam[D.B2[0].func] = sp.Lambda(u, sp.integrate(wd[0] * wd[1], (D.s, 0, u)))
+    lam[D.B2[1].func] = sp.Lambda(u, sp.integrate(wd[1] * wd[2], (D.s, 0, u)))
+    tval = sp.Rational(7, 10)
+
+    def evaluate(expr):
+        for f, g in lam.items():
+            expr = expr.replace(f, g)
+        return float(expr.doit().subs(D.t, tval).evalf())
+
+    h = 1e-6
+    for j in rng.choice(30, 6, replace=False):
+        jnum = np.array([evaluate(J[i, j]) for i in range(3)])
+        plus = model.subs({D.P[k]: (h if k == j else 0) for k in range(30)})
+        minus = model.subs({D.P[k]: (-h if k == j else 0) for k in range(30)})
+        fd = np.array([evaluate(plus[i] - minus[i]) for i in range(3)]) / (2 * h)
+        np.testing.assert_allclose(fd, jnum, rtol=1e-6, atol=1e-9)
+
+
+def test_drift_couplings_read_off_listing():
+    th = D.drift_angle_jacobian()
+    idx = PARAMETER_NAMES.index
+    Wx, Wy, Wz = D.W
+    assert th[0, idx("omega_rho_x")] == Wx and th[0, idx("omega_eps_x")] == Wz and th[0, idx("omega_h_x")] == Wy
+    assert th[1, idx("omega_rho_y")] == Wy and th[1, idx("omega_eps_y")] == Wz and th[1, idx("omega_h_y")] == Wx
+    assert th[2, idx("omega_rho_z")] == Wz and th[2, idx("omega_eps_z")] == Wx and th[2, idx("omega_h_z")] == Wy
+    assert th[0, idx("omega_nu_x")] == D.B2[0] and th[2, idx("omega_nu_z")] == D.B2[1]
+    assert th[0, idx("beta0")] == 1 and th[1, idx("gamma0")] == 1 and th[2, idx("alpha0")] == 1
+    assert th[0, idx("omega_tau_x")] == D.t
+
+
+def test_thesis_g0_printed_is_not_derivable():
+    g = D.thesis_g0()
+    assert g["derived"] != g["printed"]
+    assert g["derived"] == g["derived"].T and g["printed"] != g["printed"].T
