@@ -1,0 +1,207 @@
+"""Tests of gspnav.errata: the properties the errata chapter's verdicts rest on."""
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from gspnav import errata, errors
+
+
+def test_register_complete_and_numbered():
+    ns = [it["n"] for it in errata.ITEMS]
+    assert ns == list(range(1, len(ns) + 1))
+    assert len(ns) >= 63
+    groups = {k for k, _ in errata.ITEM_GROUPS}
+    for it in errata.ITEMS:
+        assert it["group"] in groups
+        assert it["category"] in errata.CATEGORIES
+        assert it["verdict"] and it["title"]
+    # §4's 63 items keep their grouping (first/last item of each §4 group)
+    first_last = {"counts": (1, 3), "table": (4, 13), "filter": (14, 22), "accel": (23, 26),
+                  "delta": (27, 30), "drift": (31, 39), "gravity": (40, 45), "model": (46, 49),
+                  "results": (50, 52), "listing": (53, 61), "names": (62, 63)}
+    for g, (a, b) in first_last.items():
+        assert [it["n"] for it in errata.items(g)] == list(range(a, b + 1))
+    assert all(it["n"] >= 64 for it in errata.items("found"))
+    assert sum(errata.category_counts().values()) == len(ns)
+
+
+def test_register_bad_input():
+    with pytest.raises(ValueError):
+        errata.item(0)
+    with pytest.raises(ValueError):
+        errata.items("nope")
+
+
+def test_linearized_2_1_8_is_not_2_1_9():
+    m = errata.misalignment_linearization()
+    d1, d3 = errata.D1, errata.D3
+    assert m["M_derived"][2, 0] == -d1
+    assert m["M_printed"][2, 0] == -d3
+    diff = m["M_difference"]
+    assert diff[2, 0] == d3 - d1
+    assert all(diff[i, j] == 0 for i in range(3) for j in range(3) if (i, j) != (2, 0))
+    # (2.1.12) follows from the derived M (with -delta1), not from the printed one
+    assert m["M_delta_derived"] == m["M_delta_text"]
+    assert m["M_delta_from_printed"] != m["M_delta_text"]
+    # the variation has a zero diagonal, (2.1.10) prints ones
+    assert all(m["dM_derived"][i, i] == 0 for i in range(3))
+    assert all(m["dM_printed"][i, i] == 1 for i in range(3))
+
+
+def test_attitude_product_first_order():
+    a = errata.attitude_product()
+    assert sp.simplify(a["first_order"] - a["printed"]) == sp.zeros(3)
+    assert a["second_order"] != sp.zeros(3)
+    assert a["skew_part"] == -a["skew_part"].T
+
+
+def test_scale_factor_algebra():
+    s = errata.scale_factor_algebra()
+    assert s["ratio_exact"] == 0
+    assert s["eq_2_1_5"] == 0
+    assert sp.simplify(s["actual_in_sensor_first_order"] - s["actual_in_sensor_expected"]) == 0
+    # with the passport value in the sensor model no scale-factor error is left
+    assert not s["passport_in_sensor"].has(sp.Symbol("Delta_rho", real=True))
+    assert not s["passport_in_sensor"].has(sp.Symbol("W_int", real=True))
+    # the text's "=" step is off by a second-order term
+    rF, dr = sp.symbols("rho_F Delta_rho", real=True)
+    assert sp.simplify(s["ratio_text_step"] - dr * rF ** 2 / (1 + rF)) == 0
+    assert errata.dropped_term_ratio(2e-3, 20.0) < 1e-3
+    with pytest.raises(ValueError):
+        errata.dropped_term_ratio(1e-3, 0.0)
+
+
+def test_g0_third_row_asymmetric_true_gradient_symmetric():
+    g = errata.g0_versus_exact()
+    assert g["asymmetry_printed"] == 2.0
+    assert g["asymmetry_j2"] < 1e-12
+    np.testing.assert_allclose(g["central"], g["central"].T, atol=1e-12)
+    # the true third row is (~0, ~0, -1), the printed one (2, 2, -1)
+    np.testing.assert_allclose(g["j2"][2], [0, 0, -1], atol=0.02)
+    assert np.all(np.abs(g["third_row_error"][:2]) > 1.9)
+    # diag(-1, 2, -1) is what the assumptions give
+    np.testing.assert_allclose(np.diag(g["central"]), [-1, 2, -1], atol=1e-3)
+
+
+def test_lambda_is_gm_over_r3():
+    lam = errata.lambda_values()
+    for k in ("equatorial", "mean", "launch_point"):
+        assert abs(lam[k] / 1.54e-6 - 1) < 0.005
+
+
+def test_g0_assumption_leaves_large_off_diagonal():
+    b = errata.g0_assumption_bounds()
+    assert 0.29 < b["off_diagonal"] < 0.30
+    assert b["R_over_r_cubed"] < 0.94
+
+
+def test_filter_step_count_307_plus_1():
+    s = errata.listing_filter_schedule(int(530 / 0.06) + 1)
+    assert s["updates"] == 307
+    assert s["columns"] == 308 == errata.TEXT_FILTER_COLUMNS
+    assert s["same_sample"]
+    assert s["corrections"] == 1
+    assert not s["x_oc2_filled"]
+    np.testing.assert_allclose(s["t_updates"][[0, -1]], [0.96, 307 * 0.96])
+    assert abs(s["t_correction"] - 295.5) < 1e-9
+    # independent of the flight length beyond Tkor
+    assert errata.listing_filter_schedule(6000)["updates"] == 307
+    with pytest.raises(ValueError):
+        errata.listing_filter_schedule(1000)
+
+
+def test_tau_normalization():
+    t = errata.tau_normalization()
+    assert t["injected"] == 3e-5
+    assert abs(t["normalized_true"] - 1.0054) < 1e-4
+    assert abs(t["dp3s_zad"] / t["injected"] - 1) < 2e-3
+    assert abs(t["comment"] / t["injected"] - 9.8) < 0.1
+    nt = errata.normalized_truth()
+    mask = np.ones(30, bool)
+    mask[24:27] = False
+    np.testing.assert_allclose(nt[mask], 1.0, rtol=1e-12)
+
+
+def test_del_compensation_doubles_delta1():
+    dD = np.array([1.0, 2.0, 3.0]) * 1e-5
+    before, after = errata.del_compensation(dD, -dD)
+    assert after[0, 2] == pytest.approx(2 * dD[0])
+    assert after[1, 0] == pytest.approx(0.0, abs=1e-20)
+    assert after[1, 2] == pytest.approx(0.0, abs=1e-20)
+    with pytest.raises(ValueError):
+        errata.del_compensation([1, 2], [1, 2, 3])
+
+
+def test_phi_kernels():
+    k = errata.phi_kernels()
+    assert k["identity"].holds()
+    assert k["V_W_difference"] != sp.zeros(3)
+    assert k["r_kernel_difference"] != sp.zeros(3)
+    assert k["r_kernel_difference"].subs(sp.Symbol("tau", real=True), sp.Symbol("t_0", real=True)) == sp.zeros(3)
+
+
+def test_dimension_and_units():
+    assert errata.dimension_r_plus_g()["equivalent"] is False
+    lit = errata.literal_drift_angles(295.5)
+    assert lit["tau_literal_deg"] == pytest.approx(44.325)
+    assert lit["tau_decided_arcsec"] == pytest.approx(44.325)
+    n = errata.nu_scaling()
+    assert n["ratio"] == pytest.approx(errata.TEXT_A_RAD / errata.TEXT_G_MPS2 ** 2)
+    g = errata.g_constants()
+    assert abs(g["text_minus_standard"]) < 2e-4
+    lit_v, dec_v = errata.table_drift_vectors()
+    ratio = lit_v[6:21] / dec_v[6:21]
+    np.testing.assert_allclose(np.r_[ratio[:6], ratio[9:]], 3600.0)   # degree sign read as arcsec
+    np.testing.assert_allclose(ratio[6:9], 1.0)                        # the nu rows print arcsec
+
+
+def test_printed_h_structure():
+    h = errata.printed_h_internal()
+    assert h["position_rel"] < 1e-3 and h["velocity_rel"] < 2e-3
+    assert h["alpha0_z"] == (0.0, 0.0)
+    f = errata.fit_time_to_printed_dv0()
+    s = errata.listing_filter_schedule(6000)
+    assert abs(f["t_from_dz"] - s["last_update_t"]) < 1.0
+    lo, hi = f["t_from_dvz_range"]
+    assert lo < f["t_from_dz"] < hi
+    with pytest.raises(ValueError):
+        errata.printed_h_versus(np.zeros((6, 29)))
+
+
+def test_listing_text_checks():
+    assert len(errata.listing_lost_colons()) == 3
+    assert errata.listing_block_balance("Г.2")["unmatched"] == 2
+    assert errata.listing_block_balance("Г.3")["unmatched"] == 0
+    assert errata.listing_assignments("drow")["assignments"] == []
+    assert len(errata.listing_assignments("drow")["uses"]) == 1
+    assert errata.listing_assignments("dro")["assignments"]
+    unk = errata.listing_clear_unknown()["unknown"]
+    for nm in ("A10", "A1_t", "A1_tn", "F", "KOB_dRV", "dW", "Th"):
+        assert nm in unk
+    for nm in ("DP_3S", "Rp", "Vp", "om_x"):
+        assert nm not in unk
+    assert errata.listing_blank_line_in_brackets("Г.1") == ["DRX_FV"]
+    with pytest.raises(ValueError):
+        errata.listing_text("Г.9")
+
+
+def test_counts_and_results_arithmetic():
+    c = errata.parameter_counts()
+    assert (c["table_rows"], c["listing"], c["instrument"], c["initial_velocity"]) == (27, 30, 27, 3)
+    assert (c["listing_blocks"], c["table_sets"]) == (10, 9)
+    assert errata.percent_check()["mean"] == 97.5
+    assert errata.citation_check()["beyond"] == 1
+    m = errata.measurement_noise_check()
+    assert m["sigma_listing"] == pytest.approx(0.01)
+    assert m["factor_r"] == (250.0, 500.0)
+
+
+def test_table_vs_listing_rows():
+    rows = errata.table_vs_listing()
+    assert sum(len(r["names"]) for r in rows) == 27
+    by = {r["names"][0]: r for r in rows}
+    assert by["omega_rho_x"]["ratio"] == pytest.approx(1.0)
+    assert by["rho_x"]["ratio"] == pytest.approx(2e-4 / 3e-5)
+    assert by["omega_tau_x"]["literal_si"] / by["omega_tau_x"]["table_si"] == pytest.approx(3600)
+    assert errors.TABLE_3SIGMA["omega_tau_x"] == by["omega_tau_x"]["table_si"]
