@@ -125,6 +125,31 @@ def test_listing_timing_one_sample_lead(flight):
     np.testing.assert_array_equal(A_t[0], np.eye(3))
 
 
+@pytest.mark.parametrize("model", inj.MODELS)
+def test_restart_from_attitude_continues_the_product(flight, model):
+    """start/attitude0 (the listing's state after its compensation at Tkor) continue Al_t."""
+    s = 4000
+    full = inj.measured_wdot(flight, P3, model=model)
+    A = inj.platform_attitude(flight, P3, model=model)
+    np.testing.assert_array_equal(inj.measured_wdot(flight, P3, model=model, start=s), full[s:])
+    cont = inj.measured_wdot(flight, P3, model=model, start=s, attitude0=A[s])
+    np.testing.assert_allclose(cont, full[s:], rtol=0, atol=1e-13)
+    A_cont = inj.platform_matrix(flight, P3, model=model, start=s, attitude0=A[s])
+    np.testing.assert_allclose(A_cont, A[s:], rtol=0, atol=1e-14)
+    # a compensated state: new parameters and attitude from s on
+    A_new = np.eye(3) + inj.skew([1e-6, -2e-6, 3e-6])
+    p_new = 0.1 * P3
+    w = inj.measured_wdot(flight, p_new, model=model, start=s, attitude0=A_new)
+    wc = flight.wdot[s:] * (1 + p_new[21:24]) + p_new[24:27]
+    om = inj.drift_increments(wc, p_new, flight.dt)
+    om[0] = 0.0
+    Pm = inj.ordered_product_sequential(om, model=model)
+    expect = np.einsum("ij,njk,kl,nl->ni", A_new, Pm, inj._del(p_new), wc)
+    np.testing.assert_allclose(w, expect, rtol=1e-13, atol=1e-13)   # sequential rounding ~N·eps
+    with pytest.raises(ValueError, match="attitude0"):
+        inj.measured_wdot(flight, P3, start=s, attitude0=np.eye(2))
+
+
 def test_attitude_axes_match_listing_al0(flight):
     """Al0 = [1 -α γ; α 1 -β; -γ β 1] and Del = [1 0 δ1; δ2 1 δ3; 0 0 1], as printed."""
     a, b, g, d1, d2, d3 = 1e-5, 2e-5, 3e-5, 4e-5, 5e-5, 6e-5

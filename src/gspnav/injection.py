@@ -85,6 +85,7 @@ __all__ = [
     "propagate_deviation",
     "reference_residuals",
     "platform_matrix",
+    "platform_attitude",
     "drift_increments",
     "ordered_product",
     "ordered_product_sequential",
@@ -389,7 +390,40 @@ def _del(p):
     return Del                                                     # listing Del
 
 
-def platform_matrix(flight, errors, *, model="listing", timing="listing"):
+def _check_start(flight, start):
+    n = len(flight.t)
+    if not (isinstance(start, (int, np.integer)) and 0 <= start < n):
+        raise ValueError(f"start must be an integer sample index in [0, {n - 1}], got {start!r}")
+    return int(start)
+
+
+def _check_attitude0(attitude0, batch):
+    A = np.asarray(attitude0, dtype=float)
+    if A.shape[-2:] != (3, 3) or A.ndim > 3:
+        raise ValueError(f"attitude0 must have shape (3, 3) or (B, 3, 3), got {A.shape}")
+    if not np.all(np.isfinite(A)):
+        raise ValueError("attitude0 must be finite")
+    try:
+        return np.broadcast_to(A, batch + (3, 3))
+    except ValueError:
+        raise ValueError(f"attitude0 of shape {A.shape} does not match the batch {batch}") from None
+
+
+def _platform_terms(flight, p, model, timing, start, attitude0):
+    """(wc, total, A0) on samples start … N−1: corrupted ẇ, Σ S_j (component-first), left factor."""
+    wdot = np.asarray(flight.wdot, dtype=float)[start:]
+    wc = _corrupted_wdot(wdot, p)                                  # dDWp_
+    om = _retime(drift_increments(wc, p, float(flight.dt)), timing)  # om_x, om_y, om_z
+    if attitude0 is None:                                          # from lift-off (start = 0)
+        A0 = _al0(p, model)
+    else:
+        A0 = _check_attitude0(attitude0, p.shape[:-1])
+        om[..., 0, :] = 0.0                                        # Al_t(start) = attitude0
+    total = _series(_to_cf(om), model, SERIES_TOL)                 # Π Al_tn − I, (3, 3, …, N')
+    return wc, total, A0
+
+
+def platform_matrix(flight, errors, *, model="listing", timing="listing", start=0, attitude0=None):
     """The platform matrix ``Al_t(t)`` of the listing for every sample.
 
     Parameters
@@ -399,22 +433,34 @@ def platform_matrix(flight, errors, *, model="listing", timing="listing"):
         SI values (mapping: missing names are 0).
     model : {"listing", "exact"}
     timing : {"listing", "trapezoid"}
+    start : int, optional
+        First sample returned.
+    attitude0 : array_like, shape (3, 3) or (B, 3, 3), optional
+        Platform matrix *at* ``start`` (e.g. after a compensation at the correction, listing
+        ``Al_t(:,:,n) = Al_t(:,:,n) + …``); the product then continues from it with the
+        drift increments of samples ``start+1 …``.  Default: the same model from lift-off.
 
     Returns
     -------
-    ndarray, shape ([B,] N, 3, 3)
-        ``Al0 · Π_{k≤i} Al_tn(k)``.
+    ndarray, shape ([B,] N − start, 3, 3)
+        ``Al0 · Π_{k≤i} Al_tn(k)`` (or ``attitude0 · Π_{start<k≤i} Al_tn(k)``).
     """
     _check_option("model", model, MODELS)
     _check_option("timing", timing, TIMINGS)
     p = _as_error_array(errors)
-    wc = _corrupted_wdot(np.asarray(flight.wdot, dtype=float), p)
-    om = _retime(drift_increments(wc, p, float(flight.dt)), timing)
-    Pm = ordered_product(om, model=model, minus_identity=False)
-    return _al0(p, model)[..., None, :, :] @ Pm
+    start = _check_start(flight, start)
+    if attitude0 is None and start:
+        return platform_matrix(flight, p, model=model, timing=timing)[..., start:, :, :]
+    _, total, A0 = _platform_terms(flight, p, model, timing, start, attitude0)
+    Pm = np.moveaxis(total, (0, 1), (-2, -1)) + np.eye(3)
+    return A0[..., None, :, :] @ Pm
 
 
-def measured_wdot(flight, errors, *, model="listing", timing="listing"):
+#: Alias used by :mod:`gspnav.correction`.
+platform_attitude = platform_matrix
+
+
+def measured_wdot(flight, errors, *, model="listing", timing="listing", start=0, attitude0=None):
     """Apparent acceleration as measured and used on board, listing ``dDWp``.
 
     ``Al_t(t) · Del · (Ẇ ⊙ (1+ρ) + τ)``.
@@ -426,27 +472,32 @@ def measured_wdot(flight, errors, *, model="listing", timing="listing"):
     errors : mapping or array_like, shape (30,) or (B, 30)
     model : {"listing", "exact"}
     timing : {"listing", "trapezoid"}
+    start : int, optional
+        First sample returned.
+    attitude0 : array_like, shape (3, 3) or (B, 3, 3), optional
+        Platform matrix at ``start`` (see :func:`platform_matrix`); with it the errors apply
+        from ``start`` on (the listing's state after its compensation at ``Tkor``).
 
     Returns
     -------
-    ndarray, shape ([B,] N, 3)
+    ndarray, shape ([B,] N − start, 3)
         m/s², launch axes as assumed by the on-board algorithm.
     """
     _check_option("model", model, MODELS)
     _check_option("timing", timing, TIMINGS)
     p = _as_error_array(errors)
-    wdot = np.asarray(flight.wdot, dtype=float)
-    wc = _corrupted_wdot(wdot, p)                                  # dDWp_
+    start = _check_start(flight, start)
+    if attitude0 is None and start:
+        return measured_wdot(flight, p, model=model, timing=timing)[..., start:, :]
+    wc, total, A0 = _platform_terms(flight, p, model, timing, start, attitude0)
     u = wc @ np.swapaxes(_del(p), -1, -2)                          # Del * dDWp_
-    om = _retime(drift_increments(wc, p, float(flight.dt)), timing)  # om_x, om_y, om_z
-    total = _series(_to_cf(om), model, SERIES_TOL)                 # Π Al_tn − I, (3, 3, …, N)
-    uc = _to_cf(u)                                                 # (3, …, N)
+    uc = _to_cf(u)                                                 # (3, …, N')
     v = uc.copy()                                                  # Π Al_tn · u = u + total u
     for j in range(3):
         total[:, j] *= uc[j]
         v += total[:, j]
-    v = np.moveaxis(v, 0, -1)                                      # (…, N, 3)
-    return v @ np.swapaxes(_al0(p, model), -1, -2)                 # Al0 · …
+    v = np.moveaxis(v, 0, -1)                                      # (…, N', 3)
+    return v @ np.swapaxes(A0, -1, -2)                             # Al0 · …
 
 
 # --------------------------------------------------------------------------- navigation
@@ -580,7 +631,7 @@ def propagate_deviation(flight, dwdot, *, dr0=None, dv0=None, start=0):
     return out_r, out_v
 
 
-def simulate_telemetry(flight, errors, *, model="listing", timing="listing", integrator="sequential"):
+def simulate_telemetry(flight, errors, *, model="listing", timing="listing", integrator="fixed_point"):
     """On-board navigation solution for given instrument errors (listing block Г.3).
 
     Parameters
@@ -596,10 +647,12 @@ def simulate_telemetry(flight, errors, *, model="listing", timing="listing", int
         rotations (see module docstring).
     timing : {"listing", "trapezoid"}
         Drift-angle timing (see module docstring).
-    integrator : {"sequential", "fixed_point"}
+    integrator : {"fixed_point", "sequential"}
         ``"sequential"``: :func:`gspnav.navigation.integrate` (the reference's integrator,
-        step by step).  ``"fixed_point"``: :func:`propagate_deviation`, the same discrete
-        equations solved vectorized over time (equal to rounding; much faster).
+        step by step, ≈0.3 s per flight).  ``"fixed_point"`` (default):
+        :func:`propagate_deviation`, the *same* discrete equations solved vectorized over
+        time — equal to the sequential result to its rounding (tests: ≤ 1e-6 m, 1e-9 m/s;
+        observed ~3e-8 m) and ~40× faster.
 
     Returns
     -------
