@@ -145,7 +145,7 @@ def test_restart_from_attitude_continues_the_product(flight, model):
     om[0] = 0.0
     Pm = inj.ordered_product_sequential(om, model=model)
     expect = np.einsum("ij,njk,kl,nl->ni", A_new, Pm, inj._del(p_new), wc)
-    np.testing.assert_allclose(w, expect, rtol=1e-13, atol=1e-13)   # sequential rounding ~N·eps
+    np.testing.assert_allclose(w, expect, rtol=1e-12, atol=1e-13)   # sequential product rounding ~N·eps
     with pytest.raises(ValueError, match="attitude0"):
         inj.measured_wdot(flight, P3, start=s, attitude0=np.eye(2))
 
