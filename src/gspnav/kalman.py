@@ -581,9 +581,9 @@ def batch_least_squares(z_seq, H_seq, R, x0, P0):
 
     L0 = np.linalg.cholesky(P0)
     Lr = np.linalg.cholesky(R_seq)                                  # (M, m, m)
-    Hw = _solve_triangular(Lr, H_seq, lower=True, check_finite=False) if H_seq.ndim == 3 else \
-        _solve_triangular(Lr[None], H_seq, lower=True, check_finite=False)
-    zw = _solve_triangular(Lr, z_seq[..., None], lower=True, check_finite=False)[..., 0]
+    # whitening Lr⁻¹ H, Lr⁻¹ z (stacked LAPACK solves; Lr is triangular, LU is exact on it)
+    Hw = np.linalg.solve(Lr if H_seq.ndim == 3 else Lr[None], H_seq)
+    zw = np.linalg.solve(Lr if z_seq.ndim == 2 else Lr[None], z_seq[..., None])[..., 0]
     L0inv = _solve_triangular(L0, np.eye(n), lower=True, check_finite=False)
     x0w = x0 @ L0inv.T                                              # (…, n)
 
@@ -606,7 +606,7 @@ def batch_least_squares(z_seq, H_seq, R, x0, P0):
     P = (Tinv @ np.swapaxes(Tinv, -1, -2)) * d[..., :, None] * d[..., None, :]
     P = 0.5 * (P + np.swapaxes(P, -1, -2))
 
-    sv = np.linalg.svd(A, compute_uv=False)
+    sv = np.linalg.svd(T / d[..., None, :], compute_uv=False)      # A = Q T D⁻¹: same singular values
     cond_info = (sv[..., 0] / sv[..., -1]) ** 2
     sv_e = np.linalg.svd(T, compute_uv=False)
     cond_equil = (sv_e[..., 0] / sv_e[..., -1]) ** 2
