@@ -127,24 +127,29 @@ def _block_scan(M, u, x0, hdt, block=None):
     n1, K = M.shape[0], u.shape[-1]
     L = block or max(1, int(round(np.sqrt(n1))))
     B = -(-n1 // L)
-    # padded flat arrays; index n = b*L + k (views [b, k] into them, no reordering copies)
+    # padded flat arrays; index n = b*L + k (views [b, k] into them, no reordering copies);
+    # the forcing [hdt·u; u] is formed per step in cache rather than stored (memory traffic)
     Mp = np.empty((B * L, 6, 6))
     Mp[:n1] = M
     Mp[n1:] = np.eye(6)
     Mb = Mp.reshape(B, L, 6, 6)
-    cp = np.empty((B * L, 6, K))
-    np.multiply(u, hdt, out=cp[:n1, :3])
-    cp[:n1, 3:] = u
-    cp[n1:] = 0.0
-    cb = cp.reshape(B, L, 6, K)
+    if B * L > n1:
+        up = np.zeros((B * L, 3, K))
+        up[:n1] = u
+    else:
+        up = np.ascontiguousarray(u)
+    ub = up.reshape(B, L, 3, K)
+    tmp = np.empty((B, 3, K))
     # pass 1: block transition Φ_b and zero-start response y_b
     Phi = np.broadcast_to(np.eye(6), (B, 6, 6)).copy()
     y = np.zeros((B, 6, K))
     yn = np.empty_like(y)
     for k in range(L):
-        Phi = Mb[:, k] @ Phi
-        np.matmul(Mb[:, k], y, out=yn)
-        yn += cb[:, k]
+        Mk, uk = Mb[:, k], ub[:, k]
+        Phi = Mk @ Phi
+        np.matmul(Mk, y, out=yn)
+        yn[:, 3:] += uk
+        yn[:, :3] += np.multiply(uk, hdt, out=tmp)
         y, yn = yn, y
     starts = np.empty((B, 6, K))
     x = x0
@@ -157,9 +162,10 @@ def _block_scan(M, u, x0, hdt, block=None):
     rb = res[1:].reshape(B, L, 6, K)
     x = starts
     for k in range(L):
-        xk = rb[:, k]
+        xk, uk = rb[:, k], ub[:, k]
         np.matmul(Mb[:, k], x, out=xk)
-        xk += cb[:, k]
+        xk[:, 3:] += uk
+        xk[:, :3] += np.multiply(uk, hdt, out=tmp)
         x = xk
     return res[:n1 + 1]
 

@@ -1,0 +1,79 @@
+"""Timings of the influence functions and of the derivation + emission (prints, never asserts).
+
+Usage: python benchmarks/bench_influence.py [--repeat 20]
+
+Targets (issue 4): all 30 influence functions on the full flight <= 10 ms after import;
+derivation + emission <= 30 s.  For context the script also times one elementwise pass
+over an array of the size of H (N, 6, 30), which shows how fast the machine is right now.
+"""
+
+import argparse
+import time
+
+import numpy as np
+
+
+def _best(fn, repeat):
+    ts = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        ts.append(time.perf_counter() - t0)
+    return min(ts) * 1e3, float(np.median(ts)) * 1e3
+
+
+def _flight():
+    from gspnav import navigation, trajectory
+    d = trajectory.DATA_DIR
+    if (d / trajectory.CSV_NAME).exists() and (d / trajectory.JSON_NAME).exists():
+        return trajectory.load_reference(), "data/reference_flight"
+    g = trajectory.generate()
+    tmp = trajectory.Flight(t=g.t, wdot=g.wdot, r=g.r_true, v=g.v_true, dt=g.dt, site=g.site)
+    r, v = navigation.integrate(tmp, g.wdot, r0=g.r_true[0], v0=g.v_true[0])
+    return trajectory.Flight(t=g.t, wdot=g.wdot, r=r, v=v, dt=g.dt, site=g.site), "trajectory.generate()"
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--repeat", type=int, default=20)
+    ap.add_argument("--skip-derive", action="store_true")
+    args = ap.parse_args(argv)
+
+    t0 = time.perf_counter()
+    from gspnav import influence
+    from gspnav.generated import navigation_step as ns
+    print(f"import gspnav.influence: {(time.perf_counter() - t0) * 1e3:.1f} ms")
+    flight, src = _flight()
+    n = flight.n
+    print(f"flight: {src}, N = {n} samples, dt = {flight.dt} s")
+
+    ref = np.random.default_rng(0).standard_normal((n, 6, 30))
+    print("reference: one elementwise pass over (N, 6, 30): %.2f ms (best), %.2f ms (median)"
+          % _best(lambda: ref * 2.0, args.repeat))
+    influence.influence_functions(flight)               # warm-up
+    rows = [
+        ("influence_functions (all 30, gravity on)", lambda: influence.influence_functions(flight)),
+        ("influence_functions (gravity off)", lambda: influence.influence_functions(flight, gravity=False)),
+        ("  acceleration_jacobian (generated)", lambda: influence.acceleration_jacobian(flight)),
+        ("  gravity_gradient_along (generated)", lambda: influence.gravity_gradient_along(flight)),
+    ]
+    G = influence.gravity_gradient_along(flight)[:-1]
+    M = ns.step_jacobian(np.full(n - 1, flight.dt), G)
+    J = influence.acceleration_jacobian(flight)
+    du = (J[1:] + J[:-1]) * (0.5 * flight.dt)
+    x0 = np.zeros((6, 30))
+    rows.append(("  blocked scan of the linearized navigation", lambda: influence._block_scan(M, du, x0, 0.5 * flight.dt)))
+    rows.append(("thesis G0 approximation", lambda: influence.influence_functions_g0(flight)))
+    for label, fn in rows:
+        b, m = _best(fn, args.repeat)
+        print(f"{label:48s} {b:8.2f} ms (best) {m:8.2f} ms (median)")
+
+    if not args.skip_derive:
+        from gspnav import derive
+        t0 = time.perf_counter()
+        derive.render()
+        print(f"derivation + emission (derive.render): {time.perf_counter() - t0:.1f} s")
+
+
+if __name__ == "__main__":
+    main()
