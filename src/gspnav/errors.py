@@ -383,3 +383,67 @@ def group_mask(*group_keys):
         raise ValueError(f"group_keys: unknown groups {bad}; allowed: {list(GROUPS)}")
     return np.array([GROUP_OF[n] in group_keys for n in PARAMETER_NAMES])
 
+
+
+# --------------------------------------------------------------------------- display helpers
+def markdown_table(header, rows):
+    """A Markdown table (str) from a header sequence and rows of cells (formatted with ``str``)."""
+    lines = ["| " + " | ".join(str(h) for h in header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def _fmt(x):
+    return f"{x:.6g}"
+
+
+def presets_markdown():
+    """Both 3σ presets side by side: listing units, engineering units, SI (Markdown table)."""
+    lst_l = to_units(LISTING_3SIGMA_VECTOR, "listing")
+    lst_e = to_units(LISTING_3SIGMA_VECTOR, "engineering")
+    tab_e = to_units(TABLE_3SIGMA_VECTOR, "engineering")
+    rows = []
+    for i, n in enumerate(PARAMETER_NAMES):
+        rows.append((f"`{n}`", f"${PARAMETER_LATEX[n]}$", f"{_fmt(lst_l[i])} {LISTING_UNITS[n]}",
+                     f"{_fmt(lst_e[i])} {ENGINEERING_UNITS[n]}", f"{_fmt(tab_e[i])} {ENGINEERING_UNITS[n]}",
+                     f"{_fmt(LISTING_3SIGMA_VECTOR[i])} / {_fmt(TABLE_3SIGMA_VECTOR[i])} {SI_UNITS[n]}"))
+    return markdown_table(("name", "symbol", "listing Xzad (listing units)", "listing (engineering)",
+                           "Table 1.5.1 (engineering)", "SI: listing / table"), rows)
+
+
+def groups_markdown():
+    """The ten groups: key, parameters, thesis heading, SI and engineering unit (Markdown)."""
+    rows = [(f"`{k}`", ", ".join(f"`{n}`" for n in g["names"]), g["thesis"],
+             SI_UNITS_BY_KIND[g["kind"]], ENGINEERING_UNITS_BY_KIND[g["kind"]]) for k, g in GROUPS.items()]
+    return markdown_table(("group", "parameters", "thesis", "SI unit", "engineering unit"), rows)
+
+
+def drift_misprint_consequences(t_s=295.5, load_g=4.0):
+    """Platform angle after ``t_s`` seconds at ``load_g`` g for Table 1.5.1's drifts, both readings.
+
+    Returns
+    -------
+    dict: ``literal_deg`` (the '°/сек' reading) and ``decided_arcsec`` (the arcsec/s = deg/h
+    reading), each with keys omega_tau (g-independent) and omega_g (one g-dependent kind at
+    ``load_g``); and ``listing_arcsec`` for the listing's ω_τ and ω_ρ.
+    """
+    g = units.G_LISTING_MPS2
+    lit = TABLE_LITERAL_DRIFT_RADPS
+    return dict(
+        literal_deg=dict(omega_tau=lit["omega_tau"] * t_s / units.DEG,
+                         omega_g=lit["omega_rho"] * t_s * load_g / units.DEG),
+        decided_arcsec=dict(omega_tau=TABLE_3SIGMA["omega_tau_x"] * t_s / units.ARCSEC,
+                            omega_g=TABLE_3SIGMA["omega_rho_x"] * load_g * g * t_s / units.ARCSEC),
+        listing_arcsec=dict(omega_tau=LISTING_3SIGMA["omega_tau_x"] * t_s / units.ARCSEC,
+                            omega_g=LISTING_3SIGMA["omega_rho_x"] * load_g * g * t_s / units.ARCSEC),
+    )
+
+
+def bias_discrepancy():
+    """The listing's three τ values in SI and micro-g: injected ``dtau``, ``DP_3S``·p2br, ``DP_3S_zad``·p2br."""
+    vals = dict(injected_dtau=float(LISTING_3SIGMA_VECTOR[24]),
+                normalizer_DP_3S=float(LISTING_NORMALIZER_SI[24]),
+                check_DP_3S_zad=float(LISTING_DP_3S_ZAD[24] * LISTING_P2BR[24]),
+                comment_0_003_percent_of_g=float(0.003 * units.PERCENT * units.G_LISTING_MPS2))
+    return {k: dict(mps2=v, ug=v / units.MICRO_G_MPS2, ratio_to_injected=v / vals["injected_dtau"])
+            for k, v in vals.items()}

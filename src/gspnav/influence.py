@@ -346,3 +346,41 @@ def relative_difference(H_approx, H_ref, t_s=None, t_max_s=None):
         out[name] = np.divide(d, ref, out=np.zeros_like(d), where=ref > 0)
         out[name + "_abs"] = d
     return out
+
+
+def g0_error_summary(flight, g0="thesis", t_marks_s=(295.5,), timing="listing"):
+    """How far the thesis's constant-G0 approximation is from the full H, per column.
+
+    Returns
+    -------
+    dict with ``H`` (full), ``H_g0`` (approximation), ``H_nograv`` (G = 0) and, for each
+    horizon (``"flight"`` and ``"t<=<mark>"``), the :func:`relative_difference` of the
+    approximation and of dropping gravity altogether.
+    """
+    H = influence_functions(flight, timing=timing)
+    Hg = influence_functions_g0(flight, g0=g0, timing=timing)
+    Hn = influence_functions(flight, timing=timing, gravity=False)
+    t = np.asarray(flight.t)
+    out = dict(H=H, H_g0=Hg, H_nograv=Hn, horizons={})
+    for label, tmax in [("flight", None)] + [(f"t<={m:g} s", m) for m in t_marks_s]:
+        out["horizons"][label] = dict(g0=relative_difference(Hg, H, t, tmax),
+                                      no_gravity=relative_difference(Hn, H, t, tmax))
+    return out
+
+
+def g0_error_markdown(summary, names=None):
+    """Markdown table of :func:`g0_error_summary`: max relative error of G0 and of G = 0 per column."""
+    from gspnav.errors import PARAMETER_NAMES, markdown_table
+    hz = summary["horizons"]
+    header = ["parameter"]
+    for label in hz:
+        header += [f"G0: r ({label})", f"G0: v ({label})", f"G=0: r ({label})"]
+    rows = []
+    for j, n in enumerate(PARAMETER_NAMES if names is None else names):
+        jj = PARAMETER_NAMES.index(n)
+        row = [f"`{n}`"]
+        for label, d in hz.items():
+            row += [f"{d['g0']['position'][jj]:.2e}", f"{d['g0']['velocity'][jj]:.2e}",
+                    f"{d['no_gravity']['position'][jj]:.2e}"]
+        rows.append(row)
+    return markdown_table(header, rows)
