@@ -1,0 +1,189 @@
+"""End-to-end browser test of the dashboard (step ``e2e`` of ``make test``).
+
+``python tools/check_dashboard.py``
+    1. Serves ``notebooks/dashboard.ipynb`` with Voilà (the venv of ``sys.executable``) on a
+       free port of 127.0.0.1, waits for it, and runs ``tools/browser/dashboard-test.mjs``:
+       Debian's headless Chromium (playwright-core, no browser download, every host other
+       than 127.0.0.1 unresolvable) loads the page, moves the correction-time slider and
+       requires that both the figure (its PNG bytes) and the reduction table change.
+       Voilà (and its kernels: it runs in its own process group) is stopped by its PID
+       afterwards, also on failure.
+    2. If the book is built (``_build/html/notebooks/dashboard.html``), runs
+       ``tools/browser/static-slider-check.mjs`` on it: moving either kernel-free slider
+       must swap the embedded PNG and the table, with no request off the machine.
+
+``python tools/check_dashboard.py --self-test``
+    Proves that step 1 fails when the dashboard is broken: runs it with the test-only switch
+    ``GSPNAV_DASHBOARD_BREAK=callback`` (every control callback raises) and ``=kernel`` (the
+    callback ends the kernel process) and requires, for each, that the dashboard loaded, the
+    slider moved and the check failed because the outputs did not change (exit code 3 of the
+    browser script).  The switch is read by :func:`gspnav.widgets.dashboard`.
+
+Without Chromium or Node.js the check is skipped with a message, unless ``CI`` is set (then
+it fails: ``.ci/run`` installs both).  Logs and screenshots go to ``_build/dashboard-check/``.
+"""
+
+import argparse
+import json
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+BROWSER_DIR = ROOT / "tools" / "browser"
+NOTEBOOK = "notebooks/dashboard.ipynb"
+STATIC_PAGE = ROOT / "_build" / "html" / "notebooks" / "dashboard.html"
+OUT = ROOT / "_build" / "dashboard-check"
+FAULT_ENV = "GSPNAV_DASHBOARD_BREAK"          # gspnav.widgets.FAULT_ENV
+SELF_TEST_FAULTS = ("callback", "kernel")
+#: exit code of dashboard-test.mjs when the page loaded and the slider moved but nothing changed
+NO_CHANGE = 3
+
+
+def _free_port():
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _wait_port(port, proc, timeout_s):
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout_s:
+        if proc.poll() is not None:
+            return False
+        with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+            s.settimeout(0.5)
+            if s.connect_ex(("127.0.0.1", port)) == 0:
+                return True
+        time.sleep(0.25)
+    return False
+
+
+def _stop(proc):
+    """Stop Voilà and its kernels: SIGTERM to its process group (its PID), then SIGKILL."""
+    if proc.poll() is None:
+        try:
+            os.killpg(proc.pid, signal.SIGTERM)
+        except ProcessLookupError:
+            pass
+        try:
+            proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait(timeout=10)
+    # kernels that outlived Voilà stay in its process group
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+
+
+def run_live(node, fault=None, label="live"):
+    """Serve the dashboard with Voilà and run the browser script; return (exit code, result)."""
+    voila = Path(sys.executable).with_name("voila")
+    if not voila.exists():
+        print(f"dashboard check: {voila} not found (the venv of {sys.executable} has no Voilà)", flush=True)
+        return 1, {}
+    out = OUT / label
+    out.mkdir(parents=True, exist_ok=True)
+    env = dict(os.environ)
+    env.pop(FAULT_ENV, None)
+    if fault:
+        env[FAULT_ENV] = fault
+    env.setdefault("PYTHONHASHSEED", "0")
+    port = _free_port()
+    cmd = [str(voila), "--no-browser", "--Voila.ip=127.0.0.1", f"--port={port}",
+           "--show_tracebacks=True", NOTEBOOK]
+    log = open(out / "voila.log", "w")
+    print("+", " ".join(cmd), f"({FAULT_ENV}={fault})" if fault else "", flush=True)
+    proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=log, stderr=subprocess.STDOUT,
+                            start_new_session=True)
+    try:
+        if not _wait_port(port, proc, 90):
+            print(f"dashboard check: Voilà did not listen on 127.0.0.1:{port} (log: {out / 'voila.log'})",
+                  flush=True)
+            return 1, {}
+        node_env = dict(os.environ)
+        if fault:   # a working dashboard updates in a few seconds; no need to wait 45 s
+            node_env["DASHBOARD_CHANGE_TIMEOUT_MS"] = "20000"
+        run = subprocess.run([node, "dashboard-test.mjs", f"http://127.0.0.1:{port}/", str(out)],
+                             cwd=BROWSER_DIR, env=node_env, capture_output=True, text=True, timeout=900)
+        sys.stdout.write(run.stdout)
+        sys.stdout.write(run.stderr)
+        result = {}
+        for line in run.stdout.splitlines():
+            if line.startswith("RESULT "):
+                result = json.loads(line[len("RESULT "):])
+        if result.get("external_requests"):
+            print(f"dashboard check: requests off the machine (blocked): {result['external_requests']}",
+                  flush=True)
+        return run.returncode, result
+    finally:
+        _stop(proc)
+        log.close()
+        print(f"dashboard check: Voilà (pid {proc.pid}) stopped", flush=True)
+
+
+def run_static(node):
+    """Run the kernel-free slider check on the built book page; return an exit code."""
+    if not STATIC_PAGE.exists():
+        toc = (ROOT / "_toc.yml").read_text(encoding="utf-8") if (ROOT / "_toc.yml").exists() else ""
+        msg = f"static slider check: {STATIC_PAGE.relative_to(ROOT)} not built"
+        if "notebooks/dashboard" in toc:
+            print(msg + " although _toc.yml lists it — build the book first (make book)", flush=True)
+            return 1
+        print(msg + " (not in _toc.yml) — skipped", flush=True)
+        return 0
+    html_root = STATIC_PAGE.parents[1]
+    cmd = [node, "static-slider-check.mjs", str(html_root), str(STATIC_PAGE.relative_to(html_root)),
+           str(OUT / "static")]
+    print("+", " ".join(cmd), flush=True)
+    return subprocess.run(cmd, cwd=BROWSER_DIR).returncode
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--self-test", action="store_true",
+                    help="require the live check to fail with the dashboard broken on purpose")
+    ap.add_argument("--live-only", action="store_true", help="skip the static book check")
+    args = ap.parse_args(argv)
+
+    chromium = os.environ.get("CHROMIUM", "/usr/bin/chromium")
+    node = shutil.which("node")
+    if not (Path(chromium).exists() and node):
+        msg = f"dashboard check: needs {chromium} and node (apt-get install chromium nodejs)"
+        if os.environ.get("CI"):
+            print(msg + " — failing under CI", flush=True)
+            return 1
+        print(msg + " — skipped", flush=True)
+        return 0
+    if not (BROWSER_DIR / "node_modules" / "playwright-core").exists():
+        subprocess.run(["npm", "ci", "--no-audit", "--no-fund"], cwd=BROWSER_DIR, check=True)
+
+    if args.self_test:
+        ok = True
+        for fault in SELF_TEST_FAULTS:
+            rc, result = run_live(node, fault, label=f"self-test-{fault}")
+            expected = rc == NO_CHANGE and result.get("stage") == "change"
+            print(f"dashboard self-test ({FAULT_ENV}={fault}): the check "
+                  f"{'failed as required' if expected else 'did NOT fail as required'} "
+                  f"(exit {rc}, stage {result.get('stage')!r}: {result.get('message')})", flush=True)
+            ok &= expected
+        return 0 if ok else 1
+
+    rc, result = run_live(node)
+    if rc != 0:
+        print(f"dashboard check: FAILED (exit {rc}, stage {result.get('stage')!r})", flush=True)
+        return 1
+    if args.live_only:
+        return 0
+    return 1 if run_static(node) != 0 else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
