@@ -75,7 +75,7 @@ def _as_float_array(a, name):
 
 
 def _check_spd(M, name):
-    """Raise ValueError unless every matrix in the stack ``M (..., k, k)`` is SPD."""
+    """Raise ValueError unless every matrix in the stack ``M (..., k, k)`` is SPD; return ``M``."""
     scale = np.max(np.abs(M)) if M.size else 0.0
     if np.max(np.abs(M - np.swapaxes(M, -1, -2)), initial=0.0) > SYMMETRY_RTOL * max(scale, 1e-300):
         raise ValueError(f"{name} must be symmetric positive definite; it is not symmetric")
@@ -83,6 +83,7 @@ def _check_spd(M, name):
         np.linalg.cholesky(M)
     except np.linalg.LinAlgError as exc:
         raise ValueError(f"{name} must be symmetric positive definite; Cholesky failed") from exc
+    return M
 
 
 def _check_shape(arr, name, shapes):
