@@ -545,3 +545,14 @@ __all__ = [
     "variational_equations", "navigation_step_jacobian", "g0_approximation", "all_identities",
     "skew", "ddt", "GROUPS",
 ]
+
+
+def comparisons_markdown(comparisons=None):
+    """Markdown table of :func:`text_comparisons`: formula, columns, §4 items, verdict, note."""
+    comps = text_comparisons() if comparisons is None else comparisons
+    lines = ["| text formula | parameters | §4 items | agrees with the model | note |", "|---|---|---|---|---|"]
+    for c in comps:
+        sec = ", ".join(str(i) for i in c["section4"]) or "—"
+        lines.append(f"| {c['label']} | {', '.join(c['names'])} | {sec} | {'yes' if c['agrees'] else '**no**'} "
+                     f"| {c['note']} |")
+    return "\n".join(lines)

@@ -447,3 +447,27 @@ def bias_discrepancy():
                 comment_0_003_percent_of_g=float(0.003 * units.PERCENT * units.G_LISTING_MPS2))
     return {k: dict(mps2=v, ug=v / units.MICRO_G_MPS2, ratio_to_injected=v / vals["injected_dtau"])
             for k, v in vals.items()}
+
+
+def misprint_markdown(t_s=295.5, load_g=4.0):
+    """Table of :func:`drift_misprint_consequences`: platform angle for each reading (Markdown)."""
+    c = drift_misprint_consequences(t_s, load_g)
+    rows = [("Table 1.5.1 read literally ('°/сек')", f"{c['literal_deg']['omega_tau']:.4g} deg",
+             f"{c['literal_deg']['omega_g']:.4g} deg"),
+            ("Table 1.5.1 read as arcsec/s = deg/h (decision)", f"{c['decided_arcsec']['omega_tau']:.4g} arcsec",
+             f"{c['decided_arcsec']['omega_g']:.4g} arcsec"),
+            ("listing Xzad", f"{c['listing_arcsec']['omega_tau']:.4g} arcsec",
+             f"{c['listing_arcsec']['omega_g']:.4g} arcsec")]
+    return markdown_table(("reading", f"ω_τ angle after {t_s:g} s",
+                           f"one g-dependent drift (ω_ρ) at {load_g:g} g after {t_s:g} s"), rows)
+
+
+def bias_markdown():
+    """Table of :func:`bias_discrepancy` (Markdown)."""
+    labels = dict(injected_dtau="injected `dtau = 3e-5` (Xzad, added in m/s²)",
+                  normalizer_DP_3S="`DP_3S` 0.000304 × `p2br` 0.01 g",
+                  check_DP_3S_zad="`DP_3S_zad` 0.000306 × `p2br` 0.01 g",
+                  comment_0_003_percent_of_g="comment '0,003 % of g'")
+    rows = [(labels[k], f"{v['mps2']:.6g}", f"{v['ug']:.4g}", f"{v['ratio_to_injected']:.5f}")
+            for k, v in bias_discrepancy().items()]
+    return markdown_table(("listing value", "m/s²", "µg", "ratio to injected"), rows)
