@@ -20,6 +20,21 @@ and the measurement is ``z = reference − telemetry = −H_SI p`` (listing
 converged estimate is ≈ −(injected error) unless the caller flips the sign of
 ``H`` (see CONTRIBUTING "Sign convention of errors").
 
+What the listing's filter does (for the "listing" reproduction)
+---------------------------------------------------------------
+* one update per 16 navigation cycles at the block's last sample ``N = 1 + 16 j``
+  (``t = 0.96 j`` s) while ``t ≤ Tkor = 295.5`` s: j = 1 … 307, i.e. 307 updates and 308
+  stored columns ``X_oc(:,1:308)`` including the initial one;
+* ``K = P Hᵀ (H P Hᵀ + RP)^(-1)`` with an explicit inverse and ``P = P − K H P``
+  (:func:`update_listing`, ``form="listing"``), never symmetrized;
+* ``RP = 1e-4·I`` for positions (m²) and velocities (m²/s²) alike, although no
+  measurement noise is simulated (§2.4 a): R is a tuning constant;
+* ``P0 = I`` on the 3σ-normalized state: the prior σ is the 3σ value, three times the
+  stated σ (the consistent prior would be ``I/9``);
+* ``H`` = +influence functions while ``z = RV − RVp = −H p``: the estimate converges to
+  ``−p/3σ`` (the thesis's "steady state ≈ −1"), and the listing's compensation adds it,
+  which cancels the sign slip except where it does not (``gspnav.correction``).
+
 Numerical choices
 -----------------
 * ``S`` is factorized by Cholesky, ``S = L Lᵀ``; ``K`` is obtained by two
