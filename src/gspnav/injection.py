@@ -43,6 +43,23 @@ against α0, β0, γ0, and a relative error ``dt/t`` of the drift angle itself. 
 "trapezoid"`` replaces the increments by ``(ω(t_{k-1}) + ω(t_k)) dt / 2`` for ``k ≥ 1`` and
 ``0`` at ``k = 0``, i.e. the trapezoidal drift angle ``θ(t_0) = 0``.
 
+Remarks on the listing's model (reproduced as printed)
+-----------------------------------------------------
+* ``(1+drow)`` in the loop is undefined; ``(1+dro')`` of the first step is meant (§Г.4.4).
+* Order of operations: scale factor and bias act on the *launch-axis* components of the
+  true ẇ, before misalignment and platform rotation; physically they act on the
+  accelerometer (instrument-axis) outputs, ``(I + diag ρ)·Del·A·ẇ + τ``.  The difference is
+  second order (ρ·θ ≈ 3e-5 × 5e-4).
+* The g-dependent drifts are driven by the scale/bias-*corrupted* ``dDWp_`` instead of the
+  true specific force (again second order: ρ·ω, τ·ω).
+* ω_ν couples x and y with the *same* product ``Ẇx·Ẇy`` and z with ``Ẇy·Ẇz`` (thesis
+  (2.1.24) has other products, §4 item 38): looks like a copy slip, reproduced.
+* ``Al0`` and ``Al_tn`` are first-order matrices, not rotations: ``Al0`` changes lengths by
+  ``≈ |θ0|²/2`` (1.2e-7 for γ0 = 102″, ~1e-3 m/s on 8 km/s) — see ``model="exact"``.
+* The listing's loop ``for k=1:16:(max(size(dDW))-16)`` stops at the last full block of 16
+  cycles (up to 15 samples before the end of the data are not simulated); here every
+  sample is.
+
 Exact evaluation of the ordered product
 ---------------------------------------
 The listing multiplies ~9000 near-identity matrices sequentially.  Writing ``I + D_k`` for the
