@@ -52,8 +52,8 @@ Remarks on the listing's model (reproduced as printed)
   second order (ρ·θ ≈ 3e-5 × 5e-4).
 * The g-dependent drifts are driven by the scale/bias-*corrupted* ``dDWp_`` instead of the
   true specific force (again second order: ρ·ω, τ·ω).
-* ω_ν couples x and y with the *same* product ``Ẇx·Ẇy`` and z with ``Ẇy·Ẇz`` (thesis
-  (2.1.24) has other products, §4 item 38): looks like a copy slip, reproduced.
+* ω_ν couples x and y with the *same* product ``Ẇx·Ẇy`` (so do the text and §2.2) and z
+  with ``Ẇy·Ẇz``, where (2.1.24) has ``Ẇx·Ẇz`` (§4 item 38); the listing is reproduced.
 * ``Al0`` and ``Al_tn`` are first-order matrices, not rotations: ``Al0`` changes lengths by
   ``≈ |θ0|²/2`` (1.2e-7 for γ0 = 102″, ~1e-3 m/s on 8 km/s) — see ``model="exact"``.
 * The listing's loop ``for k=1:16:(max(size(dDW))-16)`` stops at the last full block of 16
