@@ -44,6 +44,10 @@ notebooks: $(STAMP)
 benchmarks: $(STAMP)
 	for b in benchmarks/bench_*.py; do $(PY) $$b || exit 1; done
 
+# The dashboard chapter as a standalone page (Voilà, 127.0.0.1 only): open http://127.0.0.1:8866
+dashboard: $(STAMP)
+	$(VENV)/bin/voila --no-browser --Voila.ip=127.0.0.1 --port=8866 notebooks/dashboard.ipynb
+
 lab: $(STAMP)
 	$(VENV)/bin/jupyter lab --ip=127.0.0.1 --no-browser notebooks/
 

@@ -92,8 +92,15 @@ def step_render():
     return _check([PY, "tools/check_offline_render.py"])
 
 
+def step_e2e():
+    # the live dashboard in headless Chromium (+ the static book's kernel-free sliders), then
+    # the self-test that the same check fails with the callback or the kernel broken
+    return all([_check([PY, "tools/check_dashboard.py"]),
+                _check([PY, "tools/check_dashboard.py", "--self-test"])])
+
+
 STEPS = {"unit": step_unit, "nbval": step_nbval, "regen": step_regen,
-         "book": step_book, "render": step_render}
+         "book": step_book, "render": step_render, "e2e": step_e2e}
 
 
 def main(argv):
