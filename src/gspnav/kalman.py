@@ -476,8 +476,10 @@ def run_filter(z_seq, H_seq, R, x0, P0, *, form="joseph", covariance=None):
 
     if covariance is None:
         covariance = covariance_sequence(H_seq, R_seq if R_seq.ndim == 3 else R, P0, form=form)
-    elif covariance.form != form or covariance.K.shape[-3:] != (M, n, m):
-        raise ValueError("covariance does not match H_seq/form")
+    elif (covariance.form != form or covariance.K.shape[-3:] != (M, n, m)
+          or covariance.K.shape[:-3] != H_seq.shape[:-3]):
+        raise ValueError(f"covariance (form {covariance.form!r}, K {covariance.K.shape}) does not match "
+                         f"H_seq {H_seq.shape} / form {form!r}")
     K, L, S, P = covariance.K, covariance.L, covariance.S, covariance.P
 
     zb = z_seq if batched else z_seq[None]                        # (B', M, m)
