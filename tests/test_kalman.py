@@ -269,3 +269,13 @@ def test_update_bad_input():
         kf.update(np.zeros(2), np.eye(2), [np.inf], np.ones((1, 2)), [[1.0]])
     with pytest.raises(ValueError, match="form"):
         kf.run_filter(np.zeros((1, 1)), np.ones((1, 1, 1)), [[1.0]], [0.0], [[1.0]], form="simple")
+
+
+def test_precomputed_covariance_must_match(problem):
+    p = problem
+    cov = kf.covariance_sequence(p["H"], p["R"], p["P0"], form="listing")
+    with pytest.raises(ValueError, match="covariance"):
+        kf.run_filter(p["z"], p["H"], p["R"], p["x0"], p["P0"], covariance=cov)      # form differs
+    cov = kf.covariance_sequence(p["H"][:10], p["R"], p["P0"])
+    with pytest.raises(ValueError, match="covariance"):
+        kf.run_filter(p["z"], p["H"], p["R"], p["x0"], p["P0"], covariance=cov)      # length differs
