@@ -91,6 +91,9 @@ def _as_float_array(a, name):
 
 def _check_spd(M, name):
     """Raise ValueError unless every matrix in the stack ``M (..., k, k)`` is SPD; return ``M``."""
+    M = _as_float_array(M, name)
+    if M.ndim < 2 or M.shape[-1] != M.shape[-2] or M.shape[-1] == 0:
+        raise ValueError(f"{name} must be a symmetric positive definite (k, k) matrix; got shape {M.shape}")
     scale = np.max(np.abs(M)) if M.size else 0.0
     if np.max(np.abs(M - np.swapaxes(M, -1, -2)), initial=0.0) > SYMMETRY_RTOL * max(scale, 1e-300):
         raise ValueError(f"{name} must be symmetric positive definite; it is not symmetric")
