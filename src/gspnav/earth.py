@@ -110,9 +110,12 @@ class Site:
 
 #: Reference launch azimuth, deg.  Found once by the shooting in
 #: :func:`gspnav.trajectory.tune_parameters` so that the orbit at third-stage cut-off has
-#: i = 51.6 deg with the programme flown in the launch plane (zero yaw).  Published ISS
-#: corridor from Baikonur: 63.3-63.4 deg inertial / ~62.3 deg Earth-relative (soyuz-facts §1.9).
-REFERENCE_AZIMUTH_DEG = 62.27
+#: i = 51.6 deg with the programme flown in the launch x-y plane (zero yaw).  It is ~2 deg
+#: below the 63.3-63.4 deg inertial heading of the 51.6 deg plane at Site 31/6 (soyuz-facts
+#: §1.9): the pad's eastward velocity has a 150.6 m/s component across the launch plane, and
+#: the plane through the geodetic vertical misses the Earth's centre by 18.9 km; both tilt
+#: the orbit plane with respect to the launch plane.
+REFERENCE_AZIMUTH_DEG = 61.122988136946866
 
 #: Baikonur Site 31/6: 45°59′46″ N, 63°33′50″ E, ~104 m (SpaceBallistics GeoLocations.hpp).
 BAIKONUR_31 = Site(

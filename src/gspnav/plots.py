@@ -1,0 +1,238 @@
+"""Standard figures of the workbook.
+
+Every function takes results (arrays, dicts, result objects) and returns a
+:class:`matplotlib.figure.Figure`; none of them computes navigation quantities.  SI arrays
+come in; engineering units (km, km/s, deg, g) appear only on the axes.  Add new figures
+below the section of their chapter, with units on every axis.
+"""
+
+import matplotlib
+
+matplotlib.rcParams.setdefault("figure.dpi", 100)
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+#: Default size of a single-panel figure, inches.
+FIGSIZE = (8.0, 3.6)
+
+
+# --- helpers -----------------------------------------------------------------------------------
+def mark_events(ax, events_s, labels=None, annotate=True):
+    """Draw a dashed vertical line at each event time.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    events_s : dict of str to float
+        Event name -> time, s.
+    labels : dict of str to str, optional
+        Display labels (default: the names).
+    annotate : bool
+        Write the label next to the line (at the top of the axes).
+    """
+    labels = labels or {}
+    for name, t in sorted(events_s.items(), key=lambda kv: kv[1]):
+        if t <= 0:
+            continue
+        ax.axvline(t, color="0.55", lw=0.7, ls="--", zorder=0)
+        if annotate:
+            ax.text(t, 0.98, " " + labels.get(name, name), rotation=90, va="top", ha="right",
+                    fontsize=6.5, color="0.35", transform=ax.get_xaxis_transform())
+
+
+def _finish(fig):
+    fig.tight_layout()
+    plt.close(fig)   # returned, not shown twice by the inline backend
+    return fig
+
+
+# --- chapter "The reference flight" ------------------------------------------------------------
+def plot_flight_profile(t_s, height_m, speed_mps, ground_speed_mps, fpa_deg, ground_fpa_deg,
+                        events_s=None, labels=None):
+    """Height, speed and flight-path angle against time (three panels).
+
+    Parameters
+    ----------
+    t_s : array_like, shape (N,)
+    height_m : array_like, shape (N,)
+        Geodetic height, m.
+    speed_mps, ground_speed_mps : array_like, shape (N,)
+        Inertial and Earth-relative speed, m/s.
+    fpa_deg, ground_fpa_deg : array_like, shape (N,)
+        Inertial and Earth-relative flight-path angle, deg.
+    events_s, labels : dict, optional
+        Events to mark (see :func:`mark_events`).
+    """
+    fig, axes = plt.subplots(3, 1, figsize=(8.0, 8.0), sharex=True)
+    axes[0].plot(t_s, np.asarray(height_m) / 1e3, color="C0")
+    axes[0].set_ylabel("height above ellipsoid, km")
+    axes[1].plot(t_s, np.asarray(speed_mps) / 1e3, color="C1", label="inertial")
+    axes[1].plot(t_s, np.asarray(ground_speed_mps) / 1e3, color="C2", label="Earth-relative")
+    axes[1].set_ylabel("speed, km/s")
+    axes[1].legend(loc="upper left", fontsize=8)
+    axes[2].plot(t_s, fpa_deg, color="C1", label="inertial")
+    axes[2].plot(t_s, ground_fpa_deg, color="C2", label="Earth-relative")
+    axes[2].set_ylabel("flight-path angle, deg")
+    axes[2].set_xlabel("time from lift-off, s")
+    axes[2].legend(loc="upper right", fontsize=8)
+    for k, ax in enumerate(axes):
+        ax.grid(alpha=0.3)
+        if events_s:
+            mark_events(ax, events_s, labels, annotate=(k == 0))
+    return _finish(fig)
+
+
+def plot_apparent_acceleration(t_s, wdot_mps2, events_s=None, labels=None):
+    """Apparent acceleration (specific force) per launch axis against time.
+
+    Parameters
+    ----------
+    t_s : array_like, shape (N,)
+    wdot_mps2 : array_like, shape (N, 3)
+        Apparent acceleration in launch-inertial axes, m/s^2.
+    events_s, labels : dict, optional
+    """
+    w = np.asarray(wdot_mps2)
+    fig, ax = plt.subplots(figsize=FIGSIZE)
+    for i, name in enumerate("xyz"):
+        ax.plot(t_s, w[:, i], lw=1.0, label=rf"$\dot W_{name}$")
+    ax.set_xlabel("time from lift-off, s")
+    ax.set_ylabel(r"apparent acceleration, m/s$^2$")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="center left", fontsize=8)
+    if events_s:
+        mark_events(ax, events_s, labels)
+    return _finish(fig)
+
+
+def plot_g_load(t_s, g_load, events_s=None, labels=None, limit=None):
+    """Load factor (|specific force| / g0) against time.
+
+    Parameters
+    ----------
+    t_s, g_load : array_like, shape (N,)
+    events_s, labels : dict, optional
+    limit : float, optional
+        A published limit to draw as a horizontal line, g.
+    """
+    fig, ax = plt.subplots(figsize=FIGSIZE)
+    ax.plot(t_s, g_load, color="C3")
+    if limit is not None:
+        ax.axhline(limit, color="C3", ls=":", lw=1.0, label=f"limit {limit:g} g")
+        ax.legend(loc="upper left", fontsize=8)
+    ax.set_xlabel("time from lift-off, s")
+    ax.set_ylabel("load factor, g")
+    ax.grid(alpha=0.3)
+    if events_s:
+        mark_events(ax, events_s, labels)
+    return _finish(fig)
+
+
+def plot_integrator_residual(t_s, dr_m, dv_mps, label="", events_s=None, labels=None):
+    """Norm of a position and a velocity difference against time (two panels, log scale).
+
+    Parameters
+    ----------
+    t_s : array_like, shape (N,)
+    dr_m, dv_mps : array_like, shape (N, 3)
+        Position (m) and velocity (m/s) differences.
+    label : str
+        What the difference is (used in the title).
+    events_s, labels : dict, optional
+    """
+    dr = np.sqrt(np.sum(np.asarray(dr_m) ** 2, axis=-1))
+    dv = np.sqrt(np.sum(np.asarray(dv_mps) ** 2, axis=-1))
+    fig, axes = plt.subplots(2, 1, figsize=(8.0, 5.0), sharex=True)
+    axes[0].semilogy(t_s, np.maximum(dr, 1e-12), color="C0")
+    axes[0].set_ylabel(r"$|\Delta r|$, m")
+    axes[1].semilogy(t_s, np.maximum(dv, 1e-15), color="C1")
+    axes[1].set_ylabel(r"$|\Delta v|$, m/s")
+    axes[1].set_xlabel("time from lift-off, s")
+    if label:
+        axes[0].set_title(label, fontsize=10)
+    for k, ax in enumerate(axes):
+        ax.grid(alpha=0.3, which="both")
+        if events_s:
+            mark_events(ax, events_s, labels, annotate=(k == 0))
+    return _finish(fig)
+
+
+# --- chapter "Derivation of the influence functions" (gspnav.influence) -----------------------
+def plot_influence_columns(t_s, H, columns, names, scale=None, units_label="per SI unit",
+                           events_s=None, labels=None):
+    """Position and velocity influence functions of selected parameters (one row per parameter).
+
+    Parameters
+    ----------
+    t_s : array_like, shape (N,)
+    H : array_like, shape (N, 6, 30)
+        Influence functions (rows r_x, r_y, r_z, v_x, v_y, v_z), SI per SI unit.
+    columns : sequence of int
+        Columns (parameters) to draw.
+    names : sequence of str, length 30
+        Parameter names (for the titles).
+    scale : array_like, shape (30,), optional
+        Multiplier per column (e.g. the 3σ values, giving m and m/s per 3σ).
+    units_label : str
+        What one unit of the drawn columns is (in the axis labels).
+    events_s, labels : dict, optional
+    """
+    H = np.asarray(H)
+    sc = np.ones(H.shape[-1]) if scale is None else np.asarray(scale, dtype=float)
+    fig, axes = plt.subplots(len(columns), 2, figsize=(9.0, 2.3 * len(columns)), sharex=True, squeeze=False)
+    for row, j in enumerate(columns):
+        for k, a in enumerate("xyz"):
+            axes[row, 0].plot(t_s, H[:, k, j] * sc[j] / 1e3, lw=1.0, label=rf"$\delta r_{a}$")
+            axes[row, 1].plot(t_s, H[:, 3 + k, j] * sc[j], lw=1.0, label=rf"$\delta v_{a}$")
+        axes[row, 0].set_ylabel(f"{names[j]}\nδr, km {units_label}", fontsize=8)
+        axes[row, 1].set_ylabel(f"δv, m/s {units_label}", fontsize=8)
+        for ax in axes[row]:
+            ax.grid(alpha=0.3)
+            if events_s:
+                mark_events(ax, events_s, labels, annotate=(row == 0))
+    axes[0, 0].legend(fontsize=7, loc="upper left")
+    axes[0, 1].legend(fontsize=7, loc="upper left")
+    for ax in axes[-1]:
+        ax.set_xlabel("time from lift-off, s")
+    return _finish(fig)
+
+
+def plot_relative_difference(t_s, H_ref, approximations, columns, names, t_mark_s=None):
+    """Error of approximate influence functions relative to the column's maximum, log scale.
+
+    Parameters
+    ----------
+    t_s : array_like, shape (N,)
+    H_ref : array_like, shape (N, 6, 30)
+        Reference influence functions.
+    approximations : dict of str to array_like (N, 6, 30)
+        Label -> approximate influence functions.
+    columns : sequence of int
+    names : sequence of str, length 30
+    t_mark_s : float, optional
+        A time to mark (e.g. the correction instant 295.5 s).
+
+    The drawn quantity is max over the 3 components of |H_approx − H_ref|(t) divided by
+    max over t and components of |H_ref| (position and velocity separately), dimensionless.
+    """
+    R = np.asarray(H_ref)
+    fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.6), sharex=True)
+    styles = ["-", "--", ":", "-."]
+    for si, (lab, A) in enumerate(approximations.items()):
+        A = np.asarray(A)
+        for ci, j in enumerate(columns):
+            for k, sl in enumerate((slice(0, 3), slice(3, 6))):
+                ref = np.abs(R[:, sl, j]).max()
+                d = np.abs(A[:, sl, j] - R[:, sl, j]).max(axis=1) / ref
+                axes[k].semilogy(t_s, np.maximum(d, 1e-12), color=f"C{ci}", ls=styles[si % 4], lw=1.0,
+                                 label=f"{names[j]}, {lab}")
+    axes[0].set_ylabel("relative error of δr (per column max)")
+    axes[1].set_ylabel("relative error of δv (per column max)")
+    for ax in axes:
+        ax.set_xlabel("time from lift-off, s")
+        ax.set_ylim(1e-8, 1.0)
+        ax.grid(alpha=0.3, which="both")
+        if t_mark_s is not None:
+            ax.axvline(t_mark_s, color="0.4", lw=0.8, ls="--")
+    axes[1].legend(fontsize=6.5, loc="lower right", ncol=1)
+    return _finish(fig)
