@@ -205,3 +205,59 @@ def test_table_vs_listing_rows():
     assert by["rho_x"]["ratio"] == pytest.approx(2e-4 / 3e-5)
     assert by["omega_tau_x"]["literal_si"] / by["omega_tau_x"]["table_si"] == pytest.approx(3600)
     assert errors.TABLE_3SIGMA["omega_tau_x"] == by["omega_tau_x"]["table_si"]
+
+
+# ------------------------------------------------------------------ on the reference flight
+@pytest.fixture(scope="module")
+def flight():
+    from gspnav import trajectory
+    try:
+        return trajectory.load_reference()
+    except (OSError, ValueError) as exc:          # data/ not generated yet
+        pytest.skip(f"reference flight not available: {exc}")
+
+
+def test_listing_estimates_converge_to_minus_one(flight):
+    ne = errata.normalization_experiment(flight)
+    est = ne["estimates"]
+    np.testing.assert_allclose(est[("3σ", "ETM − TMS")], -1.0, atol=0.01)
+    np.testing.assert_allclose(est[("3σ", "TMS − ETM")], 1.0, atol=0.01)
+    np.testing.assert_allclose(est[("1σ", "ETM − TMS")], -3.0, atol=0.05)
+    assert ne["updates"] == 307 and ne["x_shape"] == (308, 30) and tuple(ne["K_shape"]) == (30, 6)
+
+
+def test_literal_table_drifts_are_impossible(flight):
+    e = errata.literal_drift_errors(flight)
+    assert e["literal"]["angle_deg"] > 40 and e["literal"]["dr_m"] > 1e5
+    assert e["decided"]["dr_m"] < 1e3
+
+
+def test_printed_h_columns_on_flight(flight):
+    t, Hn = errata.normalized_h(flight, errata.LISTING_TKOR_S)
+    assert abs(t - 307 * 0.96) < 1e-6
+    h = {c["name"]: c["ours"] for c in errata.printed_h_versus(Hn)}
+    assert abs(h["alpha0"][2]) < 0.01 * abs(h["alpha0"][0])
+    assert abs(h["dv0_z"][2] - errata.TEXT_H_PRINTED[2, 2]) < 0.05
+    assert abs(h["dv0_z"][5] - errata.TEXT_H_PRINTED[5, 2]) < 1e-4
+
+
+def test_injection_matches_influence_and_residual_drift(flight):
+    iv = errata.injection_vs_linear(flight)
+    assert iv["rel_r"] < 1e-2 and iv["rel_v"] < 1e-2
+    rd = errata.residual_drift_angle(flight)
+    assert np.all(rd["tau_only"] > rd["alpha0_listing"])
+    np.testing.assert_allclose(rd["tau_only"], 0.055 * 295.5, rtol=1e-3)
+
+
+def test_gradient_and_g0_method(flight):
+    ga = errata.gradient_along_flight(flight)
+    assert ga[0]["max_dev"] < 0.01 and ga[-1]["max_dev"] > 0.1
+    gm = errata.g0_method_difference(flight)
+    assert gm["thesis"]["position"] < gm["printed"]["position"]
+
+
+def test_delta1_delta3_unobservable_on_planar_flight(flight):
+    mo = errata.misalignment_observability(flight)
+    assert mo["delta2"][0] > 1e3 * max(mo["delta1"][0], mo["delta3"][0])
+    de = errata.del_experiment(flight)
+    assert abs(de["estimate"][1] + 1) < 0.01

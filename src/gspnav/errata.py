@@ -772,6 +772,221 @@ def parameter_counts():
 
 
 # =============================================================================================
+# Checks on the reference flight (they call influence, injection, kalman, scenarios)
+# =============================================================================================
+def _index(flight, t_s):
+    from gspnav import correction
+    return correction.correction_index(np.asarray(flight.t), t_s)
+
+
+def _listing_update_indices(flight, tkor=LISTING_TKOR_S):
+    """0-based samples of the listing's filter updates (16, 32, …, t ≤ Tkor)."""
+    from gspnav import scenarios
+    return scenarios.update_indices(len(flight.t), _index(flight, tkor))
+
+
+def gload_integral(flight, t_s=LISTING_TKOR_S):
+    """∫0^t |Ẇ|/g dt (g·s, listing g) along the flight (trapezoid)."""
+    n = _index(flight, t_s)
+    a = np.linalg.norm(np.asarray(flight.wdot)[: n + 1], axis=1) / units.G_LISTING_MPS2
+    return float(np.sum(0.5 * (a[1:] + a[:-1])) * float(flight.dt))
+
+
+def gradient_along_flight(flight, t_s=(0.0, 100.0, 200.0, LISTING_TKOR_S)):
+    """The exact J2 gradient along the flight against G0 = λ·diag(−1, 2, −1), λ = 1.54e-6.
+
+    Returns list of dict per time: ``t``, ``x_over_r``, ``off_xy`` (G[x,y]/λ), ``scale``
+    ((GM/r³)/λ, the (R/r)³ of the text), ``max_dev`` (max |G/λ − diag(−1, 2, −1)|),
+    ``max_dev_printed`` (against the printed (2.3.3)).
+    """
+    out = []
+    for ts in t_s:
+        n = 0 if ts <= flight.t[0] else _index(flight, ts)
+        g = g0_versus_exact(np.asarray(flight.r[n]), site=flight.site, lam=TEXT_LAMBDA_PER_S2)
+        out.append(dict(t=float(flight.t[n]), x_over_r=g["x_over_r"], off_xy=float(g["j2"][0, 1]),
+                        scale=float(earth.GM_M3PS2 / g["r_m"] ** 3 / TEXT_LAMBDA_PER_S2),
+                        max_dev=float(np.abs(g["j2"] - g["derived"]).max()),
+                        max_dev_printed=float(np.abs(g["j2"] - g["printed"]).max())))
+    return out
+
+
+def normalized_h(flight, t_s):
+    """Listing-normalized H (6, 30) at the listing's update sample nearest below ``t_s``.
+
+    ``influence_functions(flight) · DP_3S·p2br`` (listing ``dRX_Th_3S`` …).  Returns (t, H).
+    """
+    from gspnav import influence
+    H = influence.influence_functions(flight)
+    idx = _listing_update_indices(flight)
+    k = idx[np.searchsorted(np.asarray(flight.t)[idx], t_s + 1e-9) - 1]
+    return float(flight.t[k]), H[k] * errors.LISTING_NORMALIZER_SI
+
+
+def literal_drift_errors(flight, t_s=LISTING_TKOR_S):
+    """Navigation error at ``t_s`` from Table 1.5.1's drifts read literally (deg/s) and as decided.
+
+    Nonlinear injection with proper rotations (:func:`gspnav.injection.simulate_telemetry`,
+    ``model="exact"``) and the linear H·p.  Returns dict per reading ``literal``/``decided``:
+    ``dr_m``, ``dv_mps`` (norms, nonlinear), ``dr_lin_m``, ``dv_lin_mps`` (linear), and the
+    platform angle ``angle_deg`` (rotation angle of the misorientation matrix at t_s).
+    """
+    from gspnav import influence, injection
+    n = _index(flight, t_s)
+    H = influence.influence_functions(flight)[n]
+    lit, dec = table_drift_vectors()
+    out = dict(t=float(flight.t[n]))
+    for name, p in (("literal", lit), ("decided", dec)):
+        r, v = injection.simulate_telemetry(flight, p, model="exact")
+        A = injection.platform_matrix(flight, p, model="exact")[n]
+        ang = float(np.degrees(np.arccos(np.clip((np.trace(A) - 1) / 2, -1, 1))))
+        lin = H @ p
+        out[name] = dict(dr_m=float(np.linalg.norm(r[n] - flight.r[n])),
+                         dv_mps=float(np.linalg.norm(v[n] - flight.v[n])),
+                         dr_lin_m=float(np.linalg.norm(lin[:3])), dv_lin_mps=float(np.linalg.norm(lin[3:])),
+                         angle_deg=ang)
+    return out
+
+
+def _listing_filter(flight, names, normalizer, sign=1.0):
+    """The listing's filter on z = sign·(ETM − TMS) for errors ``names`` injected at +3σ.
+
+    Returns (p (30,), FilterResult) — :func:`gspnav.injection.simulate_telemetry`,
+    :func:`gspnav.influence.influence_functions`, :func:`gspnav.kalman.run_filter` with
+    H = influence functions × normalizer, P0 = E, R = 1e-4·E, the listing's ``P − KHP``.
+    """
+    from gspnav import influence, injection, kalman
+    idx = _listing_update_indices(flight)
+    p = np.zeros(errors.N_PARAMETERS)
+    for nm in names:
+        p[errors.INDEX[nm]] = errors.LISTING_3SIGMA[nm]
+    r, v = injection.simulate_telemetry(flight, p)
+    z = np.concatenate([flight.r - r, flight.v - v], axis=-1)[idx]       # ETM − TMS
+    H = influence.influence_functions(flight)[idx]
+    fr = kalman.run_filter(sign * z, H * normalizer, LISTING_RP * np.eye(6),
+                           np.zeros(errors.N_PARAMETERS), np.eye(errors.N_PARAMETERS), form="listing")
+    return p, fr
+
+
+def normalization_experiment(flight, names=errors.GROUPS["initial_attitude"]["names"]):
+    """The listing's filter on the listing's measurement, with four normalization/sign choices.
+
+    Injects ``LISTING_3SIGMA`` for ``names`` (nonlinear injection), forms
+    z = ETM − TMS (listing) at the listing's update samples, and runs the filter
+    (:func:`_listing_filter`) in four variants: normalizer 3σ (listing ``DP_3S``) or 1σ
+    (text (1.3.10)), and z = ETM − TMS (listing) or TMS − ETM (text (1.3.3)).
+
+    Returns dict: ``estimates`` {(norm, sign): final normalized estimates of ``names``},
+    ``updates`` (M), ``x_shape``, ``K_shape`` of the filter output.
+    """
+    cols = [errors.INDEX[nm] for nm in names]
+    est, shapes = {}, {}
+    for norm_name, norm in (("3σ", errors.LISTING_NORMALIZER_SI), ("1σ", errors.LISTING_NORMALIZER_SI / 3.0)):
+        for sign_name, s in (("ETM − TMS", 1.0), ("TMS − ETM", -1.0)):
+            _, fr = _listing_filter(flight, names, norm, s)
+            est[(norm_name, sign_name)] = fr.x[-1][cols]
+            shapes = dict(x_shape=fr.x.shape, K_shape=fr.K.shape[-2:], updates=fr.x.shape[0] - 1)
+    return dict(estimates=est, names=tuple(names), **shapes)
+
+
+def del_experiment(flight):
+    """Item 30 on the flight: the listing's filter and compensation for α0β0γ0 + δ.
+
+    Runs the listing's filter (:func:`_listing_filter`) with α0, β0, γ0, δ1..3 at +3σ and
+    applies the listing's ``Del`` line to its de-normalized estimate ``Xp``; the
+    misalignments left are also taken from :func:`gspnav.correction.compensation`
+    (``variant="listing"``).  Returns dict: ``estimate`` (normalized δ1..3), ``Xp`` (rad),
+    ``injected`` (rad), ``Del_before``, ``Del_after``, ``p_after`` (rad).
+    """
+    from gspnav import correction
+    names = errors.GROUPS["initial_attitude"]["names"] + errors.GROUPS["accel_misalignment"]["names"]
+    p, fr = _listing_filter(flight, names, errors.LISTING_NORMALIZER_SI)
+    Xp = fr.x[-1] * errors.LISTING_NORMALIZER_SI
+    before, after = del_compensation(p[3:6], Xp[3:6])
+    comp = correction.compensation(flight, p, Xp, _index(flight, LISTING_TKOR_S), "listing")
+    return dict(estimate=fr.x[-1][3:6], Xp=Xp[3:6], injected=p[3:6], Del_before=before,
+                Del_after=after, p_after=comp.p_after[3:6])
+
+
+def residual_drift_angle(flight, t_s=LISTING_TKOR_S):
+    """Platform misorientation accumulated by the listing's 3σ drifts at ``t_s`` (arcsec).
+
+    The listing's correction removes only ``dABG`` from ``Al_t``; this is what stays.
+    Returns dict: ``tau_only`` (ω_τ alone, (β, γ, α)-ordered rotation about x, y, z, arcsec),
+    ``all_drifts`` (all five drift kinds), ``alpha0_listing`` (10″ for comparison).
+    """
+    from gspnav import injection
+    n = _index(flight, t_s)
+    out = dict(t=float(flight.t[n]), alpha0_listing=errors.LISTING_3SIGMA["alpha0"] / units.ARCSEC)
+    drift_groups = ("drift_eps", "drift_h", "drift_nu", "drift_rho", "drift_tau")
+    for name, groups in (("tau_only", ("drift_tau",)), ("all_drifts", drift_groups)):
+        p = errors.LISTING_3SIGMA_VECTOR * errors.group_mask(*groups)
+        A = injection.platform_matrix(flight, p)[n]
+        th = np.array([A[2, 1] - A[1, 2], A[0, 2] - A[2, 0], A[1, 0] - A[0, 1]]) / 2.0
+        out[name] = th / units.ARCSEC
+    return out
+
+
+def injection_vs_linear(flight, t_s=LISTING_TKOR_S):
+    """Item 46: nonlinear injection against the influence-function sum H·p (Xzad) at ``t_s``.
+
+    Returns dict: ``dr_m``, ``dv_mps`` (reference − telemetry, nonlinear), ``Hp_r``, ``Hp_v``
+    (−H·p), and the relative differences of the norms.
+    """
+    from gspnav import influence, injection
+    n = _index(flight, t_s)
+    p = errors.LISTING_3SIGMA_VECTOR
+    r, v = injection.simulate_telemetry(flight, p)
+    H = influence.influence_functions(flight)[n]
+    lin = -(H @ p)
+    dr, dv = flight.r[n] - r[n], flight.v[n] - v[n]
+    return dict(t=float(flight.t[n]), dr_m=dr, dv_mps=dv, Hp_r=lin[:3], Hp_v=lin[3:],
+                rel_r=float(np.linalg.norm(dr - lin[:3]) / np.linalg.norm(dr)),
+                rel_v=float(np.linalg.norm(dv - lin[3:]) / np.linalg.norm(dv)))
+
+
+def g0_method_difference(flight, t_s=LISTING_TKOR_S):
+    """Item 45: the thesis's constant-G0 influence functions against the full-gradient ones.
+
+    Calls :func:`gspnav.influence.influence_functions_g0` (derived G0 and printed G0) and
+    :func:`gspnav.influence.relative_difference` up to ``t_s``.  Returns dict of the maximum
+    over the 30 columns of the position and velocity relative differences, and the worst
+    column's name.
+    """
+    from gspnav import influence
+    H = influence.influence_functions(flight)
+    out = {}
+    for kind in ("thesis", "printed"):
+        d = influence.relative_difference(influence.influence_functions_g0(flight, kind), H,
+                                          t_s=flight.t, t_max_s=t_s)
+        k = int(np.argmax(d["position"]))
+        out[kind] = dict(position=float(d["position"].max()), velocity=float(d["velocity"].max()),
+                         worst=errors.PARAMETER_NAMES[k])
+    return out
+
+
+def misalignment_observability(flight, t_s=LISTING_TKOR_S):
+    """Why only δ2 is estimated (§3.2): size of the normalized δ columns of H up to ``t_s``.
+
+    δ1 → ΔWx = W_z and δ3 → ΔWy = W_z (listing ``DW_delta1``, ``DW_delta3``; derived
+    Jacobian) scale with the cross-range apparent velocity W_z, which is ≈ 0 for an ascent
+    in the launch plane; δ2 → ΔWy = W_x scales with the down-range one.
+
+    Returns dict: name -> (max |H| position rows (m), max |H| velocity rows (m/s)) for the
+    3σ-normalized columns δ1, δ2, δ3, and ``W_max`` (max |W| per axis, m/s) from
+    :func:`gspnav.influence.running_integrals`.
+    """
+    from gspnav import influence
+    n = _index(flight, t_s)
+    Hn = influence.influence_functions(flight)[: n + 1] * errors.LISTING_NORMALIZER_SI
+    out = {}
+    for nm in ("delta1", "delta2", "delta3"):
+        j = errors.INDEX[nm]
+        out[nm] = (float(np.abs(Hn[:, :3, j]).max()), float(np.abs(Hn[:, 3:, j]).max()))
+    out["W_max"] = np.abs(influence.running_integrals(flight)["W"][: n + 1]).max(axis=0)
+    return out
+
+
+# =============================================================================================
 # The verdict register
 # =============================================================================================
 #: The groups of §4 (key, heading as in thesis-en.md §4), plus the items found here.
@@ -846,8 +1061,9 @@ ITEMS = (
         "Table/listing = 2.4, 2.4, 1.18", "the table does not describe the simulation",
         TABLE_WRONG, NUMBERS),
     _it(8, "table", "ω_τ unit °/s", "0.15 °/сек", "dOMtau = 0.055 ″/s",
-        "read literally the platform turns 44° in 295.5 s and the navigation error is of the order "
-        "of the trajectory itself; read as ″/s (= deg/h) it is 44″, a realistic 0.15 °/h",
+        "read literally ω_τ alone turns the platform by 44° in 295.5 s (all the table's drifts: more "
+        "than 100°) and the position error at Tkor is hundreds of km; read as ″/s (= deg/h) it is "
+        "44″, a realistic 0.15 °/h, and the error is ~100 m",
         "the degree sign is a misprint for ″ (the decision of gspnav.errors); the value still differs "
         "from the listing (2.7×)", TABLE_WRONG, FLIGHT),
     _it(9, "table", "ω_ε", "0.05 °/сек", "0.03 ″/s per g",
@@ -954,7 +1170,8 @@ ITEMS = (
         TEXT_WRONG, SYMPY),
     _it(30, "delta", "sign slip in the δ compensation",
         "—", "Del = Del + [0, 0, −Xp(4); Xp(5), 0, Xp(6); 0, 0, 0]",
-        "every other estimate is added; with Xp ≈ −dD, Del(1,3) becomes 2·dD(1) instead of 0",
+        "every other estimate is added; with Xp ≈ −dD, Del(1,3) becomes 2·dD(1) instead of 0 (on the "
+        "planar reference flight δ1 is not estimated at all, item 74, so there the slip is harmless)",
         "listing wrong: +Xp(4)", LISTING_WRONG, NUMBERS),
     # ------------------------------------------------------------------ drift
     _it(31, "drift", "(2.1.16): Δ missing; ε(·) undefined", "BΔẆП = [E + ε(θ)]ẆП ≈ ẆП",
@@ -1009,7 +1226,8 @@ ITEMS = (
     _it(45, "gravity", "which integrals are used", "(2.3.11), (2.3.12): ∫M + G0∭M, ∬M + G0·(4-fold)M",
         "DW/DR closed forms + numerical ∫(grav311(RV+dr) − grav311(RV)) once and twice",
         "both are first-order solutions of (2.3.1); the listing's uses the full gradient along the "
-        "flight, the text's a constant G0; their difference on the flight is quantified in the cell",
+        "flight, the text's a constant G0; on the reference flight they differ by < 1 % with the "
+        "corrected G0, by up to 13 % with the printed one",
         "no error — two valid methods, the listing's the more accurate", CONVENTION, FLIGHT),
     # ------------------------------------------------------------------ model
     _it(46, "model", "how the TMS data are formed", "§2.4 a): influence functions added to the ETM data",
@@ -1076,7 +1294,8 @@ ITEMS = (
     _it(64, "found", "compensation leaves the accumulated drift angle",
         "§2.4 c): errors refined, accuracy restored", "Al_t(:,:,n) + skew(dABG): only the initial "
         "attitude is removed; drift rates are compensated from Tkor on",
-        "the drift angle accumulated by Tkor (ω_τ alone: 16″ per axis, more than α0 = 10″) stays in Al_t",
+        "the drift angle accumulated by Tkor stays in Al_t: ω_τ alone 16″ per axis, all listing drifts "
+        "40-60″ on the reference flight — more than the α0 = 10″ that is removed",
         "listing wrong (incomplete compensation)", LISTING_WRONG, FLIGHT),
     _it(65, "found", "R = 1e-4·E is not a GNSS noise", "§2.4 c): R_k = E·10⁻⁴ 'correlation matrix of the noise'",
         "RP = eye(6)·1e-4", "σ = 1 cm, 1 cm/s: 250-500× (position) and 10-20× (velocity) below the GNSS "
@@ -1088,7 +1307,8 @@ ITEMS = (
         "exact gradient departs from G0 by tens of per cent by 295 s",
         "text wrong: the approximation is not justified by the stated bounds", TEXT_WRONG, FLIGHT),
     _it(67, "found", "(2.1.6) drops a first-order term", "'keeping the first-order terms'",
-        "—", "τП·Δt·Δρ is first order in Δρ and is dropped; relative to Ẇ·Δρ it is τП/Ẇ ≤ 1e-4",
+        "—", "τП·Δt·Δρ is first order in Δρ and is dropped; relative to Ẇ·Δρ it is τП/Ẇ, 2·10⁻⁴ for "
+        "the table's 2·10⁻³ m/s² bias at 1 g",
         "imprecise wording, numerically negligible", TEXT_WRONG, SYMPY),
     _it(68, "found", "dead code: X_oc2, T1, DW", "—",
         "X_oc2 filled only if a filter time equals Tkor; T1, DW computed, never used",
@@ -1104,6 +1324,14 @@ ITEMS = (
         TYPOGRAPHY, COUNTS),
     _it(73, "found", "ЗСКО / 'на г' in the listing's comments", "—", "Cyrillic З for 3, г for g",
         "—", "extraction/typography", TYPOGRAPHY, LTEXT),
+    _it(74, "found", "why δ1, δ3 are 'not fully estimated' (§3.2)",
+        "§3.2: 'may be related to the mathematical model of the error or to the filter'",
+        "DW_delta1 = [Wz, 0, 0], DW_delta3 = [0, Wz, 0]",
+        "both columns scale with the cross-range apparent velocity W_z, ≈ 0 in an in-plane ascent "
+        "(on the reference flight they are ~10⁴ times smaller than δ2's); δ1's x-column also "
+        "equals γ0's", "text's explanation incomplete: δ1, δ3 are unobservable on a planar "
+        "trajectory by construction (this also makes the sign slip of item 30 harmless there)",
+        TEXT_WRONG, FLIGHT),
 )
 _BY_N = {it["n"]: it for it in ITEMS}
 
