@@ -810,6 +810,12 @@ def gradient_along_flight(flight, t_s=(0.0, 100.0, 200.0, LISTING_TKOR_S)):
     return out
 
 
+def gradient_series(flight, t_s):
+    """:func:`gradient_along_flight` as arrays: dict of ``t``, ``x_over_r``, ``off_xy``, ``scale``,
+    ``max_dev``, ``max_dev_printed``, each shape (M,)."""
+    rows = gradient_along_flight(flight, t_s)
+    return {k: np.array([r[k] for r in rows]) for k in rows[0]}
+
 def normalized_h(flight, t_s):
     """Listing-normalized H (6, 30) at the listing's update sample nearest below ``t_s``.
 
@@ -876,16 +882,19 @@ def normalization_experiment(flight, names=errors.GROUPS["initial_attitude"]["na
     (text (1.3.10)), and z = ETM − TMS (listing) or TMS − ETM (text (1.3.3)).
 
     Returns dict: ``estimates`` {(norm, sign): final normalized estimates of ``names``},
-    ``updates`` (M), ``x_shape``, ``K_shape`` of the filter output.
+    ``histories`` {(norm, sign): (M+1, k) estimates}, ``t_updates`` (M,), ``updates`` (M),
+    ``x_shape``, ``K_shape`` of the filter output.
     """
     cols = [errors.INDEX[nm] for nm in names]
-    est, shapes = {}, {}
+    est, hist, shapes = {}, {}, {}
     for norm_name, norm in (("3σ", errors.LISTING_NORMALIZER_SI), ("1σ", errors.LISTING_NORMALIZER_SI / 3.0)):
         for sign_name, s in (("ETM − TMS", 1.0), ("TMS − ETM", -1.0)):
             _, fr = _listing_filter(flight, names, norm, s)
             est[(norm_name, sign_name)] = fr.x[-1][cols]
+            hist[(norm_name, sign_name)] = fr.x[:, cols]
             shapes = dict(x_shape=fr.x.shape, K_shape=fr.K.shape[-2:], updates=fr.x.shape[0] - 1)
-    return dict(estimates=est, names=tuple(names), **shapes)
+    t_up = np.asarray(flight.t)[_listing_update_indices(flight)]
+    return dict(estimates=est, histories=hist, t_updates=t_up, names=tuple(names), **shapes)
 
 
 def del_experiment(flight):

@@ -236,3 +236,62 @@ def plot_relative_difference(t_s, H_ref, approximations, columns, names, t_mark_
             ax.axvline(t_mark_s, color="0.4", lw=0.8, ls="--")
     axes[1].legend(fontsize=6.5, loc="lower right", ncol=1)
     return _finish(fig)
+
+
+# --- chapter "Errata" --------------------------------------------------------------------------
+def plot_errata_gradient(t_s, off_xy, scale, max_dev, t_mark_s=None):
+    """The exact J2 gravity gradient along the flight against the thesis's constant G0.
+
+    Parameters
+    ----------
+    t_s : array_like, shape (M,)
+        Times, s.
+    off_xy : array_like, shape (M,)
+        G[x, y]/λ (the term (2.3.3) sets to zero), dimensionless.
+    scale : array_like, shape (M,)
+        (GM/r³)/λ (the factor (R/r)³ that (2.3.3) sets to one), dimensionless.
+    max_dev : array_like, shape (M,)
+        max |G/λ − diag(−1, 2, −1)|, dimensionless.
+    t_mark_s : float, optional
+        A time to mark (the correction instant).
+    """
+    fig, ax = plt.subplots(figsize=FIGSIZE)
+    ax.plot(t_s, off_xy, label="G[x,y] / λ  (G0: 0)")
+    ax.plot(t_s, np.asarray(scale) - 1.0, label="(GM/r³)/λ − 1  (G0: 0)")
+    ax.plot(t_s, max_dev, "k--", lw=1.0, label="max |G/λ − diag(−1, 2, −1)|")
+    if t_mark_s is not None:
+        ax.axvline(t_mark_s, color="0.4", lw=0.8, ls=":")
+    ax.set_xlabel("time from lift-off, s")
+    ax.set_ylabel("departure from G0, in units of λ = 1.54e-6 1/s²")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7.5)
+    return _finish(fig)
+
+
+def plot_errata_estimates(t_updates_s, histories, names):
+    """Normalized estimates against time for several filter set-ups (one panel per parameter).
+
+    Parameters
+    ----------
+    t_updates_s : array_like, shape (M,)
+        Update times, s (the prior, row 0 of each history, is drawn at t = 0).
+    histories : dict of str to array_like, shape (M+1, k)
+        Label -> normalized estimates of the k parameters.
+    names : sequence of str, length k
+        Parameter names (panel titles).
+    """
+    t = np.concatenate([[0.0], np.asarray(t_updates_s, dtype=float)])
+    k = len(names)
+    fig, axes = plt.subplots(1, k, figsize=(3.2 * k, 3.2), sharey=True)
+    axes = np.atleast_1d(axes)
+    for lab, X in histories.items():
+        X = np.asarray(X)
+        for i in range(k):
+            axes[i].plot(t, X[:, i], lw=1.0, label=lab)
+    for i, ax in enumerate(axes):
+        ax.set_title(names[i], fontsize=9)
+        ax.set_xlabel("time from lift-off, s")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("normalized estimate (dimensionless)")
+    axes[-1].legend(fontsize=7)
+    return _finish(fig)
