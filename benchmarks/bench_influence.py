@@ -27,10 +27,16 @@ def _flight():
     d = trajectory.DATA_DIR
     if (d / trajectory.CSV_NAME).exists() and (d / trajectory.JSON_NAME).exists():
         return trajectory.load_reference(), "data/reference_flight"
-    g = trajectory.generate()
-    tmp = trajectory.Flight(t=g.t, wdot=g.wdot, r=g.r_true, v=g.v_true, dt=g.dt, site=g.site)
-    r, v = navigation.integrate(tmp, g.wdot, r0=g.r_true[0], v0=g.v_true[0])
-    return trajectory.Flight(t=g.t, wdot=g.wdot, r=r, v=v, dt=g.dt, site=g.site), "trajectory.generate()"
+    from gspnav import earth
+    n, dt = 8800, trajectory.DT_S                       # synthetic ascent of the reference size
+    t = np.arange(n) * dt
+    wdot = np.stack([3 + 25 * t / t[-1] + 2 * np.sin(t / 40), 12 + 6 * t / t[-1] + np.cos(t / 25),
+                     0.5 * np.sin(t / 15) + 0.2], axis=1)
+    r0, v0 = earth.initial_state(earth.REFERENCE_SITE)
+    tmp = trajectory.Flight(t=t, wdot=wdot, r=np.tile(r0, (n, 1)), v=np.tile(v0, (n, 1)), dt=dt,
+                            site=earth.REFERENCE_SITE)
+    r, v = navigation.integrate(tmp, wdot, r0=r0, v0=v0)
+    return trajectory.Flight(t=t, wdot=wdot, r=r, v=v, dt=dt, site=earth.REFERENCE_SITE), "synthetic ascent"
 
 
 def main(argv=None):
