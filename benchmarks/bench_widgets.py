@@ -1,0 +1,94 @@
+"""Timing of one dashboard update: compute + redraw (prints, never asserts).
+
+Usage: python benchmarks/bench_widgets.py [--repeat 10]
+
+Target (issue 6): one update of the dashboard — what a control callback does,
+:func:`gspnav.widgets.render`: run the scenario, draw the three-curve and the estimates
+figures, encode both as PNG, format the table — <= 150 ms on this machine.  Every timed update
+uses a new correction time, so the scenario cache never answers.  The parts are timed
+separately, and the static fallback's frame grid once.
+"""
+
+import argparse
+import time
+
+import numpy as np
+
+
+def _flight():
+    from gspnav import navigation, trajectory
+    d = trajectory.DATA_DIR
+    if (d / trajectory.CSV_NAME).exists() and (d / trajectory.JSON_NAME).exists():
+        return trajectory.load_reference(), "data/reference_flight"
+    g = trajectory.generate()
+    tmp = trajectory.Flight(t=g.t, wdot=g.wdot, r=g.r_true, v=g.v_true, dt=g.dt, site=g.site)
+    r, v = navigation.integrate(tmp, g.wdot, r0=g.r_true[0], v0=g.v_true[0])
+    return trajectory.Flight(t=g.t, wdot=g.wdot, r=r, v=v, dt=g.dt, site=g.site), "trajectory.generate()"
+
+
+def _stats(ts):
+    ts = np.asarray(ts) * 1e3
+    return f"{ts.min():8.1f} ms (best) {np.median(ts):8.1f} ms (median)"
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--repeat", type=int, default=10)
+    ap.add_argument("--skip-static", action="store_true", help="do not time the static frame grid")
+    args = ap.parse_args(argv)
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    t0 = time.perf_counter()
+    from gspnav import plots, scenarios, static_widgets, widgets
+    print(f"import gspnav.widgets: {(time.perf_counter() - t0) * 1e3:.1f} ms")
+    flight, src = _flight()
+    print(f"flight: {src}, N = {flight.n} samples; figures at {widgets.DPI} dpi")
+
+    widgets.render(widgets.State(), flight)                          # warm-up (influence functions)
+    times = {k: [] for k in ("render", "compute", "curves", "estimates", "png", "table")}
+    t_values = np.linspace(150.0, 400.0, 2 * args.repeat + 1)
+    for i in range(args.repeat):
+        state = widgets.State(t_correction_s=float(t_values[2 * i]))
+        t0 = time.perf_counter()
+        widgets.render(state, flight)
+        times["render"].append(time.perf_counter() - t0)
+
+        # the same work in parts, at another correction time (not cached)
+        state = widgets.State(t_correction_s=float(t_values[2 * i + 1]))
+        t0 = time.perf_counter()
+        result = widgets.compute(state, flight)
+        t1 = time.perf_counter()
+        fig = plots.scenario_figure(result, quantity=state.quantity)
+        t2 = time.perf_counter()
+        fig_est = plots.estimates_figure(result)
+        t3 = time.perf_counter()
+        widgets.figure_png(fig)
+        widgets.figure_png(fig_est)
+        t4 = time.perf_counter()
+        scenarios.format_table(result)
+        t5 = time.perf_counter()
+        for k, a, b in (("compute", t0, t1), ("curves", t1, t2), ("estimates", t2, t3),
+                        ("png", t3, t4), ("table", t4, t5)):
+            times[k].append(b - a)
+    print(f"{'dashboard update (widgets.render), target <= 150 ms':52s} {_stats(times['render'])}")
+    for k, label in (("compute", "  run_scenario (30 errors, filter, correction)"),
+                     ("curves", "  plots.scenario_figure (build)"),
+                     ("estimates", "  plots.estimates_figure (build)"),
+                     ("png", "  draw + PNG encode, both figures"),
+                     ("table", "  format_table")):
+        print(f"{label:52s} {_stats(times[k])}")
+    plt.close("all")
+
+    if not args.skip_static:
+        t0 = time.perf_counter()
+        grid = static_widgets.frames(flight)
+        dt = time.perf_counter() - t0
+        html = static_widgets.slider_html(grid)
+        print(f"static fallback: {grid.n_frames} frames in {dt:.1f} s; PNG {grid.png_bytes / 1e6:.2f} MB, "
+              f"HTML {len(html) / 1e6:.2f} MB at {static_widgets.STATIC_DPI} dpi")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,264 @@
+"""Kernel-free sliders for the static book: precomputed frames behind two HTML range sliders.
+
+The static HTML book has no kernel, so an ipywidgets slider there cannot recompute
+anything.  This module precomputes the dashboard's three-curve figure and reduction table
+(:func:`gspnav.widgets.curves`, the drawing half of the live dashboard's :func:`gspnav.widgets.update`) over a grid of
+two parameters — the correction time and the error magnitude — and embeds them as base64
+PNGs with two ``<input type="range">`` sliders and a few lines of vanilla JavaScript that
+swap the image and the table.  No external asset, no network request.
+
+The HTML is deterministic (PNG without software/date metadata at a fixed dpi, element ids
+from a hash of the content), so nbval's comparison of the stored ``text/html`` output holds
+on re-execution.
+
+All frames share each subplot's y-limits (the union over the grid), so moving the magnitude
+slider shows the curves grow instead of only relabelling the axis.
+"""
+
+import base64
+import hashlib
+import html
+import json
+import os
+from dataclasses import dataclass, replace
+
+import matplotlib
+import matplotlib.pyplot as plt
+from IPython.display import HTML
+
+from gspnav import widgets as _widgets
+
+#: Default grid of correction times, s (the thesis's 295.5 s included).
+T_CORRECTIONS_S = (100.0, 150.0, 200.0, 250.0, 295.5, 350.0, 400.0, 450.0)
+#: Default grid of error magnitudes, × 3σ of the listing preset.
+SIGMA_MULTIPLIERS = (0.5, 1.0, 1.5, 2.0, 3.0)
+#: Resolution of the embedded frames, dpi.
+STATIC_DPI = 64
+#: Upper bounds of the embedded content.
+MAX_FRAMES = 40
+MAX_BYTES = 3_000_000
+
+
+@dataclass(frozen=True)
+class FrameGrid:
+    """Precomputed frames over a grid of correction times × error magnitudes.
+
+    Attributes
+    ----------
+    t_corrections_s : tuple of float, length A
+    sigma_multipliers : tuple of float, length B
+    pngs : tuple of bytes, length A·B
+        Frame ``i·B + j`` is correction time ``i`` and magnitude ``j``.
+    tables : tuple of str, length A·B
+    state : gspnav.widgets.State
+        The other controls (fixed for every frame).
+    """
+
+    t_corrections_s: tuple
+    sigma_multipliers: tuple
+    pngs: tuple
+    tables: tuple
+    state: object
+
+    @property
+    def n_frames(self):
+        """Number of frames A·B."""
+        return len(self.pngs)
+
+    @property
+    def png_bytes(self):
+        """Total size of the PNG frames, bytes (base64 adds a third)."""
+        return sum(len(p) for p in self.pngs)
+
+
+def _check_grid(name, values, lo, hi):
+    values = tuple(float(v) for v in values)
+    if not values:
+        raise ValueError(f"{name}: at least one value is required")
+    bad = [v for v in values if not lo <= v <= hi]
+    if bad:
+        raise ValueError(f"{name}: values {bad} outside the allowed range [{lo:g}, {hi:g}]")
+    if list(values) != sorted(set(values)):
+        raise ValueError(f"{name}: values must be strictly increasing, got {list(values)}")
+    return values
+
+
+def frames(flight=None, *, scenario="all", t_corrections_s=T_CORRECTIONS_S,
+           sigma_multipliers=SIGMA_MULTIPLIERS, state=None, dpi=STATIC_DPI):
+    """Precompute the frames of the static sliders.
+
+    Parameters
+    ----------
+    flight : gspnav.trajectory.Flight, optional
+        Default: the reference flight.
+    scenario : str or iterable of str
+        Error groups (as in :func:`gspnav.widgets.dashboard`); ignored when ``state`` is given.
+    t_corrections_s : sequence of float, length A
+        Correction times, s, increasing, inside the flight (:func:`gspnav.widgets.limits`).
+    sigma_multipliers : sequence of float, length B
+        Error magnitudes, × 3σ, increasing.
+    state : gspnav.widgets.State, optional
+        The other controls; its correction time and magnitude are replaced by the grid's.
+    dpi : float
+        Resolution of the frames.
+
+    Returns
+    -------
+    FrameGrid
+
+    Raises
+    ------
+    ValueError
+        A grid value outside its control's range, or more than :data:`MAX_FRAMES` frames.
+    """
+    flight = _widgets._flight(flight)
+    base = state if state is not None else _widgets.State(groups=_widgets.groups_of(scenario))
+    lo, hi = _widgets.limits(flight)
+    ts = _check_grid("t_corrections_s", t_corrections_s, lo, hi)
+    _, slo, shi, _ = _widgets.RANGES["sigma_multiplier"]
+    ks = _check_grid("sigma_multipliers", sigma_multipliers, slo, shi)
+    if len(ts) * len(ks) > MAX_FRAMES:
+        raise ValueError(f"t_corrections_s × sigma_multipliers: {len(ts) * len(ks)} frames, "
+                         f"at most {MAX_FRAMES} allowed")
+    figs, tables = [], []
+    # all frames stay open until their y-limits are shared (then each is saved and closed)
+    with matplotlib.rc_context({"figure.max_open_warning": 0}):
+        try:
+            for t in ts:
+                for k in ks:
+                    fig, table = _widgets.curves(replace(base, t_correction_s=t, sigma_multiplier=k),
+                                                 flight)
+                    figs.append(fig)
+                    tables.append(table)
+            _share_ylim(figs)
+            pngs = tuple(_widgets.figure_png(f, dpi) for f in figs)
+        finally:
+            for f in figs:
+                plt.close(f)
+    return FrameGrid(ts, ks, pngs, tuple(tables), _widgets.validate(base, flight))
+
+
+def _share_ylim(figs):
+    """Give subplot ``k`` of every figure the union of their y-limits."""
+    n_axes = min(len(f.axes) for f in figs)
+    for k in range(n_axes):
+        axes = [f.axes[k] for f in figs]
+        if not all(ax.lines for ax in axes):
+            continue
+        lims = [ax.get_ylim() for ax in axes]
+        lo, hi = min(min(a, b) for a, b in lims), max(max(a, b) for a, b in lims)
+        for ax in axes:
+            ax.set_ylim(lo, hi)
+
+
+_SCRIPT = """(function () {
+  var root = document.getElementById(%(id)s);
+  if (!root || root.dataset.ready) return;
+  root.dataset.ready = "1";
+  var data = JSON.parse(document.getElementById(%(data_id)s).textContent);
+  var a = root.querySelector("input.gspnav-static-t"), b = root.querySelector("input.gspnav-static-k");
+  var img = root.querySelector("img.gspnav-static-figure"), pre = root.querySelector("pre.gspnav-static-table");
+  var va = root.querySelector(".gspnav-static-t-value"), vb = root.querySelector(".gspnav-static-k-value");
+  function show() {
+    var i = +a.value, j = +b.value, n = i * data.b + j;
+    img.src = "data:image/png;base64," + data.frames[n];
+    pre.textContent = data.tables[n];
+    va.textContent = data.t_labels[i];
+    vb.textContent = data.k_labels[j];
+    root.dataset.frame = String(n);
+  }
+  a.addEventListener("input", show);
+  b.addEventListener("input", show);
+})();"""
+
+
+def slider_html(grid, *, title="Precomputed frames", t_index=None, k_index=None):
+    """The HTML of the two sliders, the image and the table of a :class:`FrameGrid`.
+
+    Parameters
+    ----------
+    grid : FrameGrid
+    title : str
+        Caption shown above the sliders.
+    t_index, k_index : int, optional
+        Initial frame; default the grid value nearest the thesis's 295.5 s and 1 × 3σ.
+
+    Returns
+    -------
+    str
+        Self-contained HTML (inline PNGs and script, no URL), deterministic for given frames.
+
+    Raises
+    ------
+    ValueError
+        When the embedded content exceeds :data:`MAX_BYTES`.
+    """
+    b64 = [base64.b64encode(p).decode("ascii") for p in grid.pngs]
+    ta, kb = len(grid.t_corrections_s), len(grid.sigma_multipliers)
+    if t_index is None:
+        t_index = min(range(ta), key=lambda i: abs(grid.t_corrections_s[i] - 295.5))
+    if k_index is None:
+        k_index = min(range(kb), key=lambda j: abs(grid.sigma_multipliers[j] - 1.0))
+    payload = dict(b=kb, frames=b64, tables=list(grid.tables),
+                   t_labels=[f"{t:g} s" for t in grid.t_corrections_s],
+                   k_labels=[f"{k:g} × 3σ" for k in grid.sigma_multipliers])
+    data = json.dumps(payload, separators=(",", ":"), ensure_ascii=True).replace("</", "<\\/")
+    uid = "gspnav-static-" + hashlib.sha256(data.encode("ascii")).hexdigest()[:12]
+    n0 = t_index * kb + k_index
+    s = grid.state
+    groups = ("all 30 parameters" if len(s.groups) == len(_widgets._errors.GROUPS)
+              else ", ".join(_widgets._errors.GROUPS[g]["title"] for g in s.groups))
+    fixed = (f"errors: {groups}; {'seeded random draw (seed ' + str(s.seed) + ')' if s.random_draw else '+k·3σ'}; "
+             f"GNSS σ_r = {s.gnss_sigma_r_m:g} m, σ_v = {s.gnss_sigma_v_mps:g} m/s; "
+             f"R × {s.R_scale:g}, P₀ × {s.P0_scale:g}; {s.variant} compensation")
+    label = 'style="display: inline-block; min-width: 11em"'
+    out = f"""<div class="gspnav-static" id="{uid}" data-frames="{grid.n_frames}" data-frame="{n0}">
+<p style="margin: 0 0 4px 0"><b>{html.escape(title)}</b> — {grid.n_frames} precomputed frames, no kernel needed ({html.escape(fixed)}).</p>
+<div><label><span {label}>correction time</span> <input type="range" class="gspnav-static-t" min="0" max="{ta - 1}" step="1" value="{t_index}" aria-label="correction time"></label> <span class="gspnav-static-t-value">{payload['t_labels'][t_index]}</span></div>
+<div><label><span {label}>error magnitude</span> <input type="range" class="gspnav-static-k" min="0" max="{kb - 1}" step="1" value="{k_index}" aria-label="error magnitude"></label> <span class="gspnav-static-k-value">{html.escape(payload['k_labels'][k_index])}</span></div>
+<img class="gspnav-static-figure" alt="reference minus telemetry, three curves per axis" style="max-width: 100%" src="data:image/png;base64,{b64[n0]}">
+<pre class="gspnav-static-table" style="font-size: 12px">{html.escape(grid.tables[n0])}</pre>
+<script type="application/json" id="{uid}-data">{data}</script>
+<script>{_SCRIPT % dict(id=json.dumps(uid), data_id=json.dumps(uid + '-data'))}</script>
+</div>"""
+    if len(out) > MAX_BYTES:
+        raise ValueError(f"frames: the embedded HTML is {len(out)} bytes, more than {MAX_BYTES}; "
+                         "use fewer frames or a lower dpi")
+    return out
+
+
+#: Environment variable Voilà sets in the kernels it starts (``voila.utils.ENV_VARIABLE``).
+VOILA_ENV = "VOILA_REQUEST_URL"
+
+
+def in_voila():
+    """True in a kernel started by Voilà (the standalone dashboard page)."""
+    return VOILA_ENV in os.environ
+
+
+def static_dashboard(flight=None, *, scenario="all", t_corrections_s=T_CORRECTIONS_S,
+                     sigma_multipliers=SIGMA_MULTIPLIERS, state=None, dpi=STATIC_DPI,
+                     title="Kernel-free sliders", skip_in_voila=True):
+    """The kernel-free fallback of the dashboard for the static book.
+
+    Parameters
+    ----------
+    flight, scenario, t_corrections_s, sigma_multipliers, state, dpi
+        See :func:`frames`.
+    title : str
+        Caption.
+    skip_in_voila : bool
+        On the Voilà page (:func:`in_voila`) return a one-line note instead: that page has the
+        live dashboard, and precomputing the frames would delay it by seconds.
+
+    Returns
+    -------
+    IPython.display.HTML
+        Display it (its ``_repr_html_`` is the output of :func:`slider_html`).
+    """
+    if skip_in_voila and in_voila():
+        return HTML('<p class="gspnav-static-skipped"><i>The precomputed sliders of the static book '
+                    'are left out of this live page: use the dashboard above.</i></p>')
+    grid = frames(flight, scenario=scenario, t_corrections_s=t_corrections_s,
+                  sigma_multipliers=sigma_multipliers, state=state, dpi=dpi)
+    return HTML(slider_html(grid, title=title))

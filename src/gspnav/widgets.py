@@ -1,0 +1,550 @@
+"""The interactive workbench: one ipywidgets dashboard behind every interactive cell.
+
+Controls (all ``continuous_update=False``): the error groups injected (checkboxes, with the
+thesis's four experiments as presets), their magnitude in σ of the listing preset or a
+seeded random draw, the correction time, the GNSS noise, the filter's R and P₀ scales, the
+compensation variant and the quantity shown (position or velocity errors).  Outputs: the
+three-curve figure per axis (:func:`gspnav.plots.scenario_figure`), the estimates figure
+(:func:`gspnav.plots.estimates_figure`) and the end-of-flight reduction table
+(:func:`gspnav.scenarios.format_table`).
+
+Every callback calls one tested function, :func:`render` (``State`` → two PNGs and the
+table text), and writes its result into two ``ipywidgets.Image`` widgets and an HTML
+``<pre>``; nothing else happens in a callback.  The same :func:`update` builds the frames
+of the kernel-free fallback (:mod:`gspnav.static_widgets`).
+
+Sign convention of the curves: ``dr``, ``dv`` are **reference − telemetry** (listing
+``dRV = RV − RVp``), as in :mod:`gspnav.scenarios`.
+
+Test-only fault switch: when the environment variable :data:`FAULT_ENV`
+(``GSPNAV_DASHBOARD_BREAK``) is ``1``/``callback`` when a dashboard is built, every control
+callback raises ``RuntimeError``; with ``kernel`` it ends the kernel process.  The initial
+render is unaffected.  ``tools/check_dashboard.py --self-test`` uses it to prove that the
+browser test fails when the callback or the kernel is broken.
+"""
+
+import functools
+import html
+import io
+import math
+import os
+from dataclasses import dataclass, fields, replace
+
+import ipywidgets as W
+import matplotlib.pyplot as plt
+import numpy as np
+
+from gspnav import errors as _errors
+from gspnav import plots as _plots
+from gspnav import scenarios as _scenarios
+from gspnav import trajectory as _trajectory
+
+#: Environment variable of the test-only fault switch (see the module docstring).
+FAULT_ENV = "GSPNAV_DASHBOARD_BREAK"
+#: Compensation variants (:mod:`gspnav.correction`).
+VARIANTS = ("listing", "consistent")
+#: Quantities the three-curve figure can show: position (m) or velocity (m/s) errors.
+QUANTITIES = ("dr", "dv")
+#: PNG resolution of the dashboard's figures, dots per inch.
+DPI = 72
+#: Correction-time slider range, s (further limited to the flight: see :func:`limits`).
+T_CORRECTION_RANGE_S = (60.0, 500.0)
+#: Margin kept between the latest correction time and the end of the flight, s.
+T_END_MARGIN_S = 5.0
+
+#: Allowed ranges of the numeric controls: field -> (label, low, high, unit).
+RANGES = {
+    "sigma_multiplier": ("error magnitude", -3.0, 3.0, "× 3σ"),
+    "seed": ("random seed", 0, 2**32 - 1, ""),
+    "t_correction_s": ("correction time", *T_CORRECTION_RANGE_S, "s"),
+    "gnss_sigma_r_m": ("GNSS σ_r", 0.0, 100.0, "m"),
+    "gnss_sigma_v_mps": ("GNSS σ_v", 0.0, 1.0, "m/s"),
+    "R_scale": ("filter R scale", 1e-3, 1e3, ""),
+    "P0_scale": ("filter P0 scale", 1e-2, 1e2, ""),
+}
+
+
+@dataclass(frozen=True)
+class State:
+    """The values of all controls of the dashboard.
+
+    Attributes
+    ----------
+    groups : tuple of str
+        Keys of :data:`gspnav.errors.GROUPS` whose parameters are injected (at least one).
+    sigma_multiplier : float
+        Magnitude: every injected parameter at ``sigma_multiplier × 3σ`` of the listing preset
+        (or, with ``random_draw``, σ of the normal draw = ``sigma_multiplier × 3σ / 3``).
+    random_draw : bool
+        Seeded normal draw instead of the deterministic ``+3σ`` values.
+    seed : int
+        Seed of the draw (``numpy.random.default_rng``).
+    t_correction_s : float
+        GNSS correction time, s (listing ``Tkor``).
+    gnss_sigma_r_m, gnss_sigma_v_mps : float
+        White GNSS noise per axis, m and m/s (0 in the thesis).
+    R_scale, P0_scale : float
+        Multipliers of the filter's measurement covariance R and prior covariance P₀ = I.
+    variant : {"listing", "consistent"}
+        Compensation variant.
+    quantity : {"dr", "dv"}
+        Curves shown: position or velocity errors, reference − telemetry.
+    """
+
+    groups: tuple = tuple(_errors.GROUPS)
+    sigma_multiplier: float = 1.0
+    random_draw: bool = False
+    seed: int = 0
+    t_correction_s: float = 295.5
+    gnss_sigma_r_m: float = 0.0
+    gnss_sigma_v_mps: float = 0.0
+    R_scale: float = 1.0
+    P0_scale: float = 1.0
+    variant: str = "consistent"
+    quantity: str = "dr"
+
+    def parameter_names(self):
+        """The injected parameter names, in the listing's order, tuple of str."""
+        chosen = set(self.groups)
+        return tuple(n for g, spec in _errors.GROUPS.items() if g in chosen for n in spec["names"])
+
+
+@dataclass(frozen=True)
+class Rendered:
+    """What one update produces: ``figure_png``, ``estimates_png`` (PNG bytes), ``table`` (str)."""
+
+    figure_png: bytes
+    estimates_png: bytes
+    table: str
+
+
+# ----------------------------------------------------------------------------- inputs
+def groups_of(scenario):
+    """The error groups of a thesis scenario (or of an iterable of parameter names).
+
+    Parameters
+    ----------
+    scenario : str or iterable of str
+        A name of :data:`gspnav.scenarios.THESIS_SCENARIOS` or parameter names.
+
+    Returns
+    -------
+    tuple of str
+        Keys of :data:`gspnav.errors.GROUPS`, in their order.
+
+    Raises
+    ------
+    ValueError
+        Unknown scenario or parameter name, or a group only partly covered.
+    """
+    if isinstance(scenario, str):
+        if scenario not in _scenarios.THESIS_SCENARIOS:
+            raise ValueError(f"scenario: must be one of {list(_scenarios.THESIS_SCENARIOS)}, "
+                             f"got {scenario!r}")
+        names = set(_scenarios.THESIS_SCENARIOS[scenario])
+    else:
+        names = set(scenario)
+    unknown = sorted(names - set(_errors.PARAMETER_NAMES))
+    if unknown:
+        raise ValueError(f"scenario: unknown parameter name(s) {unknown}")
+    out = []
+    for g, spec in _errors.GROUPS.items():
+        have = names & set(spec["names"])
+        if have and have != set(spec["names"]):
+            raise ValueError(f"scenario: group {g!r} only partly selected ({sorted(have)}); "
+                             "the dashboard injects whole groups")
+        if have:
+            out.append(g)
+    return tuple(out)
+
+
+def limits(flight):
+    """Correction-time range of the slider for a flight, s: ``(low, high)``."""
+    lo, hi = T_CORRECTION_RANGE_S
+    return lo, min(hi, float(flight.t[-1]) - T_END_MARGIN_S)
+
+
+def _number(state, name, flight=None):
+    label, lo, hi, unit = RANGES[name]
+    if name == "t_correction_s" and flight is not None:
+        lo, hi = limits(flight)
+    value = getattr(state, name)
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{label} ({name}): must be a number, got {value!r}")
+    if not math.isfinite(float(value)) or not lo <= value <= hi:
+        raise ValueError(f"{label} ({name}) = {value!r} is outside the allowed range "
+                         f"[{lo:g}, {hi:g}]{' ' + unit if unit else ''}")
+    return value
+
+
+def validate(state, flight=None):
+    """Check every control value; return the state with plain Python types.
+
+    Parameters
+    ----------
+    state : State
+    flight : gspnav.trajectory.Flight, optional
+        Limits the correction time to the flight (:func:`limits`).
+
+    Returns
+    -------
+    State
+
+    Raises
+    ------
+    ValueError
+        Naming the control (label and field) and its allowed range or values.
+    """
+    if not isinstance(state, State):
+        raise ValueError(f"state: must be a gspnav.widgets.State, got {type(state).__name__}")
+    groups = tuple(state.groups) if not isinstance(state.groups, str) else (state.groups,)
+    unknown = [g for g in groups if g not in _errors.GROUPS]
+    if unknown:
+        raise ValueError(f"error groups (groups): unknown {unknown}; allowed: {list(_errors.GROUPS)}")
+    if not groups:
+        raise ValueError("error groups (groups): select at least one error group")
+    if state.variant not in VARIANTS:
+        raise ValueError(f"compensation variant (variant): must be one of {VARIANTS}, "
+                         f"got {state.variant!r}")
+    if state.quantity not in QUANTITIES:
+        raise ValueError(f"quantity shown (quantity): must be one of {QUANTITIES}, "
+                         f"got {state.quantity!r}")
+    if not isinstance(state.random_draw, (bool, np.bool_)):
+        raise ValueError(f"random draw (random_draw): must be True or False, got {state.random_draw!r}")
+    values = {n: _number(state, n, flight) for n in RANGES}
+    if float(values["seed"]) != int(values["seed"]):
+        raise ValueError(f"random seed (seed): must be an integer, got {state.seed!r}")
+    order = {g: i for i, g in enumerate(_errors.GROUPS)}
+    return replace(
+        state, groups=tuple(sorted(set(groups), key=order.__getitem__)),
+        random_draw=bool(state.random_draw), seed=int(values["seed"]),
+        **{n: float(values[n]) for n in RANGES if n != "seed"})
+
+
+# ----------------------------------------------------------------------------- compute
+@functools.lru_cache(maxsize=1)
+def _reference_flight():
+    return _trajectory.load_reference()
+
+
+def _flight(flight):
+    return _reference_flight() if flight is None else flight
+
+
+@functools.lru_cache(maxsize=32)
+def _run_cached(flight, names, variant, t_correction_s, sigma_multiplier, random_seed,
+                gnss_sigma_r_m, gnss_sigma_v_mps, R_scale, P0_scale):
+    return _scenarios.run_scenario(
+        flight, names, variant=variant, t_correction=t_correction_s,
+        sigma_multiplier=sigma_multiplier, random_seed=random_seed,
+        gnss_sigma_r_m=gnss_sigma_r_m, gnss_sigma_v_mps=gnss_sigma_v_mps,
+        R_scale=R_scale, P0_scale=P0_scale)
+
+
+def compute(state, flight=None):
+    """Run the scenario a state describes (:func:`gspnav.scenarios.run_scenario`).
+
+    Results are cached (by flight identity and every compute-relevant control), so switching
+    only the quantity shown does not recompute.
+
+    Parameters
+    ----------
+    state : State
+    flight : gspnav.trajectory.Flight, optional
+        Default: :func:`gspnav.trajectory.load_reference`.
+
+    Returns
+    -------
+    gspnav.scenarios.ScenarioResult
+    """
+    flight = _flight(flight)
+    s = validate(state, flight)
+    return _run_cached(flight, s.parameter_names(), s.variant, s.t_correction_s, s.sigma_multiplier,
+                       s.seed if s.random_draw else None, s.gnss_sigma_r_m, s.gnss_sigma_v_mps,
+                       s.R_scale, s.P0_scale)
+
+
+def update(state, flight=None):
+    """Compute a state and draw its outputs.
+
+    Parameters
+    ----------
+    state : State
+    flight : gspnav.trajectory.Flight, optional
+
+    Returns
+    -------
+    fig_curves : matplotlib.figure.Figure
+        The three curves per axis of ``state.quantity`` (:func:`gspnav.plots.scenario_figure`).
+    fig_estimates : matplotlib.figure.Figure
+        Estimates in 3σ units (:func:`gspnav.plots.estimates_figure`).
+    table : str
+        End-of-flight errors and % reduction per curve (:func:`gspnav.scenarios.format_table`).
+    """
+    s = validate(state, _flight(flight))
+    result = compute(s, flight)
+    return (_plots.scenario_figure(result, quantity=s.quantity), _plots.estimates_figure(result),
+            _scenarios.format_table(result))
+
+
+def curves(state, flight=None):
+    """The three-curve figure and the table of a state (:func:`update` without the estimates).
+
+    Returns
+    -------
+    fig_curves : matplotlib.figure.Figure
+    table : str
+    """
+    s = validate(state, _flight(flight))
+    result = compute(s, flight)
+    return _plots.scenario_figure(result, quantity=s.quantity), _scenarios.format_table(result)
+
+
+def figure_png(fig, dpi=DPI, close=True):
+    """PNG bytes of a figure, reproducible byte for byte (no software/date metadata).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    dpi : float
+    close : bool
+        Close the figure afterwards (figures drawn in callbacks must not pile up in pyplot).
+
+    Returns
+    -------
+    bytes
+    """
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None})
+    if close:
+        plt.close(fig)
+    return buf.getvalue()
+
+
+def render(state, flight=None, dpi=DPI):
+    """What a dashboard callback does: :func:`update`, then the figures as PNG bytes.
+
+    Parameters
+    ----------
+    state : State
+    flight : gspnav.trajectory.Flight, optional
+    dpi : float
+
+    Returns
+    -------
+    Rendered
+    """
+    fig, fig_est, table = update(state, flight)
+    return Rendered(figure_png(fig, dpi), figure_png(fig_est, dpi), table)
+
+
+# ----------------------------------------------------------------------------- the widget
+def _table_html(text):
+    return f'<pre class="gspnav-table-text" style="font-size: 12px; margin: 0">{html.escape(text)}</pre>'
+
+
+class Dashboard(W.VBox):
+    """The dashboard widget (built by :func:`dashboard`).
+
+    Attributes
+    ----------
+    controls : dict of str to ipywidgets.Widget
+        One entry per :class:`State` field except ``groups``, plus ``preset``.
+    group_boxes : dict of str to ipywidgets.Checkbox
+        One checkbox per error group.
+    figure, estimates : ipywidgets.Image
+        The rendered figures (PNG).
+    table : ipywidgets.HTML
+        The reduction table (``<pre>``).
+    status : ipywidgets.HTML
+        The message of the last rejected input, empty otherwise.
+    flight : gspnav.trajectory.Flight
+    updates : int
+        Number of completed renders.
+    """
+
+    def __repr__(self):
+        # the text/plain fallback of the widget view (e.g. in the static book): short, stable
+        return "gspnav dashboard (live controls need a kernel: make lab, or make dashboard)"
+
+
+def controls_state(board):
+    """The :class:`State` the dashboard's controls describe."""
+    c = board.controls
+    return State(
+        groups=tuple(g for g, box in board.group_boxes.items() if box.value),
+        sigma_multiplier=float(c["sigma_multiplier"].value), random_draw=bool(c["random_draw"].value),
+        seed=int(c["seed"].value), t_correction_s=float(c["t_correction_s"].value),
+        gnss_sigma_r_m=float(c["gnss_sigma_r_m"].value),
+        gnss_sigma_v_mps=float(c["gnss_sigma_v_mps"].value),
+        R_scale=float(c["R_scale"].value), P0_scale=float(c["P0_scale"].value),
+        variant=c["variant"].value, quantity=c["quantity"].value)
+
+
+def refresh(board):
+    """Render the dashboard's current state into its outputs (the body of every callback).
+
+    A rejected input (``ValueError``) is shown in ``board.status`` and leaves the outputs
+    as they were.
+    """
+    try:
+        out = render(controls_state(board), board.flight)
+    except ValueError as exc:
+        board.status.value = f'<span style="color: #b00">{html.escape(str(exc))}</span>'
+        return
+    board.figure.value = out.figure_png
+    board.estimates.value = out.estimates_png
+    board.table.value = _table_html(out.table)
+    board.status.value = ""
+    board.updates += 1
+
+
+def apply_state(board, state):
+    """Set every control from a :class:`State` and render once."""
+    s = validate(state, board.flight)
+    board._quiet = True
+    try:
+        for g, box in board.group_boxes.items():
+            box.value = g in s.groups
+        for f in fields(State):
+            if f.name != "groups":
+                board.controls[f.name].value = getattr(s, f.name)
+        board.controls["preset"].value = _preset_of(s.groups)
+    finally:
+        board._quiet = False
+    refresh(board)
+
+
+def _preset_of(groups):
+    for name in _scenarios.THESIS_SCENARIOS:
+        if groups_of(name) == tuple(groups):
+            return name
+    return "custom"
+
+
+def _on_change(board, change):
+    if board._quiet:
+        return
+    fault = board.fault
+    if fault in ("1", "callback"):
+        raise RuntimeError(f"{FAULT_ENV}={fault}: dashboard callback disabled (browser self-test)")
+    if fault == "kernel":
+        os._exit(17)
+    if change is not None and change.get("owner") is board.controls["preset"]:
+        if change["new"] == "custom":
+            return
+        board._quiet = True
+        try:
+            chosen = set(groups_of(change["new"]))
+            for g, box in board.group_boxes.items():
+                box.value = g in chosen
+        finally:
+            board._quiet = False
+    elif change is not None and change.get("owner") in board.group_boxes.values():
+        board._quiet = True
+        try:
+            board.controls["preset"].value = _preset_of(controls_state(board).groups)
+        finally:
+            board._quiet = False
+    board.controls["seed"].disabled = not board.controls["random_draw"].value
+    refresh(board)
+
+
+def dashboard(flight=None, *, scenario="all", state=None):
+    """Build the interactive dashboard.
+
+    Parameters
+    ----------
+    flight : gspnav.trajectory.Flight, optional
+        Default: the reference flight (:func:`gspnav.trajectory.load_reference`).
+    scenario : str or iterable of str
+        Initial error groups: a thesis scenario name or parameter names (whole groups).
+    state : State, optional
+        Initial values of every control (overrides ``scenario``).
+
+    Returns
+    -------
+    Dashboard
+        An ``ipywidgets.VBox``; display it.  Its controls call :func:`refresh` on every change.
+    """
+    flight = _flight(flight)
+    s = validate(state if state is not None else State(groups=groups_of(scenario)), flight)
+    t_lo, t_hi = limits(flight)
+    style = {"description_width": "9em"}
+    wide = W.Layout(width="100%")
+
+    def slider(cls, name, description, **kw):
+        w = cls(value=getattr(s, name), description=description, continuous_update=False,
+                style=style, layout=wide, **kw)
+        return w
+
+    c = {}
+    c["preset"] = W.Dropdown(options=[*_scenarios.THESIS_SCENARIOS, "custom"],
+                             value=_preset_of(s.groups), description="thesis experiment",
+                             style=style, layout=wide)
+    boxes = {g: W.Checkbox(value=g in s.groups, description=spec["title"], indent=False,
+                           layout=W.Layout(width="50%"))
+             for g, spec in _errors.GROUPS.items()}
+    c["sigma_multiplier"] = slider(W.FloatSlider, "sigma_multiplier", "magnitude, ×3σ",
+                                   min=RANGES["sigma_multiplier"][1], max=RANGES["sigma_multiplier"][2],
+                                   step=0.25, readout_format=".2f")
+    c["random_draw"] = W.Checkbox(value=s.random_draw, description="seeded random draw", indent=False)
+    c["seed"] = W.BoundedIntText(value=s.seed, min=RANGES["seed"][1], max=RANGES["seed"][2],
+                                 description="seed", continuous_update=False, disabled=not s.random_draw,
+                                 style={"description_width": "3em"}, layout=W.Layout(width="12em"))
+    c["t_correction_s"] = slider(W.FloatSlider, "t_correction_s", "correction time, s",
+                                 min=t_lo, max=t_hi, step=0.5, readout_format=".1f")
+    c["t_correction_s"].add_class("gspnav-t-correction")
+    c["gnss_sigma_r_m"] = slider(W.FloatSlider, "gnss_sigma_r_m", "GNSS σ_r, m",
+                                 min=0.0, max=RANGES["gnss_sigma_r_m"][2], step=0.5, readout_format=".1f")
+    c["gnss_sigma_v_mps"] = slider(W.FloatSlider, "gnss_sigma_v_mps", "GNSS σ_v, m/s",
+                                   min=0.0, max=RANGES["gnss_sigma_v_mps"][2], step=0.01,
+                                   readout_format=".2f")
+    c["R_scale"] = slider(W.FloatLogSlider, "R_scale", "filter R scale", base=10,
+                          min=math.log10(RANGES["R_scale"][1]), max=math.log10(RANGES["R_scale"][2]),
+                          step=0.25, readout_format=".3g")
+    c["P0_scale"] = slider(W.FloatLogSlider, "P0_scale", "filter P₀ scale", base=10,
+                           min=math.log10(RANGES["P0_scale"][1]), max=math.log10(RANGES["P0_scale"][2]),
+                           step=0.25, readout_format=".3g")
+    c["variant"] = W.ToggleButtons(options=list(VARIANTS), value=s.variant, description="compensation",
+                                   style={**style, "button_width": "7em"})
+    c["quantity"] = W.ToggleButtons(options=[("position δr", "dr"), ("velocity δv", "dv")],
+                                    value=s.quantity, description="curves",
+                                    style={**style, "button_width": "7em"})
+
+    def head(text):
+        return W.HTML(f"<b>{html.escape(text)}</b>")
+
+    controls = W.VBox([
+        head("Injected instrument errors"), c["preset"],
+        W.HBox(list(boxes.values()), layout=W.Layout(flex_flow="row wrap")),
+        c["sigma_multiplier"], W.HBox([c["random_draw"], c["seed"]]),
+        head("GNSS correction"), c["t_correction_s"], c["gnss_sigma_r_m"], c["gnss_sigma_v_mps"],
+        head("Kalman filter and compensation"), c["R_scale"], c["P0_scale"], c["variant"],
+        head("Display"), c["quantity"],
+    ], layout=W.Layout(width="420px", min_width="360px", padding="0 12px 0 0"))
+
+    figure = W.Image(format="png", layout=W.Layout(width="100%", max_width="900px"))
+    figure.add_class("gspnav-figure")
+    estimates = W.Image(format="png", layout=W.Layout(width="100%", max_width="900px"))
+    estimates.add_class("gspnav-estimates")
+    table = W.HTML()
+    table.add_class("gspnav-table")
+    status = W.HTML()
+    status.add_class("gspnav-status")
+    outputs = W.VBox([head("Reference − telemetry, three curves per axis"), figure,
+                      head("End of flight"), table, status,
+                      head("Kalman estimates at the correction, in 3σ units"), estimates],
+                     layout=W.Layout(flex="1 1 auto", min_width="420px"))
+
+    board = Dashboard([W.HBox([controls, outputs], layout=W.Layout(flex_flow="row wrap"))])
+    board.add_class("gspnav-dashboard")
+    board.controls, board.group_boxes = c, boxes
+    board.figure, board.estimates, board.table, board.status = figure, estimates, table, status
+    board.flight, board.updates, board._quiet = flight, 0, False
+    board.fault = os.environ.get(FAULT_ENV, "").strip().lower()
+    refresh(board)
+    callback = functools.partial(_on_change, board)
+    for w in [*c.values(), *boxes.values()]:
+        w.observe(callback, names="value")
+    return board

@@ -1,0 +1,120 @@
+"""Tests of gspnav.static_widgets: the kernel-free sliders embedded in the static book."""
+
+import base64
+import json
+import re
+
+import matplotlib.pyplot as plt
+import pytest
+
+from gspnav import static_widgets, trajectory, widgets
+
+T_GRID = (200.0, 295.5)
+K_GRID = (0.5, 1.0, 2.0)
+
+
+@pytest.fixture(scope="module")
+def flight():
+    return trajectory.load_reference()
+
+
+@pytest.fixture(scope="module")
+def grid(flight):
+    return static_widgets.frames(flight, scenario="attitude", t_corrections_s=T_GRID,
+                                 sigma_multipliers=K_GRID)
+
+
+def _payload(html):
+    m = re.search(r'<script type="application/json" id="([^"]+)-data">(.*?)</script>', html, re.S)
+    assert m, "no JSON payload"
+    return m.group(1), json.loads(m.group(2))
+
+
+def test_html_contains_every_frame_and_both_sliders(grid):
+    html = static_widgets.slider_html(grid)
+    uid, data = _payload(html)
+    n = len(T_GRID) * len(K_GRID)
+    assert grid.n_frames == n and len(data["frames"]) == n and len(data["tables"]) == n
+    assert f'data-frames="{n}"' in html and f'id="{uid}"' in html
+    for b64, png in zip(data["frames"], grid.pngs):
+        assert base64.b64decode(b64) == png and png.startswith(b"\x89PNG")
+    assert len(set(data["frames"])) == n                 # every frame differs
+    sliders = re.findall(r'<input type="range" class="(gspnav-static-[tk])" min="0" max="(\d+)"', html)
+    assert sliders == [("gspnav-static-t", str(len(T_GRID) - 1)), ("gspnav-static-k", str(len(K_GRID) - 1))]
+    assert data["b"] == len(K_GRID)
+
+
+def test_no_external_urls_or_assets(grid):
+    html = static_widgets.slider_html(grid)
+    assert not re.search(r"https?://|//cdn|<link|\bsrc=\"(?!data:image/png;base64,)", html)
+
+
+def test_html_is_deterministic(flight, grid):
+    again = static_widgets.frames(flight, scenario="attitude", t_corrections_s=T_GRID,
+                                  sigma_multipliers=K_GRID)
+    assert again.pngs == grid.pngs
+    assert static_widgets.slider_html(again) == static_widgets.slider_html(grid)
+
+
+def test_initial_frame_is_the_thesis_case(grid):
+    html = static_widgets.slider_html(grid)
+    _, data = _payload(html)
+    n0 = 1 * len(K_GRID) + 1                          # 295.5 s, 1 × 3σ
+    assert f'data-frame="{n0}"' in html
+    assert f'src="data:image/png;base64,{data["frames"][n0]}"' in html
+
+
+def test_frames_are_ordered_time_major(flight, grid):
+    for i, t in enumerate(T_GRID):
+        for j, k in enumerate(K_GRID):
+            fig, table = widgets.curves(widgets.State(groups=("initial_attitude",), t_correction_s=t,
+                                                      sigma_multiplier=k), flight)
+            plt.close(fig)
+            assert grid.tables[i * len(K_GRID) + j] == table
+
+
+def test_frames_share_the_y_limits():
+    figs = []
+    for scale in (1.0, 5.0):
+        fig, axes = plt.subplots(1, 2)
+        for ax in axes:
+            ax.plot([0, 1], [0, scale])
+        figs.append(fig)
+    static_widgets._share_ylim(figs)
+    for k in range(2):
+        assert figs[0].axes[k].get_ylim() == figs[1].axes[k].get_ylim()
+        assert figs[0].axes[k].get_ylim()[1] >= 5.0
+    for f in figs:
+        plt.close(f)
+
+
+def test_static_dashboard_returns_html(flight):
+    out = static_widgets.static_dashboard(flight, scenario="attitude", t_corrections_s=(295.5,),
+                                          sigma_multipliers=(1.0, 2.0))
+    assert out._repr_html_().startswith('<div class="gspnav-static"')
+
+
+def test_default_grid_is_modest():
+    assert len(static_widgets.T_CORRECTIONS_S) * len(static_widgets.SIGMA_MULTIPLIERS) <= static_widgets.MAX_FRAMES
+    assert 295.5 in static_widgets.T_CORRECTIONS_S and 1.0 in static_widgets.SIGMA_MULTIPLIERS
+
+
+@pytest.mark.parametrize("kw, words", [
+    (dict(t_corrections_s=(10.0, 295.5)), "t_corrections_s"),
+    (dict(t_corrections_s=(295.5, 200.0)), "t_corrections_s"),
+    (dict(t_corrections_s=()), "t_corrections_s"),
+    (dict(sigma_multipliers=(1.0, 9.0)), "sigma_multipliers"),
+    (dict(t_corrections_s=tuple(range(100, 421, 20)), sigma_multipliers=(0.5, 1.0, 2.0)), "at most"),
+])
+def test_bad_grids_rejected(flight, kw, words):
+    with pytest.raises(ValueError, match=words):
+        static_widgets.frames(flight, scenario="attitude", **kw)
+
+
+def test_left_out_under_voila(flight, monkeypatch):
+    monkeypatch.setenv(static_widgets.VOILA_ENV, "http://127.0.0.1:8866/")
+    assert static_widgets.in_voila()
+    out = static_widgets.static_dashboard(flight)._repr_html_()
+    assert "gspnav-static-skipped" in out and "data:image" not in out
+    assert "gspnav-static" in static_widgets.static_dashboard(
+        flight, t_corrections_s=(295.5,), sigma_multipliers=(1.0,), skip_in_voila=False)._repr_html_()

@@ -1,0 +1,185 @@
+"""Tests of gspnav.widgets: the dashboard's update function, its validation and its wiring."""
+
+import struct
+from dataclasses import replace
+
+import ipywidgets as W
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
+
+from gspnav import errors, scenarios, trajectory, widgets
+
+
+@pytest.fixture(scope="module")
+def flight():
+    return trajectory.load_reference()
+
+
+def _png_size(png):
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    return struct.unpack(">II", png[16:24])
+
+
+def test_update_returns_two_figures_and_the_table(flight):
+    fig, fig_est, table = widgets.update(widgets.State(), flight)
+    try:
+        assert fig.axes and fig_est.axes
+        assert table == scenarios.format_table(widgets.compute(widgets.State(), flight))
+        for curve in ("inertial", "correction", "compensated"):
+            assert curve in table
+    finally:
+        plt.close(fig)
+        plt.close(fig_est)
+
+
+def test_changing_the_correction_time_changes_the_curves_and_the_table(flight):
+    a, b = widgets.State(t_correction_s=295.5), widgets.State(t_correction_s=200.0)
+    ra, rb = widgets.compute(a, flight), widgets.compute(b, flight)
+    # before the earlier correction the curves coincide, after it "correction" differs
+    n200 = np.searchsorted(flight.t, 200.0)
+    np.testing.assert_array_equal(ra.dr[1, :n200 - 1], rb.dr[1, :n200 - 1])
+    assert not np.allclose(ra.dr[1, -1], rb.dr[1, -1])
+    # the inertial curve does not depend on the correction time
+    np.testing.assert_array_equal(ra.dr[0], rb.dr[0])
+    out_a, out_b = widgets.render(a, flight), widgets.render(b, flight)
+    assert out_a.table != out_b.table
+    assert out_a.figure_png != out_b.figure_png
+    assert out_a.estimates_png != out_b.estimates_png    # fewer filter updates before 200 s
+
+
+def test_render_is_deterministic_png(flight):
+    s = widgets.State(t_correction_s=250.0)
+    a, b = widgets.render(s, flight), widgets.render(s, flight)
+    assert a == b
+    w, h = _png_size(a.figure_png)
+    assert w > 100 and h > 100
+    assert b"Software" not in a.figure_png
+
+
+def test_quantity_changes_only_the_curve_figure(flight):
+    a = widgets.render(widgets.State(quantity="dr"), flight)
+    b = widgets.render(widgets.State(quantity="dv"), flight)
+    assert a.figure_png != b.figure_png
+    assert a.estimates_png == b.estimates_png and a.table == b.table
+
+
+def test_magnitude_scales_the_injected_errors(flight):
+    r1 = widgets.compute(widgets.State(sigma_multiplier=1.0), flight)
+    r2 = widgets.compute(widgets.State(sigma_multiplier=2.0), flight)
+    assert abs(r2.table[0]["end_dr_m"] / r1.table[0]["end_dr_m"] - 2.0) < 0.05
+
+
+def test_random_draw_is_seeded(flight):
+    a = widgets.compute(widgets.State(random_draw=True, seed=3), flight)
+    b = widgets.compute(replace(widgets.State(random_draw=True, seed=3), t_correction_s=295.5), flight)
+    c = widgets.compute(widgets.State(random_draw=True, seed=4), flight)
+    assert a.table == b.table
+    assert a.table != c.table
+
+
+def test_parameter_names_follow_the_groups():
+    s = widgets.State(groups=("bias", "initial_attitude"))
+    assert widgets.validate(s).groups == ("initial_attitude", "bias")
+    assert widgets.validate(s).parameter_names() == (errors.GROUPS["initial_attitude"]["names"]
+                                                     + errors.GROUPS["bias"]["names"])
+    for name, names in scenarios.THESIS_SCENARIOS.items():
+        assert set(widgets.State(groups=widgets.groups_of(name)).parameter_names()) == set(names)
+
+
+@pytest.mark.parametrize("field, value, words", [
+    ("t_correction_s", 10.0, "correction time (t_correction_s)"),
+    ("t_correction_s", 1e4, "correction time (t_correction_s)"),
+    ("t_correction_s", float("nan"), "correction time (t_correction_s)"),
+    ("sigma_multiplier", 7.0, "error magnitude (sigma_multiplier)"),
+    ("gnss_sigma_r_m", -1.0, "GNSS σ_r (gnss_sigma_r_m)"),
+    ("gnss_sigma_v_mps", -0.1, "GNSS σ_v (gnss_sigma_v_mps)"),
+    ("R_scale", 0.0, "filter R scale (R_scale)"),
+    ("P0_scale", 1e9, "filter P0 scale (P0_scale)"),
+    ("seed", -1, "random seed (seed)"),
+    ("seed", 1.5, "random seed (seed)"),
+    ("variant", "sloppy", "compensation variant (variant)"),
+    ("quantity", "dx", "quantity shown (quantity)"),
+    ("groups", (), "error groups (groups)"),
+    ("groups", ("gyro",), "error groups (groups)"),
+    ("random_draw", "yes", "random draw (random_draw)"),
+    ("R_scale", "1", "filter R scale (R_scale)"),
+])
+def test_bad_values_are_rejected_naming_the_control(flight, field, value, words):
+    with pytest.raises(ValueError) as exc:
+        widgets.update(replace(widgets.State(), **{field: value}), flight)
+    assert words in str(exc.value)
+
+
+def test_correction_time_limited_to_the_flight(flight):
+    lo, hi = widgets.limits(flight)
+    assert lo == widgets.T_CORRECTION_RANGE_S[0] and hi <= flight.t[-1]
+    with pytest.raises(ValueError, match="t_correction_s"):
+        widgets.validate(widgets.State(t_correction_s=flight.t[-1] + 1.0), flight)
+
+
+def test_groups_of_rejects_partial_groups_and_unknown_names():
+    with pytest.raises(ValueError, match="scenario"):
+        widgets.groups_of("nonsense")
+    with pytest.raises(ValueError, match="partly"):
+        widgets.groups_of(["alpha0"])
+    with pytest.raises(ValueError, match="unknown"):
+        widgets.groups_of(["alpha9"])
+
+
+def test_dashboard_controls_and_callbacks(flight):
+    board = widgets.dashboard(flight, scenario="attitude")
+    assert isinstance(board, W.Widget)
+    assert widgets.controls_state(board) == widgets.validate(
+        widgets.State(groups=("initial_attitude",)), flight)
+    for name, w in board.controls.items():
+        if hasattr(w, "continuous_update"):
+            assert w.continuous_update is False, name
+    assert board.updates == 1
+    png0, table0 = board.figure.value, board.table.value
+    assert png0 and "compensated" in table0
+    board.controls["t_correction_s"].value = 150.0
+    assert board.updates == 2
+    assert board.figure.value != png0 and board.table.value != table0
+    expected = widgets.render(widgets.controls_state(board), flight)
+    assert board.figure.value == expected.figure_png
+    assert board.estimates.value == expected.estimates_png
+
+
+def test_dashboard_preset_sets_the_groups(flight):
+    board = widgets.dashboard(flight, scenario="all")
+    board.controls["preset"].value = "five_groups"
+    assert set(widgets.controls_state(board).parameter_names()) == set(
+        scenarios.THESIS_SCENARIOS["five_groups"])
+    assert board.updates == 2                      # one render for the whole preset
+    board.group_boxes["bias"].value = False
+    assert board.controls["preset"].value == "custom"
+
+
+def test_dashboard_shows_rejected_input_and_keeps_outputs(flight):
+    board = widgets.dashboard(flight, scenario="attitude")
+    png = board.figure.value
+    board.group_boxes["initial_attitude"].value = False
+    assert "error groups (groups)" in board.status.value
+    assert board.figure.value == png and board.updates == 1
+
+
+def test_apply_state_roundtrip(flight):
+    board = widgets.dashboard(flight)
+    s = widgets.validate(widgets.State(groups=("bias",), sigma_multiplier=2.0, random_draw=True, seed=7,
+                                       t_correction_s=200.0, gnss_sigma_r_m=5.0, gnss_sigma_v_mps=0.1,
+                                       R_scale=10.0, P0_scale=0.1, variant="listing", quantity="dv"),
+                         flight)
+    widgets.apply_state(board, s)
+    assert widgets.controls_state(board) == s
+    assert board.updates == 2
+
+
+@pytest.mark.parametrize("mode", ["1", "callback"])
+def test_fault_switch_breaks_callbacks_only(flight, monkeypatch, mode):
+    monkeypatch.setenv(widgets.FAULT_ENV, mode)
+    board = widgets.dashboard(flight)
+    assert board.updates == 1                      # the initial render still works
+    with pytest.raises(RuntimeError, match=widgets.FAULT_ENV):
+        board.controls["t_correction_s"].value = 200.0
+    assert board.updates == 1
