@@ -119,18 +119,24 @@ def _block_scan(M, u, x0, hdt, block=None):
     """Solve x_n = M_n x_{n-1} + [hdt·u_n; u_n], n = 1..N-1, x_0 given.
 
     M : (N-1, 6, 6), u : (N-1, 3, K), x0 : (6, K).  Returns x : (N, 6, K).
-    Two passes over blocks of ``block`` (≈√N) steps, vectorized over blocks and columns:
-    pass 1 finds each block's transition matrix and zero-start response, a short
+
+    In the coordinates x̃ = T x, T = [[E, −hdt E], [0, E]] (i.e. R̃ = R − hdt·V) the forcing
+    enters the velocity rows only: x̃_n = M̃_n x̃_{n-1} + [0; u_n], M̃ = T M T⁻¹.  The recursion
+    is solved by two passes over blocks of ``block`` (≈√N) steps, vectorized over blocks and
+    columns: pass 1 finds each block's transition matrix and zero-start response, a short
     sequential loop over the blocks gives the block start states, pass 2 recomputes the
     responses from those starts.  Exact to rounding (no approximation of the recursion).
     """
     n1, K = M.shape[0], u.shape[-1]
     L = block or max(1, int(round(np.sqrt(n1))))
     B = -(-n1 // L)
-    # padded flat arrays; index n = b*L + k (views [b, k] into them, no reordering copies);
-    # the forcing [hdt·u; u] is formed per step in cache rather than stored (memory traffic)
+    T = np.eye(6)
+    T[:3, 3:] = -hdt * np.eye(3)
+    Ti = np.eye(6)
+    Ti[:3, 3:] = hdt * np.eye(3)
+    # padded flat arrays; index n = b*L + k (views [b, k] into them, no reordering copies)
     Mp = np.empty((B * L, 6, 6))
-    Mp[:n1] = M
+    np.matmul(T, M @ Ti, out=Mp[:n1])
     Mp[n1:] = np.eye(6)
     Mb = Mp.reshape(B, L, 6, 6)
     if B * L > n1:
@@ -139,35 +145,34 @@ def _block_scan(M, u, x0, hdt, block=None):
     else:
         up = np.ascontiguousarray(u)
     ub = up.reshape(B, L, 3, K)
-    tmp = np.empty((B, 3, K))
     # pass 1: block transition Φ_b and zero-start response y_b
     Phi = np.broadcast_to(np.eye(6), (B, 6, 6)).copy()
     y = np.zeros((B, 6, K))
     yn = np.empty_like(y)
     for k in range(L):
-        Mk, uk = Mb[:, k], ub[:, k]
+        Mk = Mb[:, k]
         Phi = Mk @ Phi
         np.matmul(Mk, y, out=yn)
-        yn[:, 3:] += uk
-        yn[:, :3] += np.multiply(uk, hdt, out=tmp)
+        yn[:, 3:] += ub[:, k]
         y, yn = yn, y
     starts = np.empty((B, 6, K))
-    x = x0
+    x = T @ x0
     for b in range(B):
         starts[b] = x
         x = Phi[b] @ x + y[b]
     # pass 2: the true responses from the block starts, written in place into the result
     res = np.empty((1 + B * L, 6, K))
-    res[0] = x0
+    res[0] = T @ x0
     rb = res[1:].reshape(B, L, 6, K)
     x = starts
     for k in range(L):
-        xk, uk = rb[:, k], ub[:, k]
+        xk = rb[:, k]
         np.matmul(Mb[:, k], x, out=xk)
-        xk[:, 3:] += uk
-        xk[:, :3] += np.multiply(uk, hdt, out=tmp)
+        xk[:, 3:] += ub[:, k]
         x = xk
-    return res[:n1 + 1]
+    res = res[:n1 + 1]
+    res[:, :3] += hdt * res[:, 3:]                                   # back to R = R̃ + hdt·V
+    return res
 
 
 def propagate(flight, dW, x0=None, gravity=True, r_m=None, du=None):
