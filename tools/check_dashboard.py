@@ -17,7 +17,9 @@
     ``GSPNAV_DASHBOARD_BREAK=callback`` (every control callback raises) and ``=kernel`` (the
     callback ends the kernel process) and requires, for each, that the dashboard loaded, the
     slider moved and the check failed because the outputs did not change (exit code 3 of the
-    browser script).  The switch is read by :func:`gspnav.widgets.dashboard`.
+    browser script).  The switch is read by :func:`gspnav.widgets.dashboard`.  If the book is
+    built, it also removes the correction-time slider's listener from a copy of the static page
+    and requires the static check to fail because the image did not change.
 
 Without Chromium or Node.js the check is skipped with a message, unless ``CI`` is set (then
 it fails: ``.ci/run`` installs both).  Logs and screenshots go to ``_build/dashboard-check/``.
@@ -146,6 +148,31 @@ def run_static(node):
     return subprocess.run(cmd, cwd=BROWSER_DIR).returncode
 
 
+def self_test_static(node):
+    """Break the static page's slider script on purpose; the static check must then fail."""
+    if not STATIC_PAGE.exists():
+        print("static slider self-test: page not built — skipped", flush=True)
+        return True
+    import tempfile
+    text = STATIC_PAGE.read_text(encoding="utf-8")
+    hook = 'a.addEventListener("input", show);'
+    if hook not in text:
+        print(f"static slider self-test: {hook!r} not found in the page", flush=True)
+        return False
+    with tempfile.TemporaryDirectory() as tmp:
+        page = Path(tmp) / "notebooks" / STATIC_PAGE.name
+        page.parent.mkdir()
+        page.write_text(text.replace(hook, ""), encoding="utf-8")
+        run = subprocess.run([node, "static-slider-check.mjs", tmp, f"notebooks/{page.name}",
+                              str(OUT / "self-test-static")], cwd=BROWSER_DIR, capture_output=True, text=True)
+    sys.stdout.write(run.stdout + run.stderr)
+    expected = run.returncode != 0 and "slider gspnav-static-t" in run.stdout and "image did not change" in run.stdout
+    print(f"static slider self-test (correction-time slider's listener removed): the check "
+          f"{'failed as required' if expected else 'did NOT fail as required'} (exit {run.returncode})",
+          flush=True)
+    return expected
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--self-test", action="store_true",
@@ -174,6 +201,8 @@ def main(argv=None):
                   f"{'failed as required' if expected else 'did NOT fail as required'} "
                   f"(exit {rc}, stage {result.get('stage')!r}: {result.get('message')})", flush=True)
             ok &= expected
+        if not args.live_only:
+            ok &= self_test_static(node)
         return 0 if ok else 1
 
     rc, result = run_live(node)
