@@ -1062,7 +1062,7 @@ ITEMS = (
         "dtau = 3e-5 m/s² commented '0,003 % of g'; DP_3S 0.000304 %g, DP_3S_zad 0.000306 %g",
         "0.003 % g = 2.94e-4 m/s² (10× the code); 3e-5 m/s² = 0.000306 %g (= DP_3S_zad); DP_3S "
         "gives a normalized injected τ of 1.0054, not 1",
-        "the listing's comment is wrong by 10× and its normalizer DP_3S is 0.65 % off the injected "
+        "the listing's comment is wrong by 10× and its normalizer DP_3S is 0.54 % off the injected "
         "value; the table value is not the simulated one", LISTING_WRONG, NUMBERS),
     _it(6, "table", "δ (misalignment)", "20″", "dD = 10″", "Table/listing = 2",
         "the table does not describe the simulation", TABLE_WRONG, NUMBERS),
@@ -1290,7 +1290,7 @@ ITEMS = (
         "the final clear names variables the listing never assigns (listing text)",
         "extraction damage and an excerpt of a larger script", TYPOGRAPHY, LTEXT),
     _it(61, "listing", "uncommented H(:,:,1); blank line in DRX_FV", "—", "as printed",
-        "a blank line inside DRX_FV's brackets (listing text); the stray H(:,:,1) is overwritten harmlessly",
+        "a blank line inside DRX_FV's brackets (listing text); the stray line overwrites H(:,:,1), which is not used after the initialisation",
         "extraction damage", TYPOGRAPHY, LTEXT),
     # ------------------------------------------------------------------ names
     _it(62, "names", "KEAF 45-018 vs 45-020A", "Introduction 45-018; §1.1 and [20] 45-020A", "—",
@@ -1304,7 +1304,7 @@ ITEMS = (
         "§2.4 c): errors refined, accuracy restored", "Al_t(:,:,n) + skew(dABG): only the initial "
         "attitude is removed; drift rates are compensated from Tkor on",
         "the drift angle accumulated by Tkor stays in Al_t: ω_τ alone 16″ per axis, all listing drifts "
-        "40-60″ on the reference flight — more than the α0 = 10″ that is removed",
+        "40-65″ on the reference flight — more than the α0 = 10″ that is removed",
         "listing wrong (incomplete compensation)", LISTING_WRONG, FLIGHT),
     _it(65, "found", "R = 1e-4·E is not a GNSS noise", "§2.4 c): R_k = E·10⁻⁴ 'correlation matrix of the noise'",
         "RP = eye(6)·1e-4", "σ = 1 cm, 1 cm/s: 250-500× (position) and 10-20× (velocity) below the GNSS "
