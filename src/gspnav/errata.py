@@ -1135,9 +1135,9 @@ ITEMS = (
     _it(21, "filter", "dynamic model (2.4.1), (2.4.5); F",
         "x_{k+1} = A x_k + F ω_k, z_{k+1} = H x_k; F a 6×1 vector, a 'matrix', printed 6 × 30",
         "no A, no F (F only in the final clear); static-parameter filter",
-        "the filter estimates a constant vector (no transition); the printed F has a non-zero z "
-        "component in column α0, which no influence function of α0 has, so it is not H-like; its "
-        "meaning cannot be recovered", "text wrong (model not used); the printed F is unresolvable",
+        "the filter estimates a constant vector (no transition); the printed F has z components of "
+        "121 m and 1.5 m/s in column α0, whose integrand has no z component (SymPy; the printed H "
+        "has 0.0000 there), so F is not an influence-function matrix; its meaning cannot be recovered", "text wrong (model not used); the printed F is unresolvable",
         TEXT_WRONG, SYMPY),
     _it(22, "filter", "numerical A without λ", "A's lower-left block [[−1,0,0],[0,2,0],[2,2,−1]]",
         "not used", "the printed block equals G0/λ exactly; with λ = 1.54e-6 it would print as zeros "
