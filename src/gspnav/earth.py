@@ -115,7 +115,7 @@ class Site:
 #: §1.9): the pad's eastward velocity has a 150.6 m/s component across the launch plane, and
 #: the plane through the geodetic vertical misses the Earth's centre by 18.9 km; both tilt
 #: the orbit plane with respect to the launch plane.
-REFERENCE_AZIMUTH_DEG = 61.122988136946866
+REFERENCE_AZIMUTH_DEG = 61.118349316230805
 
 #: Baikonur Site 31/6: 45°59′46″ N, 63°33′50″ E, ~104 m (SpaceBallistics GeoLocations.hpp).
 BAIKONUR_31 = Site(

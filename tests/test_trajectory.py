@@ -1,0 +1,206 @@
+"""Tests of gspnav.trajectory: the committed reference flight, its checkpoints, regeneration
+and the validation of bad input."""
+
+import json
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from gspnav import earth, trajectory as tr
+from gspnav.io import sha256_file
+
+
+@pytest.fixture(scope="module")
+def flight():
+    return tr.load_reference()
+
+
+@pytest.fixture(scope="module")
+def gen():
+    return tr.generate()
+
+
+def test_reference_flight_shape_and_grid(flight):
+    n = flight.n
+    assert flight.t.shape == (n,) and flight.wdot.shape == (n, 3)
+    assert flight.r.shape == (n, 3) and flight.v.shape == (n, 3)
+    assert flight.dt == 0.06
+    np.testing.assert_allclose(np.diff(flight.t), 0.06, rtol=1e-9)
+    assert flight.t[0] == 0.0
+    assert 520.0 < flight.t[-1] <= flight.events["third_stage_cutoff"] < flight.t[-1] + flight.dt
+    assert not flight.r.flags.writeable
+
+
+def test_site_and_initial_state(flight):
+    s = flight.site
+    assert s.latitude_deg == pytest.approx(45 + 59 / 60 + 46 / 3600)
+    assert s.longitude_deg == pytest.approx(63 + 33 / 60 + 50 / 3600)
+    assert s.height_m == 104.0
+    assert 60.0 < s.azimuth_deg < 64.0
+    r0, v0 = earth.initial_state(s)
+    np.testing.assert_array_equal(flight.r[0], r0)
+    np.testing.assert_array_equal(flight.v[0], v0)
+
+
+def test_stored_wdot_is_the_generator_output(flight, gen):
+    np.testing.assert_array_equal(flight.wdot, gen.wdot)
+    np.testing.assert_array_equal(flight.t, gen.t)
+
+
+def test_stored_rv_close_to_continuous_solution(flight, gen):
+    """The listing's integrator differs from the continuous solution by its truncation error only."""
+    dr = np.linalg.norm(flight.r - gen.r_true, axis=1)
+    dv = np.linalg.norm(flight.v - gen.v_true, axis=1)
+    assert dr.max() < 50.0 and dv.max() < 0.2
+    meta = flight.meta["integrator_truncation"]
+    assert meta["max_position_m"] == pytest.approx(dr.max(), rel=1e-12)
+
+
+def test_events_in_order(flight):
+    ev = flight.events
+    order = ["liftoff", "booster_throttle", "booster_cutoff", "booster_separation", "fairing_jettison",
+             "third_stage_ignition", "core_cutoff", "core_separation", "aft_skirt_jettison", "third_stage_cutoff"]
+    assert list(np.argsort([ev[k] for k in order])) == list(range(len(order)))
+    assert set(ev) == set(tr.EVENT_LABELS)
+    assert ev["booster_throttle"] == 112.0
+    assert 117.5 < ev["booster_separation"] < 118.5
+    assert 286.0 < ev["core_cutoff"] < 288.0
+
+
+CHECKS = {
+    "booster separation: height": (43.0, 48.0),
+    "booster separation: ground speed": (1.6, 1.8),
+    "core separation: height": (140.0, 160.0),
+    "orbit perigee height": (195.0, 205.0),
+    "orbit apogee height": (235.0, 247.0),
+    "orbit inclination": (51.55, 51.65),
+    "peak longitudinal load": (0.0, 4.3),
+    "third-stage cut-off time": (520.0, 560.0),
+}
+
+
+@pytest.mark.parametrize("name", sorted(CHECKS))
+def test_published_checkpoints(gen, name):
+    rows = {r["name"]: r for r in tr.checkpoints(gen)}
+    lo, hi = CHECKS[name]
+    assert lo <= rows[name]["value"] <= hi, rows[name]
+
+
+def test_all_ranged_checkpoints_pass_and_markdown(gen):
+    rows = tr.checkpoints(gen)
+    assert all(r["ok"] for r in rows if r["ok"] is not None), [r for r in rows if r["ok"] is False]
+    md = tr.checkpoint_markdown(rows)
+    assert md.count("\n") == len(rows) + 1 and "✗" not in md
+
+
+def test_physics_sanity(gen):
+    # mass decreases except at separations; specific force along +y at lift-off (vertical rise)
+    assert gen.wdot[0, 1] > 0 and abs(gen.wdot[0, 0]) < 1e-12 and abs(gen.wdot[0, 2]) < 1e-12
+    assert np.all(np.diff(gen.m_kg) <= 0)
+    assert gen.mass["liftoff_kg"] < gen.mass["gross_kg"]
+    # dynamic pressure vanishes above 120 km
+    assert np.all(gen.q_pa[gen.height_m > 120e3] < 1.0)
+    # thrust along the programme: no yaw, wdot_z only from drag
+    assert np.max(np.abs(gen.wdot[gen.height_m > 100e3, 2])) < 1e-3
+
+
+def test_metadata_complete(flight):
+    m = flight.meta
+    for key in ["site", "frame", "generator", "csv_sha256", "columns", "vehicle", "events_s",
+                "programme", "earth", "integrator_truncation", "checkpoints", "conflicts"]:
+        assert key in m
+    for name, entry in m["vehicle"].items():
+        assert entry["source"], name
+    assert m["generator"]["version"] == tr.GENERATOR_VERSION
+    assert m["csv_sha256"] == sha256_file(tr.DATA_DIR / tr.CSV_NAME)
+
+
+def test_generator_deterministic():
+    a, b = tr.generate(grid=False), tr.generate(grid=False)
+    np.testing.assert_array_equal(a.cutoff_r, b.cutoff_r)
+    assert a.events == b.events
+
+
+def test_regeneration_check_mode():
+    """``python -m gspnav.trajectory --check`` regenerates both files bit for bit."""
+    p = subprocess.run([sys.executable, "-m", "gspnav.trajectory", "--check"], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+
+
+def test_check_mode_detects_a_difference(tmp_path):
+    for name in (tr.CSV_NAME, tr.JSON_NAME):
+        shutil.copy(tr.DATA_DIR / name, tmp_path / name)
+    lines = (tmp_path / tr.CSV_NAME).read_text().splitlines(True)
+    lines[100] = lines[100].replace(",", ",1", 1)
+    (tmp_path / tr.CSV_NAME).write_text("".join(lines))
+    p = subprocess.run([sys.executable, "-m", "gspnav.trajectory", "--check", "--data-dir", str(tmp_path)],
+                       capture_output=True, text=True)
+    assert p.returncode == 1 and "line 101" in p.stderr
+
+
+# --- bad input -------------------------------------------------------------------------------
+def _copy(tmp_path, edit_csv=None, edit_meta=None, fix_sha=True):
+    csv_text = (tr.DATA_DIR / tr.CSV_NAME).read_text()
+    meta = json.loads((tr.DATA_DIR / tr.JSON_NAME).read_text())
+    if edit_csv:
+        lines = csv_text.splitlines()
+        edit_csv(lines)
+        csv_text = "\n".join(lines) + "\n"
+    c, j = tmp_path / "f.csv", tmp_path / "f.json"
+    c.write_text(csv_text)
+    if fix_sha:
+        meta["csv_sha256"] = sha256_file(c)
+    if edit_meta:
+        edit_meta(meta)
+    j.write_text(json.dumps(meta))
+    return c, j
+
+
+def _set(lines, row, col, value):
+    f = lines[row].split(",")
+    f[col] = value
+    lines[row] = ",".join(f)
+
+
+def _drop_column(lines, col):
+    for i, line in enumerate(lines):
+        f = line.split(",")
+        del f[col]
+        lines[i] = ",".join(f)
+
+
+CASES = {
+    "missing column": (lambda L: _drop_column(L, 5), None, r"row 1, column 'r_y_m'.*missing"),
+    "nan": (lambda L: _set(L, 10, 3, "nan"), None, r"row 11, column 'wdot_z_mps2'.*not finite"),
+    "text": (lambda L: _set(L, 7, 8, "abc"), None, r"row 8, column 'v_y_mps'.*not a number"),
+    "non-monotonic": (lambda L: L.__setitem__(slice(20, 22), [L[21], L[20]]), None,
+                      r"row 22, column 't_s'.*not increasing: 1.14 after 1.2"),
+    "non-uniform": (lambda L: _set(L, 30, 0, repr(29 * 0.06 + 0.001)), None, r"row 31, column 't_s'.*non-uniform"),
+    "short row": (lambda L: L.__setitem__(40, ",".join(L[40].split(",")[:-1])), None, r"row 41.*fields"),
+    "units": (None, lambda m: m["columns"].__setitem__("v_x_mps", "km/s"), r"column 'v_x_mps'.*units"),
+    "units missing": (None, lambda m: m["columns"].pop("r_x_m"), r"column 'r_x_m'.*missing"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_bad_input_raises_one_valueerror(tmp_path, case):
+    edit_csv, edit_meta, pattern = CASES[case]
+    c, j = _copy(tmp_path, edit_csv, edit_meta)
+    with pytest.raises(ValueError, match=pattern) as info:
+        tr.read_flight(c, j)
+    assert "f.csv" in str(info.value) or "f.json" in str(info.value)
+
+
+def test_sha256_mismatch(tmp_path):
+    c, j = _copy(tmp_path, lambda L: _set(L, 5, 1, "1.5"), fix_sha=False)
+    with pytest.raises(ValueError, match=r"f\.csv: row -, column '-': sha256 .* does not match"):
+        tr.read_flight(c, j)
+
+
+def test_good_copy_loads(tmp_path):
+    c, j = _copy(tmp_path)
+    f = tr.read_flight(c, j)
+    np.testing.assert_array_equal(f.r, tr.load_reference().r)
