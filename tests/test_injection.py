@@ -247,7 +247,7 @@ def test_batch_equals_loop(flight):
         np.testing.assert_allclose(r[b], rb, rtol=0, atol=1e-9)
         np.testing.assert_allclose(v[b], vb, rtol=0, atol=1e-12)
         np.testing.assert_allclose(inj.measured_wdot(flight, batch)[b], inj.measured_wdot(flight, batch[b]),
-                                   rtol=0, atol=1e-15)
+                                   rtol=1e-14, atol=1e-15)                # ulp-level (batch series bound)
     rs, vs = inj.simulate_telemetry(flight, batch[:2])                     # sequential, batched
     for b in range(2):
         rb, vb = inj.simulate_telemetry(flight, batch[b])
