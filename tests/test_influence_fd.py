@@ -3,15 +3,18 @@
 Every column of ``H = ∂(r, v)_telemetry/∂p`` (N, 6, 30) is compared with the central
 difference ``[f(+h_j e_j) − f(−h_j e_j)] / (2 h_j)`` of :func:`gspnav.injection.simulate_telemetry`
 (the listing's nonlinear platform/accelerometer model and the navigation integrator with the
-full J2 gravity), ``h_j = 1e-3 · 3σ_j`` (listing preset).  Relative error of a column: the
-largest deviation over the flight and the three position (velocity) rows divided by the
-largest |H| of that column in the same rows.
+full J2 gravity), ``h_j = 1e-2 · 3σ_j`` (listing preset), and also at ``1e-3 · 3σ_j``.
+Relative error of a column: the largest deviation over the flight and the three position
+(velocity) rows divided by the largest |H| of that column in the same rows.
 
 Central differences cancel the even-order (quadratic) nonlinearity; the cubic term is
-O(h²) ≈ 1e-6 of the quadratic one.  What remains is rounding: the telemetry position is a
-6.4e6 m geocentric vector (eps·|r| ≈ 1e-9 m) and the difference is over a perturbation of
-~1e-3 of the 3σ effect, so the residual scales as 1/h — it is the limit of the check, not a
-model difference.
+O(h²) ≈ 1e-4 of the quadratic one.  What remains is rounding: the telemetry position is a
+6.4e6 m geocentric vector (eps·|r| ≈ 1e-9 m).  On the reference flight (zero yaw,
+cross-range acceleration Ẇz ≈ 3e-4 m/s²) the columns that act through Ẇz or W_z — ω_εx,
+ω_εy (coupled with Ẇz), ρ_z, δ1, δ3, ω_ρz, ω_νz — are small, so their residual is the
+largest: worst ω_εx, 4.4e-4 with ``h = 1e-3·3σ``, 4.4e-5 with ``1e-2·3σ``, 4.7e-6 with
+``1e-1·3σ`` — exactly ∝ 1/h, i.e. rounding, not a model difference
+(:func:`test_residual_is_rounding_not_model`).  All other columns are below 2e-7.
 """
 
 import numpy as np
@@ -20,7 +23,7 @@ import pytest
 from gspnav import errors, influence, injection as inj, trajectory
 
 TOL = 1e-3
-STEP = 1e-3
+STEP = 1e-2
 
 
 @pytest.fixture(scope="module")
@@ -62,8 +65,9 @@ def test_every_column_matches_finite_differences(flight, timing):
 def test_residual_is_rounding_not_model(flight):
     """Ten times larger steps give ten times smaller residuals (∝ 1/h: rounding, not truncation)."""
     H = influence.influence_functions(flight)
-    small = column_errors(fd_columns(flight, STEP), H)
-    large = column_errors(fd_columns(flight, 10 * STEP), H)
+    small = column_errors(fd_columns(flight, STEP / 10), H)
+    large = column_errors(fd_columns(flight, STEP), H)
+    assert np.all(small < TOL), report(small)                       # also at h = 1e-3·3σ
     j = int(np.argmax(small))
     assert large[j] < 0.3 * small[j], (report(small), report(large))
 
