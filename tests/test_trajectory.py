@@ -200,6 +200,15 @@ def test_sha256_mismatch(tmp_path):
         tr.read_flight(c, j)
 
 
+def test_missing_files(tmp_path):
+    c, j = _copy(tmp_path)
+    c.unlink()
+    with pytest.raises(ValueError, match=r"f\.csv: row -, column '-': file not found"):
+        tr.read_flight(c, j)
+    with pytest.raises(ValueError, match=r"nothing\.json: row -, column -: cannot read metadata"):
+        tr.read_flight(c, tmp_path / "nothing.json")
+
+
 def test_good_copy_loads(tmp_path):
     c, j = _copy(tmp_path)
     f = tr.read_flight(c, j)

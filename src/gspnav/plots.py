@@ -17,27 +17,36 @@ FIGSIZE = (8.0, 3.6)
 
 
 # --- helpers -----------------------------------------------------------------------------------
-def mark_events(ax, events_s, labels=None, annotate=True):
-    """Draw a dashed vertical line at each event time.
+def mark_events(ax, events_s, labels=None, annotate=True, merge_s=15.0):
+    """Draw a dashed vertical line at each event time, with labels.
 
     Parameters
     ----------
     ax : matplotlib.axes.Axes
     events_s : dict of str to float
-        Event name -> time, s.
+        Event name -> time, s (events at t <= 0 are not drawn).
     labels : dict of str to str, optional
         Display labels (default: the names).
     annotate : bool
-        Write the label next to the line (at the top of the axes).
+        Write the labels (rotated, at the top of the axes).
+    merge_s : float
+        Events closer than this to the first event of their group share one label, joined by
+        ", " (staging events come in clusters).  Keep labels short (a few characters).
     """
     labels = labels or {}
+    groups = []
     for name, t in sorted(events_s.items(), key=lambda kv: kv[1]):
         if t <= 0:
             continue
         ax.axvline(t, color="0.55", lw=0.7, ls="--", zorder=0)
-        if annotate:
-            ax.text(t, 0.98, " " + labels.get(name, name), rotation=90, va="top", ha="right",
-                    fontsize=6.5, color="0.35", transform=ax.get_xaxis_transform())
+        if groups and t - groups[-1][0] < merge_s:
+            groups[-1][1].append(labels.get(name, name))
+        else:
+            groups.append((t, [labels.get(name, name)]))
+    if annotate:
+        for t, names in groups:
+            ax.text(t, 0.97, ", ".join(names) + " ", rotation=90, va="top", ha="right", fontsize=7,
+                    color="0.35", transform=ax.get_xaxis_transform(), clip_on=True)
 
 
 def _finish(fig):
@@ -142,10 +151,12 @@ def plot_integrator_residual(t_s, dr_m, dv_mps, label="", events_s=None, labels=
     """
     dr = np.sqrt(np.sum(np.asarray(dr_m) ** 2, axis=-1))
     dv = np.sqrt(np.sum(np.asarray(dv_mps) ** 2, axis=-1))
+    t = np.asarray(t_s)
+    pos = t > 0                      # the differences start from zero at lift-off
     fig, axes = plt.subplots(2, 1, figsize=(8.0, 5.0), sharex=True)
-    axes[0].semilogy(t_s, np.maximum(dr, 1e-12), color="C0")
+    axes[0].semilogy(t[pos], np.maximum(dr[pos], 1e-12), color="C0")
     axes[0].set_ylabel(r"$|\Delta r|$, m")
-    axes[1].semilogy(t_s, np.maximum(dv, 1e-15), color="C1")
+    axes[1].semilogy(t[pos], np.maximum(dv[pos], 1e-15), color="C1")
     axes[1].set_ylabel(r"$|\Delta v|$, m/s")
     axes[1].set_xlabel("time from lift-off, s")
     if label:

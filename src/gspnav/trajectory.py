@@ -129,6 +129,14 @@ EVENT_LABELS = {
     "third_stage_cutoff": "third-stage cut-off",
 }
 
+#: Short labels for figures (same keys as :data:`EVENT_LABELS`).
+EVENT_SHORT_LABELS = {
+    "liftoff": "lift-off", "booster_throttle": "81 %", "booster_cutoff": "BECO",
+    "booster_separation": "sep I", "fairing_jettison": "fairing", "third_stage_ignition": "ign III",
+    "core_cutoff": "core CO", "core_separation": "sep II", "aft_skirt_jettison": "skirt",
+    "third_stage_cutoff": "cut-off III",
+}
+
 
 def _fail(path, row, column, message):
     raise ValueError(f"{path}: row {row}, column {column!r}: {message}")
@@ -166,6 +174,8 @@ def read_flight(csv_path, json_path):
             _fail(json_path, "-", name, "column missing from the metadata 'columns'")
         if units[name] != unit:
             _fail(json_path, "-", name, f"units {units[name]!r} do not match the expected {unit!r}")
+    if not csv_path.is_file():
+        _fail(csv_path, "-", "-", "file not found")
     sha = sha256_file(csv_path)
     if meta.get("csv_sha256") != sha:
         _fail(csv_path, "-", "-", f"sha256 {sha} does not match csv_sha256="
@@ -847,7 +857,7 @@ def flight_profile(flight):
     rn = _norm(r)
     with np.errstate(invalid="ignore", divide="ignore"):
         fpa_g = np.degrees(np.arcsin(np.clip(np.einsum("ij,ij->i", r, vg) / (rn * _norm(vg)), -1, 1)))
-    fpa_g = np.where(_norm(vg) > 0, fpa_g, 90.0)
+    fpa_g = np.where(_norm(vg) > 1e-3, fpa_g, 90.0)     # on the pad: vertical by convention
     return Profile(t_s=flight.t, height_m=earth.geodetic_height(r, flight.site), speed_mps=_norm(v),
                    ground_speed_mps=_norm(vg),
                    fpa_deg=np.degrees(np.arcsin(np.einsum("ij,ij->i", r, v) / (rn * _norm(v)))),
