@@ -279,3 +279,30 @@ def test_precomputed_covariance_must_match(problem):
     cov = kf.covariance_sequence(p["H"][:10], p["R"], p["P0"])
     with pytest.raises(ValueError, match="covariance"):
         kf.run_filter(p["z"], p["H"], p["R"], p["x0"], p["P0"], covariance=cov)      # length differs
+
+
+def test_thesis_configuration_recursive_equals_batch():
+    """The thesis's own problem: 3σ-normalized influence functions of the reference flight,
+    307 updates every 16 cycles up to Tkor = 295.5 s, R = 1e-4·I, P0 = I, z = reference −
+    telemetry for all 30 errors at +3σ.  H columns span six orders of magnitude and are
+    nearly collinear (cond(J) ≈ 4e10, ≈ 3e9 even after column equilibration)."""
+    from gspnav import errors, influence, injection, trajectory
+
+    f = trajectory.load_reference()
+    idx = 16 * np.arange(1, 400)
+    idx = idx[f.t[idx] <= 295.5]
+    assert len(idx) == 307
+    H = influence.influence_functions(f)[idx] * errors.LISTING_NORMALIZER_SI
+    r, v = injection.simulate_telemetry(f, errors.LISTING_3SIGMA_VECTOR)
+    z = np.concatenate([f.r - r, f.v - v], axis=-1)[idx]
+    R, P0, x0 = 1e-4 * np.eye(6), np.eye(30), np.zeros(30)
+    ls = kf.batch_least_squares(z, H, R, x0, P0)
+    assert ls.cond_information > 1e9 and ls.cond_equilibrated > 1e8
+    for form in ("joseph", "listing"):
+        res = kf.run_filter(z, H, R, x0, P0, form=form)
+        assert np.linalg.norm(res.x[-1] - ls.x) / np.linalg.norm(ls.x) < 1e-9, form
+        assert np.linalg.norm(res.P[-1] - ls.P) / np.linalg.norm(ls.P) < 1e-9, form
+    res = kf.run_filter(z, H, R, x0, P0)
+    assert all(is_spd(Pk) and np.array_equal(Pk, Pk.T) for Pk in res.P)
+    # listing sign: z = −H p, so the best-observed estimates approach −1 (thesis §3.2)
+    np.testing.assert_allclose(res.x[-1][[0, 27, 28, 29]], -1.0, atol=0.01)
