@@ -1,0 +1,280 @@
+"""GNSS correction of the on-board navigation and compensation of the estimated errors.
+
+At the correction time ``t_correction`` (listing ``Tkor = 295.5`` s) the on-board position
+and velocity are replaced by the GNSS values (thesis §2.4 b), listing ``Vp(n,:)=RV(n,5:7);
+Rp(n,:)=RV(n,2:4)``).  Three curves, as in the thesis's Figs. 3.1–3.12:
+
+1. ``inertial`` — no correction: the on-board solution with the injected errors;
+2. ``correction`` — the reset only; the instruments keep their errors;
+3. ``compensated`` — the reset plus compensation of the instrument errors estimated by the
+   Kalman filter up to the correction time (thesis §2.4 c)).
+
+Two compensation variants:
+
+``listing``
+    Exactly what Appendix Г does (block Г.3, ``if Wp(n,1)>=Tkor && PrKOR==0``)::
+
+        Xp = Xp + X_oc(:,j-1).*DP_3S'.*p2br;
+        Al_t(:,:,n) = Al_t(:,:,n) + [0,-dABG(1),dABG(3); dABG(1),0,-dABG(2); -dABG(3),dABG(2),0];
+        Del = Del + [0,0,-Xp(4); Xp(5),0,Xp(6); 0,0,0];
+        dOMeps = dOMeps + Xp(7:9); ... dtau = dtau + Xp(25:27);
+
+    with the listing's filter (``H`` = +influence functions, so the estimate converges to
+    −(error)/3σ, and the simple covariance update ``P − KHP``).
+
+``consistent``
+    Every estimate applied with the right sign, and everything the estimates imply about
+    the instruments at the correction time compensated: the filter's measurement model is
+    ``z = −H p`` (so the estimate converges to +error/3σ), the Joseph-form update, the
+    misalignment ``δ₁`` with the same sign as ``δ₂, δ₃``, and the platform attitude at
+    ``t_correction`` corrected by the *whole* estimated misorientation — the initial
+    attitude error **plus the drift angle accumulated up to the correction time** from the
+    estimated drift rates — not only by the initial attitude error.
+
+Why ``listing`` falls short (each is quantified in the chapter "Injection and correction"):
+
+* ``Del + [0,0,-Xp(4); …]``: δ₁ is compensated with the wrong sign, so its error doubles
+  instead of cancelling (``Del(1,3) = dD(1)`` is δ₁, the other two are added);
+* only ``dABG`` — the *initial* attitude error — is removed from ``Al_t``; the platform
+  misorientation accumulated by the drifts between lift-off and ``Tkor`` stays, and goes on
+  rotating the measured acceleration for the rest of the flight;
+* the simple covariance update (1.3.9) with ``R = 1e-4·I`` against influence functions of
+  tens of metres loses symmetry and positive-definiteness (the filter becomes overconfident).
+
+Sign convention: ``dr``, ``dv`` are **reference − telemetry** (listing ``dRV = RV − RVp``).
+"""
+
+from dataclasses import dataclass, replace
+from types import MappingProxyType
+
+import numpy as np
+
+from gspnav import errors as _errors
+from gspnav import injection as _injection
+
+#: Names of the three curves, in the thesis's order (its legends 1, 2, 3).
+CURVES = ("inertial", "correction", "compensated")
+#: The listing's correction time ``Tkor``, s.
+T_CORRECTION_S = 295.5
+
+_ATT = slice(0, 3)       # alpha0, beta0, gamma0
+_INSTR = slice(6, 27)    # drifts, scale factor, bias: "added to the passport values"
+
+
+@dataclass(frozen=True)
+class Variant:
+    """The rules of one filter + compensation variant (the two named ones are :data:`VARIANT_RULES`).
+
+    Attributes
+    ----------
+    name : str
+    covariance_form : {"listing", "joseph"}
+        The covariance update: the listing's ``P − KHP`` (1.3.9) or the Joseph form.
+    h_sign : {+1, -1}
+        The filter's measurement matrix is ``h_sign·H`` (normalized influence functions).
+        With ``z = reference − telemetry ≈ −H p``, ``+1`` (the listing) makes the estimate
+        converge to −p/3σ, ``−1`` to +p/3σ.  The compensation always applies
+        ``h_sign · estimate · 3σ`` (≈ −p), so the sign alone changes nothing.
+    delta1_slip : bool
+        The listing's ``Del + [0,0,-Xp(4); Xp(5),0,Xp(6); 0,0,0]``: δ₁ gets the opposite sign.
+    drift_angle : bool
+        Compensate the whole estimated platform misorientation at the correction time
+        (initial attitude + drift angle accumulated since lift-off) instead of only the
+        initial attitude error (the listing's ``Al_t + skew(dABG)``).
+    normalizer : {"DP_3S", "preset"}
+        3σ values the state is normalized by: the listing's ``DP_3S .* p2br`` or the
+        injected preset (they differ only for τ: 0.6 %).
+    """
+
+    name: str
+    covariance_form: str
+    h_sign: int
+    delta1_slip: bool
+    drift_angle: bool
+    normalizer: str
+
+    def __post_init__(self):
+        if self.covariance_form not in ("listing", "joseph"):
+            raise ValueError(f"covariance_form: must be 'listing' or 'joseph', got {self.covariance_form!r}")
+        if self.h_sign not in (1, -1):
+            raise ValueError(f"h_sign: must be +1 or -1, got {self.h_sign!r}")
+        if self.normalizer not in ("DP_3S", "preset"):
+            raise ValueError(f"normalizer: must be 'DP_3S' or 'preset', got {self.normalizer!r}")
+
+
+#: The two compensation variants of the book.
+VARIANT_RULES = MappingProxyType({
+    "listing": Variant("listing", covariance_form="listing", h_sign=+1, delta1_slip=True,
+                       drift_angle=False, normalizer="DP_3S"),
+    "consistent": Variant("consistent", covariance_form="joseph", h_sign=-1, delta1_slip=False,
+                          drift_angle=True, normalizer="preset"),
+})
+#: Names of the compensation variants.
+VARIANTS = tuple(VARIANT_RULES)
+
+
+def variant_rules(variant):
+    """A :class:`Variant` from its name (``"listing"``, ``"consistent"``) or itself."""
+    if isinstance(variant, Variant):
+        return variant
+    if variant not in VARIANT_RULES:
+        raise ValueError(f"variant: must be one of {VARIANTS} or a Variant, got {variant!r}")
+    return VARIANT_RULES[variant]
+
+
+def listing_fixes():
+    """The listing's variant with one shortfall fixed at a time, then all (for the ablation table).
+
+    Returns
+    -------
+    list of Variant
+        ``listing``, ``listing + Joseph``, ``listing + δ₁ sign``, ``listing + drift angle``,
+        ``consistent``.
+    """
+    base = VARIANT_RULES["listing"]
+    return [base,
+            replace(base, name="listing + Joseph form", covariance_form="joseph"),
+            replace(base, name="listing + delta1 sign", delta1_slip=False),
+            replace(base, name="listing + drift angle", drift_angle=True),
+            VARIANT_RULES["consistent"]]
+
+
+def correction_index(t, t_correction):
+    """Index of the first sample with ``t >= t_correction`` (listing ``Wp(n,1)>=Tkor``).
+
+    Parameters
+    ----------
+    t : ndarray, shape (N,)
+        Time grid, s.
+    t_correction : float
+        Correction time, s; must lie strictly inside the flight.
+
+    Raises
+    ------
+    ValueError
+        If ``t_correction`` is not finite or outside ``(t[0], t[-1])``.
+    """
+    tc = float(t_correction)
+    if not np.isfinite(tc) or not (t[0] < tc < t[-1]):
+        raise ValueError(f"t_correction: must lie inside the flight ({t[0]:g} s, {t[-1]:g} s), got {t_correction!r}")
+    # the grid is k*dt; allow for its rounding (295.5/0.06 is 4925 to within 1e-12)
+    return int(np.searchsorted(t, tc - 1e-9 * max(1.0, abs(tc)), side="left"))
+
+
+def skew_attitude(theta):
+    """The listing's small-angle matrix part ``[0,-α,γ; α,0,-β; -γ,β,0]``.
+
+    Parameters
+    ----------
+    theta : array_like, shape (..., 3)
+        ``(α, β, γ)`` = rotations about z, x, y (thesis (2.1.13), listing ``Al0``), rad.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+    """
+    th = np.asarray(theta, dtype=float)
+    a, b, g = th[..., 0], th[..., 1], th[..., 2]
+    z = np.zeros_like(a)
+    return np.stack([np.stack([z, -a, g], -1),
+                     np.stack([a, z, -b], -1),
+                     np.stack([-g, b, z], -1)], -2)
+
+
+@dataclass(frozen=True)
+class Compensation:
+    """What the compensation does at the correction time.
+
+    Attributes
+    ----------
+    p_after : ndarray, shape (30,)
+        The instruments' effective errors after the correction (SI): the injected errors
+        with the estimates applied.  Entries 0–2 (initial attitude) and 27–29 (initial
+        velocity) have no meaning after the reset and are zero.
+    attitude_after : ndarray, shape (3, 3)
+        The platform misorientation matrix at the correction sample after compensation.
+    attitude_before : ndarray, shape (3, 3)
+        The platform misorientation matrix at the correction sample before compensation
+        (listing ``Al_t(:,:,n)``).
+    applied : ndarray, shape (30,)
+        The SI increments applied to the parameters (listing ``Xp`` for ``listing``).
+    """
+
+    p_after: np.ndarray
+    attitude_after: np.ndarray
+    attitude_before: np.ndarray
+    applied: np.ndarray
+
+
+def compensation(flight, p, x_hat, normalizer, n_c, variant):
+    """The compensation of the estimated errors at the correction sample.
+
+    Parameters
+    ----------
+    flight : gspnav.trajectory.Flight
+        Reference flight.
+    p : ndarray, shape (30,)
+        Injected errors (SI).
+    x_hat : ndarray, shape (30,)
+        The filter's normalized estimate (listing ``X_oc(:,j-1)``).
+    normalizer : ndarray, shape (30,)
+        The 3σ values (SI) the state is normalized by.
+    n_c : int
+        Correction sample index.
+    variant : str or Variant
+
+    Returns
+    -------
+    Compensation
+    """
+    rules = variant_rules(variant)
+    p = np.asarray(p, dtype=float)
+    applied = rules.h_sign * np.asarray(x_hat, dtype=float) * normalizer     # ≈ −p; listing ``Xp``
+    A = _injection.platform_attitude(flight, p)[n_c]
+    p_after = np.zeros(_errors.N_PARAMETERS)
+    p_after[_INSTR] = p[_INSTR] + applied[_INSTR]
+    p_after[3:6] = p[3:6] + applied[3:6]
+    if rules.delta1_slip:
+        # Del = Del + [0, 0, -Xp(4); ...]: Del(1,3) is delta1, it gets -Xp(4)
+        p_after[3] = p[3] - applied[3]
+    if rules.drift_angle:
+        # the whole estimated misorientation at t_c: initial attitude + accumulated drift
+        A_hat = _injection.platform_attitude(flight, -applied)[n_c]
+        A_after = A - (A_hat - np.eye(3))
+    else:
+        A_after = A + skew_attitude(applied[_ATT])
+    applied = applied.copy()
+    if rules.delta1_slip:
+        applied[3] = -applied[3]
+    applied[27:30] = 0.0
+    return Compensation(p_after=p_after, attitude_after=A_after, attitude_before=A, applied=applied)
+
+
+def reset_tail(flight, dwdot_tail, n_c, dr_c, dv_c):
+    """On-board solution after a reset at sample ``n_c``, as a deviation from the reference.
+
+    The listing's loop at the correction sample replaces ``Vp(n)``, ``Rp(n)`` by the
+    reference (here: the GNSS values) and goes on with
+    ``Vp(n+1) = Vp(n) + (Wp(n+1) − Wp(n)) + gp(n)·dt``.
+
+    Parameters
+    ----------
+    flight : gspnav.trajectory.Flight
+    dwdot_tail : ndarray, shape ([B,] N - n_c, 3)
+        Measured minus true apparent acceleration from sample ``n_c`` on, m/s² (a leading
+        batch axis is integrated vectorized).
+    n_c : int
+        Reset sample.
+    dr_c, dv_c : ndarray, shape (3,)
+        GNSS minus reference at the reset (zero for error-free GNSS), m and m/s.
+
+    Returns
+    -------
+    dr, dv : ndarray, shape ([B,] N, 3)
+        Telemetry minus reference (zero before ``n_c``), m and m/s.
+    """
+    n = len(flight.t)
+    tail = np.asarray(dwdot_tail, dtype=float)
+    full = np.zeros(tail.shape[:-2] + (n, 3))
+    full[..., n_c:, :] = tail
+    return _injection.propagate_deviation(flight, full, dr0=dr_c, dv0=dv_c, start=n_c)

@@ -1,0 +1,404 @@
+"""The thesis's four experiments, and any other error set: injection → filter → correction.
+
+A scenario injects instrument errors into the reference flight (the nonlinear model of
+:mod:`gspnav.injection`), runs the static-parameter Kalman filter of :mod:`gspnav.kalman` on
+the GNSS − on-board differences up to the correction time, resets the on-board solution to
+GNSS and compensates the estimated errors (:mod:`gspnav.correction`).
+
+Filter set-up (thesis §2.4 c), listing Г.3):
+
+* state: the 30 parameters, normalized by their 3σ values — the listing's ``DP_3S``·``p2br``
+  for ``variant="listing"``, the injected preset :data:`gspnav.errors.LISTING_3SIGMA` for
+  ``"consistent"``; ``x0 = 0``, ``P0 = P0_scale·I``;
+* updates every ``update_every`` = 16 navigation cycles (0.96 s), at the samples
+  16, 32, … with ``t ≤ t_correction`` (listing ``N=N+16`` while ``Wp(n,1)<=Tkor``:
+  307 updates for 295.5 s);
+* measurement ``z = GNSS − on-board`` = ``[r; v]`` differences (listing ``dRV = RV − RVp``),
+  optionally with white GNSS noise;
+* ``H_k`` = the normalized influence functions at the update sample
+  (:func:`gspnav.influence.influence_functions`); with ``z ≈ −H_SI p`` the listing's
+  ``+H`` makes the estimate converge to −p/3σ (the thesis's "−1"), the consistent
+  variant's ``−H`` to +p/3σ;
+* ``R = 1e-4·I`` (listing ``RP``) when there is no GNSS noise, otherwise
+  ``diag(σ_r², σ_r², σ_r², σ_v², σ_v², σ_v²)``; both times ``R_scale``.
+"""
+
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+import numpy as np
+
+from gspnav import correction as _correction
+from gspnav import errors as _errors
+from gspnav import influence as _influence
+from gspnav import injection as _injection
+from gspnav import kalman as _kalman
+
+#: The thesis's four experiments (§3.1 items 1–4): name → parameter names injected at +3σ.
+THESIS_SCENARIOS = MappingProxyType({
+    "attitude": _errors.GROUPS["initial_attitude"]["names"],
+    "attitude+misalignment": _errors.GROUPS["initial_attitude"]["names"]
+    + _errors.GROUPS["accel_misalignment"]["names"],
+    "five_groups": _errors.GROUPS["scale_factor"]["names"] + _errors.GROUPS["bias"]["names"]
+    + _errors.GROUPS["initial_attitude"]["names"] + _errors.GROUPS["drift_eps"]["names"]
+    + _errors.GROUPS["drift_h"]["names"] + _errors.GROUPS["drift_nu"]["names"],
+    "all": _errors.PARAMETER_NAMES,
+})
+
+#: What the thesis claims for each experiment (§3.1, Conclusion), for the comparison table.
+THESIS_CLAIMS = MappingProxyType({
+    "attitude": "correction alone: error reduced 5× (Fig. 3.1); with estimates: "
+                "'accuracy of the satellite system' (§3.1), 100 % (Conclusion)",
+    "attitude+misalignment": "with estimates: 96 % (velocity, Fig. 3.3), 99 % (position, "
+                             "Fig. 3.4); 98 % (Conclusion)",
+    "five_groups": "with estimates: 90 % (Figs. 3.5-3.6, Conclusion)",
+    "all": "with estimates: no better than correction alone (Fig. 3.7, §3.1); 80 % "
+           "('10 groups', Conclusion)",
+})
+
+#: Listing defaults.
+UPDATE_EVERY = 16
+R_LISTING = 1e-4
+
+
+@dataclass(frozen=True)
+class ScenarioResult:
+    """Everything one scenario produces.
+
+    Attributes
+    ----------
+    scenario : str
+        Scenario name (or ``"custom"``).
+    variant : str
+        ``"listing"`` or ``"consistent"``.
+    t_correction : float
+        Correction time, s.
+    index_correction : int
+        Correction sample.
+    t : ndarray, shape (N,)
+        Time, s.
+    p : ndarray, shape (30,)
+        Injected errors, SI.
+    normalizer : ndarray, shape (30,)
+        3σ values (SI) the filter state is normalized by.
+    dr, dv : ndarray, shape (3, N, 3)
+        Reference − telemetry position (m) and velocity (m/s) for the curves
+        :data:`gspnav.correction.CURVES`.
+    t_updates : ndarray, shape (M,)
+        Filter update times, s.
+    estimate : ndarray, shape (30,)
+        Normalized estimate used for the compensation (the last update before the
+        correction sample; listing ``X_oc(:,j-1)``).
+    estimate_history : ndarray, shape (M+1, 30)
+        Normalized estimates, row 0 the prior.
+    sigma_history : ndarray, shape (M+1, 30)
+        ``sqrt(diag P)`` of the normalized state.
+    P : ndarray, shape (30, 30)
+        Covariance of the normalized estimate at the correction.
+    gains : ndarray, shape (M, 30, 6)
+        Kalman gains.
+    nis : ndarray, shape (M,)
+        Normalized innovations squared.
+    truth : ndarray, shape (30,)
+        The normalized value the estimate should converge to (−p/3σ for ``listing``,
+        +p/3σ for ``consistent``).
+    compensation : gspnav.correction.Compensation
+        What was applied at the correction.
+    table : list of dict
+        One row per curve: ``curve``, ``end_dr_m``, ``end_dv_mps`` (norms at the last
+        sample), ``reduction_r_pct``, ``reduction_v_pct`` (against the inertial curve).
+    """
+
+    scenario: str
+    variant: str
+    t_correction: float
+    index_correction: int
+    t: np.ndarray
+    p: np.ndarray
+    normalizer: np.ndarray
+    dr: np.ndarray
+    dv: np.ndarray
+    t_updates: np.ndarray
+    estimate: np.ndarray
+    estimate_history: np.ndarray
+    sigma_history: np.ndarray
+    P: np.ndarray
+    gains: np.ndarray
+    nis: np.ndarray
+    truth: np.ndarray
+    compensation: "_correction.Compensation"
+    table: list = field(default_factory=list)
+
+
+# ----------------------------------------------------------------------------- inputs
+def scenario_errors(scenario, *, sigma_multiplier=1.0, random_seed=None, preset="listing"):
+    """The injected error vector of a scenario.
+
+    Parameters
+    ----------
+    scenario : str or mapping or iterable of str
+        A :data:`THESIS_SCENARIOS` name, a mapping name → SI value (used as given), or an
+        iterable of parameter names (injected from the preset).
+    sigma_multiplier : float
+        Multiple of the 3σ preset (1 = the thesis's +3σ); for a random draw, the multiple
+        of σ.
+    random_seed : int, optional
+        If given, the included parameters are a seeded normal draw with σ = 3σ/3 (listing's
+        ``normrnd(0, x/3)``), times ``sigma_multiplier``.
+    preset : {"listing", "table"}
+
+    Returns
+    -------
+    name : str
+    p : ndarray, shape (30,)
+    """
+    sm = float(sigma_multiplier)
+    if not np.isfinite(sm):
+        raise ValueError(f"sigma_multiplier: must be finite, got {sigma_multiplier!r}")
+    sigma3 = _errors.preset(preset)
+    if isinstance(scenario, str):
+        if scenario not in THESIS_SCENARIOS:
+            raise ValueError(f"scenario: unknown name {scenario!r}; allowed: {list(THESIS_SCENARIOS)}, "
+                             "a mapping name -> SI value, or an iterable of parameter names")
+        name, included = scenario, THESIS_SCENARIOS[scenario]
+    elif hasattr(scenario, "keys"):
+        return "custom", _errors.as_vector(scenario, name="scenario")
+    else:
+        included = tuple(scenario)
+        bad = [n for n in included if n not in _errors.INDEX]
+        if bad:
+            raise ValueError(f"scenario: unknown parameter names {bad}")
+        name = "custom"
+    mask = np.zeros(_errors.N_PARAMETERS, bool)
+    mask[[_errors.INDEX[n] for n in included]] = True
+    if random_seed is None:
+        p = np.where(mask, sm * sigma3, 0.0)
+    else:
+        draw = _errors.sample(sigma3, np.random.default_rng(int(random_seed)))
+        p = np.where(mask, sm * draw, 0.0)
+    return name, p
+
+
+def update_indices(n_samples, n_c, update_every=UPDATE_EVERY):
+    """Filter update samples: ``update_every·m`` (m ≥ 1) strictly before the correction sample.
+
+    The listing updates at ``N = 1 + 16m`` (1-based) while ``Wp(n,1) <= Tkor`` and the
+    correction uses ``X_oc(:,j-1)``, the last update made before it.
+    """
+    ue = int(update_every)
+    if ue < 1:
+        raise ValueError(f"update_every: must be an integer >= 1, got {update_every!r}")
+    idx = np.arange(ue, min(n_c, n_samples), ue)
+    if idx.size == 0:
+        raise ValueError(f"t_correction: leaves no filter update before it (first update at sample {ue})")
+    return idx
+
+
+def measurement_noise(gnss_sigma_r_m=0.0, gnss_sigma_v_mps=0.0, R_scale=1.0):
+    """Filter ``R`` (6, 6): ``1e-4·I`` (listing ``RP``) without GNSS noise, else its variances, × ``R_scale``."""
+    sr, sv, rs = float(gnss_sigma_r_m), float(gnss_sigma_v_mps), float(R_scale)
+    for nm, val in (("gnss_sigma_r_m", sr), ("gnss_sigma_v_mps", sv)):
+        if not np.isfinite(val) or val < 0:
+            raise ValueError(f"{nm}: must be finite and >= 0, got {val!r}")
+    if not np.isfinite(rs) or rs <= 0:
+        raise ValueError(f"R_scale: must be finite and > 0 (R positive definite), got {R_scale!r}")
+    if sr == 0 and sv == 0:
+        return R_LISTING * rs * np.eye(6)
+    if sr == 0 or sv == 0:
+        raise ValueError("gnss_sigma_r_m, gnss_sigma_v_mps: give both noise levels or neither "
+                         "(a zero variance next to a non-zero one makes R singular)")
+    return rs * np.diag([sr**2] * 3 + [sv**2] * 3)
+
+
+# ----------------------------------------------------------------------------- caches
+_CACHE = {}
+
+
+def _cached(key, make):
+    if key not in _CACHE:
+        if len(_CACHE) > 64:
+            _CACHE.clear()
+        _CACHE[key] = make()
+    return _CACHE[key]
+
+
+def _influence_of(flight):
+    return _cached(("H", id(flight)), lambda: (flight, _influence.influence_functions(flight)))[1]
+
+
+# ----------------------------------------------------------------------------- the run
+def run_scenario(flight, scenario, variant="consistent", t_correction=_correction.T_CORRECTION_S, *,
+                 sigma_multiplier=1.0, random_seed=None, preset="listing",
+                 gnss_sigma_r_m=0.0, gnss_sigma_v_mps=0.0, gnss_seed=0,
+                 update_every=UPDATE_EVERY, R_scale=1.0, P0_scale=1.0, R=None):
+    """Inject, filter, correct and compensate: one experiment.
+
+    Parameters
+    ----------
+    flight : gspnav.trajectory.Flight
+        The reference flight (its r, v are the GNSS truth).
+    scenario : str, mapping or iterable of str
+        See :func:`scenario_errors`.
+    variant : {"listing", "consistent"} or gspnav.correction.Variant
+        Filter and compensation rules (:mod:`gspnav.correction`).
+    t_correction : float
+        Correction time, s, inside the flight.
+    sigma_multiplier, random_seed, preset
+        See :func:`scenario_errors`.
+    gnss_sigma_r_m, gnss_sigma_v_mps : float
+        White GNSS noise per axis on position (m) and velocity (m/s), at the filter updates
+        and at the reset; 0 (the thesis) by default.
+    gnss_seed : int
+        Seed of the GNSS noise.
+    update_every : int
+        Navigation cycles between filter updates (16 ≈ 0.96 s).
+    R_scale, P0_scale : float
+        Multipliers of the filter's R and P0 = I.
+    R : array_like (6, 6), optional
+        Overrides R (must be symmetric positive definite).
+
+    Returns
+    -------
+    ScenarioResult
+    """
+    rules = _correction.variant_rules(variant)
+    name, p = scenario_errors(scenario, sigma_multiplier=sigma_multiplier,
+                              random_seed=random_seed, preset=preset)
+    t = flight.t
+    N = len(t)
+    n_c = _correction.correction_index(t, t_correction)
+    idx = update_indices(N, n_c, update_every)
+    P0s = float(P0_scale)
+    if not np.isfinite(P0s) or P0s <= 0:
+        raise ValueError(f"P0_scale: must be finite and > 0, got {P0_scale!r}")
+    R = measurement_noise(gnss_sigma_r_m, gnss_sigma_v_mps, R_scale) if R is None else \
+        _kalman._check_spd(np.asarray(R, float), "R")
+    rng = np.random.default_rng(int(gnss_seed))
+    sig = np.array([gnss_sigma_r_m] * 3 + [gnss_sigma_v_mps] * 3, float)
+
+    # 1. inertial: the on-board solution with the errors, as a deviation from the reference
+    wdot_true = np.asarray(flight.wdot, dtype=float)
+    dw1 = _injection.measured_wdot(flight, p) - wdot_true
+    dev_r, dev_v = _injection.propagate_deviation(flight, dw1, dv0=p[27:30])
+    dev = np.empty((3, N, 6))                                          # telemetry − reference
+    dev[:] = np.concatenate([dev_r, dev_v], axis=-1)
+
+    # 2. the filter on GNSS − on-board up to the correction
+    normalizer = _errors.LISTING_NORMALIZER_SI if rules.normalizer == "DP_3S" else _errors.preset(preset)
+    Hf = rules.h_sign * _influence_of(flight)[idx] * normalizer        # (M, 6, 30)
+    noise = rng.standard_normal((len(idx) + 1, 6)) * sig
+    z = -dev[0, idx] + noise[:-1]                                      # GNSS − on-board
+    form = rules.covariance_form
+    cov = _cached(("cov", id(flight), n_c, int(update_every), R.tobytes(), P0s, form, rules.h_sign,
+                   rules.normalizer, preset),
+                  lambda: _kalman.covariance_sequence(Hf, R, P0s * np.eye(30), form=form))
+    fr = _kalman.run_filter(z, Hf, R, np.zeros(30), P0s * np.eye(30), form=form, covariance=cov)
+    x_hat = fr.x[-1]
+    truth = -rules.h_sign * p / normalizer
+
+    # 3. correction only: reset to GNSS at n_c, instruments unchanged;
+    # 4. correction + compensation of the estimates (both tails integrated as one batch)
+    comp = _correction.compensation(flight, p, x_hat, normalizer, n_c, rules)
+    dw3 = _injection.measured_wdot(flight, comp.p_after, start=n_c, attitude0=comp.attitude_after) \
+        - wdot_true[n_c:]
+    # the listing compensates after sample n_c was measured: its trapezoid still uses it
+    dw3[0] = dw1[n_c]
+    gnss_c = noise[-1]                                                 # GNSS − reference at n_c
+    r23, v23 = _correction.reset_tail(flight, np.stack([dw1[n_c:], dw3]), n_c, gnss_c[:3], gnss_c[3:])
+    dev[1:, n_c:] = np.concatenate([r23, v23], axis=-1)[:, n_c:]
+    dr, dv = -dev[..., :3], -dev[..., 3:]
+    sigma_hist = np.sqrt(np.maximum(np.diagonal(fr.P, axis1=-2, axis2=-1), 0.0))
+    return ScenarioResult(
+        scenario=name, variant=rules.name, t_correction=float(t_correction), index_correction=n_c,
+        t=t, p=p, normalizer=normalizer, dr=dr, dv=dv, t_updates=t[idx], estimate=x_hat,
+        estimate_history=fr.x, sigma_history=sigma_hist, P=fr.P[-1], gains=fr.K, nis=fr.nis,
+        truth=truth, compensation=comp, table=end_of_flight_table(dr, dv))
+
+
+def end_of_flight_table(dr, dv):
+    """Rows (one per curve) of end-of-flight error norms and % reduction against the inertial curve.
+
+    Parameters
+    ----------
+    dr, dv : ndarray, shape (3, N, 3)
+
+    Returns
+    -------
+    list of dict
+    """
+    er = np.linalg.norm(dr[:, -1], axis=-1)
+    ev = np.linalg.norm(dv[:, -1], axis=-1)
+    return [dict(curve=c, end_dr_m=float(er[i]), end_dv_mps=float(ev[i]),
+                 reduction_r_pct=float(100 * (1 - er[i] / er[0])) if er[0] > 0 else 0.0,
+                 reduction_v_pct=float(100 * (1 - ev[i] / ev[0])) if ev[0] > 0 else 0.0)
+            for i, c in enumerate(_correction.CURVES)]
+
+
+def format_table(result):
+    """Plain-text table of :attr:`ScenarioResult.table`."""
+    lines = [f"{'curve':<12} {'|dr| end, m':>13} {'|dv| end, m/s':>14} {'dr reduction':>13} {'dv reduction':>13}"]
+    for row in result.table:
+        lines.append(f"{row['curve']:<12} {row['end_dr_m']:13.3f} {row['end_dv_mps']:14.4f} "
+                     f"{row['reduction_r_pct']:12.2f}% {row['reduction_v_pct']:12.2f}%")
+    return "\n".join(lines)
+
+
+def reduction_table(flight, scenarios=tuple(THESIS_SCENARIOS), variants=_correction.VARIANTS, **options):
+    """The end-of-flight table for every scenario × variant × curve.
+
+    Returns
+    -------
+    list of dict
+        Rows with ``scenario``, ``variant`` and the keys of :func:`end_of_flight_table`.
+    """
+    rows = []
+    for s in scenarios:
+        for v in variants:
+            res = run_scenario(flight, s, variant=v, **options)
+            rows += [dict(scenario=s, variant=v, **row) for row in res.table]
+    return rows
+
+
+def format_reduction_table(rows):
+    """Plain-text version of :func:`reduction_table`."""
+    head = (f"{'scenario':<22} {'variant':<11} {'curve':<12} {'|dr| end, m':>12} {'|dv| end, m/s':>14} "
+            f"{'dr red.':>8} {'dv red.':>8}")
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        lines.append(f"{r['scenario']:<22} {r['variant']:<11} {r['curve']:<12} {r['end_dr_m']:12.3f} "
+                     f"{r['end_dv_mps']:14.4f} {r['reduction_r_pct']:7.2f}% {r['reduction_v_pct']:7.2f}%")
+    return "\n".join(lines)
+
+
+def yawed_flight(flight, yaw_deg):
+    """The reference flight with its apparent acceleration turned about the launch vertical.
+
+    ``ẇ' = R_y(ψ) ẇ`` (x towards −z for ψ > 0) and the trajectory re-integrated with the
+    navigation integrator from the same initial state: an ascent whose ground track leaves the
+    launch plane, so that the out-of-plane component ``W_z`` — and with it the influence of
+    δ₁, δ₃, ω_εx, ω_εy, ρ_z … — is no longer ≈ 0.  Used to show what the planar reference flight
+    cannot: the listing's δ₁ compensation slip.
+
+    Parameters
+    ----------
+    flight : gspnav.trajectory.Flight
+    yaw_deg : float
+        Rotation angle, deg, in [-90, 90].
+
+    Returns
+    -------
+    gspnav.trajectory.Flight
+        Same grid, site and events; ``meta`` records the yaw.
+    """
+    from dataclasses import replace as _replace
+
+    from gspnav import navigation as _navigation
+
+    psi = float(yaw_deg)
+    if not np.isfinite(psi) or abs(psi) > 90:
+        raise ValueError(f"yaw_deg: must be a finite angle in [-90, 90] deg, got {yaw_deg!r}")
+    c, s = np.cos(np.radians(psi)), np.sin(np.radians(psi))
+    Ry = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+    w = np.asarray(flight.wdot) @ Ry.T
+    r, v = _navigation.integrate(flight, w)
+    return _replace(flight, wdot=w, r=r, v=v, meta={"derived_from": "reference flight", "yaw_deg": psi})

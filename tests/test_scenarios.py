@@ -1,0 +1,137 @@
+"""Tests of gspnav.scenarios: the four experiments, the done-when properties, bad input."""
+
+import numpy as np
+import pytest
+
+from gspnav import correction, errors, scenarios
+from gspnav.trajectory import load_reference
+
+
+@pytest.fixture(scope="module")
+def flight():
+    return load_reference()
+
+
+@pytest.fixture(scope="module")
+def results(flight):
+    return {(s, v): scenarios.run_scenario(flight, s, variant=v)
+            for s in scenarios.THESIS_SCENARIOS for v in correction.VARIANTS}
+
+
+def test_the_four_scenarios_have_the_thesis_groups():
+    sc = scenarios.THESIS_SCENARIOS
+    assert list(sc) == ["attitude", "attitude+misalignment", "five_groups", "all"]
+    assert sc["attitude"] == ("alpha0", "beta0", "gamma0")
+    assert len(sc["attitude+misalignment"]) == 6
+    assert set(sc["five_groups"]) == set(errors.GROUPS["scale_factor"]["names"] + errors.GROUPS["bias"]["names"]
+                                         + sc["attitude"] + errors.GROUPS["drift_eps"]["names"]
+                                         + errors.GROUPS["drift_h"]["names"] + errors.GROUPS["drift_nu"]["names"])
+    assert sc["all"] == errors.PARAMETER_NAMES
+
+
+def test_shapes_and_filter_schedule(results, flight):
+    res = results["all", "listing"]
+    N = len(flight.t)
+    assert res.dr.shape == (3, N, 3) and res.dv.shape == (3, N, 3)
+    # the listing's 307 updates + the prior = its 308 columns of X_oc
+    assert res.estimate_history.shape == (308, 30) and len(res.t_updates) == 307
+    assert res.t_updates[0] == pytest.approx(0.96) and res.t_updates[-1] <= 295.5
+    assert res.gains.shape == (307, 30, 6) and res.P.shape == (30, 30)
+
+
+def test_curves_agree_before_the_correction_and_reset_to_gnss(results):
+    res = results["five_groups", "consistent"]
+    n = res.index_correction
+    for k in (1, 2):
+        assert np.array_equal(res.dr[k, :n], res.dr[0, :n])
+        assert np.all(res.dr[k, n] == 0) and np.all(res.dv[k, n] == 0)      # error-free GNSS
+
+
+def test_P_symmetric_positive_definite(results):
+    for key in (("all", "consistent"), ("all", "listing")):
+        P = results[key].P
+        assert np.allclose(P, P.T, rtol=0, atol=1e-10)
+        assert np.linalg.eigvalsh(0.5 * (P + P.T)).min() > 0
+
+
+@pytest.mark.parametrize("name", list(scenarios.THESIS_SCENARIOS))
+def test_consistent_meets_the_issue(results, name):
+    rows = {r["curve"]: r for r in results[name, "consistent"].table}
+    assert rows["compensated"]["end_dr_m"] <= rows["correction"]["end_dr_m"]
+    assert rows["compensated"]["end_dv_mps"] <= rows["correction"]["end_dv_mps"]
+    assert rows["compensated"]["reduction_r_pct"] >= 99.0
+
+
+def test_attitude_estimates_converge_to_minus_one_in_the_listing(results):
+    # thesis §3.2: "a steady-state value of about -1"
+    lst = results["attitude", "listing"].estimate[:3]
+    con = results["attitude", "consistent"].estimate[:3]
+    assert np.allclose(lst, -1.0, atol=0.02)
+    assert np.allclose(con, +1.0, atol=0.02)
+
+
+def test_estimate_sign_is_a_convention(flight):
+    # same filter and normalization, opposite H sign: exactly opposite estimates, same result
+    base = correction.VARIANT_RULES["consistent"]
+    flipped = correction.Variant("flipped", base.covariance_form, +1, base.delta1_slip, base.drift_angle,
+                                 base.normalizer)
+    a = scenarios.run_scenario(flight, "five_groups", variant=base)
+    b = scenarios.run_scenario(flight, "five_groups", variant=flipped)
+    assert np.allclose(a.estimate, -b.estimate, rtol=1e-9, atol=1e-12)
+    assert np.allclose(a.dr, b.dr, rtol=1e-9, atol=1e-9)
+
+
+def test_drift_angle_is_the_listing_main_shortfall(flight):
+    fixes = {v.name: v for v in correction.listing_fixes()}
+    red = {k: scenarios.run_scenario(flight, "all", variant=v).table[2]["reduction_r_pct"] for k, v in fixes.items()}
+    assert red["listing + drift angle"] > 99.0 > red["listing"]
+    assert red["consistent"] > 99.0
+
+
+def test_delta1_slip_shows_on_a_yawed_flight(flight):
+    yawed = scenarios.yawed_flight(flight, 20.0)
+    assert np.abs(yawed.wdot[:, 2]).max() > 1.0
+    fixes = {v.name: v for v in correction.listing_fixes()}
+    e = {k: scenarios.run_scenario(yawed, "attitude+misalignment", variant=fixes[k]).table[2]["end_dr_m"]
+         for k in ("listing", "listing + delta1 sign")}
+    assert e["listing + delta1 sign"] < 0.5 * e["listing"]
+
+
+def test_zero_errors_give_zero_curves(flight):
+    res = scenarios.run_scenario(flight, {}, variant="consistent")
+    assert np.all(res.dr == 0) and np.all(res.dv == 0) and np.all(res.estimate == 0)
+
+
+def test_gnss_noise_is_seeded_and_consistent(flight):
+    kw = dict(gnss_sigma_r_m=5.0, gnss_sigma_v_mps=0.1, gnss_seed=7)
+    a = scenarios.run_scenario(flight, "all", **kw)
+    b = scenarios.run_scenario(flight, "all", **kw)
+    assert np.array_equal(a.dr, b.dr)
+    # R matches the noise: the mean NIS over 307 updates is chi2(6)/6-consistent (3-sigma band)
+    m = len(a.nis)
+    assert abs(a.nis.mean() - 6.0) < 3 * np.sqrt(2 * 6 / m)
+
+
+def test_random_draw_is_seeded(flight):
+    _, p1 = scenarios.scenario_errors("all", random_seed=3)
+    _, p2 = scenarios.scenario_errors("all", random_seed=3)
+    _, p3 = scenarios.scenario_errors("all", random_seed=4)
+    assert np.array_equal(p1, p2) and not np.array_equal(p1, p3)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(scenario="nonsense"), "scenario"),
+    (dict(scenario=["alpha0", "bogus"]), "scenario"),
+    (dict(scenario={"bogus": 1.0}), "bogus"),
+    (dict(scenario={"alpha0": np.nan}), "alpha0|finite"),
+    (dict(scenario="all", t_correction=600.0), "t_correction"),
+    (dict(scenario="all", t_correction=0.5), "t_correction"),
+    (dict(scenario="all", gnss_sigma_r_m=-1.0, gnss_sigma_v_mps=0.1), "gnss_sigma_r_m"),
+    (dict(scenario="all", R_scale=0.0), "R_scale"),
+    (dict(scenario="all", R=-np.eye(6)), "R"),
+    (dict(scenario="all", variant="optimistic"), "variant"),
+    (dict(scenario="all", sigma_multiplier=np.inf), "sigma_multiplier"),
+])
+def test_bad_input_is_rejected(flight, kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        scenarios.run_scenario(flight, **kwargs)
