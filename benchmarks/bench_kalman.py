@@ -1,6 +1,7 @@
-"""Timings of gspnav.kalman for the thesis's filter size (prints; not a test).
+"""Timings of gspnav.kalman on the thesis's filter problem (prints; not a test).
 
-308 updates (one per 16 cycles up to Tkor = 295.5 s), m = 6, n = 30.
+307 updates (one per 16 cycles up to Tkor = 295.5 s), m = 6, n = 30, H = the 3σ-normalized
+influence functions of the reference flight.
 Run: ``python benchmarks/bench_kalman.py``.
 """
 
@@ -16,15 +17,24 @@ def best_ms(fn, repeat=7):
     return min(timeit.repeat(fn, number=1, repeat=repeat)) * 1e3
 
 
+def thesis_problem():
+    """The thesis's filter on the reference flight: 307 updates, 3σ-normalized H, all errors at +3σ."""
+    from gspnav import errors, influence, injection, trajectory
+    f = trajectory.load_reference()
+    idx = 16 * np.arange(1, 400)
+    idx = idx[f.t[idx] <= 295.5]
+    H = influence.influence_functions(f)[idx] * errors.LISTING_NORMALIZER_SI
+    r, v = injection.simulate_telemetry(f, errors.LISTING_3SIGMA_VECTOR)
+    z = np.concatenate([f.r - r, f.v - v], axis=-1)[idx]
+    return z, H
+
+
 def main():
     rng = np.random.default_rng(1)
-    M, m, n = 308, 6, 30
-    t = np.linspace(0.96, 295.5, M) / 295.5
-    scales = 10.0 ** rng.uniform(-3, 2, n)
-    H = scales * rng.normal(size=(m, n)) * t[:, None, None] ** rng.integers(1, 4, n)
+    z, H = thesis_problem()
+    M, m, n = H.shape
+    print(f"thesis problem: M = {M} updates, m = {m}, n = {n}")
     R, P0, x0 = 1e-4 * np.eye(m), np.eye(n), np.zeros(n)
-    x_true = rng.normal(size=n)
-    z = np.einsum("kij,j->ki", H, x_true) + 1e-2 * rng.normal(size=(M, m))
     zb = z[None] + 1e-2 * rng.normal(size=(30, M, m))
     Hb = H[None] * (1 + 0.01 * rng.normal(size=(30, 1, 1, n)))
     cov = kf.covariance_sequence(H, R, P0)
@@ -39,11 +49,13 @@ def main():
     ]
     for name, fn in rows:
         print(f"{name:45s} {best_ms(fn, repeat=3 if 'per-run' in name else 7):9.2f} ms")
-    res = kf.run_filter(z, H, R, x0, P0)
     ls = kf.batch_least_squares(z, H, R, x0, P0)
-    print(f"recursive vs batch: |dx|/|x| = {np.linalg.norm(res.x[-1] - ls.x) / np.linalg.norm(ls.x):.2e}, "
-          f"|dP|/|P| = {np.linalg.norm(res.P[-1] - ls.P) / np.linalg.norm(ls.P):.2e}; "
-          f"cond(J) = {ls.cond_information:.2e}, cond(DJD) = {ls.cond_equilibrated:.2e}")
+    for form in ("joseph", "listing"):
+        res = kf.run_filter(z, H, R, x0, P0, form=form)
+        print(f"recursive ({form}) vs batch QR: |dx|/|x| = "
+              f"{np.linalg.norm(res.x[-1] - ls.x) / np.linalg.norm(ls.x):.2e}, "
+              f"|dP|/|P| = {np.linalg.norm(res.P[-1] - ls.P) / np.linalg.norm(ls.P):.2e}")
+    print(f"cond(J) = {ls.cond_information:.2e}, cond(D J D) = {ls.cond_equilibrated:.2e}")
 
 
 if __name__ == "__main__":
