@@ -901,19 +901,17 @@ def del_experiment(flight):
     """Item 30 on the flight: the listing's filter and compensation for α0β0γ0 + δ.
 
     Runs the listing's filter (:func:`_listing_filter`) with α0, β0, γ0, δ1..3 at +3σ and
-    applies the listing's ``Del`` line to its de-normalized estimate ``Xp``; the
-    misalignments left are also taken from :func:`gspnav.correction.compensation`
-    (``variant="listing"``).  Returns dict: ``estimate`` (normalized δ1..3), ``Xp`` (rad),
-    ``injected`` (rad), ``Del_before``, ``Del_after``, ``p_after`` (rad).
+    applies the listing's ``Del`` line (:func:`del_compensation`) to its de-normalized
+    estimate ``Xp``.  Returns dict: ``estimate`` (normalized δ1..3), ``Xp`` (rad),
+    ``injected`` (rad), ``Del_before``, ``Del_after``, ``p_after`` (the misalignments δ1, δ2, δ3 left in ``Del``, rad).
     """
-    from gspnav import correction
     names = errors.GROUPS["initial_attitude"]["names"] + errors.GROUPS["accel_misalignment"]["names"]
     p, fr = _listing_filter(flight, names, errors.LISTING_NORMALIZER_SI)
     Xp = fr.x[-1] * errors.LISTING_NORMALIZER_SI
     before, after = del_compensation(p[3:6], Xp[3:6])
-    comp = correction.compensation(flight, p, Xp, _index(flight, LISTING_TKOR_S), "listing")
+    left = np.array([after[0, 2], after[1, 0], after[1, 2]])          # Del(1,3), Del(2,1), Del(2,3)
     return dict(estimate=fr.x[-1][3:6], Xp=Xp[3:6], injected=p[3:6], Del_before=before,
-                Del_after=after, p_after=comp.p_after[3:6])
+                Del_after=after, p_after=left)
 
 
 def residual_drift_angle(flight, t_s=LISTING_TKOR_S):
