@@ -35,8 +35,8 @@ def test_gradient_matches_central_differences():
     G_fd = np.stack([(gravity(r + h * np.eye(3)[j]) - gravity(r - h * np.eye(3)[j])) / (2 * h)
                      for j in range(3)], axis=-1)
     G = gravity_gradient(r)
-    np.testing.assert_allclose(G, G_fd, rtol=0, atol=1e-12 * 3.1e-6 * 1e3)
-    assert np.max(np.abs(G - G_fd)) < 1e-6 * np.max(np.abs(G))
+    # central differences: truncation ~ h^2 d3g/dr3 / 6 ~ 1e-18 1/s^2, rounding ~ eps |g| / h ~ 2e-16 1/s^2
+    assert np.max(np.abs(G - G_fd)) < 1e-8 * np.max(np.abs(G))
 
 
 def test_gradient_symmetric_and_trace_free():

@@ -12,7 +12,10 @@ i.e. with the apparent-velocity increment ``dW_n = (wdot_{n-1} + wdot_n) dt / 2`
     V_n = V_{n-1} + dW_n + g(R_{n-1}) dt,    R_n = R_{n-1} + (V_n + V_{n-1}) dt / 2.
 
 Gravity enters to first order (Euler, at the previous point), the apparent velocity and the
-position by the trapezoidal rule.  The scheme is the on-board algorithm, not an accurate ODE
+position by the trapezoidal rule.  Two details differ from the printed code only in rounding:
+the increment ``dW_n`` is used directly instead of the difference ``Wp(n) - Wp(n-1)`` of the
+accumulated apparent velocity, and the step is the constant ``flight.dt`` instead of
+``Wp(n,1) - Wp(n-1,1)`` (the grid is uniform: :func:`gspnav.trajectory.read_flight` checks it).  The scheme is the on-board algorithm, not an accurate ODE
 solver: it differs from the continuous trajectory by its own truncation error (see
 :func:`gspnav.trajectory.generate`), which cancels in the listing's ETM − TMS differences
 because both are produced by this same integrator.

@@ -6,11 +6,8 @@ come in; engineering units (km, km/s, deg, g) appear only on the axes.  Add new 
 below the section of their chapter, with units on every axis.
 """
 
-import matplotlib
-
-matplotlib.rcParams.setdefault("figure.dpi", 100)
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
 #: Default size of a single-panel figure, inches.
 FIGSIZE = (8.0, 3.6)
@@ -305,4 +302,125 @@ def plot_errata_estimates(t_updates_s, histories, names):
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("normalized estimate (dimensionless)")
     axes[-1].legend(fontsize=7)
+    return _finish(fig)
+
+
+# --- chapters "Injection and correction", "Kalman estimation", dashboard ----------------------
+_CURVE_STYLE = {
+    "inertial": dict(color="tab:red", lw=1.4, label="1 inertial"),
+    "correction": dict(color="tab:blue", lw=1.4, label="2 correction only"),
+    "compensated": dict(color="tab:green", lw=1.6, label="3 correction + compensation"),
+}
+
+
+def _finish_titled(fig):
+    """Like :func:`_finish`, leaving room for a suptitle."""
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.35 / fig.get_figheight()))
+    plt.close(fig)
+    return fig
+
+
+def scenario_figure(result, quantity="dr", *, curves=("inertial", "correction", "compensated"), compare=None):
+    """Reference − telemetry per axis with the three curves (thesis Figs. 3.1–3.12).
+
+    Parameters
+    ----------
+    result : gspnav.scenarios.ScenarioResult
+    quantity : {"dr", "dv"}
+        Position (m) or velocity (m/s) difference.
+    curves : sequence of str
+        Which of the three curves to draw.
+    compare : gspnav.scenarios.ScenarioResult, optional
+        Another variant of the same scenario: its compensated curve is drawn dashed.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from gspnav.correction import CURVES
+    if quantity not in ("dr", "dv"):
+        raise ValueError(f"quantity: must be 'dr' or 'dv', got {quantity!r}")
+    data = getattr(result, quantity)
+    unit, sym = ("m", r"\Delta r") if quantity == "dr" else ("m/s", r"\Delta v")
+    fig, axs = plt.subplots(1, 3, figsize=(12, 3.4), sharex=True)
+    for k, ax in enumerate(axs):
+        for c in curves:
+            ax.plot(result.t, data[CURVES.index(c), :, k], **_CURVE_STYLE[c])
+        if compare is not None:
+            ax.plot(compare.t, getattr(compare, quantity)[CURVES.index("compensated"), :, k],
+                    color="tab:olive", ls="--", lw=1.2, label=f"3 with '{compare.variant}' compensation")
+        ax.axvline(result.t_correction, color="0.5", ls=":", lw=1)
+        ax.set_title(f"${sym}_{'xyz'[k]}$ (GNSS − on-board), {unit}", fontsize=10)
+        ax.set_xlabel("t, s")
+        ax.grid(alpha=0.3)
+    axs[0].legend(fontsize=8, loc="best")
+    fig.suptitle(f"scenario '{result.scenario}', variant '{result.variant}', correction at "
+                 f"{result.t_correction:g} s", fontsize=10)
+    return _finish_titled(fig)
+
+
+def estimates_figure(result, names=None, *, ncols=3):
+    """Normalized estimates with ±√P bands and the value they should reach (thesis Figs. 3.13–3.28).
+
+    Parameters
+    ----------
+    result : gspnav.scenarios.ScenarioResult
+    names : sequence of str, optional
+        Parameters to show (default: the injected ones, or all 30 if none was injected).
+    ncols : int
+        Columns of the subplot grid.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from gspnav.errors import INDEX, PARAMETER_LATEX, PARAMETER_NAMES
+    if names is None:
+        names = [n for n, v in zip(PARAMETER_NAMES, result.p) if v != 0] or list(PARAMETER_NAMES)
+    nrows = -(-len(names) // ncols)
+    fig, axs = plt.subplots(nrows, ncols, figsize=(4 * ncols, 2.2 * nrows), sharex=True,
+                            squeeze=False)
+    tt = np.concatenate([[0.0], result.t_updates])
+    for ax, n in zip(axs.flat, names):
+        i = INDEX[n]
+        x, s = result.estimate_history[:, i], result.sigma_history[:, i]
+        ax.fill_between(tt, x - s, x + s, color="tab:blue", alpha=0.2, lw=0, label="±√P")
+        ax.plot(tt, x, color="tab:blue", lw=1.2, label="estimate")
+        ax.axhline(result.truth[i], color="k", ls="--", lw=0.8, label="injected")
+        ax.set_title(f"${PARAMETER_LATEX[n]}$ (3σ units)", fontsize=9)
+        ax.grid(alpha=0.3)
+    for ax in axs.flat[len(names):]:
+        ax.set_visible(False)
+    for ax in axs[-1]:
+        ax.set_xlabel("t, s")
+    axs.flat[0].legend(fontsize=7)
+    fig.suptitle(f"Kalman estimates, scenario '{result.scenario}', variant '{result.variant}'", fontsize=10)
+    return _finish_titled(fig)
+
+
+def gains_figure(result, name):
+    """Kalman gains of one parameter against the six measurements (thesis Figs. 3.14–3.30).
+
+    Parameters
+    ----------
+    result : gspnav.scenarios.ScenarioResult
+    name : str
+        Parameter name.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    from gspnav.errors import INDEX, PARAMETER_LATEX
+    i = INDEX[name]
+    fig, axs = plt.subplots(1, 2, figsize=(10, 3), sharex=True)
+    for k in range(3):
+        axs[0].plot(result.t_updates, result.gains[:, i, k], label=f"$r_{'xyz'[k]}$")
+        axs[1].plot(result.t_updates, result.gains[:, i, 3 + k], label=f"$v_{'xyz'[k]}$")
+    axs[0].set_title(f"gain of ${PARAMETER_LATEX[name]}$ on position, 1/m", fontsize=10)
+    axs[1].set_title(f"gain of ${PARAMETER_LATEX[name]}$ on velocity, s/m", fontsize=10)
+    for ax in axs:
+        ax.set_xlabel("t, s")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
     return _finish(fig)

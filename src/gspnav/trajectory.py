@@ -253,12 +253,19 @@ def load_reference(data_dir=None):
 # =============================================================================================
 @dataclass(frozen=True)
 class Vehicle:
-    """Soyuz-2.1a-class vehicle (ISS cargo-type mission), SI units.  Sources: :data:`VEHICLE_SOURCES`.
+    """Soyuz-2.1a-class vehicle (RD-0110 Blok I, ISS-type mission), SI units.
 
-    Engine mass flow is ``thrust_vac / (isp_vac g0)`` (the published Isp covering the whole
-    flow, H2O2 counted as propellant: the Orbitlab reading of the CSG mass table, which fits
-    the CSG acceleration trace); thrust at ambient pressure ``p`` is
-    ``throttle * thrust_vac - (thrust_vac - thrust_sl) * p / p0``.
+    Every number has its source in :data:`VEHICLE_SOURCES` (stored in the JSON).
+
+    * Engine mass flow is ``thrust_vac / (isp_vac g0)`` (the published Isp covering the whole
+      flow, H2O2 counted as propellant: the Orbitlab reading of the CSG mass table, which fits
+      the CSG acceleration trace); thrust at ambient pressure ``p`` is
+      ``throttle * thrust_vac - (thrust_vac - thrust_sl) * p / p0`` (exit-area loss).
+    * Each of the boosters and the core burns ``pad_burn_s`` seconds of full flow before
+      lift-off; what its gross mass holds beyond that and the in-flight consumption separates
+      with it (burn-out mass + reserve).
+    * The Blok I burns until the guidance cut-off; it must keep ``third_residual_kg``.
+    * Engine starts, throttle steps and shut-downs are linear ramps of ``ramp_s``.
     """
 
     n_boosters: int = 4
