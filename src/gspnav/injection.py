@@ -426,15 +426,46 @@ def _check_attitude0(attitude0, batch):
         raise ValueError(f"attitude0 of shape {A.shape} does not match the batch {batch}") from None
 
 
+#: Series results kept per flight for the last few error sets (scenarios evaluate the same
+#: error set several times: telemetry, measured ẇ for the correction, platform attitude).
+_SERIES_CACHE = weakref.WeakKeyDictionary()
+_SERIES_CACHE_SIZE = 4
+
+
 def _platform_terms(flight, p, model, timing, start, attitude0):
-    """(wc, total, A0) on samples start … N−1: corrupted ẇ, Σ S_j (component-first), left factor."""
+    """(wc, total, A0) on samples start … N−1: corrupted ẇ, Σ S_j (component-first), left factor.
+
+    The returned arrays are read-only (they may come from a small per-flight cache keyed by
+    the exact bytes of ``p``, ``model`` and ``timing``; only the lift-off case is cached).
+    """
+    cacheable = attitude0 is None and start == 0
+    if cacheable:
+        key = (p.shape, p.tobytes(), model, timing)
+        try:
+            per_flight = _SERIES_CACHE.setdefault(flight, {})
+        except TypeError:
+            per_flight, cacheable = {}, False
+        hit = per_flight.get(key)
+        if hit is not None:
+            return hit
+    out = _platform_terms_uncached(flight, p, model, timing, start, attitude0)
+    if cacheable:
+        for a in out:
+            a.setflags(write=False)
+        if len(per_flight) >= _SERIES_CACHE_SIZE:
+            per_flight.pop(next(iter(per_flight)))
+        per_flight[key] = out
+    return out
+
+
+def _platform_terms_uncached(flight, p, model, timing, start, attitude0):
     wdot = np.asarray(flight.wdot, dtype=float)[start:]
     wc = _corrupted_wdot(wdot, p)                                  # dDWp_
     om = _retime(drift_increments(wc, p, float(flight.dt)), timing)  # om_x, om_y, om_z
     if attitude0 is None:                                          # from lift-off (start = 0)
-        A0 = _al0(p, model)
+        A0 = np.array(_al0(p, model))
     else:
-        A0 = _check_attitude0(attitude0, p.shape[:-1])
+        A0 = np.array(_check_attitude0(attitude0, p.shape[:-1]))
         om[..., 0, :] = 0.0                                        # Al_t(start) = attitude0
     total = _series(_to_cf(om), model, SERIES_TOL)                 # Π Al_tn − I, (3, 3, …, N')
     return wc, total, A0
@@ -510,9 +541,10 @@ def measured_wdot(flight, errors, *, model="listing", timing="listing", start=0,
     u = wc @ np.swapaxes(_del(p), -1, -2)                          # Del * dDWp_
     uc = _to_cf(u)                                                 # (3, …, N')
     v = uc.copy()                                                  # Π Al_tn · u = u + total u
+    tmp = np.empty_like(v)
     for j in range(3):
-        total[:, j] *= uc[j]
-        v += total[:, j]
+        np.multiply(total[:, j], uc[j], out=tmp)                   # total is read-only
+        v += tmp
     v = np.moveaxis(v, 0, -1)                                      # (…, N', 3)
     return v @ np.swapaxes(A0, -1, -2)                             # Al0 · …
 
