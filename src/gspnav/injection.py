@@ -17,8 +17,13 @@ This is the listing's *nonlinear* truth model (Appendix Г, block Г.3, "Фор�
     Del = [1 0 dD(1); dD(2) 1 dD(3); 0 0 1];
     Vp(1,:) = ... + dV0;                                                  % initial velocity
 
-followed by the trapezoid for the apparent velocity and the navigation integrator
-(:func:`gspnav.navigation.integrate`, the same as for the reference).
+followed by the trapezoid for the apparent velocity and the navigation recursion of the
+reference (:mod:`gspnav.navigation`): either step by step by
+:func:`gspnav.navigation.integrate` (``integrator="sequential"``), or — the default — the
+same discrete equations solved for the deviation from the reference by a vectorized
+fixed-point iteration (:func:`propagate_deviation`, ``integrator="fixed_point"``), equal to
+the sequential solution to its rounding (≈3e-8 m, 3e-11 m/s on the reference flight) and
+~30× faster.
 
 Conventions
 -----------
