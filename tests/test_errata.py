@@ -62,10 +62,10 @@ def test_scale_factor_algebra():
     assert s["eq_2_1_5"] == 0
     assert sp.simplify(s["actual_in_sensor_first_order"] - s["actual_in_sensor_expected"]) == 0
     # with the passport value in the sensor model no scale-factor error is left
-    assert not s["passport_in_sensor"].has(sp.Symbol("Delta_rho", real=True))
-    assert not s["passport_in_sensor"].has(sp.Symbol("W_int", real=True))
+    assert not s["passport_in_sensor"].has(errata.D_RHO)
+    assert not s["passport_in_sensor"].has(errata.W_INT)
     # the text's "=" step is off by a second-order term
-    rF, dr = sp.symbols("rho_F Delta_rho", real=True)
+    rF, dr = errata.RHO_F, errata.D_RHO
     assert sp.simplify(s["ratio_text_step"] - dr * rF ** 2 / (1 + rF)) == 0
     assert errata.dropped_term_ratio(2e-3, 20.0) < 1e-3
     with pytest.raises(ValueError):
@@ -139,6 +139,8 @@ def test_phi_kernels():
     assert k["V_W_difference"] != sp.zeros(3)
     assert k["r_kernel_difference"] != sp.zeros(3)
     assert k["r_kernel_difference"].subs(sp.Symbol("tau", real=True), sp.Symbol("t_0", real=True)) == sp.zeros(3)
+    u = sp.Symbol("u", real=True)
+    assert sp.expand(k["V_W_factor"] - (u ** 3 - u ** 2) / 2) == 0
 
 
 def test_dimension_and_units():

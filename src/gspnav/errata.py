@@ -126,6 +126,13 @@ GNSS_SIGMA_V_MPS = (0.1, 0.2)
 # =============================================================================================
 # §2.1 item 1: the scale-factor algebra (2.1.1)-(2.1.7)
 # =============================================================================================
+#: Symbols of §2.1 item 1 (LaTeX names): passport/actual scale-factor errors and biases, the
+#: polling interval, ΔρП = ρП − ρФ, ΔτП = τП − τФ, ΔW_Ф and the true increment ∫Ẇ.
+RHO_P, RHO_F, TAU_P, TAU_F = sp.symbols(r"\rho_{\Pi} \rho_{\Phi} \tau_{\Pi} \tau_{\Phi}", real=True)
+DW_F, DT_OP, D_RHO, D_TAU = sp.symbols(r"\Delta{}W_{\Phi} \Delta{}t \Delta\rho \Delta\tau", real=True)
+W_INT = sp.Symbol(r"\textstyle\int\dot{W}", real=True)
+
+
 def scale_factor_algebra():
     """SymPy checks of the accelerometer model (2.1.1)-(2.1.7) and of §1.5's ρ.
 
@@ -141,8 +148,8 @@ def scale_factor_algebra():
         (= ΔρП·ΔW − ΔτП·Δt: (2.1.7));
         ``section_1_5_rho`` the series of C_H/(C_H + Δ) (≈ 1 − Δ/C_H, not a small error).
     """
-    rP, rF, tP, tF, dW, dt, dr, dtau, C, D, eps = sp.symbols(
-        "rho_P rho_F tau_P tau_F DeltaW_F Delta_t Delta_rho Delta_tau C_H Delta epsilon", real=True)
+    rP, rF, tP, tF, dW, dt, dr, dtau = RHO_P, RHO_F, TAU_P, TAU_F, DW_F, DT_OP, D_RHO, D_TAU
+    C, D, eps = sp.symbols(r"C_H \Delta epsilon", real=True)
     ratio = (1 + rP) / (1 + rF)
     ratio_exact = sp.simplify(ratio.subs(rP, rF + dr) - (1 + dr / (1 + rF)))
     text_step = sp.simplify((1 + dr / (1 + rF)) - (1 + (1 - rF) * dr))
@@ -151,7 +158,7 @@ def scale_factor_algebra():
     printed = dW + dW * dr + tP * dt * dr - dtau * dt - dtau * dt * dr
     eq_2_1_5 = sp.expand(lhs - printed)
     # sensor models: ΔQ = ∫(Ẇ + τ)/(C_H(1+ρ_sensor)); output (2.1.2) = C_H(1+ρП)ΔQ − τП Δt
-    Wint = sp.Symbol("W_int", real=True)        # ∫Ẇ over the polling interval (true ΔW)
+    Wint = W_INT                                 # ∫Ẇ over the polling interval (true ΔW)
     out_passport = C * (1 + rP) * (Wint + tF * dt) / (C * (1 + rP)) - tP * dt
     out_actual = C * (1 + rP) * (Wint + tF * dt) / (C * (1 + rF)) - tP * dt
     small = {rP: rF + eps * dr, tP: tF + eps * dtau}
@@ -186,7 +193,7 @@ def dropped_term_ratio(tau_p_mps2, wdot_mps2):
 # §2.1 item 2: misalignment (2.1.8)-(2.1.12)
 # =============================================================================================
 D1, D2, D3 = sp.symbols("delta1 delta2 delta3", real=True)
-DD1, DD2, DD3 = sp.symbols("Delta_delta1 Delta_delta2 Delta_delta3", real=True)
+DD1, DD2, DD3 = sp.symbols(r"\Delta\delta_{1} \Delta\delta_{2} \Delta\delta_{3}", real=True)
 #: (2.1.9) as printed: Ẇ_П = M Ẇ_a.
 TEXT_M_2_1_9 = sp.Matrix([[1, 0, 0], [D2, 1, -D3], [-D3, 0, 1]])
 #: (2.1.10) ΔM as printed.
@@ -497,7 +504,8 @@ def phi_kernels():
 
     Uses :func:`gspnav.derivation.g0_approximation` for Φ.  Returns dict of SymPy matrices:
     ``Phi12``, ``Phi22`` (derived, u = t − τ), ``V_W_printed`` = E + ½u³G0 of (2.3.7),
-    ``r_kernel_printed`` = E(t−τ) + ⅙(t−t0)³G0 of (2.3.6), and their differences.
+    ``r_kernel_printed`` = E(t−τ) + ⅙(t−t0)³G0 of (2.3.6), their differences, and the scalar
+    factors ``V_W_factor``, ``r_kernel_factor`` with difference = factor·G0.
     """
     from gspnav import derivation
     g = derivation.g0_approximation()
@@ -510,10 +518,16 @@ def phi_kernels():
     Phi12, Phi22 = Phi[:3, 3:], Phi[3:, 3:]
     V_W = E + u ** 3 / 2 * G0
     r_kernel = E * (t - tau) + (t - t0) ** 3 / 6 * G0
+    dV = (V_W - Phi22).applyfunc(sp.factor)
+    dR = (r_kernel - Phi12.subs(u, t - tau)).applyfunc(sp.factor)
+    # both differences are a scalar times G0: return the scalar
+    fV = sp.factor(sp.simplify(dV[0, 0] / G0[0, 0]))
+    fR = sp.factor(sp.simplify(dR[0, 0] / G0[0, 0]))
+    assert (dV - fV * G0).applyfunc(sp.simplify) == sp.zeros(3)
+    assert (dR - fR * G0).applyfunc(sp.simplify) == sp.zeros(3)
     return dict(identity=g["identity"], Phi12=Phi12, Phi22=Phi22, V_W_printed=V_W,
-                V_W_difference=(V_W - Phi22).applyfunc(sp.factor),
-                r_kernel_printed=r_kernel,
-                r_kernel_difference=(r_kernel - Phi12.subs(u, t - tau)).applyfunc(sp.factor))
+                V_W_difference=dV, V_W_factor=fV, r_kernel_printed=r_kernel,
+                r_kernel_difference=dR, r_kernel_factor=fR, G0=G0)
 
 
 def dimension_r_plus_g():
