@@ -306,3 +306,17 @@ def test_thesis_configuration_recursive_equals_batch():
     assert all(is_spd(Pk) and np.array_equal(Pk, Pk.T) for Pk in res.P)
     # listing sign: z = −H p, so the best-observed estimates approach −1 (thesis §3.2)
     np.testing.assert_allclose(res.x[-1][[0, 27, 28, 29]], -1.0, atol=0.01)
+
+
+def test_listing_form_batch_equals_loop(problem):
+    p = problem
+    rng = np.random.default_rng(9)
+    B = 3
+    z = p["z"][None] + rng.normal(size=(B, M, m))
+    Hb = p["H"][None] * (1.0 + 0.1 * rng.normal(size=(B, 1, 1, n)))
+    res = kf.run_filter(z, Hb, p["R"], p["x0"], p["P0"], form="listing")
+    for b in range(B):
+        one = kf.run_filter(z[b], Hb[b], p["R"], p["x0"], p["P0"], form="listing")
+        for field in ("x", "P", "K"):
+            a, c = getattr(res, field)[b], getattr(one, field)
+            assert np.linalg.norm(a - c) <= 1e-9 * np.linalg.norm(c), field
