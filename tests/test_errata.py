@@ -263,3 +263,15 @@ def test_delta1_delta3_unobservable_on_planar_flight(flight):
     assert mo["delta2"][0] > 1e3 * max(mo["delta1"][0], mo["delta3"][0])
     de = errata.del_experiment(flight)
     assert abs(de["estimate"][1] + 1) < 0.01
+
+
+def test_table_display():
+    t = errata.Table(("a", "b"), [(1, "x|y"), (2, "<z>")])
+    assert "&lt;z&gt;" in t._repr_html_() and "<table" in t._repr_html_()
+    assert "x\\|y" in t._repr_markdown_()
+    assert repr(t).splitlines()[0] == "a | b"
+    with pytest.raises(ValueError):
+        errata.Table(("a", "b"), [(1,)])
+    v = errata.verdict_table("counts")
+    assert len(v.rows) == 3 and v.headers[0] == "#"
+    assert len(errata.summary_table().rows) == len(errata.ITEMS)

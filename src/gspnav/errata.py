@@ -1389,6 +1389,57 @@ def markdown_table(headers, rows):
     return "\n".join(out)
 
 
+def html_table(headers, rows):
+    """An HTML table (str) from headers and rows of cells (cells are escaped)."""
+    import html
+    esc = lambda c: html.escape(str(c)).replace("\n", " ")  # noqa: E731
+    head = "".join(f"<th>{esc(h)}</th>" for h in headers)
+    body = "".join("<tr>" + "".join(f"<td>{esc(c)}</td>" for c in r) + "</tr>" for r in rows)
+    return f'<table class="errata-table"><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>'
+
+
+class Table:
+    """A table that shows as HTML (the book), Markdown (Jupyter) and plain text (nbval compares it).
+
+    Parameters
+    ----------
+    headers : sequence of str
+    rows : sequence of sequences (one cell per header)
+    """
+
+    def __init__(self, headers, rows):
+        self.headers = tuple(str(h) for h in headers)
+        self.rows = [tuple(str(c) for c in r) for r in rows]
+        bad = [i for i, r in enumerate(self.rows) if len(r) != len(self.headers)]
+        if bad:
+            raise ValueError(f"rows: rows {bad} do not have {len(self.headers)} cells")
+
+    def _repr_html_(self):
+        return html_table(self.headers, self.rows)
+
+    def _repr_markdown_(self):
+        return markdown_table(self.headers, self.rows)
+
+    def __repr__(self):
+        return "\n".join(" | ".join(r) for r in [self.headers] + self.rows)
+
+
+def verdict_table(group):
+    """The verdict table of one group as a :class:`Table`."""
+    rows = [(it["n"], it["title"], it["text"], it["listing"], it["evidence"], it["verdict"], it["category"])
+            for it in items(group)]
+    return Table(("#", "item", "text says", "listing says", "derivation / numbers say", "verdict",
+                  "category"), rows)
+
+
+def summary_table():
+    """The summary as a :class:`Table`: item, group, verdict category, evidence kind."""
+    heads = dict(ITEM_GROUPS)
+    return Table(("#", "item", "group", "category", "evidence"),
+                 [(it["n"], it["title"], heads[it["group"]].split(" (")[0], it["category"], it["kind"])
+                  for it in ITEMS])
+
+
 def verdict_markdown(group):
     """The verdict table of one group: item, text, listing, derivation/numbers, verdict, category."""
     rows = [(it["n"], it["title"], it["text"], it["listing"], it["evidence"], it["verdict"], it["category"])
