@@ -11,6 +11,14 @@ import pytest
 from gspnav import errors, scenarios, trajectory, widgets
 
 
+#: Two groups keep the figures small (the estimates figure has a panel per injected parameter).
+GROUPS2 = ("initial_attitude", "accel_misalignment")
+
+
+def S(**kw):
+    return widgets.State(**{"groups": GROUPS2, **kw})
+
+
 @pytest.fixture(scope="module")
 def flight():
     return trajectory.load_reference()
@@ -22,10 +30,10 @@ def _png_size(png):
 
 
 def test_update_returns_two_figures_and_the_table(flight):
-    fig, fig_est, table = widgets.update(widgets.State(), flight)
+    fig, fig_est, table = widgets.update(S(), flight)
     try:
         assert fig.axes and fig_est.axes
-        assert table == scenarios.format_table(widgets.compute(widgets.State(), flight))
+        assert table == scenarios.format_table(widgets.compute(S(), flight))
         for curve in ("inertial", "correction", "compensated"):
             assert curve in table
     finally:
@@ -34,7 +42,7 @@ def test_update_returns_two_figures_and_the_table(flight):
 
 
 def test_changing_the_correction_time_changes_the_curves_and_the_table(flight):
-    a, b = widgets.State(t_correction_s=295.5), widgets.State(t_correction_s=200.0)
+    a, b = S(t_correction_s=295.5), S(t_correction_s=200.0)
     ra, rb = widgets.compute(a, flight), widgets.compute(b, flight)
     # before the earlier correction the curves coincide, after it "correction" differs
     n200 = np.searchsorted(flight.t, 200.0)
@@ -49,7 +57,7 @@ def test_changing_the_correction_time_changes_the_curves_and_the_table(flight):
 
 
 def test_render_is_deterministic_png(flight):
-    s = widgets.State(t_correction_s=250.0)
+    s = S(t_correction_s=250.0)
     a, b = widgets.render(s, flight), widgets.render(s, flight)
     assert a == b
     w, h = _png_size(a.figure_png)
@@ -58,22 +66,22 @@ def test_render_is_deterministic_png(flight):
 
 
 def test_quantity_changes_only_the_curve_figure(flight):
-    a = widgets.render(widgets.State(quantity="dr"), flight)
-    b = widgets.render(widgets.State(quantity="dv"), flight)
+    a = widgets.render(S(quantity="dr"), flight)
+    b = widgets.render(S(quantity="dv"), flight)
     assert a.figure_png != b.figure_png
     assert a.estimates_png == b.estimates_png and a.table == b.table
 
 
 def test_magnitude_scales_the_injected_errors(flight):
-    r1 = widgets.compute(widgets.State(sigma_multiplier=1.0), flight)
-    r2 = widgets.compute(widgets.State(sigma_multiplier=2.0), flight)
+    r1 = widgets.compute(S(sigma_multiplier=1.0), flight)
+    r2 = widgets.compute(S(sigma_multiplier=2.0), flight)
     assert abs(r2.table[0]["end_dr_m"] / r1.table[0]["end_dr_m"] - 2.0) < 0.05
 
 
 def test_random_draw_is_seeded(flight):
-    a = widgets.compute(widgets.State(random_draw=True, seed=3), flight)
-    b = widgets.compute(replace(widgets.State(random_draw=True, seed=3), t_correction_s=295.5), flight)
-    c = widgets.compute(widgets.State(random_draw=True, seed=4), flight)
+    a = widgets.compute(S(random_draw=True, seed=3), flight)
+    b = widgets.compute(replace(S(random_draw=True, seed=3), t_correction_s=295.5), flight)
+    c = widgets.compute(S(random_draw=True, seed=4), flight)
     assert a.table == b.table
     assert a.table != c.table
 
@@ -107,7 +115,7 @@ def test_parameter_names_follow_the_groups():
 ])
 def test_bad_values_are_rejected_naming_the_control(flight, field, value, words):
     with pytest.raises(ValueError) as exc:
-        widgets.update(replace(widgets.State(), **{field: value}), flight)
+        widgets.update(replace(S(), **{field: value}), flight)
     assert words in str(exc.value)
 
 
@@ -115,7 +123,7 @@ def test_correction_time_limited_to_the_flight(flight):
     lo, hi = widgets.limits(flight)
     assert lo == widgets.T_CORRECTION_RANGE_S[0] and hi <= flight.t[-1]
     with pytest.raises(ValueError, match="t_correction_s"):
-        widgets.validate(widgets.State(t_correction_s=flight.t[-1] + 1.0), flight)
+        widgets.validate(S(t_correction_s=flight.t[-1] + 1.0), flight)
 
 
 def test_groups_of_rejects_partial_groups_and_unknown_names():
@@ -143,7 +151,32 @@ def test_dashboard_controls_and_callbacks(flight):
     assert board.figure.value != png0 and board.table.value != table0
     expected = widgets.render(widgets.controls_state(board), flight)
     assert board.figure.value == expected.figure_png
-    assert board.estimates.value == expected.estimates_png
+    assert board.table.value == widgets._table_html(expected.table)
+
+
+def test_estimates_drawn_only_while_their_panel_is_open(flight):
+    board = widgets.dashboard(flight, scenario="attitude")
+    assert not widgets.estimates_shown(board) and board.estimates.value == b""
+    png = board.figure.value
+    board.estimates_panel.selected_index = 0               # open: the estimates are drawn
+    assert board.estimates.value == widgets.render(widgets.controls_state(board), flight).estimates_png
+    assert board.figure.value == png
+    before = board.estimates.value
+    board.controls["t_correction_s"].value = 200.0         # open: every update redraws them
+    assert board.estimates.value != before
+    board.estimates_panel.selected_index = None
+    board.controls["t_correction_s"].value = 250.0         # closed: left as they were
+    assert board.estimates.value == widgets.render(
+        widgets.State(groups=("initial_attitude",), t_correction_s=200.0), flight).estimates_png
+    board2 = widgets.dashboard(flight, scenario="attitude", show_estimates=True)
+    assert board2.estimates.value
+
+
+def test_render_draws_what_is_asked(flight):
+    s = S(t_correction_s=250.0)
+    full = widgets.render(s, flight)
+    assert widgets.render(s, flight, estimates=False) == widgets.Rendered(full.figure_png, None, full.table)
+    assert widgets.render(s, flight, curves=False) == widgets.Rendered(None, full.estimates_png, full.table)
 
 
 def test_dashboard_preset_sets_the_groups(flight):

@@ -8,10 +8,13 @@ three-curve figure per axis (:func:`gspnav.plots.scenario_figure`), the estimate
 (:func:`gspnav.plots.estimates_figure`) and the end-of-flight reduction table
 (:func:`gspnav.scenarios.format_table`).
 
-Every callback calls one tested function, :func:`render` (``State`` → two PNGs and the
-table text), and writes its result into two ``ipywidgets.Image`` widgets and an HTML
-``<pre>``; nothing else happens in a callback.  The same :func:`update` builds the frames
-of the kernel-free fallback (:mod:`gspnav.static_widgets`).
+Every callback calls one tested function, :func:`render` (``State`` → PNGs and the table
+text), and writes its result into ``ipywidgets.Image`` widgets and an HTML ``<pre>``; nothing
+else happens in a callback.  The estimates figure (a panel per injected parameter, 30 for
+"all") costs several times the three-curve figure to draw, so it sits in a collapsed panel
+and is drawn only while the panel is open.  :func:`curves`, the drawing half of
+:func:`update`, also builds the frames of the kernel-free fallback
+(:mod:`gspnav.static_widgets`).
 
 Sign convention of the curves: ``dr``, ``dv`` are **reference − telemetry** (listing
 ``dRV = RV − RVp``), as in :mod:`gspnav.scenarios`.
@@ -51,6 +54,14 @@ DPI = 72
 T_CORRECTION_RANGE_S = (60.0, 500.0)
 #: Margin kept between the latest correction time and the end of the flight, s.
 T_END_MARGIN_S = 5.0
+
+#: Short checkbox labels of the error groups (the full title is the tooltip).
+GROUP_LABELS = {
+    "initial_attitude": "attitude α₀ β₀ γ₀", "accel_misalignment": "misalignment δ",
+    "drift_eps": "drift ω_ε (g)", "drift_h": "drift ω_h (g)", "drift_nu": "drift ω_ν (g²)",
+    "drift_rho": "drift ω_ρ (g)", "drift_tau": "drift ω_τ", "scale_factor": "scale factor ρ",
+    "bias": "bias τ", "initial_velocity": "initial velocity δV₀",
+}
 
 #: Allowed ranges of the numeric controls: field -> (label, low, high, unit).
 RANGES = {
@@ -111,10 +122,11 @@ class State:
 
 @dataclass(frozen=True)
 class Rendered:
-    """What one update produces: ``figure_png``, ``estimates_png`` (PNG bytes), ``table`` (str)."""
+    """What one update produces: ``figure_png``, ``estimates_png`` (PNG bytes, ``None`` when
+    not drawn), ``table`` (str)."""
 
-    figure_png: bytes
-    estimates_png: bytes
+    figure_png: object
+    estimates_png: object
     table: str
 
 
@@ -321,26 +333,34 @@ def figure_png(fig, dpi=DPI, close=True):
     return buf.getvalue()
 
 
-def render(state, flight=None, dpi=DPI):
-    """What a dashboard callback does: :func:`update`, then the figures as PNG bytes.
+def render(state, flight=None, dpi=DPI, *, curves=True, estimates=True):
+    """What a dashboard callback does: compute a state, draw its figures as PNG bytes.
 
     Parameters
     ----------
     state : State
     flight : gspnav.trajectory.Flight, optional
     dpi : float
+    curves, estimates : bool
+        Draw the three-curve figure / the estimates figure (``None`` in their place otherwise).
 
     Returns
     -------
     Rendered
+        The same figures as :func:`update`, as PNG (:func:`figure_png`), and the table.
     """
-    fig, fig_est, table = update(state, flight)
-    return Rendered(figure_png(fig, dpi), figure_png(fig_est, dpi), table)
+    s = validate(state, _flight(flight))
+    result = compute(s, flight)
+    fig = _plots.scenario_figure(result, quantity=s.quantity) if curves else None
+    fig_est = _plots.estimates_figure(result) if estimates else None
+    return Rendered(figure_png(fig, dpi) if curves else None,
+                    figure_png(fig_est, dpi) if estimates else None, _scenarios.format_table(result))
 
 
 # ----------------------------------------------------------------------------- the widget
 def _table_html(text):
-    return f'<pre class="gspnav-table-text" style="font-size: 12px; margin: 0">{html.escape(text)}</pre>'
+    return ('<pre class="gspnav-table-text" style="font-family: monospace; font-size: 12px; '
+            f'line-height: 1.3; margin: 0; white-space: pre">{html.escape(text)}</pre>')
 
 
 class Dashboard(W.VBox):
@@ -353,7 +373,9 @@ class Dashboard(W.VBox):
     group_boxes : dict of str to ipywidgets.Checkbox
         One checkbox per error group.
     figure, estimates : ipywidgets.Image
-        The rendered figures (PNG).
+        The rendered figures (PNG); ``estimates`` only while ``estimates_panel`` is open.
+    estimates_panel : ipywidgets.Accordion
+        Collapsible panel holding ``estimates``.
     table : ipywidgets.HTML
         The reduction table (``<pre>``).
     status : ipywidgets.HTML
@@ -381,19 +403,27 @@ def controls_state(board):
         variant=c["variant"].value, quantity=c["quantity"].value)
 
 
-def refresh(board):
+def estimates_shown(board):
+    """True while the estimates panel is open."""
+    return board.estimates_panel.selected_index == 0
+
+
+def refresh(board, curves=True):
     """Render the dashboard's current state into its outputs (the body of every callback).
 
-    A rejected input (``ValueError``) is shown in ``board.status`` and leaves the outputs
-    as they were.
+    Draws the estimates only while their panel is open.  A rejected input (``ValueError``)
+    is shown in ``board.status`` and leaves the outputs as they were.
     """
     try:
-        out = render(controls_state(board), board.flight)
+        out = render(controls_state(board), board.flight, curves=curves,
+                     estimates=estimates_shown(board))
     except ValueError as exc:
         board.status.value = f'<span style="color: #b00">{html.escape(str(exc))}</span>'
         return
-    board.figure.value = out.figure_png
-    board.estimates.value = out.estimates_png
+    if out.figure_png is not None:
+        board.figure.value = out.figure_png
+    if out.estimates_png is not None:
+        board.estimates.value = out.estimates_png
     board.table.value = _table_html(out.table)
     board.status.value = ""
     board.updates += 1
@@ -430,6 +460,10 @@ def _on_change(board, change):
         raise RuntimeError(f"{FAULT_ENV}={fault}: dashboard callback disabled (browser self-test)")
     if fault == "kernel":
         os._exit(17)
+    if change is not None and change.get("owner") is board.estimates_panel:
+        if estimates_shown(board):
+            refresh(board, curves=False)        # only the newly visible estimates
+        return
     if change is not None and change.get("owner") is board.controls["preset"]:
         if change["new"] == "custom":
             return
@@ -450,7 +484,7 @@ def _on_change(board, change):
     refresh(board)
 
 
-def dashboard(flight=None, *, scenario="all", state=None):
+def dashboard(flight=None, *, scenario="all", state=None, show_estimates=False):
     """Build the interactive dashboard.
 
     Parameters
@@ -461,6 +495,8 @@ def dashboard(flight=None, *, scenario="all", state=None):
         Initial error groups: a thesis scenario name or parameter names (whole groups).
     state : State, optional
         Initial values of every control (overrides ``scenario``).
+    show_estimates : bool
+        Open the estimates panel from the start (each update then also draws the estimates).
 
     Returns
     -------
@@ -480,10 +516,10 @@ def dashboard(flight=None, *, scenario="all", state=None):
 
     c = {}
     c["preset"] = W.Dropdown(options=[*_scenarios.THESIS_SCENARIOS, "custom"],
-                             value=_preset_of(s.groups), description="thesis experiment",
+                             value=_preset_of(s.groups), description="experiment",
                              style=style, layout=wide)
-    boxes = {g: W.Checkbox(value=g in s.groups, description=spec["title"], indent=False,
-                           layout=W.Layout(width="50%"))
+    boxes = {g: W.Checkbox(value=g in s.groups, description=GROUP_LABELS.get(g, spec["title"]),
+                           tooltip=spec["title"], indent=False, layout=W.Layout(width="48%"))
              for g, spec in _errors.GROUPS.items()}
     c["sigma_multiplier"] = slider(W.FloatSlider, "sigma_multiplier", "magnitude, ×3σ",
                                    min=RANGES["sigma_multiplier"][1], max=RANGES["sigma_multiplier"][2],
@@ -532,19 +568,24 @@ def dashboard(flight=None, *, scenario="all", state=None):
     table.add_class("gspnav-table")
     status = W.HTML()
     status.add_class("gspnav-status")
+    panel = W.Accordion(children=[estimates], titles=("Kalman estimates in 3σ units, ±√P "
+                                                      "(open to draw; slower)",),
+                        selected_index=0 if show_estimates else None, layout=W.Layout(max_width="900px"))
+    panel.add_class("gspnav-estimates-panel")
     outputs = W.VBox([head("Reference − telemetry, three curves per axis"), figure,
-                      head("End of flight"), table, status,
-                      head("Kalman estimates at the correction, in 3σ units"), estimates],
+                      head("End of flight"), table, status, panel],
                      layout=W.Layout(flex="1 1 auto", min_width="420px"))
 
     board = Dashboard([W.HBox([controls, outputs], layout=W.Layout(flex_flow="row wrap"))])
     board.add_class("gspnav-dashboard")
     board.controls, board.group_boxes = c, boxes
     board.figure, board.estimates, board.table, board.status = figure, estimates, table, status
+    board.estimates_panel = panel
     board.flight, board.updates, board._quiet = flight, 0, False
     board.fault = os.environ.get(FAULT_ENV, "").strip().lower()
     refresh(board)
     callback = functools.partial(_on_change, board)
     for w in [*c.values(), *boxes.values()]:
         w.observe(callback, names="value")
+    panel.observe(callback, names="selected_index")
     return board
