@@ -104,6 +104,14 @@ class ScenarioResult:
         +p/3σ for ``consistent``).
     compensation : gspnav.correction.Compensation
         What was applied at the correction.
+    z : ndarray, shape (M, 6)
+        The filter's measurements (GNSS − on-board at the updates), m and m/s.
+    H : ndarray, shape (M, 6, 30)
+        The filter's measurement matrices (``h_sign`` × normalized influence functions).
+    R : ndarray, shape (6, 6)
+        The filter's measurement-noise covariance.
+    P0 : ndarray, shape (30, 30)
+        The prior covariance.
     table : list of dict
         One row per curve: ``curve``, ``end_dr_m``, ``end_dv_mps`` (norms at the last
         sample), ``reduction_r_pct``, ``reduction_v_pct`` (against the inertial curve).
@@ -127,6 +135,10 @@ class ScenarioResult:
     nis: np.ndarray
     truth: np.ndarray
     compensation: "_correction.Compensation"
+    z: np.ndarray
+    H: np.ndarray
+    R: np.ndarray
+    P0: np.ndarray
     table: list = field(default_factory=list)
 
 
@@ -210,6 +222,20 @@ def measurement_noise(gnss_sigma_r_m=0.0, gnss_sigma_v_mps=0.0, R_scale=1.0):
     return rs * np.diag([sr**2] * 3 + [sv**2] * 3)
 
 
+def _check_R(R):
+    """``R`` as a (6, 6) symmetric positive-definite float array, or one ValueError naming it."""
+    R = np.array(R, dtype=float)
+    if R.shape != (6, 6) or not np.all(np.isfinite(R)):
+        raise ValueError(f"R: must be a finite (6, 6) matrix, got shape {R.shape}")
+    if not np.allclose(R, R.T, rtol=1e-12, atol=0):
+        raise ValueError("R: must be symmetric")
+    try:
+        np.linalg.cholesky(R)
+    except np.linalg.LinAlgError:
+        raise ValueError("R: must be positive definite") from None
+    return R
+
+
 # ----------------------------------------------------------------------------- caches
 _CACHE = {}
 
@@ -271,8 +297,7 @@ def run_scenario(flight, scenario, variant="consistent", t_correction=_correctio
     P0s = float(P0_scale)
     if not np.isfinite(P0s) or P0s <= 0:
         raise ValueError(f"P0_scale: must be finite and > 0, got {P0_scale!r}")
-    R = measurement_noise(gnss_sigma_r_m, gnss_sigma_v_mps, R_scale) if R is None else \
-        _kalman._check_spd(np.asarray(R, float), "R")
+    R = measurement_noise(gnss_sigma_r_m, gnss_sigma_v_mps, R_scale) if R is None else _check_R(R)
     rng = np.random.default_rng(int(gnss_seed))
     sig = np.array([gnss_sigma_r_m] * 3 + [gnss_sigma_v_mps] * 3, float)
 
@@ -312,7 +337,8 @@ def run_scenario(flight, scenario, variant="consistent", t_correction=_correctio
         scenario=name, variant=rules.name, t_correction=float(t_correction), index_correction=n_c,
         t=t, p=p, normalizer=normalizer, dr=dr, dv=dv, t_updates=t[idx], estimate=x_hat,
         estimate_history=fr.x, sigma_history=sigma_hist, P=fr.P[-1], gains=fr.K, nis=fr.nis,
-        truth=truth, compensation=comp, table=end_of_flight_table(dr, dv))
+        truth=truth, compensation=comp, z=z, H=Hf, R=R, P0=P0s * np.eye(30),
+        table=end_of_flight_table(dr, dv))
 
 
 def end_of_flight_table(dr, dv):
@@ -355,19 +381,48 @@ def reduction_table(flight, scenarios=tuple(THESIS_SCENARIOS), variants=_correct
     for s in scenarios:
         for v in variants:
             res = run_scenario(flight, s, variant=v, **options)
-            rows += [dict(scenario=s, variant=v, **row) for row in res.table]
+            rows += [dict(scenario=s, variant=res.variant, **row) for row in res.table]
     return rows
 
 
-def format_reduction_table(rows):
-    """Plain-text version of :func:`reduction_table`."""
-    head = (f"{'scenario':<22} {'variant':<11} {'curve':<12} {'|dr| end, m':>12} {'|dv| end, m/s':>14} "
+def format_reduction_table(rows, curves=None):
+    """Plain-text version of :func:`reduction_table` (optionally only some curves)."""
+    rows = [r for r in rows if curves is None or r["curve"] in curves]
+    w = max([11] + [len(r["variant"]) for r in rows])
+    head = (f"{'scenario':<22} {'variant':<{w}} {'curve':<12} {'|dr| end, m':>12} {'|dv| end, m/s':>14} "
             f"{'dr red.':>8} {'dv red.':>8}")
     lines = [head, "-" * len(head)]
     for r in rows:
-        lines.append(f"{r['scenario']:<22} {r['variant']:<11} {r['curve']:<12} {r['end_dr_m']:12.3f} "
+        lines.append(f"{r['scenario']:<22} {r['variant']:<{w}} {r['curve']:<12} {r['end_dr_m']:12.3f} "
                      f"{r['end_dv_mps']:14.4f} {r['reduction_r_pct']:7.2f}% {r['reduction_v_pct']:7.2f}%")
     return "\n".join(lines)
+
+
+def thesis_comparison(rows):
+    """Plain-text comparison of the reduction table with the thesis's claims, one block per scenario.
+
+    Parameters
+    ----------
+    rows : list of dict
+        :func:`reduction_table` rows (both variants).
+    """
+    out = []
+    for s, claim in THESIS_CLAIMS.items():
+        sel = {(r["variant"], r["curve"]): r for r in rows if r["scenario"] == s}
+        if not sel:
+            continue
+        corr = sel.get(("listing", "correction")) or sel.get(("consistent", "correction"))
+        out.append(f"{s}")
+        out.append(f"  thesis:                       {claim}")
+        out.append(f"  correction alone:             position {corr['reduction_r_pct']:6.2f} %, velocity "
+                   f"{corr['reduction_v_pct']:6.2f} %  (factor {100 / max(100 - corr['reduction_r_pct'], 1e-12):.1f} "
+                   f"in position)")
+        for v in ("listing", "consistent"):
+            r = sel.get((v, "compensated"))
+            if r:
+                out.append(f"  with estimates, {v + ':':<13} position {r['reduction_r_pct']:6.2f} %, velocity "
+                           f"{r['reduction_v_pct']:6.2f} %")
+    return "\n".join(out)
 
 
 def yawed_flight(flight, yaw_deg):
