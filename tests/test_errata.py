@@ -261,6 +261,7 @@ def test_gradient_and_g0_method(flight):
 def test_delta1_delta3_unobservable_on_planar_flight(flight):
     mo = errata.misalignment_observability(flight)
     assert mo["delta2"][0] > 1e3 * max(mo["delta1"][0], mo["delta3"][0])
+    assert mo["posterior_sigma"]["delta1"] > 0.9 and mo["posterior_sigma"]["delta2"] < 0.1
     de = errata.del_experiment(flight)
     assert abs(de["estimate"][1] + 1) < 0.01
 

@@ -993,8 +993,9 @@ def misalignment_observability(flight, t_s=LISTING_TKOR_S):
     in the launch plane; δ2 → ΔWy = W_x scales with the down-range one.
 
     Returns dict: name -> (max |H| position rows (m), max |H| velocity rows (m/s)) for the
-    3σ-normalized columns δ1, δ2, δ3, and ``W_max`` (max |W| per axis, m/s) from
-    :func:`gspnav.influence.running_integrals`.
+    3σ-normalized columns δ1, δ2, δ3, ``W_max`` (max |W| per axis, m/s) from
+    :func:`gspnav.influence.running_integrals`, and ``posterior_sigma`` (σ of the normalized
+    δ after the listing's updates, prior 1; :func:`gspnav.kalman.covariance_sequence`).
     """
     from gspnav import influence
     n = _index(flight, t_s)
@@ -1004,6 +1005,13 @@ def misalignment_observability(flight, t_s=LISTING_TKOR_S):
         j = errors.INDEX[nm]
         out[nm] = (float(np.abs(Hn[:, :3, j]).max()), float(np.abs(Hn[:, 3:, j]).max()))
     out["W_max"] = np.abs(influence.running_integrals(flight)["W"][: n + 1]).max(axis=0)
+    # posterior σ of the normalized state after the listing's 307 updates (all 30 estimated)
+    from gspnav import kalman
+    idx = _listing_update_indices(flight, t_s)
+    cov = kalman.covariance_sequence(Hn[idx], LISTING_RP * np.eye(6), np.eye(errors.N_PARAMETERS),
+                                     form="listing")
+    sig = np.sqrt(np.clip(np.diagonal(cov.P[-1]), 0.0, None))
+    out["posterior_sigma"] = {nm: float(sig[errors.INDEX[nm]]) for nm in ("delta1", "delta2", "delta3")}
     return out
 
 
@@ -1349,8 +1357,8 @@ ITEMS = (
         "§3.2: 'may be related to the mathematical model of the error or to the filter'",
         "DW_delta1 = [Wz, 0, 0], DW_delta3 = [0, Wz, 0]",
         "both columns scale with the cross-range apparent velocity W_z, ≈ 0 in an in-plane ascent "
-        "(on the reference flight they are ~10⁴ times smaller than δ2's); δ1's x-column also "
-        "equals γ0's", "text's explanation incomplete: δ1, δ3 are unobservable on a planar "
+        "(on the reference flight they are ~10⁴ times smaller than δ2's, and after the 307 updates "
+        "their normalized σ is still ≈ 1, δ2's 0.008); δ1's x-column also equals γ0's", "text's explanation incomplete: δ1, δ3 are unobservable on a planar "
         "trajectory by construction (this also makes the sign slip of item 30 harmless there)",
         TEXT_WRONG, FLIGHT),
 )
