@@ -782,7 +782,8 @@ def parameter_counts():
     return dict(table_rows=rows, sum_1_4_1=35, listing=len(errors.PARAMETER_NAMES),
                 listing_dp3s=len(errors.LISTING_DP_3S), listing_p2br=len(errors.LISTING_P2BR),
                 instrument=len(instrument), initial_velocity=len(errors.PARAMETER_NAMES) - len(instrument),
-                listing_blocks=len(errors.GROUPS), table_sets=len({errors.GROUP_OF[r[1][0]] for r in TABLE_1_5_1_PRINTED}))
+                listing_blocks=len(errors.GROUPS),
+                table_sets=len({errors.GROUP_OF[r[1][0]] for r in TABLE_1_5_1_PRINTED}))
 
 
 # =============================================================================================
@@ -917,7 +918,8 @@ def del_experiment(flight):
     Runs the listing's filter (:func:`_listing_filter`) with α0, β0, γ0, δ1..3 at +3σ and
     applies the listing's ``Del`` line (:func:`del_compensation`) to its de-normalized
     estimate ``Xp``.  Returns dict: ``estimate`` (normalized δ1..3), ``Xp`` (rad),
-    ``injected`` (rad), ``Del_before``, ``Del_after``, ``p_after`` (the misalignments δ1, δ2, δ3 left in ``Del``, rad).
+    ``injected`` (rad), ``Del_before``, ``Del_after``, ``p_after`` (the misalignments δ1, δ2,
+    δ3 left in ``Del``, rad).
     """
     names = errors.GROUPS["initial_attitude"]["names"] + errors.GROUPS["accel_misalignment"]["names"]
     p, fr = _listing_filter(flight, names, errors.LISTING_NORMALIZER_SI)
