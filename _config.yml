@@ -4,7 +4,7 @@ author: "The gspnav workbook authors"
 copyright: "2026"
 logo: ""
 only_build_toc_files: true
-exclude_patterns: [_build, .venv, "**.ipynb_checkpoints", README.md, CONTRIBUTING.md, node_modules, data, tests, benchmarks, tools, src]
+exclude_patterns: [_build, .venv, .pytest_cache, "**/.pytest_cache", .git, .ci, "**.ipynb_checkpoints", README.md, CONTRIBUTING.md, node_modules, data, tests, benchmarks, tools, src]
 
 execute:
   # The book shows the outputs stored in the notebooks; they are checked by nbval (make test).

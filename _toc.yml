@@ -2,11 +2,25 @@
 format: jb-book
 root: book/intro
 parts:
-  - caption: The workbook
+  - caption: Foundations
     numbered: true
     chapters:
       - file: book/notation
-      - file: book/how-to-run
-  - caption: Back matter
+      - file: notebooks/reference_flight
+      - file: notebooks/error_model
+      - file: notebooks/derivation
+  - caption: Estimation and correction
+    numbered: true
     chapters:
+      - file: notebooks/injection_correction
+      - file: notebooks/kalman_estimation
+      - file: notebooks/dashboard
+  - caption: The thesis, checked
+    numbered: true
+    chapters:
+      - file: notebooks/errata
+  - caption: Using the workbook
+    numbered: true
+    chapters:
+      - file: book/how-to-run
       - file: book/bibliography

@@ -20,11 +20,13 @@ ROOT = Path(__file__).resolve().parents[1]
 HTML = ROOT / "_build" / "html"
 BROWSER_DIR = ROOT / "tools" / "browser"
 
-#: Pages that together exercise everything the book needs offline.
+#: Pages that must exist: together they exercise everything the book needs offline
+#: (citation and an equation referenced from another page; display and numbered math; figures
+#: and math in notebook cells).  Every other page of the build is checked as well.
 PAGES = [
-    "book/intro.html",          # citation, equation referenced from another page
-    "book/notation.html",       # display math, numbered equations
-    "notebooks/reference_flight.html",  # figures from a notebook, math in Markdown cells
+    "book/intro.html",
+    "book/notation.html",
+    "notebooks/reference_flight.html",
 ]
 
 
@@ -40,11 +42,12 @@ def main():
         return 0
     if not (BROWSER_DIR / "node_modules" / "playwright-core").exists():
         subprocess.run(["npm", "ci", "--no-audit", "--no-fund"], cwd=BROWSER_DIR, check=True)
-    pages = [p for p in PAGES if (HTML / p).exists()]
-    missing = sorted(set(PAGES) - set(pages))
+    missing = [p for p in ["index.html"] + PAGES if not (HTML / p).exists()]
     if missing:
         print(f"render check: pages missing from the build: {missing}", flush=True)
         return 1
+    others = sorted(str(p.relative_to(HTML)) for d in ("book", "notebooks") for p in (HTML / d).glob("*.html"))
+    pages = PAGES + [p for p in others if p not in PAGES]
     return subprocess.run([node, "render-check.mjs", str(HTML), str(ROOT / "_build" / "render-check"), *pages],
                           cwd=BROWSER_DIR).returncode
 

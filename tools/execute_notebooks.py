@@ -5,6 +5,12 @@ Usage: python tools/execute_notebooks.py [notebooks/X.ipynb ...]   (default: all
 Each notebook runs in a fresh kernel with the working directory set to ``notebooks/``,
 a fixed matplotlib backend and hash seed, so two runs give the same text outputs
 (nbval compares them).  The file is rewritten atomically.
+
+Live widgets: the saved widget state is dropped and every cell that displays a widget view gets
+the tag ``remove-output``.  A saved state would make the static book load the widget manager
+(require.js, @jupyter-widgets/html-manager) and show sliders that move without changing anything
+(there is no kernel); instead, each interactive chapter shows a precomputed, kernel-free version
+(:mod:`gspnav.static_widgets`) and says how to get the live one.
 """
 
 import os
@@ -18,6 +24,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 from gspnav.io import atomic_write_text  # noqa: E402
 
+WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
+
 
 def execute(path, timeout=900):
     path = Path(path).resolve()
@@ -27,14 +35,14 @@ def execute(path, timeout=900):
     client = NotebookClient(nb, timeout=timeout, kernel_name="python3",
                             resources={"metadata": {"path": str(path.parent)}})
     client.execute()
-    nb.metadata.pop("widgets", None) if not _has_widgets(nb) else None
+    nb.metadata.pop("widgets", None)
+    for cell in nb.cells:
+        if cell.cell_type == "code" and any(WIDGET_VIEW in o.get("data", {}) for o in cell.get("outputs", [])):
+            tags = cell.metadata.setdefault("tags", [])
+            if "remove-output" not in tags:
+                tags.append("remove-output")
     atomic_write_text(path, nbformat.writes(nb) + "\n")
     print(f"executed {path.relative_to(ROOT)}")
-
-
-def _has_widgets(nb):
-    state = nb.metadata.get("widgets", {}).get("application/vnd.jupyter.widget-state+json", {})
-    return bool(state.get("state"))
 
 
 def main(argv):

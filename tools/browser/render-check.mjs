@@ -51,7 +51,8 @@ for (const p of pages) {
   page.on('request', (r) => { const h = new URL(r.url()).hostname; if (h !== '127.0.0.1') external.push(r.url()); });
   await page.goto(`${base}/${p}`, { waitUntil: 'load' });
   const result = await page.evaluate(async () => {
-    for (let i = 0; i < 200 && !(window.MathJax && MathJax.startup && MathJax.startup.promise); i++) {
+    const wantsMathJax = document.querySelectorAll('.math').length > 0;
+    for (let i = 0; wantsMathJax && i < 200 && !(window.MathJax && MathJax.startup && MathJax.startup.promise); i++) {
       await new Promise((r) => setTimeout(r, 50));
     }
     const hasMathJax = !!(window.MathJax && MathJax.startup && MathJax.startup.promise);
