@@ -31,15 +31,21 @@ Two compensation variants:
     attitude error **plus the drift angle accumulated up to the correction time** from the
     estimated drift rates — not only by the initial attitude error.
 
-Why ``listing`` falls short (each is quantified in the chapter "Injection and correction"):
+Why ``listing`` falls short (each is quantified in the chapter "Injection and correction",
+one fix at a time, :func:`listing_fixes`):
 
-* ``Del + [0,0,-Xp(4); …]``: δ₁ is compensated with the wrong sign, so its error doubles
-  instead of cancelling (``Del(1,3) = dD(1)`` is δ₁, the other two are added);
 * only ``dABG`` — the *initial* attitude error — is removed from ``Al_t``; the platform
   misorientation accumulated by the drifts between lift-off and ``Tkor`` stays, and goes on
-  rotating the measured acceleration for the rest of the flight;
-* the simple covariance update (1.3.9) with ``R = 1e-4·I`` against influence functions of
-  tens of metres loses symmetry and positive-definiteness (the filter becomes overconfident).
+  rotating the measured acceleration for the rest of the flight (the dominant shortfall on the
+  reference flight);
+* ``Del + [0,0,-Xp(4); …]``: δ₁ is compensated with the wrong sign, so its error doubles
+  instead of cancelling (``Del(1,3) = dD(1)`` is δ₁, the other two are added).  On a planar
+  ascent δ₁ acts through ``W_z ≈ 0`` and the slip is invisible; it shows on a flight that leaves
+  the launch plane (:func:`gspnav.scenarios.yawed_flight`);
+* the simple covariance update (1.3.9) is valid only for the optimal gain in exact arithmetic
+  and does not preserve symmetry; on the reference flight it stays symmetric to ~1e-12 and
+  positive definite, so it does not change the result there, but the Joseph form is the one that
+  remains valid with noise, mistuned R or rounding.
 
 Sign convention: ``dr``, ``dv`` are **reference − telemetry** (listing ``dRV = RV − RVp``).
 """
