@@ -216,3 +216,9 @@ def test_fault_switch_breaks_callbacks_only(flight, monkeypatch, mode):
     with pytest.raises(RuntimeError, match=widgets.FAULT_ENV):
         board.controls["t_correction_s"].value = 200.0
     assert board.updates == 1
+
+
+def test_thesis_experiments_keep_their_name(flight):
+    for name in scenarios.THESIS_SCENARIOS:
+        assert widgets.compute(widgets.State(groups=widgets.groups_of(name)), flight).scenario == name
+    assert widgets.compute(widgets.State(groups=("bias",)), flight).scenario == "custom"

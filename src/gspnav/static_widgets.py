@@ -208,7 +208,7 @@ def slider_html(grid, *, title="Precomputed frames", t_index=None, k_index=None)
     s = grid.state
     groups = ("all 30 parameters" if len(s.groups) == len(_widgets._errors.GROUPS)
               else ", ".join(_widgets._errors.GROUPS[g]["title"] for g in s.groups))
-    fixed = (f"errors: {groups}; {'seeded random draw (seed ' + str(s.seed) + ')' if s.random_draw else '+k·3σ'}; "
+    fixed = (f"errors: {groups}; {'seeded random draw (seed ' + str(s.seed) + ')' if s.random_draw else 'every parameter at +k × 3σ'}; "
              f"GNSS σ_r = {s.gnss_sigma_r_m:g} m, σ_v = {s.gnss_sigma_v_mps:g} m/s; "
              f"R × {s.R_scale:g}, P₀ × {s.P0_scale:g}; {s.variant} compensation")
     label = 'style="display: inline-block; min-width: 11em"'

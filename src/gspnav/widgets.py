@@ -244,10 +244,10 @@ def _flight(flight):
 
 
 @functools.lru_cache(maxsize=32)
-def _run_cached(flight, names, variant, t_correction_s, sigma_multiplier, random_seed,
+def _run_cached(flight, scenario, variant, t_correction_s, sigma_multiplier, random_seed,
                 gnss_sigma_r_m, gnss_sigma_v_mps, R_scale, P0_scale):
     return _scenarios.run_scenario(
-        flight, names, variant=variant, t_correction=t_correction_s,
+        flight, scenario, variant=variant, t_correction=t_correction_s,
         sigma_multiplier=sigma_multiplier, random_seed=random_seed,
         gnss_sigma_r_m=gnss_sigma_r_m, gnss_sigma_v_mps=gnss_sigma_v_mps,
         R_scale=R_scale, P0_scale=P0_scale)
@@ -271,7 +271,9 @@ def compute(state, flight=None):
     """
     flight = _flight(flight)
     s = validate(state, flight)
-    return _run_cached(flight, s.parameter_names(), s.variant, s.t_correction_s, s.sigma_multiplier,
+    preset = _preset_of(s.groups)                 # a thesis experiment keeps its name
+    scenario = preset if preset != "custom" else s.parameter_names()
+    return _run_cached(flight, scenario, s.variant, s.t_correction_s, s.sigma_multiplier,
                        s.seed if s.random_draw else None, s.gnss_sigma_r_m, s.gnss_sigma_v_mps,
                        s.R_scale, s.P0_scale)
 
