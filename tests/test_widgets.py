@@ -205,6 +205,7 @@ def test_apply_state_roundtrip(flight):
                          flight)
     widgets.apply_state(board, s)
     assert widgets.controls_state(board) == s
+    assert board.controls["seed"].disabled is False
     assert board.updates == 2
 
 

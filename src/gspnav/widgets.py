@@ -442,6 +442,7 @@ def apply_state(board, state):
             if f.name != "groups":
                 board.controls[f.name].value = getattr(s, f.name)
         board.controls["preset"].value = _preset_of(s.groups)
+        board.controls["seed"].disabled = not s.random_draw
     finally:
         board._quiet = False
     refresh(board)
