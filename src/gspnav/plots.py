@@ -320,6 +320,80 @@ def _finish_titled(fig):
     return fig
 
 
+class ScenarioCurves:
+    """The three-curve figure of a scenario, redrawn in place (the dashboard's fast path).
+
+    Building a matplotlib figure costs far more than changing the data of an existing one, so
+    the dashboard keeps one of these per quantity and calls :meth:`update` for each new result;
+    :func:`scenario_figure` builds a fresh one for the book.
+
+    Parameters
+    ----------
+    quantity : {"dr", "dv"}
+        Position (m) or velocity (m/s) difference, reference − telemetry.
+    curves : sequence of str
+        Which of :data:`gspnav.correction.CURVES` to draw.
+    compare : bool
+        Also draw, dashed, the compensated curve of a second result (another variant).
+    stride : int
+        Draw every ``stride``-th sample (1 = all; the dashboard's 864-pixel-wide PNG does not
+        need the 8800 samples of a full flight).
+    """
+
+    def __init__(self, quantity="dr", *, curves=("inertial", "correction", "compensated"),
+                 compare=False, stride=1):
+        from matplotlib.figure import Figure
+
+        from gspnav.correction import CURVES
+        if quantity not in ("dr", "dv"):
+            raise ValueError(f"quantity: must be 'dr' or 'dv', got {quantity!r}")
+        bad = [c for c in curves if c not in CURVES]
+        if bad:
+            raise ValueError(f"curves: unknown {bad}; allowed: {CURVES}")
+        if int(stride) < 1:
+            raise ValueError(f"stride: must be an integer >= 1, got {stride!r}")
+        self.quantity, self.curves, self.stride = quantity, tuple(curves), int(stride)
+        self._index = [CURVES.index(c) for c in self.curves]
+        self._compensated = CURVES.index("compensated")
+        unit, what = ("m", "position") if quantity == "dr" else ("m/s", "velocity")
+        self.figure = fig = Figure(figsize=(12, 3.4))
+        self.axes = fig.subplots(1, 3, sharex=True)
+        self._lines, self._compare, self._vlines = [], [], []
+        for k, ax in enumerate(self.axes):
+            self._lines.append([ax.plot([], [], **_CURVE_STYLE[c])[0] for c in self.curves])
+            self._compare.append(ax.plot([], [], color="tab:olive", ls="--", lw=1.2)[0] if compare else None)
+            self._vlines.append(ax.axvline(0.0, color="0.5", ls=":", lw=1))
+            # plain text, not mathtext: laying out math on every redraw costs the dashboard ~50 ms
+            ax.set_title(f"{'xyz'[k]}: GNSS − on-board {what}, {unit}", fontsize=10)
+            ax.set_xlabel("t, s")
+            ax.grid(alpha=0.3)
+        self._title = fig.suptitle("", fontsize=10)
+        fig.subplots_adjust(left=0.06, right=0.99, bottom=0.15, top=0.80, wspace=0.25)
+
+    def update(self, result, compare=None):
+        """Show ``result`` (and the compensated curve of ``compare``); returns the figure."""
+        sl = slice(None, None, self.stride)
+        t = result.t[sl]
+        data = getattr(result, self.quantity)
+        for k, ax in enumerate(self.axes):
+            for line, i in zip(self._lines[k], self._index):
+                line.set_data(t, data[i, sl, k])
+            cl = self._compare[k]
+            if cl is not None:
+                if compare is None:
+                    cl.set_data([], [])
+                else:
+                    cl.set_data(compare.t[sl], getattr(compare, self.quantity)[self._compensated, sl, k])
+                    cl.set_label(f"3 with '{compare.variant}' compensation")
+            self._vlines[k].set_xdata([result.t_correction, result.t_correction])
+            ax.relim()
+            ax.autoscale_view()
+        self.axes[0].legend(fontsize=8, loc="best")
+        self._title.set_text(f"scenario '{result.scenario}', variant '{result.variant}', correction at "
+                             f"{result.t_correction:g} s")
+        return self.figure
+
+
 def scenario_figure(result, quantity="dr", *, curves=("inertial", "correction", "compensated"), compare=None):
     """Reference − telemetry per axis with the three curves (thesis Figs. 3.1–3.12).
 
@@ -337,26 +411,9 @@ def scenario_figure(result, quantity="dr", *, curves=("inertial", "correction", 
     -------
     matplotlib.figure.Figure
     """
-    from gspnav.correction import CURVES
-    if quantity not in ("dr", "dv"):
-        raise ValueError(f"quantity: must be 'dr' or 'dv', got {quantity!r}")
-    data = getattr(result, quantity)
-    unit, sym = ("m", r"\Delta r") if quantity == "dr" else ("m/s", r"\Delta v")
-    fig, axs = plt.subplots(1, 3, figsize=(12, 3.4), sharex=True)
-    for k, ax in enumerate(axs):
-        for c in curves:
-            ax.plot(result.t, data[CURVES.index(c), :, k], **_CURVE_STYLE[c])
-        if compare is not None:
-            ax.plot(compare.t, getattr(compare, quantity)[CURVES.index("compensated"), :, k],
-                    color="tab:olive", ls="--", lw=1.2, label=f"3 with '{compare.variant}' compensation")
-        ax.axvline(result.t_correction, color="0.5", ls=":", lw=1)
-        ax.set_title(f"${sym}_{'xyz'[k]}$ (GNSS − on-board), {unit}", fontsize=10)
-        ax.set_xlabel("t, s")
-        ax.grid(alpha=0.3)
-    axs[0].legend(fontsize=8, loc="best")
-    fig.suptitle(f"scenario '{result.scenario}', variant '{result.variant}', correction at "
-                 f"{result.t_correction:g} s", fontsize=10)
-    return _finish_titled(fig)
+    fig = ScenarioCurves(quantity, curves=curves, compare=compare is not None).update(result, compare)
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.35 / fig.get_figheight()))
+    return fig
 
 
 def estimates_figure(result, names=None, *, ncols=3):

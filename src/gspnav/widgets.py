@@ -50,6 +50,10 @@ VARIANTS = ("listing", "consistent")
 QUANTITIES = ("dr", "dv")
 #: PNG resolution of the dashboard's figures, dots per inch.
 DPI = 72
+#: Every how many samples the dashboard's curves are drawn (its PNG is 864 pixels wide).
+CURVE_STRIDE = 4
+#: The dashboard's persistent three-curve figures, one per quantity (see :func:`render`).
+_CURVES_FIGURES = {}
 #: Correction-time slider range, s (further limited to the flight: see :func:`limits`).
 T_CORRECTION_RANGE_S = (60.0, 500.0)
 #: Margin kept between the latest correction time and the end of the flight, s.
@@ -353,10 +357,14 @@ def render(state, flight=None, dpi=DPI, *, curves=True, estimates=True):
     """
     s = validate(state, _flight(flight))
     result = compute(s, flight)
-    fig = _plots.scenario_figure(result, quantity=s.quantity) if curves else None
+    png = None
+    if curves:
+        # the fast path: one persistent figure per quantity, redrawn in place
+        if s.quantity not in _CURVES_FIGURES:
+            _CURVES_FIGURES[s.quantity] = _plots.ScenarioCurves(s.quantity, stride=CURVE_STRIDE)
+        png = figure_png(_CURVES_FIGURES[s.quantity].update(result), dpi, close=False)
     fig_est = _plots.estimates_figure(result) if estimates else None
-    return Rendered(figure_png(fig, dpi) if curves else None,
-                    figure_png(fig_est, dpi) if estimates else None, _scenarios.format_table(result))
+    return Rendered(png, figure_png(fig_est, dpi) if estimates else None, _scenarios.format_table(result))
 
 
 # ----------------------------------------------------------------------------- the widget
