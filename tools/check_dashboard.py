@@ -28,7 +28,6 @@ it fails: ``.ci/run`` installs both).  Logs and screenshots go to ``_build/dashb
 import argparse
 import json
 import os
-import shutil
 import signal
 import socket
 import subprocess
@@ -36,8 +35,7 @@ import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-BROWSER_DIR = ROOT / "tools" / "browser"
+from browser_env import BROWSER_DIR, ROOT, find_node
 NOTEBOOK = "notebooks/dashboard.ipynb"
 STATIC_PAGE = ROOT / "_build" / "html" / "notebooks" / "dashboard.html"
 OUT = ROOT / "_build" / "dashboard-check"
@@ -131,8 +129,15 @@ def run_live(node, fault=None, label="live"):
         print(f"dashboard check: Voilà (pid {proc.pid}) stopped", flush=True)
 
 
+def static_pages():
+    """Built book pages that hold kernel-free slider blocks (``.gspnav-static``)."""
+    html = STATIC_PAGE.parents[1]
+    return sorted(p for p in (html / "notebooks").glob("*.html")
+                  if 'class="gspnav-static' in p.read_text(encoding="utf-8"))
+
+
 def run_static(node):
-    """Run the kernel-free slider check on the built book page; return an exit code."""
+    """Run the kernel-free slider check on every built page that has sliders; return an exit code."""
     if not STATIC_PAGE.exists():
         toc = (ROOT / "_toc.yml").read_text(encoding="utf-8") if (ROOT / "_toc.yml").exists() else ""
         msg = f"static slider check: {STATIC_PAGE.relative_to(ROOT)} not built"
@@ -142,10 +147,13 @@ def run_static(node):
         print(msg + " (not in _toc.yml) — skipped", flush=True)
         return 0
     html_root = STATIC_PAGE.parents[1]
-    cmd = [node, "static-slider-check.mjs", str(html_root), str(STATIC_PAGE.relative_to(html_root)),
-           str(OUT / "static")]
-    print("+", " ".join(cmd), flush=True)
-    return subprocess.run(cmd, cwd=BROWSER_DIR).returncode
+    rc = 0
+    for page in static_pages():
+        cmd = [node, "static-slider-check.mjs", str(html_root), str(page.relative_to(html_root)),
+               str(OUT / "static" / page.stem)]
+        print("+", " ".join(cmd), flush=True)
+        rc |= subprocess.run(cmd, cwd=BROWSER_DIR).returncode
+    return rc
 
 
 def self_test_static(node):
@@ -180,17 +188,9 @@ def main(argv=None):
     ap.add_argument("--live-only", action="store_true", help="skip the static book check")
     args = ap.parse_args(argv)
 
-    chromium = os.environ.get("CHROMIUM", "/usr/bin/chromium")
-    node = shutil.which("node")
-    if not (Path(chromium).exists() and node):
-        msg = f"dashboard check: needs {chromium} and node (apt-get install chromium nodejs)"
-        if os.environ.get("CI"):
-            print(msg + " — failing under CI", flush=True)
-            return 1
-        print(msg + " — skipped", flush=True)
+    node = find_node("dashboard check")
+    if node is None:
         return 0
-    if not (BROWSER_DIR / "node_modules" / "playwright-core").exists():
-        subprocess.run(["npm", "ci", "--no-audit", "--no-fund"], cwd=BROWSER_DIR, check=True)
 
     if args.self_test:
         ok = True

@@ -10,15 +10,12 @@ Without Chromium or Node.js the check is skipped with a message, unless ``CI`` i
 it fails: ``.ci/run`` installs both).
 """
 
-import os
-import shutil
 import subprocess
 import sys
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+from browser_env import BROWSER_DIR, ROOT, find_node
+
 HTML = ROOT / "_build" / "html"
-BROWSER_DIR = ROOT / "tools" / "browser"
 
 #: Pages that must exist: together they exercise everything the book needs offline
 #: (citation and an equation referenced from another page; display and numbered math; figures
@@ -31,17 +28,9 @@ PAGES = [
 
 
 def main():
-    chromium = os.environ.get("CHROMIUM", "/usr/bin/chromium")
-    node = shutil.which("node")
-    if not (Path(chromium).exists() and node):
-        msg = f"render check: needs {chromium} and node (apt-get install chromium nodejs)"
-        if os.environ.get("CI"):
-            print(msg + " — failing under CI", flush=True)
-            return 1
-        print(msg + " — skipped", flush=True)
+    node = find_node("render check")
+    if node is None:
         return 0
-    if not (BROWSER_DIR / "node_modules" / "playwright-core").exists():
-        subprocess.run(["npm", "ci", "--no-audit", "--no-fund"], cwd=BROWSER_DIR, check=True)
     missing = [p for p in ["index.html"] + PAGES if not (HTML / p).exists()]
     if missing:
         print(f"render check: pages missing from the build: {missing}", flush=True)

@@ -338,10 +338,14 @@ class ScenarioCurves:
     stride : int
         Draw every ``stride``-th sample (1 = all; the dashboard's 864-pixel-wide PNG does not
         need the 8800 samples of a full flight).
+    pyplot : bool
+        Create the figure through pyplot (so that Jupyter displays it, as every figure of the
+        book); the dashboard uses a bare :class:`matplotlib.figure.Figure` that pyplot never
+        tracks.
     """
 
     def __init__(self, quantity="dr", *, curves=("inertial", "correction", "compensated"),
-                 compare=False, stride=1):
+                 compare=False, stride=1, pyplot=False):
         from matplotlib.figure import Figure
 
         from gspnav.correction import CURVES
@@ -356,7 +360,7 @@ class ScenarioCurves:
         self._index = [CURVES.index(c) for c in self.curves]
         self._compensated = CURVES.index("compensated")
         unit, what = ("m", "position") if quantity == "dr" else ("m/s", "velocity")
-        self.figure = fig = Figure(figsize=(12, 3.4))
+        self.figure = fig = plt.figure(figsize=(12, 3.4)) if pyplot else Figure(figsize=(12, 3.4))
         self.axes = fig.subplots(1, 3, sharex=True)
         self._lines, self._compare, self._vlines = [], [], []
         for k, ax in enumerate(self.axes):
@@ -411,9 +415,8 @@ def scenario_figure(result, quantity="dr", *, curves=("inertial", "correction", 
     -------
     matplotlib.figure.Figure
     """
-    fig = ScenarioCurves(quantity, curves=curves, compare=compare is not None).update(result, compare)
-    fig.tight_layout(rect=(0, 0, 1, 1 - 0.35 / fig.get_figheight()))
-    return fig
+    fig = ScenarioCurves(quantity, curves=curves, compare=compare is not None, pyplot=True).update(result, compare)
+    return _finish_titled(fig)
 
 
 def estimates_figure(result, names=None, *, ncols=3):

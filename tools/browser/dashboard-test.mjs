@@ -16,7 +16,7 @@
 // The last line printed is `RESULT <json>`.  Screenshots go to <out-dir>.
 import fs from 'node:fs';
 import path from 'node:path';
-import { chromium } from 'playwright-core';
+import { isExternal, launchChromium } from './common.mjs';
 
 const [url, outDir] = process.argv.slice(2);
 if (!url || !outDir) {
@@ -37,19 +37,11 @@ async function finish(code, message) {
   process.exit(code);
 }
 
-const browser = await chromium.launch({
-  executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-  args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-    '--disable-background-networking', '--disable-component-update', '--disable-sync',
-    '--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1'],
-});
+const browser = await launchChromium();
 try {
   const page = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
   const external = new Set();
-  page.on('request', (r) => {
-    const u = new URL(r.url());
-    if (/^(https?|wss?):$/.test(u.protocol) && u.hostname !== '127.0.0.1') external.add(r.url());
-  });
+  page.on('request', (r) => { if (isExternal(r.url())) external.add(r.url()); });
   const consoleErrors = [];
   page.on('console', (m) => { if (m.type() === 'error') consoleErrors.push(m.text().slice(0, 300)); });
   result.external_requests = external;

@@ -8,47 +8,23 @@
 //   * every <img> loaded (naturalWidth > 0);
 //   * no request was made to a host other than 127.0.0.1.
 // A full-page screenshot of each page is written to <out-dir>.
-import http from 'node:http';
 import fs from 'node:fs';
 import path from 'node:path';
-import { chromium } from 'playwright-core';
+import { isExternal, launchChromium, serveStatic } from './common.mjs';
 
 const [rootArg, outDir, ...pages] = process.argv.slice(2);
-const root = rootArg && path.resolve(rootArg);
 if (!rootArg || !outDir || pages.length === 0) {
   console.error('usage: node render-check.mjs <html-root> <out-dir> <page> [...]');
   process.exit(2);
 }
-const TYPES = { '.html': 'text/html', '.js': 'text/javascript', '.css': 'text/css',
-  '.png': 'image/png', '.svg': 'image/svg+xml', '.woff': 'font/woff', '.woff2': 'font/woff2',
-  '.json': 'application/json', '.ttf': 'font/ttf', '.gif': 'image/gif', '.ico': 'image/x-icon' };
-
-const server = http.createServer((req, res) => {
-  const url = new URL(req.url, 'http://127.0.0.1');
-  let file = path.join(root, decodeURIComponent(url.pathname));
-  if (!file.startsWith(root)) { res.writeHead(403); res.end(); return; }
-  if (fs.existsSync(file) && fs.statSync(file).isDirectory()) file = path.join(file, 'index.html');
-  fs.readFile(file, (err, data) => {
-    if (err) { res.writeHead(404); res.end('not found'); return; }
-    res.writeHead(200, { 'content-type': TYPES[path.extname(file)] || 'application/octet-stream' });
-    res.end(data);
-  });
-});
-await new Promise((ok) => server.listen(0, '127.0.0.1', ok));
-const base = `http://127.0.0.1:${server.address().port}`;
-
-const browser = await chromium.launch({
-  executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-  args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-    '--disable-background-networking', '--disable-component-update', '--disable-sync',
-    '--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1'],
-});
+const { server, base } = await serveStatic(rootArg);
+const browser = await launchChromium();
 fs.mkdirSync(outDir, { recursive: true });
 let failures = 0;
 for (const p of pages) {
   const page = await browser.newPage({ viewport: { width: 1280, height: 900 } });
   const external = [];
-  page.on('request', (r) => { const h = new URL(r.url()).hostname; if (h !== '127.0.0.1') external.push(r.url()); });
+  page.on('request', (r) => { if (isExternal(r.url())) external.push(r.url()); });
   await page.goto(`${base}/${p}`, { waitUntil: 'load' });
   const result = await page.evaluate(async () => {
     const wantsMathJax = document.querySelectorAll('.math').length > 0;

@@ -12,49 +12,22 @@
 //     byte for byte) and the new image decoded (naturalWidth > 0),
 //   * the table under it changed, and the value label too;
 // and that no request left 127.0.0.1.  Screenshots before and after go to <out-dir>.
-import http from 'node:http';
 import fs from 'node:fs';
 import path from 'node:path';
-import { chromium } from 'playwright-core';
+import { isExternal, launchChromium, serveStatic } from './common.mjs';
 
 const [rootArg, pageArg, outDir] = process.argv.slice(2);
-const root = rootArg && path.resolve(rootArg);
 if (!rootArg || !pageArg || !outDir) {
   console.error('usage: node static-slider-check.mjs <html-root> <page> <out-dir>');
   process.exit(2);
 }
-const TYPES = { '.html': 'text/html', '.js': 'text/javascript', '.css': 'text/css',
-  '.png': 'image/png', '.svg': 'image/svg+xml', '.woff': 'font/woff', '.woff2': 'font/woff2',
-  '.json': 'application/json', '.ttf': 'font/ttf', '.gif': 'image/gif', '.ico': 'image/x-icon' };
-
-const server = http.createServer((req, res) => {
-  const url = new URL(req.url, 'http://127.0.0.1');
-  let file = path.join(root, decodeURIComponent(url.pathname));
-  if (!file.startsWith(root)) { res.writeHead(403); res.end(); return; }
-  if (fs.existsSync(file) && fs.statSync(file).isDirectory()) file = path.join(file, 'index.html');
-  fs.readFile(file, (err, data) => {
-    if (err) { res.writeHead(404); res.end('not found'); return; }
-    res.writeHead(200, { 'content-type': TYPES[path.extname(file)] || 'application/octet-stream' });
-    res.end(data);
-  });
-});
-await new Promise((ok) => server.listen(0, '127.0.0.1', ok));
-const base = `http://127.0.0.1:${server.address().port}`;
-
-const browser = await chromium.launch({
-  executablePath: process.env.CHROMIUM || '/usr/bin/chromium',
-  args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-    '--disable-background-networking', '--disable-component-update', '--disable-sync',
-    '--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1'],
-});
+const { server, base } = await serveStatic(rootArg);
+const browser = await launchChromium();
 fs.mkdirSync(outDir, { recursive: true });
 const problems = [];
 const page = await browser.newPage({ viewport: { width: 1280, height: 900 } });
 const external = new Set();
-page.on('request', (r) => {
-  const u = new URL(r.url());
-  if (/^(https?|wss?):$/.test(u.protocol) && u.hostname !== '127.0.0.1') external.add(r.url());
-});
+page.on('request', (r) => { if (isExternal(r.url())) external.add(r.url()); });
 const jsErrors = [];
 // sphinx-thebe declares THEBE_JS_URL twice on every JB1 page: known and harmless
 page.on('pageerror', (e) => { const m = String(e.message || e); if (!m.includes('THEBE_JS_URL')) jsErrors.push(m); });
