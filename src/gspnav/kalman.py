@@ -136,6 +136,22 @@ def _joseph(P, HP, H, K, Kt, R):
     return P_new
 
 
+def _single_update_inputs(x, P, z, H, R, spd_P):
+    """Validated float arrays of one update's inputs (shapes (n,), (n,n), (m,), (m,n), (m,m))."""
+    x, P, z, H, R = (_as_float_array(a, name) for a, name in ((x, "x"), (P, "P"), (z, "z"), (H, "H"), (R, "R")))
+    _check_shape(x, "x", [(None,)])
+    n = x.shape[0]
+    _check_shape(P, "P", [(n, n)])
+    _check_shape(z, "z", [(None,)])
+    m = z.shape[0]
+    _check_shape(H, "H", [(m, n)])
+    _check_shape(R, "R", [(m, m)])
+    if spd_P:
+        _check_spd(P, "P")
+    _check_spd(R, "R")
+    return x, P, z, H, R
+
+
 def _update_2d(x, P, z, H, R):
     """Joseph update for one run without checks. Shapes as in :func:`update`."""
     HP = H @ P                                   # (m, n)
@@ -188,20 +204,7 @@ def update(x, P, z, H, R):
         Non-finite input, inconsistent shapes, ``P`` or ``R`` not SPD (the
         message names the input).
     """
-    x = _as_float_array(x, "x")
-    P = _as_float_array(P, "P")
-    z = _as_float_array(z, "z")
-    H = _as_float_array(H, "H")
-    R = _as_float_array(R, "R")
-    _check_shape(x, "x", [(None,)])
-    n = x.shape[0]
-    _check_shape(P, "P", [(n, n)])
-    _check_shape(z, "z", [(None,)])
-    m = z.shape[0]
-    _check_shape(H, "H", [(m, n)])
-    _check_shape(R, "R", [(m, m)])
-    _check_spd(P, "P")
-    _check_spd(R, "R")
+    x, P, z, H, R = _single_update_inputs(x, P, z, H, R, spd_P=True)
     x_new, P_new, K, y_std, S, _ = _update_2d(x, P, z, H, R)
     return x_new, P_new, K, y_std, S
 
@@ -223,19 +226,7 @@ def update_listing(x, P, z, H, R):
 
     Parameters and returns are those of :func:`update`.
     """
-    x = _as_float_array(x, "x")
-    P = _as_float_array(P, "P")
-    z = _as_float_array(z, "z")
-    H = _as_float_array(H, "H")
-    R = _as_float_array(R, "R")
-    _check_shape(x, "x", [(None,)])
-    n = x.shape[0]
-    _check_shape(P, "P", [(n, n)])
-    _check_shape(z, "z", [(None,)])
-    m = z.shape[0]
-    _check_shape(H, "H", [(m, n)])
-    _check_shape(R, "R", [(m, m)])
-    _check_spd(R, "R")
+    x, P, z, H, R = _single_update_inputs(x, P, z, H, R, spd_P=False)
     x_new, P_new, K, y_std, S, _ = _update_listing_2d(x, P, z, H, R)
     return x_new, P_new, K, y_std, S
 
