@@ -8,7 +8,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: book test unit nbval regen strict-book render-check notebooks dashboard benchmarks lab clean env
+.PHONY: book test unit nbval regen strict-book render-check e2e notebooks dashboard benchmarks lab clean env
 
 env: $(STAMP)
 
@@ -36,6 +36,8 @@ strict-book: $(STAMP)
 	$(PY) tools/run_tests.py book
 render-check: $(STAMP)
 	$(PY) tools/run_tests.py render
+e2e: $(STAMP)
+	$(PY) tools/run_tests.py e2e
 
 # Re-execute every chapter notebook in place (after a change in the package)
 notebooks: $(STAMP)

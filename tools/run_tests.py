@@ -6,8 +6,12 @@ unit    pytest on tests/ (the package's unit and property tests)
 nbval   pytest --nbval on every chapter notebook (strict: stored outputs must match a fresh run)
 regen   regeneration checks: generated code and generated data are byte-identical to a rerun
 book    strict Jupyter Book build (-W --keep-going) into _build/html
-render  the built book renders offline in headless Chromium: MathJax typesets, no request
-        leaves 127.0.0.1 (skipped with a message when Chromium is absent, unless CI is set)
+render  every page of the built book renders offline in headless Chromium: MathJax
+        typesets, every image loads, no request leaves 127.0.0.1
+e2e     the dashboard served by Voilà: a slider moved in headless Chromium must change the
+        figure and the table (and must not, in the self-test, with the callback or the kernel
+        broken); the book's kernel-free sliders must change their image
+(render and e2e are skipped with a message when Chromium is absent, unless CI is set)
 
 ``python tools/run_tests.py [step ...]`` runs some steps only.  The last line printed is
 ``summary: N passed, N failed`` over all pytest tests plus one per check command.
