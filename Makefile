@@ -13,6 +13,8 @@ STAMP  := $(VENV)/.installed
 env: $(STAMP)
 
 $(STAMP): environment.txt pyproject.toml
+	@$(PYTHON) -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11) or sys.version_info < (3, 11, 5))' || \
+	  { echo "make: $(PYTHON) is $$($(PYTHON) --version 2>&1); environment.txt needs CPython 3.11 >= 3.11.5 (set PYTHON=...)"; exit 1; }
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check -r environment.txt
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
