@@ -64,11 +64,10 @@ def main(argv=None):
         ("  gravity_gradient_along (generated)", lambda: influence.gravity_gradient_along(flight)),
     ]
     G = influence.gravity_gradient_along(flight)[:-1]
-    M = ns.step_jacobian(np.full(n - 1, flight.dt), G)
     J = influence.acceleration_jacobian(flight)
     du = (J[1:] + J[:-1]) * (0.5 * flight.dt)
     x0 = np.zeros((6, 30))
-    rows.append(("  blocked scan of the linearized navigation", lambda: influence._block_scan(M, du, x0, 0.5 * flight.dt)))
+    rows.append(("  blocked scan of the linearized navigation", lambda: influence._block_scan(G, du, x0, flight.dt)))
     rows.append(("thesis G0 approximation", lambda: influence.influence_functions_g0(flight)))
     for label, fn in rows:
         b, m = _best(fn, args.repeat)

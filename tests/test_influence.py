@@ -97,12 +97,21 @@ def test_block_scan_block_size_invariant(flight):
     f = _short(flight, 1234)
     J = influence.acceleration_jacobian(f)
     du = (J[1:] + J[:-1]) * (0.5 * f.dt)
-    M = influence._ns.step_jacobian(np.full(f.n - 1, f.dt), influence.gravity_gradient_along(f)[:-1])
+    G = influence.gravity_gradient_along(f)[:-1]
     x0 = np.random.default_rng(0).standard_normal((6, 30))
-    ref = influence._block_scan(M, du, x0, 0.5 * f.dt, block=1)
+    ref = influence._block_scan(G, du, x0, f.dt, block=1)
     for L in (7, 35, 1233, 5000):
-        np.testing.assert_allclose(influence._block_scan(M, du, x0, 0.5 * f.dt, block=L), ref,
+        np.testing.assert_allclose(influence._block_scan(G, du, x0, f.dt, block=L), ref,
                                    rtol=1e-12, atol=1e-12 * np.abs(ref).max())
+
+
+def test_scan_form_is_the_emitted_step_in_other_coordinates(flight):
+    G = influence.gravity_gradient_along(flight)[::500]
+    M = influence._ns.step_jacobian(np.full(len(G), flight.dt), G)
+    T, Ms = influence.scan_form(flight.dt, G)
+    np.testing.assert_allclose(T @ M @ np.linalg.inv(T), Ms, rtol=0, atol=1e-15)
+    c = np.concatenate([0.5 * flight.dt * np.eye(3), np.eye(3)])     # forcing [Δt/2 E; E]
+    np.testing.assert_allclose(T @ c, np.concatenate([np.zeros((3, 3)), np.eye(3)]), atol=1e-15)
 
 
 def test_continuous_variational_equations(flight, H):

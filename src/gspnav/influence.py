@@ -17,7 +17,8 @@ Built from the code that :mod:`gspnav.derive` emitted from :mod:`gspnav.derivati
 
 The recursion of step 4 is sequential in time; it is solved by a two-pass blocked scan
 (blocks of ≈√N steps processed together, vectorized over blocks and over the 30 columns),
-exact to rounding.
+exact to rounding, in the coordinates of :func:`scan_form`, where the emitted M takes a form
+that needs one 3×3 product per step (a test checks it against the emitted M).
 
 Sign convention: H is the derivative of the on-board (telemetry) solution; the listing's
 measurement ``dRV = RV − RVp`` (reference − telemetry) is ≈ −H p.
@@ -115,63 +116,84 @@ def gravity_gradient_along(flight, r_m=None):
     return _gg.gravity_gradient(r, earth.GM_M3PS2, earth.J2, earth.A_M, earth.spin_axis(flight.site))
 
 
-def _block_scan(M, u, x0, hdt, block=None):
-    """Solve x_n = M_n x_{n-1} + [hdt·u_n; u_n], n = 1..N-1, x_0 given.
+def scan_form(dt, G):
+    """The on-board step in the coordinates of the scan, ``x̃ = T x``, ``T = [[E, −Δt/2 E], [0, E]]``.
 
-    M : (N-1, 6, 6), u : (N-1, 3, K), x0 : (6, K).  Returns x : (N, 6, K).
+    With ``M = [[E + Δt²G/2, ΔtE], [ΔtG, E]]`` (the emitted
+    :func:`gspnav.generated.navigation_step.step_jacobian`) and the forcing ``[Δt/2 E; E] δΔW``,
+    ``T M T⁻¹ = [[E, ΔtE], [ΔtG, E + Δt²G/2]]`` and the forcing becomes ``[0; E] δΔW``, i.e.
+    ``R̃_n = R̃_{n−1} + Δt V_{n−1}``, ``V_n = V_{n−1} + Δt G (R̃_{n−1} + Δt/2 V_{n−1}) + δΔW_n``
+    with ``R̃ = R − Δt/2 V``.  Returned as matrices for the test that checks it against the
+    emitted M.
 
-    In the coordinates x̃ = T x, T = [[E, −hdt E], [0, E]] (i.e. R̃ = R − hdt·V) the forcing
-    enters the velocity rows only: x̃_n = M̃_n x̃_{n-1} + [0; u_n], M̃ = T M T⁻¹.  The recursion
-    is solved by two passes over blocks of ``block`` (≈√N) steps, vectorized over blocks and
-    columns: pass 1 finds each block's transition matrix and zero-start response, a short
-    sequential loop over the blocks gives the block start states, pass 2 recomputes the
-    responses from those starts.  Exact to rounding (no approximation of the recursion).
+    Parameters
+    ----------
+    dt : float
+    G : ndarray, shape (..., 3, 3)
+
+    Returns
+    -------
+    T : (6, 6), M_scan : (..., 6, 6)
     """
-    n1, K = M.shape[0], u.shape[-1]
-    L = block or max(1, int(round(np.sqrt(n1))))
-    B = -(-n1 // L)
+    hdt = 0.5 * dt
     T = np.eye(6)
     T[:3, 3:] = -hdt * np.eye(3)
-    Ti = np.eye(6)
-    Ti[:3, 3:] = hdt * np.eye(3)
-    # padded flat arrays; index n = b*L + k (views [b, k] into them, no reordering copies)
+    E = np.broadcast_to(np.eye(3), G.shape)
+    Ms = np.concatenate([np.concatenate([E, dt * E], -1), np.concatenate([dt * G, E + hdt * dt * G], -1)], -2)
+    return T, Ms
+
+
+def _block_scan(G, u, x0, dt, block=None):
+    """Solve the linearized step x_n = M_n x_{n-1} + [Δt/2·u_n; u_n], n = 1..N-1, x_0 given.
+
+    G : (N-1, 3, 3) gravity gradients at R_{n-1}, u : (N-1, 3, K) δΔW_n, x0 : (6, K).
+    Returns x : (N, 6, K), rows (δR, δV).
+
+    In the coordinates of :func:`scan_form` the forcing enters the velocity rows only.  The
+    recursion is solved by two passes over blocks of ``block`` (≈√N) steps, vectorized over
+    blocks and columns: pass 1 propagates, from zero, each block's response and — in six
+    extra unit columns of the same product — its transition matrix; a short sequential loop
+    over the blocks gives the block start states; pass 2 recomputes the responses from those
+    starts, straight into the result.  Exact to rounding (no approximation of the recursion).
+    """
+    n1, K = G.shape[0], u.shape[-1]
+    L = block or max(1, int(round(np.sqrt(n1))))
+    B = -(-n1 // L)
+    hdt = 0.5 * dt
+    T, Ms = scan_form(dt, G)
     Mp = np.empty((B * L, 6, 6))
-    np.matmul(T, M @ Ti, out=Mp[:n1])
-    Mp[n1:] = np.eye(6)
+    Mp[:n1] = Ms
+    Mp[n1:] = np.eye(6)                                # padding steps: identity, no forcing
     Mb = Mp.reshape(B, L, 6, 6)
-    if B * L > n1:
-        up = np.zeros((B * L, 3, K))
-        up[:n1] = u
-    else:
-        up = np.ascontiguousarray(u)
+    up = np.zeros((B * L, 3, K))
+    up[:n1] = u
     ub = up.reshape(B, L, 3, K)
-    # pass 1: block transition Φ_b and zero-start response y_b
-    Phi = np.broadcast_to(np.eye(6), (B, 6, 6)).copy()
-    y = np.zeros((B, 6, K))
+    # pass 1: [zero-start response | transition matrix] of every block, one product per step
+    y = np.zeros((B, 6, K + 6))
+    y[:, :, K:] = np.eye(6)
     yn = np.empty_like(y)
     for k in range(L):
-        Mk = Mb[:, k]
-        Phi = Mk @ Phi
-        np.matmul(Mk, y, out=yn)
-        yn[:, 3:] += ub[:, k]
+        np.matmul(Mb[:, k], y, out=yn)
+        yn[:, 3:, :K] += ub[:, k]
         y, yn = yn, y
-    starts = np.empty((B, 6, K))
+    Phi = y[:, :, K:]
     x = T @ x0
+    starts = np.empty((B, 6, K))
     for b in range(B):
         starts[b] = x
-        x = Phi[b] @ x + y[b]
+        x = Phi[b] @ x + y[b, :, :K]
     # pass 2: the true responses from the block starts, written in place into the result
     res = np.empty((1 + B * L, 6, K))
     res[0] = T @ x0
     rb = res[1:].reshape(B, L, 6, K)
-    x = starts
+    x, xn = starts, np.empty_like(starts)
     for k in range(L):
-        xk = rb[:, k]
-        np.matmul(Mb[:, k], x, out=xk)
-        xk[:, 3:] += ub[:, k]
-        x = xk
+        np.matmul(Mb[:, k], x, out=xn)          # contiguous out: matmul into rb[:, k] is 2× slower
+        xn[:, 3:] += ub[:, k]
+        rb[:, k] = xn
+        x, xn = xn, x
     res = res[:n1 + 1]
-    res[:, :3] += hdt * res[:, 3:]                                   # back to R = R̃ + hdt·V
+    res[:, :3] += hdt * res[:, 3:]                                   # back to R = R̃ + Δt/2·V
     return res
 
 
@@ -208,8 +230,7 @@ def propagate(flight, dW, x0=None, gravity=True, r_m=None, du=None):
         out[:, :3] = x0[:3] + cumtrapz(out[:, 3:], dt)
         return out
     G = gravity_gradient_along(flight, r_m)[:-1]                    # at R_{n-1}
-    M = _ns.step_jacobian(np.full(n - 1, dt), G)
-    return _block_scan(M, du, x0, 0.5 * dt)
+    return _block_scan(G, du, x0, dt)
 
 
 def influence_functions(flight, timing="listing", gravity=True):
