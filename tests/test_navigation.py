@@ -22,14 +22,6 @@ def test_reproduces_stored_reference(flight):
     np.testing.assert_array_equal(v, flight.v)
 
 
-def test_agrees_bitwise_with_generator_kernel(flight):
-    r0, v0 = earth.initial_state(flight.site)
-    r1, v1 = tr._etm_integrate(flight.dt, np.asarray(flight.wdot), r0, v0, earth.spin_axis(flight.site))
-    r2, v2 = navigation.integrate(flight, flight.wdot, r0, v0)
-    np.testing.assert_array_equal(r1, r2)
-    np.testing.assert_array_equal(v1, v2)
-
-
 def test_closed_form_constant_wdot_without_gravity(flight, monkeypatch):
     """With g = 0 and constant wdot the scheme is exact: v = v0 + a t, r = r0 + v0 t + a t^2/2."""
     monkeypatch.setattr(gravity, "gravity", lambda r, spin_axis=None: np.zeros(np.shape(r)))

@@ -71,19 +71,43 @@ def integrate(flight, wdot, r0=None, v0=None):
         v_init = np.broadcast_to(np.asarray(flight.v[0] if v0 is None else v0, float), batch + (3,))
     except ValueError as exc:
         raise ValueError(f"r0 and v0 must broadcast to shape {batch + (3,)}: {exc}") from None
-    dt = float(flight.dt)
-    e = earth.spin_axis(flight.site)
+    return integrate_arrays(float(flight.dt), w, r_init, v_init, earth.spin_axis(flight.site))
+
+
+def integrate_arrays(dt, wdot, r0, v0, spin_axis):
+    """The scheme of :func:`integrate` on plain arrays (no flight object, no validation).
+
+    Parameters
+    ----------
+    dt : float
+        Time step, s.
+    wdot : ndarray, shape (..., N, 3)
+        Apparent acceleration, m/s^2.
+    r0, v0 : ndarray, shape (..., 3)
+        Initial position (m) and velocity (m/s), already broadcast to the batch shape.
+    spin_axis : ndarray, shape (3,)
+        Earth's spin axis in launch axes (listing ``C2``), for the J2 term of gravity.
+
+    Returns
+    -------
+    r, v : ndarray, shape (..., N, 3)
+
+    Used by :func:`gspnav.trajectory.build_files` to write the reference flight, so that the
+    stored reference is exactly what this integrator produces.
+    """
+    n = wdot.shape[-2]
+    batch = wdot.shape[:-2]
     half_dt = 0.5 * dt
     # Move time to the front so that each step works on contiguous (batch..., 3) slices.
-    wt = np.moveaxis(w, -2, 0)
+    wt = np.moveaxis(wdot, -2, 0)
     r = np.empty((n,) + batch + (3,))
     v = np.empty((n,) + batch + (3,))
-    r[0] = r_init
-    v[0] = v_init
-    g_prev = _gravity.gravity(r[0], spin_axis=e)
+    r[0] = r0
+    v[0] = v0
+    g_prev = _gravity.gravity(r[0], spin_axis=spin_axis)
     for k in range(1, n):
         dw = (wt[k - 1] + wt[k]) * half_dt
         v[k] = v[k - 1] + dw + g_prev * dt
         r[k] = r[k - 1] + (v[k] + v[k - 1]) * half_dt
-        g_prev = _gravity.gravity(r[k], spin_axis=e)
+        g_prev = _gravity.gravity(r[k], spin_axis=spin_axis)
     return np.moveaxis(r, 0, -2), np.moveaxis(v, 0, -2)

@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from gspnav import earth
+from gspnav import earth, navigation
 from gspnav.gravity import gravity
 from gspnav.io import atomic_write_text, sha256_file
 from gspnav.units import G0_MPS2
@@ -944,27 +944,6 @@ def checkpoint_markdown(rows):
 # =============================================================================================
 # Writing and checking data/
 # =============================================================================================
-def _etm_integrate(dt, wdot, r0, v0, spin_axis):
-    """The listing's reference-trajectory integration (``Func_VL_Int_NZ``, §Г.4.1).
-
-    The same scheme and the same floating-point operations, in the same order, as
-    :func:`gspnav.navigation.integrate` (which this module may not import: data flows one
-    way); ``tests/test_navigation.py`` asserts that the two agree bit for bit.
-    """
-    n = len(wdot)
-    half_dt = 0.5 * dt
-    r = np.empty((n, 3))
-    v = np.empty((n, 3))
-    r[0], v[0] = r0, v0
-    g_prev = gravity(r[0], spin_axis=spin_axis)
-    for k in range(1, n):
-        dw = (wdot[k - 1] + wdot[k]) * half_dt
-        v[k] = v[k - 1] + dw + g_prev * dt
-        r[k] = r[k - 1] + (v[k] + v[k - 1]) * half_dt
-        g_prev = gravity(r[k], spin_axis=spin_axis)
-    return r, v
-
-
 def _csv_text(t, wdot, r, v):
     lines = [",".join(COLUMN_NAMES)]
     data = np.column_stack([t, wdot, r, v])
@@ -986,7 +965,7 @@ def build_files():
     gen = generate()
     site = gen.site
     r0, v0 = earth.initial_state(site)
-    r, v = _etm_integrate(gen.dt, gen.wdot, r0, v0, earth.spin_axis(site))
+    r, v = navigation.integrate_arrays(gen.dt, np.asarray(gen.wdot, dtype=float), r0, v0, earth.spin_axis(site))
     csv_text = _csv_text(gen.t, gen.wdot, r, v)
     sha = hashlib.sha256(csv_text.encode("utf-8")).hexdigest()
     dr = _norm(r - gen.r_true)

@@ -1,0 +1,49 @@
+"""The package's one-way data flow (CONTRIBUTING): a module imports only modules to its left."""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+SRC = Path(__file__).resolve().parents[1] / "src" / "gspnav"
+
+#: The data flow, left to right (``generated`` is emitted code that imports numpy only).
+ORDER = ["units", "io", "earth", "gravity", "navigation", "trajectory", "errors", "derivation", "derive",
+         "generated", "influence", "injection", "kalman", "correction", "scenarios", "plots", "widgets",
+         "static_widgets", "errata"]
+
+
+def _gspnav_imports(path):
+    """Names of the gspnav modules a file imports, anywhere in it (also inside functions)."""
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.split(".")[0] == "gspnav":
+            parts = node.module.split(".")
+            if len(parts) > 1:
+                out.add(parts[1])
+            else:
+                out.update(a.name.split(".")[0] for a in node.names)
+        elif isinstance(node, ast.Import):
+            out.update(a.name.split(".")[1] for a in node.names if a.name.startswith("gspnav."))
+    return out
+
+
+def _modules():
+    mods = {p.stem: p for p in SRC.glob("*.py") if p.stem not in ("__init__", "__main__")}
+    mods.update({f"generated.{p.stem}": p for p in (SRC / "generated").glob("*.py")})
+    return mods
+
+
+def test_every_module_has_a_place_in_the_flow():
+    top = {m.split(".")[0] for m in _modules()}
+    assert top <= set(ORDER), f"modules missing from ORDER: {sorted(top - set(ORDER))}"
+
+
+@pytest.mark.parametrize("name", sorted(_modules()))
+def test_imports_only_go_left(name):
+    here = ORDER.index(name.split(".")[0])
+    for target in _gspnav_imports(_modules()[name]):
+        assert target in ORDER, f"{name} imports unknown gspnav.{target}"
+        if name.startswith("generated"):
+            pytest.fail(f"generated code must import numpy only, {name} imports gspnav.{target}")
+        assert ORDER.index(target) < here, f"{name} imports gspnav.{target}, which is downstream of it"
