@@ -12,14 +12,7 @@ import time
 
 import numpy as np
 
-
-def _best(fn, repeat):
-    ts = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t0)
-    return min(ts) * 1e3, float(np.median(ts)) * 1e3
+from timing import best_and_median
 
 
 def _flight():
@@ -55,7 +48,7 @@ def main(argv=None):
 
     ref = np.random.default_rng(0).standard_normal((n, 6, 30))
     print("reference: one elementwise pass over (N, 6, 30): %.2f ms (best), %.2f ms (median)"
-          % _best(lambda: ref * 2.0, args.repeat))
+          % best_and_median(lambda: ref * 2.0, args.repeat))
     influence.influence_functions(flight)               # warm-up
     rows = [
         ("influence_functions (all 30, gravity on)", lambda: influence.influence_functions(flight)),
@@ -70,7 +63,7 @@ def main(argv=None):
     rows.append(("  blocked scan of the linearized navigation", lambda: influence._block_scan(G, du, x0, flight.dt)))
     rows.append(("thesis G0 approximation", lambda: influence.influence_functions_g0(flight)))
     for label, fn in rows:
-        b, m = _best(fn, args.repeat)
+        b, m = best_and_median(fn, args.repeat)
         print(f"{label:48s} {b:8.2f} ms (best) {m:8.2f} ms (median)")
 
     if not args.skip_derive:

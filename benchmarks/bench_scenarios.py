@@ -13,14 +13,7 @@ import time
 
 import numpy as np
 
-
-def _times(fn, repeat):
-    ts = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t0)
-    return min(ts) * 1e3, float(np.median(ts)) * 1e3
+from timing import best_and_median
 
 
 def main(argv=None):
@@ -37,12 +30,12 @@ def main(argv=None):
     for name in scenarios.THESIS_SCENARIOS:
         for variant in ("listing", "consistent"):
             scenarios.run_scenario(flight, name, variant=variant)          # warm the caches
-            best, med = _times(lambda: scenarios.run_scenario(flight, name, variant=variant), args.repeat)
+            best, med = best_and_median(lambda: scenarios.run_scenario(flight, name, variant=variant), args.repeat)
             print(f"scenario {name:22s} {variant:10s}: best {best:6.1f} ms, median {med:6.1f} ms")
-    best, med = _times(lambda: scenarios.run_scenario(flight, "all", t_correction=200.0), 3)
+    best, med = best_and_median(lambda: scenarios.run_scenario(flight, "all", t_correction=200.0), 3)
     print(f"new correction time (covariance sequence recomputed once, then cached): best {best:.1f} ms")
     a = np.ones((flight.n, 6, 30))
-    best, _ = _times(lambda: a * 1.0001, 20)
+    best, _ = best_and_median(lambda: a * 1.0001, 20)
     print(f"machine speed reference: one pass over an (N, 6, 30) array: {best:.2f} ms")
 
 

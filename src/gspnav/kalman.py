@@ -406,6 +406,26 @@ def _check_form(form):
         raise ValueError(f"form must be 'joseph' or 'listing'; got {form!r}")
 
 
+def _sequence_inputs(z_seq, H_seq, R, x0, P0):
+    """Validated inputs of a whole measurement sequence (``run_filter``, ``batch_least_squares``).
+
+    Returns ``z_seq ([B,]M,m), H_seq ([B,]M,m,n), R_seq (M,m,m), x0 (n,)|(B,n), P0 (n,n), batched``.
+    """
+    z_seq = _as_float_array(z_seq, "z_seq")
+    _check_shape(z_seq, "z_seq", [(None, None), (None, None, None)])
+    batched = z_seq.ndim == 3
+    H_seq, R_seq, P0 = _prepare_H_R_P0(H_seq, R, P0)
+    M, m, n = H_seq.shape[-3:]
+    if z_seq.shape[-2:] != (M, m):
+        raise ValueError(f"z_seq has shape {z_seq.shape}; expected ([B,] {M}, {m}) to match H_seq {H_seq.shape}")
+    if H_seq.ndim == 4 and (not batched or H_seq.shape[0] != z_seq.shape[0]):
+        raise ValueError(f"H_seq has shape {H_seq.shape}; a per-run H needs z_seq of shape "
+                         f"({H_seq.shape[0]}, {M}, {m}), got {z_seq.shape}")
+    x0 = _as_float_array(x0, "x0")
+    _check_shape(x0, "x0", [(n,), (z_seq.shape[0], n)] if batched else [(n,)])
+    return z_seq, H_seq, R_seq, x0, P0, batched
+
+
 def covariance_sequence(H_seq, R, P0, *, form="joseph"):
     """Gains and covariances of the static filter (independent of the measurements).
 
@@ -464,22 +484,9 @@ def run_filter(z_seq, H_seq, R, x0, P0, *, form="joseph", covariance=None):
     FilterResult
     """
     _check_form(form)
-    z_seq = _as_float_array(z_seq, "z_seq")
-    _check_shape(z_seq, "z_seq", [(None, None), (None, None, None)])
-    batched = z_seq.ndim == 3
-    H_seq, R_seq, P0 = _prepare_H_R_P0(H_seq, R, P0)
+    z_seq, H_seq, R_seq, x0, P0, batched = _sequence_inputs(z_seq, H_seq, R, x0, P0)
     M, m, n = H_seq.shape[-3:]
-    if z_seq.shape[-2:] != (M, m):
-        raise ValueError(f"z_seq has shape {z_seq.shape}; expected ([B,] {M}, {m}) to match H_seq {H_seq.shape}")
-    if H_seq.ndim == 4 and (not batched or H_seq.shape[0] != z_seq.shape[0]):
-        raise ValueError(f"H_seq has shape {H_seq.shape}; a per-run H needs z_seq of shape "
-                         f"({H_seq.shape[0]}, {M}, {m}), got {z_seq.shape}")
     B = z_seq.shape[0] if batched else None
-    x0 = _as_float_array(x0, "x0")
-    if batched:
-        _check_shape(x0, "x0", [(n,), (B, n)])
-    else:
-        _check_shape(x0, "x0", [(n,)])
 
     if covariance is None:
         covariance = covariance_sequence(H_seq, R_seq if R_seq.ndim == 3 else R, P0, form=form)
@@ -591,18 +598,8 @@ def batch_least_squares(z_seq, H_seq, R, x0, P0):
     -------
     LeastSquaresResult
     """
-    z_seq = _as_float_array(z_seq, "z_seq")
-    _check_shape(z_seq, "z_seq", [(None, None), (None, None, None)])
-    batched = z_seq.ndim == 3
-    H_seq, R_seq, P0 = _prepare_H_R_P0(H_seq, R, P0)
+    z_seq, H_seq, R_seq, x0, P0, batched = _sequence_inputs(z_seq, H_seq, R, x0, P0)
     M, m, n = H_seq.shape[-3:]
-    if z_seq.shape[-2:] != (M, m):
-        raise ValueError(f"z_seq has shape {z_seq.shape}; expected ([B,] {M}, {m}) to match H_seq {H_seq.shape}")
-    if H_seq.ndim == 4 and (not batched or H_seq.shape[0] != z_seq.shape[0]):
-        raise ValueError(f"H_seq has shape {H_seq.shape}; a per-run H needs z_seq of shape "
-                         f"({H_seq.shape[0]}, {M}, {m}), got {z_seq.shape}")
-    x0 = _as_float_array(x0, "x0")
-    _check_shape(x0, "x0", [(n,), (z_seq.shape[0], n)] if batched else [(n,)])
 
     L0 = np.linalg.cholesky(P0)
     Lr = np.linalg.cholesky(R_seq)                                  # (M, m, m)
