@@ -150,20 +150,27 @@ def _block_scan(G, u, x0, dt, block=None):
     Returns x : (N, 6, K), rows (δR, δV).
 
     In the coordinates of :func:`scan_form` the forcing enters the velocity rows only.  The
-    recursion is solved by two passes over blocks of ``block`` (≈√N) steps, vectorized over
-    blocks and columns: pass 1 propagates, from zero, each block's response and — in six
-    extra unit columns of the same product — its transition matrix; a short sequential loop
-    over the blocks gives the block start states; pass 2 recomputes the responses from those
-    starts, straight into the result.  Exact to rounding (no approximation of the recursion).
+    recursion is solved by two passes over blocks of ``block`` steps, vectorized over blocks
+    and columns: pass 1 propagates, from zero, each block's response and — in six extra unit
+    columns of the same product — its transition matrix; a short sequential loop over the
+    blocks gives the block start states; pass 2 recomputes the responses from those starts
+    and writes them, back in (δR, δV), straight into the result.  Exact to rounding (no
+    approximation of the recursion).  The default block length balances the per-step cost
+    of the two passes against the cheaper per-block cost of the chaining loop.
     """
     n1, K = G.shape[0], u.shape[-1]
-    L = block or max(1, int(round(np.sqrt(n1))))
+    L = block or max(1, int(round(np.sqrt(n1 / 8))))
     B = -(-n1 // L)
     hdt = 0.5 * dt
-    T, Ms = scan_form(dt, G)
-    Mp = np.empty((B * L, 6, 6))
-    Mp[:n1] = Ms
-    Mp[n1:] = np.eye(6)                                # padding steps: identity, no forcing
+    # the scan-form matrices (:func:`scan_form`) written straight into the padded buffer
+    Mp = np.zeros((B * L, 6, 6))
+    idx = np.arange(3)
+    Mp[:, idx, idx] = 1.0
+    Mp[:, 3 + idx, 3 + idx] = 1.0
+    Mp[:n1, idx, 3 + idx] = dt                       # padding steps: identity, no forcing
+    Mp[:n1, 3:, :3] = G
+    Mp[:n1, 3:, :3] *= dt
+    Mp[:n1, 3:, 3:] += hdt * Mp[:n1, 3:, :3]
     Mb = Mp.reshape(B, L, 6, 6)
     up = np.zeros((B * L, 3, K))
     up[:n1] = u
@@ -177,24 +184,26 @@ def _block_scan(G, u, x0, dt, block=None):
         yn[:, 3:, :K] += ub[:, k]
         y, yn = yn, y
     Phi = y[:, :, K:]
-    x = T @ x0
+    x = np.concatenate([x0[:3] - hdt * x0[3:], x0[3:]])            # x̃_0 = T x_0
     starts = np.empty((B, 6, K))
     for b in range(B):
         starts[b] = x
         x = Phi[b] @ x + y[b, :, :K]
-    # pass 2: the true responses from the block starts, written in place into the result
+    # pass 2: the responses from the block starts, converted back to R = R̃ + Δt/2·V on output
     res = np.empty((1 + B * L, 6, K))
-    res[0] = T @ x0
+    res[0] = x0
     rb = res[1:].reshape(B, L, 6, K)
     x, xn = starts, np.empty_like(starts)
+    hv = np.empty((B, 3, K))
     for k in range(L):
         np.matmul(Mb[:, k], x, out=xn)          # contiguous out: matmul into rb[:, k] is 2× slower
         xn[:, 3:] += ub[:, k]
-        rb[:, k] = xn
+        out = rb[:, k]
+        out[:, 3:] = xn[:, 3:]
+        np.multiply(xn[:, 3:], hdt, out=hv)
+        np.add(xn[:, :3], hv, out=out[:, :3])
         x, xn = xn, x
-    res = res[:n1 + 1]
-    res[:, :3] += hdt * res[:, 3:]                                   # back to R = R̃ + Δt/2·V
-    return res
+    return res[:n1 + 1]
 
 
 def propagate(flight, dW, x0=None, gravity=True, r_m=None, du=None):
