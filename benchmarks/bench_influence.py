@@ -15,23 +15,6 @@ import numpy as np
 from timing import best_and_median
 
 
-def _flight():
-    from gspnav import navigation, trajectory
-    d = trajectory.DATA_DIR
-    if (d / trajectory.CSV_NAME).exists() and (d / trajectory.JSON_NAME).exists():
-        return trajectory.load_reference(), "data/reference_flight"
-    from gspnav import earth
-    n, dt = 8800, trajectory.DT_S                       # synthetic ascent of the reference size
-    t = np.arange(n) * dt
-    wdot = np.stack([3 + 25 * t / t[-1] + 2 * np.sin(t / 40), 12 + 6 * t / t[-1] + np.cos(t / 25),
-                     0.5 * np.sin(t / 15) + 0.2], axis=1)
-    r0, v0 = earth.initial_state(earth.REFERENCE_SITE)
-    tmp = trajectory.Flight(t=t, wdot=wdot, r=np.tile(r0, (n, 1)), v=np.tile(v0, (n, 1)), dt=dt,
-                            site=earth.REFERENCE_SITE)
-    r, v = navigation.integrate(tmp, wdot, r0=r0, v0=v0)
-    return trajectory.Flight(t=t, wdot=wdot, r=r, v=v, dt=dt, site=earth.REFERENCE_SITE), "synthetic ascent"
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=20)
@@ -42,7 +25,8 @@ def main(argv=None):
     from gspnav import influence
     from gspnav.generated import navigation_step as ns
     print(f"import gspnav.influence: {(time.perf_counter() - t0) * 1e3:.1f} ms")
-    flight, src = _flight()
+    from gspnav import trajectory
+    flight, src = trajectory.load_reference(), "data/reference_flight"
     n = flight.n
     print(f"flight: {src}, N = {n} samples, dt = {flight.dt} s")
 

@@ -5,28 +5,12 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
-from gspnav import earth, errors, gravity, influence, injection, navigation, trajectory
-
-
-def _reference_flight():
-    d = trajectory.DATA_DIR
-    if (d / trajectory.CSV_NAME).exists() and (d / trajectory.JSON_NAME).exists():
-        return trajectory.load_reference()
-    # no committed data: a smooth synthetic ascent (8800 samples, up to ~4 g), integrated on board
-    n, dt = 8800, trajectory.DT_S
-    t = np.arange(n) * dt
-    site = earth.REFERENCE_SITE
-    wdot = np.stack([3 + 25 * t / t[-1] + 2 * np.sin(t / 40), 12 + 6 * t / t[-1] + np.cos(t / 25),
-                     0.5 * np.sin(t / 15) + 0.2], axis=1)
-    r0, v0 = earth.initial_state(site)
-    tmp = trajectory.Flight(t=t, wdot=wdot, r=np.tile(r0, (n, 1)), v=np.tile(v0, (n, 1)), dt=dt, site=site)
-    r, v = navigation.integrate(tmp, wdot, r0=r0, v0=v0)
-    return trajectory.Flight(t=t, wdot=wdot, r=r, v=v, dt=dt, site=site)
+from gspnav import earth, errors, gravity, influence, injection, trajectory
 
 
 @pytest.fixture(scope="module")
 def flight():
-    return _reference_flight()
+    return trajectory.load_reference()
 
 
 @pytest.fixture(scope="module")

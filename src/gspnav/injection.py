@@ -634,11 +634,7 @@ def propagate_deviation(flight, dwdot, *, dr0=None, dv0=None, start=0):
         Telemetry minus reference, m and m/s.
     """
     n = len(flight.t)
-    d = np.asarray(dwdot, dtype=float)
-    if d.ndim < 2 or d.shape[-2:] != (n, 3):
-        raise ValueError(f"dwdot must have shape (..., {n}, 3) for this flight, got {d.shape}")
-    if not np.all(np.isfinite(d)):
-        raise ValueError("dwdot must be finite; it contains NaN or inf")
+    d = navigation.check_acceleration(dwdot, n, "dwdot")
     if not (isinstance(start, (int, np.integer)) and 0 <= start < n):
         raise ValueError(f"start must be an integer sample index in [0, {n - 1}], got {start!r}")
     batch = d.shape[:-2]

@@ -26,6 +26,16 @@ import numpy as np
 from gspnav import earth, gravity as _gravity
 
 
+def check_acceleration(a, n, name):
+    """``a`` as a float array of shape (..., n, 3) with finite values, or one ValueError naming it."""
+    a = np.asarray(a, dtype=float)
+    if a.ndim < 2 or a.shape[-2:] != (n, 3):
+        raise ValueError(f"{name} must have shape (..., {n}, 3) for this flight, got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} contains non-finite values (NaN or inf)")
+    return a
+
+
 def integrate(flight, wdot, r0=None, v0=None):
     """Integrate apparent acceleration into geocentric position and inertial velocity.
 
@@ -59,12 +69,7 @@ def integrate(flight, wdot, r0=None, v0=None):
         If ``wdot`` does not have shape (..., N, 3) or contains non-finite values, or if
         ``r0``/``v0`` do not broadcast to (..., 3).
     """
-    n = len(flight.t)
-    w = np.asarray(wdot, dtype=float)
-    if w.ndim < 2 or w.shape[-2:] != (n, 3):
-        raise ValueError(f"wdot must have shape (..., {n}, 3) for this flight, got {w.shape}")
-    if not np.all(np.isfinite(w)):
-        raise ValueError("wdot contains non-finite values (NaN or inf)")
+    w = check_acceleration(wdot, len(flight.t), "wdot")
     batch = w.shape[:-2]
     try:
         r_init = np.broadcast_to(np.asarray(flight.r[0] if r0 is None else r0, float), batch + (3,))
