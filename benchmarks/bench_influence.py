@@ -33,7 +33,9 @@ def main(argv=None):
     ref = np.random.default_rng(0).standard_normal((n, 6, 30))
     print("reference: one elementwise pass over (N, 6, 30): %.2f ms (best), %.2f ms (median)"
           % best_and_median(lambda: ref * 2.0, args.repeat))
-    influence.influence_functions(flight)               # warm-up
+    t0 = time.perf_counter()
+    influence.influence_functions(flight)               # first call: loads (or compiles) the kernel
+    print(f"first call after import (kernel load or compilation): {(time.perf_counter() - t0) * 1e3:.1f} ms")
     rows = [
         ("influence_functions (all 30, gravity on)", lambda: influence.influence_functions(flight)),
         ("influence_functions (gravity off)", lambda: influence.influence_functions(flight, gravity=False)),
@@ -41,10 +43,12 @@ def main(argv=None):
         ("  gravity_gradient_along (generated)", lambda: influence.gravity_gradient_along(flight)),
     ]
     G = influence.gravity_gradient_along(flight)[:-1]
+    M = ns.step_jacobian(flight.dt, G)
     J = influence.acceleration_jacobian(flight)
-    du = (J[1:] + J[:-1]) * (0.5 * flight.dt)
     x0 = np.zeros((6, 30))
-    rows.append(("  blocked scan of the linearized navigation", lambda: influence._block_scan(G, du, x0, flight.dt)))
+    out = np.empty((n, 6, 30))
+    rows.append(("  step matrices M (generated)", lambda: ns.step_jacobian(flight.dt, G)))
+    rows.append(("  compiled recursion over time", lambda: influence._recursion_kernel(M, J, x0, flight.dt, True, out)))
     rows.append(("thesis G0 approximation", lambda: influence.influence_functions_g0(flight)))
     for label, fn in rows:
         b, m = best_and_median(fn, args.repeat)

@@ -60,7 +60,7 @@ def test_trapezoid_timing_matches_listing_closed_forms(flight):
         assert err.max() < 1e-4, err
 
 
-def test_scan_equals_sequential_loop(flight):
+def test_compiled_recursion_equals_python_loop(flight):
     f = _short(flight, 2000)
     Hs = influence.influence_functions(f)
     dW = influence.apparent_velocity_jacobian(f)
@@ -77,25 +77,42 @@ def test_scan_equals_sequential_loop(flight):
     np.testing.assert_allclose(Hs, out, rtol=1e-12, atol=1e-12 * np.abs(out).max())
 
 
-def test_block_scan_block_size_invariant(flight):
-    f = _short(flight, 1234)
-    J = influence.acceleration_jacobian(f)
-    du = (J[1:] + J[:-1]) * (0.5 * f.dt)
-    G = influence.gravity_gradient_along(f)[:-1]
-    x0 = np.random.default_rng(0).standard_normal((6, 30))
-    ref = influence._block_scan(G, du, x0, f.dt, block=1)
-    for L in (7, 35, 1233, 5000):
-        np.testing.assert_allclose(influence._block_scan(G, du, x0, f.dt, block=L), ref,
-                                   rtol=1e-12, atol=1e-12 * np.abs(ref).max())
+@pytest.mark.parametrize("rate", [False, True])
+def test_compiled_recursion_equals_numpy_steps_for_any_matrices(rate):
+    """The kernel with dense random M (no structural zeros) against x_n = M x + [Δt/2 u; u] in numpy."""
+    rng = np.random.default_rng(1)
+    n, K, dt = 40, 7, 0.06
+    M = np.eye(6) + 0.1 * rng.standard_normal((n - 1, 6, 6))
+    f = rng.standard_normal((n if rate else n - 1, 3, K))
+    x0 = rng.standard_normal((6, K))
+    out = np.empty((n, 6, K))
+    influence._recursion_kernel(M, f, x0, dt, rate, out)
+    u = (f[1:] + f[:-1]) * (0.5 * dt) if rate else f
+    x, ref = x0, [x0]
+    for s in range(1, n):
+        x = M[s - 1] @ x + np.concatenate([0.5 * dt * u[s - 1], u[s - 1]])
+        ref.append(x)
+    np.testing.assert_allclose(out, np.array(ref), rtol=1e-13, atol=1e-13)
 
 
-def test_scan_form_is_the_emitted_step_in_other_coordinates(flight):
-    G = influence.gravity_gradient_along(flight)[::500]
-    M = influence._ns.step_jacobian(np.full(len(G), flight.dt), G)
-    T, Ms = influence.scan_form(flight.dt, G)
-    np.testing.assert_allclose(T @ M @ np.linalg.inv(T), Ms, rtol=0, atol=1e-15)
-    c = np.concatenate([0.5 * flight.dt * np.eye(3), np.eye(3)])     # forcing [Δt/2 E; E]
-    np.testing.assert_allclose(T @ c, np.concatenate([np.zeros((3, 3)), np.eye(3)]), atol=1e-15)
+def test_propagate_uses_the_emitted_step(flight):
+    """One step of propagate is the emitted step_jacobian applied to the state plus [Δt/2 E; E] δΔW."""
+    f = _short(flight, 3)
+    rng = np.random.default_rng(2)
+    x0, du = rng.standard_normal((6, 30)), rng.standard_normal((2, 3, 30))
+    out = influence.propagate(f, None, x0=x0, du=du)
+    M = influence._ns.step_jacobian(f.dt, influence.gravity_gradient_along(f)[:-1])
+    c = np.concatenate([0.5 * f.dt * np.eye(3), np.eye(3)])
+    np.testing.assert_allclose(out[1], M[0] @ x0 + c @ du[0], rtol=1e-14, atol=1e-14)
+    np.testing.assert_allclose(out[2], M[1] @ out[1] + c @ du[1], rtol=1e-14, atol=1e-14)
+
+
+def test_propagate_rejects_bad_shapes(flight):
+    f = _short(flight, 10)
+    with pytest.raises(ValueError, match="du"):
+        influence.propagate(f, None, du=np.zeros((10, 3, 2)))
+    with pytest.raises(ValueError, match="x0"):
+        influence.propagate(f, None, du=np.zeros((9, 3, 2)), x0=np.zeros((6, 3)))
 
 
 def test_continuous_variational_equations(flight, H):

@@ -15,10 +15,11 @@ Built from the code that :mod:`gspnav.derive` emitted from :mod:`gspnav.derivati
    (:func:`gspnav.generated.navigation_step.step_jacobian`,
    :func:`gspnav.generated.gravity_gradient.gravity_gradient`); δR_0 = 0, δV_0 = dv0.
 
-The recursion of step 4 is sequential in time; it is solved by a two-pass blocked scan
-(blocks of ≈√N steps processed together, vectorized over blocks and over the 30 columns),
-exact to rounding, in the coordinates of :func:`scan_form`, where the emitted M takes a form
-that needs one 3×3 product per step (a test checks it against the emitted M).
+The recursion of step 4 is truly sequential in time: M_n comes vectorized from the emitted
+code, and the step loop is one small compiled kernel (numba, cached on disk after its first
+compilation) that runs over time with the 30 columns innermost.  Tests check it against a
+plain Python loop, against the emitted M one step at a time, and against DOP853 on the
+continuous variational equations.
 
 Sign convention: H is the derivative of the on-board (telemetry) solution; the listing's
 measurement ``dRV = RV − RVp`` (reference − telemetry) is ≈ −H p.
@@ -27,6 +28,7 @@ Also here: the listing's running integrals and closed forms (Г.1), and the thes
 constant-G0, first-order-Φ approximation (§2.3) for comparison.
 """
 
+import numba
 import numpy as np
 
 from gspnav import earth
@@ -116,94 +118,52 @@ def gravity_gradient_along(flight, r_m=None):
     return _gg.gravity_gradient(r, earth.GM_M3PS2, earth.J2, earth.A_M, earth.spin_axis(flight.site))
 
 
-def scan_form(dt, G):
-    """The on-board step in the coordinates of the scan, ``x̃ = T x``, ``T = [[E, −Δt/2 E], [0, E]]``.
+@numba.njit(cache=True, nogil=True)
+def _recursion_kernel(M, f, x0, dt, rate, out):  # pragma: no cover - compiled; tested through callers
+    """x_n = M_{n-1} x_{n-1} + [Δt/2·u_n; u_n] for n = 1..N-1, x_0 = x0, written into ``out``.
 
-    With ``M = [[E + Δt²G/2, ΔtE], [ΔtG, E]]`` (the emitted
-    :func:`gspnav.generated.navigation_step.step_jacobian`) and the forcing ``[Δt/2 E; E] δΔW``,
-    ``T M T⁻¹ = [[E, ΔtE], [ΔtG, E + Δt²G/2]]`` and the forcing becomes ``[0; E] δΔW``, i.e.
-    ``R̃_n = R̃_{n−1} + Δt V_{n−1}``, ``V_n = V_{n−1} + Δt G (R̃_{n−1} + Δt/2 V_{n−1}) + δΔW_n``
-    with ``R̃ = R − Δt/2 V``.  Returned as matrices for the test that checks it against the
-    emitted M.
-
-    Parameters
-    ----------
-    dt : float
-    G : ndarray, shape (..., 3, 3)
-
-    Returns
-    -------
-    T : (6, 6), M_scan : (..., 6, 6)
+    M : (N-1, 6, 6), f : (N, 3, K) if ``rate`` (then u_n = (f_{n-1} + f_n) Δt/2, the trapezoid
+    of the listing's ``Wp``) else (N-1, 3, K) (u_n = f_{n-1}), x0 : (6, K), out : (N, 6, K).
+    Innermost loop over the K columns (contiguous); structural zeros of M are skipped.
     """
+    n, K = out.shape[0], out.shape[2]
     hdt = 0.5 * dt
-    T = np.eye(6)
-    T[:3, 3:] = -hdt * np.eye(3)
-    E = np.broadcast_to(np.eye(3), G.shape)
-    Ms = np.concatenate([np.concatenate([E, dt * E], -1), np.concatenate([dt * G, E + hdt * dt * G], -1)], -2)
-    return T, Ms
+    out[0] = x0
+    for s in range(1, n):
+        Ms = M[s - 1]
+        prev = out[s - 1]
+        cur = out[s]
+        for i in range(3):
+            for k in range(K):
+                if rate:
+                    u = (f[s - 1, i, k] + f[s, i, k]) * hdt
+                else:
+                    u = f[s - 1, i, k]
+                cur[i, k] = hdt * u
+                cur[3 + i, k] = u
+        for i in range(6):
+            for j in range(6):
+                m = Ms[i, j]
+                if m != 0.0:
+                    for k in range(K):
+                        cur[i, k] += m * prev[j, k]
 
 
-def _block_scan(G, u, x0, dt, block=None):
-    """Solve the linearized step x_n = M_n x_{n-1} + [Δt/2·u_n; u_n], n = 1..N-1, x_0 given.
-
-    G : (N-1, 3, 3) gravity gradients at R_{n-1}, u : (N-1, 3, K) δΔW_n, x0 : (6, K).
-    Returns x : (N, 6, K), rows (δR, δV).
-
-    In the coordinates of :func:`scan_form` the forcing enters the velocity rows only.  The
-    recursion is solved by two passes over blocks of ``block`` steps, vectorized over blocks
-    and columns: pass 1 propagates, from zero, each block's response and — in six extra unit
-    columns of the same product — its transition matrix; a short sequential loop over the
-    blocks gives the block start states; pass 2 recomputes the responses from those starts
-    and writes them, back in (δR, δV), straight into the result.  Exact to rounding (no
-    approximation of the recursion).  The default block length balances the per-step cost
-    of the two passes against the cheaper per-block cost of the chaining loop.
-    """
-    n1, K = G.shape[0], u.shape[-1]
-    L = block or max(1, int(round(np.sqrt(n1 / 8))))
-    B = -(-n1 // L)
-    hdt = 0.5 * dt
-    # the scan-form matrices (:func:`scan_form`) written straight into the padded buffer
-    Mp = np.zeros((B * L, 6, 6))
-    idx = np.arange(3)
-    Mp[:, idx, idx] = 1.0
-    Mp[:, 3 + idx, 3 + idx] = 1.0
-    Mp[:n1, idx, 3 + idx] = dt                       # padding steps: identity, no forcing
-    Mp[:n1, 3:, :3] = G
-    Mp[:n1, 3:, :3] *= dt
-    Mp[:n1, 3:, 3:] += hdt * Mp[:n1, 3:, :3]
-    Mb = Mp.reshape(B, L, 6, 6)
-    up = np.zeros((B * L, 3, K))
-    up[:n1] = u
-    ub = up.reshape(B, L, 3, K)
-    # pass 1: [zero-start response | transition matrix] of every block, one product per step
-    y = np.zeros((B, 6, K + 6))
-    y[:, :, K:] = np.eye(6)
-    yn = np.empty_like(y)
-    for k in range(L):
-        np.matmul(Mb[:, k], y, out=yn)
-        yn[:, 3:, :K] += ub[:, k]
-        y, yn = yn, y
-    Phi = y[:, :, K:]
-    x = np.concatenate([x0[:3] - hdt * x0[3:], x0[3:]])            # x̃_0 = T x_0
-    starts = np.empty((B, 6, K))
-    for b in range(B):
-        starts[b] = x
-        x = Phi[b] @ x + y[b, :, :K]
-    # pass 2: the responses from the block starts, converted back to R = R̃ + Δt/2·V on output
-    res = np.empty((1 + B * L, 6, K))
-    res[0] = x0
-    rb = res[1:].reshape(B, L, 6, K)
-    x, xn = starts, np.empty_like(starts)
-    hv = np.empty((B, 3, K))
-    for k in range(L):
-        np.matmul(Mb[:, k], x, out=xn)          # contiguous out: matmul into rb[:, k] is 2× slower
-        xn[:, 3:] += ub[:, k]
-        out = rb[:, k]
-        out[:, 3:] = xn[:, 3:]
-        np.multiply(xn[:, 3:], hdt, out=hv)
-        np.add(xn[:, :3], hv, out=out[:, :3])
-        x, xn = xn, x
-    return res[:n1 + 1]
+def _recursion(flight, f, x0, gravity, r_m, rate):
+    """Step matrices from the emitted code, then the compiled sequential recursion."""
+    t, _, dt = _flight_arrays(flight)
+    K = f.shape[-1]
+    x0 = np.zeros((6, K)) if x0 is None else np.asarray(x0, dtype=float)
+    if x0.shape != (6, K) or not np.all(np.isfinite(x0)):
+        raise ValueError(f"x0: must be a finite (6, {K}) array, got shape {x0.shape}")
+    if gravity:
+        G = gravity_gradient_along(flight, r_m)[:-1]                # at R_{n-1}
+    else:
+        G = np.zeros((t.size - 1, 3, 3))
+    M = _ns.step_jacobian(dt, G)                                    # emitted (thesis (2.3.1))
+    out = np.empty((t.size, 6, K))
+    _recursion_kernel(M, np.ascontiguousarray(f, dtype=float), np.ascontiguousarray(x0), dt, rate, out)
+    return out
 
 
 def propagate(flight, dW, x0=None, gravity=True, r_m=None, du=None):
@@ -227,19 +187,13 @@ def propagate(flight, dW, x0=None, gravity=True, r_m=None, du=None):
     -------
     (N, 6, K) rows (δr_x, δr_y, δr_z, δv_x, δv_y, δv_z)
     """
-    _, _, dt = _flight_arrays(flight)
+    t, _, _ = _flight_arrays(flight)
     if du is None:
-        dW = np.asarray(dW, dtype=float)
-        du = np.diff(dW, axis=0)                                    # δΔW_n, n = 1..N-1
-    n, K = du.shape[0] + 1, du.shape[-1]
-    x0 = np.zeros((6, K)) if x0 is None else np.asarray(x0, dtype=float)
-    if not gravity:
-        out = np.empty((n, 6, K))
-        out[:, 3:] = x0[3:] + np.concatenate([np.zeros((1, 3, K)), np.cumsum(du, axis=0)])
-        out[:, :3] = x0[:3] + cumtrapz(out[:, 3:], dt)
-        return out
-    G = gravity_gradient_along(flight, r_m)[:-1]                    # at R_{n-1}
-    return _block_scan(G, du, x0, dt)
+        du = np.diff(np.asarray(dW, dtype=float), axis=0)           # δΔW_n, n = 1..N-1
+    du = np.asarray(du, dtype=float)
+    if du.ndim != 3 or du.shape[:2] != (t.size - 1, 3):
+        raise ValueError(f"du: must have shape ({t.size - 1}, 3, K), got {du.shape}")
+    return _recursion(flight, du, x0, gravity, r_m, rate=False)
 
 
 def influence_functions(flight, timing="listing", gravity=True):
@@ -263,13 +217,11 @@ def influence_functions(flight, timing="listing", gravity=True):
         Columns in :data:`gspnav.errors.PARAMETER_NAMES` order; rows :data:`ROWS`.
         The listing's measurement is ``z = reference − telemetry ≈ −H p``.
     """
-    _, _, dt = _flight_arrays(flight)
     J = acceleration_jacobian(flight, timing)
-    du = J[1:] + J[:-1]
-    du *= 0.5 * dt                                                  # δΔW_n, trapezoid (listing Wp)
     x0 = np.zeros((6, N_PARAMETERS))
     x0[3 + np.arange(3), _DV0] = 1.0                                # δV_0 = dv0
-    return propagate(flight, None, x0=x0, gravity=gravity, du=du)
+    # δΔW_n = (J_{n-1} + J_n) Δt/2 (trapezoid, listing Wp) is formed inside the recursion
+    return _recursion(flight, J, x0, gravity, None, rate=True)
 
 
 # ------------------------------------------------------------------ the listing's closed forms
