@@ -41,8 +41,8 @@ def main():
         ("measured_wdot listing (30 sets)", lambda: inj.measured_wdot(flight, batch)),
         ("propagate_deviation (1 set)",
          lambda: inj.propagate_deviation(flight, np.zeros_like(flight.wdot) + 1e-5, dv0=p[27:30])),
-        ("simulate_telemetry fixed_point (1 set)", lambda: inj.simulate_telemetry(flight, p)),
-        ("simulate_telemetry fixed_point (30 sets)", lambda: inj.simulate_telemetry(flight, batch)),
+        ("simulate_telemetry deviation (1 set)", lambda: inj.simulate_telemetry(flight, p)),
+        ("simulate_telemetry deviation (30 sets)", lambda: inj.simulate_telemetry(flight, batch)),
         ("navigation.integrate (1 set)", lambda: navigation.integrate(flight, flight.wdot)),
         ("simulate_telemetry sequential (1 set)",
          lambda: inj.simulate_telemetry(flight, p, integrator="sequential")),
@@ -60,7 +60,7 @@ def main():
     print(f"series vs sequential product, max |diff|: {np.abs(seq - ser).max():.2e}")
     r1, v1 = inj.simulate_telemetry(flight, p, integrator="sequential")
     r2, v2 = inj.simulate_telemetry(flight, p)
-    print(f"fixed_point vs sequential: max |dr| {np.abs(r1 - r2).max():.2e} m, "
+    print(f"deviation vs sequential: max |dr| {np.abs(r1 - r2).max():.2e} m, "
           f"max |dv| {np.abs(v1 - v2).max():.2e} m/s")
 
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from gspnav import earth
-from gspnav.gravity import SPIN_AXIS_REF, gravity, gravity_gradient
+from gspnav.gravity import SPIN_AXIS_REF, gravity, gravity_gradient, gravity_point
 
 RNG = np.random.default_rng(20261212)
 
@@ -95,3 +95,13 @@ def test_bad_shapes_raise(bad):
 def test_bad_spin_axis_raises():
     with pytest.raises(ValueError, match="spin_axis"):
         gravity(np.array([7e6, 0, 0]), spin_axis=[1.0, 1.0, 0.0])
+
+
+def test_gravity_point_is_the_vectorized_gravity():
+    """The compiled one-point gravity (used by the deviation kernel) gives the numpy result exactly."""
+    rng = np.random.default_rng(7)
+    r = rng.standard_normal((50, 3)) * 7e6
+    e = SPIN_AXIS_REF
+    ref = gravity(r, spin_axis=e)
+    pts = np.array([gravity_point(x, y, w, e, earth.J2, earth.GM_M3PS2, earth.A_M) for x, y, w in r])
+    np.testing.assert_allclose(pts, ref, rtol=1e-15, atol=0)

@@ -49,16 +49,16 @@ def test_zero_errors_reproduce_reference(flight, integrator):
 
 
 def test_reference_satisfies_the_recursion(flight):
-    """The fixed-point solver assumes the reference solves the navigation recursion."""
+    """The deviation solver assumes the reference solves the navigation recursion."""
     e_r, e_v = inj.reference_residuals(flight)
     assert np.abs(e_r).max() < 1e-6 and np.abs(e_v).max() < 1e-9
 
 
-def test_fixed_point_equals_sequential_integrator(flight):
+def test_deviation_kernel_equals_sequential_integrator(flight):
     """Same discrete equations, two solvers: equal to the sequential solver's rounding."""
     p = np.stack([P3, -0.5 * P3])
     r1, v1 = inj.simulate_telemetry(flight, p)
-    r2, v2 = inj.simulate_telemetry(flight, p, integrator="fixed_point")
+    r2, v2 = inj.simulate_telemetry(flight, p, integrator="deviation")
     assert np.abs(flight.r - r1).max() > 10.0                      # a real deviation
     np.testing.assert_allclose(r2, r1, rtol=0, atol=1e-6)
     np.testing.assert_allclose(v2, v1, rtol=0, atol=1e-9)
@@ -219,7 +219,7 @@ def test_linearity_for_small_errors(flight, group):
     """f(2p) − f(0) ≈ 2 (f(p) − f(0)); the residual is quadratic (halves p -> quarter residual)."""
     p = np.where(errors.group_mask(group), P3, 0.0)
     batch = np.stack([p / 2, p, 2 * p])
-    r, v = inj.simulate_telemetry(flight, batch, integrator="fixed_point")
+    r, v = inj.simulate_telemetry(flight, batch, integrator="deviation")
     for d in (r - flight.r, v - flight.v):                                    # (3, N, 3)
         scale = np.abs(d[2]).max()
         resid_big = np.abs(d[2] - 2 * d[1]).max()
@@ -230,8 +230,8 @@ def test_linearity_for_small_errors(flight, group):
 
 
 def test_exact_and_listing_models_agree_to_second_order(flight):
-    r1, v1 = inj.simulate_telemetry(flight, P3, integrator="fixed_point")
-    r2, v2 = inj.simulate_telemetry(flight, P3, model="exact", integrator="fixed_point")
+    r1, v1 = inj.simulate_telemetry(flight, P3, integrator="deviation")
+    r2, v2 = inj.simulate_telemetry(flight, P3, model="exact", integrator="deviation")
     dv = np.abs(v1 - flight.v).max()
     assert np.abs(v2 - v1).max() < 2e-3 * dv
 
@@ -240,10 +240,10 @@ def test_exact_and_listing_models_agree_to_second_order(flight):
 def test_batch_equals_loop(flight):
     rng = np.random.default_rng(8)
     batch = np.stack([errors.sample(P3, rng) for _ in range(3)])
-    r, v = inj.simulate_telemetry(flight, batch, integrator="fixed_point")
+    r, v = inj.simulate_telemetry(flight, batch, integrator="deviation")
     assert r.shape == (3, flight.n, 3)
     for b in range(3):
-        rb, vb = inj.simulate_telemetry(flight, batch[b], integrator="fixed_point")
+        rb, vb = inj.simulate_telemetry(flight, batch[b], integrator="deviation")
         np.testing.assert_allclose(r[b], rb, rtol=0, atol=1e-9)
         np.testing.assert_allclose(v[b], vb, rtol=0, atol=1e-12)
         np.testing.assert_allclose(inj.measured_wdot(flight, batch)[b], inj.measured_wdot(flight, batch[b]),

@@ -219,9 +219,9 @@ def compensation(flight, p, x_hat, normalizer, n_c, variant):
     ----------
     flight : gspnav.trajectory.Flight
         Reference flight.
-    p : ndarray, shape (30,)
-        Injected errors (SI).
-    x_hat : ndarray, shape (30,)
+    p : ndarray, shape ([B,] 30)
+        Injected errors (SI); a leading axis is a batch of runs.
+    x_hat : ndarray, shape ([B,] 30)
         The filter's normalized estimate (listing ``X_oc(:,j-1)``).
     normalizer : ndarray, shape (30,)
         The 3σ values (SI) the state is normalized by.
@@ -232,28 +232,35 @@ def compensation(flight, p, x_hat, normalizer, n_c, variant):
     Returns
     -------
     Compensation
+        Arrays with the batch axis of ``p`` (``attitude_*`` of shape ([B,] 3, 3)).
     """
     rules = variant_rules(variant)
     p = np.asarray(p, dtype=float)
     applied = rules.h_sign * np.asarray(x_hat, dtype=float) * normalizer     # ≈ −p; listing ``Xp``
-    A = _injection.platform_attitude(flight, p)[n_c]
-    p_after = np.zeros(_errors.N_PARAMETERS)
-    p_after[_INSTR] = p[_INSTR] + applied[_INSTR]
-    p_after[3:6] = p[3:6] + applied[3:6]
+    head = _head(flight, n_c + 1)                  # the products need samples 0..n_c only
+    A = _injection.platform_attitude(head, p)[..., n_c, :, :]
+    p_after = np.zeros(p.shape)
+    p_after[..., _INSTR] = p[..., _INSTR] + applied[..., _INSTR]
+    p_after[..., 3:6] = p[..., 3:6] + applied[..., 3:6]
     if rules.delta1_slip:
         # Del = Del + [0, 0, -Xp(4); ...]: Del(1,3) is delta1, it gets -Xp(4)
-        p_after[3] = p[3] - applied[3]
+        p_after[..., 3] = p[..., 3] - applied[..., 3]
     if rules.drift_angle:
         # the whole estimated misorientation at t_c: initial attitude + accumulated drift
-        A_hat = _injection.platform_attitude(flight, -applied)[n_c]
+        A_hat = _injection.platform_attitude(head, -applied)[..., n_c, :, :]
         A_after = A - (A_hat - np.eye(3))
     else:
-        A_after = A + skew_attitude(applied[_ATT])
+        A_after = A + skew_attitude(applied[..., _ATT])
     applied = applied.copy()
     if rules.delta1_slip:
-        applied[3] = -applied[3]
-    applied[27:30] = 0.0
+        applied[..., 3] = -applied[..., 3]
+    applied[..., 27:30] = 0.0
     return Compensation(p_after=p_after, attitude_after=A_after, attitude_before=A, applied=applied)
+
+
+def _head(flight, n):
+    """The flight's first ``n`` samples (same type, same site and cycle)."""
+    return replace(flight, t=flight.t[:n], wdot=flight.wdot[:n], r=flight.r[:n], v=flight.v[:n])
 
 
 def reset_tail(flight, dwdot_tail, n_c, dr_c, dv_c):

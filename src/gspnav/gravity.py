@@ -38,6 +38,7 @@ symmetric and trace-free (Laplace) outside the masses.  The central part is the 
 :math:`G_0` (2.3.3).
 """
 
+import numba
 import numpy as np
 
 from gspnav import earth
@@ -130,3 +131,31 @@ def gravity_gradient(r_m, spin_axis=None, j2=earth.J2, gm_m3ps2=earth.GM_M3PS2, 
              - s(10.0 * z * inv_r7) * (reT + np.swapaxes(reT, -1, -2))
              + s(2.0 * inv_r5) * np.outer(e, e))
     return central - k * zonal
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def gravity_point(x, y, w, e, j2, gm_m3ps2, a_m):  # pragma: no cover - compiled; tested against gravity()
+    """:func:`gravity` at one point, for compiled kernels (the same operations, in the same order).
+
+    Parameters
+    ----------
+    x, y, w : float
+        Position, m.
+    e : ndarray, shape (3,)
+        Unit spin axis.
+    j2, gm_m3ps2, a_m : float
+
+    Returns
+    -------
+    gx, gy, gz : float
+        m/s^2.
+    """
+    rr = x * x + y * y + w * w
+    z = x * e[0] + y * e[1] + w * e[2]
+    inv_r2 = 1.0 / rr
+    inv_r3 = inv_r2 / np.sqrt(rr)
+    mu_r3 = gm_m3ps2 * inv_r3
+    k = 1.5 * j2 * gm_m3ps2 * a_m * a_m * inv_r3 * inv_r2
+    c_r = -mu_r3 - k * (1.0 - 5.0 * z * z * inv_r2)
+    c_e = -2.0 * k * z
+    return c_r * x + c_e * e[0], c_r * y + c_e * e[1], c_r * w + c_e * e[2]

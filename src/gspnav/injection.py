@@ -18,12 +18,11 @@ This is the listing's *nonlinear* truth model (Appendix Г, block Г.3, "Фор�
     Vp(1,:) = ... + dV0;                                                  % initial velocity
 
 followed by the trapezoid for the apparent velocity and the navigation recursion of the
-reference (:mod:`gspnav.navigation`): either step by step by
+reference (:mod:`gspnav.navigation`): either step by step on the absolute position by
 :func:`gspnav.navigation.integrate` (``integrator="sequential"``), or — the default — the
-same discrete equations solved for the deviation from the reference by a vectorized
-fixed-point iteration (:func:`propagate_deviation`, ``integrator="fixed_point"``), equal to
-the sequential solution to its rounding (≈3e-8 m, 3e-11 m/s on the reference flight) and
-~30× faster.
+same discrete equations written for the deviation from the reference and run by a compiled
+kernel (:func:`propagate_deviation`, ``integrator="deviation"``), equal to the sequential
+solution to its rounding (≈3e-8 m, 3e-11 m/s on the reference flight) and far faster.
 
 Conventions
 -----------
@@ -65,21 +64,17 @@ Remarks on the listing's model (reproduced as printed)
   cycles (up to 15 samples before the end of the data are not simulated); here every
   sample is.
 
-Exact evaluation of the ordered product
----------------------------------------
-The listing multiplies ~9000 near-identity matrices sequentially.  Writing ``I + D_k`` for the
-factors, the ordered product expands exactly (Peano–Baker / Dyson series of the discrete
-product) as
+Evaluation of the ordered product
+---------------------------------
+The listing multiplies ~9000 near-identity matrices sequentially, ``Al_t(n) = Al_t(n−1)·Al_tn(n)``.
+Writing ``I + D_k`` for the factors and ``S_i = Π_{k≤i}(I + D_k) − I`` for the small part,
 
-    Π_{k=0..i} (I + D_k) = I + S1_i + S2_i + S3_i + …,
-    S1_i = Σ_{k≤i} D_k,      S{j}_i = Σ_{k≤i} S{j−1}_{k−1} D_k,
+    S_i = S_{i−1} + D_i + S_{i−1} D_i,      S_{−1} = 0,
 
-each term being a cumulative sum over time of a product of the previous term (one sample
-back) with the increment: a vectorized ``cumsum`` over the time axis for the whole batch.  The
-series terminates exactly at order N and is bounded by ``a^j/j!`` with ``a = Σ‖D_k‖``; it is
-summed until that bound falls below 1e-17 (five terms for all 30 errors at 3σ, ``a ≈ 1e-3``),
-so it equals the sequential product to rounding — and is in fact more accurate than the
-sequential product, whose rounding grows like ``N·eps`` (about 1e-13 in the matrix entries).
+which is the same product, truly sequential in time; it runs in one compiled kernel
+(numba) with the small part ``S`` (|S| ≈ 1e-3) accumulated directly, so its rounding is
+about ``N·eps·|S|`` ≈ 1e-15 — not the ``N·eps`` ≈ 1e-13 of multiplying the whole matrices
+as the listing does (the test compares both).
 ``model="listing"`` uses ``D_k = [om_k]×`` and ``Al0 = I + [θ0]×`` exactly as printed (not
 orthogonal: ``det(I + [om]×) = 1 + |om|²``, and ``Al0`` stretches vectors by
 ``sqrt(1 + |θ0|²)`` to first order in the orthogonal part).  ``model="exact"`` uses the proper
@@ -89,9 +84,10 @@ orthonormal to rounding.  ``Del`` (axis non-orthogonality) is not a rotation in 
 
 from __future__ import annotations
 
-import numpy as np
-
 import weakref
+
+import numba
+import numpy as np
 
 from gspnav import earth
 from gspnav import errors as _errors
@@ -120,15 +116,8 @@ MODELS = ("listing", "exact")
 #: Drift-angle timing: the listing's (om from sample n applied at n), or the trapezoid.
 TIMINGS = ("listing", "trapezoid")
 #: Solvers of the navigation recursion: ``gspnav.navigation.integrate`` step by step, or the
-#: vectorized fixed-point solution of the same discrete equations for the deviation.
-INTEGRATORS = ("sequential", "fixed_point")
-#: Convergence of the fixed-point iteration: max change of the position deviation, m.
-FIXED_POINT_TOL_M = 1e-10
-_MAX_FIXED_POINT_ITER = 60
-
-#: Series terms are summed until their bound a^j/j! falls below this (relative to I).
-SERIES_TOL = 1e-17
-_MAX_ORDER = 60
+#: compiled recursion of the same discrete equations for the deviation.
+INTEGRATORS = ("sequential", "deviation")
 
 _I = _errors.INDEX
 _SL = {g: slice(_I[f"{g}_x"], _I[f"{g}_x"] + 3) for g in
@@ -252,94 +241,70 @@ def drift_increments(wdot_c, p, dt):
     return om
 
 
-def _skew_times(M, o, out, tmp):
-    """``out = M [o]×`` in component-first layout: M, out (3, 3, …), o (3, …), tmp (3, …).
-
-    Columns of ``[o]×``: (0, o_z, −o_y), (−o_z, 0, o_x), (o_y, −o_x, 0).  In-place (no
-    temporaries: large fresh arrays cost page faults that dominate the arithmetic).
-    """
-    ox, oy, oz = o[0], o[1], o[2]
-    np.multiply(M[:, 1], oz, out=out[:, 0])
-    np.multiply(M[:, 2], oy, out=tmp)
-    out[:, 0] -= tmp
-    np.multiply(M[:, 2], ox, out=out[:, 1])
-    np.multiply(M[:, 0], oz, out=tmp)
-    out[:, 1] -= tmp
-    np.multiply(M[:, 0], oy, out=out[:, 2])
-    np.multiply(M[:, 1], ox, out=tmp)
-    out[:, 2] -= tmp
-    return out
-
-
-def _skew_cf(o, out=None):
-    """``[o]×`` component-first: o (3, …) -> (3, 3, …)."""
-    if out is None:
-        out = np.empty((3, 3) + o.shape[1:])
-    out[0, 0] = out[1, 1] = out[2, 2] = 0.0
-    out[0, 1], out[0, 2] = -o[2], o[1]
-    out[1, 0], out[1, 2] = o[2], -o[0]
-    out[2, 0], out[2, 1] = -o[1], o[0]
-    return out
-
-
 def _to_cf(x):
     """(…, N, 3) -> component-first (3, …, N), contiguous."""
     return np.ascontiguousarray(np.moveaxis(x, -1, 0))
 
 
-def _series(om_cf, model, tol):
-    """Σ_j S_j, component-first (3, 3, …, N): the ordered product minus I.
+@numba.njit(cache=True, nogil=True)
+def _product_kernel(om, ca, cb, out):  # pragma: no cover - compiled; tested through callers
+    """``S_i = S_{i−1} + D_i + S_{i−1} D_i`` (S_{−1} = 0), i.e. ``Π_{k≤i}(I + D_k) − I``.
 
-    ``om_cf`` (3, …, N): rotation increments per sample (already re-timed).  Increments:
-    listing ``D = [om]×``; exact ``D = exp([om]×) − I = a [om]× + b [om]×²``.
-    Works in four preallocated buffers.
+    om : (3, K, N) increments, ca, cb : (K, N), ``D = ca [om]× + cb [om]×²``;
+    out : (3, 3, K, N) component-first.  The small part S is accumulated directly.
     """
-    om2 = np.einsum("i...,i...->...", om_cf, om_cf)
-    a_bound = float(np.max(np.sum(np.sqrt(om2), axis=-1), initial=0.0))
-    shape = (3, 3) + om_cf.shape[1:]
-    S, prev, inc, total = (np.empty(shape) for _ in range(4))
-    tmp = np.empty(om_cf.shape)
+    K, N = om.shape[1], om.shape[2]
+    D = np.empty((3, 3))
+    S = np.empty((3, 3))
+    T = np.empty((3, 3))
+    for r in range(K):
+        for i in range(3):
+            for j in range(3):
+                S[i, j] = 0.0
+        for n in range(N):
+            x, y, z = om[0, r, n], om[1, r, n], om[2, r, n]
+            a, b = ca[r, n], cb[r, n]
+            q = x * x + y * y + z * z
+            # [om]× and [om]×² = om omᵀ − |om|² I
+            D[0, 0] = b * (x * x - q)
+            D[1, 1] = b * (y * y - q)
+            D[2, 2] = b * (z * z - q)
+            D[0, 1] = -a * z + b * x * y
+            D[1, 0] = a * z + b * x * y
+            D[0, 2] = a * y + b * x * z
+            D[2, 0] = -a * y + b * x * z
+            D[1, 2] = -a * x + b * y * z
+            D[2, 1] = a * x + b * y * z
+            for i in range(3):
+                for j in range(3):
+                    T[i, j] = S[i, 0] * D[0, j] + S[i, 1] * D[1, j] + S[i, 2] * D[2, j]
+            for i in range(3):
+                for j in range(3):
+                    S[i, j] += D[i, j] + T[i, j]
+                    out[i, j, r, n] = S[i, j]
+
+
+def _product_minus_identity(om_cf, model):
+    """Π_{k≤i}(I + D_k) − I, component-first (3, 3, …, N), from increments om_cf (3, …, N)."""
+    batch = om_cf.shape[1:-1]
+    n = om_cf.shape[-1]
+    om = np.ascontiguousarray(om_cf.reshape(3, -1, n))
     if model == "listing":
-        _skew_cf(np.cumsum(om_cf, axis=-1), out=S)                 # S1 = [θ]×, θ = Σ om
+        ca, cb = np.ones(om.shape[1:]), np.zeros(om.shape[1:])    # D = [om]×
     else:
-        ca, cb = _exp_coefficients(om2)
-        K = _skew_cf(om_cf, out=prev)
-        _skew_times(K, om_cf, inc, tmp)                            # [om]×²
-        inc *= cb
-        K *= ca
-        inc += K                                                   # D = exp([om]×) − I
-        np.cumsum(inc, axis=-1, out=S)                             # S1 = Σ D
-    np.copyto(total, S)
-    bound, j = a_bound, 1
-    while True:
-        bound *= a_bound / (j + 1)                                 # a^(j+1)/(j+1)!
-        if bound < tol:
-            break
-        if j >= _MAX_ORDER:
-            raise ValueError(f"errors: accumulated platform rotation {a_bound:.3g} rad is too large "
-                             "for the product series; use smaller drift errors")
-        prev[..., 0] = 0.0                                         # S_j at k−1
-        prev[..., 1:] = S[..., :-1]
-        _skew_times(prev, om_cf, inc, tmp)                         # S_j,k−1 [om_k]×
-        if model == "exact":                                       # S_j,k−1 (a[om]× + b[om]×²)
-            _skew_times(inc, om_cf, prev, tmp)
-            prev *= cb
-            inc *= ca
-            inc += prev
-        np.cumsum(inc, axis=-1, out=S)                             # S_{j+1}
-        total += S
-        j += 1
-    return total
+        ca, cb = _exp_coefficients(np.einsum("i...,i...->...", om, om))   # D = exp([om]×) − I
+        ca, cb = (np.ascontiguousarray(np.broadcast_to(c, om.shape[1:]), dtype=float) for c in (ca, cb))
+    out = np.empty((3, 3) + om.shape[1:])
+    _product_kernel(om, ca, cb, out)
+    return out.reshape((3, 3) + batch + (n,))
 
 
-def ordered_product(om, *, model="listing", minus_identity=True, tol=SERIES_TOL):
+def ordered_product(om, *, model="listing", minus_identity=True):
     """Inclusive ordered products ``Π_{k=0..i} (I + D_k)`` (left to right) for every ``i``.
 
     ``I + D_k = I + [om_k]×`` (listing ``Al_tn``) or ``exp([om_k]×)`` (``model="exact"``).
-    Exact series evaluation (module docstring): ``I + S1 + S2 + …`` with
-    ``S1 = cumsum(D)``, ``S{j+1}_i = Σ_{k≤i} S{j}_{k−1} D_k``, summed until the bound
-    ``a^j/j!``, ``a = max over the batch of Σ_k |om_k|`` (≥ Σ‖D_k‖₂), is below ``tol``.
-    Everything is vectorized over time and batch; only the few orders loop.
+    The recursion ``S_i = S_{i−1} + D_i + S_{i−1} D_i`` for the product minus ``I`` (module
+    docstring) runs in a compiled kernel, sequential over time, one error set after another.
 
     Parameters
     ----------
@@ -348,8 +313,6 @@ def ordered_product(om, *, model="listing", minus_identity=True, tol=SERIES_TOL)
     model : {"listing", "exact"}
     minus_identity : bool
         Return the product minus ``I`` (default; keeps the small part exact).
-    tol : float
-        Truncation bound relative to ``I``.
 
     Returns
     -------
@@ -357,7 +320,7 @@ def ordered_product(om, *, model="listing", minus_identity=True, tol=SERIES_TOL)
     """
     _check_option("model", model, MODELS)
     om = np.asarray(om, dtype=float)
-    total = _series(_to_cf(om), model, tol)                       # (3, 3, …, N)
+    total = _product_minus_identity(_to_cf(om), model)              # (3, 3, …, N)
     out = np.moveaxis(total, (0, 1), (-2, -1))
     if not minus_identity:
         out = out + np.eye(3)
@@ -431,7 +394,7 @@ def _check_attitude0(attitude0, batch):
         raise ValueError(f"attitude0 of shape {A.shape} does not match the batch {batch}") from None
 
 
-#: Series results kept per flight for the last few error sets (scenarios evaluate the same
+#: Platform products kept per flight for the last few error sets (scenarios evaluate the same
 #: error set several times: telemetry, measured ẇ for the correction, platform attitude).
 _SERIES_CACHE = weakref.WeakKeyDictionary()
 _SERIES_CACHE_SIZE = 4
@@ -472,7 +435,7 @@ def _platform_terms_uncached(flight, p, model, timing, start, attitude0):
     else:
         A0 = np.array(_check_attitude0(attitude0, p.shape[:-1]))
         om[..., 0, :] = 0.0                                        # Al_t(start) = attitude0
-    total = _series(_to_cf(om), model, SERIES_TOL)                 # Π Al_tn − I, (3, 3, …, N')
+    total = _product_minus_identity(_to_cf(om), model)             # Π Al_tn − I, (3, 3, …, N')
     return wc, total, A0
 
 
@@ -592,8 +555,38 @@ def reference_residuals(flight):
     return e_r, e_v
 
 
+@numba.njit(cache=True, nogil=True)
+def _deviation_kernel(r_ref, d, dr0, dv0, dt, e, j2, gm, a, dr, dv):  # pragma: no cover - compiled
+    """The navigation recursion for the deviation, run by run, step by step (exact gravity difference).
+
+    r_ref : (m, 3) reference positions; d : (K, m, 3) δẇ; dr0, dv0 : (K, 3); outputs dr, dv (K, m, 3).
+    ``g(r_ref)`` and ``g(r_ref + Δr)`` come from the same :func:`gspnav.gravity.gravity_point`, so
+    zero errors give exactly zero deviation.
+    """
+    K, m = d.shape[0], d.shape[1]
+    h = 0.5 * dt
+    for k in range(K):
+        rx, ry, rz = dr0[k, 0], dr0[k, 1], dr0[k, 2]
+        vx, vy, vz = dv0[k, 0], dv0[k, 1], dv0[k, 2]
+        dr[k, 0, 0], dr[k, 0, 1], dr[k, 0, 2] = rx, ry, rz
+        dv[k, 0, 0], dv[k, 0, 1], dv[k, 0, 2] = vx, vy, vz
+        for n in range(1, m):
+            x, y, w = r_ref[n - 1, 0], r_ref[n - 1, 1], r_ref[n - 1, 2]
+            g0x, g0y, g0z = _gravity.gravity_point(x, y, w, e, j2, gm, a)
+            g1x, g1y, g1z = _gravity.gravity_point(x + rx, y + ry, w + rz, e, j2, gm, a)
+            nvx = vx + (d[k, n - 1, 0] + d[k, n, 0]) * h + (g1x - g0x) * dt
+            nvy = vy + (d[k, n - 1, 1] + d[k, n, 1]) * h + (g1y - g0y) * dt
+            nvz = vz + (d[k, n - 1, 2] + d[k, n, 2]) * h + (g1z - g0z) * dt
+            rx += (nvx + vx) * h
+            ry += (nvy + vy) * h
+            rz += (nvz + vz) * h
+            vx, vy, vz = nvx, nvy, nvz
+            dr[k, n, 0], dr[k, n, 1], dr[k, n, 2] = rx, ry, rz
+            dv[k, n, 0], dv[k, n, 1], dv[k, n, 2] = vx, vy, vz
+
+
 def propagate_deviation(flight, dwdot, *, dr0=None, dv0=None, start=0):
-    """Deviation of the navigation solution from the reference, by a vectorized fixed point.
+    """Deviation of the navigation solution from the reference (compiled, all runs of a batch).
 
     Solves the listing's discrete navigation recursion (:mod:`gspnav.navigation`)::
 
@@ -608,14 +601,11 @@ def propagate_deviation(flight, dwdot, *, dr0=None, dv0=None, start=0):
     which is exact when the reference itself solves the recursion (``flight.r``, ``flight.v``
     are ``navigation.integrate(flight, flight.wdot)``); the reference's rounding residuals
     (:func:`reference_residuals`, ~1e-9 m per step) are deliberately not re-integrated, so
-    zero errors give exactly zero deviation.  Given
-    ``Δr`` at all samples the right-hand sides are cumulative sums, so the solution is the
-    fixed point of a Picard iteration in which every sweep is a vectorized gravity
-    evaluation and two ``cumsum``; it is a discrete Volterra iteration, whose error after k
-    sweeps is bounded by ``(‖G‖ T²)^k/(2k)!`` (‖G‖ ≈ 2.8e-6 s⁻², T = flight length: about
-    nine sweeps for a 530 s flight).  The fixed point *is* the sequential solution; it
-    differs from :func:`gspnav.navigation.integrate` only by rounding, and is more accurate
-    than it because it accumulates small deviations rather than 6.4e6 m positions.
+    zero errors give exactly zero deviation.  The recursion is truly sequential (each step
+    needs the gravity at the previous deviated position); it runs in one compiled kernel
+    (numba), run by run, with both gravity values from :func:`gspnav.gravity.gravity_point`.
+    It differs from :func:`gspnav.navigation.integrate` only by rounding, and is more
+    accurate than it because it accumulates small deviations rather than 6.4e6 m positions.
 
     Parameters
     ----------
@@ -643,45 +633,25 @@ def propagate_deviation(flight, dwdot, *, dr0=None, dv0=None, start=0):
     for name, a in (("dr0", dr0), ("dv0", dv0)):
         if not np.all(np.isfinite(a)):
             raise ValueError(f"{name} must be finite")
-    dt = float(flight.dt)
-    e, g_ref = _reference_terms(flight)
-    r_ref = np.asarray(flight.r, dtype=float)
-    sl = slice(start, n)
-    m = n - start
-    # forcing of the velocity recursion without the gravity difference, n = start+1 … N−1
-    f_v = 0.5 * (d[..., start + 1:, :] + d[..., start:-1, :]) * dt
-    cf_v = np.cumsum(f_v, axis=-2)
-    dr = np.zeros(batch + (m, 3))
-    dr[..., 0, :] = dr0
-    dv = np.empty(batch + (m, 3))
-    dv[..., 0, :] = dv0
-    r_prev = r_ref[start:-1]
-    g_prev = g_ref[start:-1]
-    for _ in range(_MAX_FIXED_POINT_ITER):
-        dg = _gravity.gravity(r_prev + dr[..., :-1, :], spin_axis=e) - g_prev     # at n−1
-        dv[..., 1:, :] = dv0[..., None, :] + cf_v + np.cumsum(dg, axis=-2) * dt
-        inc = 0.5 * (dv[..., 1:, :] + dv[..., :-1, :]) * dt
-        new = dr0[..., None, :] + np.cumsum(inc, axis=-2)
-        change = np.max(np.abs(new - dr[..., 1:, :]), initial=0.0)
-        dr[..., 1:, :] = new
-        if change <= FIXED_POINT_TOL_M:
-            break
-    else:
-        raise ValueError(f"dwdot: the fixed-point navigation did not converge "
-                         f"(last change {change:.3g} m); the deviation is too large")
-    # one more velocity sweep with the final positions (consistent pair)
-    dg = _gravity.gravity(r_prev + dr[..., :-1, :], spin_axis=e) - g_prev
-    dv[..., 1:, :] = dv0[..., None, :] + cf_v + np.cumsum(dg, axis=-2) * dt
+    db = np.ascontiguousarray(d.reshape((-1, n, 3))[:, start:])
+    K = db.shape[0]
+    dr = np.empty((K, n - start, 3))
+    dv = np.empty((K, n - start, 3))
+    _deviation_kernel(np.asarray(flight.r, dtype=float)[start:], db, np.ascontiguousarray(dr0.reshape(K, 3)),
+                      np.ascontiguousarray(dv0.reshape(K, 3)), float(flight.dt), earth.spin_axis(flight.site),
+                      earth.J2, earth.GM_M3PS2, earth.A_M, dr, dv)
+    dr = dr.reshape(batch + (n - start, 3))
+    dv = dv.reshape(batch + (n - start, 3))
     if start == 0:
         return dr, dv
     out_r = np.zeros(batch + (n, 3))
     out_v = np.zeros(batch + (n, 3))
-    out_r[..., sl, :] = dr
-    out_v[..., sl, :] = dv
+    out_r[..., start:, :] = dr
+    out_v[..., start:, :] = dv
     return out_r, out_v
 
 
-def simulate_telemetry(flight, errors, *, model="listing", timing="listing", integrator="fixed_point"):
+def simulate_telemetry(flight, errors, *, model="listing", timing="listing", integrator="deviation"):
     """On-board navigation solution for given instrument errors (listing block Г.3).
 
     Parameters
@@ -697,12 +667,11 @@ def simulate_telemetry(flight, errors, *, model="listing", timing="listing", int
         rotations (see module docstring).
     timing : {"listing", "trapezoid"}
         Drift-angle timing (see module docstring).
-    integrator : {"fixed_point", "sequential"}
+    integrator : {"deviation", "sequential"}
         ``"sequential"``: :func:`gspnav.navigation.integrate` (the reference's integrator,
-        step by step, ≈0.3 s per flight).  ``"fixed_point"`` (default):
-        :func:`propagate_deviation`, the *same* discrete equations solved vectorized over
-        time — equal to the sequential result to its rounding (tests: ≤ 1e-6 m, 1e-9 m/s;
-        observed ~3e-8 m) and ~40× faster.
+        step by step on absolute positions, ≈0.3 s per flight).  ``"deviation"`` (default):
+        :func:`propagate_deviation`, the *same* discrete equations for the deviation, compiled
+        — equal to the sequential result to its rounding (tests: ≤ 1e-6 m, 1e-9 m/s).
 
     Returns
     -------
@@ -729,7 +698,7 @@ def simulate_telemetry(flight, errors, *, model="listing", timing="listing", int
     p = _as_error_array(errors)
     wdot_m = measured_wdot(flight, p, model=model, timing=timing)
     dv0 = p[..., _SL["dv0"]]
-    if integrator == "fixed_point":
+    if integrator == "deviation":
         dr, dv = propagate_deviation(flight, wdot_m - np.asarray(flight.wdot, dtype=float), dv0=dv0)
         return np.asarray(flight.r) + dr, np.asarray(flight.v) + dv
     v0 = np.asarray(flight.v[0], dtype=float) + dv0                # Vp(1,:) = … + dV0

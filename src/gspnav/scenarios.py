@@ -290,55 +290,168 @@ def run_scenario(flight, scenario, variant="consistent", t_correction=_correctio
     rules = _correction.variant_rules(variant)
     name, p = scenario_errors(scenario, sigma_multiplier=sigma_multiplier,
                               random_seed=random_seed, preset=preset)
+    setup = filter_setup(flight, rules, t_correction, update_every=update_every, R_scale=R_scale,
+                         P0_scale=P0_scale, R=R, preset=preset,
+                         gnss_sigma_r_m=gnss_sigma_r_m, gnss_sigma_v_mps=gnss_sigma_v_mps)
+    rng = np.random.default_rng(int(gnss_seed))
+    noise = rng.standard_normal((len(setup.idx) + 1, 6)) * setup.gnss_sigma
+    run = simulate_batch(flight, p[None], setup, noise[None])
+    fr = run.filter
+    dr, dv = run.dr[:, 0], run.dv[:, 0]
+    comp = _correction.Compensation(**{k: getattr(run.compensation, k)[0] for k in
+                                       ("p_after", "attitude_after", "attitude_before", "applied")})
+    sigma_hist = np.sqrt(np.maximum(np.diagonal(fr.P[0], axis1=-2, axis2=-1), 0.0))
     t = flight.t
-    N = len(t)
-    n_c = _correction.correction_index(t, t_correction)
+    return ScenarioResult(
+        scenario=name, variant=rules.name, t_correction=float(t_correction), index_correction=setup.n_c,
+        t=t, p=p, normalizer=setup.normalizer, dr=dr, dv=dv, t_updates=t[setup.idx], estimate=fr.x[0, -1],
+        estimate_history=fr.x[0], sigma_history=sigma_hist, P=fr.P[0, -1], gains=fr.K[0], nis=fr.nis[0],
+        truth=run.truth[0], compensation=comp, z=run.z[0], H=setup.H, R=setup.R, P0=setup.P0,
+        table=end_of_flight_table(dr, dv))
+
+
+@dataclass(frozen=True)
+class FilterSetup:
+    """The measurement-independent part of an experiment (shared by every run with these settings).
+
+    Attributes
+    ----------
+    rules : gspnav.correction.Variant
+    t_correction : float
+        Correction time, s.
+    n_c : int
+        Correction sample.
+    idx : ndarray, shape (M,)
+        Filter update samples.
+    normalizer : ndarray, shape (30,)
+        3σ values (SI) of the state normalization.
+    H : ndarray, shape (M, 6, 30)
+        ``h_sign`` × normalized influence functions at the updates.
+    R : ndarray, shape (6, 6)
+    P0 : ndarray, shape (30, 30)
+    covariance : gspnav.kalman.CovarianceSequence
+        Gains and covariances (cached per flight and settings).
+    gnss_sigma : ndarray, shape (6,)
+        GNSS noise σ per component (m, m/s) that the runs draw.
+    """
+
+    rules: "_correction.Variant"
+    t_correction: float
+    n_c: int
+    idx: np.ndarray
+    normalizer: np.ndarray
+    H: np.ndarray
+    R: np.ndarray
+    P0: np.ndarray
+    covariance: "_kalman.CovarianceSequence"
+    gnss_sigma: np.ndarray
+
+
+def filter_setup(flight, variant="consistent", t_correction=_correction.T_CORRECTION_S, *,
+                 update_every=UPDATE_EVERY, R_scale=1.0, P0_scale=1.0, R=None, preset="listing",
+                 gnss_sigma_r_m=0.0, gnss_sigma_v_mps=0.0):
+    """Validate the filter settings and compute (or fetch) H, R, P0 and the gain sequence.
+
+    Parameters are those of :func:`run_scenario`.
+
+    Returns
+    -------
+    FilterSetup
+    """
+    rules = _correction.variant_rules(variant)
+    N = len(flight.t)
+    n_c = _correction.correction_index(flight.t, t_correction)
     idx = update_indices(N, n_c, update_every)
     P0s = float(P0_scale)
     if not np.isfinite(P0s) or P0s <= 0:
         raise ValueError(f"P0_scale: must be finite and > 0, got {P0_scale!r}")
     R = measurement_noise(gnss_sigma_r_m, gnss_sigma_v_mps, R_scale) if R is None else _check_R(R)
-    rng = np.random.default_rng(int(gnss_seed))
     sig = np.array([gnss_sigma_r_m] * 3 + [gnss_sigma_v_mps] * 3, float)
+    normalizer = _errors.LISTING_NORMALIZER_SI if rules.normalizer == "DP_3S" else _errors.preset(preset)
+    Hf = rules.h_sign * _influence_of(flight)[idx] * normalizer        # (M, 6, 30)
+    form = rules.covariance_form
+    P0 = P0s * np.eye(30)
+    cov = _cached(("cov", id(flight), n_c, int(update_every), R.tobytes(), P0s, form, rules.h_sign,
+                   rules.normalizer, preset),
+                  lambda: _kalman.covariance_sequence(Hf, R, P0, form=form))
+    return FilterSetup(rules=rules, t_correction=float(t_correction), n_c=n_c, idx=idx,
+                       normalizer=normalizer, H=Hf, R=R, P0=P0, covariance=cov, gnss_sigma=sig)
 
+
+@dataclass(frozen=True)
+class BatchRun:
+    """What :func:`simulate_batch` returns for B runs.
+
+    Attributes
+    ----------
+    dr, dv : ndarray, shape (3, B, N, 3)
+        Reference − telemetry, m and m/s, for the curves :data:`gspnav.correction.CURVES`.
+    z : ndarray, shape (B, M, 6)
+        The filter's measurements.
+    filter : gspnav.kalman.FilterResult
+        With the batch axis B.
+    truth : ndarray, shape (B, 30)
+        What the normalized estimate should converge to.
+    compensation : gspnav.correction.Compensation
+        With the batch axis B.
+    """
+
+    dr: np.ndarray
+    dv: np.ndarray
+    z: np.ndarray
+    filter: "_kalman.FilterResult"
+    truth: np.ndarray
+    compensation: "_correction.Compensation"
+
+
+def simulate_batch(flight, p, setup, noise):
+    """Inject, filter, correct and compensate B error sets at once (the core of :func:`run_scenario`).
+
+    Parameters
+    ----------
+    flight : gspnav.trajectory.Flight
+    p : ndarray, shape (B, 30)
+        Injected errors, SI.
+    setup : FilterSetup
+    noise : ndarray, shape (B, M + 1, 6)
+        GNSS − reference at the M updates and (last row) at the reset, m and m/s.
+
+    Returns
+    -------
+    BatchRun
+    """
+    p = np.asarray(p, dtype=float)
+    B, N = p.shape[0], len(flight.t)
+    rules, n_c, idx = setup.rules, setup.n_c, setup.idx
+    if p.shape != (B, _errors.N_PARAMETERS) or noise.shape != (B, len(idx) + 1, 6):
+        raise ValueError(f"p, noise: expected shapes (B, 30), (B, {len(idx) + 1}, 6); got {p.shape}, {noise.shape}")
     # 1. inertial: the on-board solution with the errors, as a deviation from the reference
     wdot_true = np.asarray(flight.wdot, dtype=float)
     dw1 = _injection.measured_wdot(flight, p) - wdot_true
-    dev_r, dev_v = _injection.propagate_deviation(flight, dw1, dv0=p[27:30])
-    dev = np.empty((3, N, 6))                                          # telemetry − reference
-    dev[:] = np.concatenate([dev_r, dev_v], axis=-1)
+    dev_r, dev_v = _injection.propagate_deviation(flight, dw1, dv0=p[:, 27:30])   # telemetry − reference
 
     # 2. the filter on GNSS − on-board up to the correction
-    normalizer = _errors.LISTING_NORMALIZER_SI if rules.normalizer == "DP_3S" else _errors.preset(preset)
-    Hf = rules.h_sign * _influence_of(flight)[idx] * normalizer        # (M, 6, 30)
-    noise = rng.standard_normal((len(idx) + 1, 6)) * sig
-    z = -dev[0, idx] + noise[:-1]                                      # GNSS − on-board
-    form = rules.covariance_form
-    cov = _cached(("cov", id(flight), n_c, int(update_every), R.tobytes(), P0s, form, rules.h_sign,
-                   rules.normalizer, preset),
-                  lambda: _kalman.covariance_sequence(Hf, R, P0s * np.eye(30), form=form))
-    fr = _kalman.run_filter(z, Hf, R, np.zeros(30), P0s * np.eye(30), form=form, covariance=cov)
-    x_hat = fr.x[-1]
-    truth = -rules.h_sign * p / normalizer
+    z = -np.concatenate([dev_r[:, idx], dev_v[:, idx]], axis=-1) + noise[:, :-1]   # GNSS − on-board
+    fr = _kalman.run_filter(z, setup.H, setup.R, np.zeros(30), setup.P0, form=rules.covariance_form,
+                            covariance=setup.covariance)
+    x_hat = fr.x[:, -1]
+    truth = -rules.h_sign * p / setup.normalizer
 
     # 3. correction only: reset to GNSS at n_c, instruments unchanged;
     # 4. correction + compensation of the estimates (both tails integrated as one batch)
-    comp = _correction.compensation(flight, p, x_hat, normalizer, n_c, rules)
+    comp = _correction.compensation(flight, p, x_hat, setup.normalizer, n_c, rules)
     dw3 = _injection.measured_wdot(flight, comp.p_after, start=n_c, attitude0=comp.attitude_after) \
         - wdot_true[n_c:]
     # the listing compensates after sample n_c was measured: its trapezoid still uses it
-    dw3[0] = dw1[n_c]
-    gnss_c = noise[-1]                                                 # GNSS − reference at n_c
-    r23, v23 = _correction.reset_tail(flight, np.stack([dw1[n_c:], dw3]), n_c, gnss_c[:3], gnss_c[3:])
-    dev[1:, n_c:] = np.concatenate([r23, v23], axis=-1)[:, n_c:]
-    dr, dv = -dev[..., :3], -dev[..., 3:]
-    sigma_hist = np.sqrt(np.maximum(np.diagonal(fr.P, axis1=-2, axis2=-1), 0.0))
-    return ScenarioResult(
-        scenario=name, variant=rules.name, t_correction=float(t_correction), index_correction=n_c,
-        t=t, p=p, normalizer=normalizer, dr=dr, dv=dv, t_updates=t[idx], estimate=x_hat,
-        estimate_history=fr.x, sigma_history=sigma_hist, P=fr.P[-1], gains=fr.K, nis=fr.nis,
-        truth=truth, compensation=comp, z=z, H=Hf, R=R, P0=P0s * np.eye(30),
-        table=end_of_flight_table(dr, dv))
+    dw3[:, 0] = dw1[:, n_c]
+    gnss_c = noise[:, -1]                                              # GNSS − reference at n_c
+    r23, v23 = _correction.reset_tail(flight, np.stack([dw1[:, n_c:], dw3]), n_c, gnss_c[:, :3], gnss_c[:, 3:])
+    dr, dv = np.empty((3, B, N, 3)), np.empty((3, B, N, 3))           # reference − telemetry
+    for out, inertial, tails in ((dr, dev_r, r23), (dv, dev_v, v23)):
+        np.negative(inertial, out=out[0])
+        out[1:, :, :n_c] = out[0, :, :n_c]
+        np.negative(tails[:, :, n_c:], out=out[1:, :, n_c:])
+    return BatchRun(dr=dr, dv=dv, z=z, filter=fr, truth=truth, compensation=comp)
 
 
 def end_of_flight_table(dr, dv):
