@@ -1,0 +1,174 @@
+"""The registry of the book's figures and tables (gspnav.figures): coverage, write, command line."""
+
+import html
+import json
+from collections import Counter
+from pathlib import Path
+
+import matplotlib
+import pytest
+from matplotlib.figure import Figure
+
+from gspnav import figures, io, scenarios, trajectory
+
+ROOT = Path(__file__).resolve().parents[1]
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+#: A small subset with every kind of entry (figure, Markdown table, text table), quick to build.
+SUBSET = ["reference_flight.g_load", "error_model.bias", "kalman_estimation.nis", "errata.categories"]
+
+
+def _stored_outputs(chapter):
+    """The stored outputs of a chapter notebook: figure reprs, Markdown, stream text, HTML."""
+    nb = json.loads((ROOT / "notebooks" / f"{chapter}.ipynb").read_text(encoding="utf-8"))
+    out = {"png": [], "markdown": [], "stream": "", "html": ""}
+    for cell in nb["cells"]:
+        for o in cell.get("outputs", []):
+            data = o.get("data", {})
+            if "image/png" in data:
+                out["png"].append("".join(data["text/plain"]))
+            if "text/markdown" in data:
+                out["markdown"].append("".join(data["text/markdown"]))
+            if "text/html" in data:
+                out["html"] += "".join(data["text/html"])
+            if o["output_type"] == "stream":
+                out["stream"] += "".join(o["text"])
+    return out
+
+
+@pytest.fixture(scope="module")
+def flight():
+    return trajectory.load_reference()
+
+
+@pytest.fixture(scope="module")
+def built(flight):
+    """Every entry built once (about 15 s)."""
+    out = {}
+    with matplotlib.rc_context({"figure.max_open_warning": 0}):
+        for name, entry in figures.FIGURES.items():
+            out[name] = entry.builder(flight)
+    yield out
+    import matplotlib.pyplot as plt
+    for obj in out.values():
+        if isinstance(obj, Figure):
+            plt.close(obj)
+
+
+def test_registry_is_read_only_and_well_formed():
+    with pytest.raises(TypeError):
+        figures.FIGURES["x.y"] = None
+    assert set(e.chapter for e in figures.FIGURES.values()) == set(figures.CHAPTERS)
+    for name, e in figures.FIGURES.items():
+        chapter, short = name.split(".")
+        assert e.name == name and e.chapter == chapter and short and e.kind in figures.KINDS
+        assert e.description and "\n" not in e.description and callable(e.builder)
+        assert (ROOT / "notebooks" / f"{chapter}.ipynb").exists()
+    chapters = [e.chapter for e in figures.FIGURES.values()]
+    assert chapters == sorted(chapters, key=figures.CHAPTERS.index), "registry not in book order"
+
+
+@pytest.mark.parametrize("chapter", figures.CHAPTERS)
+def test_at_least_one_figure_entry_per_stored_image(chapter):
+    n_png = len(_stored_outputs(chapter)["png"])
+    n_fig = sum(1 for e in figures.FIGURES.values() if e.chapter == chapter and e.kind == "figure")
+    assert n_fig >= n_png
+
+
+@pytest.mark.parametrize("chapter", figures.CHAPTERS)
+def test_registry_reproduces_the_stored_outputs(chapter, built):
+    """Every stored image has a built figure of the same size and axes count; every stored Markdown
+    table is the output of an entry; every table entry is shown by the chapter, character for character."""
+    stored = _stored_outputs(chapter)
+    mine = {n: v for n, v in built.items() if figures.FIGURES[n].chapter == chapter}
+    for n, v in mine.items():
+        kind = figures.FIGURES[n].kind
+        assert isinstance(v, Figure) if kind == "figure" else isinstance(v, str), n
+    figs = Counter(repr(v) for n, v in mine.items() if figures.FIGURES[n].kind == "figure")
+    assert not Counter(stored["png"]) - figs, "stored images without a figure entry of that size"
+    md = {v for n, v in mine.items() if figures.FIGURES[n].kind == "markdown"}
+    assert [m for m in stored["markdown"] if m not in md] == [], "stored Markdown tables missing from the registry"
+    for n, v in mine.items():
+        kind = figures.FIGURES[n].kind
+        if kind == "markdown":
+            assert v in stored["markdown"], n
+        elif kind == "text":
+            # printed tables, or the table of a kernel-free slider's default frame (in its HTML)
+            assert v in stored["stream"] or html.escape(v) in stored["html"], n
+
+
+def test_write_subset_atomic_valid_and_deterministic(tmp_path, flight, monkeypatch):
+    written = []
+    real = io.atomic_write_bytes
+    monkeypatch.setattr(io, "atomic_write_bytes", lambda path, data: (written.append(Path(path)), real(path, data)))
+    seen = []
+    a = figures.write(tmp_path / "a", SUBSET, flight=flight, dpi=50,
+                      progress=lambda k, n, e, p, s: seen.append((k, n, e.name, p)))
+    b = figures.write(tmp_path / "b", reversed(SUBSET), flight=flight, dpi=50)
+    assert [p.name for p in a] == [f"{n}.png" if figures.FIGURES[n].kind == "figure" else f"{n}.md"
+                                   for n in SUBSET] + ["index.md"]
+    assert [p.name for p in a] == [p.name for p in b]
+    assert set(written) == set(a) | set(b), "every file goes through gspnav.io.atomic_write_bytes"
+    assert [s[:3] for s in seen] == [(k, len(SUBSET), n) for k, n in enumerate(SUBSET, 1)]
+    for pa, pb in zip(a, b):
+        assert pa.read_bytes() == pb.read_bytes(), f"{pa.name} differs between two runs"
+    assert sorted(p.name for p in (tmp_path / "a").iterdir()) == sorted(p.name for p in a), "stray files"
+    png = (tmp_path / "a" / "reference_flight.g_load.png").read_bytes()
+    assert png.startswith(PNG_MAGIC) and b"Software" not in png
+    assert (tmp_path / "a" / "error_model.bias.md").read_text(encoding="utf-8").startswith("| listing value |")
+    nis = (tmp_path / "a" / "kalman_estimation.nis.md").read_text(encoding="utf-8")
+    assert nis.startswith("```text\n") and nis.endswith("\n```\n") and "mean NIS" in nis
+    index = (tmp_path / "a" / "index.md").read_text(encoding="utf-8")
+    for n in SUBSET:
+        e = figures.FIGURES[n]
+        assert f"`{n}`" in index and f"]({e.filename})" in index and e.chapter in index
+
+
+def test_unknown_names_raise_one_value_error_naming_them(tmp_path):
+    with pytest.raises(ValueError) as err:
+        figures.write(tmp_path, ["kalman_estimation.nis", "no.such", "nope"])
+    msg = str(err.value)
+    assert "'no.such'" in msg and "'nope'" in msg and "kalman_estimation.nis" in msg
+    assert not any(tmp_path.iterdir()), "nothing is written for a bad selection"
+    with pytest.raises(ValueError, match="dpi"):
+        figures.write(tmp_path, SUBSET, dpi=0)
+    with pytest.raises(ValueError, match="name"):
+        figures.build("nope")
+
+
+def test_chapter_names_select_whole_chapters():
+    sel = figures.select(["error_model", "kalman_estimation.nis"])
+    assert [e.name for e in sel] == ["error_model.groups", "error_model.presets", "error_model.misprint",
+                                     "error_model.bias", "kalman_estimation.nis"]
+
+
+def test_precomputed_result_of_the_wrong_run_is_refused(flight):
+    wrong = scenarios.run_scenario(flight, "attitude", variant="consistent")
+    with pytest.raises(ValueError, match="result"):
+        figures.kalman_estimation_attitude_gains(flight, result=wrong)
+
+
+def test_list_prints_the_registry(capsys):
+    assert figures.main(["--list"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert [ln.split()[0] for ln in lines] == list(figures.FIGURES)
+
+
+def test_help_exits_zero_and_describes_the_output(capsys):
+    with pytest.raises(SystemExit) as ex:
+        figures.main(["--help"])
+    assert ex.value.code == 0
+    text = capsys.readouterr().out
+    for word in ("--out", "--only", "--list", "--dpi", ".png", ".md", "index.md"):
+        assert word in text
+
+
+def test_command_line_writes_with_agg(tmp_path, capsys):
+    assert figures.main(["--out", str(tmp_path), "--only", "error_model.bias", "errata.gradient", "--dpi", "40"]) == 0
+    assert matplotlib.get_backend().lower() == "agg"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["errata.gradient.png", "error_model.bias.md", "index.md"]
+    with pytest.raises(SystemExit) as ex:
+        figures.main(["--only", "error_model.bias"])          # --out missing
+    assert ex.value.code == 2
+    with pytest.raises(SystemExit) as ex:
+        figures.main(["--out", str(tmp_path), "--only", "bogus"])
+    assert ex.value.code == 2 and "bogus" in capsys.readouterr().err
