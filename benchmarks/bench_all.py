@@ -1,0 +1,189 @@
+"""All performance goals in one run: the package against the loop transcription of the listing (prints, never asserts).
+
+Usage: python benchmarks/bench_all.py [--repeat 20] [--quick] [--skip-derive]
+
+Rows (goals of the workbook next to each):
+
+(a) influence functions, all 30 on the full flight — ``gspnav.influence.influence_functions``
+    vs :func:`listing_loop.influence_functions_loop` (goal ≤ 10 ms);
+(b) one scenario "all"/"consistent" — ``gspnav.scenarios.run_scenario`` with a fresh correction
+    time every call (so the result and covariance caches cannot answer; the injection's
+    per-error-set cache of the lift-off platform product still can, since the errors are the
+    same — a second row changes the errors too) vs :func:`listing_loop.run_scenario_loop`
+    (goal ≤ 20 ms);
+(c) one dashboard slider update — ``gspnav.widgets.render`` with the estimates panel closed
+    (the dashboard's default), fresh correction time, vs the loop scenario + the same drawing
+    (the same persistent three-curve figure, PNG encoding, table) (goal ≤ 150 ms);
+(d) Monte Carlo throughput — ``gspnav.montecarlo.run_montecarlo(flight, "all", "consistent",
+    n_runs=1000, seed=0)`` (nonlinear injection) vs repeated loop runs with seeded random
+    errors, timed for a few runs and extrapolated (goal: 1000 runs ≤ 5 s on 2 cores);
+(e) derivation + emission ``gspnav.derive.render()`` (goal ≤ 30 s); the listing has no
+    counterpart (its influence functions are hand-derived closed forms typed into the code),
+    so the ratio is "n/a".
+
+Speed-up goal: the package ≥ 100× the loop transcription.  The loop's influence functions
+are computed once and handed to the loop scenarios, as the package caches them per flight.
+The machine's load average is printed first: timings on a loaded machine are not comparable.
+"""
+
+import argparse
+import inspect
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from timing import best_and_median  # noqa: E402
+
+import listing_loop  # noqa: E402
+
+GOALS = dict(influence=10.0, scenario=20.0, slider=150.0, mc_1000_s=5.0, derive_s=30.0, speedup=100.0)
+
+
+def _ms(x):
+    return f"{x:9.2f} ms" if x < 1e4 else f"{x / 1e3:9.2f} s "
+
+
+def _verdict(value, goal):
+    return "met" if value <= goal else "NOT met"
+
+
+def _row(label, pkg_ms, loop_ms, goal_ms, note=""):
+    ratio = loop_ms / pkg_ms
+    sp = "met" if ratio >= GOALS["speedup"] else "NOT met"
+    print(f"{label:44s} package {_ms(pkg_ms)} | loop {_ms(loop_ms)} | speed-up {ratio:8.1f}x "
+          f"| goal <= {goal_ms:g} ms: {_verdict(pkg_ms, goal_ms)}; >= {GOALS['speedup']:g}x: {sp}{note}")
+
+
+def _fresh_times(start, n, step=0.5):
+    """Correction times ``step`` s apart (each a new correction sample, dt = 0.06 s)."""
+    return [start + step * i for i in range(n)]
+
+
+def _timed_calls(fn, args_list):
+    """Call ``fn(a)`` for each ``a``; return (best, median) wall time in ms."""
+    ts = []
+    for a in args_list:
+        t0 = time.perf_counter()
+        fn(a)
+        ts.append(time.perf_counter() - t0)
+    return min(ts) * 1e3, float(np.median(ts)) * 1e3
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--repeat", type=int, default=20, help="repeats of the package timings (default 20)")
+    ap.add_argument("--quick", action="store_true", help="fewer repeats and fewer loop runs")
+    ap.add_argument("--skip-derive", action="store_true", help="do not time gspnav.derive.render()")
+    args = ap.parse_args(argv)
+    repeat = max(1, min(args.repeat, 5) if args.quick else args.repeat)
+    loop_repeat = 1 if args.quick else 3
+    loop_mc_runs = 2 if args.quick else 5
+
+    print("load average (1, 5, 15 min): %.2f %.2f %.2f on %d CPUs" % (*os.getloadavg(), os.cpu_count()))
+    t0 = time.perf_counter()
+    import matplotlib
+    matplotlib.use("Agg")
+    from gspnav import influence, plots, scenarios, trajectory, widgets
+    print(f"import gspnav (influence, scenarios, widgets): {(time.perf_counter() - t0) * 1e3:.0f} ms")
+    flight = trajectory.load_reference()
+    print(f"flight: data/reference_flight, N = {flight.n} samples, dt = {flight.dt} s; "
+          f"package repeats {repeat}, loop repeats {loop_repeat}, loop Monte Carlo runs {loop_mc_runs}")
+    print("times: best of the repeats; loop = benchmarks/listing_loop.py (per-step Python, numpy 3x3/6x6)")
+    print()
+
+    # (a) influence functions ---------------------------------------------------------------
+    t0 = time.perf_counter()
+    influence.influence_functions(flight)
+    first = (time.perf_counter() - t0) * 1e3
+    pkg, _ = best_and_median(lambda: influence.influence_functions(flight), repeat)
+    H_loop = None
+    ts = []
+    for _ in range(loop_repeat):
+        t0 = time.perf_counter()
+        H_loop = listing_loop.influence_functions_loop(flight)
+        ts.append(time.perf_counter() - t0)
+    _row("(a) influence functions (30, gravity on)", pkg, min(ts) * 1e3, GOALS["influence"],
+         f"  [package first call {first:.0f} ms: kernel load]")
+
+    # (b) one scenario ------------------------------------------------------------------------
+    _, p_all = scenarios.scenario_errors("all")
+    scenarios.run_scenario(flight, "all", "consistent")                       # warm-up (H cached)
+    pkg, _ = _timed_calls(lambda tc: scenarios.run_scenario(flight, "all", "consistent", t_correction=tc),
+                          _fresh_times(250.0, repeat))
+    loop, _ = _timed_calls(lambda tc: listing_loop.run_scenario_loop(flight, p_all, "consistent", tc, H=H_loop),
+                           _fresh_times(250.25, loop_repeat))
+    _row("(b) one scenario 'all', consistent", pkg, loop, GOALS["scenario"], "  [fresh t_correction]")
+    pkg2, _ = _timed_calls(lambda i: scenarios.run_scenario(flight, "all", "consistent", t_correction=300.0 + 0.5 * i,
+                                                            sigma_multiplier=1.0 + 1e-9 * (i + 1)),
+                           range(repeat))
+    _row("    same, fresh t_correction and errors", pkg2, loop, GOALS["scenario"], "  [no cache but H]")
+
+    # (c) slider update -----------------------------------------------------------------------
+    widgets.render(widgets.State(), flight, estimates=False)                  # warm-up (figure built)
+    pkg, _ = _timed_calls(lambda tc: widgets.render(widgets.State(t_correction_s=tc), flight, estimates=False),
+                          _fresh_times(151.0, repeat))
+    curves_fig = plots.ScenarioCurves("dr", stride=widgets.CURVE_STRIDE)
+
+    def loop_update(tc):
+        res = listing_loop.run_scenario_loop(flight, p_all, "consistent", tc, H=H_loop, scenario="all")
+        png = widgets.figure_png(curves_fig.update(res), widgets.DPI, close=False)
+        return png, scenarios.format_table(res)
+
+    loop_update(160.0)                                                        # warm-up of the drawing
+    loop, _ = _timed_calls(loop_update, _fresh_times(151.25, loop_repeat))
+    _row("(c) slider update (render, estimates closed)", pkg, loop, GOALS["slider"], "  [fresh t_correction]")
+
+    # (d) Monte Carlo ---------------------------------------------------------------------------
+    t0 = time.perf_counter()
+    listing_loop.montecarlo_loop(flight, loop_mc_runs, "consistent", seed=1, H=H_loop)
+    loop_s = (time.perf_counter() - t0) / loop_mc_runs
+    loop_rate = 1.0 / loop_s
+    print(f"(d) Monte Carlo, loop: {loop_mc_runs} runs timed, {loop_s:.2f} s per run -> "
+          f"{loop_rate:.2f} runs/s (extrapolated: 1000 runs in {1000 * loop_s / 60:.1f} min, one process)")
+    try:
+        from gspnav import montecarlo
+        run_mc = montecarlo.run_montecarlo
+    except (ImportError, AttributeError) as exc:
+        print(f"(d) Monte Carlo, package: not available ({type(exc).__name__}: {exc})")
+        run_mc = None
+    if run_mc is not None:
+        try:
+            params = inspect.signature(run_mc).parameters
+            t0 = time.perf_counter()
+            run_mc(flight, "all", "consistent", n_runs=20, seed=0)             # warm-up (caches, imports)
+            print(f"    package warm-up (20 runs): {time.perf_counter() - t0:.2f} s")
+            configs = [("as called, default workers", {})]
+            if "workers" in params and (os.cpu_count() or 1) >= 2:
+                configs.append(("workers=2", dict(workers=2)))
+            for label, kw in configs:
+                t0 = time.perf_counter()
+                run_mc(flight, "all", "consistent", n_runs=1000, seed=0, **kw)
+                s = time.perf_counter() - t0
+                rate = 1000 / s
+                print(f"(d) Monte Carlo 1000 runs, package ({label}): {s:.2f} s = {rate:.0f} runs/s | "
+                      f"speed-up {rate / loop_rate:.0f}x over the loop | goal <= {GOALS['mc_1000_s']:g} s on "
+                      f"2 cores: {_verdict(s, GOALS['mc_1000_s'])}; >= {GOALS['speedup']:g}x: "
+                      f"{'met' if rate / loop_rate >= GOALS['speedup'] else 'NOT met'}")
+        except Exception as exc:                                              # work in progress upstream
+            print(f"(d) Monte Carlo, package: not available (call failed: {type(exc).__name__}: {exc})")
+
+    # (e) derivation + emission -----------------------------------------------------------------
+    if args.skip_derive:
+        print("(e) derivation + emission: skipped (--skip-derive)")
+    else:
+        from gspnav import derive
+        t0 = time.perf_counter()
+        derive.render()
+        s = time.perf_counter() - t0
+        print(f"(e) derivation + emission (derive.render): {s:.1f} s | loop: n/a, ratio n/a (the listing "
+              f"derives nothing: its influence functions are hand-written closed forms) | goal <= "
+              f"{GOALS['derive_s']:g} s: {_verdict(s, GOALS['derive_s'])}")
+    print("(no asserts: these are prints; compare only on an idle machine)")
+
+
+if __name__ == "__main__":
+    main()
