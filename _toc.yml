@@ -15,6 +15,11 @@ parts:
       - file: notebooks/injection_correction
       - file: notebooks/kalman_estimation
       - file: notebooks/dashboard
+  - caption: Beyond the thesis
+    numbered: true
+    chapters:
+      - file: notebooks/observability
+      - file: notebooks/montecarlo
   - caption: The thesis, checked
     numbered: true
     chapters:

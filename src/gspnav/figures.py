@@ -33,12 +33,12 @@ from types import MappingProxyType
 
 import numpy as np
 
-from gspnav import (correction, derivation, errata, errors, influence, io, plots, scenarios, trajectory,
-                    widgets)
+from gspnav import (correction, derivation, errata, errors, influence, io, montecarlo, observability, plots,
+                    scenarios, trajectory, widgets)
 
 #: The chapters, in the order of the book (``_toc.yml``).
 CHAPTERS = ("reference_flight", "error_model", "derivation", "injection_correction",
-            "kalman_estimation", "dashboard", "errata")
+            "kalman_estimation", "dashboard", "observability", "montecarlo", "errata")
 
 #: Kinds of entries: a figure (PNG), a Markdown table, or a plain-text table (printed in the book).
 KINDS = ("figure", "markdown", "text")
@@ -754,6 +754,175 @@ def errata_categories(flight=None):
 def errata_summary(flight=None):
     """:func:`gspnav.errata.summary_table`."""
     return errata.summary_table()
+
+
+
+# ============================================================================= observability
+#: GNSS noise of the noise-matched filter set-up of the observability and Monte Carlo chapters.
+NOISE_R_M, NOISE_V_MPS = 5.0, 0.2
+
+
+@functools.lru_cache(maxsize=4)
+def _observability(flight, noisy=False):
+    opts = dict(gnss_sigma_r_m=NOISE_R_M, gnss_sigma_v_mps=NOISE_V_MPS) if noisy else {}
+    return observability.analyze(flight, "consistent", **opts)
+
+
+def observability_analysis(flight=None, *, noisy=False):
+    """:func:`gspnav.observability.analyze` of the consistent set-up (cached per flight).
+
+    ``noisy``: R for GNSS noise of :data:`NOISE_R_M`, :data:`NOISE_V_MPS` instead of ``1e-4·I``.
+    """
+    return _observability(_flight(flight), bool(noisy))
+
+
+@_entry("observability.spectrum", "figure", "eigenvalues of the information matrix against time")
+def observability_spectrum(flight=None, *, obs=None):
+    obs = observability_analysis(flight) if obs is None else obs
+    return plots.plot_information_spectrum(obs.t_s, obs.eigenvalues, t_mark_s=obs.setup.t_correction)
+
+
+@_entry("observability.degree", "figure", "posterior σ / prior σ of every parameter against time, by group")
+def observability_degree(flight=None, *, obs=None):
+    obs = observability_analysis(flight) if obs is None else obs
+    return plots.plot_observability_degree(obs.t_s, obs.ratio, errors.GROUPS, errors.PARAMETER_NAMES,
+                                           latex=errors.PARAMETER_LATEX)
+
+
+@_entry("observability.groups", "markdown", "degree of observability per group at the correction, two R")
+def observability_groups(flight=None, *, obs=None, obs_noisy=None):
+    obs = observability_analysis(flight) if obs is None else obs
+    obs_noisy = observability_analysis(flight, noisy=True) if obs_noisy is None else obs_noisy
+    a = observability.group_observability(obs.P[-1], obs.P0)
+    b = observability.group_observability(obs_noisy.P[-1], obs_noisy.P0)
+    rows = [[x["title"], f"{x['rms_ratio']:.3f}", f"{x['best_ratio']:.3f}", f"{x['worst_ratio']:.3f}",
+             f"{y['rms_ratio']:.3f}", f"{y['worst_ratio']:.3f}"] for x, y in zip(a, b)]
+    return errors.markdown_table(
+        ["group", "RMS σ ratio, R = 1e-4·I", "best direction", "worst direction",
+         f"RMS, GNSS {NOISE_R_M:g} m / {NOISE_V_MPS:g} m/s", "worst"], rows)
+
+
+@_entry("observability.similarity", "figure", "|cos| between the measurement columns of the parameters")
+def observability_similarity(flight=None, *, obs=None):
+    obs = observability_analysis(flight) if obs is None else obs
+    return plots.plot_column_similarity(observability.column_similarity(obs.setup), errors.PARAMETER_NAMES,
+                                        [errors.GROUP_OF[n] for n in errors.PARAMETER_NAMES])
+
+
+@_entry("observability.directions", "markdown", "the poorly observable directions at the correction")
+def observability_directions(flight=None, *, obs=None):
+    obs = observability_analysis(flight) if obs is None else obs
+    return observability.directions_markdown(observability.poor_directions(obs.P[-1], obs.P0), obs.setup)
+
+
+def observability_predictions(flight=None, *, obs=None):
+    """Linear prediction and nonlinear experiment for the four scenarios (consistent variant)."""
+    flight = _flight(flight)
+    obs = observability_analysis(flight) if obs is None else obs
+    T = observability.tail_sensitivity(flight, obs.setup.t_correction)
+    rows = []
+    for sc in scenarios.THESIS_SCENARIOS:
+        _, p = scenarios.scenario_errors(sc)
+        res = scenarios.run_scenario(flight, sc, "consistent")
+        rows.append(dict(scenario=sc, prediction=observability.linear_prediction(flight, p, obs, T),
+                         nonlinear=[r["end_dr_m"] for r in res.table]))
+    return rows
+
+
+@_entry("observability.prediction", "markdown",
+        "compensated end-of-flight error: linear theory (x̂ − x = −P P0⁻¹ x) against the experiments")
+def observability_prediction(flight=None, *, rows=None):
+    return observability.prediction_markdown(observability_predictions(flight) if rows is None else rows)
+
+
+# ============================================================================= Monte Carlo
+#: Runs and seed of the Monte Carlo chapter.
+MC_RUNS, MC_SEED = 1000, 0
+
+
+@functools.lru_cache(maxsize=2)
+def _mc_experiments(flight):
+    out = {}
+    for sc in scenarios.THESIS_SCENARIOS:
+        for v in correction.VARIANTS:
+            out[f"{sc} / {v}"] = montecarlo.run_montecarlo(flight, sc, v, MC_RUNS, MC_SEED, workers=_WORKERS)
+    return out
+
+
+@functools.lru_cache(maxsize=2)
+def _mc_consistency(flight):
+    noisy = dict(gnss_sigma_r_m=NOISE_R_M, gnss_sigma_v_mps=NOISE_V_MPS, P0_scale=montecarlo.P0_SCALE_MATCHED)
+    runs = {
+        "linear, P0 and R matched": dict(injection="linear", **noisy),
+        "nonlinear, P0 and R matched": dict(injection="nonlinear", **noisy),
+        "nonlinear, the thesis's P0 = I, R = 1e-4·I, no noise": dict(injection="nonlinear"),
+    }
+    return {k: montecarlo.run_montecarlo(flight, "all", "consistent", MC_RUNS, MC_SEED + 1, workers=_WORKERS, **o)
+            for k, o in runs.items()}
+
+
+#: Worker processes of the chapter's Monte Carlo runs.
+_WORKERS = 2
+
+
+def montecarlo_experiments(flight=None):
+    """The chapter's runs: every scenario × variant, :data:`MC_RUNS` nonlinear runs (cached)."""
+    return _mc_experiments(_flight(flight))
+
+
+def montecarlo_consistency_runs(flight=None):
+    """The chapter's consistency runs (scenario ``all``, consistent variant; cached)."""
+    return _mc_consistency(_flight(flight))
+
+
+@_entry("montecarlo.summary", "markdown", "end-of-flight position error and reduction, every scenario × variant")
+def montecarlo_summary(flight=None, *, results=None):
+    return montecarlo.summary_markdown(montecarlo_experiments(flight) if results is None else results)
+
+
+@_entry("montecarlo.end_dr", "figure", "histograms of the end-of-flight position error, consistent variant")
+def montecarlo_end_dr(flight=None, *, results=None, variant="consistent"):
+    results = montecarlo_experiments(flight) if results is None else results
+    return plots.plot_end_error_histograms({k: r for k, r in results.items() if k.endswith(variant)})
+
+
+@_entry("montecarlo.end_dr_listing", "figure", "histograms of the end-of-flight position error, listing variant")
+def montecarlo_end_dr_listing(flight=None, *, results=None):
+    return montecarlo_end_dr(flight, results=results, variant="listing")
+
+
+@_entry("montecarlo.reduction", "figure", "histograms of the per-run reduction, every scenario × variant")
+def montecarlo_reduction(flight=None, *, results=None):
+    return plots.plot_reduction_histograms(montecarlo_experiments(flight) if results is None else results)
+
+
+@_entry("montecarlo.consistency", "markdown", "average NEES and NIS against their 95 % χ² bands")
+def montecarlo_consistency(flight=None, *, runs=None):
+    return montecarlo.consistency_markdown(montecarlo_consistency_runs(flight) if runs is None else runs)
+
+
+def _consistency_plot(flight, runs, key):
+    runs = montecarlo_consistency_runs(flight) if runs is None else runs
+    first = next(iter(runs.values()))
+    stats = {k: montecarlo.consistency(r) for k, r in runs.items()}
+    if key == "nees":
+        series = {k: s["anees"][1:] for k, s in stats.items()}
+        return plots.plot_consistency(first.t_updates_s, series, stats[next(iter(stats))]["nees_band"],
+                                      "average NEES (dimensionless)",
+                                      f"NEES averaged over {first.n_runs} runs (χ²(30) per run)")
+    series = {k: s["anis"] for k, s in stats.items()}
+    return plots.plot_consistency(first.t_updates_s, series, stats[next(iter(stats))]["nis_band"],
+                                  "average NIS (dimensionless)", f"NIS averaged over {first.n_runs} runs (χ²(6) per run)")
+
+
+@_entry("montecarlo.nees", "figure", "average NEES against time with its 95 % band")
+def montecarlo_nees(flight=None, *, runs=None):
+    return _consistency_plot(flight, runs, "nees")
+
+
+@_entry("montecarlo.nis", "figure", "average NIS against time with its 95 % band")
+def montecarlo_nis(flight=None, *, runs=None):
+    return _consistency_plot(flight, runs, "nis")
 
 
 #: The registry: name -> :class:`Entry`, in the order of the book (read-only).

@@ -1,0 +1,134 @@
+"""Tests of gspnav.montecarlo and of the command line ``python -m gspnav``."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from gspnav import errors, montecarlo as mc, scenarios, trajectory
+
+
+@pytest.fixture(scope="module")
+def flight():
+    return trajectory.load_reference()
+
+
+@pytest.fixture(scope="module")
+def small(flight):
+    return mc.run_montecarlo(flight, "five_groups", "consistent", 6, 3, chunk=6)
+
+
+def test_draws_are_seeded_and_masked():
+    p1, n1 = mc.draw("attitude", 5, 7, n_updates=3, gnss_sigma=np.ones(6))
+    p2, n2 = mc.draw("attitude", 5, 7, n_updates=3, gnss_sigma=np.ones(6))
+    np.testing.assert_array_equal(p1, p2)
+    np.testing.assert_array_equal(n1, n2)
+    assert np.all(p1[:, 3:] == 0) and np.all(p1[:, :3] != 0) and n1.shape == (5, 4, 6)
+
+
+def test_each_run_is_the_scenario_of_its_draw(flight, small):
+    for i in (0, 5):
+        res = scenarios.run_scenario(flight, dict(zip(errors.PARAMETER_NAMES, small.p[i])), "consistent")
+        ends = [r["end_dr_m"] for r in res.table]
+        np.testing.assert_allclose(small.end_dr_m[i], ends, rtol=1e-9)
+        np.testing.assert_allclose(small.x_hat[i], res.estimate, rtol=1e-8, atol=1e-10)
+        np.testing.assert_allclose(small.nis[i], res.nis, rtol=1e-8, atol=1e-12)
+
+
+def test_result_does_not_depend_on_chunks_or_workers(flight, small):
+    other = mc.run_montecarlo(flight, "five_groups", "consistent", 6, 3, chunk=4, workers=2)
+    for name in ("p", "end_dr_m", "end_dv_mps", "x_hat", "nees", "nis"):
+        np.testing.assert_array_equal(getattr(other, name), getattr(small, name), err_msg=name)
+
+
+def test_nees_equals_the_direct_formula(flight, small):
+    setup = scenarios.filter_setup(flight)
+    e = small.x_hat - small.truth                                   # final estimate, P of the last update
+    direct = np.einsum("ni,ij,nj->n", e, np.linalg.inv(setup.covariance.P[-1]), e)
+    np.testing.assert_allclose(small.nees[:, -1], direct, rtol=1e-6)
+    assert small.nees.shape == (6, len(setup.idx) + 1)
+
+
+def test_chi2_band():
+    lo, hi = mc.chi2_band(6, 1)
+    assert (lo, hi) == pytest.approx((stats.chi2.ppf(0.025, 6), stats.chi2.ppf(0.975, 6)))
+    lo, hi = mc.chi2_band(30, 1000)
+    assert lo < 30 < hi and hi - lo < 1.0
+
+
+def test_linear_injection_with_a_matched_filter_is_consistent(flight):
+    """The filter's own model as the truth: the averages must sit in their χ² bands."""
+    res = mc.run_montecarlo(flight, "all", "consistent", 400, 11, injection="linear", gnss_sigma_r_m=5.0,
+                            gnss_sigma_v_mps=0.2, P0_scale=mc.P0_SCALE_MATCHED)
+    c = mc.consistency(res)
+    assert c["nees_band"][0] < c["anees"][1:].mean() < c["nees_band"][1]
+    assert c["nis_band"][0] < c["anis"].mean() < c["nis_band"][1]
+    assert c["nis_inside"] > 0.8
+    assert res.end_dr_m is None
+    with pytest.raises(ValueError, match="linear"):
+        res.reduction_pct()
+
+
+def test_mismatched_prior_gives_a_conservative_filter(flight):
+    res = mc.run_montecarlo(flight, "all", "consistent", 50, 2, injection="linear",
+                            gnss_sigma_r_m=5.0, gnss_sigma_v_mps=0.2)                   # P0 = I: 9x too wide
+    c = mc.consistency(res)
+    assert c["anees"][0] == pytest.approx(30 / 9, rel=0.3)
+    assert c["anees"][0] < c["nees_band"][0]
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(scenario="bogus"), "scenario"), (dict(n_runs=0), "n_runs"), (dict(seed=-1), "seed"),
+    (dict(injection="quadratic"), "injection"), (dict(workers=0), "workers"), (dict(chunk=0), "chunk"),
+    (dict(variant="bogus"), "variant"), (dict(gnss_sigma_r_m=-1.0, gnss_sigma_v_mps=0.1), "gnss_sigma_r_m"),
+])
+def test_bad_input_is_named(flight, kw, match):
+    args = dict(scenario="attitude", n_runs=2, seed=0) | kw
+    with pytest.raises(ValueError, match=match):
+        mc.run_montecarlo(flight, args.pop("scenario"), args.pop("variant", "consistent"), **args)
+
+
+def test_csv_and_json(tmp_path, small):
+    paths = mc.write_results(small, tmp_path)
+    lines = paths[0].read_text().splitlines()
+    assert len(lines) == 1 + small.n_runs
+    head = lines[0].split(",")
+    assert head[0] == "run" and "end_dr_compensated_m" in head and len(lines[1].split(",")) == len(head)
+    assert float(lines[1].split(",")[head.index("end_dr_compensated_m")]) == pytest.approx(small.end_dr_m[0, 2], rel=1e-9)
+    summary = json.loads(paths[1].read_text())
+    assert summary["n_runs"] == 6 and summary["settings"]["scenario"] == "five_groups"
+    assert set(summary["end_dr_m"]) == {"inertial", "correction", "compensated"}
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(p.name for p in paths)
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "gspnav", *args], capture_output=True, text=True, timeout=300)
+
+
+def test_cli_help():
+    top = _cli("--help")
+    assert top.returncode == 0 and "figures" in top.stdout and "montecarlo" in top.stdout
+    sub = _cli("montecarlo", "--help")
+    assert sub.returncode == 0 and "--runs" in sub.stdout and "normrnd" in sub.stdout
+    assert _cli("figures", "--help").returncode == 0
+
+
+def test_cli_montecarlo_writes_results(tmp_path):
+    out = _cli("montecarlo", "--runs", "4", "--seed", "5", "--scenario", "attitude", "--workers", "1",
+               "--quiet", "--out", str(tmp_path))
+    assert out.returncode == 0, out.stderr
+    names = sorted(p.name for p in tmp_path.iterdir())
+    stem = "montecarlo_attitude_consistent_nonlinear_n4_seed5"
+    assert names == sorted([f"{stem}.csv", f"{stem}.json", f"{stem}_end_dr.png", f"{stem}_nees.png",
+                            f"{stem}_nis.png", f"{stem}_reduction.png"])
+    assert (tmp_path / f"{stem}_nis.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "4 runs in" in out.stdout
+
+
+def test_cli_bad_input_is_one_error(tmp_path):
+    out = _cli("montecarlo", "--runs", "0", "--out", str(tmp_path))
+    assert out.returncode == 2 and "n_runs" in out.stderr and "Traceback" not in out.stderr
+    assert list(tmp_path.iterdir()) == []
