@@ -27,7 +27,6 @@ The machine's load average is printed first: timings on a loaded machine are not
 """
 
 import argparse
-import inspect
 import os
 import sys
 import time
@@ -144,32 +143,19 @@ def main(argv=None):
     loop_rate = 1.0 / loop_s
     print(f"(d) Monte Carlo, loop: {loop_mc_runs} runs timed, {loop_s:.2f} s per run -> "
           f"{loop_rate:.2f} runs/s (extrapolated: 1000 runs in {1000 * loop_s / 60:.1f} min, one process)")
-    try:
-        from gspnav import montecarlo
-        run_mc = montecarlo.run_montecarlo
-    except (ImportError, AttributeError) as exc:
-        print(f"(d) Monte Carlo, package: not available ({type(exc).__name__}: {exc})")
-        run_mc = None
-    if run_mc is not None:
-        try:
-            params = inspect.signature(run_mc).parameters
-            t0 = time.perf_counter()
-            run_mc(flight, "all", "consistent", n_runs=20, seed=0)             # warm-up (caches, imports)
-            print(f"    package warm-up (20 runs): {time.perf_counter() - t0:.2f} s")
-            configs = [("as called, default workers", {})]
-            if "workers" in params and (os.cpu_count() or 1) >= 2:
-                configs.append(("workers=2", dict(workers=2)))
-            for label, kw in configs:
-                t0 = time.perf_counter()
-                run_mc(flight, "all", "consistent", n_runs=1000, seed=0, **kw)
-                s = time.perf_counter() - t0
-                rate = 1000 / s
-                print(f"(d) Monte Carlo 1000 runs, package ({label}): {s:.2f} s = {rate:.0f} runs/s | "
-                      f"speed-up {rate / loop_rate:.0f}x over the loop | goal <= {GOALS['mc_1000_s']:g} s on "
-                      f"2 cores: {_verdict(s, GOALS['mc_1000_s'])}; >= {GOALS['speedup']:g}x: "
-                      f"{'met' if rate / loop_rate >= GOALS['speedup'] else 'NOT met'}")
-        except Exception as exc:                                              # work in progress upstream
-            print(f"(d) Monte Carlo, package: not available (call failed: {type(exc).__name__}: {exc})")
+    from gspnav import montecarlo
+    t0 = time.perf_counter()
+    montecarlo.run_montecarlo(flight, "all", "consistent", n_runs=20, seed=0)      # warm-up (caches)
+    print(f"    package warm-up (20 runs): {time.perf_counter() - t0:.2f} s")
+    for workers in sorted({1, montecarlo.default_workers()}):
+        t0 = time.perf_counter()
+        montecarlo.run_montecarlo(flight, "all", "consistent", n_runs=1000, seed=0, workers=workers)
+        s = time.perf_counter() - t0
+        rate = 1000 / s
+        print(f"(d) Monte Carlo 1000 nonlinear runs, package, {workers} worker(s): {s:.2f} s = {rate:.0f} runs/s | "
+              f"speed-up {rate / loop_rate:.0f}x over the loop | goal <= {GOALS['mc_1000_s']:g} s on "
+              f"2 cores: {_verdict(s, GOALS['mc_1000_s'])}; >= {GOALS['speedup']:g}x: "
+              f"{'met' if rate / loop_rate >= GOALS['speedup'] else 'NOT met'}")
 
     # (e) derivation + emission -----------------------------------------------------------------
     if args.skip_derive:

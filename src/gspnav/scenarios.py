@@ -241,10 +241,16 @@ _CACHE = {}
 
 
 def _cached(key, make):
+    """A per-process cache of measurement-independent results; cached arrays are read-only."""
     if key not in _CACHE:
         if len(_CACHE) > 64:
             _CACHE.clear()
-        _CACHE[key] = make()
+        value = make()
+        for a in (value.P, value.K, value.S, value.L) if isinstance(value, _kalman.CovarianceSequence) else \
+                (value if isinstance(value, tuple) else (value,)):
+            if isinstance(a, np.ndarray):
+                a.setflags(write=False)
+        _CACHE[key] = value
     return _CACHE[key]
 
 
@@ -368,12 +374,19 @@ def filter_setup(flight, variant="consistent", t_correction=_correction.T_CORREC
     R = measurement_noise(gnss_sigma_r_m, gnss_sigma_v_mps, R_scale) if R is None else _check_R(R)
     sig = np.array([gnss_sigma_r_m] * 3 + [gnss_sigma_v_mps] * 3, float)
     normalizer = _errors.LISTING_NORMALIZER_SI if rules.normalizer == "DP_3S" else _errors.preset(preset)
-    Hf = rules.h_sign * _influence_of(flight)[idx] * normalizer        # (M, 6, 30)
     form = rules.covariance_form
     P0 = P0s * np.eye(30)
-    cov = _cached(("cov", id(flight), n_c, int(update_every), R.tobytes(), P0s, form, rules.h_sign,
-                   rules.normalizer, preset),
-                  lambda: _kalman.covariance_sequence(Hf, R, P0, form=form))
+    # the gains do not depend on the measurements, and those of an earlier correction time are a
+    # prefix of those of a later one: one sequence over every update of the flight, sliced
+    idx_all = update_indices(N, N, update_every)
+    H_all = _cached(("Hf", id(flight), int(update_every), rules.h_sign, rules.normalizer, preset),
+                    lambda: rules.h_sign * _influence_of(flight)[idx_all] * normalizer)   # (M_all, 6, 30)
+    full = _cached(("cov", id(flight), int(update_every), R.tobytes(), P0s, form, rules.h_sign,
+                    rules.normalizer, preset),
+                   lambda: _kalman.covariance_sequence(H_all, R, P0, form=form))
+    M = len(idx)
+    Hf = H_all[:M]
+    cov = _kalman.CovarianceSequence(P=full.P[:M + 1], K=full.K[:M], S=full.S[:M], L=full.L[:M], form=form)
     return FilterSetup(rules=rules, t_correction=float(t_correction), n_c=n_c, idx=idx,
                        normalizer=normalizer, H=Hf, R=R, P0=P0, covariance=cov, gnss_sigma=sig)
 
