@@ -3,7 +3,10 @@
 The package computes; the notebooks of the book narrate.  Data flow (one way):
 
     trajectory -> errors -> influence functions -> injection
-               -> kalman / correction -> scenarios -> plots / widgets
+               -> kalman / correction -> scenarios -> observability / montecarlo
+               -> plots / widgets -> figures (every figure and table of the book)
+
+The command line ``python -m gspnav {figures,montecarlo}`` is in :mod:`gspnav.__main__`.
 
 All quantities inside the package are SI (m, s, rad, m/s, m/s^2).  Engineering
 units (arcsec, deg/h, ppm, micro-g) appear only at the edges, through
