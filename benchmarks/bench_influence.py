@@ -35,7 +35,7 @@ def main(argv=None):
           % best_and_median(lambda: ref * 2.0, args.repeat))
     t0 = time.perf_counter()
     influence.influence_functions(flight)               # first call: loads (or compiles) the kernel
-    print(f"first call after import (kernel load or compilation): {(time.perf_counter() - t0) * 1e3:.1f} ms")
+    print(f"first call after import (the kernel is loaded at import): {(time.perf_counter() - t0) * 1e3:.1f} ms")
     rows = [
         ("influence_functions (all 30, gravity on)", lambda: influence.influence_functions(flight)),
         ("influence_functions (gravity off)", lambda: influence.influence_functions(flight, gravity=False)),

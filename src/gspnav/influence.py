@@ -118,7 +118,9 @@ def gravity_gradient_along(flight, r_m=None):
     return _gg.gravity_gradient(r, earth.GM_M3PS2, earth.J2, earth.A_M, earth.spin_axis(flight.site))
 
 
-@numba.njit(cache=True, nogil=True)
+# Compiled (or loaded from numba's on-disk cache) when the module is imported, not on the
+# first call: the explicit signature makes the first call after import as fast as the others.
+@numba.njit("void(f8[:, :, ::1], f8[:, :, ::1], f8[:, ::1], f8, b1, f8[:, :, ::1])", cache=True, nogil=True)
 def _recursion_kernel(M, f, x0, dt, rate, out):  # pragma: no cover - compiled; tested through callers
     """x_n = M_{n-1} x_{n-1} + [Δt/2·u_n; u_n] for n = 1..N-1, x_0 = x0, written into ``out``.
 
