@@ -184,3 +184,12 @@ def test_bad_timing_raises(flight):
         influence.influence_functions(flight, timing="euler")
     with pytest.raises(ValueError, match="kind"):
         influence.thesis_g0("bogus")
+
+
+def test_propagate_accepts_read_only_and_strided_inputs(flight):
+    f = _short(flight, 50)
+    rng = np.random.default_rng(5)
+    x0, du = rng.standard_normal((6, 4)), rng.standard_normal((49, 3, 8))[..., ::2]   # strided columns
+    ref = influence.propagate(f, None, x0=x0.copy(), du=np.ascontiguousarray(du))
+    x0.setflags(write=False)
+    np.testing.assert_array_equal(influence.propagate(f, None, x0=x0, du=du), ref)

@@ -164,7 +164,8 @@ def _recursion(flight, f, x0, gravity, r_m, rate):
         G = np.zeros((t.size - 1, 3, 3))
     M = _ns.step_jacobian(dt, G)                                    # emitted (thesis (2.3.1))
     out = np.empty((t.size, 6, K))
-    _recursion_kernel(M, np.ascontiguousarray(f, dtype=float), np.ascontiguousarray(x0), dt, rate, out)
+    # the kernel's signature takes writable C arrays (copies only of read-only or strided inputs)
+    _recursion_kernel(M, np.require(f, float, ("C", "W")), np.require(x0, float, ("C", "W")), dt, bool(rate), out)
     return out
 
 
