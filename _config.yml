@@ -47,6 +47,8 @@ sphinx:
     math_numfig: true
     math_eqref_format: "({number})"
     nb_merge_streams: true
+    # Markdown outputs (the tables of display(Markdown(...))) parsed as MyST: tables, math, roles
+    nb_render_markdown_format: myst
     suppress_warnings: ["mystnb.unknown_mime_type"]
     html_show_copyright: true
     html_last_updated_fmt: ""
