@@ -855,9 +855,11 @@ def _mc_consistency(flight):
     runs = {
         "linear, P0 and R matched": dict(injection="linear", **noisy),
         "nonlinear, P0 and R matched": dict(injection="nonlinear", **noisy),
+        "nonlinear, listing variant (P − KHP), matched": dict(injection="nonlinear", variant="listing", **noisy),
         "nonlinear, the thesis's P0 = I, R = 1e-4·I, no noise": dict(injection="nonlinear"),
     }
-    return {k: montecarlo.run_montecarlo(flight, "all", "consistent", MC_RUNS, MC_SEED + 1, workers=_WORKERS, **o)
+    return {k: montecarlo.run_montecarlo(flight, "all", o.pop("variant", "consistent"), MC_RUNS, MC_SEED + 1,
+                                         workers=_WORKERS, **o)
             for k, o in runs.items()}
 
 
