@@ -538,7 +538,11 @@ def _reference_terms(flight):
 
 
 def reference_residuals(flight):
-    """The reference's own residuals in the navigation recursion (rounding level if consistent).
+    """The reference's residuals in the navigation recursion, evaluated in this rearranged form.
+
+    For the stored reference (the integrator's own output) they are the rounding of the
+    subtraction of 6.4e6 m positions (~1e-9 m); a reference that does not solve the recursion
+    shows its inconsistency here.
 
     Returns
     -------
@@ -599,9 +603,10 @@ def propagate_deviation(flight, dwdot, *, dr0=None, dv0=None, start=0):
         Δr_n = Δr_{n−1} + (Δv_n + Δv_{n−1}) dt/2
 
     which is exact when the reference itself solves the recursion (``flight.r``, ``flight.v``
-    are ``navigation.integrate(flight, flight.wdot)``); the reference's rounding residuals
-    (:func:`reference_residuals`, ~1e-9 m per step) are deliberately not re-integrated, so
-    zero errors give exactly zero deviation.  The recursion is truly sequential (each step
+    are ``navigation.integrate(flight, flight.wdot)``: the stored reference is that integrator's
+    own output, and integrating it again reproduces it bit for bit; what
+    :func:`reference_residuals` shows, ~1e-9 m per step, is the rounding of its rearranged
+    subtraction of 6.4e6 m positions), so zero errors give exactly zero deviation.  The recursion is truly sequential (each step
     needs the gravity at the previous deviated position); it runs in one compiled kernel
     (numba), run by run, with both gravity values from :func:`gspnav.gravity.gravity_point`.
     It differs from :func:`gspnav.navigation.integrate` only by rounding, and is more
