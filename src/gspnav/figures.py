@@ -104,13 +104,8 @@ def _markdown(table):
     return table._repr_markdown_()
 
 
-@functools.lru_cache(maxsize=1)
-def _reference_flight():
-    return trajectory.load_reference()
-
-
 def _flight(flight):
-    return _reference_flight() if flight is None else flight
+    return trajectory.reference() if flight is None else flight
 
 
 @functools.lru_cache(maxsize=1)

@@ -28,6 +28,7 @@ Command line::
 
 import argparse
 import csv
+import functools
 import json
 import math
 import sys
@@ -228,6 +229,12 @@ def read_flight(csv_path, json_path):
                       s["azimuth_deg"])
     return Flight(t=t, wdot=data[:, 1:4], r=data[:, 4:7], v=data[:, 7:10], dt=dt, site=site,
                   events=dict(meta.get("events_s", {})), meta=meta)
+
+
+@functools.lru_cache(maxsize=1)
+def reference():
+    """The committed reference flight, loaded once per process (:func:`load_reference`)."""
+    return load_reference()
 
 
 def load_reference(data_dir=None):

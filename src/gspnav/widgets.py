@@ -238,13 +238,8 @@ def validate(state, flight=None):
 
 
 # ----------------------------------------------------------------------------- compute
-@functools.lru_cache(maxsize=1)
-def _reference_flight():
-    return _trajectory.load_reference()
-
-
 def _flight(flight):
-    return _reference_flight() if flight is None else flight
+    return _trajectory.reference() if flight is None else flight
 
 
 @functools.lru_cache(maxsize=32)
