@@ -131,3 +131,10 @@ def test_sample_seeded_statistics():
 def test_group_mask():
     m = E.group_mask("initial_attitude", "bias")
     assert m.sum() == 6 and m[0] and m[24] and not m[3]
+
+
+def test_name_mask():
+    m = E.name_mask(["tau_z", "alpha0"])
+    assert m.sum() == 2 and m[E.INDEX["tau_z"]] and m[0]
+    with pytest.raises(ValueError, match="bogus"):
+        E.name_mask(["bogus"])

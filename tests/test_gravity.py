@@ -104,4 +104,4 @@ def test_gravity_point_is_the_vectorized_gravity():
     e = SPIN_AXIS_REF
     ref = gravity(r, spin_axis=e)
     pts = np.array([gravity_point(x, y, w, e, earth.J2, earth.GM_M3PS2, earth.A_M) for x, y, w in r])
-    np.testing.assert_allclose(pts, ref, rtol=1e-15, atol=0)
+    np.testing.assert_array_equal(pts, ref)                             # same operations, same order

@@ -55,7 +55,6 @@ from types import MappingProxyType
 
 import numpy as np
 
-from gspnav import errors as _errors
 from gspnav import injection as _injection
 
 #: Names of the three curves, in the thesis's order (its legends 1, 2, 3).

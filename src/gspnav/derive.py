@@ -206,7 +206,7 @@ def _gravity_source():
 
 def _navigation_step_source():
     nj = D.navigation_step_jacobian()
-    M, Gs, dt = nj["M"], nj["Gsym"], nj["dt"]
+    M, Gs = nj["M"], nj["Gsym"]
     unpack = [(str(Gs[i, j]), f"g_grad[..., {i}, {j}]") for i in range(3) for j in range(3)]
     return _emit_function("step_jacobian", ["dt", "g_grad"], unpack,
                           {(i, j): M[i, j] for i in range(6) for j in range(6)}, (6, 6),

@@ -384,6 +384,17 @@ def group_mask(*group_keys):
     return np.array([GROUP_OF[n] in group_keys for n in PARAMETER_NAMES])
 
 
+def name_mask(names):
+    """Boolean mask (30,) selecting the named parameters (names of :data:`PARAMETER_NAMES`)."""
+    names = tuple(names)
+    bad = [n for n in names if n not in INDEX]
+    if bad:
+        raise ValueError(f"names: unknown parameter names {bad}")
+    mask = np.zeros(N_PARAMETERS, bool)
+    mask[[INDEX[n] for n in names]] = True
+    return mask
+
+
 
 # --------------------------------------------------------------------------- display helpers
 def markdown_table(header, rows):

@@ -486,7 +486,6 @@ def run_filter(z_seq, H_seq, R, x0, P0, *, form="joseph", covariance=None):
     _check_form(form)
     z_seq, H_seq, R_seq, x0, P0, batched = _sequence_inputs(z_seq, H_seq, R, x0, P0)
     M, m, n = H_seq.shape[-3:]
-    B = z_seq.shape[0] if batched else None
 
     if covariance is None:
         covariance = covariance_sequence(H_seq, R_seq if R_seq.ndim == 3 else R, P0, form=form)

@@ -38,6 +38,7 @@ from scipy import stats
 
 from gspnav import correction as _correction
 from gspnav import errors as _errors
+from gspnav import kalman as _kalman
 from gspnav import scenarios as _scenarios
 
 #: The two injections.
@@ -111,9 +112,7 @@ class MonteCarloResult:
 def _included(scenario):
     if scenario not in _scenarios.THESIS_SCENARIOS:
         raise ValueError(f"scenario: unknown name {scenario!r}; allowed: {list(_scenarios.THESIS_SCENARIOS)}")
-    mask = np.zeros(_errors.N_PARAMETERS, bool)
-    mask[[_errors.INDEX[n] for n in _scenarios.THESIS_SCENARIOS[scenario]]] = True
-    return mask
+    return _errors.name_mask(_scenarios.THESIS_SCENARIOS[scenario])
 
 
 def draw(scenario, n_runs, seed, *, preset="listing", n_updates=0, gnss_sigma=None):
@@ -247,10 +246,9 @@ def _chunk_nonlinear(flight, p, noise, setup):
 
 
 def _chunk_linear(flight, p, noise, setup):
-    from gspnav.kalman import run_filter
     H = _scenarios._influence_of(flight)[setup.idx]                    # (M, 6, 30) SI
     z = -np.einsum("mij,bj->bmi", H, p) + noise[:, :-1]                # GNSS − on-board, linear
-    fr = run_filter(z, setup.H, setup.R, np.zeros(30), setup.P0, form=setup.rules.covariance_form,
+    fr = _kalman.run_filter(z, setup.H, setup.R, np.zeros(30), setup.P0, form=setup.rules.covariance_form,
                     covariance=setup.covariance)
     truth = -setup.rules.h_sign * p / setup.normalizer
     tb = np.broadcast_to(truth[:, None], fr.x.shape)

@@ -181,8 +181,7 @@ def scenario_errors(scenario, *, sigma_multiplier=1.0, random_seed=None, preset=
         if bad:
             raise ValueError(f"scenario: unknown parameter names {bad}")
         name = "custom"
-    mask = np.zeros(_errors.N_PARAMETERS, bool)
-    mask[[_errors.INDEX[n] for n in included]] = True
+    mask = _errors.name_mask(included)
     if random_seed is None:
         p = np.where(mask, sm * sigma3, 0.0)
     else:
