@@ -50,7 +50,7 @@ benchmarks: $(STAMP)
 
 # The dashboard chapter as a standalone page (Voilà, 127.0.0.1 only): open http://127.0.0.1:8866
 dashboard: $(STAMP)
-	$(VENV)/bin/voila --no-browser --Voila.ip=127.0.0.1 --port=8866 notebooks/dashboard.ipynb
+	JUPYTER_PATH=tools/jupyter $(VENV)/bin/voila --no-browser --Voila.ip=127.0.0.1 --port=8866 --template=gspnav notebooks/dashboard.ipynb
 
 lab: $(STAMP)
 	$(VENV)/bin/jupyter lab --ip=127.0.0.1 --no-browser notebooks/

@@ -5,7 +5,11 @@
        free port of 127.0.0.1, waits for it, and runs ``tools/browser/dashboard-test.mjs``:
        Debian's headless Chromium (playwright-core, no browser download, every host other
        than 127.0.0.1 unresolvable) loads the page, moves the correction-time slider and
-       requires that both the figure (its PNG bytes) and the reduction table change.
+       requires that both the figure (its PNG bytes) and the reduction table change, and that
+       no request left the machine (Voilà runs with the template ``gspnav`` of
+       ``tools/jupyter``: its lab template without the Font Awesome CDN links).  When
+       Chromium itself fails (a renderer crash, exit code 4 of the script), the check is run
+       once more and Chromium's last log lines are printed; any other failure is final.
        Voilà (and its kernels: it runs in its own process group) is stopped by its PID
        afterwards, also on failure.
     2. If the book is built (``_build/html/notebooks/dashboard.html``), runs
@@ -17,7 +21,9 @@
     ``GSPNAV_DASHBOARD_BREAK=callback`` (every control callback raises) and ``=kernel`` (the
     callback ends the kernel process) and requires, for each, that the dashboard loaded, the
     slider moved and the check failed because the outputs did not change (exit code 3 of the
-    browser script).  The switch is read by :func:`gspnav.widgets.dashboard`.  If the book is
+    browser script).  The switch is read by :func:`gspnav.widgets.dashboard`.  It also serves
+    the dashboard with Voilà's stock ``lab`` template, whose Font Awesome links point to a CDN,
+    and requires the check to fail for the requests that left the machine.  If the book is
     built, it also removes the correction-time slider's listener from a copy of the static page
     and requires the static check to fail because the image did not change.
 
@@ -37,12 +43,17 @@ from pathlib import Path
 
 from browser_env import BROWSER_DIR, ROOT, find_node
 NOTEBOOK = "notebooks/dashboard.ipynb"
+#: Voilà's lab template without its CDN stylesheets (tools/jupyter/voila/templates/gspnav)
+VOILA_TEMPLATES = ROOT / "tools" / "jupyter"
+VOILA_TEMPLATE = "gspnav"
 STATIC_PAGE = ROOT / "_build" / "html" / "notebooks" / "dashboard.html"
 OUT = ROOT / "_build" / "dashboard-check"
 FAULT_ENV = "GSPNAV_DASHBOARD_BREAK"          # gspnav.widgets.FAULT_ENV
 SELF_TEST_FAULTS = ("callback", "kernel")
 #: exit code of dashboard-test.mjs when the page loaded and the slider moved but nothing changed
 NO_CHANGE = 3
+#: exit code of dashboard-test.mjs when Chromium itself failed (renderer crash, browser gone)
+BROWSER_FAILED = 4
 
 
 def _free_port():
@@ -83,8 +94,8 @@ def _stop(proc):
         pass
 
 
-def run_live(node, fault=None, label="live"):
-    """Serve the dashboard with Voilà and run the browser script; return (exit code, result)."""
+def run_live(node, fault=None, label="live", template=VOILA_TEMPLATE):
+    """Serve the dashboard with Voilà (``template``) and run the browser script; return (exit code, result)."""
     voila = Path(sys.executable).with_name("voila")
     if not voila.exists():
         print(f"dashboard check: {voila} not found (the venv of {sys.executable} has no Voilà)", flush=True)
@@ -96,9 +107,10 @@ def run_live(node, fault=None, label="live"):
     if fault:
         env[FAULT_ENV] = fault
     env.setdefault("PYTHONHASHSEED", "0")
+    env["JUPYTER_PATH"] = os.pathsep.join(filter(None, [str(VOILA_TEMPLATES), env.get("JUPYTER_PATH")]))
     port = _free_port()
     cmd = [str(voila), "--no-browser", "--Voila.ip=127.0.0.1", f"--port={port}",
-           "--show_tracebacks=True", NOTEBOOK]
+           f"--template={template}", "--show_tracebacks=True", NOTEBOOK]
     log = open(out / "voila.log", "w")
     print("+", " ".join(cmd), f"({FAULT_ENV}={fault})" if fault else "", flush=True)
     proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=log, stderr=subprocess.STDOUT,
@@ -108,13 +120,19 @@ def run_live(node, fault=None, label="live"):
             print(f"dashboard check: Voilà did not listen on 127.0.0.1:{port} (log: {out / 'voila.log'})",
                   flush=True)
             return 1, {}
-        node_env = dict(os.environ)
+        node_env = dict(os.environ, DEBUG="pw:browser")   # Chromium's stderr and exit, for crashes
         if fault:   # a working dashboard updates in a few seconds; no need to wait 45 s
             node_env["DASHBOARD_CHANGE_TIMEOUT_MS"] = "20000"
         run = subprocess.run([node, "dashboard-test.mjs", f"http://127.0.0.1:{port}/", str(out)],
                              cwd=BROWSER_DIR, env=node_env, capture_output=True, text=True, timeout=900)
         sys.stdout.write(run.stdout)
-        sys.stdout.write(run.stderr)
+        (out / "chromium.log").write_text(run.stderr, encoding="utf-8")
+        chromium_lines = [ln for ln in run.stderr.splitlines() if " pw:browser " in ln]
+        other = [ln for ln in run.stderr.splitlines() if " pw:browser " not in ln]
+        sys.stdout.write("".join(ln + "\n" for ln in other))
+        if run.returncode == BROWSER_FAILED:
+            print(f"dashboard check: Chromium's last lines (all in {out / 'chromium.log'}):", flush=True)
+            sys.stdout.write("".join(f"  {ln[:300]}\n" for ln in chromium_lines[-25:]))
         result = {}
         for line in run.stdout.splitlines():
             if line.startswith("RESULT "):
@@ -127,6 +145,19 @@ def run_live(node, fault=None, label="live"):
         _stop(proc)
         log.close()
         print(f"dashboard check: Voilà (pid {proc.pid}) stopped", flush=True)
+
+
+def run_live_once_more(node, fault=None, label="live", template=VOILA_TEMPLATE):
+    """:func:`run_live`, repeated once when Chromium itself failed (exit 4), never otherwise.
+
+    A crashed renderer says nothing about the dashboard; a dashboard that does not update fails
+    the same way twice.  Chromium's last log lines are printed either way.
+    """
+    rc, result = run_live(node, fault, label, template)
+    if rc == BROWSER_FAILED:
+        print("dashboard check: Chromium failed, not the dashboard; running the check once more", flush=True)
+        rc, result = run_live(node, fault, f"{label}-again", template)
+    return rc, result
 
 
 def static_pages():
@@ -195,17 +226,24 @@ def main(argv=None):
     if args.self_test:
         ok = True
         for fault in SELF_TEST_FAULTS:
-            rc, result = run_live(node, fault, label=f"self-test-{fault}")
+            rc, result = run_live_once_more(node, fault, label=f"self-test-{fault}")
             expected = rc == NO_CHANGE and result.get("stage") == "change"
             print(f"dashboard self-test ({FAULT_ENV}={fault}): the check "
                   f"{'failed as required' if expected else 'did NOT fail as required'} "
                   f"(exit {rc}, stage {result.get('stage')!r}: {result.get('message')})", flush=True)
             ok &= expected
+        # Voilà's stock lab template links Font Awesome from a CDN: the check must refuse it.
+        rc, result = run_live_once_more(node, label="self-test-cdn", template="lab")
+        expected = rc == 1 and "requests left the machine" in (result.get("message") or "")
+        print(f"dashboard self-test (Voilà's stock template, with its CDN links): the check "
+              f"{'failed as required' if expected else 'did NOT fail as required'} "
+              f"(exit {rc}: {result.get('message')})", flush=True)
+        ok &= expected
         if not args.live_only:
             ok &= self_test_static(node)
         return 0 if ok else 1
 
-    rc, result = run_live(node)
+    rc, result = run_live_once_more(node)
     if rc != 0:
         print(f"dashboard check: FAILED (exit {rc}, stage {result.get('stage')!r})", flush=True)
         return 1

@@ -9,12 +9,16 @@ const TYPES = { '.html': 'text/html', '.js': 'text/javascript', '.css': 'text/cs
   '.png': 'image/png', '.svg': 'image/svg+xml', '.woff': 'font/woff', '.woff2': 'font/woff2',
   '.json': 'application/json', '.ttf': 'font/ttf', '.gif': 'image/gif', '.ico': 'image/x-icon' };
 
-/** Chromium flags: no sandbox (root), no GPU, and no network but 127.0.0.1. */
+/** Chromium flags: no sandbox (root), no GPU, no network but 127.0.0.1, and shared memory in
+ *  /tmp instead of /dev/shm (a container's /dev/shm is often 64 MB, too small for the
+ *  JupyterLab page Voilà serves: the renderer then dies and the page "has been closed"). */
 export const CHROMIUM_ARGS = ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
   '--disable-background-networking', '--disable-component-update', '--disable-sync',
+  '--disable-dev-shm-usage',
   '--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1'];
 
-/** Launch Debian's chromium (or $CHROMIUM) through playwright-core. */
+/** Launch Debian's chromium (or $CHROMIUM) through playwright-core.  With DEBUG=pw:browser
+ *  playwright prints what Chromium writes to stderr and how its process ended. */
 export function launchChromium() {
   return chromium.launch({ executablePath: process.env.CHROMIUM || '/usr/bin/chromium', args: CHROMIUM_ARGS });
 }

@@ -12,7 +12,10 @@
 //   0  the figure and the table changed after the slider moved;
 //   3  the dashboard loaded and the slider moved, but the figure or the table did not change
 //      (a broken callback or a dead kernel);
-//   1  anything else (page or dashboard did not load, slider not found or did not move).
+//   4  Chromium itself failed: the page's renderer crashed or the browser went away
+//      (tools/check_dashboard.py then prints Chromium's log, from DEBUG=pw:browser, and retries once);
+//   1  anything else (page or dashboard did not load, slider not found or did not move, or a
+//      request left the machine).
 // The last line printed is `RESULT <json>`.  Screenshots go to <out-dir>.
 import fs from 'node:fs';
 import path from 'node:path';
@@ -29,6 +32,14 @@ fs.mkdirSync(outDir, { recursive: true });
 
 const result = { url, stage: 'launch' };
 async function finish(code, message) {
+  if (result.crashed || result.disconnected) {
+    code = 4;
+    message = `Chromium failed (${result.crashed ? 'renderer crashed' : 'browser disconnected'}) ` +
+      `at stage ${result.stage}: ${message}`;
+  } else if (code === 0 && result.external_requests && result.external_requests.size) {
+    code = 1;
+    message = `requests left the machine: ${[...result.external_requests].join(', ')} (${message})`;
+  }
   result.message = message;
   result.external_requests = [...(result.external_requests || [])];
   console.log(`${code === 0 ? 'ok  ' : 'FAIL'} dashboard: ${message}`);
@@ -38,8 +49,10 @@ async function finish(code, message) {
 }
 
 const browser = await launchChromium();
+browser.on('disconnected', () => { result.disconnected = true; });
 try {
   const page = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
+  page.on('crash', () => { result.crashed = true; });
   const external = new Set();
   page.on('request', (r) => { if (isExternal(r.url())) external.add(r.url()); });
   const consoleErrors = [];
@@ -130,5 +143,8 @@ try {
     `${after.digest}, table changed, after ${result.update_s.toFixed(1)} s ` +
     `(dashboard loaded in ${result.load_s.toFixed(1)} s)`);
 } catch (err) {
-  await finish(1, `error at stage ${result.stage}: ${err && err.message ? err.message.split('\n')[0] : err}`);
+  const text = err && err.message ? err.message.split('\n')[0] : String(err);
+  // This script never closes the page before finish(): "closed" or "crashed" is Chromium's doing.
+  if (/has been closed|Target crashed|Browser closed/i.test(text) && !result.crashed) result.disconnected = true;
+  await finish(1, `error at stage ${result.stage}: ${text}`);
 }
