@@ -29,8 +29,30 @@ def test_information_form_equals_the_kalman_recursion_random():
     np.testing.assert_allclose(P[-1], direct, rtol=1e-10, atol=1e-13)
 
 
+def test_square_root_information_equals_the_information_form_random():
+    rng = np.random.default_rng(5)
+    H = rng.standard_normal((25, 3, 5))
+    R = np.array([[1.0, 0.3, 0.0], [0.3, 2.0, 0.1], [0.0, 0.1, 0.5]])
+    P0 = np.diag(rng.uniform(0.5, 2.0, 5))
+    U = ob.information_factor(H, R)
+    Y = ob.information_sequence(H, R)
+    np.testing.assert_array_equal(U[0], 0.0)
+    np.testing.assert_array_equal(np.tril(U, -1), 0.0)                          # triangular
+    np.testing.assert_allclose(np.swapaxes(U, 1, 2) @ U, Y, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(ob.posterior_from_factor(U, P0), ob.posterior_covariance(Y, P0), rtol=1e-10)
+    np.testing.assert_allclose(ob.posterior_from_factor(U, P0), kalman.covariance_sequence(H, R, P0).P,
+                               rtol=1e-10, atol=1e-12)
+    with pytest.raises(ValueError, match="P0"):
+        ob.posterior_from_factor(U, -P0)
+
+
 def test_information_form_equals_the_filter_on_the_flight(obs):
-    np.testing.assert_allclose(obs.P, obs.setup.covariance.P, rtol=0, atol=1e-6)
+    # square-root route against the Joseph-form recursion: both accurate far below 1e-8
+    np.testing.assert_allclose(obs.P, obs.setup.covariance.P, rtol=0, atol=1e-8)
+    # the spectrum of the factor equals that of Y where Y resolves it (above ε·λ_max)
+    w = np.linalg.eigvalsh(obs.Y[-1])[::-1]
+    big = w > 1e-6 * w[0]
+    np.testing.assert_allclose(obs.eigenvalues[-1][big], w[big], rtol=1e-6)
 
 
 def test_information_is_symmetric_and_grows(obs):
@@ -116,3 +138,45 @@ def test_linear_prediction_needs_the_consistent_variant(flight):
 def test_posterior_rejects_indefinite_prior():
     with pytest.raises(ValueError, match="P0"):
         ob.posterior_covariance(np.zeros((1, 2, 2)), np.diag([1.0, -1.0]))
+
+
+def test_column_cancellation_is_relative_and_direction_information_absolute(obs):
+    e = np.zeros(30)
+    e[errors.INDEX["rho_z"]] = 1.0                                  # a single small column: ratio 1
+    assert ob.column_cancellation(obs.setup, e) == pytest.approx(1.0)
+    W = ob.whitened(obs.setup.H, obs.setup.R).reshape(-1, 30)
+    i = errors.INDEX["rho_z"]
+    assert ob.direction_information(obs.setup, e) == pytest.approx(W[:, i] @ W[:, i])
+    assert ob.direction_information(obs.setup, 3 * e) == pytest.approx(obs.Y[-1][i, i], rel=1e-9)
+
+
+def test_parameter_information_of_duplicated_and_orthogonal_columns():
+    class Setup:                                                     # the two fields it reads
+        pass
+    rng = np.random.default_rng(6)
+    H = rng.standard_normal((30, 2, 4))
+    H[..., 1] = 2.0 * H[..., 0]                                      # b is 2·a: nothing of its own
+    Q, _ = np.linalg.qr(rng.standard_normal((60, 4)))
+    H[..., 3] = 0.1 * Q[:, 0].reshape(30, 2)                         # d small and orthogonal…
+    W = H.reshape(-1, 4)
+    W[:, :3] -= np.outer(W[:, 3], W[:, 3] @ W[:, :3]) / (W[:, 3] @ W[:, 3])  # …to every other column
+    s = Setup()
+    s.H, s.R, s.P0 = W.reshape(30, 2, 4), np.eye(2), np.eye(4)
+    rows = {r["name"]: r for r in ob.parameter_information(s, names=("a", "b", "c", "d"))}
+    for n in "abcd":
+        r = rows[n]
+        assert r["information"] == pytest.approx(np.sum(W[:, "abcd".index(n)] ** 2))
+        assert r["ratio_alone"] == pytest.approx(1 / np.sqrt(1 + r["information"]))
+    assert rows["a"]["exclusive"] < 1e-20 and rows["b"]["exclusive"] < 1e-20
+    assert rows["a"]["most_similar"] == "b" and rows["a"]["cos"] == pytest.approx(1.0)
+    assert rows["d"]["exclusive"] == pytest.approx(rows["d"]["information"], rel=1e-12)
+    assert rows["d"]["ratio_free"] == pytest.approx(rows["d"]["ratio_alone"])
+
+
+def test_filter_ratio_lies_between_others_known_and_others_free(obs):
+    for r in ob.parameter_information(obs.setup):
+        ratio = obs.ratio[-1][errors.INDEX[r["name"]]]
+        assert r["ratio_alone"] - 1e-9 <= ratio <= r["ratio_free"] + 1e-9, r["name"]
+    hidden = {r["name"]: r for r in ob.parameter_information(obs.setup)}
+    for n in ("delta1", "delta3", "omega_eps_x", "omega_eps_y", "omega_nu_z", "omega_rho_z", "rho_z"):
+        assert hidden[n]["ratio_alone"] < 0.96 and hidden[n]["exclusive"] < 1e-5, n   # small and collinear

@@ -810,6 +810,15 @@ def observability_directions(flight=None, *, obs=None):
     return observability.directions_markdown(observability.poor_directions(obs.P[-1], obs.P0), obs.setup)
 
 
+@_entry("observability.information", "markdown",
+        "information per parameter: alone, the filter's σ ratio, and what other columns leave to it")
+def observability_information(flight=None, *, obs=None):
+    obs = observability_analysis(flight) if obs is None else obs
+    ratio = obs.ratio[-1]
+    rows = sorted(observability.parameter_information(obs.setup), key=lambda r: -ratio[errors.INDEX[r["name"]]])
+    return observability.information_markdown(rows, ratio)
+
+
 def observability_predictions(flight=None, *, obs=None):
     """Linear prediction and nonlinear experiment for the four scenarios (consistent variant)."""
     flight = _flight(flight)

@@ -6,8 +6,8 @@ observability is in the **information matrix**
 
     Y_k = Σ_{j≤k} H_jᵀ R⁻¹ H_j,        P_k = (P0⁻¹ + Y_k)⁻¹,
 
-(the information form of the Kalman recursion (1.3.7)–(1.3.9); a test checks it against the
-filter's own ``P_k``).  Its eigenvalues against time say how many independent combinations
+(the information form of the Kalman recursion (1.3.7)–(1.3.9), computed in square-root form;
+a test checks it against the filter's own ``P_k``).  Its eigenvalues against time say how many independent combinations
 the flight has excited so far and how strongly; the **degree of observability** of a
 parameter is its posterior σ over its prior σ, ``sqrt(P_ii / P0_ii)`` (1 = nothing learnt,
 0 = known exactly); and following Ham & Brown (1983) the eigenvectors of the *normalized*
@@ -51,10 +51,11 @@ class Observability:
     Y : ndarray, shape (M + 1, 30, 30)
         Information matrices (normalized state), ``Y[0] = 0``.
     P : ndarray, shape (M + 1, 30, 30)
-        Posterior covariances ``(P0⁻¹ + Y)⁻¹``.
+        Posterior covariances ``(P0⁻¹ + Y)⁻¹`` (:func:`posterior_from_factor`).
     P0 : ndarray, shape (30, 30)
     eigenvalues : ndarray, shape (M + 1, 30)
-        Eigenvalues of ``Y``, descending.
+        Eigenvalues of ``Y``, descending: squared singular values of the square-root
+        information factor (:func:`information_factor`), accurate to ``(ε·σ_max)²``.
     ratio : ndarray, shape (M + 1, 30)
         Degree of observability, posterior σ / prior σ per parameter.
     setup : gspnav.scenarios.FilterSetup
@@ -67,6 +68,64 @@ class Observability:
     eigenvalues: np.ndarray
     ratio: np.ndarray
     setup: "_scenarios.FilterSetup"
+
+
+def whitened(H, R):
+    """``L⁻¹ H`` with ``R = L Lᵀ`` (Cholesky): measurement rows of unit noise, shape of ``H``."""
+    L = np.linalg.cholesky(np.asarray(R, dtype=float))
+    return np.linalg.solve(L, np.asarray(H, dtype=float))
+
+
+def information_factor(H, R):
+    """Square-root information: upper-triangular ``U_k`` with ``U_kᵀ U_k = Y_k``.
+
+    ``U_k`` is the triangular factor of the QR decomposition of ``[U_{k−1}; L⁻¹H_k]``
+    (Bierman's square-root information filter, without the prior).  ``Y_k`` is never formed,
+    so its small eigenvalues, ``σ_i(U_k)²``, keep their accuracy: the condition number of
+    ``U_k`` is the square root of that of ``Y_k``.  The loop over the updates is sequential
+    by nature (each factor is the previous one plus the new rows).
+
+    Parameters
+    ----------
+    H : ndarray, shape (M, m, n)
+    R : ndarray, shape (m, m), symmetric positive definite
+
+    Returns
+    -------
+    ndarray, shape (M + 1, n, n)
+        ``U[0] = 0``; ``U[k]`` is upper triangular.
+    """
+    W = whitened(H, R)
+    n = W.shape[-1]
+    U = np.zeros((W.shape[0] + 1, n, n))
+    for k in range(W.shape[0]):
+        U[k + 1] = np.linalg.qr(np.concatenate([U[k], W[k]]), mode="r")[:n]
+    return U
+
+
+def posterior_from_factor(U, P0):
+    """``(P0⁻¹ + UᵀU)⁻¹`` for every ``U`` (…, n, n), by QR of ``[P0^{-½}; U]``.
+
+    With ``[P0^{-½}; U] = Q T`` the posterior is ``T⁻¹ T⁻ᵀ``: only the triangular ``T``, whose
+    condition number is the square root of that of ``P0⁻¹ + Y``, is inverted.  On the
+    reference flight this agrees with the filter's Joseph-form recursion to about 1e-10,
+    where inverting the information form ``P0⁻¹ + Y`` (condition number 4e10) gives 1e-7.
+
+    Returns
+    -------
+    ndarray, shape (…, n, n)
+        Symmetric positive definite.
+    """
+    w, V = np.linalg.eigh(np.asarray(P0, dtype=float))
+    if np.any(w <= 0):
+        raise ValueError("P0: must be positive definite")
+    Si = (V / np.sqrt(w)) @ V.T                                         # P0^{-1/2}
+    U = np.asarray(U, dtype=float)
+    A = np.concatenate([np.broadcast_to(Si, U.shape), U], axis=-2)
+    T = np.linalg.qr(A, mode="r")[..., : U.shape[-1], :]
+    Ti = np.linalg.inv(T)
+    P = Ti @ np.swapaxes(Ti, -1, -2)
+    return 0.5 * (P + np.swapaxes(P, -1, -2))
 
 
 def information_sequence(H, R):
@@ -82,17 +141,19 @@ def information_sequence(H, R):
     ndarray, shape (M + 1, n, n)
         ``Y[0] = 0``; symmetric positive semidefinite.
     """
-    H = np.asarray(H, dtype=float)
-    L = np.linalg.cholesky(np.asarray(R, dtype=float))
-    W = np.linalg.solve(L, H)                                          # L⁻¹ H (whitened)
+    W = whitened(H, R)
     inc = np.einsum("kmi,kmj->kij", W, W)
-    Y = np.zeros((H.shape[0] + 1,) + inc.shape[1:])
+    Y = np.zeros((W.shape[0] + 1,) + inc.shape[1:])
     np.cumsum(inc, axis=0, out=Y[1:])
     return 0.5 * (Y + np.swapaxes(Y, -1, -2))
 
 
 def posterior_covariance(Y, P0):
-    """``(P0⁻¹ + Y)⁻¹`` for every ``Y``, (…, n, n), computed as ``P0^{½}(I + P0^{½} Y P0^{½})⁻¹P0^{½}``."""
+    """``(P0⁻¹ + Y)⁻¹`` for every ``Y``, (…, n, n), computed as ``P0^{½}(I + P0^{½} Y P0^{½})⁻¹P0^{½}``.
+
+    The information form, accurate to ``cond(I + P0^{½} Y P0^{½})·ε``; :func:`analyze` uses the
+    square-root route :func:`posterior_from_factor` instead.
+    """
     w, V = np.linalg.eigh(P0)
     if np.any(w <= 0):
         raise ValueError("P0: must be positive definite")
@@ -129,11 +190,12 @@ def analyze(flight, variant="consistent", t_correction=_correction.T_CORRECTION_
     Observability
     """
     setup = _scenarios.filter_setup(flight, variant, t_correction, **setup_options)
-    Y = information_sequence(setup.H, setup.R)
-    P = posterior_covariance(Y, setup.P0)
-    eig = np.linalg.eigvalsh(Y)[:, ::-1]
+    U = information_factor(setup.H, setup.R)
+    Y = np.swapaxes(U, -1, -2) @ U
+    P = posterior_from_factor(U, setup.P0)
+    eig = np.linalg.svd(U, compute_uv=False) ** 2                      # descending
     t_s = np.concatenate([[0.0], flight.t[setup.idx]])
-    return Observability(t_s=t_s, Y=Y, P=P, P0=setup.P0, eigenvalues=np.maximum(eig, 0.0),
+    return Observability(t_s=t_s, Y=0.5 * (Y + np.swapaxes(Y, -1, -2)), P=P, P0=setup.P0, eigenvalues=eig,
                          ratio=degree_of_observability(P, setup.P0), setup=setup)
 
 
@@ -206,16 +268,67 @@ def poor_directions(P, P0, threshold=POOR_RATIO, names=_errors.PARAMETER_NAMES):
 def column_cancellation(setup, vector):
     """How completely a direction cancels in the measurements up to the correction.
 
-    ``‖H v‖ / Σ_j ‖v_j H_j‖`` over all updates (Frobenius norms of the stacked whitened
-    columns): 1 when the columns add up, ≈ 0 when the combination is invisible — because each
-    column is itself invisible (its acceleration component is zero on this flight) or because
-    columns of similar shape cancel.
+    ``‖W v‖ / Σ_j |v_j| ‖W_j‖`` over all updates, ``W`` the stacked whitened columns
+    ``L⁻¹H``: 1 when the columns add up, ≈ 0 when columns cancel.  It is a *relative* measure:
+    it does not change when a column is scaled, so a single column, however small, gives 1.
+    A direction is invisible because its columns cancel (≈ 0 here) or because its signal is
+    small; the absolute measure of the latter is its information ``vᵀ Y v = ‖W v‖²``
+    (:func:`direction_information`).
     """
-    L = np.linalg.cholesky(setup.R)
-    W = np.linalg.solve(L, setup.H).reshape(-1, setup.H.shape[-1])     # (M·6, 30)
+    W = whitened(setup.H, setup.R).reshape(-1, setup.H.shape[-1])     # (M·6, 30)
     v = np.asarray(vector, float)
     col = np.linalg.norm(W, axis=0)
     return float(np.linalg.norm(W @ v) / max(np.sum(np.abs(v) * col), 1e-300))
+
+
+def direction_information(setup, vector):
+    """Information the updates up to the correction carry along a unit direction, ``vᵀ Y v``.
+
+    In units of the prior's information on a normalized parameter (``P0 = I``: 1 = as much as
+    the prior).  The posterior σ ratio along ``v`` is at least ``1/sqrt(1 + vᵀYv)``.
+    """
+    W = whitened(setup.H, setup.R).reshape(-1, setup.H.shape[-1])
+    v = np.asarray(vector, float)
+    return float(np.sum((W @ (v / np.linalg.norm(v))) ** 2))
+
+
+def parameter_information(setup, names=_errors.PARAMETER_NAMES):
+    """How much each parameter's measurements carry, and how much of it is the parameter's own.
+
+    For parameter ``i`` with whitened stacked column ``w_i`` (all updates up to the correction):
+
+    * ``information`` ``Y_ii = ‖w_i‖²`` (times ``P0_ii``: in units of the prior's information);
+    * ``ratio_alone`` ``1/sqrt(1 + P0_ii Y_ii)``: its posterior σ ratio if every other
+      parameter were known;
+    * ``exclusive`` ``P0_ii ‖(I − Π) w_i‖²``, ``Π`` the projection on the other 29 columns:
+      the information left once the other parameters are free to explain the data (the
+      Schur complement of ``Y``); ``ratio_free = 1/sqrt(1 + exclusive)`` is its σ ratio
+      if the others had no prior at all.  The filter's actual ratio lies between the two.
+    * ``explained`` ``1 − exclusive/information``: the share of its signal that other columns
+      reproduce; ``most_similar`` and ``cos``: the single column closest in shape.
+
+    Returns
+    -------
+    list of dict, one per parameter (in the order of ``names``).
+    """
+    W = whitened(setup.H, setup.R).reshape(-1, setup.H.shape[-1])
+    p0 = np.diag(setup.P0)
+    C = column_similarity(setup)
+    rows = []
+    for i, name in enumerate(names):
+        others = np.delete(np.arange(W.shape[1]), i)
+        Uo, so, _ = np.linalg.svd(W[:, others], full_matrices=False)
+        basis = Uo[:, so > so[0] * W.shape[0] * np.finfo(float).eps]
+        w = W[:, i]
+        info = float(p0[i] * (w @ w))
+        excl = float(p0[i] * np.sum((w - basis @ (basis.T @ w)) ** 2))
+        c = np.where(np.arange(len(names)) == i, -1.0, np.nan_to_num(C[i], nan=-1.0))
+        j = int(np.argmax(c))
+        rows.append(dict(name=name, information=info, ratio_alone=1.0 / np.sqrt(1.0 + info), exclusive=excl,
+                         ratio_free=1.0 / np.sqrt(1.0 + excl),
+                         explained=1.0 - excl / info if info > 0 else float("nan"),
+                         most_similar=names[j], cos=float(c[j])))
+    return rows
 
 
 # ----------------------------------------------------------------------------- consequences
@@ -279,8 +392,7 @@ def column_similarity(setup):
 
     NaN where a column is identically zero (the parameter never shows in the measurements).
     """
-    L = np.linalg.cholesky(setup.R)
-    W = np.linalg.solve(L, setup.H).reshape(-1, setup.H.shape[-1])
+    W = whitened(setup.H, setup.R).reshape(-1, setup.H.shape[-1])
     norm = np.linalg.norm(W, axis=0)
     scale = norm.max()
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -293,8 +405,7 @@ def out_of_plane_fraction(setup):
 
     Whitened columns stacked over the updates; NaN for a column that is identically zero.
     """
-    L = np.linalg.cholesky(setup.R)
-    W = np.linalg.solve(L, setup.H)                                    # (M, 6, 30)
+    W = whitened(setup.H, setup.R)                                     # (M, 6, 30)
     e_all = np.sum(W * W, axis=(0, 1))
     e_z = np.sum(W[:, [2, 5]] ** 2, axis=(0, 1))
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -331,11 +442,25 @@ def groups_markdown(rows):
 
 
 def directions_markdown(directions, setup):
-    """Markdown table of :func:`poor_directions` with their :func:`column_cancellation`."""
+    """Markdown table of :func:`poor_directions`, their :func:`direction_information` and
+    :func:`column_cancellation`."""
     return _errors.markdown_table(
-        ["σ ratio", "direction (normalized parameters)", "groups", "‖H v‖ / Σⱼ ‖vⱼ Hⱼ‖"],
+        ["σ ratio", "direction (normalized parameters)", "groups", "information vᵀYv", "‖W v‖ / Σⱼ |vⱼ| ‖Wⱼ‖"],
         [[f"{d['ratio']:.3f}", d["combination"].replace("_", r"\_"), ", ".join(d["groups"]).replace("_", r"\_"),
-          f"{column_cancellation(setup, d['vector']):.1e}"] for d in directions])
+          f"{direction_information(setup, d['vector']):.1e}", f"{column_cancellation(setup, d['vector']):.1e}"]
+         for d in directions])
+
+
+def information_markdown(rows, ratio):
+    """Markdown table of :func:`parameter_information` rows beside the filter's σ ``ratio`` (30,)."""
+    out = []
+    for r in rows:
+        out.append([r["name"].replace("_", r"\_"), f"{r['information']:.3g}", f"{r['ratio_alone']:.3f}",
+                    f"{ratio[_errors.INDEX[r['name']]]:.3f}", f"{r['ratio_free']:.3f}", f"{r['exclusive']:.1e}",
+                    f"{r['most_similar']} ({r['cos']:.4f})".replace("_", r"\_")])
+    return _errors.markdown_table(
+        ["parameter", "information Y_ii (prior = 1)", "σ ratio, others known", "σ ratio, filter",
+         "σ ratio, others free", "exclusive information", "closest column (|cos|)"], out)
 
 
 def prediction_markdown(rows):

@@ -495,7 +495,8 @@ def plot_information_spectrum(t_s, eigenvalues, t_mark_s=None):
     t_s : array_like, shape (K,)
         Times, s.
     eigenvalues : array_like, shape (K, n)
-        Eigenvalues of ``Y`` (normalized state), descending.
+        Eigenvalues of ``Y`` (normalized state), descending, as squared singular values of the
+        square-root information factor (:func:`gspnav.observability.information_factor`).
     t_mark_s : float, optional
         A time to mark (the correction).
     """
@@ -504,12 +505,13 @@ def plot_information_spectrum(t_s, eigenvalues, t_mark_s=None):
     fig, ax = plt.subplots(figsize=FIGSIZE)
     cmap = plt.get_cmap("viridis")
     n = w.shape[1]
-    floor = np.finfo(float).eps * w.max(axis=1, keepdims=True)    # rounding level of each Y
+    # accuracy of σ_i² from the singular values of the factor: (n·ε·σ_max)²; below it, zero
+    floor = (n * np.finfo(float).eps) ** 2 * w.max(axis=1, keepdims=True)
     for i in range(n):
         y = np.where(w[:, i] > floor[:, 0], w[:, i], np.nan)
         ax.semilogy(t, y, color=cmap(i / max(n - 1, 1)), lw=0.9)
     ax.semilogy(t, floor[:, 0], color="0.3", lw=0.8, ls="--")
-    ax.text(t[-1], floor[-1, 0], "rounding level eps·λ_max (below: numerically zero) ", va="top", ha="right",
+    ax.text(t[-1], floor[-1, 0], f"accuracy limit ({n}·ε)²·λ_max (below: zero) ", va="top", ha="right",
             fontsize=7)
     ax.axhline(1.0, color="k", lw=0.8, ls=":")
     ax.text(t[-1], 1.0, " prior information (P0 = I)", va="bottom", ha="right", fontsize=7)
