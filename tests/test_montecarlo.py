@@ -67,6 +67,8 @@ def test_linear_injection_with_a_matched_filter_is_consistent(flight):
     assert c["nees_band"][0] < c["anees"][1:].mean() < c["nees_band"][1]
     assert c["nis_band"][0] < c["anis"].mean() < c["nis_band"][1]
     assert c["nis_inside"] > 0.8
+    assert mc.model_match(res) == dict(matched=True, mismatches=[], notes=[])
+    assert mc.summary(res)["consistency"]["model_matched"] is True
     assert res.end_dr_m is None
     with pytest.raises(ValueError, match="linear"):
         res.reduction_pct()
@@ -78,6 +80,25 @@ def test_mismatched_prior_gives_a_conservative_filter(flight):
     c = mc.consistency(res)
     assert c["anees"][0] == pytest.approx(30 / 9, rel=0.3)
     assert c["anees"][0] < c["nees_band"][0]
+    m = mc.model_match(res)
+    assert not m["matched"] and m["mismatches"] == ["P0 is 9× the covariance of the draws"]
+
+
+def test_model_match_names_every_difference(small):
+    m = mc.model_match(small)                      # five groups, P0 = I, no GNSS noise, nonlinear
+    assert not m["matched"] and len(m["mismatches"]) == 3
+    assert m["mismatches"][0].startswith(f"errors drawn for {int(np.sum(small.p[0] != 0))} of 30 states")
+    assert "not simulated" in m["mismatches"][2] and "linearization" in m["notes"][0]
+    assert mc.summary(small)["consistency"]["mismatches"] == m["mismatches"]
+
+
+def test_nees_uses_the_symmetric_part_of_P():
+    rng = np.random.default_rng(8)
+    A = rng.standard_normal((2, 4, 4))
+    P = A @ np.swapaxes(A, 1, 2) + 4 * np.eye(4)
+    skew = 1e-3 * (A - np.swapaxes(A, 1, 2))
+    e = rng.standard_normal((3, 2, 4))
+    np.testing.assert_allclose(mc.nees(e, 0 * e, P + skew), mc.nees(e, 0 * e, P), rtol=1e-12)  # antisymmetric part
 
 
 @pytest.mark.parametrize("kw, match", [

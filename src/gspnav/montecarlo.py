@@ -156,13 +156,15 @@ def nees(x_hat, truth, P):
     ----------
     x_hat, truth : ndarray, shape (n, K, d)
     P : ndarray, shape (K, d, d)
-        Symmetric positive definite (a Cholesky factorization is used, no inverse).
+        Positive definite; its symmetric part is used (a Cholesky factorization, no inverse),
+        so a slightly asymmetric ``P − KHP`` is not read from one triangle only.
 
     Returns
     -------
     ndarray, shape (n, K)
     """
-    L = np.linalg.cholesky(P)                                          # (K, d, d)
+    P = np.asarray(P, float)
+    L = np.linalg.cholesky(0.5 * (P + np.swapaxes(P, -1, -2)))       # both triangles count
     e = np.moveaxis(x_hat - truth, 0, -1)                              # (K, d, n)
     w = np.linalg.solve(L, e)                                          # L⁻¹ e
     return np.einsum("kdn,kdn->nk", w, w)
@@ -190,8 +192,43 @@ def consistency(result, prob=0.95):
                 nis_per_run_inside=inside(nis_run, run_band), prob=prob)
 
 
+def model_match(result):
+    """Does the filter's model match the simulation, so that NEES ~ χ²(30) and NIS ~ χ²(6)?
+
+    The χ² bands of :func:`consistency` are the test of a filter whose prior and noise model
+    are those of the simulation.  This lists what differs in a run's settings: errors drawn
+    for only some of the 30 states (the others are exactly zero while ``P0`` gives them
+    variance), a prior that is not the draws' covariance (``P0_scale`` ≠
+    :data:`P0_SCALE_MATCHED`), an ``R`` that is not the simulated GNSS noise.  The nonlinear
+    injection is reported as a note: there the filter's linear model is an approximation.
+
+    Returns
+    -------
+    dict
+        ``matched`` (bool), ``mismatches`` (list of str), ``notes`` (list of str).
+    """
+    s = result.settings
+    mismatches, notes = [], []
+    k = int(np.sum(_included(s["scenario"])))
+    if k < len(_errors.PARAMETER_NAMES):
+        mismatches.append(f"errors drawn for {k} of {len(_errors.PARAMETER_NAMES)} states, the others are 0")
+    if not np.isclose(s["P0_scale"], P0_SCALE_MATCHED, rtol=1e-9):
+        mismatches.append(f"P0 is {s['P0_scale'] / P0_SCALE_MATCHED:.3g}× the covariance of the draws")
+    if s["gnss_sigma_r_m"] == 0.0 and s["gnss_sigma_v_mps"] == 0.0:
+        mismatches.append("R describes GNSS noise that is not simulated")
+    elif not np.isclose(s["R_scale"], 1.0, rtol=1e-9):
+        mismatches.append(f"R is {s['R_scale']:.3g}× the simulated noise covariance")
+    if s["injection"] == "nonlinear":
+        notes.append("nonlinear injection: the filter's model is its linearization")
+    return dict(matched=not mismatches, mismatches=mismatches, notes=notes)
+
+
 def summary(result, prob=0.95):
-    """JSON-ready summary: percentiles of the end errors and reductions, consistency figures."""
+    """JSON-ready summary: percentiles of the end errors and reductions, consistency figures.
+
+    The consistency figures are a test of the filter only where ``consistency.model_matched``
+    is true (:func:`model_match`); otherwise ``consistency.mismatches`` says why not.
+    """
     out = dict(settings=result.settings, n_runs=result.n_runs)
     q = list(PERCENTILES)
     if result.end_dr_m is not None:
@@ -203,7 +240,9 @@ def summary(result, prob=0.95):
                         | {"mean": float(arr[:, c].mean())}
                         for c, curve in enumerate(_correction.CURVES)}
     c = consistency(result, prob)
+    m = model_match(result)
     out["consistency"] = dict(
+        model_matched=m["matched"], mismatches=m["mismatches"], notes=m["notes"],
         prob=prob, anees_final=float(c["anees"][-1]), anees_mean=float(c["anees"][1:].mean()),
         nees_band=c["nees_band"], nees_inside_fraction=c["nees_inside"],
         anis_mean=float(c["anis"].mean()), nis_band=c["nis_band"], nis_inside_fraction=c["nis_inside"],
@@ -377,13 +416,14 @@ def consistency_markdown(results, prob=0.95):
     rows = []
     for label, res in results.items():
         c = consistency(res, prob)
+        m = model_match(res)
         rows.append([label, res.n_runs, f"{c['anees'][-1]:.2f}",
                      f"[{c['nees_band'][0]:.2f}, {c['nees_band'][1]:.2f}]", f"{c['nees_inside']:.0%}",
                      f"{c['anis'].mean():.3g}", f"[{c['nis_band'][0]:.2f}, {c['nis_band'][1]:.2f}]",
-                     f"{c['nis_inside']:.0%}"])
+                     f"{c['nis_inside']:.0%}", "yes" if m["matched"] else "no: " + "; ".join(m["mismatches"])])
     return _errors.markdown_table(
         ["set-up", "runs", "average NEES at the correction", "95 % band", "updates inside",
-         "average NIS (mean over updates)", "95 % band", "updates inside"], rows)
+         "average NIS (mean over updates)", "95 % band", "updates inside", "filter model = simulation"], rows)
 
 
 def results_csv(result):
