@@ -41,12 +41,15 @@ Numerical choices
   triangular solves (never an explicit inverse).
 * The standardized innovation is ``y_std = L⁻¹ (z − H x)``: under the model it
   is N(0, I_m), and ``NIS = |y_std|²`` is χ²(m).
-* The Joseph form keeps ``P`` symmetric positive semi-definite for any gain and
-  is far less sensitive to rounding than (1.3.9); it is evaluated as
-  ``AP + (K R − AP Hᵀ) Kᵀ`` with ``AP = (I − KH) P`` — an exact rewriting of
-  ``(I − KH) P (I − KH)ᵀ + K R Kᵀ`` for any K, O(n²m) and more accurate than the
-  literal triple product when ‖KH‖ ≫ 1 (see :func:`_joseph`) — and symmetrized
-  explicitly, ``P ← (P + Pᵀ)/2``, so that it is *exactly* symmetric.
+* The Joseph form ``(I − KH) P (I − KH)ᵀ + K R Kᵀ`` is, as a formula, a sum of two
+  positive semi-definite terms for any gain, and is far less sensitive to rounding than
+  (1.3.9); it is evaluated as ``AP + (K R − AP Hᵀ) Kᵀ`` with ``AP = (I − KH) P`` — an
+  exact rewriting for any K, O(n²m) and more accurate than the literal triple product
+  when ‖KH‖ ≫ 1 (see :func:`_joseph`) — and symmetrized explicitly,
+  ``P ← (P + Pᵀ)/2``, so that it is *exactly* symmetric.  For the optimal gain the
+  bracket ``K R − AP Hᵀ`` is rounding-sized, so the evaluated form is no longer
+  structurally a sum of PSD terms: positive definiteness is a property tested on the
+  flight (smallest eigenvalue of every ``P`` > 0), not guaranteed by construction.
 * The covariance recursion (``P``, ``K``, ``S``, ``L``) does not depend on the
   measurements.  With ``H`` shared by a batch of runs it is computed once and
   only the state recursion is run for the whole batch at once.
