@@ -70,6 +70,14 @@ class Observability:
     setup: "_scenarios.FilterSetup"
 
 
+def _prior_root(P0, power):
+    """``P0^power`` (±½) of a symmetric positive definite prior, by its eigen-decomposition."""
+    w, V = np.linalg.eigh(np.asarray(P0, dtype=float))
+    if np.any(w <= 0):
+        raise ValueError("P0: must be positive definite")
+    return (V * w ** power) @ V.T
+
+
 def whitened(H, R):
     """``L⁻¹ H`` with ``R = L Lᵀ`` (Cholesky): measurement rows of unit noise, shape of ``H``."""
     L = np.linalg.cholesky(np.asarray(R, dtype=float))
@@ -116,10 +124,7 @@ def posterior_from_factor(U, P0):
     ndarray, shape (…, n, n)
         Symmetric positive definite.
     """
-    w, V = np.linalg.eigh(np.asarray(P0, dtype=float))
-    if np.any(w <= 0):
-        raise ValueError("P0: must be positive definite")
-    Si = (V / np.sqrt(w)) @ V.T                                         # P0^{-1/2}
+    Si = _prior_root(P0, -0.5)
     U = np.asarray(U, dtype=float)
     A = np.concatenate([np.broadcast_to(Si, U.shape), U], axis=-2)
     T = np.linalg.qr(A, mode="r")[..., : U.shape[-1], :]
@@ -154,19 +159,15 @@ def posterior_covariance(Y, P0):
     The information form, accurate to ``cond(I + P0^{½} Y P0^{½})·ε``; :func:`analyze` uses the
     square-root route :func:`posterior_from_factor` instead.
     """
-    w, V = np.linalg.eigh(P0)
-    if np.any(w <= 0):
-        raise ValueError("P0: must be positive definite")
-    S = (V * np.sqrt(w)) @ V.T                                          # P0^{1/2}
-    A = np.eye(len(w)) + S @ Y @ S
+    S = _prior_root(P0, 0.5)
+    A = np.eye(len(S)) + S @ Y @ S
     P = S @ np.linalg.solve(A, np.broadcast_to(S, A.shape))
     return 0.5 * (P + np.swapaxes(P, -1, -2))
 
 
 def normalized_posterior(P, P0):
     """``P0^{-½} P P0^{-½}``: eigenvalue 1 = not observed at all, 0 = known exactly."""
-    w, V = np.linalg.eigh(P0)
-    Si = (V / np.sqrt(w)) @ V.T
+    Si = _prior_root(P0, -0.5)
     return Si @ P @ Si
 
 
