@@ -40,3 +40,20 @@ def find_node(check_name):
         raise SystemExit(1)
     print(msg + " — skipped", flush=True)
     return None
+
+
+#: Exit code of the browser scripts when Chromium itself failed (tools/browser/common.mjs).
+CHROMIUM_FAILED = 4
+
+
+def run_once_more_if_chromium_failed(cmd, label, **kw):
+    """``subprocess.run(cmd, **kw)``, repeated once if it exits with :data:`CHROMIUM_FAILED`.
+
+    A crashed renderer says nothing about the page under test; a page that fails its check
+    fails the same way twice, so nothing else is retried.
+    """
+    run = subprocess.run(cmd, **kw)
+    if run.returncode == CHROMIUM_FAILED:
+        print(f"{label}: Chromium failed, not the page; running the check once more", flush=True)
+        run = subprocess.run(cmd, **kw)
+    return run

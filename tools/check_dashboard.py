@@ -41,7 +41,7 @@ import sys
 import time
 from pathlib import Path
 
-from browser_env import BROWSER_DIR, ROOT, find_node
+from browser_env import BROWSER_DIR, CHROMIUM_FAILED, ROOT, find_node, run_once_more_if_chromium_failed
 NOTEBOOK = "notebooks/dashboard.ipynb"
 #: Voilà's lab template without its CDN stylesheets (tools/jupyter/voila/templates/gspnav)
 VOILA_TEMPLATES = ROOT / "tools" / "jupyter"
@@ -53,7 +53,7 @@ SELF_TEST_FAULTS = ("callback", "kernel")
 #: exit code of dashboard-test.mjs when the page loaded and the slider moved but nothing changed
 NO_CHANGE = 3
 #: exit code of dashboard-test.mjs when Chromium itself failed (renderer crash, browser gone)
-BROWSER_FAILED = 4
+BROWSER_FAILED = CHROMIUM_FAILED
 
 
 def _free_port():
@@ -183,7 +183,7 @@ def run_static(node):
         cmd = [node, "static-slider-check.mjs", str(html_root), str(page.relative_to(html_root)),
                str(OUT / "static" / page.stem)]
         print("+", " ".join(cmd), flush=True)
-        rc |= subprocess.run(cmd, cwd=BROWSER_DIR).returncode
+        rc |= run_once_more_if_chromium_failed(cmd, "static slider check", cwd=BROWSER_DIR).returncode
     return rc
 
 
@@ -202,8 +202,9 @@ def self_test_static(node):
         page = Path(tmp) / "notebooks" / STATIC_PAGE.name
         page.parent.mkdir()
         page.write_text(text.replace(hook, ""), encoding="utf-8")
-        run = subprocess.run([node, "static-slider-check.mjs", tmp, f"notebooks/{page.name}",
-                              str(OUT / "self-test-static")], cwd=BROWSER_DIR, capture_output=True, text=True)
+        run = run_once_more_if_chromium_failed([node, "static-slider-check.mjs", tmp, f"notebooks/{page.name}",
+                                                str(OUT / "self-test-static")], "static slider self-test",
+                                               cwd=BROWSER_DIR, capture_output=True, text=True)
     sys.stdout.write(run.stdout + run.stderr)
     expected = run.returncode != 0 and "slider gspnav-static-t" in run.stdout and "image did not change" in run.stdout
     print(f"static slider self-test (correction-time slider's listener removed): the check "

@@ -10,10 +10,9 @@ Without Chromium or Node.js the check is skipped with a message, unless ``CI`` i
 it fails: ``.ci/run`` installs both).
 """
 
-import subprocess
 import sys
 
-from browser_env import BROWSER_DIR, ROOT, find_node
+from browser_env import BROWSER_DIR, ROOT, find_node, run_once_more_if_chromium_failed
 
 HTML = ROOT / "_build" / "html"
 
@@ -37,8 +36,9 @@ def main():
         return 1
     others = sorted(str(p.relative_to(HTML)) for d in ("book", "notebooks") for p in (HTML / d).glob("*.html"))
     pages = PAGES + [p for p in others if p not in PAGES]
-    return subprocess.run([node, "render-check.mjs", str(HTML), str(ROOT / "_build" / "render-check"), *pages],
-                          cwd=BROWSER_DIR).returncode
+    return run_once_more_if_chromium_failed(
+        [node, "render-check.mjs", str(HTML), str(ROOT / "_build" / "render-check"), *pages],
+        "render check", cwd=BROWSER_DIR).returncode
 
 
 if __name__ == "__main__":

@@ -23,6 +23,17 @@ export function launchChromium() {
   return chromium.launch({ executablePath: process.env.CHROMIUM || '/usr/bin/chromium', args: CHROMIUM_ARGS });
 }
 
+/** Exit code of every browser script when Chromium itself failed (a renderer crash, the browser
+ *  gone), as opposed to the page under test failing: the Python callers run such a check once more. */
+export const CHROMIUM_FAILED = 4;
+
+/** True for playwright's errors that mean Chromium failed: the scripts never close a page or the
+ *  browser before they are done with it, so "closed" or "crashed" is Chromium's doing. */
+export function isChromiumFailure(err) {
+  return /has been closed|Target crashed|Page crashed|Browser closed|browser has disconnected/i
+    .test(String((err && err.message) || err));
+}
+
 /** Serve the folder `root` on 127.0.0.1 (free port); resolves to { server, base }. */
 export async function serveStatic(root) {
   const top = path.resolve(root);

@@ -19,7 +19,7 @@
 // The last line printed is `RESULT <json>`.  Screenshots go to <out-dir>.
 import fs from 'node:fs';
 import path from 'node:path';
-import { isExternal, launchChromium } from './common.mjs';
+import { CHROMIUM_FAILED, isChromiumFailure, isExternal, launchChromium } from './common.mjs';
 
 const [url, outDir] = process.argv.slice(2);
 if (!url || !outDir) {
@@ -33,7 +33,7 @@ fs.mkdirSync(outDir, { recursive: true });
 const result = { url, stage: 'launch' };
 async function finish(code, message) {
   if (result.crashed || result.disconnected) {
-    code = 4;
+    code = CHROMIUM_FAILED;
     message = `Chromium failed (${result.crashed ? 'renderer crashed' : 'browser disconnected'}) ` +
       `at stage ${result.stage}: ${message}`;
   } else if (code === 0 && result.external_requests && result.external_requests.size) {
@@ -144,7 +144,6 @@ try {
     `(dashboard loaded in ${result.load_s.toFixed(1)} s)`);
 } catch (err) {
   const text = err && err.message ? err.message.split('\n')[0] : String(err);
-  // This script never closes the page before finish(): "closed" or "crashed" is Chromium's doing.
-  if (/has been closed|Target crashed|Browser closed/i.test(text) && !result.crashed) result.disconnected = true;
+  if (isChromiumFailure(err) && !result.crashed) result.disconnected = true;
   await finish(1, `error at stage ${result.stage}: ${text}`);
 }

@@ -7,10 +7,11 @@
 //   * MathJax finished and typeset every math element (no raw TeX left, no MathJax errors);
 //   * every <img> loaded (naturalWidth > 0);
 //   * no request was made to a host other than 127.0.0.1.
-// A full-page screenshot of each page is written to <out-dir>.
+// A full-page screenshot of each page is written to <out-dir>.  Exit code 4 (CHROMIUM_FAILED):
+// Chromium itself crashed; tools/check_offline_render.py then runs the check once more.
 import fs from 'node:fs';
 import path from 'node:path';
-import { isExternal, launchChromium, serveStatic } from './common.mjs';
+import { CHROMIUM_FAILED, isChromiumFailure, isExternal, launchChromium, serveStatic } from './common.mjs';
 
 const [rootArg, outDir, ...pages] = process.argv.slice(2);
 if (!rootArg || !outDir || pages.length === 0) {
@@ -21,6 +22,7 @@ const { server, base } = await serveStatic(rootArg);
 const browser = await launchChromium();
 fs.mkdirSync(outDir, { recursive: true });
 let failures = 0;
+try {
 for (const p of pages) {
   const page = await browser.newPage({ viewport: { width: 1280, height: 900 } });
   const external = [];
@@ -59,6 +61,11 @@ for (const p of pages) {
     `${problems.length ? ' — ' + problems.join('; ') : ''} (screenshot ${shot})`);
   failures += problems.length ? 1 : 0;
   await page.close();
+}
+} catch (err) {
+  if (!isChromiumFailure(err)) throw err;
+  console.log(`FAIL chromium: ${String(err.message || err).split('\n')[0]} (Chromium failed, not the page)`);
+  process.exit(CHROMIUM_FAILED);
 }
 await browser.close();
 server.close();

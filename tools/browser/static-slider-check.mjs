@@ -14,7 +14,7 @@
 // and that no request left 127.0.0.1.  Screenshots before and after go to <out-dir>.
 import fs from 'node:fs';
 import path from 'node:path';
-import { isExternal, launchChromium, serveStatic } from './common.mjs';
+import { CHROMIUM_FAILED, isChromiumFailure, isExternal, launchChromium, serveStatic } from './common.mjs';
 
 const [rootArg, pageArg, outDir] = process.argv.slice(2);
 if (!rootArg || !pageArg || !outDir) {
@@ -25,6 +25,7 @@ const { server, base } = await serveStatic(rootArg);
 const browser = await launchChromium();
 fs.mkdirSync(outDir, { recursive: true });
 const problems = [];
+try {
 const page = await browser.newPage({ viewport: { width: 1280, height: 900 } });
 const external = new Set();
 page.on('request', (r) => { if (isExternal(r.url())) external.add(r.url()); });
@@ -84,6 +85,11 @@ if (external.size) problems.push(`requests off the machine: ${[...external].join
 if (jsErrors.length) problems.push(`JavaScript errors: ${jsErrors.join(' | ')}`);
 console.log(`${problems.length ? 'FAIL' : 'ok  '} ${pageArg}: ${n} kernel-free slider block(s)` +
   `${problems.length ? ' — ' + problems.join('; ') : ''} (screenshots in ${outDir})`);
+} catch (err) {
+  if (!isChromiumFailure(err)) throw err;
+  console.log(`FAIL chromium: ${String(err.message || err).split('\n')[0]} (Chromium failed, not the page)`);
+  process.exit(CHROMIUM_FAILED);
+}
 await browser.close();
 server.close();
 process.exit(problems.length ? 1 : 0);
