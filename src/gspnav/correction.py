@@ -44,8 +44,10 @@ one fix at a time, :func:`listing_fixes`):
   the launch plane (:func:`gspnav.scenarios.yawed_flight`);
 * the simple covariance update (1.3.9) is valid only for the optimal gain in exact arithmetic
   and does not preserve symmetry; on the reference flight it stays symmetric to ~1e-12 and
-  positive definite, so it does not change the result there, but the Joseph form is the one that
-  remains valid with noise, mistuned R or rounding.
+  positive definite, so it does not change the result there.  For the gain computed from the
+  same P and R the two forms are algebraically equal (GNSS noise or a mistuned R changes
+  neither gain's optimality for the filter's own model); what the Joseph form adds is
+  robustness to rounding and validity for any other gain.
 
 Sign convention: ``dr``, ``dv`` are **reference − telemetry** (listing ``dRV = RV − RVp``).
 """
@@ -88,7 +90,7 @@ class Variant:
         initial attitude error (the listing's ``Al_t + skew(dABG)``).
     normalizer : {"DP_3S", "preset"}
         3σ values the state is normalized by: the listing's ``DP_3S .* p2br`` or the
-        injected preset (they differ only for τ: 0.6 %).
+        injected preset (they differ only for τ: 0.54 %).
     """
 
     name: str

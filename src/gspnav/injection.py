@@ -73,13 +73,17 @@ Writing ``I + D_k`` for the factors and ``S_i = Π_{k≤i}(I + D_k) − I`` for 
 
 which is the same product, truly sequential in time; it runs in one compiled kernel
 (numba) with the small part ``S`` (|S| ≈ 1e-3) accumulated directly, so its rounding is
-about ``N·eps·|S|`` ≈ 1e-15 — not the ``N·eps`` ≈ 1e-13 of multiplying the whole matrices
-as the listing does (the test compares both).
+about ``N·eps·|S|`` ≈ 2e-15 — not the ``N·eps`` ≈ 2e-12 (N ≈ 8800 steps) of multiplying the
+whole matrices as the listing does (the test compares both).
 ``model="listing"`` uses ``D_k = [om_k]×`` and ``Al0 = I + [θ0]×`` exactly as printed (not
 orthogonal: ``det(I + [om]×) = 1 + |om|²``, and ``Al0`` stretches vectors by
 ``sqrt(1 + |θ0|²)`` to first order in the orthogonal part).  ``model="exact"`` uses the proper
 rotations ``I + D_k = exp([om_k]×)`` (Rodrigues) and ``Al0 = exp([θ0]×)``; the result is
-orthonormal to rounding.  ``Del`` (axis non-orthogonality) is not a rotation in either model.
+orthonormal to rounding.  "Exact" refers to the factors only: both models compose them in the
+listing's order (each increment multiplied on the right, i.e. taken about the launch-frame
+axes rather than the drifted platform axes), a second-order modelling choice of the same size
+as the difference between the two models.  ``Del`` (axis non-orthogonality) is not a rotation
+in either model.
 """
 
 from __future__ import annotations
