@@ -22,6 +22,13 @@ Conventions (CONTRIBUTING): launch-inertial axes Oxyz (x down-range horizontal, 
 z right-handed); parameters are actual-minus-nominal errors entering with a plus sign
 (the listing's convention); W is the apparent velocity, W(0) = 0, Ẇ the apparent
 acceleration (specific force) in launch axes; all quantities SI.
+
+Sign of the angles: the model, like the listing (``Al0 = E + [θ]×``, ``Al_tn = E + [ω dt]×``),
+lets the accelerometers measure ``(E + [θ]×) f``.  A platform physically rotated by a small
+``θ`` measures ``(E − [θ]×) f``, so the initial-attitude angles α0, β0, γ0 and the drift rates
+here are the rotation of the launch axes relative to the platform, i.e. minus the platform's
+own rotation.  Nothing in the workbook depends on this (the filter estimates the parameters
+with the sign they enter); gyro data from a real platform would have to be negated.
 """
 
 from dataclasses import dataclass, field
@@ -432,7 +439,7 @@ def gravity_identities():
     r2 = (R_SYM.T * R_SYM)[0]
     central = MU / r2 ** sp.Rational(3, 2) * (3 * R_SYM * R_SYM.T / r2 - sp.eye(3))
     return [
-        Identity("G symmetric", G, G.T, "∇∇U"),
+        Identity("G symmetric (∇∇U: by construction)", G, G.T, "∇∇U"),
         Identity("trace G = 0 (|e| = 1)", sp.simplify(G.trace().subs(unit_axis)), 0, "Laplace"),
         Identity("G(J2=0) = thesis G_r", G.subs(J2, 0), central, "thesis §2.3 G_r"),
     ]

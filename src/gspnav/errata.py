@@ -64,8 +64,12 @@ TEXT_LAMBDA_PER_S2 = 1.54e-6
 TEXT_X_LIMIT_M = 631e3
 #: (2.3.3) = (2.4.4): G0 / λ as printed.
 TEXT_G0_FACTOR = np.array([[-1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [2.0, 2.0, -1.0]])
-#: §2.4: the numerical A "at the last step of operation", as printed.
-TEXT_A_PRINTED = np.block([[np.zeros((3, 3)), np.eye(3)], [TEXT_G0_FACTOR, np.zeros((3, 3))]])
+#: §2.4: the numerical A "at the last step of operation", as printed (transcribed on its own,
+#: so that comparing its block with (2.3.3) is a check).
+TEXT_A_PRINTED = np.array([[0.0, 0, 0, 1, 0, 0], [0, 0, 0, 0, 1, 0], [0, 0, 0, 0, 0, 1],
+                           [-1, 0, 0, 0, 0, 0], [0, 2, 0, 0, 0, 0], [2, 2, -1, 0, 0, 0]])
+#: (1.4.1): ``Δk_j = Σ_{i=1}^{35} H_ji x_i`` - the upper limit as printed.
+TEXT_SUM_1_4_1 = 35
 #: Columns of the 6 x 30 matrices of §2.4 that the extraction prints (first, second, last).
 PRINTED_COLUMNS = ("alpha0", "beta0", "dv0_z")
 #: §2.4: H "at the moment of the last estimation step", printed columns 1, 2, 30;
@@ -779,7 +783,7 @@ def parameter_counts():
     """Counts of §4 item 1: Table rows, the (1.4.1) sum, the listing's vector, the groups."""
     instrument = [n for n in errors.PARAMETER_NAMES if errors.GROUP_OF[n] != "initial_velocity"]
     rows = sum(len(r[1]) for r in TABLE_1_5_1_PRINTED)
-    return dict(table_rows=rows, sum_1_4_1=35, listing=len(errors.PARAMETER_NAMES),
+    return dict(table_rows=rows, sum_1_4_1=TEXT_SUM_1_4_1, listing=len(errors.PARAMETER_NAMES),
                 listing_dp3s=len(errors.LISTING_DP_3S), listing_p2br=len(errors.LISTING_P2BR),
                 instrument=len(instrument), initial_velocity=len(errors.PARAMETER_NAMES) - len(instrument),
                 listing_blocks=len(errors.GROUPS),
@@ -1257,8 +1261,9 @@ ITEMS = (
     _it(45, "gravity", "which integrals are used", "(2.3.11), (2.3.12): ∫M + G0∭M, ∬M + G0·(4-fold)M",
         "DW/DR closed forms + numerical ∫(grav311(RV+dr) − grav311(RV)) once and twice",
         "both are first-order solutions of (2.3.1); the listing's uses the full gradient along the "
-        "flight, the text's a constant G0; on the reference flight they differ by < 1 % with the "
-        "corrected G0, by up to 13 % with the printed one",
+        "flight, the text's a constant G0; on the reference flight up to Tkor they differ by < 1 % "
+        "with the corrected G0 and by up to 13 % with the printed one (whole flight, velocity: 8 % "
+        "and 43 %)",
         "no error — two valid methods, the listing's the more accurate", CONVENTION, FLIGHT),
     # ------------------------------------------------------------------ model
     _it(46, "model", "how the TMS data are formed", "§2.4 a): influence functions added to the ETM data",
@@ -1287,8 +1292,11 @@ ITEMS = (
         "'considerably lower'", "—", "the two statements contradict each other; the thesis's numbers "
         "cannot be recomputed (its data are not published) — the workbook's own experiment is in the "
         "Kalman chapter", "text wrong (the Conclusion contradicts §3.1)", TEXT_WRONG, NODATA),
-    _it(52, "results", "reference of the percentages", "no curve, time or norm stated", "—",
-        "—", "unresolvable", UNRESOLVABLE, NODATA),
+    _it(52, "results", "reference of the percentages; the Conclusion's '100 %'",
+        "no curve, time or norm stated; Conclusion: 'increase the accuracy by 100 %' for one group",
+        "—", "§3.1 supports '100 %' only qualitatively (brought to satellite accuracy); here the "
+        "attitude experiment removes 99.99 % of the end-of-flight position error (both variants)",
+        "unresolvable as printed; '100 %' read as 'practically all of the error'", UNRESOLVABLE, FLIGHT),
     # ------------------------------------------------------------------ listing
     _it(53, "listing", "L11(i,4), L11(i,5) comments", "—", "commented B2(dDWx*dDWz), code uses B3(:,4), B3(:,5) from B2(:,2)",
         "B2(:,2) = ∫ẆyẆz (listing text; derivation B3_4, B3_5)", "listing comment wrong (code right)",

@@ -350,16 +350,19 @@ TABLE_3SIGMA = MappingProxyType(as_mapping(TABLE_3SIGMA_VECTOR))
 TABLE_DRIFT_UNIT_DECISION = (
     "Table 1.5.1 prints the drifts of rows 13-24 in '°/сек' (deg/s) and rows 25-27 in '\"/сек' "
     "(arcsec/s). Read literally, 0.15 deg/s = 540 deg/h: over the 295 s of filtering the "
-    "platform would turn by 44 deg, and the g-dependent 0.05 deg/s/g at 4 g would add "
-    "~60 deg - a platform of that quality could not navigate at all; real platform DTGs drift "
-    "0.005-0.3 deg/h (soyuz-facts §4, §7). The listing states every drift in arcsec/s "
+    "platform would turn by 44 deg, and the g-dependent 0.05 deg/s/g would add tens of degrees "
+    "more (~60 deg at a constant 4 g, the ascent's peak load) - a platform of that quality could "
+    "not navigate at all; navigation-grade gyros drift below 0.01 deg/h, tactical ones 1-10 deg/h "
+    "(soyuz-facts §4.1). The listing states every drift in arcsec/s "
     "(0.055 \"/s, 0.05 \"/s per g, 0.03 \"/s per g^2), the table's own last rows use \"/s, "
     "and the table's g-dependent value 0.05 equals the listing's ω_ρ, ω_h value 0.05 \"/s/g. "
     "The degree sign is therefore a misprint of the double prime: the unit is arcsec/s, which "
     "is numerically identical to deg/h (3600\"/deg over 3600 s/h), with 'per g' for the "
     "g-dependent rows and 'per g^2' for rows 25-27 (both missing in the table). Resulting "
-    "values: ω_τ 0.15 deg/h, ω_ε, ω_ρ, ω_h 0.05 deg/h/g, ω_ν 0.01 deg/h/g^2 - the ranges "
-    "soyuz-facts §7 recommends for a navigation-grade platform.")
+    "values: ω_τ 0.15 deg/h, between navigation and tactical grade, and ω_ε, ω_ρ, ω_h "
+    "0.05 deg/h/g, ω_ν 0.01 deg/h/g^2, the values soyuz-facts §7 assumes for a platform (no "
+    "published platform figures exist for g- and g²-dependent drift; these are assumptions there, "
+    "not corroboration).")
 
 #: Literal reading of Table 1.5.1's drift unit (deg/s), kept to quantify the misprint.
 TABLE_LITERAL_DRIFT_RADPS = MappingProxyType(dict(
