@@ -180,3 +180,10 @@ def test_filter_ratio_lies_between_others_known_and_others_free(obs):
     hidden = {r["name"]: r for r in ob.parameter_information(obs.setup)}
     for n in ("delta1", "delta3", "omega_eps_x", "omega_eps_y", "omega_nu_z", "omega_rho_z", "rho_z"):
         assert hidden[n]["ratio_alone"] < 0.96 and hidden[n]["exclusive"] < 1e-5, n   # small and collinear
+
+
+@pytest.mark.parametrize("bad", [np.zeros(30), np.ones(29), np.full(30, np.nan)])
+def test_direction_measures_reject_a_bad_vector(obs, bad):
+    for fn in (ob.column_cancellation, ob.direction_information):
+        with pytest.raises(ValueError, match=r"vector: must be a finite, non-zero array of shape \(30,\)"):
+            fn(obs.setup, bad)

@@ -266,6 +266,14 @@ def poor_directions(P, P0, threshold=POOR_RATIO, names=_errors.PARAMETER_NAMES):
     return out
 
 
+def _direction(vector, n):
+    """A direction of the parameter space as a float array (n,); one clear error otherwise."""
+    v = np.asarray(vector, dtype=float)
+    if v.shape != (n,) or not np.all(np.isfinite(v)) or not np.any(v):
+        raise ValueError(f"vector: must be a finite, non-zero array of shape ({n},), got shape {v.shape}")
+    return v
+
+
 def column_cancellation(setup, vector):
     """How completely a direction cancels in the measurements up to the correction.
 
@@ -277,7 +285,7 @@ def column_cancellation(setup, vector):
     (:func:`direction_information`).
     """
     W = whitened(setup.H, setup.R).reshape(-1, setup.H.shape[-1])     # (M·6, 30)
-    v = np.asarray(vector, float)
+    v = _direction(vector, W.shape[1])
     col = np.linalg.norm(W, axis=0)
     return float(np.linalg.norm(W @ v) / max(np.sum(np.abs(v) * col), 1e-300))
 
@@ -289,7 +297,7 @@ def direction_information(setup, vector):
     the prior).  The posterior σ ratio along ``v`` is at least ``1/sqrt(1 + vᵀYv)``.
     """
     W = whitened(setup.H, setup.R).reshape(-1, setup.H.shape[-1])
-    v = np.asarray(vector, float)
+    v = _direction(vector, W.shape[1])
     return float(np.sum((W @ (v / np.linalg.norm(v))) ** 2))
 
 
