@@ -7,10 +7,10 @@ observability is in the **information matrix**
     Y_k = Σ_{j≤k} H_jᵀ R⁻¹ H_j,        P_k = (P0⁻¹ + Y_k)⁻¹,
 
 (the information form of the Kalman recursion (1.3.7)–(1.3.9), computed in square-root form;
-a test checks it against the filter's own ``P_k``).  Its eigenvalues against time say how many independent combinations
-the flight has excited so far and how strongly; the **degree of observability** of a
-parameter is its posterior σ over its prior σ, ``sqrt(P_ii / P0_ii)`` (1 = nothing learnt,
-0 = known exactly); and following Ham & Brown (1983) the eigenvectors of the *normalized*
+a test checks it against the filter's own ``P_k``).  Its eigenvalues against time say how many
+independent combinations the flight has excited so far and how strongly; the **degree of
+observability** of a parameter is its posterior σ over its prior σ, ``sqrt(P_ii / P0_ii)``
+(1 = nothing learnt, 0 = known exactly); and following Ham & Brown (1983) the eigenvectors of the *normalized*
 posterior ``P̄ = P0^{-1/2} P P0^{-1/2}`` with eigenvalues near 1 are the directions of the
 parameter space that the flight does not observe, named here as combinations of parameters.
 

@@ -505,7 +505,7 @@ def plot_information_spectrum(t_s, eigenvalues, t_mark_s=None):
     fig, ax = plt.subplots(figsize=FIGSIZE)
     cmap = plt.get_cmap("viridis")
     n = w.shape[1]
-    # accuracy of σ_i² from the singular values of the factor: (n·ε·σ_max)²; below it, zero
+    # a singular value of the factor below n·ε·σ_max is indistinguishable from zero: λ < (n·ε)²·λ_max
     floor = (n * np.finfo(float).eps) ** 2 * w.max(axis=1, keepdims=True)
     for i in range(n):
         y = np.where(w[:, i] > floor[:, 0], w[:, i], np.nan)
