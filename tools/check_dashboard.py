@@ -52,8 +52,6 @@ FAULT_ENV = "GSPNAV_DASHBOARD_BREAK"          # gspnav.widgets.FAULT_ENV
 SELF_TEST_FAULTS = ("callback", "kernel")
 #: exit code of dashboard-test.mjs when the page loaded and the slider moved but nothing changed
 NO_CHANGE = 3
-#: exit code of dashboard-test.mjs when Chromium itself failed (renderer crash, browser gone)
-BROWSER_FAILED = CHROMIUM_FAILED
 
 
 def _free_port():
@@ -130,7 +128,7 @@ def run_live(node, fault=None, label="live", template=VOILA_TEMPLATE):
         chromium_lines = [ln for ln in run.stderr.splitlines() if " pw:browser " in ln]
         other = [ln for ln in run.stderr.splitlines() if " pw:browser " not in ln]
         sys.stdout.write("".join(ln + "\n" for ln in other))
-        if run.returncode == BROWSER_FAILED:
+        if run.returncode == CHROMIUM_FAILED:
             print(f"dashboard check: Chromium's last lines (all in {out / 'chromium.log'}):", flush=True)
             sys.stdout.write("".join(f"  {ln[:300]}\n" for ln in chromium_lines[-25:]))
         result = {}
@@ -151,10 +149,10 @@ def run_live_once_more(node, fault=None, label="live", template=VOILA_TEMPLATE):
     """:func:`run_live`, repeated once when Chromium itself failed (exit 4), never otherwise.
 
     A crashed renderer says nothing about the dashboard; a dashboard that does not update fails
-    the same way twice.  Chromium's last log lines are printed either way.
+    the same way twice.  :func:`run_live` prints Chromium's last log lines after a crash.
     """
     rc, result = run_live(node, fault, label, template)
-    if rc == BROWSER_FAILED:
+    if rc == CHROMIUM_FAILED:
         print("dashboard check: Chromium failed, not the dashboard; running the check once more", flush=True)
         rc, result = run_live(node, fault, f"{label}-again", template)
     return rc, result
