@@ -9,16 +9,10 @@ import timeit
 import numpy as np
 
 
-def best_ms(fn, number=1, repeat=7, cold=True):
-    """Best time; ``cold`` clears the per-flight series cache of gspnav.injection first."""
-    from gspnav import injection as inj
-
-    def run():
-        if cold:
-            inj._SERIES_CACHE.clear()
-        return fn()
-    run()                                                           # warm-up (imports, gravity cache)
-    return min(timeit.repeat(run, number=number, repeat=repeat)) / number * 1e3
+def best_ms(fn, number=1, repeat=7):
+    """Best time of ``fn`` in ms, after one warm-up call (imports, compiled kernels)."""
+    fn()
+    return min(timeit.repeat(fn, number=number, repeat=repeat)) / number * 1e3
 
 
 def main():
@@ -52,8 +46,6 @@ def main():
     for name, fn in rows:
         rep = 2 if "sequential" in name or "integrate" in name else 7
         print(f"{name:45s} {best_ms(fn, repeat=rep):9.2f} ms")
-    print(f"{'measured_wdot listing (1 set), series cached':45s} "
-          f"{best_ms(lambda: inj.measured_wdot(flight, p), cold=False):9.2f} ms")
 
     seq = inj.ordered_product_sequential(om)
     ser = inj.ordered_product(om, minus_identity=False)

@@ -40,13 +40,21 @@ def flight():
     return trajectory.load_reference()
 
 
+#: Runs of each Monte Carlo experiment in the unit test (the chapter's 1000 are checked by nbval,
+#: whose notebook calls the same builders).
+MC_RUNS_SMALL = 40
+#: Entries whose text depends on the number of Monte Carlo runs: compared in form only here.
+RUN_COUNT_DEPENDENT = {"montecarlo.summary", "montecarlo.consistency"}
+
+
 @pytest.fixture(scope="module")
 def built(flight):
-    """Every entry built once (about 15 s)."""
+    """Every entry built once, all from one :class:`gspnav.figures.Context` (small Monte Carlo)."""
     out = {}
+    ctx = figures.Context(flight, mc_runs=MC_RUNS_SMALL, workers=1)
     with matplotlib.rc_context({"figure.max_open_warning": 0}):
         for name, entry in figures.FIGURES.items():
-            out[name] = entry.builder(flight)
+            out[name] = entry.builder(ctx)
     yield out
     import matplotlib.pyplot as plt
     for obj in out.values():
@@ -85,11 +93,17 @@ def test_registry_reproduces_the_stored_outputs(chapter, built):
         assert isinstance(v, Figure) if kind == "figure" else isinstance(v, str), n
     figs = Counter(repr(v) for n, v in mine.items() if figures.FIGURES[n].kind == "figure")
     assert not Counter(stored["png"]) - figs, "stored images without a figure entry of that size"
-    md = {v for n, v in mine.items() if figures.FIGURES[n].kind == "markdown"}
-    assert [m for m in stored["markdown"] if m not in md] == [], "stored Markdown tables missing from the registry"
+    md = {v for n, v in mine.items() if figures.FIGURES[n].kind == "markdown" and n not in RUN_COUNT_DEPENDENT}
+    heads = {v.splitlines()[0] for n, v in mine.items() if n in RUN_COUNT_DEPENDENT}
+    missing = [m for m in stored["markdown"] if m not in md and m.splitlines()[0] not in heads]
+    assert missing == [], "stored Markdown tables missing from the registry"
     for n, v in mine.items():
         kind = figures.FIGURES[n].kind
-        if kind == "markdown":
+        if n in RUN_COUNT_DEPENDENT:
+            # same table (header row) as the chapter's; its numbers at 1000 runs are nbval's to check
+            assert v.splitlines()[0] in [m.splitlines()[0] for m in stored["markdown"]], n
+            assert f"| {MC_RUNS_SMALL} |" in v, n
+        elif kind == "markdown":
             assert v in stored["markdown"], n
         elif kind == "text":
             # printed tables, or the table of a kernel-free slider's default frame (in its HTML)

@@ -135,3 +135,82 @@ def test_random_draw_is_seeded(flight):
 def test_bad_input_is_rejected(flight, kwargs, match):
     with pytest.raises(ValueError, match=match):
         scenarios.run_scenario(flight, **kwargs)
+
+
+# ----------------------------------------------------------------------------- prepared data
+def test_prepare_holds_read_only_data_and_reuses_the_flight_part(flight):
+    prep = scenarios.prepare(flight)
+    arrays = [prep.H_si, prep.normalizer, prep.idx_all, prep.H, prep.R, prep.P0, prep.gnss_sigma,
+              prep.covariance.P, prep.covariance.K, prep.covariance.S, prep.covariance.L]
+    for a in arrays:
+        assert not a.flags.writeable
+        with pytest.raises(ValueError, match="read-only"):
+            a[...] = 0.0
+    with pytest.raises(TypeError):
+        prep.settings["R_scale"] = 2.0
+    assert scenarios.prepare(prep) is prep
+    assert scenarios.prepare(prep, "consistent", R_scale=1.0) is prep
+    other = scenarios.prepare(prep, "listing", R_scale=2.0)
+    assert other.H_si is prep.H_si and other is not prep
+    np.testing.assert_array_equal(other.R, 2.0 * prep.R)
+
+
+@pytest.mark.parametrize("variant", ["listing", "consistent"])
+def test_a_prepared_run_equals_a_run_from_the_flight(flight, variant):
+    prep = scenarios.prepare(flight, variant, R_scale=2.0)
+    for t_c in (295.5, 150.0):
+        a = scenarios.run_scenario(prep, "all", t_correction=t_c, sigma_multiplier=0.5)
+        b = scenarios.run_scenario(flight, "all", variant, t_c, sigma_multiplier=0.5, R_scale=2.0)
+        for name in ("dr", "dv", "estimate_history", "sigma_history", "gains", "nis", "P", "z"):
+            np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+
+
+def test_results_do_not_depend_on_call_history_or_on_mutation_attempts(flight):
+    prep = scenarios.prepare(flight, "listing")
+    first = scenarios.run_scenario(prep, "five_groups", t_correction=250.0)
+    # other runs on the same prepared data, another flight object, attempts to change results
+    for s in ("all", "attitude"):
+        r = scenarios.run_scenario(prep, s, t_correction=200.0, random_seed=4)
+        for a in (r.dr, r.normalizer, r.p, r.estimate):
+            with pytest.raises(ValueError):
+                a *= 2
+    scenarios.run_scenario(load_reference(), "all", "listing")
+    again = scenarios.run_scenario(prep, "five_groups", t_correction=250.0)
+    fresh = scenarios.run_scenario(load_reference(), "five_groups", "listing", 250.0)
+    for name in ("dr", "dv", "estimate_history", "normalizer", "P"):
+        np.testing.assert_array_equal(getattr(again, name), getattr(first, name), err_msg=name)
+        np.testing.assert_array_equal(getattr(fresh, name), getattr(first, name), err_msg=name)
+
+
+def test_batch_and_filter_setup_are_read_only_slices(flight):
+    prep = scenarios.prepare(flight)
+    setup = scenarios.filter_setup(prep, t_correction=100.0)
+    assert setup.prepared is prep and setup.flight is flight
+    M = len(setup.idx)
+    np.testing.assert_array_equal(setup.covariance.K, prep.covariance.K[:M])
+    assert np.all(flight.t[setup.idx] < 100.0) and flight.t[prep.idx_all[M]] >= 100.0
+    for a in (setup.H, setup.covariance.P, setup.idx):
+        assert not a.flags.writeable
+
+
+def test_no_module_keeps_derived_arrays_after_a_batch(flight):
+    """After a 200-run Monte Carlo batch no gspnav module holds an array or container of arrays."""
+    import gc
+    import importlib
+    import pkgutil
+
+    import gspnav
+    from gspnav import montecarlo
+    montecarlo.run_montecarlo(flight, "all", n_runs=200, seed=1)
+    gc.collect()
+    held = []
+    for m in pkgutil.walk_packages(gspnav.__path__, "gspnav."):
+        if m.name.endswith("__main__"):
+            continue
+        mod = importlib.import_module(m.name)
+        for k, v in vars(mod).items():
+            items = list(v.values()) if isinstance(v, dict) else [v]
+            size = sum(a.nbytes for a in items if isinstance(a, np.ndarray))
+            if size > 100_000:
+                held.append((m.name, k, size))
+    assert held == []

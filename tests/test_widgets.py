@@ -33,7 +33,9 @@ def test_update_returns_two_figures_and_the_table(flight):
     fig, fig_est, table = widgets.update(S(), flight)
     try:
         assert fig.axes and fig_est.axes
-        assert table == scenarios.format_table(widgets.compute(S(), flight))
+        # the table is that of the same experiment run directly, without the widgets' workbench
+        direct = scenarios.run_scenario(flight, "attitude+misalignment", "consistent", 295.5)
+        assert table == scenarios.format_table(direct)
         for curve in ("inertial", "correction", "compensated"):
             assert curve in table
     finally:
@@ -80,10 +82,38 @@ def test_magnitude_scales_the_injected_errors(flight):
 
 def test_random_draw_is_seeded(flight):
     a = widgets.compute(S(random_draw=True, seed=3), flight)
-    b = widgets.compute(replace(S(random_draw=True, seed=3), t_correction_s=295.5), flight)
+    b = widgets.compute(S(random_draw=True, seed=3, t_correction_s=200.0), flight)
     c = widgets.compute(S(random_draw=True, seed=4), flight)
-    assert a.table == b.table
-    assert a.table != c.table
+    # the draw is the seeded draw of the scenario's parameters, whatever the correction time
+    _, p3 = scenarios.scenario_errors(S().parameter_names(), random_seed=3)
+    np.testing.assert_array_equal(a.p, p3)
+    np.testing.assert_array_equal(b.p, p3)
+    assert np.count_nonzero(p3) == len(S().parameter_names())
+    assert not np.array_equal(a.p, c.p) and a.table != c.table
+
+
+def test_results_do_not_depend_on_what_the_workbench_computed_before(flight):
+    s = S(t_correction_s=250.0, R_scale=3.0)
+    fresh = widgets.Workbench(flight).compute(s)
+    bench = widgets.Workbench(flight, max_prepared=2)
+    for other in (S(), S(variant="listing"), S(R_scale=10.0), S(P0_scale=0.5, t_correction_s=120.0)):
+        bench.compute(other)
+    again = bench.compute(s)
+    for name in ("dr", "dv", "estimate_history", "sigma_history", "gains", "nis", "P"):
+        np.testing.assert_array_equal(getattr(again, name), getattr(fresh, name), err_msg=name)
+    assert len(bench._prepared) == 2                 # bounded
+
+
+def test_results_handed_out_are_read_only(flight):
+    bench = widgets.Workbench(flight)
+    r = bench.compute(S())
+    end = r.table[2]["end_dr_m"]
+    for name in ("dr", "dv", "p", "normalizer", "estimate", "gains", "P", "H", "R", "t"):
+        with pytest.raises(ValueError, match="read-only"):
+            getattr(r, name)[...] = 0.0
+    with pytest.raises(TypeError):
+        r.table[2]["end_dr_m"] = 0.0
+    assert bench.compute(S()).table[2]["end_dr_m"] == end
 
 
 def test_parameter_names_follow_the_groups():

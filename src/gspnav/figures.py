@@ -104,13 +104,91 @@ def _markdown(table):
     return table._repr_markdown_()
 
 
-def _flight(flight):
-    return trajectory.reference() if flight is None else flight
+class Context:
+    """The derived data several builders share, computed on first use and held by the caller.
+
+    :func:`write` and :func:`build` make one per call and pass it to every builder, so a whole
+    build computes each analysis once; a builder called with a plain flight (or nothing) makes
+    its own.  Nothing is kept between calls at module level.
+
+    Parameters
+    ----------
+    flight : gspnav.trajectory.Flight, optional
+        Default: the reference flight.
+    mc_runs : int
+        Runs of each Monte Carlo experiment (the chapter's :data:`MC_RUNS`; the unit tests use
+        fewer).
+    workers : int
+        Worker processes of the Monte Carlo runs.
+    """
+
+    def __init__(self, flight=None, *, mc_runs=None, workers=None):
+        self.flight = trajectory.reference() if flight is None else flight
+        self.mc_runs = MC_RUNS if mc_runs is None else int(mc_runs)
+        self.workers = _WORKERS if workers is None else int(workers)
+        self._memo = {}
+
+    def _get(self, key, make):
+        if key not in self._memo:
+            self._memo[key] = make()
+        return self._memo[key]
+
+    @property
+    def prepared(self):
+        """:func:`gspnav.scenarios.prepare` of the flight (default filter settings)."""
+        return self._get("prepared", lambda: scenarios.prepare(self.flight))
+
+    def generated(self):
+        """:func:`gspnav.trajectory.generate` (the generator's own flight)."""
+        return self._get("generated", trajectory.generate)
+
+    def observability(self, noisy=False):
+        """The consistent set-up's :func:`gspnav.observability.analyze` (``noisy``: GNSS-noise R)."""
+        opts = dict(gnss_sigma_r_m=NOISE_R_M, gnss_sigma_v_mps=NOISE_V_MPS) if noisy else {}
+        return self._get(("observability", bool(noisy)),
+                         lambda: observability.analyze(self.prepared, "consistent", **opts))
+
+    def mc_experiments(self):
+        """Every scenario × variant, :attr:`mc_runs` nonlinear runs."""
+        def make():
+            return {f"{sc} / {v}": montecarlo.run_montecarlo(self.prepared, sc, v, self.mc_runs, MC_SEED,
+                                                              workers=self.workers)
+                    for sc in scenarios.THESIS_SCENARIOS for v in correction.VARIANTS}
+        return self._get("mc_experiments", make)
+
+    def mc_consistency(self):
+        """The consistency runs (scenario ``all``)."""
+        def make():
+            noisy = dict(gnss_sigma_r_m=NOISE_R_M, gnss_sigma_v_mps=NOISE_V_MPS,
+                         P0_scale=montecarlo.P0_SCALE_MATCHED)
+            runs = {
+                "linear, P0 and R matched": dict(injection="linear", **noisy),
+                "nonlinear, P0 and R matched": dict(injection="nonlinear", **noisy),
+                "nonlinear, listing variant (P − KHP), matched": dict(injection="nonlinear", variant="listing",
+                                                                       **noisy),
+                "nonlinear, the thesis's P0 = I, R = 1e-4·I, no noise": dict(injection="nonlinear"),
+            }
+            return {k: montecarlo.run_montecarlo(self.prepared, "all", o.pop("variant", "consistent"),
+                                                 self.mc_runs, MC_SEED + 1, workers=self.workers, **o)
+                    for k, o in runs.items()}
+        return self._get("mc_consistency", make)
 
 
-@functools.lru_cache(maxsize=1)
-def _generated():
-    return trajectory.generate()
+def _ctx(source):
+    """``source`` if it is a :class:`Context`, else a new one for the flight (or the reference)."""
+    return source if isinstance(source, Context) else Context(source)
+
+
+def _flight(source):
+    """The flight of a :class:`Context`, a flight, or the reference flight for ``None``."""
+    if isinstance(source, Context):
+        return source.flight
+    return trajectory.reference() if source is None else source
+
+
+def _source(source):
+    """What :func:`gspnav.scenarios.run_scenario` takes: the context's prepared data, or the flight."""
+    return source.prepared if isinstance(source, Context) else _flight(source)
 
 
 def _check_result(result, scenario, variant, argument="result"):
@@ -123,7 +201,7 @@ def _check_result(result, scenario, variant, argument="result"):
 def _run(flight, result, scenario, variant="consistent", **options):
     """``result`` if given (checked), else :func:`gspnav.scenarios.run_scenario`."""
     if result is None:
-        return scenarios.run_scenario(_flight(flight), scenario, variant=variant, **options)
+        return scenarios.run_scenario(_source(flight), scenario, variant=variant, **options)
     return _check_result(result, scenario, variant)
 
 
@@ -192,7 +270,7 @@ def reference_flight_checkpoints(flight=None, *, generated=None):
     str
         Markdown table.
     """
-    gen = _generated() if generated is None else generated
+    gen = _ctx(flight).generated() if generated is None else generated
     return trajectory.checkpoint_markdown(trajectory.checkpoints(gen))
 
 
@@ -212,8 +290,8 @@ def reference_flight_integrator_residual(flight=None, *, generated=None):
     -------
     matplotlib.figure.Figure
     """
+    gen = _ctx(flight).generated() if generated is None else generated
     flight = _flight(flight)
-    gen = _generated() if generated is None else generated
     return plots.plot_integrator_residual(flight.t, flight.r - gen.r_true, flight.v - gen.v_true,
                                           "stored (listing integrator) minus continuous solution",
                                           flight.events, trajectory.EVENT_SHORT_LABELS)
@@ -383,19 +461,19 @@ for _s, _title in _SCENARIO_TITLES.items():
 @_entry("injection_correction.reduction", "text", "end-of-flight errors: every scenario × variant × curve")
 def injection_correction_reduction(flight=None):
     """:func:`gspnav.scenarios.format_reduction_table` of :func:`~gspnav.scenarios.reduction_table`."""
-    return scenarios.format_reduction_table(scenarios.reduction_table(_flight(flight)))
+    return scenarios.format_reduction_table(scenarios.reduction_table(_source(flight)))
 
 
 @_entry("injection_correction.thesis_comparison", "text", "the reductions beside the thesis's claims")
 def injection_correction_thesis_comparison(flight=None):
     """:func:`gspnav.scenarios.thesis_comparison` of :func:`~gspnav.scenarios.reduction_table`."""
-    return scenarios.thesis_comparison(scenarios.reduction_table(_flight(flight)))
+    return scenarios.thesis_comparison(scenarios.reduction_table(_source(flight)))
 
 
 @_entry("injection_correction.listing_fixes", "text", "the listing variant with one fix at a time (compensated)")
 def injection_correction_listing_fixes(flight=None):
     """The reduction table over :func:`gspnav.correction.listing_fixes`, compensated curve only."""
-    rows = scenarios.reduction_table(_flight(flight), variants=correction.listing_fixes())
+    rows = scenarios.reduction_table(_source(flight), variants=correction.listing_fixes())
     return scenarios.format_reduction_table(rows, curves=("compensated",))
 
 
@@ -520,11 +598,11 @@ def kalman_estimation_nis(flight=None):
     str
         Plain text.
     """
-    flight = _flight(flight)
+    src = _source(flight)
     lines = [f"{'GNSS noise':>22s} {'variant':>10s} {'mean NIS':>9s} {'correction':>11s} {'compensated':>12s}"]
     for sr, sv in GNSS_NOISE_LEVELS:
         for v in correction.VARIANTS:
-            res = scenarios.run_scenario(flight, "all", variant=v, gnss_sigma_r_m=sr, gnss_sigma_v_mps=sv,
+            res = scenarios.run_scenario(src, "all", variant=v, gnss_sigma_r_m=sr, gnss_sigma_v_mps=sv,
                                          gnss_seed=GNSS_SEED)
             rows = {r["curve"]: r for r in res.table}
             lines.append(f"{sr:6.1f} m, {sv:4.2f} m/s {v:>10s} {np.mean(res.nis):9.2f} "
@@ -757,18 +835,13 @@ def errata_summary(flight=None):
 NOISE_R_M, NOISE_V_MPS = 5.0, 0.2
 
 
-@functools.lru_cache(maxsize=4)
-def _observability(flight, noisy=False):
-    opts = dict(gnss_sigma_r_m=NOISE_R_M, gnss_sigma_v_mps=NOISE_V_MPS) if noisy else {}
-    return observability.analyze(flight, "consistent", **opts)
-
-
 def observability_analysis(flight=None, *, noisy=False):
-    """:func:`gspnav.observability.analyze` of the consistent set-up (cached per flight).
+    """:func:`gspnav.observability.analyze` of the consistent set-up (:meth:`Context.observability`).
 
     ``noisy``: R for GNSS noise of :data:`NOISE_R_M`, :data:`NOISE_V_MPS` instead of ``1e-4·I``.
+    ``flight``: a flight or a :class:`Context` (which keeps the analysis for its other builders).
     """
-    return _observability(_flight(flight), bool(noisy))
+    return _ctx(flight).observability(bool(noisy))
 
 
 @_entry("observability.spectrum", "figure", "eigenvalues of the information matrix against time")
@@ -821,14 +894,14 @@ def observability_information(flight=None, *, obs=None):
 
 def observability_predictions(flight=None, *, obs=None):
     """Linear prediction and nonlinear experiment for the four scenarios (consistent variant)."""
-    flight = _flight(flight)
-    obs = observability_analysis(flight) if obs is None else obs
-    T = observability.tail_sensitivity(flight, obs.setup.t_correction)
+    ctx = _ctx(flight)
+    obs = ctx.observability() if obs is None else obs
+    T = observability.tail_sensitivity(obs.setup.prepared, obs.setup.t_correction)
     rows = []
     for sc in scenarios.THESIS_SCENARIOS:
         _, p = scenarios.scenario_errors(sc)
-        res = scenarios.run_scenario(flight, sc, "consistent")
-        rows.append(dict(scenario=sc, prediction=observability.linear_prediction(flight, p, obs, T),
+        res = scenarios.run_scenario(obs.setup.prepared, sc, "consistent")
+        rows.append(dict(scenario=sc, prediction=observability.linear_prediction(obs.setup.prepared, p, obs, T),
                          nonlinear=[r["end_dr_m"] for r in res.table]))
     return rows
 
@@ -844,41 +917,18 @@ def observability_prediction(flight=None, *, rows=None):
 MC_RUNS, MC_SEED = 1000, 0
 
 
-@functools.lru_cache(maxsize=2)
-def _mc_experiments(flight):
-    out = {}
-    for sc in scenarios.THESIS_SCENARIOS:
-        for v in correction.VARIANTS:
-            out[f"{sc} / {v}"] = montecarlo.run_montecarlo(flight, sc, v, MC_RUNS, MC_SEED, workers=_WORKERS)
-    return out
-
-
-@functools.lru_cache(maxsize=2)
-def _mc_consistency(flight):
-    noisy = dict(gnss_sigma_r_m=NOISE_R_M, gnss_sigma_v_mps=NOISE_V_MPS, P0_scale=montecarlo.P0_SCALE_MATCHED)
-    runs = {
-        "linear, P0 and R matched": dict(injection="linear", **noisy),
-        "nonlinear, P0 and R matched": dict(injection="nonlinear", **noisy),
-        "nonlinear, listing variant (P − KHP), matched": dict(injection="nonlinear", variant="listing", **noisy),
-        "nonlinear, the thesis's P0 = I, R = 1e-4·I, no noise": dict(injection="nonlinear"),
-    }
-    return {k: montecarlo.run_montecarlo(flight, "all", o.pop("variant", "consistent"), MC_RUNS, MC_SEED + 1,
-                                         workers=_WORKERS, **o)
-            for k, o in runs.items()}
-
-
 #: Worker processes of the chapter's Monte Carlo runs.
 _WORKERS = 2
 
 
 def montecarlo_experiments(flight=None):
-    """The chapter's runs: every scenario × variant, :data:`MC_RUNS` nonlinear runs (cached)."""
-    return _mc_experiments(_flight(flight))
+    """The chapter's runs: every scenario × variant, :data:`MC_RUNS` nonlinear runs (:meth:`Context.mc_experiments`)."""
+    return _ctx(flight).mc_experiments()
 
 
 def montecarlo_consistency_runs(flight=None):
-    """The chapter's consistency runs (scenario ``all``, consistent variant; cached)."""
-    return _mc_consistency(_flight(flight))
+    """The chapter's consistency runs (scenario ``all``; :meth:`Context.mc_consistency`)."""
+    return _ctx(flight).mc_consistency()
 
 
 @_entry("montecarlo.summary", "markdown", "end-of-flight position error and reduction, every scenario × variant")
@@ -984,7 +1034,7 @@ def build(name, flight=None):
     """
     if name not in FIGURES:
         raise ValueError(f"name: unknown {name!r}; allowed: {list(FIGURES)}")
-    return FIGURES[name].builder(_flight(flight))
+    return FIGURES[name].builder(_ctx(flight))
 
 
 def _md_cell(text):
@@ -1044,13 +1094,13 @@ def write(out_dir, names=None, *, flight=None, dpi=100, progress=None):
         raise ValueError(f"dpi: must be a positive number, got {dpi!r}") from None
     if not dpi > 0 or not np.isfinite(dpi):
         raise ValueError(f"dpi: must be a positive number, got {dpi!r}")
-    flight = _flight(flight)
+    ctx = _ctx(flight)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     paths = []
     for k, e in enumerate(entries, 1):
         t0 = time.perf_counter()
-        obj = e.builder(flight)
+        obj = e.builder(ctx)
         path = out / e.filename
         if e.kind == "figure":
             io.atomic_write_bytes(path, widgets.figure_png(obj, dpi, close=True))

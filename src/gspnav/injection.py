@@ -88,7 +88,6 @@ in either model.
 
 from __future__ import annotations
 
-import weakref
 
 import numba
 import numpy as np
@@ -398,39 +397,8 @@ def _check_attitude0(attitude0, batch):
         raise ValueError(f"attitude0 of shape {A.shape} does not match the batch {batch}") from None
 
 
-#: Platform products kept per flight for the last few error sets (scenarios evaluate the same
-#: error set several times: telemetry, measured ẇ for the correction, platform attitude).
-_SERIES_CACHE = weakref.WeakKeyDictionary()
-_SERIES_CACHE_SIZE = 4
-
-
 def _platform_terms(flight, p, model, timing, start, attitude0):
-    """(wc, total, A0) on samples start … N−1: corrupted ẇ, Σ S_j (component-first), left factor.
-
-    The returned arrays are read-only (they may come from a small per-flight cache keyed by
-    the exact bytes of ``p``, ``model`` and ``timing``; only the lift-off case is cached).
-    """
-    cacheable = attitude0 is None and start == 0
-    if cacheable:
-        key = (p.shape, p.tobytes(), model, timing)
-        try:
-            per_flight = _SERIES_CACHE.setdefault(flight, {})
-        except TypeError:
-            per_flight, cacheable = {}, False
-        hit = per_flight.get(key)
-        if hit is not None:
-            return hit
-    out = _platform_terms_uncached(flight, p, model, timing, start, attitude0)
-    if cacheable:
-        for a in out:
-            a.setflags(write=False)
-        if len(per_flight) >= _SERIES_CACHE_SIZE:
-            per_flight.pop(next(iter(per_flight)))
-        per_flight[key] = out
-    return out
-
-
-def _platform_terms_uncached(flight, p, model, timing, start, attitude0):
+    """(wc, total, A0) on samples start … N−1: corrupted ẇ, Σ S_j (component-first), left factor."""
     wdot = np.asarray(flight.wdot, dtype=float)[start:]
     wc = _corrupted_wdot(wdot, p)                                  # dDWp_
     om = _retime(drift_increments(wc, p, float(flight.dt)), timing)  # om_x, om_y, om_z
@@ -515,32 +483,13 @@ def measured_wdot(flight, errors, *, model="listing", timing="listing", start=0,
     v = uc.copy()                                                  # Π Al_tn · u = u + total u
     tmp = np.empty_like(v)
     for j in range(3):
-        np.multiply(total[:, j], uc[j], out=tmp)                   # total is read-only
+        np.multiply(total[:, j], uc[j], out=tmp)
         v += tmp
     v = np.moveaxis(v, 0, -1)                                      # (…, N', 3)
     return v @ np.swapaxes(A0, -1, -2)                             # Al0 · …
 
 
 # --------------------------------------------------------------------------- navigation
-_REFERENCE_CACHE = weakref.WeakKeyDictionary()
-
-
-def _reference_terms(flight):
-    """Spin axis and gravity along the reference, cached per flight object."""
-    try:
-        return _REFERENCE_CACHE[flight]
-    except (KeyError, TypeError):
-        pass
-    e = earth.spin_axis(flight.site)
-    g = _gravity.gravity(np.asarray(flight.r, dtype=float), spin_axis=e)
-    terms = (e, g)
-    try:
-        _REFERENCE_CACHE[flight] = terms
-    except TypeError:
-        pass
-    return terms
-
-
 def reference_residuals(flight):
     """The reference's residuals in the navigation recursion, evaluated in this rearranged form.
 
@@ -556,7 +505,8 @@ def reference_residuals(flight):
         ``v_n − v_{n−1} − (ẇ_{n−1} + ẇ_n) dt/2 − g(r_{n−1}) dt``, m/s.
     """
     dt = float(flight.dt)
-    e, g = _reference_terms(flight)
+    e = earth.spin_axis(flight.site)
+    g = _gravity.gravity(np.asarray(flight.r, dtype=float), spin_axis=e)
     r, v, w = (np.asarray(a, dtype=float) for a in (flight.r, flight.v, flight.wdot))
     e_v = v[1:] - v[:-1] - 0.5 * (w[1:] + w[:-1]) * dt - g[:-1] * dt
     e_r = r[1:] - r[:-1] - 0.5 * (v[1:] + v[:-1]) * dt

@@ -28,7 +28,7 @@ is consistent only if its prior and noise model match the truth: the listing's `
 ``P0_scale`` (1/9 makes the prior match the draws) and the GNSS-noise keywords.
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from concurrent.futures import ProcessPoolExecutor
 import multiprocessing
 import os
@@ -36,10 +36,13 @@ import os
 import numpy as np
 from scipy import stats
 
+from gspnav import checks as _checks
 from gspnav import correction as _correction
 from gspnav import errors as _errors
 from gspnav import kalman as _kalman
 from gspnav import scenarios as _scenarios
+from gspnav.readonly import freeze as _freeze
+from gspnav.readonly import thaw as _thaw
 
 #: The two injections.
 INJECTIONS = ("nonlinear", "linear")
@@ -57,8 +60,9 @@ class MonteCarloResult:
 
     Attributes
     ----------
-    settings : dict
-        The arguments of :func:`run_montecarlo` (JSON-serializable).
+    settings : mapping
+        The arguments of :func:`run_montecarlo` as validated (read-only; :func:`summary` gives
+        a JSON-serializable copy).
     p : ndarray, shape (n, 30)
         Drawn errors, SI.
     end_dr_m, end_dv_mps : ndarray, shape (n, 3) or None
@@ -78,7 +82,7 @@ class MonteCarloResult:
         The filter's σ of the normalized state (same for every run).
     """
 
-    settings: dict
+    settings: object
     p: np.ndarray
     end_dr_m: np.ndarray
     end_dv_mps: np.ndarray
@@ -88,7 +92,6 @@ class MonteCarloResult:
     nis: np.ndarray
     t_updates_s: np.ndarray
     sigma: np.ndarray
-    extra: dict = field(default_factory=dict)
 
     @property
     def n_runs(self):
@@ -121,18 +124,12 @@ def draw(scenario, n_runs, seed, *, preset="listing", n_updates=0, gnss_sigma=No
     Errors first, then noise, from ``numpy.random.default_rng(seed)``; parameters outside the
     scenario are zero.
     """
-    n = _check_int("n_runs", n_runs, 1, 10**6)
-    rng = np.random.default_rng(_check_int("seed", seed, 0, 2**63 - 1))
+    n = _checks.integer(n_runs, "n_runs", 1, 10**6)
+    rng = np.random.default_rng(_checks.integer(seed, "seed", 0, 2**63 - 1))
     p = _errors.sample(_errors.preset(preset), rng, size=n) * _included(scenario)
     sig = np.zeros(6) if gnss_sigma is None else np.asarray(gnss_sigma, float)
     noise = rng.standard_normal((n, n_updates + 1, 6)) * sig
     return p, noise
-
-
-def _check_int(name, value, lo, hi):
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not lo <= value <= hi:
-        raise ValueError(f"{name}: must be an integer in [{lo}, {hi}], got {value!r}")
-    return int(value)
 
 
 # ----------------------------------------------------------------------------- statistics
@@ -229,7 +226,7 @@ def summary(result, prob=0.95):
     The consistency figures are a test of the filter only where ``consistency.model_matched``
     is true (:func:`model_match`); otherwise ``consistency.mismatches`` says why not.
     """
-    out = dict(settings=result.settings, n_runs=result.n_runs)
+    out = dict(settings=_thaw(result.settings), n_runs=result.n_runs)
     q = list(PERCENTILES)
     if result.end_dr_m is not None:
         for key, arr in (("end_dr_m", result.end_dr_m), ("end_dv_mps", result.end_dv_mps),
@@ -250,12 +247,12 @@ def summary(result, prob=0.95):
     return out
 
 
-def linearization_residual(flight, p, n_max=None):
+def linearization_residual(source, p, n_max=None):
     """How far the nonlinear injection is from ``H p``: max |Δ| of position (m) and velocity (m/s).
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight
+    source : gspnav.trajectory.Flight or gspnav.scenarios.Prepared
     p : ndarray, shape ([B,] 30)
     n_max : int, optional
         Only samples before this one (e.g. the correction); default all.
@@ -266,7 +263,8 @@ def linearization_residual(flight, p, n_max=None):
     """
     from gspnav import injection
     p = np.asarray(p, float)
-    H = _scenarios._influence_of(flight)[:n_max]
+    flight = _scenarios.flight_of(source)
+    H = _scenarios.influence_of(source)[:n_max]
     r, v = injection.simulate_telemetry(flight, p)
     lin = np.einsum("nij,...j->...ni", H, p)
     dr = np.abs(r[..., :H.shape[0], :] - flight.r[:H.shape[0]] - lin[..., :3]).max(axis=(-1, -2))
@@ -275,8 +273,8 @@ def linearization_residual(flight, p, n_max=None):
 
 
 # ----------------------------------------------------------------------------- the runs
-def _chunk_nonlinear(flight, p, noise, setup):
-    run = _scenarios.simulate_batch(flight, p, setup, noise)
+def _chunk_nonlinear(setup, p, noise):
+    run = _scenarios.simulate_batch(setup, p, noise)
     fr = run.filter
     end_dr = np.linalg.norm(run.dr[:, :, -1], axis=-1).T                # (b, 3)
     end_dv = np.linalg.norm(run.dv[:, :, -1], axis=-1).T
@@ -284,8 +282,8 @@ def _chunk_nonlinear(flight, p, noise, setup):
     return end_dr, end_dv, fr.x[:, -1], nees(fr.x, truth, setup.covariance.P), fr.nis
 
 
-def _chunk_linear(flight, p, noise, setup):
-    H = _scenarios._influence_of(flight)[setup.idx]                    # (M, 6, 30) SI
+def _chunk_linear(setup, p, noise):
+    H = setup.prepared.H_si[setup.idx]                                 # (M, 6, 30) SI
     z = -np.einsum("mij,bj->bmi", H, p) + noise[:, :-1]                # GNSS − on-board, linear
     fr = _kalman.run_filter(z, setup.H, setup.R, np.zeros(30), setup.P0, form=setup.rules.covariance_form,
                     covariance=setup.covariance)
@@ -294,20 +292,22 @@ def _chunk_linear(flight, p, noise, setup):
     return None, None, fr.x[:, -1], nees(fr.x, tb, setup.covariance.P), fr.nis
 
 
+_CHUNKS = {"nonlinear": _chunk_nonlinear, "linear": _chunk_linear}
+
+#: The set-up a forked worker process received once at its start (only ever set in a worker).
 _WORKER = {}
 
 
-def _worker_init(flight, setup, injection):
-    _WORKER.update(flight=flight, setup=setup, injection=injection)
+def _worker_init(setup, injection):
+    _WORKER.update(setup=setup, injection=injection)
 
 
 def _worker_chunk(args):
     p, noise = args
-    fn = _chunk_nonlinear if _WORKER["injection"] == "nonlinear" else _chunk_linear
-    return fn(_WORKER["flight"], p, noise, _WORKER["setup"])
+    return _CHUNKS[_WORKER["injection"]](_WORKER["setup"], p, noise)
 
 
-def run_montecarlo(flight, scenario, variant="consistent", n_runs=1000, seed=0, *, injection="nonlinear",
+def run_montecarlo(source, scenario, variant="consistent", n_runs=1000, seed=0, *, injection="nonlinear",
                    preset="listing", t_correction=_correction.T_CORRECTION_S, gnss_sigma_r_m=0.0,
                    gnss_sigma_v_mps=0.0, R_scale=1.0, P0_scale=1.0, update_every=_scenarios.UPDATE_EVERY,
                    chunk=CHUNK, workers=1, progress=False):
@@ -315,7 +315,9 @@ def run_montecarlo(flight, scenario, variant="consistent", n_runs=1000, seed=0, 
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight
+    source : gspnav.trajectory.Flight or gspnav.scenarios.Prepared
+        The flight, or its prepared data (:func:`gspnav.scenarios.prepare`; reused when its
+        settings are those asked for).
     scenario : str
         A :data:`gspnav.scenarios.THESIS_SCENARIOS` name: its parameters are drawn, the
         others are zero.
@@ -342,47 +344,46 @@ def run_montecarlo(flight, scenario, variant="consistent", n_runs=1000, seed=0, 
     -------
     MonteCarloResult
     """
-    if injection not in INJECTIONS:
-        raise ValueError(f"injection: must be one of {INJECTIONS}, got {injection!r}")
-    chunk = _check_int("chunk", chunk, 1, 10**4)
-    workers = _check_int("workers", workers, 1, 64)
-    setup = _scenarios.filter_setup(flight, variant, t_correction, update_every=update_every,
+    _checks.option(injection, "injection", INJECTIONS)
+    chunk = _checks.integer(chunk, "chunk", 1, 10**4)
+    workers = _checks.integer(workers, "workers", 1, 64)
+    setup = _scenarios.filter_setup(source, variant, t_correction, update_every=update_every,
                                     R_scale=R_scale, P0_scale=P0_scale, preset=preset,
                                     gnss_sigma_r_m=gnss_sigma_r_m, gnss_sigma_v_mps=gnss_sigma_v_mps)
     p, noise = draw(scenario, n_runs, seed, preset=preset, n_updates=len(setup.idx), gnss_sigma=setup.gnss_sigma)
-    _scenarios._influence_of(flight)                                   # computed once, before forking
+    flight = setup.flight
     jobs = [(p[i:i + chunk], noise[i:i + chunk]) for i in range(0, p.shape[0], chunk)]
     from tqdm.auto import tqdm
     bar = tqdm(total=p.shape[0], disable=not progress, desc=f"{scenario}/{setup.rules.name}/{injection}",
                unit="run")
     try:
         if workers == 1:
-            _worker_init(flight, setup, injection)
             results = []
-            for job in jobs:
-                results.append(_worker_chunk(job))
-                bar.update(job[0].shape[0])
+            for p_chunk, noise_chunk in jobs:
+                results.append(_CHUNKS[injection](setup, p_chunk, noise_chunk))
+                bar.update(p_chunk.shape[0])
         else:
             ctx = multiprocessing.get_context("fork")
             with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_worker_init,
-                                     initargs=(flight, setup, injection)) as ex:
+                                     initargs=(setup, injection)) as ex:
                 results = []
                 for job, res in zip(jobs, ex.map(_worker_chunk, jobs)):
                     results.append(res)
                     bar.update(job[0].shape[0])
     finally:
         bar.close()
-        _WORKER.clear()
     cat = lambda i: None if results[0][i] is None else np.concatenate([r[i] for r in results])  # noqa: E731
+    chosen = setup.prepared.settings
     settings = dict(scenario=scenario, variant=setup.rules.name, n_runs=int(p.shape[0]), seed=int(seed),
-                    injection=injection, preset=preset, t_correction_s=setup.t_correction,
-                    gnss_sigma_r_m=float(gnss_sigma_r_m), gnss_sigma_v_mps=float(gnss_sigma_v_mps),
-                    R_scale=float(R_scale), P0_scale=float(P0_scale), update_every=int(update_every))
+                    injection=injection, preset=chosen["preset"], t_correction_s=setup.t_correction,
+                    **{k: chosen[k] for k in ("gnss_sigma_r_m", "gnss_sigma_v_mps", "R_scale", "P0_scale",
+                                              "update_every")})
     sigma = np.sqrt(np.maximum(np.diagonal(setup.covariance.P, axis1=-2, axis2=-1), 0.0))
     truth = -setup.rules.h_sign * p / setup.normalizer
-    return MonteCarloResult(settings=settings, p=p, end_dr_m=cat(0), end_dv_mps=cat(1), x_hat=cat(2),
-                            truth=truth, nees=cat(3), nis=cat(4), t_updates_s=flight.t[setup.idx],
-                            sigma=sigma)
+    return MonteCarloResult(settings=_freeze(settings), p=_freeze(p), end_dr_m=_freeze(cat(0)),
+                            end_dv_mps=_freeze(cat(1)), x_hat=_freeze(cat(2)), truth=_freeze(truth),
+                            nees=_freeze(cat(3)), nis=_freeze(cat(4)), t_updates_s=_freeze(flight.t[setup.idx]),
+                            sigma=_freeze(sigma))
 
 
 def default_workers():

@@ -35,6 +35,7 @@ from gspnav import correction as _correction
 from gspnav import errors as _errors
 from gspnav import influence as _influence
 from gspnav import scenarios as _scenarios
+from gspnav.readonly import freeze as _freeze
 
 #: Directions whose posterior/prior σ ratio exceeds this are called poorly observable.
 POOR_RATIO = 0.5
@@ -176,12 +177,12 @@ def degree_of_observability(P, P0):
     return np.sqrt(np.maximum(np.diagonal(P, axis1=-2, axis2=-1), 0.0) / np.diag(P0))
 
 
-def analyze(flight, variant="consistent", t_correction=_correction.T_CORRECTION_S, **setup_options):
+def analyze(source, variant=None, t_correction=_correction.T_CORRECTION_S, **setup_options):
     """Information, posterior and degree of observability at every update of a filter set-up.
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight
+    source : gspnav.trajectory.Flight or gspnav.scenarios.Prepared
     variant, t_correction, **setup_options
         As :func:`gspnav.scenarios.filter_setup` (``R_scale``, ``P0_scale``, ``update_every``,
         GNSS noise, …).
@@ -190,14 +191,15 @@ def analyze(flight, variant="consistent", t_correction=_correction.T_CORRECTION_
     -------
     Observability
     """
-    setup = _scenarios.filter_setup(flight, variant, t_correction, **setup_options)
+    setup = _scenarios.filter_setup(source, variant, t_correction, **setup_options)
     U = information_factor(setup.H, setup.R)
     Y = np.swapaxes(U, -1, -2) @ U
     P = posterior_from_factor(U, setup.P0)
     eig = np.linalg.svd(U, compute_uv=False) ** 2                      # descending
-    t_s = np.concatenate([[0.0], flight.t[setup.idx]])
-    return Observability(t_s=t_s, Y=0.5 * (Y + np.swapaxes(Y, -1, -2)), P=P, P0=setup.P0, eigenvalues=eig,
-                         ratio=degree_of_observability(P, setup.P0), setup=setup)
+    t_s = np.concatenate([[0.0], setup.flight.t[setup.idx]])
+    return Observability(t_s=_freeze(t_s), Y=_freeze(0.5 * (Y + np.swapaxes(Y, -1, -2))), P=_freeze(P),
+                         P0=setup.P0, eigenvalues=_freeze(eig), ratio=_freeze(degree_of_observability(P, setup.P0)),
+                         setup=setup)
 
 
 # ----------------------------------------------------------------------------- groups, directions
@@ -341,26 +343,30 @@ def parameter_information(setup, names=_errors.PARAMETER_NAMES):
 
 
 # ----------------------------------------------------------------------------- consequences
-def tail_sensitivity(flight, t_correction=_correction.T_CORRECTION_S, H=None):
+def tail_sensitivity(source, t_correction=_correction.T_CORRECTION_S, H=None):
     """End-of-flight deviation per unit error after a reset at the correction, ``T`` (6, 30).
 
     ``T = H(t_end) − Φ(t_end, t_c) H(t_c)``: the influence functions minus the part the reset
     removes (the state deviation at ``t_c``, carried to the end by the error-free linearized
     navigation Φ).  Telemetry − reference per SI unit; the initial-velocity columns are zero.
+
+    ``source`` is a flight or a :class:`gspnav.scenarios.Prepared` (whose influence functions
+    are used); ``H`` overrides them.
     """
-    H = _scenarios._influence_of(flight) if H is None else H
+    flight = _scenarios.flight_of(source)
+    H = _scenarios.influence_of(source) if H is None else H
     n_c = _correction.correction_index(flight.t, t_correction)
     tail = replace(flight, t=flight.t[n_c:], wdot=flight.wdot[n_c:], r=flight.r[n_c:], v=flight.v[n_c:])
     carried = _influence.propagate(tail, None, x0=H[n_c], du=np.zeros((tail.n - 1, 3, H.shape[-1])))
     return H[-1] - carried[-1]
 
 
-def linear_prediction(flight, p, obs, T=None):
+def linear_prediction(source, p, obs, T=None):
     """End-of-flight position errors predicted by linear theory, noise-free, ``consistent`` variant.
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight
+    source : gspnav.trajectory.Flight or gspnav.scenarios.Prepared
     p : ndarray, shape (30,)
         Injected errors, SI.
     obs : Observability
@@ -377,7 +383,7 @@ def linear_prediction(flight, p, obs, T=None):
     """
     if obs.setup.rules.name != "consistent":
         raise ValueError("obs: the linear prediction is for the 'consistent' variant")
-    T = tail_sensitivity(flight, obs.setup.t_correction) if T is None else T
+    T = tail_sensitivity(source, obs.setup.t_correction) if T is None else T
     sig = obs.setup.normalizer
     x = np.asarray(p, float) / sig
     Pn = normalized_posterior(obs.P[-1], obs.P0)
@@ -390,7 +396,7 @@ def linear_prediction(flight, p, obs, T=None):
         parts.append(dict(ratio=float(np.sqrt(max(w[i], 0.0))), combination=describe(V[:, i]),
                           end_m=float(np.linalg.norm(T[:3] @ (sig * comp)))))
     parts.sort(key=lambda d: -d["end_m"])
-    H = _scenarios._influence_of(flight)
+    H = _scenarios.influence_of(source)
     return dict(inertial_m=float(np.linalg.norm(H[-1, :3] @ p)), correction_m=float(np.linalg.norm(T[:3] @ p)),
                 compensated_m=float(np.linalg.norm(T[:3] @ (sig * residual))), residual=residual,
                 contributions=parts)

@@ -23,16 +23,18 @@ Filter set-up (thesis §2.4 c), listing Г.3):
   ``diag(σ_r², σ_r², σ_r², σ_v², σ_v², σ_v²)``; both times ``R_scale``.
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from types import MappingProxyType
 
 import numpy as np
 
+from gspnav import checks as _checks
 from gspnav import correction as _correction
 from gspnav import errors as _errors
 from gspnav import influence as _influence
 from gspnav import injection as _injection
 from gspnav import kalman as _kalman
+from gspnav.readonly import freeze as _freeze
 
 #: The thesis's four experiments (§3.1 items 1–4): name → parameter names injected at +3σ.
 THESIS_SCENARIOS = MappingProxyType({
@@ -59,6 +61,13 @@ THESIS_CLAIMS = MappingProxyType({
 #: Listing defaults.
 UPDATE_EVERY = 16
 R_LISTING = 1e-4
+
+#: Allowed ranges of the inputs (beyond them the filter's arithmetic leaves float64's range or
+#: the injected errors are no longer small; inside them every result is finite, tested).
+SIGMA_MULTIPLIER_MAX = 100.0
+GNSS_SIGMA_R_MAX_M = 1e4
+GNSS_SIGMA_V_MAX_MPS = 1e2
+SCALE_MAX = 1e8
 
 
 @dataclass(frozen=True)
@@ -112,7 +121,10 @@ class ScenarioResult:
         The filter's measurement-noise covariance.
     P0 : ndarray, shape (30, 30)
         The prior covariance.
-    table : list of dict
+
+    Every array is read-only (and the table's rows are read-only mappings): a caller cannot
+    change what a later run, or another holder of the same result, sees.
+    table : tuple of mapping
         One row per curve: ``curve``, ``end_dr_m``, ``end_dv_mps`` (norms at the last
         sample), ``reduction_r_pct``, ``reduction_v_pct`` (against the inertial curve).
     """
@@ -139,7 +151,7 @@ class ScenarioResult:
     H: np.ndarray
     R: np.ndarray
     P0: np.ndarray
-    table: list = field(default_factory=list)
+    table: tuple = ()
 
 
 # ----------------------------------------------------------------------------- inputs
@@ -164,9 +176,7 @@ def scenario_errors(scenario, *, sigma_multiplier=1.0, random_seed=None, preset=
     name : str
     p : ndarray, shape (30,)
     """
-    sm = float(sigma_multiplier)
-    if not np.isfinite(sm):
-        raise ValueError(f"sigma_multiplier: must be finite, got {sigma_multiplier!r}")
+    sm = _checks.real(sigma_multiplier, "sigma_multiplier", lo=-SIGMA_MULTIPLIER_MAX, hi=SIGMA_MULTIPLIER_MAX)
     sigma3 = _errors.preset(preset)
     if isinstance(scenario, str):
         if scenario not in THESIS_SCENARIOS:
@@ -185,7 +195,7 @@ def scenario_errors(scenario, *, sigma_multiplier=1.0, random_seed=None, preset=
     if random_seed is None:
         p = np.where(mask, sm * sigma3, 0.0)
     else:
-        draw = _errors.sample(sigma3, np.random.default_rng(int(random_seed)))
+        draw = _errors.sample(sigma3, np.random.default_rng(_checks.integer(random_seed, "random_seed", 0, 2**63 - 1)))
         p = np.where(mask, sm * draw, 0.0)
     return name, p
 
@@ -196,9 +206,7 @@ def update_indices(n_samples, n_c, update_every=UPDATE_EVERY):
     The listing updates at ``N = 1 + 16m`` (1-based) while ``Wp(n,1) <= Tkor`` and the
     correction uses ``X_oc(:,j-1)``, the last update made before it.
     """
-    ue = int(update_every)
-    if ue < 1:
-        raise ValueError(f"update_every: must be an integer >= 1, got {update_every!r}")
+    ue = _checks.integer(update_every, "update_every", 1, 10**6)
     idx = np.arange(ue, min(n_c, n_samples), ue)
     if idx.size == 0:
         raise ValueError(f"t_correction: leaves no filter update before it (first update at sample {ue})")
@@ -207,12 +215,9 @@ def update_indices(n_samples, n_c, update_every=UPDATE_EVERY):
 
 def measurement_noise(gnss_sigma_r_m=0.0, gnss_sigma_v_mps=0.0, R_scale=1.0):
     """Filter ``R`` (6, 6): ``1e-4·I`` (listing ``RP``) without GNSS noise, else its variances, × ``R_scale``."""
-    sr, sv, rs = float(gnss_sigma_r_m), float(gnss_sigma_v_mps), float(R_scale)
-    for nm, val in (("gnss_sigma_r_m", sr), ("gnss_sigma_v_mps", sv)):
-        if not np.isfinite(val) or val < 0:
-            raise ValueError(f"{nm}: must be finite and >= 0, got {val!r}")
-    if not np.isfinite(rs) or rs <= 0:
-        raise ValueError(f"R_scale: must be finite and > 0 (R positive definite), got {R_scale!r}")
+    sr = _checks.real(gnss_sigma_r_m, "gnss_sigma_r_m", lo=0.0, hi=GNSS_SIGMA_R_MAX_M)
+    sv = _checks.real(gnss_sigma_v_mps, "gnss_sigma_v_mps", lo=0.0, hi=GNSS_SIGMA_V_MAX_MPS)
+    rs = _checks.real(R_scale, "R_scale", lo=0.0, lo_open=True, hi=SCALE_MAX)
     if sr == 0 and sv == 0:
         return R_LISTING * rs * np.eye(6)
     if sr == 0 or sv == 0:
@@ -235,84 +240,229 @@ def _check_R(R):
     return R
 
 
-# ----------------------------------------------------------------------------- caches
-_CACHE = {}
+# ----------------------------------------------------------------------------- prepared data
+#: The filter settings a :class:`Prepared` is made for, with their defaults (listing Г.3).
+FILTER_DEFAULTS = MappingProxyType(dict(variant="consistent", update_every=UPDATE_EVERY, preset="listing",
+                                        R_scale=1.0, P0_scale=1.0, R=None, gnss_sigma_r_m=0.0,
+                                        gnss_sigma_v_mps=0.0))
 
 
-def _cached(key, make):
-    """A per-process cache of measurement-independent results; cached arrays are read-only."""
-    if key not in _CACHE:
-        if len(_CACHE) > 64:
-            _CACHE.clear()
-        value = make()
-        for a in (value.P, value.K, value.S, value.L) if isinstance(value, _kalman.CovarianceSequence) else \
-                (value if isinstance(value, tuple) else (value,)):
-            if isinstance(a, np.ndarray):
-                a.setflags(write=False)
-        _CACHE[key] = value
-    return _CACHE[key]
+@dataclass(frozen=True, eq=False)
+class Prepared:
+    """Everything about one flight and one set of filter settings that no run changes.
+
+    Made by :func:`prepare` and held by the caller (there is no module cache): the influence
+    functions of the flight, and the gains and covariances of the filter over every update of
+    the flight (the gains do not depend on the measurements, and those of an earlier correction
+    time are a prefix of those of a later one, so a new correction time is a slice, not a new
+    filter run).  Every array is read-only.
+
+    Attributes
+    ----------
+    flight : gspnav.trajectory.Flight
+    H_si : ndarray, shape (N, 6, 30)
+        Influence functions ``∂(r, v)/∂p`` of the flight in SI
+        (:func:`gspnav.influence.influence_functions`).
+    rules : gspnav.correction.Variant
+        Filter and compensation rules.
+    settings : mapping
+        The filter settings (keys of :data:`FILTER_DEFAULTS`), as validated; ``variant`` is
+        the :class:`gspnav.correction.Variant` and ``R`` the matrix used.
+    normalizer : ndarray, shape (30,)
+        3σ values (SI) of the state normalization.
+    idx_all : ndarray, shape (M_all,)
+        Every update sample of the flight (``update_every``, ``2·update_every``, …).
+    H : ndarray, shape (M_all, 6, 30)
+        ``h_sign`` × normalized influence functions at :attr:`idx_all`.
+    R : ndarray, shape (6, 6)
+    P0 : ndarray, shape (30, 30)
+    covariance : gspnav.kalman.CovarianceSequence
+        Gains and covariances over the M_all updates.
+    gnss_sigma : ndarray, shape (6,)
+        GNSS noise σ per component (m, m/s) that runs draw.
+    """
+
+    flight: object
+    H_si: np.ndarray
+    rules: "_correction.Variant"
+    settings: MappingProxyType
+    normalizer: np.ndarray
+    idx_all: np.ndarray
+    H: np.ndarray
+    R: np.ndarray
+    P0: np.ndarray
+    covariance: "_kalman.CovarianceSequence"
+    gnss_sigma: np.ndarray
+
+    @property
+    def nbytes(self):
+        """Bytes held by the arrays of this object (the flight not counted)."""
+        cov = self.covariance
+        return int(sum(a.nbytes for a in (self.H_si, self.H, cov.P, cov.K, cov.S, cov.L)))
 
 
-def _influence_of(flight):
-    return _cached(("H", id(flight)), lambda: (flight, _influence.influence_functions(flight)))[1]
+def _settings(source, variant, given):
+    """The validated filter settings for ``source`` (a flight or a :class:`Prepared`)."""
+    base = dict(source.settings) if isinstance(source, Prepared) else dict(FILTER_DEFAULTS)
+    if variant is not None:
+        base["variant"] = variant
+    for k, v in given.items():
+        if v is not None:
+            base[k] = v
+    if isinstance(source, Prepared) and given.get("R") is None and any(
+            given.get(k) is not None for k in ("R_scale", "gnss_sigma_r_m", "gnss_sigma_v_mps")):
+        base["R"] = None                     # R follows the noise settings again
+    rules = _correction.variant_rules(base["variant"])
+    base["variant"] = rules
+    base["update_every"] = _checks.integer(base["update_every"], "update_every", 1, 10**6)
+    _errors.preset(base["preset"])
+    base["P0_scale"] = _checks.real(base["P0_scale"], "P0_scale", lo=0.0, lo_open=True, hi=SCALE_MAX)
+    base["R_scale"] = _checks.real(base["R_scale"], "R_scale", lo=0.0, lo_open=True, hi=SCALE_MAX)
+    base["gnss_sigma_r_m"] = _checks.real(base["gnss_sigma_r_m"], "gnss_sigma_r_m", lo=0.0, hi=GNSS_SIGMA_R_MAX_M)
+    base["gnss_sigma_v_mps"] = _checks.real(base["gnss_sigma_v_mps"], "gnss_sigma_v_mps", lo=0.0,
+                                            hi=GNSS_SIGMA_V_MAX_MPS)
+    if base["R"] is None:
+        R = measurement_noise(base["gnss_sigma_r_m"], base["gnss_sigma_v_mps"], base["R_scale"])
+    else:
+        R = _check_R(base["R"])
+    base["R"] = R
+    return rules, base
+
+
+def _same_settings(a, b):
+    return all(np.array_equal(a[k], b[k]) if k == "R" else a[k] == b[k] for k in FILTER_DEFAULTS)
+
+
+def prepare(source, variant=None, *, update_every=None, preset=None, R_scale=None, P0_scale=None, R=None,
+            gnss_sigma_r_m=None, gnss_sigma_v_mps=None):
+    """The per-flight data every experiment on a flight with these filter settings needs.
+
+    Parameters
+    ----------
+    source : gspnav.trajectory.Flight or Prepared
+        A flight, or a :class:`Prepared` whose flight and influence functions are reused (only
+        the filter part is recomputed, and only if a setting changes).
+    variant : {"listing", "consistent"} or gspnav.correction.Variant, optional
+    update_every : int, optional
+        Navigation cycles between filter updates (default 16 ≈ 0.96 s).
+    preset : {"listing", "table"}, optional
+        3σ preset of the ``consistent`` normalization (default ``"listing"``).
+    R_scale, P0_scale : float, optional
+        Multipliers (> 0) of the filter's R and of P0 = I (default 1).
+    R : array_like (6, 6), optional
+        Overrides R (symmetric positive definite).
+    gnss_sigma_r_m, gnss_sigma_v_mps : float, optional
+        White GNSS noise σ per axis (≥ 0; default 0, the thesis); they set R unless ``R`` is given.
+
+    Settings left out (``None``) are the defaults of :data:`FILTER_DEFAULTS` for a flight and the
+    source's own for a :class:`Prepared`.
+
+    Returns
+    -------
+    Prepared
+        ``source`` itself when it is a :class:`Prepared` with the same settings.
+
+    Notes
+    -----
+    Cost on the reference flight: about 5 ms for the influence functions and 40–60 ms for the
+    549-update covariance sequence; memory about 13 MB (H) plus 7 MB (P over all updates).
+    """
+    given = dict(update_every=update_every, preset=preset, R_scale=R_scale, P0_scale=P0_scale, R=R,
+                 gnss_sigma_r_m=gnss_sigma_r_m, gnss_sigma_v_mps=gnss_sigma_v_mps)
+    rules, settings = _settings(source, variant, given)
+    if isinstance(source, Prepared):
+        if _same_settings(settings, source.settings):
+            return source
+        flight, H_si = source.flight, source.H_si
+    else:
+        flight = _check_flight(source)
+        H_si = _freeze(_influence.influence_functions(flight))
+    N = len(flight.t)
+    idx_all = _freeze(update_indices(N, N, settings["update_every"]))
+    normalizer = _freeze(np.array(_errors.LISTING_NORMALIZER_SI if rules.normalizer == "DP_3S"
+                                  else _errors.preset(settings["preset"]), dtype=float))
+    H = _freeze(rules.h_sign * H_si[idx_all] * normalizer)               # (M_all, 6, 30)
+    R_ = _freeze(np.array(settings["R"], dtype=float))
+    P0 = _freeze(settings["P0_scale"] * np.eye(_errors.N_PARAMETERS))
+    cov = _kalman.covariance_sequence(H, R_, P0, form=rules.covariance_form)
+    cov = _kalman.CovarianceSequence(P=_freeze(cov.P), K=_freeze(cov.K), S=_freeze(cov.S), L=_freeze(cov.L),
+                                     form=cov.form)
+    sig = _freeze(np.array([settings["gnss_sigma_r_m"]] * 3 + [settings["gnss_sigma_v_mps"]] * 3, float))
+    settings["R"] = R_
+    return Prepared(flight=flight, H_si=H_si, rules=rules, settings=MappingProxyType(settings),
+                    normalizer=normalizer, idx_all=idx_all, H=H, R=R_, P0=P0, covariance=cov, gnss_sigma=sig)
+
+
+def _check_flight(flight):
+    if not all(hasattr(flight, a) for a in ("t", "wdot", "r", "v", "dt", "site")):
+        raise ValueError(f"flight: must be a gspnav.trajectory.Flight or a scenarios.Prepared, "
+                         f"got {type(flight).__name__}")
+    return flight
+
+
+def influence_of(source):
+    """The influence functions (N, 6, 30), SI, of a flight or a :class:`Prepared` (read-only)."""
+    if isinstance(source, Prepared):
+        return source.H_si
+    return _freeze(_influence.influence_functions(_check_flight(source)))
+
+
+def flight_of(source):
+    """The flight of a flight or of a :class:`Prepared`."""
+    return source.flight if isinstance(source, Prepared) else _check_flight(source)
 
 
 # ----------------------------------------------------------------------------- the run
-def run_scenario(flight, scenario, variant="consistent", t_correction=_correction.T_CORRECTION_S, *,
-                 sigma_multiplier=1.0, random_seed=None, preset="listing",
-                 gnss_sigma_r_m=0.0, gnss_sigma_v_mps=0.0, gnss_seed=0,
-                 update_every=UPDATE_EVERY, R_scale=1.0, P0_scale=1.0, R=None):
+def run_scenario(source, scenario, variant=None, t_correction=_correction.T_CORRECTION_S, *,
+                 sigma_multiplier=1.0, random_seed=None, gnss_seed=0, **filter_settings):
     """Inject, filter, correct and compensate: one experiment.
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight
-        The reference flight (its r, v are the GNSS truth).
+    source : gspnav.trajectory.Flight or Prepared
+        The reference flight (its r, v are the GNSS truth), or what :func:`prepare` made of
+        one (what a caller running many experiments on one flight holds).
     scenario : str, mapping or iterable of str
         See :func:`scenario_errors`.
-    variant : {"listing", "consistent"} or gspnav.correction.Variant
-        Filter and compensation rules (:mod:`gspnav.correction`).
+    variant : {"listing", "consistent"} or gspnav.correction.Variant, optional
+        Filter and compensation rules (:mod:`gspnav.correction`); default ``"consistent"``
+        for a flight, the prepared one for a :class:`Prepared`.
     t_correction : float
         Correction time, s, inside the flight.
-    sigma_multiplier, random_seed, preset
+    sigma_multiplier, random_seed
         See :func:`scenario_errors`.
-    gnss_sigma_r_m, gnss_sigma_v_mps : float
-        White GNSS noise per axis on position (m) and velocity (m/s), at the filter updates
-        and at the reset; 0 (the thesis) by default.
     gnss_seed : int
         Seed of the GNSS noise.
-    update_every : int
-        Navigation cycles between filter updates (16 ≈ 0.96 s).
-    R_scale, P0_scale : float
-        Multipliers of the filter's R and P0 = I.
-    R : array_like (6, 6), optional
-        Overrides R (must be symmetric positive definite).
+    **filter_settings
+        ``update_every``, ``preset``, ``R_scale``, ``P0_scale``, ``R``, ``gnss_sigma_r_m``,
+        ``gnss_sigma_v_mps``: see :func:`prepare` (white GNSS noise per axis on position, m,
+        and velocity, m/s, is drawn at the filter updates and at the reset).
 
     Returns
     -------
     ScenarioResult
+        Read-only arrays; the same inputs give the same result whatever was run before.
     """
-    rules = _correction.variant_rules(variant)
+    setup = filter_setup(source, variant, t_correction, **filter_settings)
+    prep = setup.prepared
     name, p = scenario_errors(scenario, sigma_multiplier=sigma_multiplier,
-                              random_seed=random_seed, preset=preset)
-    setup = filter_setup(flight, rules, t_correction, update_every=update_every, R_scale=R_scale,
-                         P0_scale=P0_scale, R=R, preset=preset,
-                         gnss_sigma_r_m=gnss_sigma_r_m, gnss_sigma_v_mps=gnss_sigma_v_mps)
-    rng = np.random.default_rng(int(gnss_seed))
+                              random_seed=random_seed, preset=prep.settings["preset"])
+    rng = np.random.default_rng(_checks.integer(gnss_seed, "gnss_seed", 0, 2**63 - 1))
     noise = rng.standard_normal((len(setup.idx) + 1, 6)) * setup.gnss_sigma
-    run = simulate_batch(flight, p[None], setup, noise[None])
+    run = simulate_batch(setup, p[None], noise[None])
     fr = run.filter
     dr, dv = run.dr[:, 0], run.dv[:, 0]
-    comp = _correction.Compensation(**{k: getattr(run.compensation, k)[0] for k in
+    comp = _correction.Compensation(**{k: _freeze(getattr(run.compensation, k)[0]) for k in
                                        ("p_after", "attitude_after", "attitude_before", "applied")})
     sigma_hist = np.sqrt(np.maximum(np.diagonal(fr.P[0], axis1=-2, axis2=-1), 0.0))
-    t = flight.t
+    t = prep.flight.t
     return ScenarioResult(
-        scenario=name, variant=rules.name, t_correction=float(t_correction), index_correction=setup.n_c,
-        t=t, p=p, normalizer=setup.normalizer, dr=dr, dv=dv, t_updates=t[setup.idx], estimate=fr.x[0, -1],
-        estimate_history=fr.x[0], sigma_history=sigma_hist, P=fr.P[0, -1], gains=fr.K[0], nis=fr.nis[0],
-        truth=run.truth[0], compensation=comp, z=run.z[0], H=setup.H, R=setup.R, P0=setup.P0,
-        table=end_of_flight_table(dr, dv))
+        scenario=name, variant=setup.rules.name, t_correction=float(setup.t_correction),
+        index_correction=setup.n_c, t=_freeze(t), p=_freeze(p), normalizer=setup.normalizer, dr=_freeze(dr),
+        dv=_freeze(dv), t_updates=_freeze(t[setup.idx]), estimate=_freeze(fr.x[0, -1]),
+        estimate_history=_freeze(fr.x[0]), sigma_history=_freeze(sigma_hist), P=_freeze(fr.P[0, -1]),
+        gains=_freeze(fr.K[0]), nis=_freeze(fr.nis[0]), truth=_freeze(run.truth[0]), compensation=comp,
+        z=_freeze(run.z[0]), H=setup.H, R=setup.R, P0=setup.P0, table=_freeze(end_of_flight_table(dr, dv)))
 
 
 @dataclass(frozen=True)
@@ -321,13 +471,15 @@ class FilterSetup:
 
     Attributes
     ----------
+    prepared : Prepared
+        The per-flight data it is a slice of.
     rules : gspnav.correction.Variant
     t_correction : float
         Correction time, s.
     n_c : int
         Correction sample.
     idx : ndarray, shape (M,)
-        Filter update samples.
+        Filter update samples (strictly before ``n_c``).
     normalizer : ndarray, shape (30,)
         3σ values (SI) of the state normalization.
     H : ndarray, shape (M, 6, 30)
@@ -335,11 +487,12 @@ class FilterSetup:
     R : ndarray, shape (6, 6)
     P0 : ndarray, shape (30, 30)
     covariance : gspnav.kalman.CovarianceSequence
-        Gains and covariances (cached per flight and settings).
+        Gains and covariances of the M updates.
     gnss_sigma : ndarray, shape (6,)
         GNSS noise σ per component (m, m/s) that the runs draw.
     """
 
+    prepared: Prepared
     rules: "_correction.Variant"
     t_correction: float
     n_c: int
@@ -351,43 +504,44 @@ class FilterSetup:
     covariance: "_kalman.CovarianceSequence"
     gnss_sigma: np.ndarray
 
+    @property
+    def flight(self):
+        """The flight of :attr:`prepared`."""
+        return self.prepared.flight
 
-def filter_setup(flight, variant="consistent", t_correction=_correction.T_CORRECTION_S, *,
-                 update_every=UPDATE_EVERY, R_scale=1.0, P0_scale=1.0, R=None, preset="listing",
-                 gnss_sigma_r_m=0.0, gnss_sigma_v_mps=0.0):
-    """Validate the filter settings and compute (or fetch) H, R, P0 and the gain sequence.
 
-    Parameters are those of :func:`run_scenario`.
+def filter_setup(source, variant=None, t_correction=_correction.T_CORRECTION_S, **filter_settings):
+    """The filter of one experiment: H, R, P0 and the gains up to the correction time.
+
+    Parameters
+    ----------
+    source : gspnav.trajectory.Flight or Prepared
+    variant : optional
+        As in :func:`prepare`.
+    t_correction : float
+        Correction time, s, inside the flight.
+    **filter_settings
+        As in :func:`prepare`.
 
     Returns
     -------
     FilterSetup
+        A slice of the prepared gain sequence (nothing is refiltered for a new correction time).
     """
-    rules = _correction.variant_rules(variant)
-    N = len(flight.t)
-    n_c = _correction.correction_index(flight.t, t_correction)
-    idx = update_indices(N, n_c, update_every)
-    P0s = float(P0_scale)
-    if not np.isfinite(P0s) or P0s <= 0:
-        raise ValueError(f"P0_scale: must be finite and > 0, got {P0_scale!r}")
-    R = measurement_noise(gnss_sigma_r_m, gnss_sigma_v_mps, R_scale) if R is None else _check_R(R)
-    sig = np.array([gnss_sigma_r_m] * 3 + [gnss_sigma_v_mps] * 3, float)
-    normalizer = _errors.LISTING_NORMALIZER_SI if rules.normalizer == "DP_3S" else _errors.preset(preset)
-    form = rules.covariance_form
-    P0 = P0s * np.eye(30)
-    # the gains do not depend on the measurements, and those of an earlier correction time are a
-    # prefix of those of a later one: one sequence over every update of the flight, sliced
-    idx_all = update_indices(N, N, update_every)
-    H_all = _cached(("Hf", id(flight), int(update_every), rules.h_sign, rules.normalizer, preset),
-                    lambda: rules.h_sign * _influence_of(flight)[idx_all] * normalizer)   # (M_all, 6, 30)
-    full = _cached(("cov", id(flight), int(update_every), R.tobytes(), P0s, form, rules.h_sign,
-                    rules.normalizer, preset),
-                   lambda: _kalman.covariance_sequence(H_all, R, P0, form=form))
-    M = len(idx)
-    Hf = H_all[:M]
-    cov = _kalman.CovarianceSequence(P=full.P[:M + 1], K=full.K[:M], S=full.S[:M], L=full.L[:M], form=form)
-    return FilterSetup(rules=rules, t_correction=float(t_correction), n_c=n_c, idx=idx,
-                       normalizer=normalizer, H=Hf, R=R, P0=P0, covariance=cov, gnss_sigma=sig)
+    prep = prepare(source, variant, **filter_settings)
+    t = prep.flight.t
+    n_c = _correction.correction_index(t, t_correction)
+    M = int(np.searchsorted(prep.idx_all, n_c))          # updates strictly before n_c
+    idx = prep.idx_all[:M]
+    if M == 0:
+        raise ValueError(f"t_correction: leaves no filter update before it (first update at sample "
+                         f"{prep.settings['update_every']}, t = {float(t[prep.settings['update_every']]):g} s); "
+                         f"got {t_correction!r}")
+    full = prep.covariance
+    cov = _kalman.CovarianceSequence(P=full.P[:M + 1], K=full.K[:M], S=full.S[:M], L=full.L[:M], form=full.form)
+    return FilterSetup(prepared=prep, rules=prep.rules, t_correction=float(t_correction),
+                       n_c=n_c, idx=idx, normalizer=prep.normalizer, H=prep.H[:M], R=prep.R, P0=prep.P0,
+                       covariance=cov, gnss_sigma=prep.gnss_sigma)
 
 
 @dataclass(frozen=True)
@@ -416,15 +570,15 @@ class BatchRun:
     compensation: "_correction.Compensation"
 
 
-def simulate_batch(flight, p, setup, noise):
+def simulate_batch(setup, p, noise):
     """Inject, filter, correct and compensate B error sets at once (the core of :func:`run_scenario`).
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight
+    setup : FilterSetup
+        Of the flight (:attr:`FilterSetup.flight`) the errors are injected into.
     p : ndarray, shape (B, 30)
         Injected errors, SI.
-    setup : FilterSetup
     noise : ndarray, shape (B, M + 1, 6)
         GNSS − reference at the M updates and (last row) at the reset, m and m/s.
 
@@ -432,11 +586,16 @@ def simulate_batch(flight, p, setup, noise):
     -------
     BatchRun
     """
+    flight = setup.flight
     p = np.asarray(p, dtype=float)
-    B, N = p.shape[0], len(flight.t)
+    noise = np.asarray(noise, dtype=float)
     rules, n_c, idx = setup.rules, setup.n_c, setup.idx
-    if p.shape != (B, _errors.N_PARAMETERS) or noise.shape != (B, len(idx) + 1, 6):
+    if p.ndim != 2 or p.shape[1] != _errors.N_PARAMETERS or noise.shape != (p.shape[0], len(idx) + 1, 6):
         raise ValueError(f"p, noise: expected shapes (B, 30), (B, {len(idx) + 1}, 6); got {p.shape}, {noise.shape}")
+    for nm, a in (("p", p), ("noise", noise)):
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"{nm}: must be finite")
+    B, N = p.shape[0], len(flight.t)
     # 1. inertial: the on-board solution with the errors, as a deviation from the reference
     wdot_true = np.asarray(flight.wdot, dtype=float)
     dw1 = _injection.measured_wdot(flight, p) - wdot_true
@@ -494,20 +653,34 @@ def format_table(result):
     return "\n".join(lines)
 
 
-def reduction_table(flight, scenarios=tuple(THESIS_SCENARIOS), variants=_correction.VARIANTS, **options):
+def reduction_table(source, scenarios=tuple(THESIS_SCENARIOS), variants=_correction.VARIANTS, **options):
     """The end-of-flight table for every scenario × variant × curve.
+
+    Parameters
+    ----------
+    source : gspnav.trajectory.Flight or Prepared
+    scenarios : iterable
+        Scenarios (:func:`scenario_errors`).
+    variants : iterable
+        Variants (names or :class:`gspnav.correction.Variant`).
+    **options
+        Of :func:`run_scenario` (filter settings and error options).
 
     Returns
     -------
     list of dict
         Rows with ``scenario``, ``variant`` and the keys of :func:`end_of_flight_table`.
     """
-    rows = []
-    for s in scenarios:
-        for v in variants:
-            res = run_scenario(flight, s, variant=v, **options)
-            rows += [dict(scenario=s, variant=res.variant, **row) for row in res.table]
-    return rows
+    settings = {k: options.pop(k) for k in list(options) if k in FILTER_DEFAULTS and k != "variant"}
+    base = prepare(source, **settings)
+    scenarios, variants = list(scenarios), list(variants)
+    results = {}
+    for j, v in enumerate(variants):
+        prep = prepare(base, v)                       # one filter per variant, H shared
+        for i, s in enumerate(scenarios):
+            results[i, j] = run_scenario(prep, s, **options)
+    return [dict(scenario=s, variant=results[i, j].variant, **row)
+            for i, s in enumerate(scenarios) for j in range(len(variants)) for row in results[i, j].table]
 
 
 def format_reduction_table(rows, curves=None):

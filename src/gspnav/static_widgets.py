@@ -89,7 +89,7 @@ def frames(flight=None, *, scenario="all", t_corrections_s=T_CORRECTIONS_S,
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight, optional
+    flight : gspnav.trajectory.Flight, gspnav.scenarios.Prepared or gspnav.widgets.Workbench, optional
         Default: the reference flight.
     scenario : str or iterable of str
         Error groups (as in :func:`gspnav.widgets.dashboard`); ignored when ``state`` is given.
@@ -111,7 +111,8 @@ def frames(flight=None, *, scenario="all", t_corrections_s=T_CORRECTIONS_S,
     ValueError
         A grid value outside its control's range, or more than :data:`MAX_FRAMES` frames.
     """
-    flight = _widgets._flight(flight)
+    bench = flight if isinstance(flight, _widgets.Workbench) else _widgets.Workbench(flight)
+    flight = bench.flight
     base = state if state is not None else _widgets.State(groups=_widgets.groups_of(scenario))
     lo, hi = _widgets.limits(flight)
     ts = _check_grid("t_corrections_s", t_corrections_s, lo, hi)
@@ -127,7 +128,7 @@ def frames(flight=None, *, scenario="all", t_corrections_s=T_CORRECTIONS_S,
             for t in ts:
                 for k in ks:
                     fig, table = _widgets.curves(replace(base, t_correction_s=t, sigma_multiplier=k),
-                                                 flight)
+                                                 bench)
                     figs.append(fig)
                     tables.append(table)
             _share_ylim(figs)

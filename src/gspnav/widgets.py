@@ -52,8 +52,6 @@ QUANTITIES = ("dr", "dv")
 DPI = 72
 #: Every how many samples the dashboard's curves are drawn (its PNG is 864 pixels wide).
 CURVE_STRIDE = 4
-#: The dashboard's persistent three-curve figures, one per quantity (see :func:`render`).
-_CURVES_FIGURES = {}
 #: Correction-time slider range, s (further limited to the flight: see :func:`limits`).
 T_CORRECTION_RANGE_S = (60.0, 500.0)
 #: Margin kept between the latest correction time and the end of the flight, s.
@@ -238,43 +236,80 @@ def validate(state, flight=None):
 
 
 # ----------------------------------------------------------------------------- compute
-def _flight(flight):
-    return _trajectory.reference() if flight is None else flight
+class Workbench:
+    """What an interactive session holds between updates (there is no module cache).
+
+    One flight; what :func:`gspnav.scenarios.prepare` made of it for the filter settings met so
+    far (the influence functions are computed once and shared; a new correction time is a
+    slice of the prepared gains, a new R, P0, GNSS noise or variant prepares the filter part
+    again); and the persistent three-curve figures redrawn in place by :func:`render`.  Every
+    result is a function of the state alone: the same state gives the same arrays whatever
+    was computed before (tested).
+
+    Parameters
+    ----------
+    flight : gspnav.trajectory.Flight or gspnav.scenarios.Prepared, optional
+        Default: the reference flight (:func:`gspnav.trajectory.reference`).
+    max_prepared : int
+        Filter set-ups kept (least recently used dropped first); each holds about 7 MB.
+    """
+
+    def __init__(self, flight=None, max_prepared=8):
+        source = _trajectory.reference() if flight is None else flight
+        self._base = _scenarios.prepare(source)
+        self.flight = self._base.flight
+        self.max_prepared = int(max_prepared)
+        self._prepared = {}
+        self._figures = {}
+
+    def prepared(self, state):
+        """The :class:`gspnav.scenarios.Prepared` of a validated state's filter settings."""
+        key = (state.variant, state.R_scale, state.P0_scale, state.gnss_sigma_r_m, state.gnss_sigma_v_mps)
+        prep = self._prepared.pop(key, None)
+        if prep is None:
+            prep = _scenarios.prepare(self._base, state.variant, R_scale=state.R_scale, P0_scale=state.P0_scale,
+                                      gnss_sigma_r_m=state.gnss_sigma_r_m, gnss_sigma_v_mps=state.gnss_sigma_v_mps)
+        self._prepared[key] = prep                       # most recently used last
+        while len(self._prepared) > self.max_prepared:
+            self._prepared.pop(next(iter(self._prepared)))
+        return prep
+
+    def compute(self, state):
+        """:func:`compute` with this workbench's prepared data."""
+        s = validate(state, self.flight)
+        preset = _preset_of(s.groups)                 # a thesis experiment keeps its name
+        scenario = preset if preset != "custom" else s.parameter_names()
+        return _scenarios.run_scenario(self.prepared(s), scenario, t_correction=s.t_correction_s,
+                                       sigma_multiplier=s.sigma_multiplier,
+                                       random_seed=s.seed if s.random_draw else None)
+
+    def curves_figure(self, quantity):
+        """The persistent three-curve figure of ``quantity`` (:class:`gspnav.plots.ScenarioCurves`)."""
+        if quantity not in self._figures:
+            self._figures[quantity] = _plots.ScenarioCurves(quantity, stride=CURVE_STRIDE)
+        return self._figures[quantity]
 
 
-@functools.lru_cache(maxsize=32)
-def _run_cached(flight, scenario, variant, t_correction_s, sigma_multiplier, random_seed,
-                gnss_sigma_r_m, gnss_sigma_v_mps, R_scale, P0_scale):
-    return _scenarios.run_scenario(
-        flight, scenario, variant=variant, t_correction=t_correction_s,
-        sigma_multiplier=sigma_multiplier, random_seed=random_seed,
-        gnss_sigma_r_m=gnss_sigma_r_m, gnss_sigma_v_mps=gnss_sigma_v_mps,
-        R_scale=R_scale, P0_scale=P0_scale)
+def _workbench(source):
+    return source if isinstance(source, Workbench) else Workbench(source)
 
 
 def compute(state, flight=None):
     """Run the scenario a state describes (:func:`gspnav.scenarios.run_scenario`).
 
-    Results are cached (by flight identity and every compute-relevant control), so switching
-    only the quantity shown does not recompute.
-
     Parameters
     ----------
     state : State
-    flight : gspnav.trajectory.Flight, optional
-        Default: :func:`gspnav.trajectory.load_reference`.
+    flight : gspnav.trajectory.Flight, gspnav.scenarios.Prepared or Workbench, optional
+        Default: the reference flight.  Pass a :class:`Workbench` when computing many states
+        of one flight (it keeps the prepared data); the result is the same either way.
 
     Returns
     -------
     gspnav.scenarios.ScenarioResult
+        Read-only.
     """
-    flight = _flight(flight)
-    s = validate(state, flight)
-    preset = _preset_of(s.groups)                 # a thesis experiment keeps its name
-    scenario = preset if preset != "custom" else s.parameter_names()
-    return _run_cached(flight, scenario, s.variant, s.t_correction_s, s.sigma_multiplier,
-                       s.seed if s.random_draw else None, s.gnss_sigma_r_m, s.gnss_sigma_v_mps,
-                       s.R_scale, s.P0_scale)
+    return _workbench(flight).compute(state)
 
 
 def update(state, flight=None):
@@ -283,7 +318,7 @@ def update(state, flight=None):
     Parameters
     ----------
     state : State
-    flight : gspnav.trajectory.Flight, optional
+    flight : gspnav.trajectory.Flight, gspnav.scenarios.Prepared or Workbench, optional
 
     Returns
     -------
@@ -294,8 +329,9 @@ def update(state, flight=None):
     table : str
         End-of-flight errors and % reduction per curve (:func:`gspnav.scenarios.format_table`).
     """
-    s = validate(state, _flight(flight))
-    result = compute(s, flight)
+    bench = _workbench(flight)
+    s = validate(state, bench.flight)
+    result = bench.compute(s)
     return (_plots.scenario_figure(result, quantity=s.quantity), _plots.estimates_figure(result),
             _scenarios.format_table(result))
 
@@ -303,13 +339,16 @@ def update(state, flight=None):
 def curves(state, flight=None):
     """The three-curve figure and the table of a state (:func:`update` without the estimates).
 
+    ``flight`` as in :func:`compute`.
+
     Returns
     -------
     fig_curves : matplotlib.figure.Figure
     table : str
     """
-    s = validate(state, _flight(flight))
-    result = compute(s, flight)
+    bench = _workbench(flight)
+    s = validate(state, bench.flight)
+    result = bench.compute(s)
     return _plots.scenario_figure(result, quantity=s.quantity), _scenarios.format_table(result)
 
 
@@ -340,7 +379,8 @@ def render(state, flight=None, dpi=DPI, *, curves=True, estimates=True):
     Parameters
     ----------
     state : State
-    flight : gspnav.trajectory.Flight, optional
+    flight : gspnav.trajectory.Flight, gspnav.scenarios.Prepared or Workbench, optional
+        A :class:`Workbench` also keeps the persistent figure that is redrawn in place.
     dpi : float
     curves, estimates : bool
         Draw the three-curve figure / the estimates figure (``None`` in their place otherwise).
@@ -350,14 +390,13 @@ def render(state, flight=None, dpi=DPI, *, curves=True, estimates=True):
     Rendered
         The same figures as :func:`update`, as PNG (:func:`figure_png`), and the table.
     """
-    s = validate(state, _flight(flight))
-    result = compute(s, flight)
+    bench = _workbench(flight)
+    s = validate(state, bench.flight)
+    result = bench.compute(s)
     png = None
     if curves:
         # the fast path: one persistent figure per quantity, redrawn in place
-        if s.quantity not in _CURVES_FIGURES:
-            _CURVES_FIGURES[s.quantity] = _plots.ScenarioCurves(s.quantity, stride=CURVE_STRIDE)
-        png = figure_png(_CURVES_FIGURES[s.quantity].update(result), dpi, close=False)
+        png = figure_png(bench.curves_figure(s.quantity).update(result), dpi, close=False)
     fig_est = _plots.estimates_figure(result) if estimates else None
     return Rendered(png, figure_png(fig_est, dpi) if estimates else None, _scenarios.format_table(result))
 
@@ -386,6 +425,8 @@ class Dashboard(W.VBox):
     status : ipywidgets.HTML
         The message of the last rejected input, empty otherwise.
     flight : gspnav.trajectory.Flight
+    workbench : Workbench
+        The prepared data and persistent figures of this dashboard.
     updates : int
         Number of completed renders.
     """
@@ -420,7 +461,7 @@ def refresh(board, curves=True):
     is shown in ``board.status`` and leaves the outputs as they were.
     """
     try:
-        out = render(controls_state(board), board.flight, curves=curves,
+        out = render(controls_state(board), board.workbench, curves=curves,
                      estimates=estimates_shown(board))
     except ValueError as exc:
         board.status.value = f'<span style="color: #b00">{html.escape(str(exc))}</span>'
@@ -495,8 +536,8 @@ def dashboard(flight=None, *, scenario="all", state=None, show_estimates=False):
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight, optional
-        Default: the reference flight (:func:`gspnav.trajectory.load_reference`).
+    flight : gspnav.trajectory.Flight, gspnav.scenarios.Prepared or Workbench, optional
+        Default: the reference flight (:func:`gspnav.trajectory.reference`).
     scenario : str or iterable of str
         Initial error groups: a thesis scenario name or parameter names (whole groups).
     state : State, optional
@@ -509,7 +550,8 @@ def dashboard(flight=None, *, scenario="all", state=None, show_estimates=False):
     Dashboard
         An ``ipywidgets.VBox``; display it.  Its controls call :func:`refresh` on every change.
     """
-    flight = _flight(flight)
+    bench = _workbench(flight)
+    flight = bench.flight
     s = validate(state if state is not None else State(groups=groups_of(scenario)), flight)
     t_lo, t_hi = limits(flight)
     style = {"description_width": "9em"}
@@ -587,7 +629,7 @@ def dashboard(flight=None, *, scenario="all", state=None, show_estimates=False):
     board.controls, board.group_boxes = c, boxes
     board.figure, board.estimates, board.table, board.status = figure, estimates, table, status
     board.estimates_panel = panel
-    board.flight, board.updates, board._quiet = flight, 0, False
+    board.flight, board.workbench, board.updates, board._quiet = flight, bench, 0, False
     board.fault = os.environ.get(FAULT_ENV, "").strip().lower()
     refresh(board)
     callback = functools.partial(_on_change, board)
