@@ -5,22 +5,12 @@ A scenario injects instrument errors into the reference flight (the nonlinear mo
 the GNSS − on-board differences up to the correction time, resets the on-board solution to
 GNSS and compensates the estimated errors (:mod:`gspnav.correction`).
 
-Filter set-up (thesis §2.4 c), listing Г.3):
-
-* state: the 30 parameters, normalized by their 3σ values — the listing's ``DP_3S``·``p2br``
-  for ``variant="listing"``, the injected preset :data:`gspnav.errors.LISTING_3SIGMA` for
-  ``"consistent"``; ``x0 = 0``, ``P0 = P0_scale·I``;
-* updates every ``update_every`` = 16 navigation cycles (0.96 s), at the samples
-  16, 32, … with ``t ≤ t_correction`` (listing ``N=N+16`` while ``Wp(n,1)<=Tkor``:
-  307 updates for 295.5 s);
-* measurement ``z = GNSS − on-board`` = ``[r; v]`` differences (listing ``dRV = RV − RVp``),
-  optionally with white GNSS noise;
-* ``H_k`` = the normalized influence functions at the update sample
-  (:func:`gspnav.influence.influence_functions`); with ``z ≈ −H_SI p`` the listing's
-  ``+H`` makes the estimate converge to −p/3σ (the thesis's "−1"), the consistent
-  variant's ``−H`` to +p/3σ;
-* ``R = 1e-4·I`` (listing ``RP``) when there is no GNSS noise, otherwise
-  ``diag(σ_r², σ_r², σ_r², σ_v², σ_v², σ_v²)``; both times ``R_scale``.
+The filter's set-up (state normalization, update schedule, R, P0) and the per-flight data it
+needs live in :mod:`gspnav.prepared` (:func:`prepare`, :func:`filter_setup`, re-exported here):
+a caller running many experiments on one flight prepares it once and passes the
+:class:`Prepared` object.  With ``z = GNSS − on-board ≈ −H_SI p`` (listing ``dRV = RV − RVp``)
+the listing's ``+H`` makes the estimate converge to −p/3σ (the thesis's "−1"), the consistent
+variant's ``−H`` to +p/3σ.
 """
 
 from dataclasses import dataclass
@@ -31,9 +21,11 @@ import numpy as np
 from gspnav import checks as _checks
 from gspnav import correction as _correction
 from gspnav import errors as _errors
-from gspnav import influence as _influence
 from gspnav import injection as _injection
 from gspnav import kalman as _kalman
+from gspnav.prepared import (FILTER_DEFAULTS, GNSS_SIGMA_R_MAX_M, GNSS_SIGMA_V_MAX_MPS, R_LISTING,  # noqa: F401
+                             SCALE_MAX, UPDATE_EVERY, FilterSetup, Prepared, filter_setup, flight_of,
+                             influence_of, measurement_noise, prepare, update_indices)
 from gspnav.readonly import freeze as _freeze
 
 #: The thesis's four experiments (§3.1 items 1–4): name → parameter names injected at +3σ.
@@ -58,16 +50,9 @@ THESIS_CLAIMS = MappingProxyType({
            "('10 groups', Conclusion)",
 })
 
-#: Listing defaults.
-UPDATE_EVERY = 16
-R_LISTING = 1e-4
-
-#: Allowed ranges of the inputs (beyond them the filter's arithmetic leaves float64's range or
-#: the injected errors are no longer small; inside them every result is finite, tested).
+#: Largest |sigma_multiplier| accepted (× 3σ): beyond it the injected errors are no longer
+#: small angles and the experiment means nothing (inside it every result is finite, tested).
 SIGMA_MULTIPLIER_MAX = 100.0
-GNSS_SIGMA_R_MAX_M = 1e4
-GNSS_SIGMA_V_MAX_MPS = 1e2
-SCALE_MAX = 1e8
 
 
 @dataclass(frozen=True)
@@ -200,218 +185,6 @@ def scenario_errors(scenario, *, sigma_multiplier=1.0, random_seed=None, preset=
     return name, p
 
 
-def update_indices(n_samples, n_c, update_every=UPDATE_EVERY):
-    """Filter update samples: ``update_every·m`` (m ≥ 1) strictly before the correction sample.
-
-    The listing updates at ``N = 1 + 16m`` (1-based) while ``Wp(n,1) <= Tkor`` and the
-    correction uses ``X_oc(:,j-1)``, the last update made before it.
-    """
-    ue = _checks.integer(update_every, "update_every", 1, 10**6)
-    idx = np.arange(ue, min(n_c, n_samples), ue)
-    if idx.size == 0:
-        raise ValueError(f"t_correction: leaves no filter update before it (first update at sample {ue})")
-    return idx
-
-
-def measurement_noise(gnss_sigma_r_m=0.0, gnss_sigma_v_mps=0.0, R_scale=1.0):
-    """Filter ``R`` (6, 6): ``1e-4·I`` (listing ``RP``) without GNSS noise, else its variances, × ``R_scale``."""
-    sr = _checks.real(gnss_sigma_r_m, "gnss_sigma_r_m", lo=0.0, hi=GNSS_SIGMA_R_MAX_M)
-    sv = _checks.real(gnss_sigma_v_mps, "gnss_sigma_v_mps", lo=0.0, hi=GNSS_SIGMA_V_MAX_MPS)
-    rs = _checks.real(R_scale, "R_scale", lo=0.0, lo_open=True, hi=SCALE_MAX)
-    if sr == 0 and sv == 0:
-        return R_LISTING * rs * np.eye(6)
-    if sr == 0 or sv == 0:
-        raise ValueError("gnss_sigma_r_m, gnss_sigma_v_mps: give both noise levels or neither "
-                         "(a zero variance next to a non-zero one makes R singular)")
-    return rs * np.diag([sr**2] * 3 + [sv**2] * 3)
-
-
-def _check_R(R):
-    """``R`` as a (6, 6) symmetric positive-definite float array, or one ValueError naming it."""
-    R = np.array(R, dtype=float)
-    if R.shape != (6, 6) or not np.all(np.isfinite(R)):
-        raise ValueError(f"R: must be a finite (6, 6) matrix, got shape {R.shape}")
-    if not np.allclose(R, R.T, rtol=1e-12, atol=0):
-        raise ValueError("R: must be symmetric")
-    try:
-        np.linalg.cholesky(R)
-    except np.linalg.LinAlgError:
-        raise ValueError("R: must be positive definite") from None
-    return R
-
-
-# ----------------------------------------------------------------------------- prepared data
-#: The filter settings a :class:`Prepared` is made for, with their defaults (listing Г.3).
-FILTER_DEFAULTS = MappingProxyType(dict(variant="consistent", update_every=UPDATE_EVERY, preset="listing",
-                                        R_scale=1.0, P0_scale=1.0, R=None, gnss_sigma_r_m=0.0,
-                                        gnss_sigma_v_mps=0.0))
-
-
-@dataclass(frozen=True, eq=False)
-class Prepared:
-    """Everything about one flight and one set of filter settings that no run changes.
-
-    Made by :func:`prepare` and held by the caller (there is no module cache): the influence
-    functions of the flight, and the gains and covariances of the filter over every update of
-    the flight (the gains do not depend on the measurements, and those of an earlier correction
-    time are a prefix of those of a later one, so a new correction time is a slice, not a new
-    filter run).  Every array is read-only.
-
-    Attributes
-    ----------
-    flight : gspnav.trajectory.Flight
-    H_si : ndarray, shape (N, 6, 30)
-        Influence functions ``∂(r, v)/∂p`` of the flight in SI
-        (:func:`gspnav.influence.influence_functions`).
-    rules : gspnav.correction.Variant
-        Filter and compensation rules.
-    settings : mapping
-        The filter settings (keys of :data:`FILTER_DEFAULTS`), as validated; ``variant`` is
-        the :class:`gspnav.correction.Variant` and ``R`` the matrix used.
-    normalizer : ndarray, shape (30,)
-        3σ values (SI) of the state normalization.
-    idx_all : ndarray, shape (M_all,)
-        Every update sample of the flight (``update_every``, ``2·update_every``, …).
-    H : ndarray, shape (M_all, 6, 30)
-        ``h_sign`` × normalized influence functions at :attr:`idx_all`.
-    R : ndarray, shape (6, 6)
-    P0 : ndarray, shape (30, 30)
-    covariance : gspnav.kalman.CovarianceSequence
-        Gains and covariances over the M_all updates.
-    gnss_sigma : ndarray, shape (6,)
-        GNSS noise σ per component (m, m/s) that runs draw.
-    """
-
-    flight: object
-    H_si: np.ndarray
-    rules: "_correction.Variant"
-    settings: MappingProxyType
-    normalizer: np.ndarray
-    idx_all: np.ndarray
-    H: np.ndarray
-    R: np.ndarray
-    P0: np.ndarray
-    covariance: "_kalman.CovarianceSequence"
-    gnss_sigma: np.ndarray
-
-    @property
-    def nbytes(self):
-        """Bytes held by the arrays of this object (the flight not counted)."""
-        cov = self.covariance
-        return int(sum(a.nbytes for a in (self.H_si, self.H, cov.P, cov.K, cov.S, cov.L)))
-
-
-def _settings(source, variant, given):
-    """The validated filter settings for ``source`` (a flight or a :class:`Prepared`)."""
-    base = dict(source.settings) if isinstance(source, Prepared) else dict(FILTER_DEFAULTS)
-    if variant is not None:
-        base["variant"] = variant
-    for k, v in given.items():
-        if v is not None:
-            base[k] = v
-    if isinstance(source, Prepared) and given.get("R") is None and any(
-            given.get(k) is not None for k in ("R_scale", "gnss_sigma_r_m", "gnss_sigma_v_mps")):
-        base["R"] = None                     # R follows the noise settings again
-    rules = _correction.variant_rules(base["variant"])
-    base["variant"] = rules
-    base["update_every"] = _checks.integer(base["update_every"], "update_every", 1, 10**6)
-    _errors.preset(base["preset"])
-    base["P0_scale"] = _checks.real(base["P0_scale"], "P0_scale", lo=0.0, lo_open=True, hi=SCALE_MAX)
-    base["R_scale"] = _checks.real(base["R_scale"], "R_scale", lo=0.0, lo_open=True, hi=SCALE_MAX)
-    base["gnss_sigma_r_m"] = _checks.real(base["gnss_sigma_r_m"], "gnss_sigma_r_m", lo=0.0, hi=GNSS_SIGMA_R_MAX_M)
-    base["gnss_sigma_v_mps"] = _checks.real(base["gnss_sigma_v_mps"], "gnss_sigma_v_mps", lo=0.0,
-                                            hi=GNSS_SIGMA_V_MAX_MPS)
-    if base["R"] is None:
-        R = measurement_noise(base["gnss_sigma_r_m"], base["gnss_sigma_v_mps"], base["R_scale"])
-    else:
-        R = _check_R(base["R"])
-    base["R"] = R
-    return rules, base
-
-
-def _same_settings(a, b):
-    return all(np.array_equal(a[k], b[k]) if k == "R" else a[k] == b[k] for k in FILTER_DEFAULTS)
-
-
-def prepare(source, variant=None, *, update_every=None, preset=None, R_scale=None, P0_scale=None, R=None,
-            gnss_sigma_r_m=None, gnss_sigma_v_mps=None):
-    """The per-flight data every experiment on a flight with these filter settings needs.
-
-    Parameters
-    ----------
-    source : gspnav.trajectory.Flight or Prepared
-        A flight, or a :class:`Prepared` whose flight and influence functions are reused (only
-        the filter part is recomputed, and only if a setting changes).
-    variant : {"listing", "consistent"} or gspnav.correction.Variant, optional
-    update_every : int, optional
-        Navigation cycles between filter updates (default 16 ≈ 0.96 s).
-    preset : {"listing", "table"}, optional
-        3σ preset of the ``consistent`` normalization (default ``"listing"``).
-    R_scale, P0_scale : float, optional
-        Multipliers (> 0) of the filter's R and of P0 = I (default 1).
-    R : array_like (6, 6), optional
-        Overrides R (symmetric positive definite).
-    gnss_sigma_r_m, gnss_sigma_v_mps : float, optional
-        White GNSS noise σ per axis (≥ 0; default 0, the thesis); they set R unless ``R`` is given.
-
-    Settings left out (``None``) are the defaults of :data:`FILTER_DEFAULTS` for a flight and the
-    source's own for a :class:`Prepared`.
-
-    Returns
-    -------
-    Prepared
-        ``source`` itself when it is a :class:`Prepared` with the same settings.
-
-    Notes
-    -----
-    Cost on the reference flight: about 5 ms for the influence functions and 40–60 ms for the
-    549-update covariance sequence; memory about 13 MB (H) plus 7 MB (P over all updates).
-    """
-    given = dict(update_every=update_every, preset=preset, R_scale=R_scale, P0_scale=P0_scale, R=R,
-                 gnss_sigma_r_m=gnss_sigma_r_m, gnss_sigma_v_mps=gnss_sigma_v_mps)
-    rules, settings = _settings(source, variant, given)
-    if isinstance(source, Prepared):
-        if _same_settings(settings, source.settings):
-            return source
-        flight, H_si = source.flight, source.H_si
-    else:
-        flight = _check_flight(source)
-        H_si = _freeze(_influence.influence_functions(flight))
-    N = len(flight.t)
-    idx_all = _freeze(update_indices(N, N, settings["update_every"]))
-    normalizer = _freeze(np.array(_errors.LISTING_NORMALIZER_SI if rules.normalizer == "DP_3S"
-                                  else _errors.preset(settings["preset"]), dtype=float))
-    H = _freeze(rules.h_sign * H_si[idx_all] * normalizer)               # (M_all, 6, 30)
-    R_ = _freeze(np.array(settings["R"], dtype=float))
-    P0 = _freeze(settings["P0_scale"] * np.eye(_errors.N_PARAMETERS))
-    cov = _kalman.covariance_sequence(H, R_, P0, form=rules.covariance_form)
-    cov = _kalman.CovarianceSequence(P=_freeze(cov.P), K=_freeze(cov.K), S=_freeze(cov.S), L=_freeze(cov.L),
-                                     form=cov.form)
-    sig = _freeze(np.array([settings["gnss_sigma_r_m"]] * 3 + [settings["gnss_sigma_v_mps"]] * 3, float))
-    settings["R"] = R_
-    return Prepared(flight=flight, H_si=H_si, rules=rules, settings=MappingProxyType(settings),
-                    normalizer=normalizer, idx_all=idx_all, H=H, R=R_, P0=P0, covariance=cov, gnss_sigma=sig)
-
-
-def _check_flight(flight):
-    if not all(hasattr(flight, a) for a in ("t", "wdot", "r", "v", "dt", "site")):
-        raise ValueError(f"flight: must be a gspnav.trajectory.Flight or a scenarios.Prepared, "
-                         f"got {type(flight).__name__}")
-    return flight
-
-
-def influence_of(source):
-    """The influence functions (N, 6, 30), SI, of a flight or a :class:`Prepared` (read-only)."""
-    if isinstance(source, Prepared):
-        return source.H_si
-    return _freeze(_influence.influence_functions(_check_flight(source)))
-
-
-def flight_of(source):
-    """The flight of a flight or of a :class:`Prepared`."""
-    return source.flight if isinstance(source, Prepared) else _check_flight(source)
-
-
 # ----------------------------------------------------------------------------- the run
 def run_scenario(source, scenario, variant=None, t_correction=_correction.T_CORRECTION_S, *,
                  sigma_multiplier=1.0, random_seed=None, gnss_seed=0, **filter_settings):
@@ -463,85 +236,6 @@ def run_scenario(source, scenario, variant=None, t_correction=_correction.T_CORR
         estimate_history=_freeze(fr.x[0]), sigma_history=_freeze(sigma_hist), P=_freeze(fr.P[0, -1]),
         gains=_freeze(fr.K[0]), nis=_freeze(fr.nis[0]), truth=_freeze(run.truth[0]), compensation=comp,
         z=_freeze(run.z[0]), H=setup.H, R=setup.R, P0=setup.P0, table=_freeze(end_of_flight_table(dr, dv)))
-
-
-@dataclass(frozen=True)
-class FilterSetup:
-    """The measurement-independent part of an experiment (shared by every run with these settings).
-
-    Attributes
-    ----------
-    prepared : Prepared
-        The per-flight data it is a slice of.
-    rules : gspnav.correction.Variant
-    t_correction : float
-        Correction time, s.
-    n_c : int
-        Correction sample.
-    idx : ndarray, shape (M,)
-        Filter update samples (strictly before ``n_c``).
-    normalizer : ndarray, shape (30,)
-        3σ values (SI) of the state normalization.
-    H : ndarray, shape (M, 6, 30)
-        ``h_sign`` × normalized influence functions at the updates.
-    R : ndarray, shape (6, 6)
-    P0 : ndarray, shape (30, 30)
-    covariance : gspnav.kalman.CovarianceSequence
-        Gains and covariances of the M updates.
-    gnss_sigma : ndarray, shape (6,)
-        GNSS noise σ per component (m, m/s) that the runs draw.
-    """
-
-    prepared: Prepared
-    rules: "_correction.Variant"
-    t_correction: float
-    n_c: int
-    idx: np.ndarray
-    normalizer: np.ndarray
-    H: np.ndarray
-    R: np.ndarray
-    P0: np.ndarray
-    covariance: "_kalman.CovarianceSequence"
-    gnss_sigma: np.ndarray
-
-    @property
-    def flight(self):
-        """The flight of :attr:`prepared`."""
-        return self.prepared.flight
-
-
-def filter_setup(source, variant=None, t_correction=_correction.T_CORRECTION_S, **filter_settings):
-    """The filter of one experiment: H, R, P0 and the gains up to the correction time.
-
-    Parameters
-    ----------
-    source : gspnav.trajectory.Flight or Prepared
-    variant : optional
-        As in :func:`prepare`.
-    t_correction : float
-        Correction time, s, inside the flight.
-    **filter_settings
-        As in :func:`prepare`.
-
-    Returns
-    -------
-    FilterSetup
-        A slice of the prepared gain sequence (nothing is refiltered for a new correction time).
-    """
-    prep = prepare(source, variant, **filter_settings)
-    t = prep.flight.t
-    n_c = _correction.correction_index(t, t_correction)
-    M = int(np.searchsorted(prep.idx_all, n_c))          # updates strictly before n_c
-    idx = prep.idx_all[:M]
-    if M == 0:
-        raise ValueError(f"t_correction: leaves no filter update before it (first update at sample "
-                         f"{prep.settings['update_every']}, t = {float(t[prep.settings['update_every']]):g} s); "
-                         f"got {t_correction!r}")
-    full = prep.covariance
-    cov = _kalman.CovarianceSequence(P=full.P[:M + 1], K=full.K[:M], S=full.S[:M], L=full.L[:M], form=full.form)
-    return FilterSetup(prepared=prep, rules=prep.rules, t_correction=float(t_correction),
-                       n_c=n_c, idx=idx, normalizer=prep.normalizer, H=prep.H[:M], R=prep.R, P0=prep.P0,
-                       covariance=cov, gnss_sigma=prep.gnss_sigma)
 
 
 @dataclass(frozen=True)
