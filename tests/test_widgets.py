@@ -239,16 +239,6 @@ def test_apply_state_roundtrip(flight):
     assert board.updates == 2
 
 
-@pytest.mark.parametrize("mode", ["1", "callback"])
-def test_fault_switch_breaks_callbacks_only(flight, monkeypatch, mode):
-    monkeypatch.setenv(widgets.FAULT_ENV, mode)
-    board = widgets.dashboard(flight)
-    assert board.updates == 1                      # the initial render still works
-    with pytest.raises(RuntimeError, match=widgets.FAULT_ENV):
-        board.controls["t_correction_s"].value = 200.0
-    assert board.updates == 1
-
-
 def test_thesis_experiments_keep_their_name(flight):
     for name in scenarios.THESIS_SCENARIOS:
         assert widgets.compute(widgets.State(groups=widgets.groups_of(name)), flight).scenario == name

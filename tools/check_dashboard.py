@@ -17,11 +17,12 @@
        must swap the embedded PNG and the table, with no request off the machine.
 
 ``python tools/check_dashboard.py --self-test``
-    Proves that step 1 fails when the dashboard is broken: runs it with the test-only switch
-    ``GSPNAV_DASHBOARD_BREAK=callback`` (every control callback raises) and ``=kernel`` (the
-    callback ends the kernel process) and requires, for each, that the dashboard loaded, the
-    slider moved and the check failed because the outputs did not change (exit code 3 of the
-    browser script).  The switch is read by :func:`gspnav.widgets.dashboard`.  It also serves
+    Proves that step 1 fails when the dashboard is broken: serves a copy of the dashboard
+    notebook with one more cell at the end (:data:`FAULT_CELLS`) that breaks what every control
+    callback calls after the dashboard has been drawn — ``callback``: it raises; ``kernel``: it
+    ends the kernel process — and requires, for each, that the dashboard loaded, the slider
+    moved and the check failed because the outputs did not change (exit code 3 of the browser
+    script).  The package itself has no fault switch.  It also serves
     the dashboard with Voilà's stock ``lab`` template, whose Font Awesome links point to a CDN,
     and requires the check to fail for the requests that left the machine.  If the book is
     built, it also removes the correction-time slider's listener from a copy of the static page
@@ -48,8 +49,18 @@ VOILA_TEMPLATES = ROOT / "tools" / "jupyter"
 VOILA_TEMPLATE = "gspnav"
 STATIC_PAGE = ROOT / "_build" / "html" / "notebooks" / "dashboard.html"
 OUT = ROOT / "_build" / "dashboard-check"
-FAULT_ENV = "GSPNAV_DASHBOARD_BREAK"          # gspnav.widgets.FAULT_ENV
-SELF_TEST_FAULTS = ("callback", "kernel")
+#: The self-test's faults: a cell appended to a copy of the dashboard notebook.  The dashboard's
+#: callbacks call ``gspnav.widgets.refresh`` by name, so replacing it after the first render
+#: breaks every later update and nothing else.
+FAULT_CELLS = {
+    "callback": ("import gspnav.widgets as _w\n"
+                 "def _broken(*args, **kwargs):\n"
+                 "    raise RuntimeError('dashboard self-test: callback broken on purpose')\n"
+                 "_w.refresh = _broken"),
+    "kernel": ("import os\nimport gspnav.widgets as _w\n"
+               "_w.refresh = lambda *args, **kwargs: os._exit(17)   # the kernel dies on the first update"),
+}
+SELF_TEST_FAULTS = tuple(FAULT_CELLS)
 #: exit code of dashboard-test.mjs when the page loaded and the slider moved but nothing changed
 NO_CHANGE = 3
 
@@ -92,6 +103,16 @@ def _stop(proc):
         pass
 
 
+def _faulty_notebook(fault, out):
+    """A copy of the dashboard notebook with the fault cell of :data:`FAULT_CELLS` appended."""
+    nb = json.loads((ROOT / NOTEBOOK).read_text(encoding="utf-8"))
+    nb["cells"].append({"cell_type": "code", "execution_count": None, "metadata": {}, "outputs": [],
+                        "source": FAULT_CELLS[fault]})
+    path = out / Path(NOTEBOOK).name
+    path.write_text(json.dumps(nb), encoding="utf-8")
+    return path
+
+
 def run_live(node, fault=None, label="live", template=VOILA_TEMPLATE):
     """Serve the dashboard with Voilà (``template``) and run the browser script; return (exit code, result)."""
     voila = Path(sys.executable).with_name("voila")
@@ -101,16 +122,14 @@ def run_live(node, fault=None, label="live", template=VOILA_TEMPLATE):
     out = OUT / label
     out.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ)
-    env.pop(FAULT_ENV, None)
-    if fault:
-        env[FAULT_ENV] = fault
     env.setdefault("PYTHONHASHSEED", "0")
+    notebook = _faulty_notebook(fault, out) if fault else NOTEBOOK
     env["JUPYTER_PATH"] = os.pathsep.join(filter(None, [str(VOILA_TEMPLATES), env.get("JUPYTER_PATH")]))
     port = _free_port()
     cmd = [str(voila), "--no-browser", "--Voila.ip=127.0.0.1", f"--port={port}",
-           f"--template={template}", "--show_tracebacks=True", NOTEBOOK]
+           f"--template={template}", "--show_tracebacks=True", str(notebook)]
     log = open(out / "voila.log", "w")
-    print("+", " ".join(cmd), f"({FAULT_ENV}={fault})" if fault else "", flush=True)
+    print("+", " ".join(cmd), f"(fault: {fault})" if fault else "", flush=True)
     proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=log, stderr=subprocess.STDOUT,
                             start_new_session=True)
     try:
@@ -227,7 +246,7 @@ def main(argv=None):
         for fault in SELF_TEST_FAULTS:
             rc, result = run_live_once_more(node, fault, label=f"self-test-{fault}")
             expected = rc == NO_CHANGE and result.get("stage") == "change"
-            print(f"dashboard self-test ({FAULT_ENV}={fault}): the check "
+            print(f"dashboard self-test (fault: {fault}): the check "
                   f"{'failed as required' if expected else 'did NOT fail as required'} "
                   f"(exit {rc}, stage {result.get('stage')!r}: {result.get('message')})", flush=True)
             ok &= expected

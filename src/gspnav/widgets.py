@@ -18,19 +18,12 @@ and is drawn only while the panel is open.  :func:`curves`, the drawing half of
 
 Sign convention of the curves: ``dr``, ``dv`` are **reference − telemetry** (listing
 ``dRV = RV − RVp``), as in :mod:`gspnav.scenarios`.
-
-Test-only fault switch: when the environment variable :data:`FAULT_ENV`
-(``GSPNAV_DASHBOARD_BREAK``) is ``1``/``callback`` when a dashboard is built, every control
-callback raises ``RuntimeError``; with ``kernel`` it ends the kernel process.  The initial
-render is unaffected.  ``tools/check_dashboard.py --self-test`` uses it to prove that the
-browser test fails when the callback or the kernel is broken.
 """
 
 import functools
 import html
 import io
 import math
-import os
 from dataclasses import dataclass, fields, replace
 
 import ipywidgets as W
@@ -42,8 +35,6 @@ from gspnav import plots as _plots
 from gspnav import scenarios as _scenarios
 from gspnav import trajectory as _trajectory
 
-#: Environment variable of the test-only fault switch (see the module docstring).
-FAULT_ENV = "GSPNAV_DASHBOARD_BREAK"
 #: Compensation variants (:mod:`gspnav.correction`).
 VARIANTS = ("listing", "consistent")
 #: Quantities the three-curve figure can show: position (m) or velocity (m/s) errors.
@@ -502,11 +493,6 @@ def _preset_of(groups):
 def _on_change(board, change):
     if board._quiet:
         return
-    fault = board.fault
-    if fault in ("1", "callback"):
-        raise RuntimeError(f"{FAULT_ENV}={fault}: dashboard callback disabled (browser self-test)")
-    if fault == "kernel":
-        os._exit(17)
     if change is not None and change.get("owner") is board.estimates_panel:
         if estimates_shown(board):
             refresh(board, curves=False)        # only the newly visible estimates
@@ -630,7 +616,6 @@ def dashboard(flight=None, *, scenario="all", state=None, show_estimates=False):
     board.figure, board.estimates, board.table, board.status = figure, estimates, table, status
     board.estimates_panel = panel
     board.flight, board.workbench, board.updates, board._quiet = flight, bench, 0, False
-    board.fault = os.environ.get(FAULT_ENV, "").strip().lower()
     refresh(board)
     callback = functools.partial(_on_change, board)
     for w in [*c.values(), *boxes.values()]:
