@@ -6,13 +6,12 @@ Rows (goals of the workbook next to each):
 
 (a) influence functions, all 30 on the full flight — ``gspnav.influence.influence_functions``
     vs :func:`listing_loop.influence_functions_loop` (goal ≤ 10 ms);
-(b) one scenario "all"/"consistent" — ``gspnav.scenarios.run_scenario`` with a fresh correction
-    time every call (so the result and covariance caches cannot answer; the injection's
-    per-error-set cache of the lift-off platform product still can, since the errors are the
-    same — a second row changes the errors too) vs :func:`listing_loop.run_scenario_loop`
-    (goal ≤ 20 ms);
-(c) one dashboard slider update — ``gspnav.widgets.render`` with the estimates panel closed
-    (the dashboard's default), fresh correction time, vs the loop scenario + the same drawing
+(b) one scenario "all"/"consistent" — ``gspnav.scenarios.run_scenario`` on the flight's
+    prepared data (``scenarios.prepare``: influence functions and gain sequence, made once, as a
+    caller holding it does) with a fresh correction time every call (a second row changes the
+    errors too) vs :func:`listing_loop.run_scenario_loop` (goal ≤ 20 ms);
+(c) one dashboard slider update — ``gspnav.widgets.render`` on a ``widgets.Workbench`` (what the
+    dashboard holds) with the estimates panel closed (the dashboard's default), fresh correction time, vs the loop scenario + the same drawing
     (the same persistent three-curve figure, PNG encoding, table) (goal ≤ 150 ms);
 (d) Monte Carlo throughput — ``gspnav.montecarlo.run_montecarlo(flight, "all", "consistent",
     n_runs=1000, seed=0)`` (nonlinear injection) vs repeated loop runs with seeded random
@@ -22,7 +21,7 @@ Rows (goals of the workbook next to each):
     so the ratio is "n/a".
 
 Speed-up goal: the package ≥ 100× the loop transcription.  The loop's influence functions
-are computed once and handed to the loop scenarios, as the package caches them per flight.
+are computed once and handed to the loop scenarios, as the package's prepared data holds them.
 The machine's load average is printed first: timings on a loaded machine are not comparable.
 """
 
@@ -110,20 +109,22 @@ def main(argv=None):
 
     # (b) one scenario ------------------------------------------------------------------------
     _, p_all = scenarios.scenario_errors("all")
-    scenarios.run_scenario(flight, "all", "consistent")                       # warm-up (H cached)
-    pkg, _ = _timed_calls(lambda tc: scenarios.run_scenario(flight, "all", "consistent", t_correction=tc),
+    prep = scenarios.prepare(flight, "consistent")
+    scenarios.run_scenario(prep, "all")                                       # warm-up
+    pkg, _ = _timed_calls(lambda tc: scenarios.run_scenario(prep, "all", t_correction=tc),
                           _fresh_times(250.0, repeat))
     loop, _ = _timed_calls(lambda tc: listing_loop.run_scenario_loop(flight, p_all, "consistent", tc, H=H_loop),
                            _fresh_times(250.25, loop_repeat))
     _row("(b) one scenario 'all', consistent", pkg, loop, GOALS["scenario"], "  [fresh t_correction]")
-    pkg2, _ = _timed_calls(lambda i: scenarios.run_scenario(flight, "all", "consistent", t_correction=300.0 + 0.5 * i,
+    pkg2, _ = _timed_calls(lambda i: scenarios.run_scenario(prep, "all", t_correction=300.0 + 0.5 * i,
                                                             sigma_multiplier=1.0 + 1e-9 * (i + 1)),
                            range(repeat))
-    _row("    same, fresh t_correction and errors", pkg2, loop, GOALS["scenario"], "  [no cache but H]")
+    _row("    same, fresh t_correction and errors", pkg2, loop, GOALS["scenario"], "  [prepared data only]")
 
     # (c) slider update -----------------------------------------------------------------------
-    widgets.render(widgets.State(), flight, estimates=False)                  # warm-up (figure built)
-    pkg, _ = _timed_calls(lambda tc: widgets.render(widgets.State(t_correction_s=tc), flight, estimates=False),
+    bench = widgets.Workbench(flight)
+    widgets.render(widgets.State(), bench, estimates=False)                   # warm-up (figure built)
+    pkg, _ = _timed_calls(lambda tc: widgets.render(widgets.State(t_correction_s=tc), bench, estimates=False),
                           _fresh_times(151.0, repeat))
     curves_fig = plots.ScenarioCurves("dr", stride=widgets.CURVE_STRIDE)
 
@@ -145,11 +146,11 @@ def main(argv=None):
           f"{loop_rate:.2f} runs/s (extrapolated: 1000 runs in {1000 * loop_s / 60:.1f} min, one process)")
     from gspnav import montecarlo
     t0 = time.perf_counter()
-    montecarlo.run_montecarlo(flight, "all", "consistent", n_runs=20, seed=0)      # warm-up (caches)
+    montecarlo.run_montecarlo(prep, "all", "consistent", n_runs=20, seed=0)        # warm-up (kernels)
     print(f"    package warm-up (20 runs): {time.perf_counter() - t0:.2f} s")
     for workers in sorted({1, montecarlo.default_workers()}):
         t0 = time.perf_counter()
-        montecarlo.run_montecarlo(flight, "all", "consistent", n_runs=1000, seed=0, workers=workers)
+        montecarlo.run_montecarlo(prep, "all", "consistent", n_runs=1000, seed=0, workers=workers)
         s = time.perf_counter() - t0
         rate = 1000 / s
         print(f"(d) Monte Carlo 1000 nonlinear runs, package, {workers} worker(s): {s:.2f} s = {rate:.0f} runs/s | "

@@ -2,10 +2,10 @@
 
 Usage: python benchmarks/bench_scenarios.py [--repeat 30]
 
-Target (issue 5): one scenario with all 30 errors in <= 20 ms after import.  The first call
-also computes the influence functions and the filter's covariance sequence, which depend only
-on the flight, the correction time and the filter settings and are cached; it is timed
-separately.  For context the script times one elementwise pass over an (N, 6, 30) array.
+Target (issue 5): one scenario with all 30 errors in <= 20 ms after import, on the flight's
+prepared data (``scenarios.prepare``: the influence functions and the filter's gain sequence,
+which depend only on the flight and the filter settings; the caller holds them).  Preparing is
+timed separately.  For context the script times one elementwise pass over an (N, 6, 30) array.
 """
 
 import argparse
@@ -23,17 +23,18 @@ def main(argv=None):
     from gspnav import scenarios, trajectory
 
     flight = trajectory.load_reference()
-    t0 = time.perf_counter()
-    scenarios.run_scenario(flight, "all")
-    first = (time.perf_counter() - t0) * 1e3
-    print(f"first scenario (influence functions + covariance sequence + run): {first:8.1f} ms")
+    scenarios.run_scenario(flight, "all")                                   # warm-up (kernels)
+    best, med = best_and_median(lambda: scenarios.prepare(flight), 5)
+    print(f"prepare (influence functions + covariance sequence): best {best:6.1f} ms, median {med:6.1f} ms")
+    best, med = best_and_median(lambda: scenarios.run_scenario(flight, "all"), 5)
+    print(f"scenario from the flight (prepare + run):            best {best:6.1f} ms, median {med:6.1f} ms")
+    preps = {v: scenarios.prepare(flight, v) for v in ("listing", "consistent")}
     for name in scenarios.THESIS_SCENARIOS:
-        for variant in ("listing", "consistent"):
-            scenarios.run_scenario(flight, name, variant=variant)          # warm the caches
-            best, med = best_and_median(lambda: scenarios.run_scenario(flight, name, variant=variant), args.repeat)
+        for variant, prep in preps.items():
+            best, med = best_and_median(lambda: scenarios.run_scenario(prep, name), args.repeat)
             print(f"scenario {name:22s} {variant:10s}: best {best:6.1f} ms, median {med:6.1f} ms")
-    best, med = best_and_median(lambda: scenarios.run_scenario(flight, "all", t_correction=200.0), 3)
-    print(f"new correction time (covariance sequence recomputed once, then cached): best {best:.1f} ms")
+    best, med = best_and_median(lambda: scenarios.run_scenario(preps["consistent"], "all", t_correction=200.0), 3)
+    print(f"new correction time (a slice of the prepared gains): best {best:.1f} ms")
     a = np.ones((flight.n, 6, 30))
     best, _ = best_and_median(lambda: a * 1.0001, 20)
     print(f"machine speed reference: one pass over an (N, 6, 30) array: {best:.2f} ms")

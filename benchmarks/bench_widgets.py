@@ -50,7 +50,8 @@ def main(argv=None):
     flight, src = _flight()
     print(f"flight: {src}, N = {flight.n} samples; figures at {widgets.DPI} dpi")
 
-    widgets.render(widgets.State(), flight)                          # warm-up (influence functions)
+    flight = widgets.Workbench(flight)                               # what the dashboard holds
+    widgets.render(widgets.State(), flight)                          # warm-up (figure built)
     # what a dashboard callback does with the estimates panel closed (the default)
     quick = []
     for t in np.linspace(151.0, 401.0, args.repeat):
