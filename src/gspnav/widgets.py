@@ -25,6 +25,7 @@ import html
 import io
 import math
 from dataclasses import dataclass, fields, replace
+from types import MappingProxyType
 
 import ipywidgets as W
 import matplotlib.pyplot as plt
@@ -49,15 +50,15 @@ T_CORRECTION_RANGE_S = (60.0, 500.0)
 T_END_MARGIN_S = 5.0
 
 #: Short checkbox labels of the error groups (the full title is the tooltip).
-GROUP_LABELS = {
+GROUP_LABELS = MappingProxyType({
     "initial_attitude": "attitude α₀ β₀ γ₀", "accel_misalignment": "misalignment δ",
     "drift_eps": "drift ω_ε (g)", "drift_h": "drift ω_h (g)", "drift_nu": "drift ω_ν (g²)",
     "drift_rho": "drift ω_ρ (g)", "drift_tau": "drift ω_τ", "scale_factor": "scale factor ρ",
     "bias": "bias τ", "initial_velocity": "initial velocity δV₀",
-}
+})
 
 #: Allowed ranges of the numeric controls: field -> (label, low, high, unit).
-RANGES = {
+RANGES = MappingProxyType({
     "sigma_multiplier": ("error magnitude", -3.0, 3.0, "× 3σ"),
     "seed": ("random seed", 0, 2**32 - 1, ""),
     "t_correction_s": ("correction time", *T_CORRECTION_RANGE_S, "s"),
@@ -65,7 +66,7 @@ RANGES = {
     "gnss_sigma_v_mps": ("GNSS σ_v", 0.0, 1.0, "m/s"),
     "R_scale": ("filter R scale", 1e-3, 1e3, ""),
     "P0_scale": ("filter P0 scale", 1e-2, 1e2, ""),
-}
+})
 
 
 @dataclass(frozen=True)
