@@ -9,7 +9,7 @@ import matplotlib
 import pytest
 from matplotlib.figure import Figure
 
-from gspnav import figures, io, scenarios, trajectory
+from gspnav import figures, io, scenarios
 
 ROOT = Path(__file__).resolve().parents[1]
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -33,11 +33,6 @@ def _stored_outputs(chapter):
             if o["output_type"] == "stream":
                 out["stream"] += "".join(o["text"])
     return out
-
-
-@pytest.fixture(scope="module")
-def flight():
-    return trajectory.load_reference()
 
 
 @pytest.fixture(scope="module")
@@ -105,7 +100,7 @@ def test_write_subset_atomic_valid_and_deterministic(tmp_path, flight, monkeypat
                       progress=lambda k, n, e, p, s: seen.append((k, n, e.name, p)))
     b = figures.write(tmp_path / "b", reversed(SUBSET), flight=flight, dpi=50)
     assert [p.name for p in a] == [f"{n}.png" if figures.FIGURES[n].kind == "figure" else f"{n}.md"
-                                   for n in SUBSET] + ["index.md"]
+                                   for n in SUBSET] + ["index.md", "manifest.json"]
     assert [p.name for p in a] == [p.name for p in b]
     assert set(written) == set(a) | set(b), "every file goes through gspnav.io.atomic_write_bytes"
     assert [s[:3] for s in seen] == [(k, len(SUBSET), n) for k, n in enumerate(SUBSET, 1)]
@@ -165,7 +160,8 @@ def test_help_exits_zero_and_describes_the_output(capsys):
 def test_command_line_writes_with_agg(tmp_path, capsys):
     assert figures.main(["--out", str(tmp_path), "--only", "error_model.bias", "errata.gradient", "--dpi", "40"]) == 0
     assert matplotlib.get_backend().lower() == "agg"
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["errata.gradient.png", "error_model.bias.md", "index.md"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["errata.gradient.png", "error_model.bias.md", "index.md",
+                                                           "manifest.json"]
     with pytest.raises(SystemExit) as ex:
         figures.main(["--only", "error_model.bias"])          # --out missing
     assert ex.value.code == 2

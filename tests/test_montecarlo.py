@@ -1,19 +1,12 @@
-"""Tests of gspnav.montecarlo and of the command line ``python -m gspnav``."""
+"""Tests of gspnav.montecarlo (its command line: tests/test_cli.py)."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 from scipy import stats
 
-from gspnav import errors, montecarlo as mc, scenarios, trajectory
-
-
-@pytest.fixture(scope="module")
-def flight():
-    return trajectory.load_reference()
+from gspnav import errors, montecarlo as mc, scenarios
 
 
 @pytest.fixture(scope="module")
@@ -123,33 +116,3 @@ def test_csv_and_json(tmp_path, small):
     assert summary["n_runs"] == 6 and summary["settings"]["scenario"] == "five_groups"
     assert set(summary["end_dr_m"]) == {"inertial", "correction", "compensated"}
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(p.name for p in paths)
-
-
-def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "gspnav", *args], capture_output=True, text=True, timeout=300)
-
-
-def test_cli_help():
-    top = _cli("--help")
-    assert top.returncode == 0 and "figures" in top.stdout and "montecarlo" in top.stdout
-    sub = _cli("montecarlo", "--help")
-    assert sub.returncode == 0 and "--runs" in sub.stdout and "normrnd" in sub.stdout
-    assert _cli("figures", "--help").returncode == 0
-
-
-def test_cli_montecarlo_writes_results(tmp_path):
-    out = _cli("montecarlo", "--runs", "4", "--seed", "5", "--scenario", "attitude", "--workers", "1",
-               "--quiet", "--out", str(tmp_path))
-    assert out.returncode == 0, out.stderr
-    names = sorted(p.name for p in tmp_path.iterdir())
-    stem = "montecarlo_attitude_consistent_nonlinear_n4_seed5"
-    assert names == sorted([f"{stem}.csv", f"{stem}.json", f"{stem}_end_dr.png", f"{stem}_nees.png",
-                            f"{stem}_nis.png", f"{stem}_reduction.png"])
-    assert (tmp_path / f"{stem}_nis.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert "4 runs in" in out.stdout
-
-
-def test_cli_bad_input_is_one_error(tmp_path):
-    out = _cli("montecarlo", "--runs", "0", "--out", str(tmp_path))
-    assert out.returncode == 2 and "n_runs" in out.stderr and "Traceback" not in out.stderr
-    assert list(tmp_path.iterdir()) == []

@@ -12,52 +12,104 @@ import argparse
 import sys
 import time
 
+from gspnav import cli
+
 _MC_DESCRIPTION = """\
 Monte Carlo runs of one of the thesis's experiments: every run draws the scenario's errors
 from the 3-sigma preset (sigma = 3-sigma/3, the listing's normrnd(0, x/3)) and, if asked,
 white GNSS noise; then it injects them (the listing's nonlinear model, or z = -H p with
 --injection linear), runs the Kalman filter up to the correction time, resets to GNSS and
-compensates.  Written to --out: <stem>.csv (one row per run: drawn errors in SI, end-of-flight
-errors of the three curves, reductions, mean NIS, final NEES), <stem>.json (settings,
-percentiles, NEES/NIS against their 95 % chi-square bands) and <stem>_*.png (histograms and
-consistency plots).  The result depends on --runs and --seed only (not on --workers)."""
+compensates.  Written to --out, under the stem
+montecarlo_<scenario>_<variant>_<injection>_n<runs>_seed<seed>_<hash> (<hash>: 8 hex digits of
+the sha256 of every setting that changes the results, so runs with different settings never
+share a name): <stem>.csv (one row per run: drawn errors in SI, end-of-flight errors of the
+three curves, reductions, mean NIS, final NEES), <stem>.json (settings, percentiles, NEES/NIS
+against their 95 % chi-square bands), <stem>_*.png (histograms and consistency plots) and, last,
+<stem>.manifest.json (settings, versions, sha256 of every file): a set without its manifest is
+incomplete.  The results do not depend on --workers, --quiet or --no-figures.
+Every option is checked before the simulation starts; an error is one line on stderr and exit
+code 2; Ctrl-C exits 130, SIGTERM 143, and neither leaves a temp file behind."""
+
+#: Ranges of the numeric options (checked before anything runs).
+MAX_RUNS = 10**6
+MAX_SEED = 2**63 - 1
+MAX_WORKERS = 64
+MAX_GNSS_SIGMA_R_M = 1e4
+MAX_GNSS_SIGMA_V_MPS = 1e3
 
 
-def _montecarlo_parser(sub):
-    from gspnav import correction, montecarlo, scenarios
+def _montecarlo_parser(sub, with_choices):
+    """The ``montecarlo`` parser; the names of scenarios, variants … (and the defaults that live in the
+    package) are imported only for ``--help`` (``with_choices``), so that a bad option fails fast."""
+    if with_choices:
+        from gspnav import correction, montecarlo, scenarios
+        names = {"--scenario": list(scenarios.THESIS_SCENARIOS), "--variant": list(correction.VARIANTS),
+                 "--injection": list(montecarlo.INJECTIONS)}
+        tc = f"default {correction.T_CORRECTION_S}"
+    else:
+        names, tc = {}, "default: the listing's"
+    choice = lambda opt: f": {', '.join(names[opt])}" if opt in names else ""  # noqa: E731
     p = sub.add_parser("montecarlo", help="seeded Monte Carlo runs of one experiment",
                        description=_MC_DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--runs", type=int, default=1000, help="number of runs (default 1000)")
-    p.add_argument("--seed", type=int, default=0, help="seed of every random draw (default 0)")
-    p.add_argument("--scenario", default="all", choices=list(scenarios.THESIS_SCENARIOS),
-                   help="which parameters are drawn (default all); the others are zero")
-    p.add_argument("--variant", default="consistent", choices=list(correction.VARIANTS),
-                   help="filter and compensation rules (default consistent)")
-    p.add_argument("--injection", default="nonlinear", choices=list(montecarlo.INJECTIONS),
-                   help="truth model (default nonlinear; linear gives filter statistics only)")
-    p.add_argument("--gnss-sigma-r", type=float, default=0.0, metavar="M",
-                   help="GNSS position noise per axis, m (default 0: the thesis)")
-    p.add_argument("--gnss-sigma-v", type=float, default=0.0, metavar="MPS",
-                   help="GNSS velocity noise per axis, m/s (default 0)")
+    p.add_argument("--runs", type=cli.integer(1, MAX_RUNS), default=1000,
+                   help=f"number of runs, 1 … {MAX_RUNS} (default 1000)")
+    p.add_argument("--seed", type=cli.integer(0, MAX_SEED), default=0,
+                   help="seed of every random draw, 0 … 2**63-1 (default 0)")
+    p.add_argument("--scenario", default="all", metavar="NAME",
+                   help=f"which parameters are drawn (default all){choice('--scenario')}; the others are zero")
+    p.add_argument("--variant", default="consistent", metavar="NAME",
+                   help=f"filter and compensation rules (default consistent){choice('--variant')}")
+    p.add_argument("--injection", default="nonlinear", metavar="NAME",
+                   help=f"truth model (default nonlinear; linear gives filter statistics only){choice('--injection')}")
+    p.add_argument("--gnss-sigma-r", type=cli.real(0.0, MAX_GNSS_SIGMA_R_M, unit="m"), default=0.0, metavar="M",
+                   help=f"GNSS position noise per axis, 0 … {MAX_GNSS_SIGMA_R_M:g} m (default 0: the thesis); "
+                        "give --gnss-sigma-v too")
+    p.add_argument("--gnss-sigma-v", type=cli.real(0.0, MAX_GNSS_SIGMA_V_MPS, unit="m/s"), default=0.0,
+                   metavar="MPS", help=f"GNSS velocity noise per axis, 0 … {MAX_GNSS_SIGMA_V_MPS:g} m/s (default 0)")
     p.add_argument("--matched-prior", action="store_true",
                    help="P0 = I/9, the variance of the draws (the listing's P0 = I is 9x larger)")
-    p.add_argument("--t-correction", type=float, default=correction.T_CORRECTION_S, metavar="S",
-                   help=f"correction time, s (default {correction.T_CORRECTION_S})")
-    p.add_argument("--workers", type=int, default=montecarlo.default_workers(),
-                   help="worker processes (default: the CPUs, at most 8)")
-    p.add_argument("--out", required=True, metavar="DIR", help="output folder (created if missing)")
-    p.add_argument("--no-figures", action="store_true", help="write only the CSV and JSON files")
+    p.add_argument("--t-correction", type=cli.real(0.0, 1e4, lo_open=True, unit="s"), default=None, metavar="S",
+                   help=f"correction time, s, inside the flight after its first filter update ({tc})")
+    p.add_argument("--workers", type=cli.integer(1, MAX_WORKERS), default=None,
+                   help=f"worker processes, 1 … {MAX_WORKERS} (default: the CPUs, at most 8)")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="output folder (created if missing; must not be a file)")
+    p.add_argument("--no-figures", action="store_true", help="write only the CSV, JSON and manifest files")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     return p
+
+
+def _check_montecarlo(args):
+    """Every check of the options, the output folder last (created): all before the simulation."""
+    cli.check_out_dir(args.out, "--out", create=False)            # cheap, before the imports
+    from gspnav import correction, montecarlo, scenarios, trajectory
+    cli.check_choice(args.scenario, "--scenario", scenarios.THESIS_SCENARIOS)
+    cli.check_choice(args.variant, "--variant", correction.VARIANTS)
+    cli.check_choice(args.injection, "--injection", montecarlo.INJECTIONS)
+    if (args.gnss_sigma_r == 0) != (args.gnss_sigma_v == 0):
+        raise cli.UsageError("--gnss-sigma-r, --gnss-sigma-v: give both noise levels (> 0) or neither, "
+                             f"got {args.gnss_sigma_r:g} m and {args.gnss_sigma_v:g} m/s")
+    flight = trajectory.load_reference()
+    if args.t_correction is None:
+        args.t_correction = correction.T_CORRECTION_S
+    lo, hi = float(flight.t[scenarios.UPDATE_EVERY]), float(flight.t[-1])
+    if not lo < args.t_correction < hi:
+        raise cli.UsageError(f"--t-correction: must lie in ({lo:g}, {hi:g}) s (after the first filter update, "
+                             f"before the end of the flight), got {args.t_correction:g}")
+    if args.workers is None:
+        args.workers = montecarlo.default_workers()
+    return flight, cli.check_out_dir(args.out, "--out")
 
 
 def _montecarlo(args):
     import matplotlib
     matplotlib.use("Agg")
-    from pathlib import Path
-    from gspnav import io, montecarlo, plots, trajectory
+    flight, out = _check_montecarlo(args)
+    from gspnav import montecarlo, plots
     from gspnav.widgets import figure_png
-    flight = trajectory.load_reference()
+    label = f"{args.scenario} / {args.variant} / {args.injection}"
+    print(f"montecarlo: {args.runs} runs of {label} (seed {args.seed}, {args.workers} workers) -> {out}",
+          flush=True)
     t0 = time.perf_counter()
     res = montecarlo.run_montecarlo(
         flight, args.scenario, args.variant, args.runs, args.seed, injection=args.injection,
@@ -65,10 +117,8 @@ def _montecarlo(args):
         P0_scale=montecarlo.P0_SCALE_MATCHED if args.matched_prior else 1.0, workers=args.workers,
         progress=not args.quiet)
     elapsed = time.perf_counter() - t0
-    paths = montecarlo.write_results(res, args.out)
-    label = f"{args.scenario} / {args.variant} / {args.injection}"
+    pngs = {}
     if not args.no_figures:
-        stem = paths[0].stem
         c = montecarlo.consistency(res)
         figs = {"nees": plots.plot_consistency(res.t_updates_s, {label: c["anees"][1:]}, c["nees_band"],
                                                "average NEES", "NEES averaged over the runs"),
@@ -77,10 +127,8 @@ def _montecarlo(args):
         if res.end_dr_m is not None:
             figs["end_dr"] = plots.plot_end_error_histograms({label: res})
             figs["reduction"] = plots.plot_reduction_histograms({label: res})
-        for name, fig in figs.items():
-            path = Path(args.out) / f"{stem}_{name}.png"
-            io.atomic_write_bytes(path, figure_png(fig))
-            paths.append(path)
+        pngs = {name: figure_png(fig, close=True) for name, fig in figs.items()}
+    paths = montecarlo.write_results(res, out, figures=pngs)
     print(f"{res.n_runs} runs in {elapsed:.2f} s ({res.n_runs / elapsed:.0f} runs/s, {args.workers} workers)")
     if res.end_dr_m is not None:
         print(montecarlo.summary_markdown({label: res}))
@@ -91,25 +139,39 @@ def _montecarlo(args):
 
 
 def main(argv=None):
+    """``python -m gspnav {figures,montecarlo} ...``; returns the exit code (see :mod:`gspnav.cli`)."""
     argv = sys.argv[1:] if argv is None else list(argv)
-    ap = argparse.ArgumentParser(
-        prog="python -m gspnav", description=__doc__.split("\n\n")[0] + "\n\n" + __doc__.split("\n\n", 1)[1],
-        formatter_class=argparse.RawDescriptionHelpFormatter)
-    sub = ap.add_subparsers(dest="command", metavar="{figures,montecarlo}")
-    sub.add_parser("figures", help="regenerate every figure and table of the book (see: figures --help)",
-                   add_help=False)
-    _montecarlo_parser(sub)
+    wants_help = any(a in ("-h", "--help") for a in argv)
     if argv and argv[0] == "figures":
+        if not wants_help:           # the cheap checks first, before the registry is imported (seconds)
+            def precheck():
+                args = cli.figures_parser().parse_args(argv[1:])
+                if args.out is not None:
+                    cli.check_out_dir(args.out, "--out", create=False)
+                return 0
+            code = cli.run("python -m gspnav figures", precheck)
+            if code:
+                return code
         from gspnav import figures
         return figures.main(argv[1:])
-    args = ap.parse_args(argv)
-    if args.command is None:
-        ap.print_help()
-        return 2
-    try:
+    prog = "python -m gspnav" + (" montecarlo" if argv and argv[0] == "montecarlo" else "")
+
+    def command():
+        ap = cli.Parser(
+            prog="python -m gspnav",
+            description=__doc__.split("\n\n")[0] + "\n\n" + __doc__.split("\n\n", 1)[1],
+            formatter_class=argparse.RawDescriptionHelpFormatter)
+        sub = ap.add_subparsers(dest="command", metavar="{figures,montecarlo}")
+        sub.add_parser("figures", help="regenerate every figure and table of the book (see: figures --help)",
+                       add_help=False)
+        _montecarlo_parser(sub, with_choices=wants_help)
+        args = ap.parse_args(argv)
+        if args.command is None:
+            ap.print_help()
+            return cli.EXIT_USAGE
         return _montecarlo(args)
-    except ValueError as exc:
-        ap.exit(2, f"python -m gspnav montecarlo: error: {exc}\n")
+
+    return cli.run(prog, command)
 
 
 if __name__ == "__main__":

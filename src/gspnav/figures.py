@@ -22,10 +22,8 @@ This module is the last of the package's one-way data flow: it imports any modul
 notebooks import it.
 """
 
-import argparse
 import functools
 import sys
-import textwrap
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,7 +31,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from gspnav import (correction, derivation, errata, errors, influence, io, montecarlo, observability, plots,
+from gspnav import (cli, correction, derivation, errata, errors, influence, io, montecarlo, observability, plots,
                     scenarios, trajectory, widgets)
 
 #: The chapters, in the order of the book (``_toc.yml``).
@@ -1008,12 +1006,71 @@ def index_markdown(entries):
     return "\n".join(lines) + "\n"
 
 
+#: Allowed resolution of the PNGs, dots per inch (inclusive).
+DPI_RANGE = cli.DPI_RANGE
+
+#: The manifest :func:`write` writes last (see :func:`gspnav.io.write_manifest`).
+MANIFEST = "manifest.json"
+
+
+def _check_dpi(dpi, name="dpi"):
+    lo, hi = DPI_RANGE
+    try:
+        value = float(dpi)
+    except (TypeError, ValueError):
+        value = np.nan
+    if isinstance(dpi, bool) or not (np.isfinite(value) and lo <= value <= hi):
+        raise ValueError(f"{name}: must be a finite number in [{lo:g}, {hi:g}], got {dpi!r}")
+    return value
+
+
+def _flight_sha256(flight):
+    """sha256 of the flight's arrays, step and site (what the builders read)."""
+    import hashlib
+    h = hashlib.sha256(repr((float(flight.dt), flight.site)).encode())
+    for a in (flight.t, flight.wdot, flight.r, flight.v):
+        h.update(np.ascontiguousarray(a, dtype="<f8").tobytes())
+    return h.hexdigest()
+
+
+def write_settings(flight=None, dpi=100):
+    """The settings that determine the content of the files :func:`write` writes (its manifest's ``settings``)."""
+    return {"dpi": _check_dpi(dpi), "flight_sha256": _flight_sha256(_flight(flight))}
+
+
+def check_out_dir(out_dir, settings, name="out_dir"):
+    """Refuse to write into a folder whose manifest records other settings (the sets would mix).
+
+    Raises
+    ------
+    ValueError
+        ``out_dir/manifest.json`` exists with other :func:`write_settings` (or cannot be read).
+    """
+    import json
+    path = Path(out_dir) / MANIFEST
+    if not path.is_file():
+        return
+    try:
+        old = json.loads(path.read_text(encoding="utf-8"))["settings"]
+    except (OSError, ValueError, KeyError, TypeError):
+        raise ValueError(f"{name}: {str(path)!r} is not a readable manifest; remove it or choose another folder") \
+            from None
+    if old != settings:
+        diff = ", ".join(f"{k} {old.get(k)!r}" for k in sorted(set(old) | set(settings)) if old.get(k) != settings.get(k))
+        raise ValueError(f"{name}: {str(out_dir)!r} holds figures written with other settings ({diff}, "
+                         f"see {MANIFEST}); choose another folder or remove it")
+
+
 def write(out_dir, names=None, *, flight=None, dpi=100, progress=None):
-    """Build entries and write them, atomically, to ``out_dir`` (created if missing).
+    """Build entries and write them, atomically, to ``out_dir`` (created if missing), the manifest last.
 
     Figures go to ``<name>.png`` (byte-deterministic: :func:`gspnav.widgets.figure_png`, no
     software/date metadata; each figure is closed), Markdown tables to ``<name>.md``, plain-text
-    tables to ``<name>.md`` inside a fenced ``text`` block, and ``index.md`` lists what was written.
+    tables to ``<name>.md`` inside a fenced ``text`` block, ``index.md`` lists what was written,
+    and ``manifest.json`` (:func:`gspnav.io.write_manifest`) — removed first, written last —
+    holds the settings (:func:`write_settings`), the versions and the sha256 of each file of
+    this call.  A folder without ``manifest.json`` holds an incomplete set; a folder whose
+    manifest records other settings (another ``dpi`` or flight) is refused, so sets never mix.
 
     Parameters
     ----------
@@ -1023,30 +1080,29 @@ def write(out_dir, names=None, *, flight=None, dpi=100, progress=None):
     flight : gspnav.trajectory.Flight, optional
         Default: the reference flight.
     dpi : float
-        Resolution of the PNGs, > 0.
+        Resolution of the PNGs, in :data:`DPI_RANGE`.
     progress : callable, optional
         Called as ``progress(done, total, entry, path, seconds)`` after each entry is written.
 
     Returns
     -------
     list of pathlib.Path
-        The files written, in registry order, ``index.md`` last.
+        The files written, in registry order, then ``index.md`` and ``manifest.json``.
 
     Raises
     ------
     ValueError
-        Unknown names (all of them named, the allowed ones listed) or ``dpi <= 0``.
+        Unknown names (all of them named, the allowed ones listed), ``dpi`` outside
+        :data:`DPI_RANGE`, or an ``out_dir`` that holds a set of other settings.
     """
     entries = select(names)
-    try:
-        dpi = float(dpi)
-    except (TypeError, ValueError):
-        raise ValueError(f"dpi: must be a positive number, got {dpi!r}") from None
-    if not dpi > 0 or not np.isfinite(dpi):
-        raise ValueError(f"dpi: must be a positive number, got {dpi!r}")
     flight = _flight(flight)
+    settings = write_settings(flight, dpi)
+    dpi = settings["dpi"]
     out = Path(out_dir)
+    check_out_dir(out, settings)
     out.mkdir(parents=True, exist_ok=True)
+    (out / MANIFEST).unlink(missing_ok=True)        # the set is incomplete from here until the end
     paths = []
     for k, e in enumerate(entries, 1):
         t0 = time.perf_counter()
@@ -1062,6 +1118,7 @@ def write(out_dir, names=None, *, flight=None, dpi=100, progress=None):
     index = out / "index.md"
     io.atomic_write_text(index, index_markdown(entries))
     paths.append(index)
+    paths.append(io.write_manifest(out / MANIFEST, "figures", settings, paths))
     return paths
 
 
@@ -1074,26 +1131,7 @@ def registry_text(entries=None):
 
 
 def _parser():
-    p = argparse.ArgumentParser(
-        prog="python -m gspnav figures",
-        description=textwrap.fill(
-            f"Build the figures and tables of the book ({len(FIGURES)} entries, named chapter.short_name; "
-            "see --list) from the reference flight and write them to a folder: each figure as "
-            "<name>.png (byte-deterministic PNG), each table as <name>.md (Markdown; the plain-text "
-            "tables the book prints go inside a fenced text block), and index.md listing name, "
-            "chapter, kind, description and file. Files are written atomically; existing files of "
-            "the same names are replaced. Matplotlib draws with the Agg backend (no display needed).", 88),
-        epilog="examples:  python -m gspnav figures --out _build/figures\n"
-               "           python -m gspnav figures --out /tmp/f --only kalman_estimation.nis errata\n"
-               "           python -m gspnav figures --list",
-        formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--out", metavar="DIR", help="output folder (created if missing); required unless --list")
-    p.add_argument("--only", metavar="NAME", nargs="+",
-                   help="build only these entries; a chapter name selects all of its entries")
-    p.add_argument("--list", action="store_true", help="print the registry (name, kind, description) and exit")
-    p.add_argument("--dpi", type=float, default=100.0, help="resolution of the PNG files (default: 100)")
-    p.add_argument("--quiet", action="store_true", help="do not print a line per file written")
-    return p
+    return cli.figures_parser(len(FIGURES))
 
 
 def main(argv=None):
@@ -1107,29 +1145,42 @@ def main(argv=None):
     Returns
     -------
     int
-        Exit status 0; argument errors exit with status 2 (argparse).
+        Exit status 0; a bad option is one line on stderr and status 2 (argparse's own errors
+        raise :class:`SystemExit` with status 2); 130 on Ctrl-C, 143 on SIGTERM
+        (:func:`gspnav.cli.run`).
     """
     p = _parser()
-    args = p.parse_args(argv)
-    if args.list:
-        print(registry_text(select(args.only) if args.only else None))
+
+    def command():
+        args = p.parse_args(argv)
+        if args.list:
+            try:
+                entries = select(args.only) if args.only else None
+            except ValueError as exc:
+                p.error("--only: " + str(exc).split(": ", 1)[-1])
+            print(registry_text(entries))
+            return 0
+        if args.out is None:
+            p.error("--out DIR is required (or use --list)")
+        try:
+            select(args.only)
+            out = cli.check_out_dir(args.out, "--out", create=False)
+            check_out_dir(out, write_settings(None, args.dpi), "--out")
+            out = cli.check_out_dir(args.out, "--out")
+        except ValueError as exc:
+            msg = str(exc)
+            p.error("--only: " + msg.split(": ", 1)[1] if msg.startswith("names: ") else msg)
+        import matplotlib
+        matplotlib.use("Agg")   # the command line never needs a display; notebooks keep their backend
+        t0 = time.perf_counter()
+
+        def report(k, n, entry, path, seconds):
+            if not args.quiet:
+                print(f"[{k:{len(str(n))}d}/{n}] {path} ({seconds:.2f} s)", flush=True)
+
+        paths = write(out, args.only, dpi=args.dpi, progress=report)
+        print(f"wrote {len(paths) - 2} files, {paths[-2]} and {paths[-1]} in {time.perf_counter() - t0:.1f} s",
+              file=sys.stderr)
         return 0
-    if not args.out:
-        p.error("--out DIR is required (or use --list)")
-    try:
-        select(args.only)
-    except ValueError as exc:
-        p.error(str(exc))
-    if not args.dpi > 0:
-        p.error(f"--dpi: must be positive, got {args.dpi:g}")
-    import matplotlib
-    matplotlib.use("Agg")   # the command line never needs a display; notebooks keep their backend
-    t0 = time.perf_counter()
 
-    def report(k, n, entry, path, seconds):
-        if not args.quiet:
-            print(f"[{k:{len(str(n))}d}/{n}] {path} ({seconds:.2f} s)", flush=True)
-
-    paths = write(args.out, args.only, dpi=args.dpi, progress=report)
-    print(f"wrote {len(paths) - 1} files and {paths[-1]} in {time.perf_counter() - t0:.1f} s", file=sys.stderr)
-    return 0
+    return cli.run(p.prog, command)

@@ -443,21 +443,61 @@ def results_csv(result):
     return "\n".join(lines) + "\n"
 
 
-def write_results(result, out_dir, stem=None):
-    """Write ``<stem>.csv`` (per run) and ``<stem>.json`` (:func:`summary`) atomically.
+def result_stem(result):
+    """The default file stem of a result's output set (:func:`write_results`).
+
+    ``montecarlo_<scenario>_<variant>_<injection>_n<runs>_seed<seed>_<hash>``: ``<hash>`` is the
+    first 8 hex digits of the sha256 of the canonical JSON of ``result.settings`` — every setting
+    that changes the results (also ``t_correction_s``, the GNSS noise, ``P0_scale`` …), so that two
+    runs that differ in any of them never write the same names.
+    """
+    from gspnav.io import settings_hash
+    s = result.settings
+    return (f"montecarlo_{s['scenario']}_{s['variant']}_{s['injection']}_n{s['n_runs']}_seed{s['seed']}_"
+            f"{settings_hash(s)}")
+
+
+def write_results(result, out_dir, stem=None, *, figures=None, manifest=True):
+    """Write a result's output set atomically, its manifest last.
+
+    Files, in this order: ``<stem>.csv`` (:func:`results_csv`, one row per run), ``<stem>.json``
+    (:func:`summary`), ``<stem>_<name>.png`` for each of ``figures``, and
+    ``<stem>.manifest.json`` (:func:`gspnav.io.write_manifest`: the settings, the versions, the
+    sha256 of each file).  A set without its manifest is incomplete: an existing manifest of the
+    same stem is removed before anything is written, and the new one is written only after the
+    last file.
+
+    Parameters
+    ----------
+    result : MonteCarloResult
+    out_dir : str or os.PathLike
+        Created if missing.
+    stem : str, optional
+        Default: :func:`result_stem` (encodes every setting that changes the results).
+    figures : dict of str to bytes, optional
+        ``name -> PNG bytes`` written as ``<stem>_<name>.png``.
+    manifest : bool
+        Write the manifest (default ``True``).
 
     Returns
     -------
     list of pathlib.Path
+        The files written, in order (the manifest last).
     """
     import json
     from pathlib import Path
-    from gspnav.io import atomic_write_text
-    s = result.settings
-    stem = stem or f"montecarlo_{s['scenario']}_{s['variant']}_{s['injection']}_n{s['n_runs']}_seed{s['seed']}"
+    from gspnav import io
+    stem = stem or result_stem(result)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    manifest_path = out / f"{stem}.manifest.json"
+    manifest_path.unlink(missing_ok=True)           # the set is incomplete from here until the end
     paths = [out / f"{stem}.csv", out / f"{stem}.json"]
-    atomic_write_text(paths[0], results_csv(result))
-    atomic_write_text(paths[1], json.dumps(summary(result), indent=2, sort_keys=True) + "\n")
+    io.atomic_write_text(paths[0], results_csv(result))
+    io.atomic_write_text(paths[1], json.dumps(summary(result), indent=2, sort_keys=True) + "\n")
+    for name, png in (figures or {}).items():
+        paths.append(out / f"{stem}_{name}.png")
+        io.atomic_write_bytes(paths[-1], png)
+    if manifest:
+        paths.append(io.write_manifest(manifest_path, "montecarlo", dict(result.settings), paths))
     return paths

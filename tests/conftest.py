@@ -1,0 +1,31 @@
+"""Fixtures shared by the test files.
+
+``flight`` (the committed reference flight) and ``H`` (its influence functions, 12.7 MB) are
+loaded once per test session; ``H`` is read-only, so that no test can change what another one
+sees.  The ``slow`` marker (registered in ``pyproject.toml``) labels tests that take more than a
+few seconds: ``-m "not slow"`` leaves them out.
+"""
+
+import numpy as np
+import pytest
+
+from gspnav import influence, trajectory
+
+
+@pytest.fixture(scope="session")
+def flight():
+    """The committed reference flight (:func:`gspnav.trajectory.load_reference`)."""
+    try:
+        return trajectory.load_reference()
+    except (OSError, ValueError) as exc:          # data/ not generated yet
+        pytest.skip(f"reference flight not available: {exc}")
+
+
+@pytest.fixture(scope="session")
+def H(flight):
+    """Influence functions of the reference flight, (N, 6, 30), read-only."""
+    h = np.asarray(influence.influence_functions(flight))
+    if h.flags.writeable:
+        h = h.copy()
+        h.setflags(write=False)
+    return h

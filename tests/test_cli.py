@@ -1,0 +1,311 @@
+"""The command line (``python -m gspnav figures|montecarlo``), run as a user runs it: a subprocess.
+
+Every failure is one line on stderr, exit code 2 and no traceback, found before anything is
+computed or created; SIGINT exits 130 and SIGTERM 143 without leaving a temp file; runs with
+different settings write different names; a manifest, written last, holds the sha256 of every
+file of its set (a set without it is incomplete).
+"""
+
+import hashlib
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from gspnav import io
+
+TIMEOUT_S = 300
+
+
+def _env():
+    return {**os.environ, "PYTHONUNBUFFERED": "1"}
+
+
+def _cli(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "gspnav", *args], capture_output=True, text=True,
+                          timeout=TIMEOUT_S, env=_env(), cwd=cwd)
+
+
+def _assert_one_line_error(out, option, code=2):
+    lines = out.stderr.splitlines()
+    assert out.returncode == code, (out.returncode, out.stderr)
+    assert "Traceback" not in out.stderr
+    assert len(lines) == 1, f"expected one stderr line, got {len(lines)}:\n{out.stderr}"
+    assert option in lines[0], f"{option!r} not named in {lines[0]!r}"
+    return lines[0]
+
+
+# ----------------------------------------------------------------------------- bad input
+#: (argv before --out, the option the message must name).  ``OUT`` stands for a fresh folder
+#: (which must still not exist afterwards: nothing is created when an option is bad).
+MC = ["montecarlo", "--quiet", "--no-figures", "--workers", "1"]
+SLOW = pytest.mark.slow          # these need the package imported (a few seconds each)
+BAD = [
+    pytest.param(MC + ["--runs", "0"], "--runs", id="runs-zero"),
+    pytest.param(MC + ["--runs", "2.5"], "--runs", id="runs-non-integer"),
+    pytest.param(MC + ["--runs", "-3"], "--runs", id="runs-negative"),
+    pytest.param(MC + ["--runs", "1e3"], "--runs", id="runs-float-notation"),
+    pytest.param(MC + ["--runs", "1000001"], "--runs", id="runs-too-many"),
+    pytest.param(MC + ["--seed", "-1"], "--seed", id="seed-negative"),
+    pytest.param(MC + ["--seed", "1.5"], "--seed", id="seed-non-integer"),
+    pytest.param(MC + ["--seed", "99999999999999999999"], "--seed", id="seed-too-large"),
+    pytest.param(["montecarlo", "--workers", "0"], "--workers", id="workers-zero"),
+    pytest.param(MC + ["--gnss-sigma-r", "1e200", "--gnss-sigma-v", "1"], "--gnss-sigma-r", id="sigma-r-huge"),
+    pytest.param(MC + ["--gnss-sigma-r", "-1", "--gnss-sigma-v", "1"], "--gnss-sigma-r", id="sigma-r-negative"),
+    pytest.param(MC + ["--gnss-sigma-r", "1", "--gnss-sigma-v", "nan"], "--gnss-sigma-v", id="sigma-v-nan"),
+    pytest.param(MC + ["--gnss-sigma-r", "1", "--gnss-sigma-v", "inf"], "--gnss-sigma-v", id="sigma-v-inf"),
+    pytest.param(MC + ["--gnss-sigma-r", "1", "--gnss-sigma-v", "1e5"], "--gnss-sigma-v", id="sigma-v-huge"),
+    pytest.param(MC + ["--t-correction", "inf"], "--t-correction", id="t-correction-inf"),
+    pytest.param(MC + ["--t-correction", "0"], "--t-correction", id="t-correction-zero"),
+    pytest.param(MC + ["--t-correction", "-5"], "--t-correction", id="t-correction-negative"),
+    pytest.param(MC + ["--t-correction", "5000"], "--t-correction", id="t-correction-after-flight", marks=SLOW),
+    pytest.param(MC + ["--t-correction", "0.5"], "--t-correction", id="t-correction-before-first-update",
+                 marks=SLOW),
+    pytest.param(MC + ["--gnss-sigma-r", "2.5"], "--gnss-sigma-v", id="sigma-r-without-sigma-v", marks=SLOW),
+    pytest.param(MC + ["--scenario", "bogus"], "--scenario", id="scenario-unknown", marks=SLOW),
+    pytest.param(MC + ["--variant", "bogus"], "--variant", id="variant-unknown", marks=SLOW),
+    pytest.param(MC + ["--bogus"], "--bogus", id="unknown-option"),
+    pytest.param(["figures", "--dpi", "inf"], "--dpi", id="dpi-inf"),
+    pytest.param(["figures", "--dpi", "nan"], "--dpi", id="dpi-nan"),
+    pytest.param(["figures", "--dpi", "0"], "--dpi", id="dpi-zero"),
+    pytest.param(["figures", "--dpi", "-72"], "--dpi", id="dpi-negative"),
+    pytest.param(["figures", "--dpi", "1e9"], "--dpi", id="dpi-huge"),
+    pytest.param(["figures", "--dpi", "abc"], "--dpi", id="dpi-not-a-number"),
+    pytest.param(["figures", "--only", "no.such"], "--only", id="figures-unknown-entry", marks=SLOW),
+]
+
+
+@pytest.mark.parametrize("argv, option", BAD)
+def test_bad_option_is_one_line_exit_2_and_creates_nothing(tmp_path, argv, option):
+    out_dir = tmp_path / "new" / "out"
+    line = _assert_one_line_error(_cli(*argv, "--out", str(out_dir)), option)
+    assert line.startswith("python -m gspnav")
+    assert not (tmp_path / "new").exists(), "the output folder is created only once every option is good"
+
+
+def _bad_out(tmp_path, kind):
+    if kind == "empty":
+        return ""
+    if kind == "blank":
+        return "   "
+    f = tmp_path / "a_file"
+    f.write_text("not a folder\n")
+    if kind == "file":
+        return str(f)
+    if kind == "under-a-file":
+        return str(f / "sub")
+    if kind == "uncreatable":
+        return "/proc/gspnav-no-such-folder/out"       # /proc refuses new folders (also to root)
+    if kind == "read-only-fs":
+        return "/sys/kernel"                            # exists, not writable (also for root)
+    raise AssertionError(kind)
+
+
+OUT_KINDS = ["empty", "blank", "file", "under-a-file", "uncreatable", "read-only-fs"]
+
+
+@pytest.mark.parametrize("kind", OUT_KINDS)
+@pytest.mark.parametrize("command", [MC + ["--runs", "2"], ["figures", "--only", "error_model.bias"]],
+                         ids=["montecarlo", "figures"])
+def test_bad_out_is_one_line_exit_2(tmp_path, command, kind):
+    out = _bad_out(tmp_path, kind)
+    _assert_one_line_error(_cli(*command, "--out", out, cwd=tmp_path), "--out")
+    left = {p.name for p in tmp_path.iterdir()}
+    assert left <= {"a_file"}, f"written into the current folder: {sorted(left)}"
+
+
+def test_missing_out_is_one_line_exit_2():
+    _assert_one_line_error(_cli(*MC), "--out")
+
+
+@pytest.mark.slow
+def test_figures_without_out_is_one_line_exit_2():
+    _assert_one_line_error(_cli("figures", "--only", "error_model.bias"), "--out")
+
+
+# ----------------------------------------------------------------------------- help
+@pytest.mark.slow
+def test_help():
+    top = _cli("--help")
+    assert top.returncode == 0 and "figures" in top.stdout and "montecarlo" in top.stdout
+    sub = _cli("montecarlo", "--help")
+    assert sub.returncode == 0 and "--runs" in sub.stdout and "normrnd" in sub.stdout
+    for word in ("five_groups", "consistent", "manifest", "130"):          # choices and the contract
+        assert word in sub.stdout, word
+    fig = _cli("figures", "--help")
+    assert fig.returncode == 0 and "manifest.json" in fig.stdout
+
+
+# ----------------------------------------------------------------------------- output sets
+def _sha256(path):
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _check_manifest(path, settings=None):
+    data = json.loads(path.read_text(encoding="utf-8"))
+    assert data["format"] == io.MANIFEST_FORMAT
+    assert io.verify_manifest(path) == []
+    for name, entry in data["files"].items():
+        assert entry["sha256"] == _sha256(path.parent / name), name
+    for k in ("python", "gspnav", "numpy", "scipy", "matplotlib"):
+        assert data["versions"][k], k
+    for k, v in (settings or {}).items():
+        assert data["settings"][k] == v, k
+    return data
+
+
+@pytest.mark.slow
+def test_two_settings_keep_separate_output_sets_with_manifests(tmp_path):
+    common = ["montecarlo", "--runs", "3", "--seed", "5", "--scenario", "attitude", "--workers", "1", "--quiet",
+              "--out", str(tmp_path)]
+    a = _cli(*common, "--no-figures")
+    b = _cli(*common, "--t-correction", "200")
+    assert a.returncode == 0, a.stderr
+    assert b.returncode == 0, b.stderr
+    manifests = sorted(tmp_path.glob("*.manifest.json"))
+    assert len(manifests) == 2, sorted(p.name for p in tmp_path.iterdir())
+    sets = [_check_manifest(m) for m in manifests]
+    by_tc = {s["settings"]["t_correction_s"]: (m, s) for m, s in zip(manifests, sets)}
+    assert set(by_tc) == {295.5, 200.0}
+    names = [set(s["files"]) for s in sets]
+    assert not names[0] & names[1], "two settings never share a file name"
+    assert len(by_tc[295.5][1]["files"]) == 2 and len(by_tc[200.0][1]["files"]) == 6   # csv, json (+ 4 png)
+    every = {m.name for m in manifests} | names[0] | names[1]
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(every), "no stray or temp files"
+    for m, s in by_tc.values():
+        stem = m.name[:-len(".manifest.json")]
+        assert stem.startswith("montecarlo_attitude_consistent_nonlinear_n3_seed5_")
+        summary = json.loads((tmp_path / f"{stem}.json").read_text())
+        assert summary["settings"]["t_correction_s"] == s["settings"]["t_correction_s"]
+        csv = (tmp_path / f"{stem}.csv").read_text().splitlines()
+        assert len(csv) == 1 + 3
+    # a changed file no longer matches its manifest
+    m, s = by_tc[200.0]
+    victim = tmp_path / sorted(s["files"])[0]
+    victim.write_bytes(victim.read_bytes() + b" ")
+    assert io.verify_manifest(m) == [victim.name]
+
+
+@pytest.mark.slow
+def test_figures_write_a_manifest_and_refuse_to_mix_dpi(tmp_path):
+    ok = _cli("figures", "--only", "error_model.bias", "reference_flight.g_load", "--dpi", "40", "--quiet",
+              "--out", str(tmp_path))
+    assert ok.returncode == 0, ok.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["error_model.bias.md", "index.md", "manifest.json",
+                                                           "reference_flight.g_load.png"]
+    data = _check_manifest(tmp_path / "manifest.json", {"dpi": 40.0})
+    assert sorted(data["files"]) == ["error_model.bias.md", "index.md", "reference_flight.g_load.png"]
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
+    mixed = _cli("figures", "--only", "reference_flight.g_load", "--dpi", "80", "--out", str(tmp_path))
+    line = _assert_one_line_error(mixed, "--out")
+    assert "dpi" in line
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before, "a refused run changes nothing"
+
+
+# ----------------------------------------------------------------------------- signals
+LONG_RUN = ["montecarlo", "--runs", "5000", "--seed", "1", "--workers", "1", "--quiet", "--no-figures"]
+
+
+def _start(args):
+    return subprocess.Popen([sys.executable, "-m", "gspnav", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, env=_env())
+
+
+def _no_temp_files(folder):
+    left = [p.name for p in folder.rglob("*") if p.name.endswith(".tmp")]
+    assert left == [], f"temp files left behind: {left}"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig, code, word", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
+                         ids=["SIGINT", "SIGTERM"])
+def test_signal_while_computing_exits_with_one_line(tmp_path, sig, code, word):
+    proc = _start([*LONG_RUN, "--out", str(tmp_path)])
+    try:
+        first = proc.stdout.readline()                # printed once the options are checked, before the runs
+        assert first.startswith("montecarlo: 5000 runs"), first + proc.stderr.read()
+        time.sleep(1.0)                               # inside the simulation (5000 runs take much longer)
+        proc.send_signal(sig)
+        stdout, stderr = proc.communicate(timeout=TIMEOUT_S)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == code, (proc.returncode, stderr)
+    assert stderr.splitlines() == [f"python -m gspnav montecarlo: {word}"], stderr
+    _no_temp_files(tmp_path)
+    assert list(tmp_path.iterdir()) == [], "nothing is written before the simulation ends"
+
+
+#: Runs the command line in a child that signals itself during the ``n``-th fsync of an atomic
+#: write, i.e. while that write's temp file exists (a deterministic "signal while writing").
+_SIGNAL_WHILE_WRITING = """
+import os, runpy, sys
+sig, n = int(sys.argv[1]), int(sys.argv[2])
+calls = [0]
+real_fsync = os.fsync
+def fsync(fd):
+    calls[0] += 1
+    if calls[0] == n:
+        os.kill(os.getpid(), sig)
+    return real_fsync(fd)
+os.fsync = fsync
+sys.argv = ["gspnav", *sys.argv[3:]]
+runpy.run_module("gspnav", run_name="__main__", alter_sys=True)
+"""
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig, code, word", [(signal.SIGINT, 130, "interrupted"), (signal.SIGTERM, 143, "terminated")],
+                         ids=["SIGINT", "SIGTERM"])
+def test_signal_while_writing_leaves_no_temp_file_and_no_manifest(tmp_path, sig, code, word):
+    args = ["montecarlo", "--runs", "2", "--seed", "3", "--scenario", "attitude", "--workers", "1", "--quiet",
+            "--no-figures", "--out", str(tmp_path)]
+    out = subprocess.run([sys.executable, "-c", _SIGNAL_WHILE_WRITING, str(int(sig)), "2", *args],
+                         capture_output=True, text=True, timeout=TIMEOUT_S, env=_env())
+    assert out.returncode == code, (out.returncode, out.stderr)
+    assert out.stderr.splitlines() == [f"python -m gspnav montecarlo: {word}"], out.stderr
+    _no_temp_files(tmp_path)
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert len(names) == 1 and names[0].endswith(".csv"), names   # the first file; the second was cut short
+    assert not list(tmp_path.glob("*.manifest.json")), "an incomplete set has no manifest"
+
+
+# ----------------------------------------------------------------------------- gspnav.io in process
+@pytest.mark.parametrize("exc", [KeyboardInterrupt, OSError, RuntimeError])
+def test_atomic_write_removes_its_temp_file_on_any_exception(tmp_path, monkeypatch, exc):
+    target = tmp_path / "f.bin"
+    target.write_bytes(b"old")
+
+    def boom(fd):
+        assert len(list(tmp_path.glob(".f.bin.*.tmp"))) == 1     # the temp file exists at this point
+        raise exc("cut")
+
+    monkeypatch.setattr(os, "fsync", boom)
+    with pytest.raises(exc):
+        io.atomic_write_bytes(target, b"new")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["f.bin"]
+    assert target.read_bytes() == b"old"
+
+
+def test_manifest_names_files_relative_and_refuses_outsiders(tmp_path):
+    (tmp_path / "sub").mkdir()
+    f = tmp_path / "sub" / "x.txt"
+    f.write_text("x\n")
+    m = io.write_manifest(tmp_path / "manifest.json", "test", {"a": 1}, [f])
+    data = json.loads(m.read_text())
+    assert list(data["files"]) == ["sub/x.txt"] and data["files"]["sub/x.txt"]["sha256"] == _sha256(f)
+    assert data["settings_sha256"] == hashlib.sha256(b'{"a":1}').hexdigest()
+    f.unlink()
+    assert io.verify_manifest(m) == ["sub/x.txt"]
+    other = tmp_path.parent / f"{tmp_path.name}-outside.txt"
+    other.write_text("y\n")
+    try:
+        with pytest.raises(ValueError, match="files"):
+            io.write_manifest(tmp_path / "manifest.json", "test", {}, [other])
+    finally:
+        other.unlink()
