@@ -4,12 +4,6 @@ import numpy as np
 import pytest
 
 from gspnav import correction, errors, injection, scenarios
-from gspnav.trajectory import load_reference
-
-
-@pytest.fixture(scope="module")
-def flight():
-    return load_reference()
 
 
 def test_correction_index_is_the_listing_sample(flight):

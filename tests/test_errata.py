@@ -210,15 +210,6 @@ def test_table_vs_listing_rows():
 
 
 # ------------------------------------------------------------------ on the reference flight
-@pytest.fixture(scope="module")
-def flight():
-    from gspnav import trajectory
-    try:
-        return trajectory.load_reference()
-    except (OSError, ValueError) as exc:          # data/ not generated yet
-        pytest.skip(f"reference flight not available: {exc}")
-
-
 def test_listing_estimates_converge_to_minus_one(flight):
     ne = errata.normalization_experiment(flight)
     est = ne["estimates"]

@@ -8,16 +8,6 @@ from scipy.interpolate import CubicSpline
 from gspnav import earth, errors, gravity, influence, injection, trajectory
 
 
-@pytest.fixture(scope="module")
-def flight():
-    return trajectory.load_reference()
-
-
-@pytest.fixture(scope="module")
-def H(flight):
-    return influence.influence_functions(flight)
-
-
 def _short(flight, n=1500):
     return trajectory.Flight(t=flight.t[:n], wdot=flight.wdot[:n], r=flight.r[:n], v=flight.v[:n],
                              dt=flight.dt, site=flight.site)

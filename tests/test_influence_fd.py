@@ -20,15 +20,10 @@ largest: worst ω_εx, 4.4e-4 with ``h = 1e-3·3σ``, 4.4e-5 with ``1e-2·3σ``,
 import numpy as np
 import pytest
 
-from gspnav import errors, influence, injection as inj, trajectory
+from gspnav import errors, influence, injection as inj
 
 TOL = 1e-3
 STEP = 1e-2
-
-
-@pytest.fixture(scope="module")
-def flight():
-    return trajectory.load_reference()
 
 
 def fd_columns(flight, step, **kw):

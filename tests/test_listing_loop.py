@@ -42,16 +42,6 @@ ATOL_P = 1e-6
 
 
 @pytest.fixture(scope="module")
-def flight():
-    return trajectory.load_reference()
-
-
-@pytest.fixture(scope="module")
-def H_pkg(flight):
-    return influence.influence_functions(flight)
-
-
-@pytest.fixture(scope="module")
 def yawed():
     """A truncated (200 s) ascent turned 30° out of the launch plane: W_z, δ1, δ3, ω_ε… matter."""
     f = trajectory.load_reference()
@@ -66,12 +56,12 @@ def _max_rel(H_a, H_b):
     return max(d["position"].max(), d["velocity"].max())
 
 
-def test_influence_functions_loop_equal_package(flight, H_pkg):
+def test_influence_functions_loop_equal_package(flight, H):
     H_loop = ll.influence_functions_loop(flight)
-    assert H_loop.shape == H_pkg.shape == (flight.n, 6, 30)
-    assert _max_rel(H_loop, H_pkg) < 1e-9
+    assert H_loop.shape == H.shape == (flight.n, 6, 30)
+    assert _max_rel(H_loop, H) < 1e-9
     # the columns are not trivially zero: every parameter moves the solution
-    assert np.all(np.abs(H_pkg[-1]).max(axis=0) > 0)
+    assert np.all(np.abs(H[-1]).max(axis=0) > 0)
 
 
 def test_influence_functions_loop_out_of_plane(yawed):
@@ -92,8 +82,8 @@ def test_jacobian_columns_equal_generated_code(flight):
         np.testing.assert_allclose(cols, J[n], rtol=1e-12, atol=0)
 
 
-def test_zero_errors_reproduce_reference(flight, H_pkg):
-    res = ll.run_scenario_loop(flight, np.zeros(30), "consistent", H=H_pkg)
+def test_zero_errors_reproduce_reference(flight, H):
+    res = ll.run_scenario_loop(flight, np.zeros(30), "consistent", H=H)
     assert np.max(np.abs(res.dr)) < 1e-6 and np.max(np.abs(res.dv)) < 1e-9
 
 
@@ -123,9 +113,9 @@ def _compare(loop, pkg, atol_r=ATOL_R_M, atol_v=ATOL_V_MPS):
     ("five_groups", "consistent"),
     ("attitude", "listing"),
 ])
-def test_scenario_loop_equals_package(flight, H_pkg, scenario, variant):
+def test_scenario_loop_equals_package(flight, H, scenario, variant):
     _, p = scenarios.scenario_errors(scenario)
-    loop = ll.run_scenario_loop(flight, p, variant, H=H_pkg, scenario=scenario)
+    loop = ll.run_scenario_loop(flight, p, variant, H=H, scenario=scenario)
     pkg = scenarios.run_scenario(flight, scenario, variant)
     _compare(loop, pkg)
     # the compensation matters: curve 3 differs from curve 2 by far more than the tolerance
@@ -133,9 +123,9 @@ def test_scenario_loop_equals_package(flight, H_pkg, scenario, variant):
 
 
 @pytest.mark.parametrize("seed, t_correction", [(7, 200.0), (8, 120.0)])
-def test_scenario_loop_random_errors_other_correction_time(flight, H_pkg, seed, t_correction):
+def test_scenario_loop_random_errors_other_correction_time(flight, H, seed, t_correction):
     _, p = scenarios.scenario_errors("all", random_seed=seed)
-    loop = ll.run_scenario_loop(flight, p, "consistent", t_correction, H=H_pkg)
+    loop = ll.run_scenario_loop(flight, p, "consistent", t_correction, H=H)
     pkg = scenarios.run_scenario(flight, "all", "consistent", t_correction, random_seed=seed)
     _compare(loop, pkg)
 

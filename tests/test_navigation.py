@@ -5,12 +5,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from gspnav import earth, gravity, navigation, trajectory as tr
-
-
-@pytest.fixture(scope="module")
-def flight():
-    return tr.load_reference()
+from gspnav import earth, gravity, navigation
 
 
 def test_reproduces_stored_reference(flight):

@@ -3,12 +3,7 @@
 import numpy as np
 import pytest
 
-from gspnav import errors, kalman, observability as ob, scenarios, trajectory
-
-
-@pytest.fixture(scope="module")
-def flight():
-    return trajectory.load_reference()
+from gspnav import errors, kalman, observability as ob, scenarios
 
 
 @pytest.fixture(scope="module")

@@ -4,12 +4,6 @@ import numpy as np
 import pytest
 
 from gspnav import correction, errors, scenarios
-from gspnav.trajectory import load_reference
-
-
-@pytest.fixture(scope="module")
-def flight():
-    return load_reference()
 
 
 @pytest.fixture(scope="module")

@@ -14,11 +14,6 @@ from gspnav.io import sha256_file
 
 
 @pytest.fixture(scope="module")
-def flight():
-    return tr.load_reference()
-
-
-@pytest.fixture(scope="module")
 def gen():
     return tr.generate()
 
