@@ -5,17 +5,12 @@ import math
 import numpy as np
 import pytest
 
-from gspnav import errors, injection as inj, navigation, trajectory
+from gspnav import errors, injection as inj, navigation
 from gspnav.trajectory import Flight
 
 P3 = errors.LISTING_3SIGMA_VECTOR
 #: bound of the gravity-gradient norm near the Earth (2 mu / r^3 at the surface), 1/s^2
 G_MAX = 3.1e-6
-
-
-@pytest.fixture(scope="module")
-def flight():
-    return trajectory.load_reference()
 
 
 def sub_flight(f, start=0, stop=None):
@@ -54,14 +49,22 @@ def test_reference_satisfies_the_recursion(flight):
     assert np.abs(e_r).max() < 1e-6 and np.abs(e_v).max() < 1e-9
 
 
+#: Bounds of |deviation solver − sequential solver| on the reference flight with 3σ-sized errors:
+#: the measured gap is 3.4e-8 m and 7.2e-11 m/s (rounding of two summation orders, ~1000 m of
+#: deviation); the bounds leave a factor of 3–4, so that the two solvers differing by more than
+#: their rounding (an offset of 2e-7 m in either one, checked) fails.
+SOLVER_ATOL_R_M = 1e-7
+SOLVER_ATOL_V_MPS = 3e-10
+
+
 def test_deviation_kernel_equals_sequential_integrator(flight):
     """Same discrete equations, two solvers: equal to the sequential solver's rounding."""
     p = np.stack([P3, -0.5 * P3])
-    r1, v1 = inj.simulate_telemetry(flight, p)
+    r1, v1 = inj.simulate_telemetry(flight, p, integrator="sequential")
     r2, v2 = inj.simulate_telemetry(flight, p, integrator="deviation")
     assert np.abs(flight.r - r1).max() > 10.0                      # a real deviation
-    np.testing.assert_allclose(r2, r1, rtol=0, atol=1e-6)
-    np.testing.assert_allclose(v2, v1, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(r2, r1, rtol=0, atol=SOLVER_ATOL_R_M)
+    np.testing.assert_allclose(v2, v1, rtol=0, atol=SOLVER_ATOL_V_MPS)
 
 
 def test_propagate_deviation_from_a_later_start(flight):
@@ -248,10 +251,14 @@ def test_batch_equals_loop(flight):
         np.testing.assert_allclose(v[b], vb, rtol=0, atol=1e-12)
         np.testing.assert_allclose(inj.measured_wdot(flight, batch)[b], inj.measured_wdot(flight, batch[b]),
                                    rtol=1e-14, atol=1e-15)                # ulp-level (batch series bound)
-    rs, vs = inj.simulate_telemetry(flight, batch[:2])                     # sequential, batched
+    rs, vs = inj.simulate_telemetry(flight, batch[:2], integrator="sequential")    # sequential, batched
     for b in range(2):
-        rb, vb = inj.simulate_telemetry(flight, batch[b])
+        rb, vb = inj.simulate_telemetry(flight, batch[b], integrator="sequential")
         np.testing.assert_allclose(rs[b], rb, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(vs[b], vb, rtol=0, atol=1e-12)
+        # and the batched sequential solver agrees with the batched deviation solver (two real paths)
+        np.testing.assert_allclose(rs[b], r[b], rtol=0, atol=SOLVER_ATOL_R_M)
+        np.testing.assert_allclose(vs[b], v[b], rtol=0, atol=SOLVER_ATOL_V_MPS)
     m = errors.as_mapping(batch[0])
     np.testing.assert_array_equal(inj.measured_wdot(flight, m), inj.measured_wdot(flight, batch[0]))
 
