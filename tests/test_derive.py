@@ -1,6 +1,10 @@
 """Tests of gspnav.derive and the generated code: byte-identical regeneration, generated == symbolic."""
 
+import json
+import os
 import shutil
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -18,8 +22,24 @@ def test_generated_files_up_to_date():
     assert derive.main(["--check"]) == 0
 
 
-def test_render_is_deterministic():
-    assert derive.render() == derive.render()
+@pytest.mark.slow
+def test_render_in_a_fresh_interpreter_equals_the_committed_files():
+    """Another interpreter, with another hash seed (set orders differ), renders the committed files.
+
+    (About 15 s: a fresh SymPy has no caches.)  ``render() == render()`` in one process could not
+    fail on a dependence on the hash seed, the process or its history.
+    """
+    mine = os.environ.get("PYTHONHASHSEED", "random")
+    seed = "0" if mine == "random" else str(int(mine) + 1)
+    code = "import json, sys; from gspnav import derive; json.dump(derive.render(), sys.stdout)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600,
+                         env={**os.environ, "PYTHONHASHSEED": seed})
+    assert out.returncode == 0, out.stderr
+    there = json.loads(out.stdout)
+    assert sorted(there) == sorted(p.name for p in derive.GENERATED_DIR.glob("*.py"))
+    for name, text in there.items():
+        assert text == (derive.GENERATED_DIR / name).read_text(encoding="utf-8"), \
+            f"{name}: a fresh interpreter (PYTHONHASHSEED={seed}) renders it differently from the committed file"
 
 
 def test_check_names_the_differing_file(tmp_path, capsys):
