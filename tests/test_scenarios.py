@@ -8,11 +8,6 @@ from gspnav.trajectory import load_reference
 
 
 @pytest.fixture(scope="module")
-def flight():
-    return load_reference()
-
-
-@pytest.fixture(scope="module")
 def results(flight):
     return {(s, v): scenarios.run_scenario(flight, s, variant=v)
             for s in scenarios.THESIS_SCENARIOS for v in correction.VARIANTS}
