@@ -29,9 +29,15 @@ def _gspnav_imports(path):
     return out
 
 
+#: Subpackages whose modules are checked as ``package.module`` (``__init__`` as ``package``); a
+#: subpackage has one place in ORDER and its modules may import each other (not ``generated``).
+SUBPACKAGES = ("generated", "errata")
+
+
 def _modules():
     mods = {p.stem: p for p in SRC.glob("*.py") if p.stem not in ("__init__", "__main__")}
-    mods.update({f"generated.{p.stem}": p for p in (SRC / "generated").glob("*.py")})
+    for pkg in SUBPACKAGES:
+        mods.update({pkg if p.stem == "__init__" else f"{pkg}.{p.stem}": p for p in (SRC / pkg).glob("*.py")})
     return mods
 
 
@@ -45,6 +51,8 @@ def test_imports_only_go_left(name):
     here = ORDER.index(name.split(".")[0])
     for target in _gspnav_imports(_modules()[name]):
         assert target in ORDER, f"{name} imports unknown gspnav.{target}"
+        if target == name.split(".")[0] and not name.startswith("generated"):
+            continue                                          # within its own subpackage
         if name.startswith("generated"):
             pytest.fail(f"generated code must import numpy only, {name} imports gspnav.{target}")
         assert ORDER.index(target) < here, f"{name} imports gspnav.{target}, which is downstream of it"

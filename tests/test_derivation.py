@@ -1,4 +1,4 @@
-"""Tests of gspnav.derivation: every claimed identity holds; the text comparisons are as recorded."""
+"""Tests of gspnav.derivation: every claimed identity holds (the text comparisons: tests/test_errata.py)."""
 
 import numpy as np
 import pytest
@@ -19,16 +19,6 @@ def test_every_parameter_has_four_closed_form_identities():
     ids = D.closed_form_identities()
     assert len(ids) == 4 * 30
     assert {i.meta["parameter"] for i in ids} == set(PARAMETER_NAMES)
-
-
-def test_text_comparison_verdicts():
-    verdict = {c["label"]: c["agrees"] for c in D.text_comparisons()}
-    disagree = {k for k, v in verdict.items() if not v}
-    assert disagree == {
-        "(2.1.7) M_tau", "(2.1.12) M_delta", "§2.2 item 2 (δ)", "§2.2 item 4 (ω_τ)",
-        "(2.1.21) ΔB_ω_ε (first formula)", "(2.1.22) ΔB_ω_ρ (first formula)",
-        "(2.1.23) ΔB_ω_h (first formula)", "(2.1.24) M_ω_ν (second formula, per g² units)"}
-    assert verdict["(2.1.19) M_theta"] and verdict["(2.1.7) M_rho"] and verdict["(2.1.20) M_omega_tau"]
 
 
 def test_jacobian_against_numeric_model():

@@ -73,9 +73,10 @@ def test_table_preset_and_misprint_decision():
     assert E.TABLE_3SIGMA["tau_x"] == pytest.approx(2e-3)
     # arcsec/s is numerically deg/h: the misprint reading
     assert E.convert(1.0, "arcsec/s", "deg/h") == pytest.approx(1.0, rel=1e-15)
-    # literal reading is 3600x larger
-    assert E.TABLE_LITERAL_DRIFT_RADPS["omega_tau"] / E.TABLE_3SIGMA["omega_tau_x"] == pytest.approx(3600)
-    assert "arcsec/s" in E.TABLE_DRIFT_UNIT_DECISION
+    # literal reading is 3600x larger (the literal reading and the reasoning are errata content)
+    from gspnav import errata
+    assert errata.TABLE_LITERAL_DRIFT_RADPS["omega_tau"] / E.TABLE_3SIGMA["omega_tau_x"] == pytest.approx(3600)
+    assert "arcsec/s" in errata.drift_unit_decision()
 
 
 def test_conversions_roundtrip():

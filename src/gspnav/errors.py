@@ -328,7 +328,7 @@ LISTING_3SIGMA = MappingProxyType(as_mapping(LISTING_3SIGMA_VECTOR))
 
 #: Table 1.5.1 in SI.  Drift unit: the table's "°/сек" is read as arcsec/s (≡ deg/h
 #: numerically), with "per g" for rows 16-24 and "per g^2" for rows 25-27 - see
-#: :data:`TABLE_DRIFT_UNIT_DECISION`.  The table has no initial-velocity rows; dv0 takes the
+#: :func:`gspnav.errata.drift_unit_decision`.  The table has no initial-velocity rows; dv0 takes the
 #: listing's 0.02 m/s so that the preset has all 30 entries.
 TABLE_3SIGMA_VECTOR = np.concatenate([
     np.array([24.0, 24.0, 120.0]) * units.ARCSEC,          # rows 10-12
@@ -345,31 +345,6 @@ TABLE_3SIGMA_VECTOR = np.concatenate([
 TABLE_3SIGMA_VECTOR.setflags(write=False)
 #: Table 1.5.1 as a read-only mapping name -> SI value.
 TABLE_3SIGMA = MappingProxyType(as_mapping(TABLE_3SIGMA_VECTOR))
-
-#: The reasoning behind the drift units of :data:`TABLE_3SIGMA` (printed by the book).
-TABLE_DRIFT_UNIT_DECISION = (
-    "Table 1.5.1 prints the drifts of rows 13-24 in '°/сек' (deg/s) and rows 25-27 in '\"/сек' "
-    "(arcsec/s). Read literally, 0.15 deg/s = 540 deg/h: over the 295 s of filtering the "
-    "platform would turn by 44 deg, and the g-dependent 0.05 deg/s/g would add tens of degrees "
-    "more (~60 deg at a constant 4 g, the ascent's peak load) - a platform of that quality could "
-    "not navigate at all; navigation-grade gyros drift below 0.01 deg/h, tactical ones 1-10 deg/h "
-    "(soyuz-facts §4.1). The listing states every drift in arcsec/s "
-    "(0.055 \"/s, 0.05 \"/s per g, 0.03 \"/s per g^2), the table's own last rows use \"/s, "
-    "and the table's g-dependent value 0.05 equals the listing's ω_ρ, ω_h value 0.05 \"/s/g. "
-    "The degree sign is therefore a misprint of the double prime: the unit is arcsec/s, which "
-    "is numerically identical to deg/h (3600\"/deg over 3600 s/h), with 'per g' for the "
-    "g-dependent rows and 'per g^2' for rows 25-27 (both missing in the table). Resulting "
-    "values: ω_τ 0.15 deg/h, between navigation and tactical grade, and ω_ε, ω_ρ, ω_h "
-    "0.05 deg/h/g, ω_ν 0.01 deg/h/g^2, the values soyuz-facts §7 assumes for a platform (no "
-    "published platform figures exist for g- and g²-dependent drift; these are assumptions there, "
-    "not corroboration).")
-
-#: Literal reading of Table 1.5.1's drift unit (deg/s), kept to quantify the misprint.
-TABLE_LITERAL_DRIFT_RADPS = MappingProxyType(dict(
-    omega_tau=0.15 * units.DEG_PER_S, omega_eps=0.05 * units.DEG_PER_S,
-    omega_rho=0.05 * units.DEG_PER_S, omega_h=0.05 * units.DEG_PER_S,
-    omega_nu=0.01 * units.ARCSEC_PER_S))
-
 
 def preset(name):
     """A 3-sigma preset as an SI vector (30,): ``"listing"`` (``Xzad``) or ``"table"`` (Table 1.5.1)."""
@@ -430,58 +405,3 @@ def groups_markdown():
     rows = [(f"`{k}`", ", ".join(f"`{n}`" for n in g["names"]), g["thesis"],
              SI_UNITS_BY_KIND[g["kind"]], ENGINEERING_UNITS_BY_KIND[g["kind"]]) for k, g in GROUPS.items()]
     return markdown_table(("group", "parameters", "thesis", "SI unit", "engineering unit"), rows)
-
-
-def drift_misprint_consequences(t_s=295.5, load_g=4.0):
-    """Platform angle after ``t_s`` seconds at ``load_g`` g for Table 1.5.1's drifts, both readings.
-
-    Returns
-    -------
-    dict: ``literal_deg`` (the '°/сек' reading) and ``decided_arcsec`` (the arcsec/s = deg/h
-    reading), each with keys omega_tau (g-independent) and omega_g (one g-dependent kind at
-    ``load_g``); and ``listing_arcsec`` for the listing's ω_τ and ω_ρ.
-    """
-    g = units.G_LISTING_MPS2
-    lit = TABLE_LITERAL_DRIFT_RADPS
-    return dict(
-        literal_deg=dict(omega_tau=lit["omega_tau"] * t_s / units.DEG,
-                         omega_g=lit["omega_rho"] * t_s * load_g / units.DEG),
-        decided_arcsec=dict(omega_tau=TABLE_3SIGMA["omega_tau_x"] * t_s / units.ARCSEC,
-                            omega_g=TABLE_3SIGMA["omega_rho_x"] * load_g * g * t_s / units.ARCSEC),
-        listing_arcsec=dict(omega_tau=LISTING_3SIGMA["omega_tau_x"] * t_s / units.ARCSEC,
-                            omega_g=LISTING_3SIGMA["omega_rho_x"] * load_g * g * t_s / units.ARCSEC),
-    )
-
-
-def bias_discrepancy():
-    """The listing's three τ values in SI and micro-g: injected ``dtau``, ``DP_3S``·p2br, ``DP_3S_zad``·p2br."""
-    vals = dict(injected_dtau=float(LISTING_3SIGMA_VECTOR[24]),
-                normalizer_DP_3S=float(LISTING_NORMALIZER_SI[24]),
-                check_DP_3S_zad=float(LISTING_DP_3S_ZAD[24] * LISTING_P2BR[24]),
-                comment_0_003_percent_of_g=float(0.003 * units.PERCENT * units.G_LISTING_MPS2))
-    return {k: dict(mps2=v, ug=v / units.MICRO_G_MPS2, ratio_to_injected=v / vals["injected_dtau"])
-            for k, v in vals.items()}
-
-
-def misprint_markdown(t_s=295.5, load_g=4.0):
-    """Table of :func:`drift_misprint_consequences`: platform angle for each reading (Markdown)."""
-    c = drift_misprint_consequences(t_s, load_g)
-    rows = [("Table 1.5.1 read literally ('°/сек')", f"{c['literal_deg']['omega_tau']:.4g} deg",
-             f"{c['literal_deg']['omega_g']:.4g} deg"),
-            ("Table 1.5.1 read as arcsec/s = deg/h (decision)", f"{c['decided_arcsec']['omega_tau']:.4g} arcsec",
-             f"{c['decided_arcsec']['omega_g']:.4g} arcsec"),
-            ("listing Xzad", f"{c['listing_arcsec']['omega_tau']:.4g} arcsec",
-             f"{c['listing_arcsec']['omega_g']:.4g} arcsec")]
-    return markdown_table(("reading", f"ω_τ angle after {t_s:g} s",
-                           f"one g-dependent drift (ω_ρ) at {load_g:g} g after {t_s:g} s"), rows)
-
-
-def bias_markdown():
-    """Table of :func:`bias_discrepancy` (Markdown)."""
-    labels = dict(injected_dtau="injected `dtau = 3e-5` (Xzad, added in m/s²)",
-                  normalizer_DP_3S="`DP_3S` 0.000304 × `p2br` 0.01 g",
-                  check_DP_3S_zad="`DP_3S_zad` 0.000306 × `p2br` 0.01 g",
-                  comment_0_003_percent_of_g="comment '0,003 % of g'")
-    rows = [(labels[k], f"{v['mps2']:.6g}", f"{v['ug']:.4g}", f"{v['ratio_to_injected']:.5f}")
-            for k, v in bias_discrepancy().items()]
-    return markdown_table(("listing value", "m/s²", "µg", "ratio to injected"), rows)

@@ -234,14 +234,14 @@ def error_model_presets(flight=None):
 
 @_entry("error_model.misprint", "markdown", "Table 1.5.1's drift unit: literal vs decided reading after 295.5 s")
 def error_model_misprint(flight=None):
-    """:func:`gspnav.errors.misprint_markdown` at 295.5 s and 4 g (the flight is not used)."""
-    return errors.misprint_markdown(t_s=correction.T_CORRECTION_S, load_g=4.0)
+    """:func:`gspnav.errata.misprint_markdown` at 295.5 s and 4 g (the flight is not used)."""
+    return errata.misprint_markdown(t_s=correction.T_CORRECTION_S, load_g=4.0)
 
 
 @_entry("error_model.bias", "markdown", "the listing's bias: dtau, DP_3S, DP_3S_zad and the comment")
 def error_model_bias(flight=None):
-    """:func:`gspnav.errors.bias_markdown` (the flight is not used)."""
-    return errors.bias_markdown()
+    """:func:`gspnav.errata.bias_markdown` (the flight is not used)."""
+    return errata.bias_markdown()
 
 
 # ============================================================================= derivation
@@ -302,8 +302,8 @@ def derivation_g0_relative_difference(flight=None, *, summary=None):
 
 @_entry("derivation.text_comparisons", "markdown", "the thesis text's M matrices against the derivation")
 def derivation_text_comparisons(flight=None):
-    """:func:`gspnav.derivation.comparisons_markdown` of :func:`~gspnav.derivation.text_comparisons`."""
-    return derivation.comparisons_markdown(derivation.text_comparisons())
+    """:func:`gspnav.errata.comparisons_markdown` of :func:`~gspnav.errata.text_comparisons`."""
+    return errata.comparisons_markdown(errata.text_comparisons())
 
 
 @_entry("derivation.g0_error", "markdown", "error of the G₀ and G = 0 approximations per parameter")
@@ -667,7 +667,7 @@ _register_verdicts("accel", "delta", "drift")
 
 
 #: The drift formulas of §2.1/§2.2 compared in the errata (labels of
-#: :func:`gspnav.derivation.text_comparisons`).
+#: :func:`gspnav.errata.text_comparisons`).
 DRIFT_FORMULAS = ("(2.1.19) M_theta", "§2.2 item 3 (α0 β0 γ0)", "(2.1.20) M_omega_tau", "§2.2 item 4 (ω_τ)",
                   "(2.1.21) ΔB_ω_ε (first formula)", "(2.1.21) M_ω_ε (second formula)", "§2.2 item 5 (ω_ε)",
                   "(2.1.22) ΔB_ω_ρ (first formula)", "(2.1.22) M_ω_ρ (second formula)", "§2.2 item 6 (ω_ρ)",
@@ -685,13 +685,13 @@ def errata_drift_formulas(flight=None, *, comparisons=None):
     flight : gspnav.trajectory.Flight, optional
         Not used.
     comparisons : dict, optional
-        ``{label: comparison}`` of :func:`gspnav.derivation.text_comparisons` (default: computed).
+        ``{label: comparison}`` of :func:`gspnav.errata.text_comparisons` (default: computed).
 
     Returns
     -------
     gspnav.errata.Table
     """
-    tc = {c["label"]: c for c in derivation.text_comparisons()} if comparisons is None else comparisons
+    tc = {c["label"]: c for c in errata.text_comparisons()} if comparisons is None else comparisons
     return errata.Table(("text formula", "§4 items", "equals the derived Jacobian"),
                         [(lab, ", ".join(map(str, tc[lab]["section4"])) or "-", "yes" if tc[lab]["agrees"] else "NO")
                          for lab in DRIFT_FORMULAS])
