@@ -251,11 +251,54 @@ def test_injection_matches_influence_and_residual_drift(flight):
     np.testing.assert_allclose(rd["tau_only"], 0.055 * 295.5, rtol=1e-3)
 
 
+def _dv0_full_gradient(flight):
+    """Unit initial-velocity responses (N, 6, 3) of δr'' = G(r(t)) δr, integrated here by RK4 with
+    the exact J2 gradient along the flight (linear in t between samples) - independent of
+    gspnav.influence."""
+    from gspnav import earth, gravity
+    e = earth.spin_axis(flight.site)
+    G = np.array([gravity.gravity_gradient(r, spin_axis=e) for r in np.asarray(flight.r)])
+    dt = float(flight.dt)
+    y = np.zeros((len(G), 6, 3))
+    y[0, 3:] = np.eye(3)
+    f = lambda Gk, x: np.concatenate([x[3:], Gk @ x[:3]])  # noqa: E731
+    for k in range(len(G) - 1):
+        Gm = 0.5 * (G[k] + G[k + 1])
+        x = y[k]
+        k1 = f(G[k], x)
+        k2 = f(Gm, x + 0.5 * dt * k1)
+        k3 = f(Gm, x + 0.5 * dt * k2)
+        k4 = f(G[k + 1], x + dt * k3)
+        y[k + 1] = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return y
+
+
+def _relative(approx, ref):
+    """max_t |approx − ref| / max_t |ref| over the three rows, per column (as relative_difference)."""
+    return np.abs(approx - ref).max(axis=(0, 1)) / np.abs(ref).max(axis=(0, 1))
+
+
 def test_gradient_and_g0_method(flight):
     ga = errata.gradient_along_flight(flight)
     assert ga[0]["max_dev"] < 0.01 and ga[-1]["max_dev"] > 0.1
     gm = errata.g0_method_difference(flight)
     assert gm["thesis"]["position"] < gm["printed"]["position"]
+    # Independent of gspnav.influence: for the initial-velocity columns (no instrument term) the
+    # thesis's method is (2.3.7) r = E t + G0 t³/6, v = E + G0 t²/2 with G0 built here, and the
+    # full-gradient reference is the RK4 solution above.  Their relative differences up to Tkor
+    # must be the ones g0_method_difference reports for those columns (to 2 %: the two integrators
+    # of the reference differ by ~1e-5 of the column maximum; thesis and printed G0 differ ~30x).
+    keep = np.asarray(flight.t) <= errata.LISTING_TKOR_S
+    t = np.asarray(flight.t)[keep][:, None, None]
+    ref = _dv0_full_gradient(flight)[keep]
+    lam = errata.lambda_values()["equatorial"]
+    cols = [errors.INDEX[n] for n in ("dv0_x", "dv0_y", "dv0_z")]
+    for kind, G0 in (("thesis", lam * np.diag([-1.0, 2.0, -1.0])),
+                     ("printed", lam * errata.TEXT_G0_FACTOR)):
+        r = np.eye(3) * t + G0 * t ** 3 / 6
+        v = np.eye(3) + G0 * t ** 2 / 2
+        np.testing.assert_allclose(gm[kind]["position_by_column"][cols], _relative(r, ref[:, :3]), rtol=0.02)
+        np.testing.assert_allclose(gm[kind]["velocity_by_column"][cols], _relative(v, ref[:, 3:]), rtol=0.02)
 
 
 def test_delta1_delta3_unobservable_on_planar_flight(flight):
@@ -276,3 +319,68 @@ def test_table_display():
     v = errata.verdict_table("counts")
     assert len(v.rows) == 3 and v.headers[0] == "#"
     assert len(errata.summary_table().rows) == len(errata.ITEMS)
+
+
+# ------------------------------------------------------------------ the register as data
+def _templates():
+    """(where, template) for every string of the register and its texts."""
+    out = [(f"item {it['n']} {k}", v) for it in errata.ITEMS for k, v in it.items() if isinstance(v, str)]
+    return out + [(f"text {k}", v) for k, v in errata.TEXTS.items()]
+
+
+def test_every_placeholder_has_a_source_and_every_source_is_used():
+    used = {n for _, t in _templates() for n in errata.placeholders(t)}
+    declared = [n for s in errata.SOURCES for n in s.names]
+    assert len(declared) == len(set(declared)), "a placeholder is declared by two sources"
+    assert used - set(declared) == set(), "placeholders without a source"
+    assert set(declared) - used == set(), "placeholders that the register never uses"
+    # placeholders appear only in the checked fields (titles, text and listing are quotations)
+    assert all(not errata.placeholders(it[k]) for it in errata.ITEMS for k in ("title", "text", "listing"))
+
+
+def test_register_fills_from_the_computations(flight):
+    values = errata.register_values(flight)
+    assert set(values) == set(errata.SOURCE_OF)
+    assert all(isinstance(v, str) and v for v in values.values())
+    for it in errata.items(values=values):
+        for f in errata.CHECKED_FIELDS:
+            assert errata.placeholders(it[f]) == [] and "{=" not in it[f], (it["n"], f)
+    # a few numbers of the prose against their computations
+    assert errata.item(45, values)["evidence"].count(" %") == 4
+    assert values["item19_columns"] == str(errata.TEXT_FILTER_COLUMNS)
+    assert values["item14_est_3sigma"] == "−1" and values["item15_est_text_sign"] == "+1"
+    assert errata.drift_unit_decision(values).startswith("Table 1.5.1 prints the drifts")
+    with pytest.raises(ValueError):
+        errata.fill("{nope}", values)
+    with pytest.raises(ValueError):
+        errata.register_values(flight, ["nope"])
+
+
+def test_no_measured_number_in_the_prose():
+    for where, t in _templates():
+        if where.split()[-1] in errata.CHECKED_FIELDS or where.startswith("text "):
+            assert errata.measured_numbers(t) == [], where
+    # the rule itself: numbers are caught, names, references and marked literals are not
+    assert errata.measured_numbers("they differ by 13 % (0.8 m)") == ["13", "0.8"]
+    assert errata.measured_numbers("a 2·10⁻⁴ ratio, ~100 m") == ["2", "10", "100"]
+    assert errata.measured_numbers("δ1, G0, Xp(4), Del(1,3) of (2.1.8), §2.4, Fig. 3.13, item 74, 3σ, Г.2, [20]") == []
+    assert errata.measured_numbers("{item45_tkor_thesis_pct} % and the printed {=1.54e-6}") == []
+
+
+def test_listing_files_are_the_blocks():
+    from importlib import resources
+    for block, name in errata.LISTING_FILES.items():
+        raw = resources.files("gspnav.errata").joinpath("listing", name).read_text(encoding="utf-8")
+        assert raw == errata.listing_text(block) + "\n" and not raw.endswith("\n\n")
+    assert errata.listing_text().count("\n") == sum(b.count("\n") for b in errata.LISTING_BLOCKS.values()) + 2
+    assert errata.listing_lines(r"^Tkor=")[0].startswith("Tkor=295.5;")
+
+
+def test_text_comparison_verdicts():
+    verdict = {c["label"]: c["agrees"] for c in errata.text_comparisons()}
+    disagree = {k for k, v in verdict.items() if not v}
+    assert disagree == {
+        "(2.1.7) M_tau", "(2.1.12) M_delta", "§2.2 item 2 (δ)", "§2.2 item 4 (ω_τ)",
+        "(2.1.21) ΔB_ω_ε (first formula)", "(2.1.22) ΔB_ω_ρ (first formula)",
+        "(2.1.23) ΔB_ω_h (first formula)", "(2.1.24) M_ω_ν (second formula, per g² units)"}
+    assert verdict["(2.1.19) M_theta"] and verdict["(2.1.7) M_rho"] and verdict["(2.1.20) M_omega_tau"]
