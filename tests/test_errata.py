@@ -325,7 +325,7 @@ def test_table_display():
 def _templates():
     """(where, template) for every string of the register and its texts."""
     out = [(f"item {it['n']} {k}", v) for it in errata.ITEMS for k, v in it.items() if isinstance(v, str)]
-    return out + [(f"text {k}", v) for k, v in errata.TEXTS.items()]
+    return out + [(f"text {k}", v) for k, v in errata.CHECKED_TEXTS.items()]
 
 
 def test_every_placeholder_has_a_source_and_every_source_is_used():

@@ -17,11 +17,11 @@ holds only
   of §4 of ``thesis-en.md`` and per further item found here (64, 65, …), and the summary.
 
 **Numbers in the register's prose.**  Every number of a finding (fields ``evidence`` and
-``verdict``, and the decision texts) is either a placeholder ``{name}``, filled from a
-computation by :func:`register_values` (:mod:`~gspnav.errata.values` names the source of every
-placeholder), or a literal marked ``{=text}``: a quotation of the thesis or of the listing, or an
-exact mathematical constant, shown without the braces.  Any other digit there is a typed measured
-number and an error (:func:`~gspnav.errata.register.measured_numbers`, checked by the tests),
+``verdict``, the decision texts, the notes of the text comparisons) is either a placeholder
+``{name}``, filled from a computation by :func:`register_values` (:mod:`~gspnav.errata.values`
+names the source of every placeholder), or a literal marked ``{=text}``: a quotation of the
+thesis or of the listing, or an exact mathematical constant, shown without the braces.  Any other
+digit there is a typed measured number and an error (:func:`~gspnav.errata.register.measured_numbers`, checked by the tests),
 except digits that belong to names (δ1, G0, r_r0, Xp(4), Del(1,3), diag(−1, 2, −1)), references
 (§2.4, (2.1.8), Fig. 3.13, item 74, rows 13-24, Table 1.5.1, Г.2, [20]) and "3σ"-style labels.
 ``title``, ``text`` and ``listing`` are quotations and labels, not findings, and are not checked.
@@ -39,7 +39,7 @@ from gspnav.errata.flight_checks import *  # noqa: F401,F403
 from gspnav.errata.listing import *  # noqa: F401,F403
 from gspnav.errata.numbers import *  # noqa: F401,F403
 from gspnav.errata.printed import *  # noqa: F401,F403
-from gspnav.errata.register import (CATEGORIES, CATEGORY_LABELS, CHECKED_FIELDS, ITEM_GROUPS, ITEMS,  # noqa: F401
+from gspnav.errata.register import (CATEGORIES, CATEGORY_LABELS, CHECKED_FIELDS, CHECKED_TEXTS, ITEM_GROUPS, ITEMS,  # noqa: F401
                                     KIND_LABELS, TEXTS, Table, category_counts, drift_unit_decision, fill, item,
                                     items, markdown_table, measured_numbers, placeholders, summary_table,
                                     verdict_table)

@@ -12,6 +12,7 @@ import sympy as sp
 from gspnav import derivation
 from gspnav.derivation import AXES, B2, W, WDOT, p, t
 from gspnav.errors import PARAMETER_NAMES
+from gspnav.errata._data import COMPARISON_NOTES, fill
 from gspnav.errata.printed import (D1, D2, D3, DD1, DD2, DD3, D_RHO, D_TAU, DT_OP, DW_F, RHO_F, RHO_P,
                                    TAU_F, TAU_P, TEXT_DM_2_1_10, TEXT_M_2_1_9, W_INT)
 
@@ -199,64 +200,53 @@ def text_comparisons():
     skewW = M([[0, dz, -dy], [-dz, 0, dx], [dy, -dx, 0]])  # columns: rotations about x, y, z
     out = []
 
-    def add(label, sec4, names, text, note):
+    def add(label, sec4, names, text):
         model = _cols(names)
         d = sp.simplify(M(text) - model)
         out.append(dict(label=label, section4=sec4, names=tuple(names), text=M(text), model=model,
-                        agrees=all(e == 0 for e in d), note=note))
+                        agrees=all(e == 0 for e in d), note=fill(COMPARISON_NOTES[label], {})))
 
-    add("(2.1.7) M_rho", [], [f"rho_{a}" for a in AXES], sp.diag(dx, dy, dz), "scale factor")
-    add("(2.1.7) M_tau", [26], [f"tau_{a}" for a in AXES], -sp.eye(3),
-        "text: Δτ = passport − actual, M_τ = −E; listing/model: additive bias, +E")
+    add("(2.1.7) M_rho", [], [f"rho_{a}" for a in AXES], sp.diag(dx, dy, dz))
+    add("(2.1.7) M_tau", [26], [f"tau_{a}" for a in AXES], -sp.eye(3))
     add("(2.1.12) M_delta", [27, 28, 29], ["delta1", "delta2", "delta3"],
-        M([[0, 0, 0], [0, dx, -dz], [-dx, 0, 0]]),
-        "text's δ geometry (2.1.8)/(2.1.9); listing Del = [1 0 δ1; δ2 1 δ3; 0 0 1] gives "
-        "δ1 → (Ẇz,0,0), δ3 → (0,Ẇz,0); only δ2 agrees")
+        M([[0, 0, 0], [0, dx, -dz], [-dx, 0, 0]]))
     add("§2.2 item 2 (δ)", [29], ["delta1", "delta2", "delta3"],
-        M([[dx, 0, 0], [0, dx, dx], [0, 0, 0]]),
-        "δ1 → ΔWx = ∫Ẇx and δ3 = δ2; listing ∫Ẇz for both δ1 (x) and δ3 (y)")
-    add("(2.1.19) M_theta", [], ["beta0", "gamma0", "alpha0"], skewW,
-        "initial attitude, Δθ = (β0, γ0, α0)")
+        M([[dx, 0, 0], [0, dx, dx], [0, 0, 0]]))
+    add("(2.1.19) M_theta", [], ["beta0", "gamma0", "alpha0"], skewW)
     add("§2.2 item 3 (α0 β0 γ0)", [], ["alpha0", "beta0", "gamma0"],
-        M([[-dy, 0, dz], [dx, -dz, 0], [0, dy, -dx]]), "")
-    add("(2.1.20) M_omega_tau", [], [f"omega_tau_{a}" for a in AXES], t * skewW,
-        "constant drift: θ = ω t")
-    add("§2.2 item 4 (ω_τ)", [33], [f"omega_tau_{a}" for a in AXES], skewW,
-        "factor (t − t0) missing: identical to the α0/β0/γ0 functions")
+        M([[-dy, 0, dz], [dx, -dz, 0], [0, dy, -dx]]))
+    add("(2.1.20) M_omega_tau", [], [f"omega_tau_{a}" for a in AXES], t * skewW)
+    add("§2.2 item 4 (ω_τ)", [33], [f"omega_tau_{a}" for a in AXES], skewW)
     # (2.1.21) first formula: ΔB with its printed entries (subscripts τ read as ε); the
     # implied ΔB·Ẇ is compared column by column after writing each entry's integral as the
     # running integral of the printed integrand.
     eps = [p[f"omega_eps_{a}"] for a in AXES]
     dB = M([[0, -eps[2] * Wx, eps[1] * Wy], [eps[2] * Wx, 0, -eps[1] * Wz], [-eps[1] * Wy, eps[0] * Wz, 0]])
     add("(2.1.21) ΔB_ω_ε (first formula)", [34], [f"omega_eps_{a}" for a in AXES],
-        (dB * WDOT).jacobian(eps),
-        "printed entries: (1,3)/(3,1) couple ω_εy with Ẇy, (2,3) has ω_y instead of ω_x")
+        (dB * WDOT).jacobian(eps))
     add("(2.1.21) M_ω_ε (second formula)", [34], [f"omega_eps_{a}" for a in AXES],
-        M([[0, dz * Wz, -dy * Wx], [-dz * Wz, 0, dx * Wx], [dy * Wz, -dx * Wz, 0]]), "")
+        M([[0, dz * Wz, -dy * Wx], [-dz * Wz, 0, dx * Wx], [dy * Wz, -dx * Wz, 0]]))
     rho = [p[f"omega_rho_{a}"] for a in AXES]
     dB = M([[0, -rho[2] * Wx, rho[1] * Wy], [rho[2] * Wz, 0, -rho[0] * Wx], [-rho[1] * Wy, rho[0] * Wx, 0]])
     add("(2.1.22) ΔB_ω_ρ (first formula)", [35], [f"omega_rho_{a}" for a in AXES],
-        (dB * WDOT).jacobian(rho), "element (1,2) integrates ω_ρz·Ẇx instead of Ẇz")
+        (dB * WDOT).jacobian(rho))
     add("(2.1.22) M_ω_ρ (second formula)", [35], [f"omega_rho_{a}" for a in AXES],
-        M([[0, dz * Wy, -dy * Wz], [-dz * Wx, 0, dx * Wz], [dy * Wx, -dx * Wy, 0]]),
-        "agrees (but labelled ΔB_ω_ε)")
+        M([[0, dz * Wy, -dy * Wz], [-dz * Wx, 0, dx * Wz], [dy * Wx, -dx * Wy, 0]]))
     hh = [p[f"omega_h_{a}"] for a in AXES]
     dB = M([[0, -hh[2] * Wy, hh[1] * Wx], [hh[2] * Wz, 0, -hh[0] * Wy], [-hh[1] * Wx, hh[0] * Wy, 0]])
     add("(2.1.23) ΔB_ω_h (first formula)", [36], [f"omega_h_{a}" for a in AXES],
-        (dB * WDOT).jacobian(hh), "element (2,1) integrates ω_hz·Ẇz instead of Ẇy")
+        (dB * WDOT).jacobian(hh))
     add("(2.1.23) M_ω_h (second formula)", [36], [f"omega_h_{a}" for a in AXES],
-        M([[0, dz * Wx, -dy * Wy], [-dz * Wy, 0, dx * Wy], [dy * Wy, -dx * Wx, 0]]), "")
+        M([[0, dz * Wx, -dy * Wy], [-dz * Wy, 0, dx * Wy], [dy * Wy, -dx * Wx, 0]]))
     add("(2.1.24) M_ω_ν (second formula, per g² units)", [37, 38], [f"omega_nu_{a}" for a in AXES],
-        M([[0, dz * K, -dy * Kxz], [-dz * K, 0, dx * Kxz], [dy * K, -dx * K, 0]]),
-        "ω_νz coupled with ∫ẆxẆz instead of ∫ẆyẆz (the text's 1/g is taken as 1/g²)")
+        M([[0, dz * K, -dy * Kxz], [-dz * K, 0, dx * Kxz], [dy * K, -dx * K, 0]]))
     add("§2.2 item 8 (ω_ν)", [37, 38], [f"omega_nu_{a}" for a in AXES],
-        M([[0, dz * K, -dy * L], [-dz * K, 0, dx * L], [dy * K, -dx * K, 0]]),
-        "integrands agree; the text's L already contains a/g² and is multiplied by a/g² again")
+        M([[0, dz * K, -dy * L], [-dz * K, 0, dx * L], [dy * K, -dx * K, 0]]))
     for key, lab, mat in (
             ("eps", "§2.2 item 5 (ω_ε)", M([[0, Wz * dz, -Wx * dy], [-Wz * dz, 0, Wx * dx], [Wz * dy, -Wz * dx, 0]])),
             ("rho", "§2.2 item 6 (ω_ρ)", M([[0, Wy * dz, -Wz * dy], [-Wx * dz, 0, Wz * dx], [Wx * dy, -Wy * dx, 0]])),
             ("h", "§2.2 item 7 (ω_h)", M([[0, Wx * dz, -Wy * dy], [-Wy * dz, 0, Wy * dx], [Wy * dy, -Wx * dx, 0]]))):
-        add(lab, [], [f"omega_{key}_{a}" for a in AXES], mat, "")
+        add(lab, [], [f"omega_{key}_{a}" for a in AXES], mat)
     return out
 
 

@@ -8,13 +8,10 @@ The register's prose is data (``gspnav/errata/register.toml``); its numbers are 
 
 import html
 import re
-import tomllib
-from importlib import resources
 from types import MappingProxyType
 
+from gspnav.errata._data import COMPARISON_NOTES, MARK, REGISTER as _DATA, fill, placeholders
 from gspnav.errata.values import register_values
-
-_DATA = tomllib.loads(resources.files("gspnav.errata").joinpath("register.toml").read_text(encoding="utf-8"))
 
 #: Verdict categories (key -> label), in the order of the summary.
 CATEGORY_LABELS = MappingProxyType(dict(_DATA["categories"]))
@@ -43,19 +40,17 @@ def _item(d):
 ITEMS = tuple(_item(d) for d in _DATA["items"])
 #: Texts of decisions printed by the book (templates, filled as the items).
 TEXTS = MappingProxyType(dict(_DATA["texts"]))
+#: Every template with a place in the rule of :func:`measured_numbers` except the items: the
+#: decision texts and the notes of the text comparisons.
+CHECKED_TEXTS = MappingProxyType({**{f"texts.{k}": v for k, v in TEXTS.items()},
+                                  **{f"comparison_notes.{k}": v for k, v in COMPARISON_NOTES.items()}})
 _BY_N = MappingProxyType({it["n"]: it for it in ITEMS})
 
 # ---------------------------------------------------------------------------- placeholders
-_MARK = re.compile(r"\{(=)?((?(1)[^{}]*|[a-z][A-Za-z0-9_]*))\}")
 #: References and names whose digits are not numbers (see :func:`measured_numbers`).
 _REFERENCE = re.compile(r"(§|\bFigs?\.\s|\bitems?\s|\brows?\s|\bTable\s|\bГ\.|\[|\bsoyuz-facts\s§)[\d.,\s–\-/]*\d"
                         r"(\s(ff\.|and)\s*\d*)?|\(\d+\.\d+(\.\d+)?\)|\(\d+,\s?\d+\)|\d+σ|[\w']+\([^()]*\)")
 _NUMBER = re.compile(r"(?<![\w.^/])\d+(?:\.\d+)*(?:e[-+]?\d+)?")
-
-
-def placeholders(text):
-    """The placeholder names (``{name}``) in a template, in order."""
-    return [m.group(2) for m in _MARK.finditer(text) if not m.group(1)]
 
 
 def measured_numbers(text):
@@ -67,18 +62,7 @@ def measured_numbers(text):
     not belong to a name (δ1, G0, r_r0 and exponents such as g² are names).  Returns the
     offending numbers (an empty list when the template obeys the rule).
     """
-    return _NUMBER.findall(_REFERENCE.sub(" ", _MARK.sub(" ", text)))
-
-
-def fill(text, values):
-    """A template with its placeholders replaced from ``values`` and its literals unmarked."""
-    def one(m):
-        if m.group(1):
-            return m.group(2)
-        if m.group(2) not in values:
-            raise ValueError(f"values: no value for placeholder {{{m.group(2)}}}")
-        return values[m.group(2)]
-    return _MARK.sub(one, text)
+    return _NUMBER.findall(_REFERENCE.sub(" ", MARK.sub(" ", text)))
 
 
 def _filled(it, values):
