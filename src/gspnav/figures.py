@@ -31,7 +31,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from gspnav import (cli, correction, derivation, errata, errors, influence, io, montecarlo, observability, plots,
+from gspnav import (cli, correction, errata, errors, influence, io, montecarlo, observability, plots,
                     scenarios, trajectory, widgets)
 
 #: The chapters, in the order of the book (``_toc.yml``).
