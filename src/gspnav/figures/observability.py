@@ -1,0 +1,92 @@
+"""Figures and tables of the chapter on observability (``notebooks/observability.ipynb``)."""
+
+
+from gspnav import errors, observability, plots, scenarios
+from gspnav.figures._base import NOISE_R_M, NOISE_V_MPS, _ctx, entry
+
+
+def observability_analysis(flight=None, *, noisy=False):
+    """:func:`gspnav.observability.analyze` of the consistent set-up (:meth:`Context.observability`).
+
+    ``noisy``: R for GNSS noise of :data:`NOISE_R_M`, :data:`NOISE_V_MPS` instead of ``1e-4·I``.
+    ``flight``: a flight or a :class:`Context` (which keeps the analysis for its other builders).
+    """
+    return _ctx(flight).observability(bool(noisy))
+
+
+def observability_spectrum(flight=None, *, obs=None):
+    obs = observability_analysis(flight) if obs is None else obs
+    return plots.plot_information_spectrum(obs.t_s, obs.eigenvalues, t_mark_s=obs.setup.t_correction)
+
+
+def observability_degree(flight=None, *, obs=None):
+    obs = observability_analysis(flight) if obs is None else obs
+    return plots.plot_observability_degree(obs.t_s, obs.ratio, errors.GROUPS, errors.PARAMETER_NAMES,
+                                           latex=errors.PARAMETER_LATEX)
+
+
+def observability_groups(flight=None, *, obs=None, obs_noisy=None):
+    obs = observability_analysis(flight) if obs is None else obs
+    obs_noisy = observability_analysis(flight, noisy=True) if obs_noisy is None else obs_noisy
+    a = observability.group_observability(obs.P[-1], obs.P0)
+    b = observability.group_observability(obs_noisy.P[-1], obs_noisy.P0)
+    rows = [[x["title"], f"{x['rms_ratio']:.3f}", f"{x['best_ratio']:.3f}", f"{x['worst_ratio']:.3f}",
+             f"{y['rms_ratio']:.3f}", f"{y['worst_ratio']:.3f}"] for x, y in zip(a, b)]
+    return errors.markdown_table(
+        ["group", "RMS σ ratio, R = 1e-4·I", "best direction", "worst direction",
+         f"RMS, GNSS {NOISE_R_M:g} m / {NOISE_V_MPS:g} m/s", "worst"], rows)
+
+
+def observability_similarity(flight=None, *, obs=None):
+    obs = observability_analysis(flight) if obs is None else obs
+    return plots.plot_column_similarity(observability.column_similarity(obs.setup), errors.PARAMETER_NAMES,
+                                        [errors.GROUP_OF[n] for n in errors.PARAMETER_NAMES])
+
+
+def observability_directions(flight=None, *, obs=None):
+    obs = observability_analysis(flight) if obs is None else obs
+    return observability.directions_markdown(observability.poor_directions(obs.P[-1], obs.P0), obs.setup)
+
+
+def observability_information(flight=None, *, obs=None):
+    obs = observability_analysis(flight) if obs is None else obs
+    ratio = obs.ratio[-1]
+    rows = sorted(observability.parameter_information(obs.setup), key=lambda r: -ratio[errors.INDEX[r["name"]]])
+    return observability.information_markdown(rows, ratio)
+
+
+def observability_predictions(flight=None, *, obs=None):
+    """Linear prediction and nonlinear experiment for the four scenarios (consistent variant)."""
+    ctx = _ctx(flight)
+    obs = ctx.observability() if obs is None else obs
+    T = observability.tail_sensitivity(obs.setup.prepared, obs.setup.t_correction)
+    rows = []
+    for sc in scenarios.THESIS_SCENARIOS:
+        _, p = scenarios.scenario_errors(sc)
+        res = scenarios.run_scenario(obs.setup.prepared, sc, "consistent")
+        rows.append(dict(scenario=sc, prediction=observability.linear_prediction(obs.setup.prepared, p, obs, T),
+                         nonlinear=[r["end_dr_m"] for r in res.table]))
+    return rows
+
+
+def observability_prediction(flight=None, *, rows=None):
+    return observability.prediction_markdown(observability_predictions(flight) if rows is None else rows)
+
+
+#: The chapter's entries, in the order of the chapter.
+ENTRIES = (
+    entry('observability.spectrum', 'figure', 'eigenvalues of the information matrix against time',
+          observability_spectrum),
+    entry('observability.degree', 'figure', 'posterior σ / prior σ of every parameter against time, by group',
+          observability_degree),
+    entry('observability.groups', 'markdown', 'degree of observability per group at the correction, two R',
+          observability_groups),
+    entry('observability.similarity', 'figure', '|cos| between the measurement columns of the parameters',
+          observability_similarity),
+    entry('observability.directions', 'markdown', 'the poorly observable directions at the correction',
+          observability_directions),
+    entry('observability.information', 'markdown', "information per parameter: alone, the filter's σ ratio, and what other columns leave to it",
+          observability_information),
+    entry('observability.prediction', 'markdown', 'compensated end-of-flight error: linear theory (x̂ − x = −P P0⁻¹ x) against the experiments',
+          observability_prediction),
+)
