@@ -8,7 +8,7 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src" / "gspnav"
 
 #: The data flow, left to right (``generated`` is emitted code that imports numpy only).
-ORDER = ["checks", "units", "io", "earth", "gravity", "navigation", "trajectory", "errors", "derivation", "derive",
+ORDER = ["checks", "units", "io", "earth", "gravity", "navigation", "flight", "vehicle", "trajectory", "errors", "derivation", "derive",
          "generated", "influence", "injection", "kalman", "correction", "scenarios", "observability",
          "montecarlo", "plots", "widgets",
          "static_widgets", "errata", "figures"]

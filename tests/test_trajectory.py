@@ -1,7 +1,6 @@
-"""Tests of gspnav.trajectory: the committed reference flight, its checkpoints, regeneration
-and the validation of bad input."""
+"""Tests of gspnav.trajectory (the ascent generator): the committed reference flight against the
+generator, its checkpoints and the bit-for-bit regeneration (the reader: tests/test_flight.py)."""
 
-import json
 import shutil
 import subprocess
 import sys
@@ -9,13 +8,16 @@ import sys
 import numpy as np
 import pytest
 
-from gspnav import earth, trajectory as tr
+from gspnav import earth, flight as fl, trajectory as tr
+from gspnav.flight import load_reference
 from gspnav.io import sha256_file
+
+DATA = fl.reference_files()
 
 
 @pytest.fixture(scope="module")
 def flight():
-    return tr.load_reference()
+    return load_reference()
 
 
 @pytest.fixture(scope="module")
@@ -64,7 +66,7 @@ def test_events_in_order(flight):
     order = ["liftoff", "booster_throttle", "booster_cutoff", "booster_separation", "fairing_jettison",
              "third_stage_ignition", "core_cutoff", "core_separation", "aft_skirt_jettison", "third_stage_cutoff"]
     assert list(np.argsort([ev[k] for k in order])) == list(range(len(order)))
-    assert set(ev) == set(tr.EVENT_LABELS)
+    assert set(ev) == set(fl.EVENT_LABELS)
     assert ev["booster_throttle"] == 112.0
     assert 117.5 < ev["booster_separation"] < 118.5
     assert 286.0 < ev["core_cutoff"] < 288.0
@@ -115,7 +117,7 @@ def test_metadata_complete(flight):
     for name, entry in m["vehicle"].items():
         assert entry["source"], name
     assert m["generator"]["version"] == tr.GENERATOR_VERSION
-    assert m["csv_sha256"] == sha256_file(tr.DATA_DIR / tr.CSV_NAME)
+    assert m["csv_sha256"] == sha256_file(DATA / fl.CSV_NAME)
 
 
 def test_generator_deterministic():
@@ -131,85 +133,19 @@ def test_regeneration_check_mode():
 
 
 def test_check_mode_detects_a_difference(tmp_path):
-    for name in (tr.CSV_NAME, tr.JSON_NAME):
-        shutil.copy(tr.DATA_DIR / name, tmp_path / name)
-    lines = (tmp_path / tr.CSV_NAME).read_text().splitlines(True)
+    for name in (fl.CSV_NAME, fl.JSON_NAME):
+        shutil.copy(DATA / name, tmp_path / name)
+    lines = (tmp_path / fl.CSV_NAME).read_text().splitlines(True)
     lines[100] = lines[100].replace(",", ",1", 1)
-    (tmp_path / tr.CSV_NAME).write_text("".join(lines))
+    (tmp_path / fl.CSV_NAME).write_text("".join(lines))
     p = subprocess.run([sys.executable, "-m", "gspnav.trajectory", "--check", "--data-dir", str(tmp_path)],
                        capture_output=True, text=True)
     assert p.returncode == 1 and "line 101" in p.stderr
 
 
-# --- bad input -------------------------------------------------------------------------------
-def _copy(tmp_path, edit_csv=None, edit_meta=None, fix_sha=True):
-    csv_text = (tr.DATA_DIR / tr.CSV_NAME).read_text()
-    meta = json.loads((tr.DATA_DIR / tr.JSON_NAME).read_text())
-    if edit_csv:
-        lines = csv_text.splitlines()
-        edit_csv(lines)
-        csv_text = "\n".join(lines) + "\n"
-    c, j = tmp_path / "f.csv", tmp_path / "f.json"
-    c.write_text(csv_text)
-    if fix_sha:
-        meta["csv_sha256"] = sha256_file(c)
-    if edit_meta:
-        edit_meta(meta)
-    j.write_text(json.dumps(meta))
-    return c, j
-
-
-def _set(lines, row, col, value):
-    f = lines[row].split(",")
-    f[col] = value
-    lines[row] = ",".join(f)
-
-
-def _drop_column(lines, col):
-    for i, line in enumerate(lines):
-        f = line.split(",")
-        del f[col]
-        lines[i] = ",".join(f)
-
-
-CASES = {
-    "missing column": (lambda L: _drop_column(L, 5), None, r"row 1, column 'r_y_m'.*missing"),
-    "nan": (lambda L: _set(L, 10, 3, "nan"), None, r"row 11, column 'wdot_z_mps2'.*not finite"),
-    "text": (lambda L: _set(L, 7, 8, "abc"), None, r"row 8, column 'v_y_mps'.*not a number"),
-    "non-monotonic": (lambda L: L.__setitem__(slice(20, 22), [L[21], L[20]]), None,
-                      r"row 22, column 't_s'.*not increasing: 1.14 after 1.2"),
-    "non-uniform": (lambda L: _set(L, 30, 0, repr(29 * 0.06 + 0.001)), None, r"row 31, column 't_s'.*non-uniform"),
-    "short row": (lambda L: L.__setitem__(40, ",".join(L[40].split(",")[:-1])), None, r"row 41.*fields"),
-    "units": (None, lambda m: m["columns"].__setitem__("v_x_mps", "km/s"), r"column 'v_x_mps'.*units"),
-    "units missing": (None, lambda m: m["columns"].pop("r_x_m"), r"column 'r_x_m'.*missing"),
-}
-
-
-@pytest.mark.parametrize("case", sorted(CASES))
-def test_bad_input_raises_one_valueerror(tmp_path, case):
-    edit_csv, edit_meta, pattern = CASES[case]
-    c, j = _copy(tmp_path, edit_csv, edit_meta)
-    with pytest.raises(ValueError, match=pattern) as info:
-        tr.read_flight(c, j)
-    assert "f.csv" in str(info.value) or "f.json" in str(info.value)
-
-
-def test_sha256_mismatch(tmp_path):
-    c, j = _copy(tmp_path, lambda L: _set(L, 5, 1, "1.5"), fix_sha=False)
-    with pytest.raises(ValueError, match=r"f\.csv: row -, column '-': sha256 .* does not match"):
-        tr.read_flight(c, j)
-
-
-def test_missing_files(tmp_path):
-    c, j = _copy(tmp_path)
-    c.unlink()
-    with pytest.raises(ValueError, match=r"f\.csv: row -, column '-': file not found"):
-        tr.read_flight(c, j)
-    with pytest.raises(ValueError, match=r"nothing\.json: row -, column -: cannot read metadata"):
-        tr.read_flight(c, tmp_path / "nothing.json")
-
-
-def test_good_copy_loads(tmp_path):
-    c, j = _copy(tmp_path)
-    f = tr.read_flight(c, j)
-    np.testing.assert_array_equal(f.r, tr.load_reference().r)
+def test_generator_provenance_in_the_metadata(flight):
+    """The JSON names this module and its command: the data regenerate from ``gspnav.trajectory``."""
+    g = flight.meta["generator"]
+    assert g["module"] == tr.__name__ == "gspnav.trajectory"
+    assert g["command"] == "python -m gspnav.trajectory --write"
+    assert callable(tr.tune_parameters) and callable(tr.main)

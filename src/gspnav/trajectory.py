@@ -1,19 +1,14 @@
-"""The reference flight: the :class:`Flight` record, loading/validating ``data/``, and the generator.
+"""The 3-DOF ascent generator of the reference flight, its checkpoints and its command line.
 
 The thesis used real Soyuz-2 telemetry, which is not public.  The workbook instead uses a
 synthetic, documented Soyuz-2.1a-class ascent from Baikonur Site 31/6 into a 200 x 240 km,
 51.6 deg orbit, generated here by a 3-DOF point-mass model over the oblate (J2) rotating
-Earth, and stored in ``data/reference_flight.csv`` with its metadata in
-``data/reference_flight.json``.
+Earth (vehicle, programme and atmosphere in :mod:`gspnav.vehicle`), and stored in
+``data/reference_flight.csv`` with its metadata in ``data/reference_flight.json`` (format,
+reader and validation in :mod:`gspnav.flight`, which is all a user of the flight needs).
 
-Stored columns (launch-inertial axes of :mod:`gspnav.earth`, geocentric positions)::
-
-    t_s, wdot_x_mps2, wdot_y_mps2, wdot_z_mps2, r_x_m, r_y_m, r_z_m, v_x_mps, v_y_mps, v_z_mps
-
-``wdot`` is the apparent acceleration (specific force: thrust plus aerodynamic force over mass)
-sampled on the navigation grid ``t_n = n dt``, ``dt = 0.06 s`` (listing ``dt=0.06``).
-``r``, ``v`` are the listing's reference trajectory ("ETM", ``RV = Func_VL_Int_NZ(W, Tst,
-[0,0,0])``, §Г.4.1): the navigation integrator applied to the error-free ``wdot`` from the
+The stored ``r``, ``v`` are the listing's reference trajectory ("ETM", ``RV = Func_VL_Int_NZ(W,
+Tst, [0,0,0])``, §Г.4.1): the navigation integrator applied to the error-free ``wdot`` from the
 listing's initial state (block Г.3).  Storing that — rather than the continuous solution —
 makes ``gspnav.navigation.integrate(flight, flight.wdot)`` reproduce ``flight.r``,
 ``flight.v`` exactly, so that an error-free injection gives ETM − TMS = 0; the integrator's
@@ -27,441 +22,27 @@ Command line::
 """
 
 import argparse
-import csv
-import functools
 import json
 import math
 import sys
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
 from gspnav import earth, navigation
+from gspnav.flight import COLUMN_NAMES, COLUMNS, CSV_NAME, JSON_NAME, reference_files
 from gspnav.gravity import gravity
-from gspnav.io import atomic_write_text, sha256_file
+from gspnav.io import atomic_write_text
 from gspnav.units import G0_MPS2
-
-#: Folder of the committed reference data.
-DATA_DIR = Path(__file__).resolve().parents[2] / "data"
-CSV_NAME = "reference_flight.csv"
-JSON_NAME = "reference_flight.json"
-
-#: CSV columns and their units, in file order.
-COLUMNS = (
-    ("t_s", "s"),
-    ("wdot_x_mps2", "m/s^2"), ("wdot_y_mps2", "m/s^2"), ("wdot_z_mps2", "m/s^2"),
-    ("r_x_m", "m"), ("r_y_m", "m"), ("r_z_m", "m"),
-    ("v_x_mps", "m/s"), ("v_y_mps", "m/s"), ("v_z_mps", "m/s"),
-)
-COLUMN_NAMES = tuple(c for c, _ in COLUMNS)
+from gspnav.vehicle import (EVENT_SOURCES, EVENTS_S, P0_PA, PITCH_TABLE, REFERENCE_PROGRAMME,
+                            VEHICLE_SOURCES, Programme, Vehicle, atmosphere, drag_coefficient)
 
 #: Version of the generator; bump when the model changes (stored in the JSON).
 GENERATOR_VERSION = "1.0"
 #: Navigation time step, s (listing ``dt=0.06``).
 DT_S = 0.06
-#: Relative tolerance of the time grid check: |t_n - t_{n-1} - dt| <= TIME_TOL * dt.
-TIME_TOL = 1e-9
-
-
-# =============================================================================================
-# The Flight record and its loader
-# =============================================================================================
-@dataclass(frozen=True, eq=False)
-class Flight:
-    """A flight on the navigation grid (read-only arrays).
-
-    Attributes
-    ----------
-    t : ndarray, shape (N,)
-        Time from lift-off, s; uniform, ``t[n] = n dt``.
-    wdot : ndarray, shape (N, 3)
-        Apparent acceleration (specific force) in launch-inertial axes, m/s^2.
-    r : ndarray, shape (N, 3)
-        Geocentric position in launch-inertial axes, m.
-    v : ndarray, shape (N, 3)
-        Inertial velocity in launch-inertial axes, m/s.
-    dt : float
-        Time step, s.
-    site : gspnav.earth.Site
-        Launch site and azimuth (defines the axes).
-    events : dict of str to float
-        Flight events, name -> time from lift-off, s (see :data:`EVENT_LABELS`).
-    meta : dict
-        The JSON metadata (empty for flights not loaded from file).
-    """
-
-    t: np.ndarray
-    wdot: np.ndarray
-    r: np.ndarray
-    v: np.ndarray
-    dt: float
-    site: earth.Site
-    events: dict = field(default_factory=dict)
-    meta: dict = field(default_factory=dict, repr=False)
-
-    def __post_init__(self):
-        n = len(self.t)
-        for name, shape in (("t", (n,)), ("wdot", (n, 3)), ("r", (n, 3)), ("v", (n, 3))):
-            a = np.array(getattr(self, name), dtype=float)
-            if a.shape != shape:
-                raise ValueError(f"Flight.{name} must have shape {shape}, got {a.shape}")
-            a.setflags(write=False)
-            object.__setattr__(self, name, a)
-
-    @property
-    def n(self):
-        """Number of samples N."""
-        return len(self.t)
-
-
-#: Human-readable labels of the flight events (keys of ``Flight.events``).
-EVENT_LABELS = {
-    "liftoff": "lift-off",
-    "booster_throttle": "strap-on throttle step (81 %)",
-    "booster_cutoff": "strap-on cut-off",
-    "booster_separation": "strap-on separation",
-    "fairing_jettison": "fairing jettison",
-    "third_stage_ignition": "Blok I ignition (hot staging)",
-    "core_cutoff": "core cut-off",
-    "core_separation": "core separation",
-    "aft_skirt_jettison": "Blok I aft-skirt jettison",
-    "third_stage_cutoff": "third-stage cut-off",
-}
-
-#: Short labels for figures (same keys as :data:`EVENT_LABELS`).
-EVENT_SHORT_LABELS = {
-    "liftoff": "lift-off", "booster_throttle": "81 %", "booster_cutoff": "BECO",
-    "booster_separation": "sep I", "fairing_jettison": "fairing", "third_stage_ignition": "ign III",
-    "core_cutoff": "core CO", "core_separation": "sep II", "aft_skirt_jettison": "skirt",
-    "third_stage_cutoff": "cut-off III",
-}
-
-
-def _fail(path, row, column, message):
-    raise ValueError(f"{path}: row {row}, column {column!r}: {message}")
-
-
-def read_flight(csv_path, json_path):
-    """Load and validate a flight from a CSV file and its JSON metadata.
-
-    Parameters
-    ----------
-    csv_path, json_path : str or Path
-        The data file and its metadata (format of ``data/reference_flight.*``).
-
-    Returns
-    -------
-    Flight
-
-    Raises
-    ------
-    ValueError
-        One error naming the file, the row (1 = header line, data from 2; ``-`` when the whole
-        file is concerned) and the column, for: a missing or unexpected column, a
-        non-numeric/NaN/infinite value, a non-monotonic or non-uniform time column, a CSV whose
-        sha256 differs from the JSON's ``csv_sha256``, a column whose units in the JSON differ
-        from :data:`COLUMNS`, or a step ``dt`` that differs from the JSON's.
-    """
-    csv_path, json_path = Path(csv_path), Path(json_path)
-    try:
-        meta = json.loads(json_path.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError) as exc:
-        raise ValueError(f"{json_path}: row -, column -: cannot read metadata: {exc}") from None
-    units = meta.get("columns", {})
-    for name, unit in COLUMNS:
-        if name not in units:
-            _fail(json_path, "-", name, "column missing from the metadata 'columns'")
-        if units[name] != unit:
-            _fail(json_path, "-", name, f"units {units[name]!r} do not match the expected {unit!r}")
-    if not csv_path.is_file():
-        _fail(csv_path, "-", "-", "file not found")
-    sha = sha256_file(csv_path)
-    if meta.get("csv_sha256") != sha:
-        _fail(csv_path, "-", "-", f"sha256 {sha} does not match csv_sha256="
-              f"{meta.get('csv_sha256')!r} in {json_path.name}")
-
-    with open(csv_path, newline="", encoding="utf-8") as fh:
-        rows = list(csv.reader(fh))
-    if not rows:
-        _fail(csv_path, 1, "-", "empty file (no header)")
-    header = rows[0]
-    for name in COLUMN_NAMES:
-        if name not in header:
-            _fail(csv_path, 1, name, f"required column missing (header: {header})")
-    for name in header:
-        if name not in COLUMN_NAMES:
-            _fail(csv_path, 1, name, f"unexpected column (allowed: {list(COLUMN_NAMES)})")
-    idx = [header.index(name) for name in COLUMN_NAMES]
-    data = np.empty((len(rows) - 1, len(COLUMN_NAMES)))
-    for i, row in enumerate(rows[1:]):
-        if len(row) != len(header):
-            _fail(csv_path, i + 2, "-", f"{len(row)} fields, expected {len(header)}")
-        for j, k in enumerate(idx):
-            try:
-                x = float(row[k])
-            except ValueError:
-                _fail(csv_path, i + 2, COLUMN_NAMES[j], f"not a number: {row[k]!r}")
-            if not math.isfinite(x):
-                _fail(csv_path, i + 2, COLUMN_NAMES[j], f"value {row[k]!r} is not finite")
-            data[i, j] = x
-    if len(data) < 2:
-        _fail(csv_path, len(rows), "t_s", "at least two samples are required")
-
-    dt = float(meta.get("dt_s", DT_S))
-    t = data[:, 0]
-    steps = np.diff(t)
-    bad = np.flatnonzero(steps <= 0.0)
-    if bad.size:
-        k = bad[0] + 1
-        _fail(csv_path, k + 2, "t_s", f"time not increasing: {float(t[k])!r} after {float(t[k - 1])!r}")
-    bad = np.flatnonzero(np.abs(steps - dt) > TIME_TOL * dt)
-    if bad.size:
-        k = bad[0] + 1
-        _fail(csv_path, k + 2, "t_s", f"non-uniform step {float(steps[k - 1])!r} s, expected dt={dt!r} s "
-              f"within {TIME_TOL:g} relative")
-    if abs(t[0]) > TIME_TOL * dt:
-        _fail(csv_path, 2, "t_s", f"time must start at lift-off t=0, got {float(t[0])!r}")
-
-    s = meta["site"]
-    site = earth.Site(s["name"], s["latitude_deg"], s["longitude_deg"], s["height_m"],
-                      s["azimuth_deg"])
-    return Flight(t=t, wdot=data[:, 1:4], r=data[:, 4:7], v=data[:, 7:10], dt=dt, site=site,
-                  events=dict(meta.get("events_s", {})), meta=meta)
-
-
-@functools.lru_cache(maxsize=1)
-def reference():
-    """The committed reference flight, loaded once per process (:func:`load_reference`)."""
-    return load_reference()
-
-
-def load_reference(data_dir=None):
-    """Load the committed reference flight ``data/reference_flight.{csv,json}``.
-
-    Parameters
-    ----------
-    data_dir : str or Path, optional
-        Folder holding the two files; default :data:`DATA_DIR`.
-
-    Returns
-    -------
-    Flight
-        ``t`` (N,), ``wdot`` (N, 3), ``r`` (N, 3), ``v`` (N, 3), ``dt`` = 0.06 s, ``site``
-        (Baikonur 31/6), ``events``.  Raises ``ValueError`` on bad data (:func:`read_flight`).
-    """
-    d = DATA_DIR if data_dir is None else Path(data_dir)
-    return read_flight(d / CSV_NAME, d / JSON_NAME)
-
-
-# =============================================================================================
-# Vehicle, programme and environment of the generator
-# =============================================================================================
-@dataclass(frozen=True)
-class Vehicle:
-    """Soyuz-2.1a-class vehicle (RD-0110 Blok I, ISS-type mission), SI units.
-
-    Every number has its source in :data:`VEHICLE_SOURCES` (stored in the JSON).
-
-    * Engine mass flow is ``thrust_vac / (isp_vac g0)`` (the published Isp covering the whole
-      flow, H2O2 counted as propellant: the Orbitlab reading of the CSG mass table, which fits
-      the CSG acceleration trace); thrust at ambient pressure ``p`` is
-      ``throttle * thrust_vac - (thrust_vac - thrust_sl) * p / p0`` (exit-area loss).
-    * Each of the boosters and the core burns ``pad_burn_s`` seconds of full flow before
-      lift-off; what its gross mass holds beyond that and the in-flight consumption separates
-      with it (burn-out mass + reserve).
-    * The Blok I burns until the guidance cut-off; it must keep ``third_residual_kg``.
-    * Engine starts, throttle steps and shut-downs are linear ramps of ``ramp_s``.
-    """
-
-    n_boosters: int = 4
-    booster_gross_kg: float = 44413.0
-    booster_burnout_kg: float = 3784.0 + 257.0 + 215.0 + 451.0 + 125.0
-    rd107a_thrust_sl_n: float = 839.5e3
-    rd107a_thrust_vac_n: float = 1019.9e3
-    rd107a_isp_vac_s: float = 320.2
-    booster_throttle: float = 0.81
-    core_gross_kg: float = 99765.0
-    core_burnout_kg: float = 6545.0 + 520.0 + 272.0 + 678.0 + 263.0
-    rd108a_thrust_sl_n: float = 792.4e3
-    rd108a_thrust_vac_n: float = 990.2e3
-    rd108a_isp_vac_s: float = 320.6
-    third_gross_kg: float = 2410.0 + 22900.0
-    third_dry_kg: float = 2410.0
-    third_residual_kg: float = 271.0
-    aft_skirt_kg: float = 430.0
-    rd0110_thrust_vac_n: float = 297.9e3
-    rd0110_isp_vac_s: float = 326.0
-    payload_kg: float = 7000.0
-    adapter_kg: float = 450.0
-    fairing_kg: float = 1700.0
-    pad_burn_s: float = 3.5
-    ramp_s: float = 0.3
-    ref_area_stage1_m2: float = math.pi / 4 * (2.95**2 + 4 * 2.68**2)
-    ref_area_upper_m2: float = math.pi / 4 * 3.0**2
-
-
-#: Source of every vehicle number (stored in the JSON).  See ../shared/reference/soyuz-facts.md.
-VEHICLE_SOURCES = {
-    "n_boosters": "Soyuz-2: four strap-on boosters (Blok B, V, G, D)",
-    "booster_gross_kg": "CSG User's Manual Fig 1.5.1a via Orbitlab FLIGHT-PROFILE-METHOD/SIXDOF-VEHICLE-DATA",
-    "booster_burnout_kg": "dry 3784 (CSG/StarSem) + N2 257 (CSG) + unusable residuals 215 fuel + "
-                          "451 LOX + 125 H2O2 (SpaceBallistics Stage1_Booster.h)",
-    "rd107a_thrust_sl_n": "RD-107A 839.5 kN (85.6 tf), Energomash via SpaceBallistics/Orbitlab",
-    "rd107a_thrust_vac_n": "RD-107A 1019.9 kN (104.0 tf); published 1019.9-1021 kN",
-    "rd107a_isp_vac_s": "RD-107A 320.2 s (Energomash, Wikipedia); conflicts: 320.0 LPRE.DE, 319 StarSem",
-    "booster_throttle": "strap-on thrust step to 81 % at 112.0 s (Orbitlab vehicles.ts, cyclograms)",
-    "core_gross_kg": "CSG Fig 1.5.1a via Orbitlab (99765 kg)",
-    "core_burnout_kg": "dry 6545 (CSG) + N2 520 (CSG) + residuals 272 + 678 + 263 H2O2 (SpaceBallistics Stage2.h)",
-    "rd108a_thrust_sl_n": "RD-108A 792.4 kN (80.8 tf)",
-    "rd108a_thrust_vac_n": "RD-108A 990.2 kN (101 tf: LPRE.DE, StarSem/CSG 2018); CONFLICT 921.9 kN "
-                           "(94 tf: Kravchenko, Energomash, Wikipedia) rejected: inconsistent with "
-                           "Isp 320.6 s (implies 985.9 kN) and leaves the core 2.4 % slow (Orbitlab VALIDATION)",
-    "rd108a_isp_vac_s": "RD-108A 320.6 s (Energomash); 320.4 LPRE.DE, 319 StarSem",
-    "third_gross_kg": "Blok I (RD-0110, Soyuz-2.1a): dry 2410 (StarSem, incl. aft skirt) + "
-                      "22900 propellant (Orbitlab parts.ts, uncited)",
-    "third_dry_kg": "StarSem 2410 kg incl. aft skirt (via Orbitlab)",
-    "third_residual_kg": "unusable residuals 104 + 167 kg of the RD-0124 Blok I (SpaceBallistics "
-                         "Stage3.h), used as the RD-0110 stage's minimum remaining propellant",
-    "aft_skirt_kg": "430 kg (Orbitlab estimate: StarSem 2410 dry - Braeunig 1976); SpaceBallistics 441",
-    "rd0110_thrust_vac_n": "RD-0110 297.9 kN (30.38 tf), KBKhA via Orbitlab SIXDOF-VEHICLE-DATA; "
-                           "vacuum only (ignites above 140 km, ambient-pressure loss neglected)",
-    "rd0110_isp_vac_s": "RD-0110 326 s (KBKhA via Orbitlab)",
-    "payload_kg": "ISS-type payload: 7000 kg, i.e. 200 kg below Soyuz MS ~7200 kg (jarautaspace MS-09; "
-                  "Progress MS ~7300 kg).  CHOICE: this 3-DOF model with its simple programme underperforms "
-                  "the real vehicle (rated 7430 kg to 200 x 240 km, 51.6 deg, RKTs via russianspaceweb) by "
-                  "~0.3 t; with 7200 kg the Blok I would cut off with less than its unusable residual",
-    "adapter_kg": "payload adapter / interstage (large) 450 kg (SpaceBallistics Head.h; Arianespace 400)",
-    "fairing_kg": "1700 kg, Arianespace/StarSem ST-fairing mass (SpaceBallistics 1550 estimate); the "
-                  "mass of the 3.0 m ISS fairing was not found - assumption",
-    "pad_burn_s": "ASSUMPTION: propellant burnt before lift-off (ignition at T-15 s, preliminary and "
-                  "intermediate thrust levels) as seconds of full flow of each engine; the rest of the gross "
-                  "masses beyond the flight consumption separates with the stages as reserve.  2.05 s would "
-                  "reproduce CSG Fig 3.2.1a's 3.981 g at 111.99 s, but that figure is for the heavier "
-                  "Soyuz-2.1b/Fregat stack from Kourou; 3.5 s gives lift-off mass 306.2 t (Orbitlab 306.8 t) "
-                  "and 4.06 g at 111.99 s",
-    "ramp_s": "ASSUMPTION: every engine start, throttle step and shut-down is a linear 0.3 s "
-              "transient (real transients not public); keeps wdot continuous on the 0.06 s grid",
-    "ref_area_stage1_m2": "ASSUMPTION: cross-sections of the core (2.95 m, SpaceBallistics) and four "
-                          "boosters (2.68 m, common figure, not in the research notes)",
-    "ref_area_upper_m2": "ASSUMPTION: 3.0 m ISS payload fairing (Orbitlab vehicles.ts)",
-}
-
-#: Event times, s from lift-off (commanded; the cut-off comes from the guidance).
-EVENTS_S = {
-    "liftoff": 0.0,
-    "booster_throttle": 112.0,
-    "booster_cutoff": 117.45,
-    "booster_separation": 117.85,
-    "fairing_jettison": 183.2,
-    "third_stage_ignition": 286.159,
-    "core_cutoff": 286.399,
-    "core_separation": 287.419,
-    "aft_skirt_jettison": 296.779,
-}
-EVENT_SOURCES = {
-    "booster_throttle": "112.0 s, Soyuz-2.1a crewed and cargo (Orbitlab vehicles.ts)",
-    "booster_cutoff": "117.45 s, Soyuz-2.1a (Orbitlab vehicles.ts / VALIDATION, MS-25)",
-    "booster_separation": "117.8-117.85 s crewed, ~118 s cargo (Orbitlab); NASA 'L+1:58'",
-    "fairing_jettison": "183.2 s, Progress MS-15...MS-34 (Orbitlab vehicles.ts); crewed 153.3 s",
-    "third_stage_ignition": "286.159 s, Progress MS-19 cyclogram (Orbitlab)",
-    "core_cutoff": "286.399 s, Progress MS-19 cyclogram (Orbitlab)",
-    "core_separation": "287.419 s, Progress MS-19 (Orbitlab)",
-    "aft_skirt_jettison": "296.779 s, Progress MS (Orbitlab vehicles.ts)",
-    "third_stage_cutoff": "computed: guidance cut-off when the osculating semi-major axis reaches "
-                          "the target; published 525.9 s (MS-25), ~525 s (Progress MS, PMS1)",
-}
-
-#: Pitch-programme shape of stages I-II, (t s, pitch deg): Orbitlab's fit for Soyuz-2.1a crewed
-#: flights (shape from Starsem manual Fig 2-4; not published data).  Here the pitch is taken in
-#: the launch-inertial frame (the angle of the thrust axis above the x axis, in the x-y plane).
-PITCH_TABLE = (
-    (0.0, 90.0), (5.0, 90.0), (11.0, 88.89), (16.0, 87.12), (21.0, 85.13), (26.0, 82.57),
-    (31.0, 79.86), (41.0, 73.22), (51.0, 65.63), (61.0, 58.45), (71.0, 51.6), (81.0, 45.89),
-    (91.0, 40.85), (96.0, 38.73), (118.0, 33.73), (128.0, 26.73), (210.0, 17.28),
-    (285.0, 11.28), (287.7, 11.28),
-)
-
-
-@dataclass(frozen=True)
-class Programme:
-    """Guidance of the generator (found once by :func:`tune_parameters`, stored here).
-
-    Stages I-II fly ``pitch(t) = 90 - scale * (90 - PITCH_TABLE(t))`` (deg); after core
-    separation ``t_cs`` the third stage flies ``pitch = pitch(t_cs) + rate1 tau + rate2 tau^2``,
-    ``tau = (t - t_cs)/100 s``, and is cut off when the osculating semi-major axis reaches
-    ``cutoff_a_m``.  Yaw is zero: the thrust stays in the launch x-y plane.
-    """
-
-    scale: float = 1.0
-    rate1_deg: float = -5.0
-    rate2_deg: float = 0.0
-    cutoff_a_m: float = 6586000.0
-
-
-#: The tuned programme of the reference flight: output of :func:`tune_parameters` (residuals
-#: 0.4 m in perigee, 0.2 m in apogee, 5e-8 deg in inclination, 3e-6 deg in flight-path angle).
-REFERENCE_PROGRAMME = Programme(scale=1.0355395443141477, rate1_deg=27.06211112406325,
-                                rate2_deg=-18.98345408636109, cutoff_a_m=6585211.871560625)
-
-
-# --- atmosphere: ISO 2533 / GOST 4401-81 (identical to ISA below 85 km) -----------------------
-_R_AIR = 287.05287          # J/(kg K)
-_GAMMA_AIR = 1.4
-_R0_GEOPOT = 6356766.0      # m, radius for geopotential height (ISO 2533)
-_H_B = np.array([0.0, 11000.0, 20000.0, 32000.0, 47000.0, 51000.0, 71000.0, 84852.0])
-_L_B = np.array([-6.5e-3, 0.0, 1.0e-3, 2.8e-3, 0.0, -2.8e-3, -2.0e-3, 0.0])
-_T_B = [288.15]
-_P_B = [101325.0]
-for _i in range(len(_H_B) - 1):
-    _dh = _H_B[_i + 1] - _H_B[_i]
-    _T1 = _T_B[_i] + _L_B[_i] * _dh
-    if _L_B[_i] == 0.0:
-        _P_B.append(_P_B[_i] * math.exp(-G0_MPS2 * _dh / (_R_AIR * _T_B[_i])))
-    else:
-        _P_B.append(_P_B[_i] * (_T1 / _T_B[_i]) ** (-G0_MPS2 / (_R_AIR * _L_B[_i])))
-    _T_B.append(_T1)
-_T_B, _P_B = np.array(_T_B), np.array(_P_B)
-P0_PA = 101325.0
-
-
-def atmosphere(h_m):
-    """Standard atmosphere (ISO 2533:1975 = GOST 4401-81 below 85 km), vectorized.
-
-    Above the 84.852 km geopotential layer base the isothermal 186.87 K layer is continued
-    (drag there is negligible for this flight).
-
-    Parameters
-    ----------
-    h_m : array_like, shape (...)
-        Geometric height, m (clipped at 0).
-
-    Returns
-    -------
-    T_K, p_Pa, rho_kgpm3, a_mps : ndarray, shape (...)
-        Temperature, pressure, density, speed of sound.
-    """
-    h = np.maximum(np.asarray(h_m, float), 0.0)
-    hg = _R0_GEOPOT * h / (_R0_GEOPOT + h)
-    i = np.clip(np.searchsorted(_H_B, hg, side="right") - 1, 0, len(_H_B) - 1)
-    lb, tb, pb, dh = _L_B[i], _T_B[i], _P_B[i], hg - _H_B[i]
-    T = tb + lb * dh
-    iso = lb == 0.0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        p = np.where(iso, pb * np.exp(-G0_MPS2 * dh / (_R_AIR * tb)),
-                     pb * (T / tb) ** (-G0_MPS2 / (_R_AIR * np.where(iso, 1.0, lb))))
-    rho = p / (_R_AIR * T)
-    return T, p, rho, np.sqrt(_GAMMA_AIR * _R_AIR * T)
-
-
-def drag_coefficient(mach):
-    """Axial drag coefficient c_D0(M), model M0 of SpaceBallistics ``LVAeroDyn.hpp``
-    (Bartholomeyev & Kopytov, from Titan II data): 0.29 for M <= 0.8, M - 0.51 up to M = 1.068,
-    0.091 + 0.5/M above.  Zero angle of attack (no lift in this 3-DOF model)."""
-    m = np.asarray(mach, float)
-    return np.where(m <= 0.8, 0.29,
-                    np.where(m <= 1.068, m - 0.51, 0.091 + 0.5 / np.maximum(m, 1.068)))
 
 
 # =============================================================================================
@@ -842,40 +423,8 @@ def tune_parameters(x0=(61.118, 1.0355, 27.05, -18.98, 6585.2), iterations=20,
 # =============================================================================================
 # Derived quantities and checkpoints
 # =============================================================================================
-@dataclass(frozen=True, eq=False)
-class Profile:
-    """Derived flight quantities on the grid (all shape (N,)).
-
-    ``height_m`` geodetic height; ``speed_mps`` inertial and ``ground_speed_mps``
-    Earth-relative speed; ``fpa_deg`` inertial and ``ground_fpa_deg`` Earth-relative
-    flight-path angle above the local geocentric horizontal; ``g_load`` = |wdot| / g0.
-    """
-
-    t_s: np.ndarray
-    height_m: np.ndarray
-    speed_mps: np.ndarray
-    ground_speed_mps: np.ndarray
-    fpa_deg: np.ndarray
-    ground_fpa_deg: np.ndarray
-    g_load: np.ndarray
-
-
 def _norm(a):
     return np.sqrt(np.einsum("...i,...i->...", a, a))
-
-
-def flight_profile(flight):
-    """Height, speeds, flight-path angles and g-load of a :class:`Flight` (:class:`Profile`)."""
-    r, v = flight.r, flight.v
-    vg = earth.earth_relative_velocity(r, v, flight.site)
-    rn = _norm(r)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        fpa_g = np.degrees(np.arcsin(np.clip(np.einsum("ij,ij->i", r, vg) / (rn * _norm(vg)), -1, 1)))
-    fpa_g = np.where(_norm(vg) > 1e-3, fpa_g, 90.0)     # on the pad: vertical by convention
-    return Profile(t_s=flight.t, height_m=earth.geodetic_height(r, flight.site), speed_mps=_norm(v),
-                   ground_speed_mps=_norm(vg),
-                   fpa_deg=np.degrees(np.arcsin(np.einsum("ij,ij->i", r, v) / (rn * _norm(v)))),
-                   ground_fpa_deg=fpa_g, g_load=_norm(flight.wdot) / G0_MPS2)
 
 
 def checkpoints(gen):
@@ -1037,9 +586,10 @@ def main(argv=None):
     g = ap.add_mutually_exclusive_group(required=True)
     g.add_argument("--write", action="store_true", help="regenerate the reference-flight files")
     g.add_argument("--check", action="store_true", help="regenerate in memory and compare with the files")
-    ap.add_argument("--data-dir", default=str(DATA_DIR), help="folder of the files (default: data/)")
+    ap.add_argument("--data-dir", default=None,
+                    help="folder of the files (default: the package data gspnav.data, i.e. data/ of the checkout)")
     args = ap.parse_args(argv)
-    d = Path(args.data_dir)
+    d = Path(args.data_dir) if args.data_dir is not None else Path(str(reference_files())).resolve()
     csv_text, json_text, _ = build_files()
     files = ((d / CSV_NAME, csv_text), (d / JSON_NAME, json_text))
     if args.write:
