@@ -86,9 +86,10 @@ def main(argv=None):
     t0 = time.perf_counter()
     import matplotlib
     matplotlib.use("Agg")
-    from gspnav import influence, plots, scenarios, trajectory, widgets
+    from gspnav import influence, plots, scenarios, widgets
+    from gspnav.flight import load_reference
     print(f"import gspnav (influence, scenarios, widgets): {(time.perf_counter() - t0) * 1e3:.0f} ms")
-    flight = trajectory.load_reference()
+    flight = load_reference()
     print(f"flight: data/reference_flight, N = {flight.n} samples, dt = {flight.dt} s; "
           f"package repeats {repeat}, loop repeats {loop_repeat}, loop Monte Carlo runs {loop_mc_runs}")
     print("times: best of the repeats; loop = benchmarks/listing_loop.py (per-step Python, numpy 3x3/6x6)")

@@ -25,8 +25,8 @@ def main(argv=None):
     from gspnav import influence
     from gspnav.generated import navigation_step as ns
     print(f"import gspnav.influence: {(time.perf_counter() - t0) * 1e3:.1f} ms")
-    from gspnav import trajectory
-    flight, src = trajectory.load_reference(), "data/reference_flight"
+    from gspnav.flight import load_reference
+    flight, src = load_reference(), "data/reference_flight"
     n = flight.n
     print(f"flight: {src}, N = {n} samples, dt = {flight.dt} s")
 

@@ -23,8 +23,9 @@ def best_ms(fn, number=1, repeat=7, cold=True):
 
 def main():
     t0 = time.perf_counter()
-    from gspnav import errors, injection as inj, navigation, trajectory
-    flight = trajectory.load_reference()
+    from gspnav import errors, injection as inj, navigation
+    from gspnav.flight import load_reference
+    flight = load_reference()
     print(f"import + load_reference: {(time.perf_counter() - t0) * 1e3:.1f} ms, N = {flight.n}")
 
     p = errors.LISTING_3SIGMA_VECTOR

@@ -19,8 +19,9 @@ def best_ms(fn, repeat=7):
 
 def thesis_problem():
     """The thesis's filter on the reference flight: 307 updates, 3σ-normalized H, all errors at +3σ."""
-    from gspnav import errors, influence, injection, trajectory
-    f = trajectory.load_reference()
+    from gspnav import errors, influence, injection
+    from gspnav.flight import load_reference
+    f = load_reference()
     idx = 16 * np.arange(1, 400)
     idx = idx[f.t[idx] <= 295.5]
     H = influence.influence_functions(f)[idx] * errors.LISTING_NORMALIZER_SI

@@ -20,9 +20,10 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=30)
     args = ap.parse_args(argv)
-    from gspnav import scenarios, trajectory
+    from gspnav import scenarios
+    from gspnav.flight import load_reference
 
-    flight = trajectory.load_reference()
+    flight = load_reference()
     t0 = time.perf_counter()
     scenarios.run_scenario(flight, "all")
     first = (time.perf_counter() - t0) * 1e3

@@ -19,14 +19,8 @@ import numpy as np
 
 
 def _flight():
-    from gspnav import navigation, trajectory
-    d = trajectory.DATA_DIR
-    if (d / trajectory.CSV_NAME).exists() and (d / trajectory.JSON_NAME).exists():
-        return trajectory.load_reference(), "data/reference_flight"
-    g = trajectory.generate()
-    tmp = trajectory.Flight(t=g.t, wdot=g.wdot, r=g.r_true, v=g.v_true, dt=g.dt, site=g.site)
-    r, v = navigation.integrate(tmp, g.wdot, r0=g.r_true[0], v0=g.v_true[0])
-    return trajectory.Flight(t=g.t, wdot=g.wdot, r=r, v=v, dt=g.dt, site=g.site), "trajectory.generate()"
+    from gspnav.flight import load_reference
+    return load_reference(), "data/reference_flight"
 
 
 def _stats(ts):

@@ -167,7 +167,7 @@ def influence_functions_loop(flight):
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight
+    flight : gspnav.flight.Flight
 
     Returns
     -------
@@ -336,7 +336,7 @@ def run_scenario_loop(flight, p, variant="consistent", t_correction=_correction.
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight
+    flight : gspnav.flight.Flight
         Reference flight (``RV``); its r, v are the GNSS truth.
     p : array_like, shape (30,)
         Injected errors, SI (e.g. ``gspnav.scenarios.scenario_errors("all")[1]``).

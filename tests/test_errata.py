@@ -212,9 +212,9 @@ def test_table_vs_listing_rows():
 # ------------------------------------------------------------------ on the reference flight
 @pytest.fixture(scope="module")
 def flight():
-    from gspnav import trajectory
+    from gspnav.flight import load_reference
     try:
-        return trajectory.load_reference()
+        return load_reference()
     except (OSError, ValueError) as exc:          # data/ not generated yet
         pytest.skip(f"reference flight not available: {exc}")
 

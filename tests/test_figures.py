@@ -9,7 +9,8 @@ import matplotlib
 import pytest
 from matplotlib.figure import Figure
 
-from gspnav import figures, io, scenarios, trajectory
+from gspnav import figures, io, scenarios
+from gspnav.flight import load_reference
 
 ROOT = Path(__file__).resolve().parents[1]
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -37,7 +38,7 @@ def _stored_outputs(chapter):
 
 @pytest.fixture(scope="module")
 def flight():
-    return trajectory.load_reference()
+    return load_reference()
 
 
 @pytest.fixture(scope="module")

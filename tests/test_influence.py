@@ -5,12 +5,13 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
-from gspnav import earth, errors, gravity, influence, injection, trajectory
+from gspnav import earth, errors, gravity, influence, injection
+from gspnav.flight import Flight, load_reference
 
 
 @pytest.fixture(scope="module")
 def flight():
-    return trajectory.load_reference()
+    return load_reference()
 
 
 @pytest.fixture(scope="module")
@@ -19,7 +20,7 @@ def H(flight):
 
 
 def _short(flight, n=1500):
-    return trajectory.Flight(t=flight.t[:n], wdot=flight.wdot[:n], r=flight.r[:n], v=flight.v[:n],
+    return Flight(t=flight.t[:n], wdot=flight.wdot[:n], r=flight.r[:n], v=flight.v[:n],
                              dt=flight.dt, site=flight.site)
 
 

@@ -20,7 +20,8 @@ largest: worst ω_εx, 4.4e-4 with ``h = 1e-3·3σ``, 4.4e-5 with ``1e-2·3σ``,
 import numpy as np
 import pytest
 
-from gspnav import errors, influence, injection as inj, trajectory
+from gspnav import errors, influence, injection as inj
+from gspnav.flight import load_reference
 
 TOL = 1e-3
 STEP = 1e-2
@@ -28,7 +29,7 @@ STEP = 1e-2
 
 @pytest.fixture(scope="module")
 def flight():
-    return trajectory.load_reference()
+    return load_reference()
 
 
 def fd_columns(flight, step, **kw):

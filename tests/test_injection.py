@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from gspnav import errors, injection as inj, navigation, trajectory
-from gspnav.trajectory import Flight
+from gspnav import errors, injection as inj, navigation
+from gspnav.flight import Flight, load_reference
 
 P3 = errors.LISTING_3SIGMA_VECTOR
 #: bound of the gravity-gradient norm near the Earth (2 mu / r^3 at the surface), 1/s^2
@@ -15,7 +15,7 @@ G_MAX = 3.1e-6
 
 @pytest.fixture(scope="module")
 def flight():
-    return trajectory.load_reference()
+    return load_reference()
 
 
 def sub_flight(f, start=0, stop=None):

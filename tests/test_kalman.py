@@ -286,9 +286,10 @@ def test_thesis_configuration_recursive_equals_batch():
     307 updates every 16 cycles up to Tkor = 295.5 s, R = 1e-4·I, P0 = I, z = reference −
     telemetry for all 30 errors at +3σ.  H columns span six orders of magnitude and are
     nearly collinear (cond(J) ≈ 4e10, ≈ 3e9 even after column equilibration)."""
-    from gspnav import errors, influence, injection, trajectory
+    from gspnav import errors, influence, injection
+    from gspnav.flight import load_reference
 
-    f = trajectory.load_reference()
+    f = load_reference()
     idx = 16 * np.arange(1, 400)
     idx = idx[f.t[idx] <= 295.5]
     assert len(idx) == 307

@@ -20,7 +20,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gspnav import influence, scenarios, trajectory
+from gspnav import influence, scenarios
+from gspnav.flight import load_reference
 
 _PATH = Path(__file__).resolve().parents[1] / "benchmarks" / "listing_loop.py"
 
@@ -43,7 +44,7 @@ ATOL_P = 1e-6
 
 @pytest.fixture(scope="module")
 def flight():
-    return trajectory.load_reference()
+    return load_reference()
 
 
 @pytest.fixture(scope="module")
@@ -54,7 +55,7 @@ def H_pkg(flight):
 @pytest.fixture(scope="module")
 def yawed():
     """A truncated (200 s) ascent turned 30° out of the launch plane: W_z, δ1, δ3, ω_ε… matter."""
-    f = trajectory.load_reference()
+    f = load_reference()
     n = 3334
     head = replace(f, t=f.t[:n], wdot=f.wdot[:n], r=f.r[:n], v=f.v[:n])
     return scenarios.yawed_flight(head, 30.0)

@@ -8,12 +8,13 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from gspnav import errors, montecarlo as mc, scenarios, trajectory
+from gspnav import errors, montecarlo as mc, scenarios
+from gspnav.flight import load_reference
 
 
 @pytest.fixture(scope="module")
 def flight():
-    return trajectory.load_reference()
+    return load_reference()
 
 
 @pytest.fixture(scope="module")

@@ -5,12 +5,13 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from gspnav import earth, gravity, navigation, trajectory as tr
+from gspnav import earth, gravity, navigation
+from gspnav.flight import load_reference
 
 
 @pytest.fixture(scope="module")
 def flight():
-    return tr.load_reference()
+    return load_reference()
 
 
 def test_reproduces_stored_reference(flight):

@@ -3,12 +3,13 @@
 import numpy as np
 import pytest
 
-from gspnav import errors, kalman, observability as ob, scenarios, trajectory
+from gspnav import errors, kalman, observability as ob, scenarios
+from gspnav.flight import load_reference
 
 
 @pytest.fixture(scope="module")
 def flight():
-    return trajectory.load_reference()
+    return load_reference()
 
 
 @pytest.fixture(scope="module")

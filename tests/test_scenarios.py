@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from gspnav import correction, errors, scenarios
-from gspnav.trajectory import load_reference
+from gspnav.flight import load_reference
 
 
 @pytest.fixture(scope="module")

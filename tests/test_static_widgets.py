@@ -7,7 +7,8 @@ import re
 import matplotlib.pyplot as plt
 import pytest
 
-from gspnav import static_widgets, trajectory, widgets
+from gspnav import static_widgets, widgets
+from gspnav.flight import load_reference
 
 T_GRID = (200.0, 295.5)
 K_GRID = (0.5, 1.0, 2.0)
@@ -15,7 +16,7 @@ K_GRID = (0.5, 1.0, 2.0)
 
 @pytest.fixture(scope="module")
 def flight():
-    return trajectory.load_reference()
+    return load_reference()
 
 
 @pytest.fixture(scope="module")

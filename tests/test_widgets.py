@@ -8,7 +8,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from gspnav import errors, scenarios, trajectory, widgets
+from gspnav import errors, scenarios, widgets
+from gspnav.flight import load_reference
 
 
 #: Two groups keep the figures small (the estimates figure has a panel per injected parameter).
@@ -21,7 +22,7 @@ def S(**kw):
 
 @pytest.fixture(scope="module")
 def flight():
-    return trajectory.load_reference()
+    return load_reference()
 
 
 def _png_size(png):

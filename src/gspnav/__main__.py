@@ -55,9 +55,10 @@ def _montecarlo(args):
     import matplotlib
     matplotlib.use("Agg")
     from pathlib import Path
-    from gspnav import io, montecarlo, plots, trajectory
+    from gspnav import io, montecarlo, plots
+    from gspnav.flight import load_reference
     from gspnav.widgets import figure_png
-    flight = trajectory.load_reference()
+    flight = load_reference()
     t0 = time.perf_counter()
     res = montecarlo.run_montecarlo(
         flight, args.scenario, args.variant, args.runs, args.seed, injection=args.injection,

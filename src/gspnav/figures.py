@@ -35,6 +35,7 @@ import numpy as np
 
 from gspnav import (correction, derivation, errata, errors, influence, io, montecarlo, observability, plots,
                     scenarios, trajectory, widgets)
+from gspnav.flight import EVENT_SHORT_LABELS, flight_profile, reference
 
 #: The chapters, in the order of the book (``_toc.yml``).
 CHAPTERS = ("reference_flight", "error_model", "derivation", "injection_correction",
@@ -105,7 +106,7 @@ def _markdown(table):
 
 
 def _flight(flight):
-    return trajectory.reference() if flight is None else flight
+    return reference() if flight is None else flight
 
 
 @functools.lru_cache(maxsize=1)
@@ -146,9 +147,9 @@ def reference_flight_profile(flight=None):
     matplotlib.figure.Figure
     """
     flight = _flight(flight)
-    p = trajectory.flight_profile(flight)
+    p = flight_profile(flight)
     return plots.plot_flight_profile(p.t_s, p.height_m, p.speed_mps, p.ground_speed_mps, p.fpa_deg,
-                                     p.ground_fpa_deg, flight.events, trajectory.EVENT_SHORT_LABELS)
+                                     p.ground_fpa_deg, flight.events, EVENT_SHORT_LABELS)
 
 
 @_entry("reference_flight.apparent_acceleration", "figure", "apparent acceleration Ẇ in launch axes")
@@ -160,7 +161,7 @@ def reference_flight_apparent_acceleration(flight=None):
     matplotlib.figure.Figure
     """
     flight = _flight(flight)
-    return plots.plot_apparent_acceleration(flight.t, flight.wdot, flight.events, trajectory.EVENT_SHORT_LABELS)
+    return plots.plot_apparent_acceleration(flight.t, flight.wdot, flight.events, EVENT_SHORT_LABELS)
 
 
 @_entry("reference_flight.g_load", "figure", "load factor |Ẇ|/g₀ with the 4.3 g limit")
@@ -172,8 +173,8 @@ def reference_flight_g_load(flight=None):
     matplotlib.figure.Figure
     """
     flight = _flight(flight)
-    return plots.plot_g_load(flight.t, trajectory.flight_profile(flight).g_load, flight.events,
-                             trajectory.EVENT_SHORT_LABELS, limit=G_LOAD_LIMIT)
+    return plots.plot_g_load(flight.t, flight_profile(flight).g_load, flight.events,
+                             EVENT_SHORT_LABELS, limit=G_LOAD_LIMIT)
 
 
 @_entry("reference_flight.checkpoints", "markdown", "checkpoints of the generated ascent beside published values")
@@ -216,7 +217,7 @@ def reference_flight_integrator_residual(flight=None, *, generated=None):
     gen = _generated() if generated is None else generated
     return plots.plot_integrator_residual(flight.t, flight.r - gen.r_true, flight.v - gen.v_true,
                                           "stored (listing integrator) minus continuous solution",
-                                          flight.events, trajectory.EVENT_SHORT_LABELS)
+                                          flight.events, EVENT_SHORT_LABELS)
 
 
 # ============================================================================= error model

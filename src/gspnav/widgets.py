@@ -40,7 +40,7 @@ import numpy as np
 from gspnav import errors as _errors
 from gspnav import plots as _plots
 from gspnav import scenarios as _scenarios
-from gspnav import trajectory as _trajectory
+from gspnav import flight as _flight
 
 #: Environment variable of the test-only fault switch (see the module docstring).
 FAULT_ENV = "GSPNAV_DASHBOARD_BREAK"
@@ -239,7 +239,7 @@ def validate(state, flight=None):
 
 # ----------------------------------------------------------------------------- compute
 def _flight(flight):
-    return _trajectory.reference() if flight is None else flight
+    return _flight.reference() if flight is None else flight
 
 
 @functools.lru_cache(maxsize=32)
