@@ -8,6 +8,10 @@ regen   regeneration checks: generated code and generated data are byte-identica
 book    strict Jupyter Book build (-W --keep-going) into _build/html
 render  every page of the built book renders offline in headless Chromium: MathJax
         typesets, every image loads, no request leaves 127.0.0.1
+wheel   the package as a user gets it: a wheel built from a clean copy of the sources, installed
+        (no dependencies, no editable link) into a fresh virtual environment that borrows the
+        pinned dependencies of this one through a .pth line; from a temporary folder outside the
+        checkout it loads the reference flight from the package data and runs one scenario
 e2e     the dashboard served by Voilà: a slider moved in headless Chromium must change the
         figure and the table (and must not, in the self-test, with the callback or the kernel
         broken); the book's kernel-free sliders must change their image
@@ -18,8 +22,11 @@ e2e     the dashboard served by Voilà: a slider moved in headless Chromium must
 """
 
 import os
+import shutil
 import subprocess
 import sys
+import sysconfig
+import tempfile
 import time
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -87,6 +94,60 @@ def step_regen():
     return all([_check(c) for c in REGEN_CHECKS])
 
 
+#: What the wheel check runs inside the fresh environment (from a folder outside the checkout).
+WHEEL_SMOKE = """
+import sys, pathlib
+import gspnav
+from gspnav import flight, scenarios
+here = pathlib.Path(gspnav.__file__).resolve()
+assert pathlib.Path(sys.prefix).resolve() in here.parents, f"gspnav imported from {here}, not the wheel"
+f = flight.reference()
+r = scenarios.run_scenario(f, "attitude")
+ends = ", ".join(f"{row['curve']} {row['end_dr_m']:.6g} m" for row in r.table)
+print(f"wheel: gspnav from {here.parent}; reference flight N={f.n} from {flight.reference_files()}")
+print(f"wheel: scenario 'attitude', end |dr|: {ends}")
+"""
+
+
+def step_wheel():
+    with tempfile.TemporaryDirectory(prefix="gspnav-wheel-") as tmp:
+        tmp = Path(tmp)
+        src = tmp / "src"
+        src.mkdir()
+        skip = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info", "build")
+        for name in ("pyproject.toml", "README.md"):
+            shutil.copy2(ROOT / name, src / name)
+        for name in ("src", "data"):
+            shutil.copytree(ROOT / name, src / name, symlinks=True, ignore=skip)
+        wheels = tmp / "wheels"
+        if _run([PY, "-m", "pip", "wheel", "--quiet", "--disable-pip-version-check", "--no-deps",
+                 "--no-build-isolation", "--wheel-dir", str(wheels), str(src)]) != 0:
+            counts["failed"] += 1
+            return False
+        venv = tmp / "venv"
+        if _run([PY, "-m", "venv", "--without-pip", str(venv)]) != 0:
+            counts["failed"] += 1
+            return False
+        vpy = venv / "bin" / "python"
+        purelib = Path(subprocess.check_output(
+            [str(vpy), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], text=True).strip())
+        env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
+        if _run([PY, "-m", "pip", "--python", str(vpy), "install", "--quiet", "--disable-pip-version-check",
+                 "--no-deps", "--no-index", *map(str, wheels.glob("*.whl"))], env=env) != 0:
+            counts["failed"] += 1
+            return False
+        # then the pinned dependencies (numpy, scipy, ...) of this environment, but not its editable
+        # gspnav: a path line in a .pth adds the folder after the venv's own site-packages, without
+        # running the .pth files inside it
+        (purelib / "_gspnav_test_deps.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
+        run_dir = tmp / "elsewhere"
+        run_dir.mkdir()
+        print("+", vpy, "-c WHEEL_SMOKE  (in", run_dir, ")", flush=True)
+        ok = subprocess.run([str(vpy), "-c", WHEEL_SMOKE], cwd=run_dir, env=env).returncode == 0
+        counts["passed" if ok else "failed"] += 1
+        return ok
+
+
 def step_book():
     jb = str(Path(PY).with_name("jupyter-book"))
     return _check([jb, "build", ".", "--builder", "html", "-W", "--keep-going"])
@@ -103,7 +164,7 @@ def step_e2e():
                 _check([PY, "tools/check_dashboard.py", "--self-test"])])
 
 
-STEPS = {"unit": step_unit, "nbval": step_nbval, "regen": step_regen,
+STEPS = {"unit": step_unit, "nbval": step_nbval, "regen": step_regen, "wheel": step_wheel,
          "book": step_book, "render": step_render, "e2e": step_e2e}
 
 
