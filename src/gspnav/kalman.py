@@ -119,6 +119,46 @@ def _check_shape(arr, name, shapes):
     raise ValueError(f"{name} has shape {arr.shape}; expected {allowed}")
 
 
+class InnovationCovarianceError(np.linalg.LinAlgError):
+    """An update whose innovation covariance ``S = H P Hᵀ + R`` (or posterior) is unusable.
+
+    A ``ValueError`` (``numpy.linalg.LinAlgError`` derives from it).  The message starts with
+    the update (``"update 12 (0-based, of 307): innovation covariance S is not positive
+    definite"``); the attributes ``update`` (0-based index or ``None`` for a single update) and
+    ``run`` (batch index or ``None``) let a caller add the time of the update.
+    """
+
+    def __init__(self, update, run, total, problem):
+        self.update, self.run = update, run
+        where = "update" if update is None else f"update {update} (0-based, of {total})"
+        if run is not None:
+            where = f"run {run}, {where}"
+        super().__init__(f"{where}: {problem}")
+
+
+def _guard_S(S, update=None, total=None):
+    """Raise :class:`InnovationCovarianceError` if ``S (..., m, m)`` holds NaN/inf (e.g. ``H P Hᵀ``
+    overflowing for an H of 1e200), naming the first bad run of a batch."""
+    ok = np.all(np.isfinite(S), axis=(-1, -2))
+    if not np.all(ok):
+        run = int(np.flatnonzero(~np.ravel(ok))[0]) if np.ndim(ok) else None
+        raise InnovationCovarianceError(update, run, total,
+                                        "innovation covariance S = H P Hᵀ + R is not finite "
+                                        "(H P Hᵀ overflows: H or P too large)")
+
+
+def _not_pd(update=None, total=None, run=None):
+    return InnovationCovarianceError(update, run, total, "innovation covariance S is not positive definite")
+
+
+def _guard_posterior(x, P, update=None, total=None):
+    """Raise if the posterior ``x``/``P`` is not finite (never NaN/inf out of an update)."""
+    if not (np.all(np.isfinite(P)) and (x is None or np.all(np.isfinite(x)))):
+        raise InnovationCovarianceError(update, None, total,
+                                        "the posterior estimate or covariance is not finite "
+                                        "(the update is numerically meaningless for these H, P, R)")
+
+
 # --------------------------------------------------------------------------- single update
 def _joseph(P, HP, H, K, Kt, R):
     """Joseph form ``(I − KH) P (I − KH)ᵀ + K R Kᵀ``, evaluated as ``AP + (K R − AP Hᵀ) Kᵀ``.
@@ -160,14 +200,16 @@ def _update_2d(x, P, z, H, R):
     HP = H @ P                                   # (m, n)
     S = HP @ H.T + R                             # (1.3.8) innovation covariance
     S = 0.5 * (S + S.T)
+    _guard_S(S)
     L, info = _lapack.dpotrf(S, lower=1, clean=1)
     if info != 0:
-        raise np.linalg.LinAlgError("innovation covariance S is not positive definite")
+        raise _not_pd()
     Kt, _ = _lapack.dpotrs(L, HP, lower=1)       # S⁻¹ H P = Kᵀ  (S, P symmetric)
     K = Kt.T                                     # (n, m)  (1.3.8)
     y = z - H @ x                                # innovation
     x_new = x + K @ y                            # (1.3.7)
     P_new = _joseph(P, HP, H, K, Kt, R)          # Joseph form
+    _guard_posterior(x_new, P_new)
     y_std, _ = _lapack.dtrtrs(L, y, lower=1)     # L⁻¹ y
     return x_new, P_new, K, y_std, S, L
 
@@ -206,6 +248,9 @@ def update(x, P, z, H, R):
     ValueError
         Non-finite input, inconsistent shapes, ``P`` or ``R`` not SPD (the
         message names the input).
+    InnovationCovarianceError
+        (a ``ValueError``) ``S`` not finite (``H P Hᵀ`` overflowing, e.g. H of 1e200) or not
+        positive definite, or a non-finite posterior.
     """
     x, P, z, H, R = _single_update_inputs(x, P, z, H, R, spd_P=True)
     x_new, P_new, K, y_std, S, _ = _update_2d(x, P, z, H, R)
@@ -227,7 +272,8 @@ def update_listing(x, P, z, H, R):
     the difference of two nearly equal matrices may lose symmetry and positive
     definiteness when a measurement is much more informative than the prior.
 
-    Parameters and returns are those of :func:`update`.
+    Parameters, returns and errors are those of :func:`update` (an indefinite ``S``, which the
+    degraded ``P`` of this form can produce, is an :class:`InnovationCovarianceError`).
     """
     x, P, z, H, R = _single_update_inputs(x, P, z, H, R, spd_P=False)
     x_new, P_new, K, y_std, S, _ = _update_listing_2d(x, P, z, H, R)
@@ -237,17 +283,18 @@ def update_listing(x, P, z, H, R):
 def _update_listing_2d(x, P, z, H, R):
     HP = H @ P
     S = HP @ H.T + R
+    _guard_S(S)
+    try:
+        L = np.linalg.cholesky(0.5 * (S + S.T))
+    except np.linalg.LinAlgError:                # S indefinite (P degraded, or P indefinite)
+        raise _not_pd() from None
     Kt = np.linalg.solve(S.T, H @ P.T)          # Kᵀ = S⁻ᵀ (P Hᵀ)ᵀ, no symmetry assumed
     K = Kt.T
     y = z - H @ x
     x_new = x + K @ y
     P_new = P - K @ HP                           # (1.3.9), listing P(:,:,j)
-    try:
-        L = np.linalg.cholesky(0.5 * (S + S.T))
-        y_std = _solve_triangular(L, y, lower=True, check_finite=False)
-    except np.linalg.LinAlgError:                # S indefinite after P degraded
-        L = np.full_like(S, np.nan)
-        y_std = np.full_like(y, np.nan)
+    _guard_posterior(x_new, P_new)
+    y_std = _solve_triangular(L, y, lower=True, check_finite=False)
     return x_new, P_new, K, y_std, S, L
 
 
@@ -265,8 +312,8 @@ class CovarianceSequence:
     S : ndarray, shape (..., M, m, m)
         Innovation covariances.
     L : ndarray, shape (..., M, m, m)
-        Lower Cholesky factors of ``S`` (NaN where ``S`` is indefinite, which
-        can only happen with ``form="listing"``).
+        Lower Cholesky factors of ``S`` (an ``S`` that is not finite or not positive
+        definite is an :class:`InnovationCovarianceError`, in either form).
     form : str
         ``"joseph"`` or ``"listing"``.
     """
@@ -327,25 +374,41 @@ def _covariance_2d(H_seq, R_seq, P0, form):
         HP = Hk @ Pk                                   # (m, n)
         Sk = HP @ Hk.T                                 # (1.3.8)  H P Hᵀ + R
         Sk += Rk
+        _guard_S(Sk, k, M)
         if joseph:
             # potrf reads the lower triangle only: S is used as exactly symmetric.
             Lk, info = potrf(Sk, lower=1, clean=1)
             if info != 0:
-                raise np.linalg.LinAlgError(f"innovation covariance S at update {k} is not positive definite")
+                raise _not_pd(k, M)
             Kt, _ = potrs(Lk, HP, lower=1)             # Kᵀ = S⁻¹ H P       (1.3.8)
             Kk = Kt.T
             Pk = _joseph(Pk, HP, Hk, Kk, Kt, Rk)       # Joseph form, symmetrized
         else:
-            Kk = np.linalg.solve(Sk.T, Hk @ Pk.T).T    # P Hᵀ S⁻¹ (listing: ^(-1))
-            Pk = Pk - Kk @ HP                          # (1.3.9), listing P(:,:,j)
             Lk, info = potrf(0.5 * (Sk + Sk.T), lower=1, clean=1)
             if info != 0:
-                Lk = np.full((m, m), np.nan)
+                raise _not_pd(k, M)
+            Kk = np.linalg.solve(Sk.T, Hk @ Pk.T).T    # P Hᵀ S⁻¹ (listing: ^(-1))
+            Pk = Pk - Kk @ HP                          # (1.3.9), listing P(:,:,j)
+        _guard_posterior(None, Pk, k, M)
         P[k + 1] = Pk
         K[k] = Kk
         S[k] = Sk
         L[k] = Lk
     return P, K, S, L
+
+
+def _stacked_cholesky(S, k, M):
+    """Cholesky factors of a stack S (B, m, m), or the error naming the first failing run."""
+    try:
+        return np.linalg.cholesky(S)
+    except np.linalg.LinAlgError:
+        pass
+    for b in range(S.shape[0]):
+        try:
+            np.linalg.cholesky(S[b])
+        except np.linalg.LinAlgError:
+            raise _not_pd(k, M, run=b) from None
+    raise _not_pd(k, M)  # pragma: no cover - the stack failed but no member did
 
 
 def _covariance_stacked(H_seq, R_seq, P0, form):
@@ -363,24 +426,20 @@ def _covariance_stacked(H_seq, R_seq, P0, form):
         Rk = R_seq[k]
         HP = Hk @ Pk
         Sk = HP @ T(Hk) + Rk
+        _guard_S(Sk, k, M)
         if form == "joseph":
             Sk = 0.5 * (Sk + T(Sk))
-            try:
-                Lk = np.linalg.cholesky(Sk)
-            except np.linalg.LinAlgError as exc:
-                raise np.linalg.LinAlgError(f"innovation covariance S at update {k} is not positive definite") from exc
+            Lk = _stacked_cholesky(Sk, k, M)
             Kt = np.linalg.solve(Sk, HP)               # Kᵀ = S⁻¹ H P  (solve, no inverse)
             Kk = T(Kt)
             AP = Pk - Kk @ HP                          # (I − KH) P
             Pk = AP + (Kk @ Rk - AP @ T(Hk)) @ Kt      # Joseph form, see _joseph
             Pk = 0.5 * (Pk + T(Pk))
         else:
+            Lk = _stacked_cholesky(0.5 * (Sk + T(Sk)), k, M)
             Kk = T(np.linalg.solve(T(Sk), Hk @ T(Pk)))
             Pk = Pk - Kk @ HP
-            try:
-                Lk = np.linalg.cholesky(0.5 * (Sk + T(Sk)))
-            except np.linalg.LinAlgError:
-                Lk = np.full((B, m, m), np.nan)
+        _guard_posterior(None, Pk, k, M)
         P[:, k + 1] = Pk
         K[:, k] = Kk
         S[:, k] = Sk
@@ -448,6 +507,13 @@ def covariance_sequence(H_seq, R, P0, *, form="joseph"):
     CovarianceSequence
         With a leading ``B`` axis iff ``H_seq`` has one.  Cache it when the same
         ``H`` and ``R`` are used for many measurement sets.
+
+    Raises
+    ------
+    ValueError
+        Bad inputs (named).  :class:`InnovationCovarianceError` (a ``ValueError``) naming the
+        update (and the run of a batch) whose ``S`` is not finite or not positive definite, or
+        whose posterior covariance is not finite.
     """
     _check_form(form)
     H_seq, R_seq, P0 = _prepare_H_R_P0(H_seq, R, P0)
