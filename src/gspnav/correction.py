@@ -57,7 +57,9 @@ from types import MappingProxyType
 
 import numpy as np
 
+from gspnav import checks
 from gspnav import injection as _injection
+from gspnav.flight import Flight
 
 #: Names of the three curves, in the thesis's order (its legends 1, 2, 3).
 CURVES = ("inertial", "correction", "compensated")
@@ -101,12 +103,13 @@ class Variant:
     normalizer: str
 
     def __post_init__(self):
-        if self.covariance_form not in ("listing", "joseph"):
-            raise ValueError(f"covariance_form: must be 'listing' or 'joseph', got {self.covariance_form!r}")
-        if self.h_sign not in (1, -1):
-            raise ValueError(f"h_sign: must be +1 or -1, got {self.h_sign!r}")
-        if self.normalizer not in ("DP_3S", "preset"):
-            raise ValueError(f"normalizer: must be 'DP_3S' or 'preset', got {self.normalizer!r}")
+        if not isinstance(self.name, str):
+            raise ValueError(f"name: must be a str, got {self.name!r}")
+        checks.option(self.covariance_form, "covariance_form", ("listing", "joseph"))
+        checks.option(self.h_sign, "h_sign", (1, -1))
+        checks.option(self.delta1_slip, "delta1_slip", (True, False))
+        checks.option(self.drift_angle, "drift_angle", (True, False))
+        checks.option(self.normalizer, "normalizer", ("DP_3S", "preset"))
 
 
 #: The two compensation variants of the book.
@@ -124,7 +127,7 @@ def variant_rules(variant):
     """A :class:`Variant` from its name (``"listing"``, ``"consistent"``) or itself."""
     if isinstance(variant, Variant):
         return variant
-    if variant not in VARIANT_RULES:
+    if not isinstance(variant, str) or variant not in VARIANT_RULES:
         raise ValueError(f"variant: must be one of {VARIANTS} or a Variant, got {variant!r}")
     return VARIANT_RULES[variant]
 
@@ -161,8 +164,8 @@ def correction_index(t, t_correction):
     ValueError
         If ``t_correction`` is not finite or outside ``(t[0], t[-1])``.
     """
-    tc = float(t_correction)
-    if not np.isfinite(tc) or not (t[0] < tc < t[-1]):
+    tc = checks.real(t_correction, "t_correction")
+    if not (t[0] < tc < t[-1]):
         raise ValueError(f"t_correction: must lie inside the flight ({t[0]:g} s, {t[-1]:g} s), got {t_correction!r}")
     # the grid is k*dt; allow for its rounding (295.5/0.06 is 4925 to within 1e-12)
     return int(np.searchsorted(t, tc - 1e-9 * max(1.0, abs(tc)), side="left"))
@@ -236,8 +239,16 @@ def compensation(flight, p, x_hat, normalizer, n_c, variant):
         Arrays with the batch axis of ``p`` (``attitude_*`` of shape ([B,] 3, 3)).
     """
     rules = variant_rules(variant)
-    p = np.asarray(p, dtype=float)
-    applied = rules.h_sign * np.asarray(x_hat, dtype=float) * normalizer     # ≈ −p; listing ``Xp``
+    _check_flight(flight)
+    n_c = checks.integer(n_c, "n_c", lo=0, hi=len(flight.t) - 1)
+    p = checks.array(p, "p")
+    if p.ndim not in (1, 2) or p.shape[-1] != 30:
+        raise ValueError(f"p: expected shape ([B,] 30), got {p.shape}")
+    x_hat = checks.array(x_hat, "x_hat")
+    if x_hat.shape[-1:] != (30,):
+        raise ValueError(f"x_hat: expected shape ([B,] 30), got {x_hat.shape}")
+    normalizer = checks.array(normalizer, "normalizer", shape=(30,))
+    applied = rules.h_sign * x_hat * normalizer     # ≈ −p; listing ``Xp``
     head = _head(flight, n_c + 1)                  # the products need samples 0..n_c only
     A = _injection.platform_attitude(head, p)[..., n_c, :, :]
     p_after = np.zeros(p.shape)
@@ -257,6 +268,11 @@ def compensation(flight, p, x_hat, normalizer, n_c, variant):
         applied[..., 3] = -applied[..., 3]
     applied[..., 27:30] = 0.0
     return Compensation(p_after=p_after, attitude_after=A_after, attitude_before=A, applied=applied)
+
+
+def _check_flight(flight):
+    if not isinstance(flight, Flight):
+        raise ValueError(f"flight: must be a gspnav.flight.Flight, got {type(flight).__name__}")
 
 
 def _head(flight, n):
@@ -287,8 +303,12 @@ def reset_tail(flight, dwdot_tail, n_c, dr_c, dv_c):
     dr, dv : ndarray, shape ([B,] N, 3)
         Telemetry minus reference (zero before ``n_c``), m and m/s.
     """
+    _check_flight(flight)
     n = len(flight.t)
-    tail = np.asarray(dwdot_tail, dtype=float)
+    n_c = checks.integer(n_c, "n_c", lo=0, hi=n - 1)
+    tail = checks.array(dwdot_tail, "dwdot_tail")
+    if tail.ndim not in (2, 3) or tail.shape[-2:] != (n - n_c, 3):
+        raise ValueError(f"dwdot_tail: expected shape ([B,] {n - n_c}, 3) for n_c={n_c}, got {tail.shape}")
     full = np.zeros(tail.shape[:-2] + (n, 3))
     full[..., n_c:, :] = tail
     return _injection.propagate_deviation(flight, full, dr0=dr_c, dv0=dv_c, start=n_c)

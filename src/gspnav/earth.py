@@ -34,6 +34,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gspnav import checks as _checks
+
 # --- PZ-90 constants -------------------------------------------------------------------------
 #: Geocentric gravitational constant including the atmosphere, m^3/s^2 (PZ-90; EPSG:7054
 #: remarks, gnss-sdr ``GLONASS_L1_L2_CA.h``).  Not in the listing (``grav311`` is undefined).
@@ -89,9 +91,10 @@ class Site:
                   ("longitude_deg", self.longitude_deg, -180.0, 360.0),
                   ("height_m", self.height_m, -500.0, 10000.0),
                   ("azimuth_deg", self.azimuth_deg, 0.0, 360.0)]
+        if not isinstance(self.name, str):
+            raise ValueError(f"Site.name: must be a str, got {self.name!r}")
         for name, value, lo, hi in checks:
-            if not (np.isfinite(value) and lo <= value <= hi):
-                raise ValueError(f"Site.{name}={value!r} is outside the allowed range [{lo}, {hi}]")
+            _checks.real(value, f"Site.{name}", lo, hi, hi_open=name in ("longitude_deg", "azimuth_deg"))
 
     @property
     def latitude_rad(self):
@@ -203,10 +206,12 @@ def initial_state(site, dv0_mps=(0.0, 0.0, 0.0)):
         ``Vp(1,:) = -C3'.*(Om_z*xi0m) + dV0`` (the velocity ``omega x r0`` of the pad; east
         is ``-C3``).
     """
+    _check_site(site)
+    dv0 = _checks.array(dv0_mps, "dv0_mps", shape=(3,))
     c = site_matrix(site)
     p = launch_point_meridian(site)
     r0 = c @ p
-    v0 = -c[:, 2] * (OMEGA_RADPS * p[0]) + np.asarray(dv0_mps, dtype=float)
+    v0 = -c[:, 2] * (OMEGA_RADPS * p[0]) + dv0
     return r0, v0
 
 
@@ -229,7 +234,7 @@ def geodetic_height(r_m, site=REFERENCE_SITE):
     ndarray, shape (...)
         Geodetic height, m.
     """
-    r = np.asarray(r_m, dtype=float)
+    r = _vectors(r_m, "r_m")
     e = spin_axis(site)
     z = r[..., 0] * e[0] + r[..., 1] * e[1] + r[..., 2] * e[2]
     rr = r[..., 0] ** 2 + r[..., 1] ** 2 + r[..., 2] ** 2
@@ -259,4 +264,17 @@ def earth_relative_velocity(r_m, v_mps, site=REFERENCE_SITE):
         Earth-relative velocity in launch axes, m/s.
     """
     w = earth_rate_vector(site)
-    return np.asarray(v_mps, float) - np.cross(w, np.asarray(r_m, float))
+    return _vectors(v_mps, "v_mps") - np.cross(w, _vectors(r_m, "r_m"))
+
+
+def _check_site(site):
+    if not isinstance(site, Site):
+        raise ValueError(f"site: must be a gspnav.earth.Site, got {type(site).__name__}")
+
+
+def _vectors(a, name):
+    """``a`` as a finite float array of shape (..., 3), or one ValueError naming it."""
+    a = _checks.array(a, name)
+    if a.ndim < 1 or a.shape[-1] != 3:
+        raise ValueError(f"{name}: expected shape (..., 3), got {a.shape}")
+    return a

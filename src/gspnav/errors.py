@@ -20,7 +20,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from gspnav import units
+from gspnav import checks, units
 
 #: The 30 parameter names in the listing's order (``Xzad``).
 PARAMETER_NAMES = (
@@ -275,12 +275,21 @@ def sample(sigma3, rng, size=None):
     rng : numpy.random.Generator
         Seeded generator (``numpy.random.default_rng(seed)``).
     size : int, optional
-        Number of draws; ``None`` gives one vector (30,), otherwise (size, 30).
+        Number of draws (an integer >= 0: ``2.7`` or ``True`` is an error, nothing is truncated);
+        ``None`` gives one vector (30,), otherwise (size, 30).
+
+    Raises
+    ------
+    ValueError
+        Naming ``sigma3`` (shape, non-finite, negative), ``rng`` (not a Generator) or ``size``.
     """
     s = as_vector(sigma3, name="sigma3")
     if np.any(s < 0):
         raise ValueError("sigma3: 3-sigma values must be >= 0")
-    shape = (N_PARAMETERS,) if size is None else (int(size), N_PARAMETERS)
+    if not isinstance(rng, np.random.Generator):
+        raise ValueError(f"rng: must be a numpy.random.Generator (numpy.random.default_rng(seed)), "
+                         f"got {type(rng).__name__}")
+    shape = (N_PARAMETERS,) if size is None else (checks.integer(size, "size", lo=0), N_PARAMETERS)
     return rng.standard_normal(shape) * (s / 3.0)
 
 

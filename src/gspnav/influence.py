@@ -31,8 +31,9 @@ constant-G0, first-order-Φ approximation (§2.3) for comparison.
 import numba
 import numpy as np
 
-from gspnav import earth
+from gspnav import checks, earth
 from gspnav.errors import INDEX, N_PARAMETERS
+from gspnav.flight import Flight
 from gspnav.generated import gravity_gradient as _gg
 from gspnav.generated import influence_integrands as _ii
 from gspnav.generated import navigation_step as _ns
@@ -60,6 +61,8 @@ def cumtrapz(f, dt, axis=0):
 
 
 def _flight_arrays(flight):
+    if not isinstance(flight, Flight):
+        raise ValueError(f"flight: must be a gspnav.flight.Flight (validated, read-only), got {type(flight).__name__}")
     t = np.asarray(flight.t, dtype=float)
     wdot = np.asarray(flight.wdot, dtype=float)
     dt = float(flight.dt)
@@ -154,6 +157,7 @@ def _recursion_kernel(M, f, x0, dt, rate, out):  # pragma: no cover - compiled; 
 def _recursion(flight, f, x0, gravity, r_m, rate):
     """Step matrices from the emitted code, then the compiled sequential recursion."""
     t, _, dt = _flight_arrays(flight)
+    checks.option(gravity, "gravity", (True, False))
     K = f.shape[-1]
     x0 = np.zeros((6, K)) if x0 is None else np.asarray(x0, dtype=float)
     if x0.shape != (6, K) or not np.all(np.isfinite(x0)):
@@ -193,7 +197,7 @@ def propagate(flight, dW, x0=None, gravity=True, r_m=None, du=None):
     t, _, _ = _flight_arrays(flight)
     if du is None:
         du = np.diff(np.asarray(dW, dtype=float), axis=0)           # δΔW_n, n = 1..N-1
-    du = np.asarray(du, dtype=float)
+    du = checks.array(du, "du" if dW is None else "dW")
     if du.ndim != 3 or du.shape[:2] != (t.size - 1, 3):
         raise ValueError(f"du: must have shape ({t.size - 1}, 3, K), got {du.shape}")
     return _recursion(flight, du, x0, gravity, r_m, rate=False)
@@ -325,9 +329,13 @@ def relative_difference(H_approx, H_ref, t_s=None, t_max_s=None):
     dict: ``position`` (30,) = max_t |ΔH_r| / max_t |H_r| (max over the 3 position rows),
     ``velocity`` (30,) likewise, ``position_abs`` (30,) m per unit, ``velocity_abs`` (30,).
     """
-    A, R = np.asarray(H_approx), np.asarray(H_ref)
+    A, R = checks.array(H_approx, "H_approx"), checks.array(H_ref, "H_ref")
+    if A.shape != R.shape or A.ndim != 3 or A.shape[1] != 6:
+        raise ValueError(f"H_approx: expected the shape (N, 6, K) of H_ref {R.shape}, got {A.shape}")
     if t_s is not None and t_max_s is not None:
-        keep = np.asarray(t_s) <= t_max_s
+        t_max_s = checks.real(t_max_s, "t_max_s")
+        t_s = checks.array(t_s, "t_s", shape=(A.shape[0],))
+        keep = t_s <= t_max_s
         A, R = A[keep], R[keep]
     out = {}
     for name, sl in (("position", slice(0, 3)), ("velocity", slice(3, 6))):
@@ -347,12 +355,13 @@ def g0_error_summary(flight, g0="thesis", t_marks_s=(295.5,), timing="listing"):
     horizon (``"flight"`` and ``"t<=<mark>"``), the :func:`relative_difference` of the
     approximation and of dropping gravity altogether.
     """
+    marks = [checks.real(m, f"t_marks_s[{i}]") for i, m in enumerate(t_marks_s)]
     H = influence_functions(flight, timing=timing)
     Hg = influence_functions_g0(flight, g0=g0, timing=timing)
     Hn = influence_functions(flight, timing=timing, gravity=False)
     t = np.asarray(flight.t)
     out = dict(H=H, H_g0=Hg, H_nograv=Hn, horizons={})
-    for label, tmax in [("flight", None)] + [(f"t<={m:g} s", m) for m in t_marks_s]:
+    for label, tmax in [("flight", None)] + [(f"t<={m:g} s", m) for m in marks]:
         out["horizons"][label] = dict(g0=relative_difference(Hg, H, t, tmax),
                                       no_gravity=relative_difference(Hn, H, t, tmax))
     return out

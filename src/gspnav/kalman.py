@@ -197,8 +197,9 @@ def _single_update_inputs(x, P, z, H, R, spd_P):
 
 def _update_2d(x, P, z, H, R):
     """Joseph update for one run without checks. Shapes as in :func:`update`."""
-    HP = H @ P                                   # (m, n)
-    S = HP @ H.T + R                             # (1.3.8) innovation covariance
+    with np.errstate(over="ignore", invalid="ignore"):   # an overflow is reported by _guard_S
+        HP = H @ P                               # (m, n)
+        S = HP @ H.T + R                         # (1.3.8) innovation covariance
     S = 0.5 * (S + S.T)
     _guard_S(S)
     L, info = _lapack.dpotrf(S, lower=1, clean=1)
@@ -281,8 +282,9 @@ def update_listing(x, P, z, H, R):
 
 
 def _update_listing_2d(x, P, z, H, R):
-    HP = H @ P
-    S = HP @ H.T + R
+    with np.errstate(over="ignore", invalid="ignore"):   # an overflow is reported by _guard_S
+        HP = H @ P
+        S = HP @ H.T + R
     _guard_S(S)
     try:
         L = np.linalg.cholesky(0.5 * (S + S.T))
@@ -371,9 +373,10 @@ def _covariance_2d(H_seq, R_seq, P0, form):
     for k in range(M):
         Hk = H_seq[k]
         Rk = R_seq[k]
-        HP = Hk @ Pk                                   # (m, n)
-        Sk = HP @ Hk.T                                 # (1.3.8)  H P Hᵀ + R
-        Sk += Rk
+        with np.errstate(over="ignore", invalid="ignore"):   # reported by _guard_S
+            HP = Hk @ Pk                               # (m, n)
+            Sk = HP @ Hk.T                             # (1.3.8)  H P Hᵀ + R
+            Sk += Rk
         _guard_S(Sk, k, M)
         if joseph:
             # potrf reads the lower triangle only: S is used as exactly symmetric.
@@ -424,8 +427,9 @@ def _covariance_stacked(H_seq, R_seq, P0, form):
     for k in range(M):
         Hk = H_seq[:, k]
         Rk = R_seq[k]
-        HP = Hk @ Pk
-        Sk = HP @ T(Hk) + Rk
+        with np.errstate(over="ignore", invalid="ignore"):   # reported by _guard_S
+            HP = Hk @ Pk
+            Sk = HP @ T(Hk) + Rk
         _guard_S(Sk, k, M)
         if form == "joseph":
             Sk = 0.5 * (Sk + T(Sk))

@@ -23,7 +23,7 @@ because both are produced by this same integrator.
 
 import numpy as np
 
-from gspnav import earth, gravity as _gravity
+from gspnav import checks, earth, gravity as _gravity
 
 
 def check_acceleration(a, n, name):
@@ -69,11 +69,15 @@ def integrate(flight, wdot, r0=None, v0=None):
         If ``wdot`` does not have shape (..., N, 3) or contains non-finite values, or if
         ``r0``/``v0`` do not broadcast to (..., 3).
     """
+    if not all(hasattr(flight, a) for a in ("t", "r", "v", "dt", "site")):
+        raise ValueError(f"flight: must be a gspnav.flight.Flight, got {type(flight).__name__}")
     w = check_acceleration(wdot, len(flight.t), "wdot")
     batch = w.shape[:-2]
+    r0 = flight.r[0] if r0 is None else checks.array(r0, "r0")
+    v0 = flight.v[0] if v0 is None else checks.array(v0, "v0")
     try:
-        r_init = np.broadcast_to(np.asarray(flight.r[0] if r0 is None else r0, float), batch + (3,))
-        v_init = np.broadcast_to(np.asarray(flight.v[0] if v0 is None else v0, float), batch + (3,))
+        r_init = np.broadcast_to(r0, batch + (3,))
+        v_init = np.broadcast_to(v0, batch + (3,))
     except ValueError as exc:
         raise ValueError(f"r0 and v0 must broadcast to shape {batch + (3,)}: {exc}") from None
     return integrate_arrays(float(flight.dt), w, r_init, v_init, earth.spin_axis(flight.site))

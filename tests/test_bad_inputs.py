@@ -1,0 +1,421 @@
+"""Bad inputs across the API: each is one ValueError (or a subclass) whose message names the input
+as the caller wrote it (issue 11, "validate at the boundary").  Command-line cases are in their
+own file.
+
+Every case asserts the error type and, with ``match=``, the name of the input (and for files: the
+file, the row and the field).  Cases of ``gspnav.scenarios`` that still fail are marked
+``xfail(strict=True, reason="lead: scenarios validation")``, so that they flip when fixed.
+"""
+
+import dataclasses
+import hashlib
+import json
+
+import numpy as np
+import pytest
+
+from gspnav import checks, correction, earth, errors, influence, kalman, navigation, scenarios
+from gspnav.flight import CSV_NAME, JSON_NAME, Flight, FlightFileError, read_flight, reference, reference_files
+
+NAN, INF = float("nan"), float("inf")
+
+
+@pytest.fixture(scope="module")
+def ref():
+    return reference()
+
+
+@pytest.fixture(scope="module")
+def short(ref):
+    """The first 102 s of the reference flight (fast scenarios; correction at 60 s)."""
+    n = 1701
+    return Flight(t=ref.t[:n], wdot=ref.wdot[:n], r=ref.r[:n], v=ref.v[:n], dt=ref.dt, site=ref.site,
+                  events={"liftoff": 0.0})
+
+
+def _raises(match, fn, exc=ValueError):
+    with pytest.raises(exc, match=match) as info:
+        fn()
+    assert isinstance(info.value, ValueError)
+    return info.value
+
+
+# =============================================================================================
+# gspnav.checks
+# =============================================================================================
+CHECKS = {
+    "integer 2.5": (lambda: checks.integer(2.5, "update_every", lo=1), r"^update_every: must be an integer >= 1, got 2\.5"),
+    "integer 2.0": (lambda: checks.integer(2.0, "runs"), r"^runs: must be an integer, got 2\.0 \(float\)"),
+    "integer bool": (lambda: checks.integer(True, "size"), r"^size: must be an integer, got True \(bool\)"),
+    "integer str": (lambda: checks.integer("3", "random_seed"), r"^random_seed: must be an integer, got '3'"),
+    "integer None": (lambda: checks.integer(None, "n"), r"^n: must be an integer, got None"),
+    "integer range": (lambda: checks.integer(0, "workers", lo=1, hi=8), r"^workers: must be an integer in \[1, 8\], got 0"),
+    "integer np.float64": (lambda: checks.integer(np.float64(3), "n_c"), r"^n_c: must be an integer, got .*float64"),
+    "real nan": (lambda: checks.real(NAN, "dt_s", lo=0.0, lo_open=True), r"^dt_s: must be a finite real number > 0, got nan"),
+    "real inf": (lambda: checks.real(INF, "sigma"), r"^sigma: must be a finite real number, got inf"),
+    "real str": (lambda: checks.real("1", "R_scale"), r"^R_scale: must be a finite real number, got '1' \(str\)"),
+    "real None": (lambda: checks.real(None, "t_correction"), r"^t_correction: .* got None"),
+    "real bool": (lambda: checks.real(False, "P0_scale"), r"^P0_scale: .* got False \(bool\)"),
+    "real complex": (lambda: checks.real(1j, "x"), r"^x: must be a finite real number, got 1j \(complex\)"),
+    "real open bound": (lambda: checks.real(0, "dt", lo=0.0, lo_open=True), r"^dt: must be a finite real number > 0, got 0"),
+    "real closed bounds": (lambda: checks.real(2, "frac", 0.0, 1.0), r"^frac: must be a finite real number in \[0, 1\], got 2"),
+    "real huge int": (lambda: checks.real(10**400, "big"), r"^big: .*too large"),
+    "option": (lambda: checks.option("x", "form", ("joseph", "listing")), r"^form: must be one of \['joseph', 'listing'\], got 'x'"),
+    "option bool for int": (lambda: checks.option(True, "h_sign", (1, -1)), r"^h_sign: must be one of \[1, -1\], got True"),
+    "option unhashable": (lambda: checks.option(["a"], "variant", ("a",)), r"^variant: must be one of"),
+    "array shape": (lambda: checks.array(np.zeros((4, 2)), "r_m", shape=(None, 3)), r"^r_m: expected shape \(N, 3\), got \(4, 2\)"),
+    "array nan": (lambda: checks.array([0.0, NAN], "t_s"), r"^t_s: values must be finite; non-finite at flat index \[1\]"),
+    "array str": (lambda: checks.array("abc", "wdot"), r"^wdot: must be an array of real numbers"),
+    "array complex": (lambda: checks.array([1j], "z"), r"^z: must be an array of real numbers"),
+}
+
+
+@pytest.mark.parametrize("case", list(CHECKS))
+def test_checks(case):
+    fn, match = CHECKS[case]
+    _raises(match, fn)
+
+
+# =============================================================================================
+# Flight construction
+# =============================================================================================
+def _flight_kwargs(ref, n=50):
+    return dict(t=np.array(ref.t[:n]), wdot=np.array(ref.wdot[:n]), r=np.array(ref.r[:n]),
+                v=np.array(ref.v[:n]), dt=ref.dt, site=ref.site)
+
+
+def _with(key, fn):
+    def edit(kw):
+        kw[key] = fn(kw[key])
+        return kw
+    return edit
+
+
+def _set_item(a, idx, value):
+    a = np.array(a)
+    a[idx] = value
+    return a
+
+
+FLIGHT = {
+    "t nan": (_with("t", lambda a: _set_item(a, 3, NAN)), r"^Flight\.t: values must be finite; non-finite at flat index \[3\]"),
+    "wdot nan": (_with("wdot", lambda a: _set_item(a, (7, 1), NAN)), r"^Flight\.wdot: values must be finite; .*\[22\]"),
+    "r inf": (_with("r", lambda a: _set_item(a, (0, 0), INF)), r"^Flight\.r: values must be finite"),
+    "v wrong columns": (_with("v", lambda a: a[:, :2]), r"^Flight\.v: expected shape \(N, 3\), got \(50, 2\)"),
+    "wdot wrong length": (_with("wdot", lambda a: a[:49]), r"^Flight\.wdot: expected shape \(50, 3\) to match Flight\.t"),
+    "t 2-D": (_with("t", lambda a: a[:, None]), r"^Flight\.t: expected shape \(N,\), got \(50, 1\)"),
+    "t strings": (_with("t", lambda a: a.astype(str)), r"^Flight\.t: must be an array of real numbers"),
+    "one sample": (lambda kw: {**kw, **{k: kw[k][:1] for k in ("t", "wdot", "r", "v")}}, r"^Flight\.t: at least 2 samples"),
+    "dt nan": (_with("dt", lambda d: NAN), r"^Flight\.dt: must be a finite real number > 0, got nan"),
+    "dt zero": (_with("dt", lambda d: 0.0), r"^Flight\.dt: must be a finite real number > 0, got 0"),
+    "dt negative": (_with("dt", lambda d: -d), r"^Flight\.dt: must be a finite real number > 0"),
+    "dt str": (_with("dt", lambda d: "0.06"), r"^Flight\.dt: must be a finite real number > 0, got '0\.06' \(str\)"),
+    "dt not the step": (_with("dt", lambda d: 0.05), r"^Flight\.t: must be uniform with step Flight\.dt=0\.05"),
+    "t not from 0": (_with("t", lambda a: a + 1.0), r"^Flight\.t: must start at lift-off t=0"),
+    "t non-uniform": (_with("t", lambda a: _set_item(a, 10, a[10] + 1e-3)), r"^Flight\.t: must be uniform .* t\[10\] - t\[9\]"),
+    "site not a Site": (_with("site", lambda s: "Baikonur"), r"^Flight\.site: must be a gspnav\.earth\.Site, got str"),
+    "events not a mapping": (lambda kw: {**kw, "events": [("liftoff", 0.0)]}, r"^Flight\.events: must be a mapping"),
+    "event time nan": (lambda kw: {**kw, "events": {"liftoff": NAN}}, r"^Flight\.events\['liftoff'\]: must be a finite real number"),
+    "event time str": (lambda kw: {**kw, "events": {"liftoff": "0"}}, r"^Flight\.events\['liftoff'\]: .*got '0' \(str\)"),
+    "event name not str": (lambda kw: {**kw, "events": {1: 0.0}}, r"^Flight\.events: event names must be str, got 1"),
+    "meta not a mapping": (lambda kw: {**kw, "meta": ["x"]}, r"^Flight\.meta: must be a mapping, got list"),
+}
+
+
+@pytest.mark.parametrize("case", list(FLIGHT))
+def test_flight_construction(ref, case):
+    edit, match = FLIGHT[case]
+    kw = edit(_flight_kwargs(ref))
+    _raises(match, lambda: Flight(**kw))
+
+
+# =============================================================================================
+# read_flight: crafted files (a 200-sample head of the reference flight, consistent metadata)
+# =============================================================================================
+@pytest.fixture(scope="module")
+def base_files():
+    files = reference_files()
+    lines = (files / CSV_NAME).read_text(encoding="utf-8").splitlines()[:201]
+    meta = json.loads((files / JSON_NAME).read_text(encoding="utf-8"))
+    meta["n_samples"] = 200
+    meta["events_s"] = {"liftoff": 0.0, "booster_throttle": 11.0}
+    return lines, meta
+
+
+def _write(tmp_path, base, edit_csv=None, edit_meta=None, fix_sha=True, csv_bytes=None, json_bytes=None):
+    lines, meta = list(base[0]), json.loads(json.dumps(base[1]))
+    if edit_csv:
+        edit_csv(lines)
+    data = ("\n".join(lines) + "\n").encode("utf-8") if csv_bytes is None else csv_bytes
+    if fix_sha:
+        meta["csv_sha256"] = hashlib.sha256(data).hexdigest()
+    if edit_meta:
+        edit_meta(meta)
+    c, j = tmp_path / "f.csv", tmp_path / "f.json"
+    c.write_bytes(data)
+    j.write_bytes(json.dumps(meta).encode("utf-8") if json_bytes is None else json_bytes)
+    return c, j
+
+
+def _cell(lines, row, col, value):
+    f = lines[row].split(",")
+    f[col] = value
+    lines[row] = ",".join(f)
+
+
+def _columns(lines, fn):
+    for i, line in enumerate(lines):
+        lines[i] = ",".join(fn(line.split(",")))
+
+
+def _swap(lines, a, b):
+    lines[a], lines[b] = lines[b], lines[a]
+
+
+def _meta_set(path, value):
+    def edit(m):
+        *head, last = path.split(".")
+        d = m
+        for k in head:
+            d = d[k]
+        if value is KeyError:
+            del d[last]
+        else:
+            d[last] = value
+    return edit
+
+
+FILES = {
+    # CSV structure
+    "duplicate column": (dict(edit_csv=lambda L: _columns(L, lambda f: f + [f[4]])), r"f\.csv: row 1, field 'r_x_m': duplicated column"),
+    "missing column": (dict(edit_csv=lambda L: _columns(L, lambda f: f[:5] + f[6:])), r"f\.csv: row 1, field 'r_y_m': required column missing"),
+    "extra column": (dict(edit_csv=lambda L: _columns(L, lambda f: f + (["mass_kg"] if f[0] == "t_s" else ["1.0"]))),
+                     r"f\.csv: row 1, field 'mass_kg': unexpected column"),
+    "empty csv": (dict(csv_bytes=b""), r"f\.csv: row 1, field '-': empty file"),
+    "short row": (dict(edit_csv=lambda L: L.__setitem__(40, ",".join(L[40].split(",")[:-1]))), r"f\.csv: row 41, field '-': 9 fields, expected 10"),
+    "nan value": (dict(edit_csv=lambda L: _cell(L, 10, 3, "nan")), r"f\.csv: row 11, field 'wdot_z_mps2': value 'nan' is not finite"),
+    "text value": (dict(edit_csv=lambda L: _cell(L, 7, 8, "abc")), r"f\.csv: row 8, field 'v_y_mps': not a number: 'abc'"),
+    "non-monotonic": (dict(edit_csv=lambda L: _swap(L, 20, 21)), r"f\.csv: row 22, field 't_s': time not increasing"),
+    "non-uniform": (dict(edit_csv=lambda L: _cell(L, 30, 0, repr(29 * 0.06 + 0.001))), r"f\.csv: row 31, field 't_s': non-uniform step"),
+    "not from zero": (dict(edit_csv=lambda L: _columns(L[1:], lambda f: f) or [_cell(L, i, 0, repr((i - 1) * 0.06 + 0.06)) for i in range(1, len(L))]),
+                      r"f\.csv: row 2, field 't_s': time must start at lift-off t=0"),
+    "n_samples vs rows": (dict(edit_csv=lambda L: L.pop()), r"f\.csv: row 200, field '-': 199 data rows, but f\.json says n_samples=200"),
+    "binary csv": (dict(csv_bytes=b"t_s,wdot_x_mps2\n0.0,\xff\xfe\x00\x01\n"), r"f\.csv: row 2, field '-': not a UTF-8 text file \(byte 0xff"),
+    "sha mismatch": (dict(edit_csv=lambda L: _cell(L, 5, 1, "1.5"), fix_sha=False), r"f\.csv: row -, field '-': sha256 .* does not match csv_sha256"),
+    # JSON structure and agreement
+    "json not an object": (dict(json_bytes=b"[1, 2]"), r"f\.json: row -, field '-': must hold a JSON object, got array"),
+    "json invalid": (dict(json_bytes=b'{"dt_s": 0.06,\n "n_samples": }'), r"f\.json: row 2, field '-': not valid JSON"),
+    "binary json": (dict(json_bytes=b'{"dt_s": "\xc3\x28"}'), r"f\.json: row 1, field '-': not a UTF-8 text file"),
+    "dt_s missing": (dict(edit_meta=_meta_set("dt_s", KeyError)), r"f\.json: row -, field 'dt_s': required field missing"),
+    "dt_s string": (dict(edit_meta=_meta_set("dt_s", "0.06")), r"f\.json: row -, field 'dt_s': must be a finite number, got string"),
+    "dt_s differs": (dict(edit_meta=_meta_set("dt_s", 0.05)), r"f\.csv: row 3, field 't_s': non-uniform step .* expected dt_s=0\.05"),
+    "dt_s zero": (dict(edit_meta=_meta_set("dt_s", 0)), r"f\.json: row -, field 'dt_s': must be > 0"),
+    "n_samples float": (dict(edit_meta=_meta_set("n_samples", 200.0)), r"f\.json: row -, field 'n_samples': must be an integer, got number"),
+    "n_samples bool": (dict(edit_meta=_meta_set("n_samples", True)), r"f\.json: row -, field 'n_samples': must be an integer, got boolean"),
+    "site not an object": (dict(edit_meta=_meta_set("site", "Baikonur")), r"f\.json: row -, field 'site': must be an object, got string"),
+    "site latitude str": (dict(edit_meta=_meta_set("site.latitude_deg", "46")), r"f\.json: row -, field 'site\.latitude_deg': must be a finite number"),
+    "site name missing": (dict(edit_meta=_meta_set("site.name", KeyError)), r"f\.json: row -, field 'site\.name': required field missing"),
+    "site latitude range": (dict(edit_meta=_meta_set("site.latitude_deg", 95.0)), r"f\.json: row -, field 'site': Site\.latitude_deg: .*\[-90, 90\]"),
+    "events not an object": (dict(edit_meta=_meta_set("events_s", [0.0])), r"f\.json: row -, field 'events_s': must be an object, got array"),
+    "event value str": (dict(edit_meta=_meta_set("events_s.liftoff", "0")), r"f\.json: row -, field 'events_s\.liftoff': must be a finite number"),
+    "event after the end": (dict(edit_meta=_meta_set("events_s.third_stage_cutoff", 527.98)),
+                            r"f\.json: row -, field 'events_s\.third_stage_cutoff': event at 527\.98 s lies outside the flight"),
+    "event before lift-off": (dict(edit_meta=_meta_set("events_s.liftoff", -1.0)), r"f\.json: row -, field 'events_s\.liftoff': .*outside the flight"),
+    "columns units": (dict(edit_meta=_meta_set("columns.v_x_mps", "km/s")), r"f\.json: row -, field 'columns\.v_x_mps': units 'km/s' do not match"),
+    "columns missing": (dict(edit_meta=_meta_set("columns.r_x_m", KeyError)), r"f\.json: row -, field 'columns\.r_x_m': column missing"),
+    "columns extra": (dict(edit_meta=_meta_set("columns.mass_kg", "kg")), r"f\.json: row -, field 'columns\.mass_kg': unexpected column"),
+    "checkpoints not a list": (dict(edit_meta=_meta_set("checkpoints", {})), r"f\.json: row -, field 'checkpoints': must be an array, got object"),
+    "mass budget value str": (dict(edit_meta=_meta_set("mass_budget_kg.gross_kg", "300 t")), r"f\.json: row -, field 'mass_budget_kg\.gross_kg': must be a finite number"),
+    "unknown field": (dict(edit_meta=_meta_set("event_s", {})), r"f\.json: row -, field 'event_s': unknown field"),
+}
+
+
+@pytest.mark.parametrize("case", list(FILES))
+def test_read_flight_bad_files(tmp_path, base_files, case):
+    kwargs, match = FILES[case]
+    c, j = _write(tmp_path, base_files, **kwargs)
+    err = _raises(match, lambda: read_flight(c, j), exc=FlightFileError)
+    assert err.path.endswith(("f.csv", "f.json")) and err.row is not None and err.field is not None
+
+
+def test_read_flight_crafted_base_is_good(tmp_path, base_files):
+    """The crafted base itself loads: every case above fails for its one defect."""
+    c, j = _write(tmp_path, base_files)
+    f = read_flight(c, j)
+    assert f.n == 200 and f.events["booster_throttle"] == 11.0
+
+
+def test_read_flight_missing_file(tmp_path, base_files):
+    c, j = _write(tmp_path, base_files)
+    _raises(r"nothing\.csv: row -, field '-': cannot read the file", lambda: read_flight(tmp_path / "nothing.csv", j))
+    _raises(r"nothing\.json: row -, field '-': cannot read the file", lambda: read_flight(c, tmp_path / "nothing.json"))
+
+
+# =============================================================================================
+# errors.sample, earth, navigation, influence, correction
+# =============================================================================================
+S3 = errors.preset("listing")
+RNG = np.random.default_rng(0)
+
+MISC = {
+    "sample size 2.7": (lambda f: errors.sample(S3, RNG, size=2.7), r"^size: must be an integer >= 0, got 2\.7"),
+    "sample size True": (lambda f: errors.sample(S3, RNG, size=True), r"^size: must be an integer >= 0, got True"),
+    "sample size -1": (lambda f: errors.sample(S3, RNG, size=-1), r"^size: must be an integer >= 0, got -1"),
+    "sample size str": (lambda f: errors.sample(S3, RNG, size="2"), r"^size: must be an integer >= 0, got '2'"),
+    "sample rng seed": (lambda f: errors.sample(S3, 42), r"^rng: must be a numpy\.random\.Generator"),
+    "sample sigma3 nan": (lambda f: errors.sample(np.full(30, NAN), RNG), r"^sigma3: values must be finite"),
+    "sample sigma3 negative": (lambda f: errors.sample(-S3, RNG), r"^sigma3: 3-sigma values must be >= 0"),
+    "Site latitude str": (lambda f: earth.Site("x", "45", 63.0, 100.0, 60.0), r"^Site\.latitude_deg: must be a finite real number in \[-90, 90\], got '45'"),
+    "Site azimuth 360": (lambda f: earth.Site("x", 45.0, 63.0, 100.0, 360.0), r"^Site\.azimuth_deg: must be a finite real number in \[0, 360\), got 360"),
+    "Site height nan": (lambda f: earth.Site("x", 45.0, 63.0, NAN, 60.0), r"^Site\.height_m: must be a finite real number"),
+    "initial_state dv0 shape": (lambda f: earth.initial_state(f.site, dv0_mps=(1.0, 2.0)), r"^dv0_mps: expected shape \(3,\), got \(2,\)"),
+    "initial_state site": (lambda f: earth.initial_state("Baikonur"), r"^site: must be a gspnav\.earth\.Site, got str"),
+    "geodetic_height nan": (lambda f: earth.geodetic_height([NAN, 0.0, 6.4e6], f.site), r"^r_m: values must be finite"),
+    "geodetic_height shape": (lambda f: earth.geodetic_height([1.0, 2.0], f.site), r"^r_m: expected shape \(\.\.\., 3\), got \(2,\)"),
+    "integrate r0 nan": (lambda f: navigation.integrate(f, f.wdot, r0=[NAN, 0.0, 0.0]), r"^r0: values must be finite"),
+    "integrate wdot shape": (lambda f: navigation.integrate(f, f.wdot[:10]), r"^wdot must have shape \(\.\.\., 1701, 3\)"),
+    "integrate wdot nan": (lambda f: navigation.integrate(f, np.full(f.wdot.shape, NAN)), r"^wdot contains non-finite"),
+    "influence not a Flight": (lambda f: influence.influence_functions({"t": f.t}), r"^flight: must be a gspnav\.flight\.Flight"),
+    "influence timing": (lambda f: influence.influence_functions(f, timing="late"), r"^timing: must be one of"),
+    "influence gravity str": (lambda f: influence.influence_functions(f, gravity="yes"), r"^gravity: must be one of \[True, False\], got 'yes'"),
+    "propagate du shape": (lambda f: influence.propagate(f, None, du=np.zeros((5, 3, 1))), r"^du: must have shape \(1700, 3, K\)"),
+    "propagate dW nan": (lambda f: influence.propagate(f, np.full((f.n, 3, 1), NAN)), r"^dW: values must be finite"),
+    "relative_difference t_max_s": (lambda f: influence.relative_difference(np.zeros((3, 6, 2)), np.zeros((3, 6, 2)), t_s=[0, 1, 2], t_max_s="1"),
+                                    r"^t_max_s: must be a finite real number, got '1'"),
+    "relative_difference shapes": (lambda f: influence.relative_difference(np.zeros((3, 6, 2)), np.zeros((4, 6, 2))), r"^H_approx: expected the shape"),
+    "thesis_g0 kind": (lambda f: influence.thesis_g0("exact"), r"^kind: must be 'thesis', 'printed' or 'launch'"),
+    "correction_index str": (lambda f: correction.correction_index(f.t, "60"), r"^t_correction: must be a finite real number, got '60'"),
+    "correction_index nan": (lambda f: correction.correction_index(f.t, NAN), r"^t_correction: must be a finite real number, got nan"),
+    "correction_index outside": (lambda f: correction.correction_index(f.t, 295.5), r"^t_correction: must lie inside the flight \(0 s, 102 s\), got 295\.5"),
+    "variant name": (lambda f: correction.variant_rules("thesis"), r"^variant: must be one of \('listing', 'consistent'\)"),
+    "variant unhashable": (lambda f: correction.variant_rules(["listing"]), r"^variant: must be one of"),
+    "Variant h_sign bool": (lambda f: dataclasses.replace(correction.VARIANT_RULES["listing"], h_sign=True), r"^h_sign: must be one of \[1, -1\], got True"),
+    "Variant covariance_form": (lambda f: dataclasses.replace(correction.VARIANT_RULES["listing"], covariance_form="simple"),
+                                r"^covariance_form: must be one of \['listing', 'joseph'\], got 'simple'"),
+    "Variant drift_angle int": (lambda f: dataclasses.replace(correction.VARIANT_RULES["listing"], drift_angle=1), r"^drift_angle: must be one of \[True, False\], got 1"),
+    "compensation n_c float": (lambda f: correction.compensation(f, np.zeros(30), np.zeros(30), np.ones(30), 100.0, "consistent"),
+                               r"^n_c: must be an integer in \[0, 1700\], got 100\.0"),
+    "compensation n_c range": (lambda f: correction.compensation(f, np.zeros(30), np.zeros(30), np.ones(30), 5000, "consistent"),
+                               r"^n_c: must be an integer in \[0, 1700\], got 5000"),
+    "compensation p shape": (lambda f: correction.compensation(f, np.zeros(29), np.zeros(30), np.ones(30), 100, "consistent"),
+                             r"^p: expected shape \(\[B,\] 30\), got \(29,\)"),
+    "compensation normalizer nan": (lambda f: correction.compensation(f, np.zeros(30), np.zeros(30), np.full(30, NAN), 100, "consistent"),
+                                    r"^normalizer: values must be finite"),
+    "reset_tail shape": (lambda f: correction.reset_tail(f, np.zeros((10, 3)), 100, np.zeros(3), np.zeros(3)),
+                         r"^dwdot_tail: expected shape \(\[B,\] 1601, 3\) for n_c=100, got \(10, 3\)"),
+}
+
+
+@pytest.mark.parametrize("case", list(MISC))
+def test_module_inputs(short, case):
+    fn, match = MISC[case]
+    _raises(match, lambda: fn(short))
+
+
+# =============================================================================================
+# kalman: innovation covariance guards (issue 11 item 4)
+# =============================================================================================
+def _seq(M=6, m=2, n=3, scale=1.0, bad_at=None, bad=1e200):
+    rng = np.random.default_rng(7)
+    H = rng.normal(size=(M, m, n)) * scale
+    if bad_at is not None:
+        H[bad_at] = bad
+    return H, 1e-2 * np.eye(m), np.eye(n)
+
+
+KALMAN = {
+    "update H 1e200": (lambda: kalman.update(np.zeros(3), np.eye(3), np.zeros(2), np.full((2, 3), 1e200), np.eye(2)),
+                       r"^update: innovation covariance S = H P Hᵀ \+ R is not finite"),
+    "update_listing H 1e200": (lambda: kalman.update_listing(np.zeros(3), np.eye(3), np.zeros(2), np.full((2, 3), 1e200), np.eye(2)),
+                               r"^update: innovation covariance S = H P Hᵀ \+ R is not finite"),
+    "update_listing indefinite P": (lambda: kalman.update_listing(np.zeros(2), np.diag([1.0, -5.0]), np.zeros(1), np.array([[0.0, 1.0]]), np.eye(1)),
+                                    r"^update: innovation covariance S is not positive definite"),
+    "sequence joseph H 1e200 at 3": (lambda: kalman.covariance_sequence(*_seq(bad_at=3)), r"^update 3 \(0-based, of 6\): innovation covariance S .* not finite"),
+    "sequence listing H 1e200 at 2": (lambda: kalman.covariance_sequence(*_seq(bad_at=2), form="listing"), r"^update 2 \(0-based, of 6\): .*not finite"),
+    "run_filter H 1e200 at 4": (lambda: kalman.run_filter(np.zeros((6, 2)), *_seq(bad_at=4)[:2], np.zeros(3), np.eye(3)),
+                                r"^update 4 \(0-based, of 6\): innovation covariance S"),
+    "batched run 1 update 2": (lambda: kalman.covariance_sequence(np.stack([_seq()[0], _seq(bad_at=2)[0]]), 1e-2 * np.eye(2), np.eye(3)),
+                               r"^run 1, update 2 \(0-based, of 6\): innovation covariance S"),
+    "listing sequence indefinite S": (lambda: kalman.covariance_sequence(np.array([[[1.0, 1.0, 1.0], [1.0, 1.0, 1.0 + 1e-7]]] * 3), 1e-14 * np.eye(2),
+                                                                         np.eye(3), form="listing"),
+                                      r"^update [12] \(0-based, of 3\): innovation covariance S is not positive definite"),
+    "P0 nan": (lambda: kalman.covariance_sequence(*_seq()[:2], np.full((3, 3), NAN)), r"P0 must be finite"),
+    "R not SPD": (lambda: kalman.update(np.zeros(3), np.eye(3), np.zeros(2), np.ones((2, 3)), -np.eye(2)), r"R must be symmetric positive definite"),
+}
+
+
+@pytest.mark.parametrize("case", list(KALMAN))
+def test_kalman_guards(case):
+    fn, match = KALMAN[case]
+    err = _raises(match, fn)
+    if "update" in match:
+        assert isinstance(err, kalman.InnovationCovarianceError)
+
+
+def test_kalman_guard_reports_the_update_index_attribute():
+    err = _raises(r"^update 3", lambda: kalman.covariance_sequence(*_seq(bad_at=3)))
+    assert err.update == 3 and err.run is None
+
+
+def test_kalman_moderate_H_still_finite():
+    """Large but representable H (1e100): S finite, the update goes through with finite output."""
+    x, P, K, y, S = kalman.update(np.zeros(3), np.eye(3), np.ones(2), np.full((2, 3), 1e100) * [[1, 2, 3], [3, 1, 2]], np.eye(2))
+    assert all(np.all(np.isfinite(a)) for a in (x, P, K, y, S))
+
+
+# =============================================================================================
+# scenarios.run_scenario / filter_setup (the lead validates these; xfail cases flip when fixed)
+# =============================================================================================
+LEAD = pytest.mark.xfail(strict=True, reason="lead: scenarios validation")
+
+SCEN = {
+    "update_every 2.5": (dict(update_every=2.5), r"^update_every: .*2\.5", LEAD),
+    "update_every True": (dict(update_every=True), r"^update_every: .*True", LEAD),
+    "update_every 0": (dict(update_every=0), r"^update_every: must be an integer >= 1", None),
+    "update_every str": (dict(update_every="16"), r"^update_every: ", LEAD),
+    "random_seed 1.5": (dict(scenario="random", random_seed=1.5), r"^random_seed: .*1\.5", LEAD),
+    "random_seed str": (dict(scenario="random", random_seed="7"), r"^random_seed: ", LEAD),
+    "t_correction nan": (dict(t_correction=NAN), r"^t_correction: ", None),
+    "t_correction str": (dict(t_correction="60"), r"^t_correction: must be a finite real number, got '60'", None),
+    "t_correction outside": (dict(t_correction=295.5), r"^t_correction: must lie inside the flight", None),
+    "sigma_multiplier nan": (dict(sigma_multiplier=NAN), r"^sigma_multiplier: ", None),
+    "sigma_multiplier str": (dict(sigma_multiplier="2"), r"^sigma_multiplier: ", LEAD),
+    "sigma_multiplier None": (dict(sigma_multiplier=None), r"^sigma_multiplier: ", LEAD),
+    "gnss_sigma_r_m negative": (dict(gnss_sigma_r_m=-1.0, gnss_sigma_v_mps=0.1), r"^gnss_sigma_r_m: ", None),
+    "gnss_sigma_r_m 1e200": (dict(gnss_sigma_r_m=1e200, gnss_sigma_v_mps=0.1), r"gnss_sigma_r_m", LEAD),
+    "gnss_sigma_r_m str": (dict(gnss_sigma_r_m="1", gnss_sigma_v_mps=0.1), r"^gnss_sigma_r_m: ", LEAD),
+    "R_scale zero": (dict(R_scale=0.0), r"^R_scale: ", None),
+    "R_scale None": (dict(R_scale=None), r"^R_scale: ", LEAD),
+    "P0_scale nan": (dict(P0_scale=NAN), r"^P0_scale: ", None),
+    "P0_scale bool": (dict(P0_scale=True), r"^P0_scale: ", LEAD),
+    "variant": (dict(variant="thesis"), r"^variant: must be one of", None),
+    "scenario": (dict(scenario="nonsense"), r"^scenario: unknown name 'nonsense'", None),
+}
+
+
+def _scen_params():
+    for case, (kw, match, mark) in SCEN.items():
+        yield pytest.param(kw, match, id=case, marks=[mark] if mark else [])
+
+
+@pytest.mark.parametrize("kw, match", list(_scen_params()))
+def test_run_scenario_inputs(short, kw, match):
+    kw = dict(kw)
+    scenario = kw.pop("scenario", "attitude")
+    kw.setdefault("t_correction", 60.0)
+    _raises(match, lambda: scenarios.run_scenario(short, scenario, **kw))
+
+
+FSET = {
+    "update_every 2.5": (dict(update_every=2.5), r"^update_every: .*2\.5", LEAD),
+    "P0_scale str": (dict(P0_scale="1"), r"^P0_scale: ", LEAD),
+    "R_scale inf": (dict(R_scale=INF), r"^R_scale: ", None),
+    "t_correction None": (dict(t_correction=None), r"^t_correction: must be a finite real number, got None", None),
+}
+
+
+@pytest.mark.parametrize("kw, match", [pytest.param(kw, m, id=c, marks=[mk] if mk else []) for c, (kw, m, mk) in FSET.items()])
+def test_filter_setup_inputs(short, kw, match):
+    kw = dict(kw)
+    tc = kw.pop("t_correction", 60.0)
+    _raises(match, lambda: scenarios.filter_setup(short, "consistent", tc, **kw))
