@@ -8,7 +8,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: book test unit nbval regen strict-book render-check e2e notebooks dashboard benchmarks lab clean env
+.PHONY: book test unit nbval regen wheel strict-book render-check e2e notebooks dashboard benchmarks lab clean env
 
 env: $(STAMP)
 
@@ -34,6 +34,8 @@ nbval: $(STAMP)
 	$(PY) tools/run_tests.py nbval
 regen: $(STAMP)
 	$(PY) tools/run_tests.py regen
+wheel: $(STAMP)
+	$(PY) tools/run_tests.py wheel
 strict-book: $(STAMP)
 	$(PY) tools/run_tests.py book
 render-check: $(STAMP)

@@ -221,7 +221,7 @@ def compensation(flight, p, x_hat, normalizer, n_c, variant):
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight
+    flight : gspnav.flight.Flight
         Reference flight.
     p : ndarray, shape ([B,] 30)
         Injected errors (SI); a leading axis is a batch of runs.
@@ -289,7 +289,7 @@ def reset_tail(flight, dwdot_tail, n_c, dr_c, dv_c):
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight
+    flight : gspnav.flight.Flight
     dwdot_tail : ndarray, shape ([B,] N - n_c, 3)
         Measured minus true apparent acceleration from sample ``n_c`` on, m/s² (a leading
         batch axis is integrated vectorized).

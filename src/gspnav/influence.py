@@ -76,7 +76,7 @@ def drift_angle_integrals(flight, timing="listing"):
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight
+    flight : gspnav.flight.Flight
     timing : {"listing", "trapezoid"}
         ``"listing"``: ``Σ_{k=0..n} f(t_k) Δt`` (the listing's product includes the sample's
         own increment and starts at t_0, see :mod:`gspnav.injection`); ``"trapezoid"``:
@@ -178,7 +178,7 @@ def propagate(flight, dW, x0=None, gravity=True, r_m=None, du=None):
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight
+    flight : gspnav.flight.Flight
     dW : (N, 3, K) apparent-velocity error (∂W/∂p per column), m/s per unit; may be
         ``None`` if ``du`` is given
     x0 : (6, K), optional
@@ -208,7 +208,7 @@ def influence_functions(flight, timing="listing", gravity=True):
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight
+    flight : gspnav.flight.Flight
         ``t`` (N,), ``wdot`` (N, 3), ``r`` (N, 3) (reference = error-free on-board solution),
         ``dt``, ``site``.
     timing : {"listing", "trapezoid"}

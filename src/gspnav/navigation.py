@@ -15,7 +15,7 @@ Gravity enters to first order (Euler, at the previous point), the apparent veloc
 position by the trapezoidal rule.  Two details differ from the printed code only in rounding:
 the increment ``dW_n`` is used directly instead of the difference ``Wp(n) - Wp(n-1)`` of the
 accumulated apparent velocity, and the step is the constant ``flight.dt`` instead of
-``Wp(n,1) - Wp(n-1,1)`` (the grid is uniform: :func:`gspnav.trajectory.read_flight` checks it).  The scheme is the on-board algorithm, not an accurate ODE
+``Wp(n,1) - Wp(n-1,1)`` (the grid is uniform: :func:`gspnav.flight.read_flight` checks it).  The scheme is the on-board algorithm, not an accurate ODE
 solver: it differs from the continuous trajectory by its own truncation error (see
 :func:`gspnav.trajectory.generate`), which cancels in the listing's ETM − TMS differences
 because both are produced by this same integrator.
@@ -41,7 +41,7 @@ def integrate(flight, wdot, r0=None, v0=None):
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight
+    flight : gspnav.flight.Flight
         Supplies the time step ``flight.dt`` (s), the number of samples ``N`` and the site
         (whose spin axis enters gravity), and the default initial state ``flight.r[0]``,
         ``flight.v[0]``.
