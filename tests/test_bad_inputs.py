@@ -339,6 +339,9 @@ KALMAN = {
     "listing sequence indefinite S": (lambda: kalman.covariance_sequence(np.array([[[1.0, 1.0, 1.0], [1.0, 1.0, 1.0 + 1e-7]]] * 3), 1e-14 * np.eye(2),
                                                                          np.eye(3), form="listing"),
                                       r"^update [12] \(0-based, of 3\): innovation covariance S is not positive definite"),
+    "batched listing run 1 indefinite": (lambda: kalman.covariance_sequence(
+        np.stack([np.zeros((3, 2, 3)), np.array([[[1.0, 1.0, 1.0], [1.0, 1.0, 1.0 + 1e-7]]] * 3)]), 1e-14 * np.eye(2),
+        np.eye(3), form="listing"), r"^run 1, update [12] \(0-based, of 3\): innovation covariance S is not positive definite"),
     "P0 nan": (lambda: kalman.covariance_sequence(*_seq()[:2], np.full((3, 3), NAN)), r"P0 must be finite"),
     "R not SPD": (lambda: kalman.update(np.zeros(3), np.eye(3), np.zeros(2), np.ones((2, 3)), -np.eye(2)), r"R must be symmetric positive definite"),
 }

@@ -120,43 +120,33 @@ def _check_shape(arr, name, shapes):
 
 
 class InnovationCovarianceError(np.linalg.LinAlgError):
-    """An update whose innovation covariance ``S = H P Hᵀ + R`` (or posterior) is unusable.
+    """An update whose ``S = H P Hᵀ + R`` is not finite or not positive definite, or whose posterior
+    is not finite; a ``ValueError``.  Message ``"update 12 (0-based, of 307): innovation covariance
+    S is not positive definite"``; attributes ``update`` (0-based, ``None`` for a single update)
+    and ``run`` (batch index or ``None``) let a caller add the time of the update."""
 
-    A ``ValueError`` (``numpy.linalg.LinAlgError`` derives from it).  The message starts with
-    the update (``"update 12 (0-based, of 307): innovation covariance S is not positive
-    definite"``); the attributes ``update`` (0-based index or ``None`` for a single update) and
-    ``run`` (batch index or ``None``) let a caller add the time of the update.
-    """
-
-    def __init__(self, update, run, total, problem):
+    def __init__(self, problem, update=None, total=None, run=None):
         self.update, self.run = update, run
         where = "update" if update is None else f"update {update} (0-based, of {total})"
-        if run is not None:
-            where = f"run {run}, {where}"
-        super().__init__(f"{where}: {problem}")
+        super().__init__(f"{where if run is None else f'run {run}, {where}'}: {problem}")
+
+
+_NOT_PD = "innovation covariance S is not positive definite"
 
 
 def _guard_S(S, update=None, total=None):
-    """Raise :class:`InnovationCovarianceError` if ``S (..., m, m)`` holds NaN/inf (e.g. ``H P Hᵀ``
-    overflowing for an H of 1e200), naming the first bad run of a batch."""
+    """Raise unless ``S (..., m, m)`` is finite (H P Hᵀ overflows for an H of 1e200)."""
     ok = np.all(np.isfinite(S), axis=(-1, -2))
     if not np.all(ok):
         run = int(np.flatnonzero(~np.ravel(ok))[0]) if np.ndim(ok) else None
-        raise InnovationCovarianceError(update, run, total,
-                                        "innovation covariance S = H P Hᵀ + R is not finite "
-                                        "(H P Hᵀ overflows: H or P too large)")
-
-
-def _not_pd(update=None, total=None, run=None):
-    return InnovationCovarianceError(update, run, total, "innovation covariance S is not positive definite")
+        raise InnovationCovarianceError("innovation covariance S = H P Hᵀ + R is not finite "
+                                        "(H P Hᵀ overflows: H or P too large)", update, total, run)
 
 
 def _guard_posterior(x, P, update=None, total=None):
     """Raise if the posterior ``x``/``P`` is not finite (never NaN/inf out of an update)."""
     if not (np.all(np.isfinite(P)) and (x is None or np.all(np.isfinite(x)))):
-        raise InnovationCovarianceError(update, None, total,
-                                        "the posterior estimate or covariance is not finite "
-                                        "(the update is numerically meaningless for these H, P, R)")
+        raise InnovationCovarianceError("the posterior estimate or covariance is not finite", update, total)
 
 
 # --------------------------------------------------------------------------- single update
@@ -204,7 +194,7 @@ def _update_2d(x, P, z, H, R):
     _guard_S(S)
     L, info = _lapack.dpotrf(S, lower=1, clean=1)
     if info != 0:
-        raise _not_pd()
+        raise InnovationCovarianceError(_NOT_PD)
     Kt, _ = _lapack.dpotrs(L, HP, lower=1)       # S⁻¹ H P = Kᵀ  (S, P symmetric)
     K = Kt.T                                     # (n, m)  (1.3.8)
     y = z - H @ x                                # innovation
@@ -289,7 +279,7 @@ def _update_listing_2d(x, P, z, H, R):
     try:
         L = np.linalg.cholesky(0.5 * (S + S.T))
     except np.linalg.LinAlgError:                # S indefinite (P degraded, or P indefinite)
-        raise _not_pd() from None
+        raise InnovationCovarianceError(_NOT_PD) from None
     Kt = np.linalg.solve(S.T, H @ P.T)          # Kᵀ = S⁻ᵀ (P Hᵀ)ᵀ, no symmetry assumed
     K = Kt.T
     y = z - H @ x
@@ -382,14 +372,14 @@ def _covariance_2d(H_seq, R_seq, P0, form):
             # potrf reads the lower triangle only: S is used as exactly symmetric.
             Lk, info = potrf(Sk, lower=1, clean=1)
             if info != 0:
-                raise _not_pd(k, M)
+                raise InnovationCovarianceError(_NOT_PD, k, M)
             Kt, _ = potrs(Lk, HP, lower=1)             # Kᵀ = S⁻¹ H P       (1.3.8)
             Kk = Kt.T
             Pk = _joseph(Pk, HP, Hk, Kk, Kt, Rk)       # Joseph form, symmetrized
         else:
             Lk, info = potrf(0.5 * (Sk + Sk.T), lower=1, clean=1)
             if info != 0:
-                raise _not_pd(k, M)
+                raise InnovationCovarianceError(_NOT_PD, k, M)
             Kk = np.linalg.solve(Sk.T, Hk @ Pk.T).T    # P Hᵀ S⁻¹ (listing: ^(-1))
             Pk = Pk - Kk @ HP                          # (1.3.9), listing P(:,:,j)
         _guard_posterior(None, Pk, k, M)
@@ -405,13 +395,8 @@ def _stacked_cholesky(S, k, M):
     try:
         return np.linalg.cholesky(S)
     except np.linalg.LinAlgError:
-        pass
-    for b in range(S.shape[0]):
-        try:
-            np.linalg.cholesky(S[b])
-        except np.linalg.LinAlgError:
-            raise _not_pd(k, M, run=b) from None
-    raise _not_pd(k, M)  # pragma: no cover - the stack failed but no member did
+        bad = [b for b in range(S.shape[0]) if np.any(np.linalg.eigvalsh(S[b]) <= 0)]
+        raise InnovationCovarianceError(_NOT_PD, k, M, bad[0] if bad else None) from None
 
 
 def _covariance_stacked(H_seq, R_seq, P0, form):
