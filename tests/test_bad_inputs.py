@@ -298,11 +298,11 @@ MISC = {
     "compensation n_c range": (lambda f: correction.compensation(f, np.zeros(30), np.zeros(30), np.ones(30), 5000, "consistent"),
                                r"^n_c: must be an integer in \[0, 1700\], got 5000"),
     "compensation p shape": (lambda f: correction.compensation(f, np.zeros(29), np.zeros(30), np.ones(30), 100, "consistent"),
-                             r"^p: expected shape \(\[B,\] 30\), got \(29,\)"),
+                             r"^p: expected shape \(\.\.\., 30\), got \(29,\)"),
     "compensation normalizer nan": (lambda f: correction.compensation(f, np.zeros(30), np.zeros(30), np.full(30, NAN), 100, "consistent"),
                                     r"^normalizer: values must be finite"),
     "reset_tail shape": (lambda f: correction.reset_tail(f, np.zeros((10, 3)), 100, np.zeros(3), np.zeros(3)),
-                         r"^dwdot_tail: expected shape \(\[B,\] 1601, 3\) for n_c=100, got \(10, 3\)"),
+                         r"^dwdot_tail: expected shape \(\.\.\., 1601, 3\) for n_c=100, got \(10, 3\)"),
 }
 
 

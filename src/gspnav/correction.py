@@ -242,11 +242,11 @@ def compensation(flight, p, x_hat, normalizer, n_c, variant):
     _check_flight(flight)
     n_c = checks.integer(n_c, "n_c", lo=0, hi=len(flight.t) - 1)
     p = checks.array(p, "p")
-    if p.ndim not in (1, 2) or p.shape[-1] != 30:
-        raise ValueError(f"p: expected shape ([B,] 30), got {p.shape}")
+    if p.ndim < 1 or p.shape[-1] != 30:
+        raise ValueError(f"p: expected shape (..., 30), got {p.shape}")
     x_hat = checks.array(x_hat, "x_hat")
     if x_hat.shape[-1:] != (30,):
-        raise ValueError(f"x_hat: expected shape ([B,] 30), got {x_hat.shape}")
+        raise ValueError(f"x_hat: expected shape (..., 30), got {x_hat.shape}")
     normalizer = checks.array(normalizer, "normalizer", shape=(30,))
     applied = rules.h_sign * x_hat * normalizer     # ≈ −p; listing ``Xp``
     head = _head(flight, n_c + 1)                  # the products need samples 0..n_c only
@@ -290,9 +290,9 @@ def reset_tail(flight, dwdot_tail, n_c, dr_c, dv_c):
     Parameters
     ----------
     flight : gspnav.flight.Flight
-    dwdot_tail : ndarray, shape ([B,] N - n_c, 3)
-        Measured minus true apparent acceleration from sample ``n_c`` on, m/s² (a leading
-        batch axis is integrated vectorized).
+    dwdot_tail : ndarray, shape (..., N - n_c, 3)
+        Measured minus true apparent acceleration from sample ``n_c`` on, m/s² (leading
+        batch axes are integrated vectorized).
     n_c : int
         Reset sample.
     dr_c, dv_c : ndarray, shape (3,)
@@ -307,8 +307,8 @@ def reset_tail(flight, dwdot_tail, n_c, dr_c, dv_c):
     n = len(flight.t)
     n_c = checks.integer(n_c, "n_c", lo=0, hi=n - 1)
     tail = checks.array(dwdot_tail, "dwdot_tail")
-    if tail.ndim not in (2, 3) or tail.shape[-2:] != (n - n_c, 3):
-        raise ValueError(f"dwdot_tail: expected shape ([B,] {n - n_c}, 3) for n_c={n_c}, got {tail.shape}")
+    if tail.ndim < 2 or tail.shape[-2:] != (n - n_c, 3):
+        raise ValueError(f"dwdot_tail: expected shape (..., {n - n_c}, 3) for n_c={n_c}, got {tail.shape}")
     full = np.zeros(tail.shape[:-2] + (n, 3))
     full[..., n_c:, :] = tail
     return _injection.propagate_deviation(flight, full, dr0=dr_c, dv0=dv_c, start=n_c)
