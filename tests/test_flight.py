@@ -111,6 +111,14 @@ def test_frozen_containers_compare_and_pickle():
     assert g.meta == f.meta and not g.r.flags.writeable
 
 
+def test_a_segment_keeps_its_times():
+    """The tail after a correction (observability.tail_sensitivity) is a valid Flight on the grid."""
+    f = reference()
+    n_c = 4925
+    g = dataclasses.replace(f, t=f.t[n_c:], wdot=f.wdot[n_c:], r=f.r[n_c:], v=f.v[n_c:])
+    assert g.t[0] == f.t[n_c] and g.n == f.n - n_c
+
+
 def test_event_outside_a_shortened_flight_is_allowed_in_memory():
     """Flight itself does not require events inside it (a head of the flight keeps the events);
     read_flight does, for the files (tests/test_bad_inputs.py)."""

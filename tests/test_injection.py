@@ -19,10 +19,9 @@ def flight():
 
 
 def sub_flight(f, start=0, stop=None):
-    """Samples [start, stop) of a flight as a Flight (time counted from the first sample: a
-    Flight starts at t = 0)."""
+    """Samples [start, stop) of a flight as a Flight (time kept)."""
     s = slice(start, stop)
-    return Flight(t=f.t[s] - f.t[start], wdot=f.wdot[s], r=f.r[s], v=f.v[s], dt=f.dt, site=f.site)
+    return Flight(t=f.t[s], wdot=f.wdot[s], r=f.r[s], v=f.v[s], dt=f.dt, site=f.site)
 
 
 @pytest.fixture(scope="module")

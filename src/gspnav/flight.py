@@ -151,7 +151,9 @@ class Flight:
     Attributes
     ----------
     t : ndarray, shape (N,)
-        Time from lift-off, s; uniform, ``t[n] = n dt`` (within :data:`TIME_TOL`), N >= 2.
+        Time from lift-off, s; uniform on the navigation grid, ``t[k] = (n0 + k) dt`` (within
+        :data:`TIME_TOL`), N >= 2; ``n0 = 0`` for a whole flight (what :func:`read_flight`
+        requires of a file), ``n0 > 0`` for a segment such as the tail after a correction.
     wdot : ndarray, shape (N, 3)
         Apparent acceleration (specific force) in launch-inertial axes, m/s^2.
     r : ndarray, shape (N, 3)
@@ -173,7 +175,7 @@ class Flight:
     ValueError
         On construction, naming the field (``Flight.dt: must be a finite real number > 0, got
         nan``): non-finite or wrongly shaped arrays, N < 2, a bad ``dt``, a time column that is
-        not ``n dt``, a ``site`` that is not a :class:`gspnav.earth.Site`, event times that are
+        not uniform with step ``dt`` on the grid ``n dt`` (n >= 0), a ``site`` that is not a :class:`gspnav.earth.Site`, event times that are
         not finite numbers.
 
     Notes
@@ -204,12 +206,14 @@ class Flight:
             arrays[name] = a
         dt = checks.real(self.dt, "Flight.dt", lo=0.0, lo_open=True)
         bad = np.flatnonzero(np.abs(np.diff(t) - dt) > TIME_TOL * dt)
-        if abs(t[0]) > TIME_TOL * dt:
-            raise ValueError(f"Flight.t: must start at lift-off t=0 (within {TIME_TOL:g} dt), got {t[0]!r}")
+        n0 = round(t[0] / dt)
+        if n0 < 0 or abs(t[0] - n0 * dt) > TIME_TOL * dt * max(1, n0):
+            raise ValueError(f"Flight.t: must start on the grid n·dt, n >= 0 (t=0 at lift-off; a segment "
+                             f"such as the tail after a correction starts at a later sample), got {float(t[0])!r}")
         if bad.size:
             k = int(bad[0]) + 1
             raise ValueError(f"Flight.t: must be uniform with step Flight.dt={dt!r} (within {TIME_TOL:g} "
-                             f"relative); t[{k}] - t[{k - 1}] = {t[k] - t[k - 1]!r}")
+                             f"relative); t[{k}] - t[{k - 1}] = {float(t[k] - t[k - 1])!r}")
         if not isinstance(self.site, earth.Site):
             raise ValueError(f"Flight.site: must be a gspnav.earth.Site, got {type(self.site).__name__}")
         if not isinstance(self.events, Mapping):
