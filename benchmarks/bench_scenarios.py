@@ -9,7 +9,6 @@ timed separately.  For context the script times one elementwise pass over an (N,
 """
 
 import argparse
-import time
 
 import numpy as np
 
@@ -20,9 +19,10 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=30)
     args = ap.parse_args(argv)
-    from gspnav import scenarios, trajectory
+    from gspnav import scenarios
+    from gspnav.flight import load_reference
 
-    flight = trajectory.load_reference()
+    flight = load_reference()
     scenarios.run_scenario(flight, "all")                                   # warm-up (kernels)
     best, med = best_and_median(lambda: scenarios.prepare(flight), 5)
     print(f"prepare (influence functions + covariance sequence): best {best:6.1f} ms, median {med:6.1f} ms")

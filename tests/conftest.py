@@ -9,14 +9,15 @@ few seconds: ``-m "not slow"`` leaves them out.
 import numpy as np
 import pytest
 
-from gspnav import influence, trajectory
+from gspnav import influence
+from gspnav.flight import load_reference
 
 
 @pytest.fixture(scope="session")
 def flight():
-    """The committed reference flight (:func:`gspnav.trajectory.load_reference`)."""
+    """The committed reference flight (:func:`gspnav.flight.load_reference`)."""
     try:
-        return trajectory.load_reference()
+        return load_reference()
     except (OSError, ValueError) as exc:          # data/ not generated yet
         pytest.skip(f"reference flight not available: {exc}")
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from gspnav import errors, injection as inj, navigation
-from gspnav.trajectory import Flight
+from gspnav.flight import Flight
 
 P3 = errors.LISTING_3SIGMA_VECTOR
 #: bound of the gravity-gradient norm near the Earth (2 mu / r^3 at the surface), 1/s^2

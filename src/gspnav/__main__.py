@@ -82,14 +82,15 @@ def _montecarlo_parser(sub, with_choices):
 def _check_montecarlo(args):
     """Every check of the options, the output folder last (created): all before the simulation."""
     cli.check_out_dir(args.out, "--out", create=False)            # cheap, before the imports
-    from gspnav import correction, montecarlo, scenarios, trajectory
+    from gspnav import correction, montecarlo, scenarios
+    from gspnav.flight import load_reference
     cli.check_choice(args.scenario, "--scenario", scenarios.THESIS_SCENARIOS)
     cli.check_choice(args.variant, "--variant", correction.VARIANTS)
     cli.check_choice(args.injection, "--injection", montecarlo.INJECTIONS)
     if (args.gnss_sigma_r == 0) != (args.gnss_sigma_v == 0):
         raise cli.UsageError("--gnss-sigma-r, --gnss-sigma-v: give both noise levels (> 0) or neither, "
                              f"got {args.gnss_sigma_r:g} m and {args.gnss_sigma_v:g} m/s")
-    flight = trajectory.load_reference()
+    flight = load_reference()
     if args.t_correction is None:
         args.t_correction = correction.T_CORRECTION_S
     lo, hi = float(flight.t[scenarios.UPDATE_EVERY]), float(flight.t[-1])

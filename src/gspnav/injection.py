@@ -416,7 +416,7 @@ def platform_matrix(flight, errors, *, model="listing", timing="listing", start=
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight
+    flight : gspnav.flight.Flight
     errors : mapping or array_like, shape (30,) or (B, 30)
         SI values (mapping: missing names are 0).
     model : {"listing", "exact"}
@@ -455,7 +455,7 @@ def measured_wdot(flight, errors, *, model="listing", timing="listing", start=0,
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight
+    flight : gspnav.flight.Flight
         ``flight.wdot`` (N, 3) is the true apparent acceleration (listing ``dDW``).
     errors : mapping or array_like, shape (30,) or (B, 30)
     model : {"listing", "exact"}
@@ -568,7 +568,7 @@ def propagate_deviation(flight, dwdot, *, dr0=None, dv0=None, start=0):
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight
+    flight : gspnav.flight.Flight
     dwdot : array_like, shape ([B,] N, 3)
         Error of the apparent acceleration, measured − true, m/s².
     dr0, dv0 : array_like, shape ([B,] 3), optional
@@ -615,7 +615,7 @@ def simulate_telemetry(flight, errors, *, model="listing", timing="listing", int
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight
+    flight : gspnav.flight.Flight
         Reference flight: ``t`` (N,), ``wdot`` (N, 3), ``r``, ``v`` (N, 3), ``dt``, ``site``.
     errors : mapping or array_like, shape (30,) or (B, 30)
         Instrument errors in SI, actual minus nominal: a mapping name → value (names of

@@ -252,7 +252,7 @@ def linearization_residual(source, p, n_max=None):
 
     Parameters
     ----------
-    source : gspnav.trajectory.Flight or gspnav.scenarios.Prepared
+    source : gspnav.flight.Flight or gspnav.scenarios.Prepared
     p : ndarray, shape ([B,] 30)
     n_max : int, optional
         Only samples before this one (e.g. the correction); default all.
@@ -315,7 +315,7 @@ def run_montecarlo(source, scenario, variant="consistent", n_runs=1000, seed=0, 
 
     Parameters
     ----------
-    source : gspnav.trajectory.Flight or gspnav.scenarios.Prepared
+    source : gspnav.flight.Flight or gspnav.scenarios.Prepared
         The flight, or its prepared data (:func:`gspnav.scenarios.prepare`; reused when its
         settings are those asked for).
     scenario : str

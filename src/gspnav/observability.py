@@ -182,7 +182,7 @@ def analyze(source, variant=None, t_correction=_correction.T_CORRECTION_S, **set
 
     Parameters
     ----------
-    source : gspnav.trajectory.Flight or gspnav.scenarios.Prepared
+    source : gspnav.flight.Flight or gspnav.scenarios.Prepared
     variant, t_correction, **setup_options
         As :func:`gspnav.scenarios.filter_setup` (``R_scale``, ``P0_scale``, ``update_every``,
         GNSS noise, …).
@@ -366,7 +366,7 @@ def linear_prediction(source, p, obs, T=None):
 
     Parameters
     ----------
-    source : gspnav.trajectory.Flight or gspnav.scenarios.Prepared
+    source : gspnav.flight.Flight or gspnav.scenarios.Prepared
     p : ndarray, shape (30,)
         Injected errors, SI.
     obs : Observability

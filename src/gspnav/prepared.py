@@ -100,7 +100,7 @@ class Prepared:
 
     Attributes
     ----------
-    flight : gspnav.trajectory.Flight
+    flight : gspnav.flight.Flight
     H_si : ndarray, shape (N, 6, 30)
         Influence functions ``∂(r, v)/∂p`` of the flight in SI
         (:func:`gspnav.influence.influence_functions`).
@@ -180,7 +180,7 @@ def prepare(source, variant=None, *, update_every=None, preset=None, R_scale=Non
 
     Parameters
     ----------
-    source : gspnav.trajectory.Flight or Prepared
+    source : gspnav.flight.Flight or Prepared
         A flight, or a :class:`Prepared` whose flight and influence functions are reused (only
         the filter part is recomputed, and only if a setting changes).
     variant : {"listing", "consistent"} or gspnav.correction.Variant, optional
@@ -236,7 +236,7 @@ def prepare(source, variant=None, *, update_every=None, preset=None, R_scale=Non
 
 def _check_flight(flight):
     if not all(hasattr(flight, a) for a in ("t", "wdot", "r", "v", "dt", "site")):
-        raise ValueError(f"flight: must be a gspnav.trajectory.Flight or a scenarios.Prepared, "
+        raise ValueError(f"flight: must be a gspnav.flight.Flight or a scenarios.Prepared, "
                          f"got {type(flight).__name__}")
     return flight
 
@@ -303,7 +303,7 @@ def filter_setup(source, variant=None, t_correction=_correction.T_CORRECTION_S, 
 
     Parameters
     ----------
-    source : gspnav.trajectory.Flight or Prepared
+    source : gspnav.flight.Flight or Prepared
     variant : optional
         As in :func:`prepare`.
     t_correction : float

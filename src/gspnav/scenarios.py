@@ -192,7 +192,7 @@ def run_scenario(source, scenario, variant=None, t_correction=_correction.T_CORR
 
     Parameters
     ----------
-    source : gspnav.trajectory.Flight or Prepared
+    source : gspnav.flight.Flight or Prepared
         The reference flight (its r, v are the GNSS truth), or what :func:`prepare` made of
         one (what a caller running many experiments on one flight holds).
     scenario : str, mapping or iterable of str
@@ -352,7 +352,7 @@ def reduction_table(source, scenarios=tuple(THESIS_SCENARIOS), variants=_correct
 
     Parameters
     ----------
-    source : gspnav.trajectory.Flight or Prepared
+    source : gspnav.flight.Flight or Prepared
     scenarios : iterable
         Scenarios (:func:`scenario_errors`).
     variants : iterable
@@ -428,13 +428,13 @@ def yawed_flight(flight, yaw_deg):
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight
+    flight : gspnav.flight.Flight
     yaw_deg : float
         Rotation angle, deg, in [-90, 90].
 
     Returns
     -------
-    gspnav.trajectory.Flight
+    gspnav.flight.Flight
         Same grid, site and events; ``meta`` records the yaw.
     """
     from dataclasses import replace as _replace

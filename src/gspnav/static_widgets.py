@@ -89,7 +89,7 @@ def frames(flight=None, *, scenario="all", t_corrections_s=T_CORRECTIONS_S,
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight, gspnav.scenarios.Prepared or gspnav.widgets.Workbench, optional
+    flight : gspnav.flight.Flight, gspnav.scenarios.Prepared or gspnav.widgets.Workbench, optional
         Default: the reference flight.
     scenario : str or iterable of str
         Error groups (as in :func:`gspnav.widgets.dashboard`); ignored when ``state`` is given.

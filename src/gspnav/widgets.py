@@ -34,7 +34,7 @@ import numpy as np
 from gspnav import errors as _errors
 from gspnav import plots as _plots
 from gspnav import scenarios as _scenarios
-from gspnav import trajectory as _trajectory
+from gspnav import flight as _flight
 
 #: Compensation variants (:mod:`gspnav.correction`).
 VARIANTS = ("listing", "consistent")
@@ -189,7 +189,7 @@ def validate(state, flight=None):
     Parameters
     ----------
     state : State
-    flight : gspnav.trajectory.Flight, optional
+    flight : gspnav.flight.Flight, optional
         Limits the correction time to the flight (:func:`limits`).
 
     Returns
@@ -240,14 +240,14 @@ class Workbench:
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight or gspnav.scenarios.Prepared, optional
-        Default: the reference flight (:func:`gspnav.trajectory.reference`).
+    flight : gspnav.flight.Flight or gspnav.scenarios.Prepared, optional
+        Default: the reference flight (:func:`gspnav.flight.reference`).
     max_prepared : int
         Filter set-ups kept (least recently used dropped first); each holds about 7 MB.
     """
 
     def __init__(self, flight=None, max_prepared=8):
-        source = _trajectory.reference() if flight is None else flight
+        source = _flight.reference() if flight is None else flight
         self._base = _scenarios.prepare(source)
         self.flight = self._base.flight
         self.max_prepared = int(max_prepared)
@@ -292,7 +292,7 @@ def compute(state, flight=None):
     Parameters
     ----------
     state : State
-    flight : gspnav.trajectory.Flight, gspnav.scenarios.Prepared or Workbench, optional
+    flight : gspnav.flight.Flight, gspnav.scenarios.Prepared or Workbench, optional
         Default: the reference flight.  Pass a :class:`Workbench` when computing many states
         of one flight (it keeps the prepared data); the result is the same either way.
 
@@ -310,7 +310,7 @@ def update(state, flight=None):
     Parameters
     ----------
     state : State
-    flight : gspnav.trajectory.Flight, gspnav.scenarios.Prepared or Workbench, optional
+    flight : gspnav.flight.Flight, gspnav.scenarios.Prepared or Workbench, optional
 
     Returns
     -------
@@ -371,7 +371,7 @@ def render(state, flight=None, dpi=DPI, *, curves=True, estimates=True):
     Parameters
     ----------
     state : State
-    flight : gspnav.trajectory.Flight, gspnav.scenarios.Prepared or Workbench, optional
+    flight : gspnav.flight.Flight, gspnav.scenarios.Prepared or Workbench, optional
         A :class:`Workbench` also keeps the persistent figure that is redrawn in place.
     dpi : float
     curves, estimates : bool
@@ -416,7 +416,7 @@ class Dashboard(W.VBox):
         The reduction table (``<pre>``).
     status : ipywidgets.HTML
         The message of the last rejected input, empty otherwise.
-    flight : gspnav.trajectory.Flight
+    flight : gspnav.flight.Flight
     workbench : Workbench
         The prepared data and persistent figures of this dashboard.
     updates : int
@@ -523,8 +523,8 @@ def dashboard(flight=None, *, scenario="all", state=None, show_estimates=False):
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight, gspnav.scenarios.Prepared or Workbench, optional
-        Default: the reference flight (:func:`gspnav.trajectory.reference`).
+    flight : gspnav.flight.Flight, gspnav.scenarios.Prepared or Workbench, optional
+        Default: the reference flight (:func:`gspnav.flight.reference`).
     scenario : str or iterable of str
         Initial error groups: a thesis scenario name or parameter names (whole groups).
     state : State, optional

@@ -242,9 +242,9 @@ def register_values(flight=None, names=None):
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight, optional
+    flight : gspnav.flight.Flight, optional
         The flight of the checks on a flight; default the reference flight
-        (:func:`gspnav.trajectory.load_reference`), loaded only if a requested source needs it.
+        (:func:`gspnav.flight.load_reference`), loaded only if a requested source needs it.
     names : iterable of str, optional
         The placeholders wanted (default all of :data:`SOURCE_OF`); only their sources run.
 

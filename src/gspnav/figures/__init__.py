@@ -130,7 +130,7 @@ def build(name, flight=None):
     ----------
     name : str
         A key of :data:`FIGURES`.
-    flight : gspnav.trajectory.Flight, optional
+    flight : gspnav.flight.Flight, optional
         Default: the reference flight.
 
     Returns
@@ -234,7 +234,7 @@ def write(out_dir, names=None, *, flight=None, dpi=100, progress=None):
     out_dir : str or os.PathLike
     names : iterable of str, optional
         Entry or chapter names (:func:`select`); default: all.
-    flight : gspnav.trajectory.Flight, optional
+    flight : gspnav.flight.Flight, optional
         Default: the reference flight.
     dpi : float
         Resolution of the PNGs, in :data:`DPI_RANGE`.

@@ -9,6 +9,7 @@ import functools
 from dataclasses import dataclass
 
 from gspnav import correction, montecarlo, observability, scenarios, trajectory, widgets
+from gspnav.flight import reference as _reference
 
 #: The chapters, in the order of the book (``_toc.yml``).
 CHAPTERS = ("reference_flight", "error_model", "derivation", "injection_correction",
@@ -92,7 +93,7 @@ class Context:
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight, optional
+    flight : gspnav.flight.Flight, optional
         Default: the reference flight.
     mc_runs : int
         Runs of each Monte Carlo experiment (the chapter's :data:`MC_RUNS`; the unit tests use
@@ -102,7 +103,7 @@ class Context:
     """
 
     def __init__(self, flight=None, *, mc_runs=None, workers=None):
-        self.flight = trajectory.reference() if flight is None else flight
+        self.flight = _reference() if flight is None else flight
         self.mc_runs = MC_RUNS if mc_runs is None else int(mc_runs)
         self.workers = WORKERS if workers is None else int(workers)
         self._memo = {}
@@ -162,7 +163,7 @@ def _flight(source):
     """The flight of a :class:`Context`, a flight, or the reference flight for ``None``."""
     if isinstance(source, Context):
         return source.flight
-    return trajectory.reference() if source is None else source
+    return _reference() if source is None else source
 
 
 def _source(source):

@@ -16,7 +16,7 @@ def derivation_influence_columns(flight=None, *, H=None):
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight, optional
+    flight : gspnav.flight.Flight, optional
     H : ndarray, shape (N, 6, 30), optional
         :func:`gspnav.influence.influence_functions` of the flight (default: computed here).
 
@@ -42,7 +42,7 @@ def derivation_g0_relative_difference(flight=None, *, summary=None):
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight, optional
+    flight : gspnav.flight.Flight, optional
     summary : dict, optional
         :func:`gspnav.influence.g0_error_summary` with ``g0="thesis"`` (default: computed here).
 
@@ -67,7 +67,7 @@ def derivation_g0_error(flight=None, *, summary=None):
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight, optional
+    flight : gspnav.flight.Flight, optional
     summary : dict, optional
         See :func:`derivation_g0_relative_difference`.
 

@@ -42,7 +42,7 @@ def errata_normalization(flight=None, *, experiment=None):
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight, optional
+    flight : gspnav.flight.Flight, optional
     experiment : dict, optional
         Its output (default: run here).
 
@@ -78,7 +78,7 @@ def errata_printed_h(flight=None, *, t_s=None, comparison=None):
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight, optional
+    flight : gspnav.flight.Flight, optional
     t_s : float, optional
     comparison : list of dict, optional
         The update time and :func:`gspnav.errata.printed_h_versus` of the normalized H there
@@ -113,7 +113,7 @@ def errata_drift_formulas(flight=None, *, comparisons=None):
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight, optional
+    flight : gspnav.flight.Flight, optional
         Not used.
     comparisons : dict, optional
         ``{label: comparison}`` of :func:`gspnav.errata.text_comparisons` (default: computed).
@@ -133,7 +133,7 @@ def errata_gradient_table(flight=None, *, rows=None):
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight, optional
+    flight : gspnav.flight.Flight, optional
     rows : list of dict, optional
         Its output (default: computed here).
 

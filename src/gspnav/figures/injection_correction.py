@@ -29,7 +29,7 @@ def injection_correction_scenario(flight=None, scenario="attitude", quantity="dr
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight, optional
+    flight : gspnav.flight.Flight, optional
     scenario : str
         Key of :data:`gspnav.scenarios.THESIS_SCENARIOS`.
     quantity : {"dr", "dv"}

@@ -11,7 +11,7 @@ def kalman_estimation_attitude_estimates(flight=None, *, result=None):
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight, optional
+    flight : gspnav.flight.Flight, optional
     result : gspnav.scenarios.ScenarioResult, optional
         The run of scenario ``attitude``, variant ``listing`` (default: run here).
 
@@ -89,7 +89,7 @@ def kalman_estimation_noisy_estimates(flight=None, *, result=None):
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight, optional
+    flight : gspnav.flight.Flight, optional
     result : gspnav.scenarios.ScenarioResult, optional
         The run of scenario ``all`` (consistent) with that noise and :data:`GNSS_SEED`.
 

@@ -2,6 +2,7 @@
 
 
 from gspnav import plots, trajectory
+from gspnav.flight import EVENT_SHORT_LABELS, flight_profile
 from gspnav.figures._base import _ctx, _flight, entry
 
 
@@ -14,7 +15,7 @@ def reference_flight_profile(flight=None):
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight, optional
+    flight : gspnav.flight.Flight, optional
         Default: the reference flight.
 
     Returns
@@ -22,9 +23,9 @@ def reference_flight_profile(flight=None):
     matplotlib.figure.Figure
     """
     flight = _flight(flight)
-    p = trajectory.flight_profile(flight)
+    p = flight_profile(flight)
     return plots.plot_flight_profile(p.t_s, p.height_m, p.speed_mps, p.ground_speed_mps, p.fpa_deg,
-                                     p.ground_fpa_deg, flight.events, trajectory.EVENT_SHORT_LABELS)
+                                     p.ground_fpa_deg, flight.events, EVENT_SHORT_LABELS)
 
 
 def reference_flight_apparent_acceleration(flight=None):
@@ -35,7 +36,7 @@ def reference_flight_apparent_acceleration(flight=None):
     matplotlib.figure.Figure
     """
     flight = _flight(flight)
-    return plots.plot_apparent_acceleration(flight.t, flight.wdot, flight.events, trajectory.EVENT_SHORT_LABELS)
+    return plots.plot_apparent_acceleration(flight.t, flight.wdot, flight.events, EVENT_SHORT_LABELS)
 
 
 def reference_flight_g_load(flight=None):
@@ -46,8 +47,8 @@ def reference_flight_g_load(flight=None):
     matplotlib.figure.Figure
     """
     flight = _flight(flight)
-    return plots.plot_g_load(flight.t, trajectory.flight_profile(flight).g_load, flight.events,
-                             trajectory.EVENT_SHORT_LABELS, limit=G_LOAD_LIMIT)
+    return plots.plot_g_load(flight.t, flight_profile(flight).g_load, flight.events,
+                             EVENT_SHORT_LABELS, limit=G_LOAD_LIMIT)
 
 
 def reference_flight_checkpoints(flight=None, *, generated=None):
@@ -55,7 +56,7 @@ def reference_flight_checkpoints(flight=None, *, generated=None):
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight, optional
+    flight : gspnav.flight.Flight, optional
         Not used: the checkpoints are those of the generator's continuous solution.
     generated : gspnav.trajectory.GeneratedFlight, optional
         :func:`gspnav.trajectory.generate` output (default: generated here, about a second).
@@ -74,7 +75,7 @@ def reference_flight_integrator_residual(flight=None, *, generated=None):
 
     Parameters
     ----------
-    flight : gspnav.trajectory.Flight, optional
+    flight : gspnav.flight.Flight, optional
         Default: the reference flight (the generator's sampled output).
     generated : gspnav.trajectory.GeneratedFlight, optional
         :func:`gspnav.trajectory.generate` output (default: generated here).
@@ -87,7 +88,7 @@ def reference_flight_integrator_residual(flight=None, *, generated=None):
     flight = _flight(flight)
     return plots.plot_integrator_residual(flight.t, flight.r - gen.r_true, flight.v - gen.v_true,
                                           "stored (listing integrator) minus continuous solution",
-                                          flight.events, trajectory.EVENT_SHORT_LABELS)
+                                          flight.events, EVENT_SHORT_LABELS)
 
 
 #: The chapter's entries, in the order of the chapter.
