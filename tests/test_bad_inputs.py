@@ -3,8 +3,7 @@ as the caller wrote it (issue 11, "validate at the boundary").  Command-line cas
 own file.
 
 Every case asserts the error type and, with ``match=``, the name of the input (and for files: the
-file, the row and the field).  Cases of ``gspnav.scenarios`` that still fail are marked
-``xfail(strict=True, reason="lead: scenarios validation")``, so that they flip when fixed.
+file, the row and the field).
 """
 
 import dataclasses
@@ -368,41 +367,35 @@ def test_kalman_moderate_H_still_finite():
 
 
 # =============================================================================================
-# scenarios.run_scenario / filter_setup (the lead validates these; xfail cases flip when fixed)
+# scenarios.run_scenario / filter_setup (filter settings left out, None, take the defaults)
 # =============================================================================================
-LEAD = pytest.mark.xfail(strict=True, reason="lead: scenarios validation")
 
 SCEN = {
-    "update_every 2.5": (dict(update_every=2.5), r"^update_every: .*2\.5", LEAD),
-    "update_every True": (dict(update_every=True), r"^update_every: .*True", LEAD),
-    "update_every 0": (dict(update_every=0), r"^update_every: must be an integer >= 1", None),
-    "update_every str": (dict(update_every="16"), r"^update_every: ", LEAD),
-    "random_seed 1.5": (dict(scenario="random", random_seed=1.5), r"^random_seed: .*1\.5", LEAD),
-    "random_seed str": (dict(scenario="random", random_seed="7"), r"^random_seed: ", LEAD),
-    "t_correction nan": (dict(t_correction=NAN), r"^t_correction: ", None),
-    "t_correction str": (dict(t_correction="60"), r"^t_correction: must be a finite real number, got '60'", None),
-    "t_correction outside": (dict(t_correction=295.5), r"^t_correction: must lie inside the flight", None),
-    "sigma_multiplier nan": (dict(sigma_multiplier=NAN), r"^sigma_multiplier: ", None),
-    "sigma_multiplier str": (dict(sigma_multiplier="2"), r"^sigma_multiplier: ", LEAD),
-    "sigma_multiplier None": (dict(sigma_multiplier=None), r"^sigma_multiplier: ", LEAD),
-    "gnss_sigma_r_m negative": (dict(gnss_sigma_r_m=-1.0, gnss_sigma_v_mps=0.1), r"^gnss_sigma_r_m: ", None),
-    "gnss_sigma_r_m 1e200": (dict(gnss_sigma_r_m=1e200, gnss_sigma_v_mps=0.1), r"gnss_sigma_r_m", LEAD),
-    "gnss_sigma_r_m str": (dict(gnss_sigma_r_m="1", gnss_sigma_v_mps=0.1), r"^gnss_sigma_r_m: ", LEAD),
-    "R_scale zero": (dict(R_scale=0.0), r"^R_scale: ", None),
-    "R_scale None": (dict(R_scale=None), r"^R_scale: ", LEAD),
-    "P0_scale nan": (dict(P0_scale=NAN), r"^P0_scale: ", None),
-    "P0_scale bool": (dict(P0_scale=True), r"^P0_scale: ", LEAD),
-    "variant": (dict(variant="thesis"), r"^variant: must be one of", None),
-    "scenario": (dict(scenario="nonsense"), r"^scenario: unknown name 'nonsense'", None),
+    "update_every 2.5": (dict(update_every=2.5), r"^update_every: .*2\.5"),
+    "update_every True": (dict(update_every=True), r"^update_every: .*True"),
+    "update_every 0": (dict(update_every=0), r"^update_every: must be an integer in \[1, "),
+    "update_every str": (dict(update_every="16"), r"^update_every: "),
+    "random_seed 1.5": (dict(random_seed=1.5), r"^random_seed: .*1\.5"),
+    "random_seed str": (dict(random_seed="7"), r"^random_seed: "),
+    "t_correction nan": (dict(t_correction=NAN), r"^t_correction: "),
+    "t_correction str": (dict(t_correction="60"), r"^t_correction: must be a finite real number, got '60'"),
+    "t_correction outside": (dict(t_correction=295.5), r"^t_correction: must lie inside the flight"),
+    "sigma_multiplier nan": (dict(sigma_multiplier=NAN), r"^sigma_multiplier: "),
+    "sigma_multiplier str": (dict(sigma_multiplier="2"), r"^sigma_multiplier: "),
+    "sigma_multiplier None": (dict(sigma_multiplier=None), r"^sigma_multiplier: "),
+    "gnss_sigma_r_m negative": (dict(gnss_sigma_r_m=-1.0, gnss_sigma_v_mps=0.1), r"^gnss_sigma_r_m: "),
+    "gnss_sigma_r_m 1e200": (dict(gnss_sigma_r_m=1e200, gnss_sigma_v_mps=0.1), r"gnss_sigma_r_m"),
+    "gnss_sigma_r_m str": (dict(gnss_sigma_r_m="1", gnss_sigma_v_mps=0.1), r"^gnss_sigma_r_m: "),
+    "R_scale zero": (dict(R_scale=0.0), r"^R_scale: "),
+    "R_scale list": (dict(R_scale=[1.0]), r"^R_scale: "),
+    "P0_scale nan": (dict(P0_scale=NAN), r"^P0_scale: "),
+    "P0_scale bool": (dict(P0_scale=True), r"^P0_scale: "),
+    "variant": (dict(variant="thesis"), r"^variant: must be one of"),
+    "scenario": (dict(scenario="nonsense"), r"^scenario: unknown name 'nonsense'"),
 }
 
 
-def _scen_params():
-    for case, (kw, match, mark) in SCEN.items():
-        yield pytest.param(kw, match, id=case, marks=[mark] if mark else [])
-
-
-@pytest.mark.parametrize("kw, match", list(_scen_params()))
+@pytest.mark.parametrize("kw, match", list(SCEN.values()), ids=list(SCEN))
 def test_run_scenario_inputs(short, kw, match):
     kw = dict(kw)
     scenario = kw.pop("scenario", "attitude")
@@ -411,14 +404,14 @@ def test_run_scenario_inputs(short, kw, match):
 
 
 FSET = {
-    "update_every 2.5": (dict(update_every=2.5), r"^update_every: .*2\.5", LEAD),
-    "P0_scale str": (dict(P0_scale="1"), r"^P0_scale: ", LEAD),
-    "R_scale inf": (dict(R_scale=INF), r"^R_scale: ", None),
-    "t_correction None": (dict(t_correction=None), r"^t_correction: must be a finite real number, got None", None),
+    "update_every 2.5": (dict(update_every=2.5), r"^update_every: .*2\.5"),
+    "P0_scale str": (dict(P0_scale="1"), r"^P0_scale: "),
+    "R_scale inf": (dict(R_scale=INF), r"^R_scale: "),
+    "t_correction None": (dict(t_correction=None), r"^t_correction: must be a finite real number, got None"),
 }
 
 
-@pytest.mark.parametrize("kw, match", [pytest.param(kw, m, id=c, marks=[mk] if mk else []) for c, (kw, m, mk) in FSET.items()])
+@pytest.mark.parametrize("kw, match", list(FSET.values()), ids=list(FSET))
 def test_filter_setup_inputs(short, kw, match):
     kw = dict(kw)
     tc = kw.pop("t_correction", 60.0)
