@@ -185,21 +185,48 @@ def _single_update_inputs(x, P, z, H, R, spd_P):
     return x, P, z, H, R
 
 
-def _update_2d(x, P, z, H, R):
-    """Joseph update for one run without checks. Shapes as in :func:`update`."""
+def _covariance_update(P, H, R, form, k=None, M=None):
+    """The filter's one covariance update (every path calls it): ``P, H, R`` → ``P⁺, K, S, L``.
+
+    ``S = H P Hᵀ + R`` (thesis (1.3.8)) is factorized by Cholesky (LAPACK ``potrf``, lower
+    triangle); ``K = P Hᵀ S⁻¹`` by two triangular solves (``potrs``) for the Joseph form, by a
+    solve with ``S`` as it is (no symmetry assumed, as the listing's ``^(-1)``) for
+    ``form="listing"``; ``P⁺`` is the Joseph form (:func:`_joseph`) or ``P − K H P`` (1.3.9,
+    not symmetrized, as in the listing).  ``k``, ``M``: the update's index and count, for the
+    error message.
+
+    Returns
+    -------
+    P_new, K, S, L, HP : ndarray
+        Shapes (n, n), (n, m), (m, m), (m, m), (m, n).
+    """
     with np.errstate(over="ignore", invalid="ignore"):   # an overflow is reported by _guard_S
-        HP = H @ P                               # (m, n)
-        S = HP @ H.T + R                         # (1.3.8) innovation covariance
-    S = 0.5 * (S + S.T)
-    _guard_S(S)
-    L, info = _lapack.dpotrf(S, lower=1, clean=1)
-    if info != 0:
-        raise InnovationCovarianceError(_NOT_PD)
-    Kt, _ = _lapack.dpotrs(L, HP, lower=1)       # S⁻¹ H P = Kᵀ  (S, P symmetric)
-    K = Kt.T                                     # (n, m)  (1.3.8)
+        HP = H @ P                                       # (m, n)
+        S = HP @ H.T                                     # (1.3.8)  H P Hᵀ + R
+        S += R
+    _guard_S(S, k, M)
+    if form == "joseph":
+        L, info = _lapack.dpotrf(S, lower=1, clean=1)    # reads the lower triangle only
+        if info != 0:
+            raise InnovationCovarianceError(_NOT_PD, k, M)
+        Kt, _ = _lapack.dpotrs(L, HP, lower=1)           # Kᵀ = S⁻¹ H P      (1.3.8)
+        K = Kt.T
+        P_new = _joseph(P, HP, H, K, Kt, R)              # Joseph form, symmetrized
+    else:
+        L, info = _lapack.dpotrf(0.5 * (S + S.T), lower=1, clean=1)
+        if info != 0:                                    # S indefinite (P degraded, or P indefinite)
+            raise InnovationCovarianceError(_NOT_PD, k, M)
+        K = np.linalg.solve(S.T, H @ P.T).T              # P Hᵀ S⁻¹ (listing: ^(-1))
+        P_new = P - K @ HP                               # (1.3.9), listing P(:,:,j)
+    _guard_posterior(None, P_new, k, M)
+    return P_new, K, S, L, HP
+
+
+def _update_2d(x, P, z, H, R, form="joseph"):
+    """One update for one run without input checks: the covariance update and ``x + K(z − Hx)``."""
+    P_new, K, S, L, _ = _covariance_update(P, H, R, form)
     y = z - H @ x                                # innovation
     x_new = x + K @ y                            # (1.3.7)
-    P_new = _joseph(P, HP, H, K, Kt, R)          # Joseph form
     _guard_posterior(x_new, P_new)
     y_std, _ = _lapack.dtrtrs(L, y, lower=1)     # L⁻¹ y
     return x_new, P_new, K, y_std, S, L
@@ -267,27 +294,8 @@ def update_listing(x, P, z, H, R):
     degraded ``P`` of this form can produce, is an :class:`InnovationCovarianceError`).
     """
     x, P, z, H, R = _single_update_inputs(x, P, z, H, R, spd_P=False)
-    x_new, P_new, K, y_std, S, _ = _update_listing_2d(x, P, z, H, R)
+    x_new, P_new, K, y_std, S, _ = _update_2d(x, P, z, H, R, form="listing")
     return x_new, P_new, K, y_std, S
-
-
-def _update_listing_2d(x, P, z, H, R):
-    with np.errstate(over="ignore", invalid="ignore"):   # an overflow is reported by _guard_S
-        HP = H @ P
-        S = HP @ H.T + R
-    _guard_S(S)
-    try:
-        L = np.linalg.cholesky(0.5 * (S + S.T))
-    except np.linalg.LinAlgError:                # S indefinite (P degraded, or P indefinite)
-        raise InnovationCovarianceError(_NOT_PD) from None
-    Kt = np.linalg.solve(S.T, H @ P.T)          # Kᵀ = S⁻ᵀ (P Hᵀ)ᵀ, no symmetry assumed
-    K = Kt.T
-    y = z - H @ x
-    x_new = x + K @ y
-    P_new = P - K @ HP                           # (1.3.9), listing P(:,:,j)
-    _guard_posterior(x_new, P_new)
-    y_std = _solve_triangular(L, y, lower=True, check_finite=False)
-    return x_new, P_new, K, y_std, S, L
 
 
 # --------------------------------------------------------------------------- sequences
@@ -358,81 +366,22 @@ def _covariance_2d(H_seq, R_seq, P0, form):
     L = np.empty((M, m, m))
     P[0] = P0
     Pk = P0.copy()
-    joseph = form == "joseph"
-    potrf, potrs = _lapack.dpotrf, _lapack.dpotrs
     for k in range(M):
-        Hk = H_seq[k]
-        Rk = R_seq[k]
-        with np.errstate(over="ignore", invalid="ignore"):   # reported by _guard_S
-            HP = Hk @ Pk                               # (m, n)
-            Sk = HP @ Hk.T                             # (1.3.8)  H P Hᵀ + R
-            Sk += Rk
-        _guard_S(Sk, k, M)
-        if joseph:
-            # potrf reads the lower triangle only: S is used as exactly symmetric.
-            Lk, info = potrf(Sk, lower=1, clean=1)
-            if info != 0:
-                raise InnovationCovarianceError(_NOT_PD, k, M)
-            Kt, _ = potrs(Lk, HP, lower=1)             # Kᵀ = S⁻¹ H P       (1.3.8)
-            Kk = Kt.T
-            Pk = _joseph(Pk, HP, Hk, Kk, Kt, Rk)       # Joseph form, symmetrized
-        else:
-            Lk, info = potrf(0.5 * (Sk + Sk.T), lower=1, clean=1)
-            if info != 0:
-                raise InnovationCovarianceError(_NOT_PD, k, M)
-            Kk = np.linalg.solve(Sk.T, Hk @ Pk.T).T    # P Hᵀ S⁻¹ (listing: ^(-1))
-            Pk = Pk - Kk @ HP                          # (1.3.9), listing P(:,:,j)
-        _guard_posterior(None, Pk, k, M)
+        Pk, K[k], S[k], L[k], _ = _covariance_update(Pk, H_seq[k], R_seq[k], form, k, M)
         P[k + 1] = Pk
-        K[k] = Kk
-        S[k] = Sk
-        L[k] = Lk
     return P, K, S, L
 
 
-def _stacked_cholesky(S, k, M):
-    """Cholesky factors of a stack S (B, m, m), or the error naming the first failing run."""
-    try:
-        return np.linalg.cholesky(S)
-    except np.linalg.LinAlgError:
-        bad = [b for b in range(S.shape[0]) if np.any(np.linalg.eigvalsh(S[b]) <= 0)]
-        raise InnovationCovarianceError(_NOT_PD, k, M, bad[0] if bad else None) from None
-
-
 def _covariance_stacked(H_seq, R_seq, P0, form):
-    """Batched over runs: H_seq (B, M, m, n), R_seq (M, m, m)."""
+    """One sequence per run: H_seq (B, M, m, n), R_seq (M, m, m); :func:`_covariance_2d` run by run."""
     B, M, m, n = H_seq.shape
-    P = np.empty((B, M + 1, n, n))
-    K = np.empty((B, M, n, m))
-    S = np.empty((B, M, m, m))
-    L = np.empty((B, M, m, m))
-    P[:, 0] = P0
-    Pk = np.broadcast_to(P0, (B, n, n)).copy()
-    T = lambda a: np.swapaxes(a, -1, -2)  # noqa: E731
-    for k in range(M):
-        Hk = H_seq[:, k]
-        Rk = R_seq[k]
-        with np.errstate(over="ignore", invalid="ignore"):   # reported by _guard_S
-            HP = Hk @ Pk
-            Sk = HP @ T(Hk) + Rk
-        _guard_S(Sk, k, M)
-        if form == "joseph":
-            Sk = 0.5 * (Sk + T(Sk))
-            Lk = _stacked_cholesky(Sk, k, M)
-            Kt = np.linalg.solve(Sk, HP)               # Kᵀ = S⁻¹ H P  (solve, no inverse)
-            Kk = T(Kt)
-            AP = Pk - Kk @ HP                          # (I − KH) P
-            Pk = AP + (Kk @ Rk - AP @ T(Hk)) @ Kt      # Joseph form, see _joseph
-            Pk = 0.5 * (Pk + T(Pk))
-        else:
-            Lk = _stacked_cholesky(0.5 * (Sk + T(Sk)), k, M)
-            Kk = T(np.linalg.solve(T(Sk), Hk @ T(Pk)))
-            Pk = Pk - Kk @ HP
-        _guard_posterior(None, Pk, k, M)
-        P[:, k + 1] = Pk
-        K[:, k] = Kk
-        S[:, k] = Sk
-        L[:, k] = Lk
+    P, K, S, L = (np.empty((B, M + 1, n, n)), np.empty((B, M, n, m)), np.empty((B, M, m, m)),
+                  np.empty((B, M, m, m)))
+    for b in range(B):
+        try:
+            P[b], K[b], S[b], L[b] = _covariance_2d(H_seq[b], R_seq, P0, form)
+        except InnovationCovarianceError as exc:
+            raise InnovationCovarianceError(str(exc).split(": ", 1)[1], exc.update, M, b) from None
     return P, K, S, L
 
 
