@@ -7,11 +7,11 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "gspnav"
 
-#: The data flow, left to right (``generated`` is emitted code that imports numpy only).
-ORDER = ["checks", "units", "readonly", "io", "cli", "earth", "gravity", "navigation", "flight", "vehicle", "trajectory",
-         "errors", "derivation", "derive",
-         "generated", "influence", "injection", "kalman", "correction", "prepared", "scenarios", "observability",
-         "montecarlo", "plots", "widgets",
+#: The data flow, left to right (``generated`` is emitted code that imports numpy only, so it sits at
+#: the start: gravity uses its gradient; ``derive`` writes it).
+ORDER = ["checks", "units", "readonly", "generated", "io", "cli", "earth", "gravity", "navigation", "flight", "vehicle",
+         "trajectory", "errors", "derivation", "derive", "influence", "injection", "kalman", "correction",
+         "prepared", "scenarios", "observability", "montecarlo", "plots", "widgets",
          "static_widgets", "errata", "figures"]
 
 

@@ -42,6 +42,7 @@ import numba
 import numpy as np
 
 from gspnav import earth
+from gspnav.generated import gravity_gradient as _generated
 
 #: Earth's spin axis in the launch axes of the reference site (listing ``C2``), shape (3,).
 SPIN_AXIS_REF = earth.spin_axis(earth.REFERENCE_SITE)
@@ -64,6 +65,10 @@ def _check_r(r_m):
 def gravity(r_m, spin_axis=None, j2=earth.J2, gm_m3ps2=earth.GM_M3PS2, a_m=earth.A_M):
     """Gravitational acceleration with J2 (the listing's ``grav311``).
 
+    :func:`gravity_point` (the one hand-written form of the formula) applied to every point by a
+    compiled loop; the symbolic derivation emits the same field (``gspnav.generated``), tested
+    equal to it.
+
     Parameters
     ----------
     r_m : array_like, shape (..., 3)
@@ -81,24 +86,17 @@ def gravity(r_m, spin_axis=None, j2=earth.J2, gm_m3ps2=earth.GM_M3PS2, a_m=earth
     """
     r = _check_r(r_m)
     e = _axis(spin_axis)
-    x, y, w = r[..., 0], r[..., 1], r[..., 2]
-    rr = x * x + y * y + w * w
-    z = x * e[0] + y * e[1] + w * e[2]
-    inv_r2 = 1.0 / rr
-    inv_r3 = inv_r2 / np.sqrt(rr)
-    mu_r3 = gm_m3ps2 * inv_r3
-    k = 1.5 * j2 * gm_m3ps2 * a_m * a_m * inv_r3 * inv_r2          # 1.5 J2 mu a^2 / r^5
-    c_r = -mu_r3 - k * (1.0 - 5.0 * z * z * inv_r2)
-    c_e = -2.0 * k * z
-    g = np.empty(np.broadcast_shapes(r.shape), dtype=float)
-    g[..., 0] = c_r * x + c_e * e[0]
-    g[..., 1] = c_r * y + c_e * e[1]
-    g[..., 2] = c_r * w + c_e * e[2]
-    return g
+    flat = np.ascontiguousarray(r.reshape(-1, 3))
+    out = np.empty_like(flat)
+    _gravity_kernel(flat, e, float(j2), float(gm_m3ps2), float(a_m), out)
+    return out.reshape(r.shape)
 
 
 def gravity_gradient(r_m, spin_axis=None, j2=earth.J2, gm_m3ps2=earth.GM_M3PS2, a_m=earth.A_M):
-    """Analytic gradient ``G = dg/dr`` of :func:`gravity` (module docstring formula).
+    """Gradient ``G = dg/dr`` of :func:`gravity` (module docstring formula), from the emitted code.
+
+    The derivation's own gradient (:func:`gspnav.generated.gravity_gradient.gravity_gradient`,
+    emitted from ``gspnav.derivation.gravity_model``), for any leading shape.
 
     Parameters
     ----------
@@ -114,28 +112,16 @@ def gravity_gradient(r_m, spin_axis=None, j2=earth.J2, gm_m3ps2=earth.GM_M3PS2, 
     """
     r = _check_r(r_m)
     e = _axis(spin_axis)
-    rr = np.einsum("...i,...i->...", r, r)
-    z = r @ e
-    inv_r2 = 1.0 / rr
-    inv_r3 = inv_r2 / np.sqrt(rr)
-    inv_r5 = inv_r3 * inv_r2
-    inv_r7 = inv_r5 * inv_r2
-    k = 1.5 * j2 * gm_m3ps2 * a_m * a_m
-    eye = np.eye(3)
-    rrT = r[..., :, None] * r[..., None, :]
-    reT = r[..., :, None] * e[None, :]
-    s = lambda a: np.asarray(a)[..., None, None]  # noqa: E731  (scalar field -> matrix)
-    central = -gm_m3ps2 * (s(inv_r3) * eye - 3.0 * s(inv_r5) * rrT)
-    zonal = (s(inv_r5 - 5.0 * z * z * inv_r7) * eye
-             + s(35.0 * z * z * inv_r7 * inv_r2 - 5.0 * inv_r7) * rrT
-             - s(10.0 * z * inv_r7) * (reT + np.swapaxes(reT, -1, -2))
-             + s(2.0 * inv_r5) * np.outer(e, e))
-    return central - k * zonal
+    G = _generated.gravity_gradient(r.reshape(-1, 3), float(gm_m3ps2), float(j2), float(a_m), e)
+    return np.asarray(G).reshape(r.shape + (3,))
 
 
 @numba.njit(cache=True, nogil=True, inline="always")
 def gravity_point(x, y, w, e, j2, gm_m3ps2, a_m):  # pragma: no cover - compiled; tested against gravity()
-    """:func:`gravity` at one point, for compiled kernels (the same operations, in the same order).
+    """The J2 gravitation at one point: the one hand-written form of the formula (compiled).
+
+    :func:`gravity` applies it to arrays, the deviation navigation
+    (:func:`gspnav.injection.propagate_deviation`) inside its own compiled loop.
 
     Parameters
     ----------
@@ -159,3 +145,9 @@ def gravity_point(x, y, w, e, j2, gm_m3ps2, a_m):  # pragma: no cover - compiled
     c_r = -mu_r3 - k * (1.0 - 5.0 * z * z * inv_r2)
     c_e = -2.0 * k * z
     return c_r * x + c_e * e[0], c_r * y + c_e * e[1], c_r * w + c_e * e[2]
+
+
+@numba.njit(cache=True, nogil=True)
+def _gravity_kernel(r, e, j2, gm_m3ps2, a_m, out):  # pragma: no cover - compiled; tested through gravity()
+    for i in range(r.shape[0]):
+        out[i, 0], out[i, 1], out[i, 2] = gravity_point(r[i, 0], r[i, 1], r[i, 2], e, j2, gm_m3ps2, a_m)
