@@ -20,6 +20,8 @@ from types import MappingProxyType
 
 import numpy as np
 
+from gspnav import tables as _tables
+
 from gspnav import checks, units
 
 #: The 30 parameter names in the listing's order (``Xzad``).
@@ -384,11 +386,8 @@ def name_mask(names):
 
 
 # --------------------------------------------------------------------------- display helpers
-def markdown_table(header, rows):
-    """A Markdown table (str) from a header sequence and rows of cells (formatted with ``str``)."""
-    lines = ["| " + " | ".join(str(h) for h in header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in rows]
-    return "\n".join(lines)
+#: The package's one table helper (:func:`gspnav.tables.markdown_table`), at hand here for the chapters.
+markdown_table = _tables.markdown_table
 
 
 def _fmt(x):

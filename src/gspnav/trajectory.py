@@ -35,6 +35,7 @@ from gspnav import earth, navigation
 from gspnav.flight import COLUMN_NAMES, COLUMNS, CSV_NAME, JSON_NAME, reference_files
 from gspnav.gravity import gravity
 from gspnav.io import atomic_write_text
+from gspnav.tables import markdown_table
 from gspnav.units import G0_MPS2
 from gspnav.vehicle import (EVENT_SOURCES, EVENTS_S, P0_PA, PITCH_TABLE, REFERENCE_PROGRAMME,
                             VEHICLE_SOURCES, Programme, Vehicle, atmosphere, drag_coefficient)
@@ -489,12 +490,12 @@ def checkpoints(gen):
 
 def checkpoint_markdown(rows):
     """Format :func:`checkpoints` as a Markdown table (deterministic text)."""
-    out = ["| checkpoint | this flight | accepted range | published |", "|---|---:|---|---|"]
+    out = []
     for r in rows:
         rng = "—" if r["lo"] is None else f"{r['lo']:g} – {r['hi']:g}"
         mark = "" if r["ok"] is None else (" ✓" if r["ok"] else " ✗")
-        out.append(f"| {r['name']} | {r['value']:.3f} {r['unit']}{mark} | {rng} | {r['published']} |")
-    return "\n".join(out)
+        out.append((r["name"], f"{r['value']:.3f} {r['unit']}{mark}", rng, r["published"]))
+    return markdown_table(("checkpoint", "this flight", "accepted range", "published"), out, align="lrll")
 
 
 # =============================================================================================

@@ -12,6 +12,7 @@ import sympy as sp
 from gspnav import derivation
 from gspnav.derivation import AXES, B2, W, WDOT, p, t
 from gspnav.errors import PARAMETER_NAMES
+from gspnav.tables import markdown_table
 from gspnav.errata._data import COMPARISON_NOTES, fill
 from gspnav.errata.printed import (D1, D2, D3, DD1, DD2, DD3, D_RHO, D_TAU, DT_OP, DW_F, RHO_F, RHO_P,
                                    TAU_F, TAU_P, TEXT_DM_2_1_10, TEXT_M_2_1_9, W_INT)
@@ -253,12 +254,9 @@ def text_comparisons():
 def comparisons_markdown(comparisons=None):
     """Markdown table of :func:`text_comparisons`: formula, columns, §4 items, verdict, note."""
     comps = text_comparisons() if comparisons is None else comparisons
-    lines = ["| text formula | parameters | §4 items | agrees with the model | note |", "|---|---|---|---|---|"]
-    for c in comps:
-        sec = ", ".join(str(i) for i in c["section4"]) or "—"
-        lines.append(f"| {c['label']} | {', '.join(c['names'])} | {sec} | {'yes' if c['agrees'] else '**no**'} "
-                     f"| {c['note']} |")
-    return "\n".join(lines)
+    rows = [(c["label"], ", ".join(c["names"]), ", ".join(str(i) for i in c["section4"]) or "—",
+             "yes" if c["agrees"] else "**no**", c["note"]) for c in comps]
+    return markdown_table(("text formula", "parameters", "§4 items", "agrees with the model", "note"), rows)
 
 
 # =============================================================================================

@@ -10,6 +10,7 @@ import html
 import re
 from types import MappingProxyType
 
+from gspnav import tables as _tables
 from gspnav.errata._data import COMPARISON_NOTES, MARK, REGISTER as _DATA, fill, placeholders
 from gspnav.errata.values import register_values
 
@@ -105,16 +106,7 @@ def drift_unit_decision(values=None, flight=None):
 
 
 # ---------------------------------------------------------------------------- tables
-def _md_cell(s):
-    return str(s).replace("|", "\\|").replace("\n", " ")
-
-
-def markdown_table(headers, rows):
-    """A Markdown table (str) from headers and rows of cells (``|`` escaped)."""
-    out = ["| " + " | ".join(_md_cell(h) for h in headers) + " |",
-           "|" + "|".join("---" for _ in headers) + "|"]
-    out += ["| " + " | ".join(_md_cell(c) for c in r) + " |" for r in rows]
-    return "\n".join(out)
+markdown_table = _tables.markdown_table
 
 
 def _html_table(headers, rows):

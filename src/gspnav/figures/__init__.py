@@ -36,6 +36,7 @@ from types import MappingProxyType
 import numpy as np
 
 from gspnav import cli, io, widgets
+from gspnav.tables import markdown_table
 from gspnav.figures import (dashboard, derivation, errata, error_model, injection_correction,
                             kalman_estimation, montecarlo, observability, reference_flight)
 from gspnav.figures._base import (CHAPTERS, KINDS, MC_RUNS, MC_SEED, NOISE_R_M, NOISE_V_MPS, WORKERS,  # noqa: F401
@@ -142,10 +143,6 @@ def build(name, flight=None):
     return FIGURES[name].builder(_ctx(flight))
 
 
-def _md_cell(text):
-    return str(text).replace("|", "\\|")
-
-
 def _table_file(entry, text):
     if entry.kind == "markdown":
         return text.rstrip("\n") + "\n"
@@ -155,12 +152,11 @@ def _table_file(entry, text):
 
 def index_markdown(entries):
     """The ``index.md`` of :func:`write`: one row per entry (name, chapter, kind, description, file)."""
-    lines = ["# Figures and tables of the book", "",
-             "Written by `python -m gspnav figures` (`gspnav.figures.write`).", "",
-             "| name | chapter | kind | description | file |", "|---|---|---|---|---|"]
-    lines += [f"| `{e.name}` | {e.chapter} | {e.kind} | {_md_cell(e.description)} | [{e.filename}]({e.filename}) |"
-              for e in entries]
-    return "\n".join(lines) + "\n"
+    table = markdown_table(("name", "chapter", "kind", "description", "file"),
+                           [(f"`{e.name}`", e.chapter, e.kind, e.description, f"[{e.filename}]({e.filename})")
+                            for e in entries])
+    return "\n".join(["# Figures and tables of the book", "",
+                      "Written by `python -m gspnav figures` (`gspnav.figures.write`).", "", table]) + "\n"
 
 
 #: Allowed resolution of the PNGs, dots per inch (inclusive).
