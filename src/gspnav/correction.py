@@ -172,7 +172,10 @@ def correction_index(t, t_correction):
 
 
 def skew_attitude(theta):
-    """The listing's small-angle matrix part ``[0,-α,γ; α,0,-β; -γ,β,0]``.
+    """The listing's small-angle matrix part ``[0,-α,γ; α,0,-β; -γ,β,0]``: ``[(β, γ, α)]×``.
+
+    The cross-product matrix of :func:`gspnav.injection.skew` (the package's one ``skew``) of the
+    rotation vector about x, y, z.
 
     Parameters
     ----------
@@ -184,11 +187,7 @@ def skew_attitude(theta):
     ndarray, shape (..., 3, 3)
     """
     th = np.asarray(theta, dtype=float)
-    a, b, g = th[..., 0], th[..., 1], th[..., 2]
-    z = np.zeros_like(a)
-    return np.stack([np.stack([z, -a, g], -1),
-                     np.stack([a, z, -b], -1),
-                     np.stack([-g, b, z], -1)], -2)
+    return _injection.skew(th[..., [1, 2, 0]])     # (β, γ, α): the rotation vector about x, y, z
 
 
 @dataclass(frozen=True)
