@@ -139,3 +139,14 @@ def test_name_mask():
     assert m.sum() == 2 and m[E.INDEX["tau_z"]] and m[0]
     with pytest.raises(ValueError, match="bogus"):
         E.name_mask(["bogus"])
+
+
+def test_named_slices_cover_the_vector_group_by_group():
+    """SLICES name each group's entries; together they tile 0..29 in order; INSTRUMENTS is 6..26."""
+    covered = []
+    for g, sl in E.SLICES.items():
+        assert [E.PARAMETER_NAMES[i] for i in range(30)][sl] == list(E.GROUPS[g]["names"])
+        covered += list(range(30))[sl]
+    assert covered == list(range(30))
+    inst = [E.GROUP_OF[n] for n in E.PARAMETER_NAMES[E.INSTRUMENTS]]
+    assert set(inst) == {"drift_eps", "drift_h", "drift_nu", "drift_rho", "drift_tau", "scale_factor", "bias"}

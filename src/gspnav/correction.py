@@ -58,6 +58,7 @@ from types import MappingProxyType
 import numpy as np
 
 from gspnav import checks
+from gspnav import errors as _errors
 from gspnav import injection as _injection
 from gspnav.flight import Flight
 
@@ -66,8 +67,10 @@ CURVES = ("inertial", "correction", "compensated")
 #: The listing's correction time ``Tkor``, s.
 T_CORRECTION_S = 295.5
 
-_ATT = slice(0, 3)       # alpha0, beta0, gamma0
-_INSTR = slice(6, 27)    # drifts, scale factor, bias: "added to the passport values"
+_ATT = _errors.SLICES["initial_attitude"]      # alpha0, beta0, gamma0
+_INSTR = _errors.INSTRUMENTS                    # drifts, scale factor, bias: "added to the passport values"
+_MIS = _errors.SLICES["accel_misalignment"]     # delta1, delta2, delta3
+_DV0 = _errors.SLICES["initial_velocity"]
 
 
 @dataclass(frozen=True)
@@ -252,7 +255,7 @@ def compensation(flight, p, x_hat, normalizer, n_c, variant):
     A = _injection.platform_attitude(head, p)[..., n_c, :, :]
     p_after = np.zeros(p.shape)
     p_after[..., _INSTR] = p[..., _INSTR] + applied[..., _INSTR]
-    p_after[..., 3:6] = p[..., 3:6] + applied[..., 3:6]
+    p_after[..., _MIS] = p[..., _MIS] + applied[..., _MIS]
     if rules.delta1_slip:
         # Del = Del + [0, 0, -Xp(4); ...]: Del(1,3) is delta1, it gets -Xp(4)
         p_after[..., 3] = p[..., 3] - applied[..., 3]
@@ -265,7 +268,7 @@ def compensation(flight, p, x_hat, normalizer, n_c, variant):
     applied = applied.copy()
     if rules.delta1_slip:
         applied[..., 3] = -applied[..., 3]
-    applied[..., 27:30] = 0.0
+    applied[..., _DV0] = 0.0
     return Compensation(p_after=p_after, attitude_after=A_after, attitude_before=A, applied=applied)
 
 

@@ -94,6 +94,21 @@ GROUPS = MappingProxyType(dict([
 #: name -> group key
 GROUP_OF = MappingProxyType({n: k for k, g in GROUPS.items() for n in g["names"]})
 
+
+def _group_slice(group):
+    idx = [INDEX[n] for n in GROUPS[group]["names"]]
+    if idx != list(range(idx[0], idx[-1] + 1)):              # the groups are contiguous (tested)
+        raise AssertionError(f"group {group!r} is not contiguous in PARAMETER_NAMES")
+    return slice(idx[0], idx[-1] + 1)
+
+
+#: Named slices of the 30-vector, one per group (``p[..., SLICES["bias"]]`` is τ_x, τ_y, τ_z).
+SLICES = MappingProxyType({g: _group_slice(g) for g in GROUPS})
+#: The instrument errors proper: drifts, scale factors and biases (entries 6–26), which a
+#: compensation adds to the passport values (the initial attitude and velocity are initial
+#: conditions, the misalignment a geometry).
+INSTRUMENTS = slice(SLICES["drift_eps"].start, SLICES["bias"].stop)
+
 #: SI unit string of each physical kind.
 SI_UNITS_BY_KIND = MappingProxyType(dict(
     angle="rad", drift="rad/s", drift_g="rad/s/(m/s^2)", drift_g2="rad/s/(m/s^2)^2",

@@ -88,6 +88,7 @@ in either model.
 
 from __future__ import annotations
 
+from types import MappingProxyType
 
 import numba
 import numpy as np
@@ -123,8 +124,10 @@ TIMINGS = ("listing", "trapezoid")
 INTEGRATORS = ("sequential", "deviation")
 
 _I = _errors.INDEX
-_SL = {g: slice(_I[f"{g}_x"], _I[f"{g}_x"] + 3) for g in
-       ("omega_eps", "omega_h", "omega_nu", "omega_rho", "omega_tau", "rho", "tau", "dv0")}
+#: The groups by their listing letters (:data:`gspnav.errors.SLICES`).
+_SL = MappingProxyType({k: _errors.SLICES[g] for k, g in (
+    ("omega_eps", "drift_eps"), ("omega_h", "drift_h"), ("omega_nu", "drift_nu"), ("omega_rho", "drift_rho"),
+    ("omega_tau", "drift_tau"), ("rho", "scale_factor"), ("tau", "bias"), ("dv0", "initial_velocity"))})
 
 
 # --------------------------------------------------------------------------- small helpers

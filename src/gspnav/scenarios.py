@@ -293,7 +293,7 @@ def simulate_batch(setup, p, noise):
     # 1. inertial: the on-board solution with the errors, as a deviation from the reference
     wdot_true = np.asarray(flight.wdot, dtype=float)
     dw1 = _injection.measured_wdot(flight, p) - wdot_true
-    dev_r, dev_v = _injection.propagate_deviation(flight, dw1, dv0=p[:, 27:30])   # telemetry − reference
+    dev_r, dev_v = _injection.propagate_deviation(flight, dw1, dv0=p[:, _errors.SLICES["initial_velocity"]])   # telemetry − reference
 
     # 2. the filter on GNSS − on-board up to the correction
     z = -np.concatenate([dev_r[:, idx], dev_v[:, idx]], axis=-1) + noise[:, :-1]   # GNSS − on-board
