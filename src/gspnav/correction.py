@@ -59,13 +59,14 @@ import numpy as np
 
 from gspnav import checks
 from gspnav import errors as _errors
+from gspnav import listing_constants as _listing
 from gspnav import injection as _injection
 from gspnav.flight import Flight
 
 #: Names of the three curves, in the thesis's order (its legends 1, 2, 3).
 CURVES = ("inertial", "correction", "compensated")
 #: The listing's correction time ``Tkor``, s.
-T_CORRECTION_S = 295.5
+T_CORRECTION_S = _listing.TKOR_S
 
 _ATT = _errors.SLICES["initial_attitude"]      # alpha0, beta0, gamma0
 _INSTR = _errors.INSTRUMENTS                    # drifts, scale factor, bias: "added to the passport values"

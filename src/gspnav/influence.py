@@ -32,6 +32,7 @@ import numba
 import numpy as np
 
 from gspnav import checks, earth
+from gspnav import listing_constants as _listing
 from gspnav.errors import INDEX, N_PARAMETERS
 from gspnav.flight import Flight
 from gspnav.generated import gravity_gradient as _gg
@@ -278,7 +279,7 @@ def thesis_g0(kind="thesis", flight=None):
     if kind == "thesis":
         return lam * np.diag([-1.0, 2.0, -1.0])
     if kind == "printed":
-        return lam * np.array([[-1.0, 0, 0], [0, 2.0, 0], [2.0, 2.0, -1.0]])
+        return lam * np.array(_listing.G0_FACTOR_PRINTED)
     if kind == "launch":
         if flight is None:
             raise ValueError("flight: required for kind='launch'")

@@ -28,11 +28,12 @@ from gspnav import correction as _correction
 from gspnav import errors as _errors
 from gspnav import influence as _influence
 from gspnav import kalman as _kalman
+from gspnav import listing_constants as _listing
 from gspnav.readonly import freeze as _freeze
 
 #: Listing defaults.
-UPDATE_EVERY = 16
-R_LISTING = 1e-4
+UPDATE_EVERY = _listing.FILTER_STRIDE
+R_LISTING = _listing.RP
 
 #: Allowed ranges of the inputs (beyond them the filter's arithmetic leaves float64's range or
 #: the injected errors are no longer small; inside them every result is finite, tested).

@@ -32,6 +32,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from gspnav import earth, navigation
+from gspnav import listing_constants as _listing
 from gspnav.flight import COLUMN_NAMES, COLUMNS, CSV_NAME, JSON_NAME, reference_files
 from gspnav.gravity import gravity
 from gspnav.io import atomic_write_text
@@ -43,7 +44,7 @@ from gspnav.vehicle import (EVENT_SOURCES, EVENTS_S, P0_PA, PITCH_TABLE, REFEREN
 #: Version of the generator; bump when the model changes (stored in the JSON).
 GENERATOR_VERSION = "1.0"
 #: Navigation time step, s (listing ``dt=0.06``).
-DT_S = 0.06
+DT_S = _listing.DT_S
 
 
 # =============================================================================================

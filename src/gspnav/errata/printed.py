@@ -10,17 +10,20 @@ from types import MappingProxyType
 import numpy as np
 import sympy as sp
 
+from gspnav import listing_constants as _listing
+from gspnav.readonly import freeze_array
+
 # =============================================================================================
 # Constants of the listing and of the text (as printed)
 # =============================================================================================
 #: Listing Г.3 ``dt=0.06`` (navigation cycle), s.
-LISTING_DT_S = 0.06
+LISTING_DT_S = _listing.DT_S
 #: Listing: one filter update per 16 navigation cycles (``for k=1:16:…``, ``N=N+16``).
-LISTING_FILTER_STRIDE = 16
+LISTING_FILTER_STRIDE = _listing.FILTER_STRIDE
 #: Listing Г.3 ``Tkor=295.5``, s.
-LISTING_TKOR_S = 295.5
+LISTING_TKOR_S = _listing.TKOR_S
 #: Listing Г.3 ``RP=eye(6).*10^(-4)`` (diagonal value).
-LISTING_RP = 1e-4
+LISTING_RP = _listing.RP
 #: §2.4 c): "the matrices X̂_k and Z̄_k have dimension (6 x 308)".
 TEXT_FILTER_COLUMNS = 308
 #: §2.2 item 8: ``g = 9.8065`` m/s².
@@ -32,7 +35,7 @@ TEXT_LAMBDA_PER_S2 = 1.54e-6
 #: §2.3 assumption: "for x < 631 km: x/r < 0.1".
 TEXT_X_LIMIT_M = 631e3
 #: (2.3.3) = (2.4.4): G0 / λ as printed.
-TEXT_G0_FACTOR = np.array([[-1.0, 0.0, 0.0], [0.0, 2.0, 0.0], [2.0, 2.0, -1.0]])
+TEXT_G0_FACTOR = freeze_array(np.array(_listing.G0_FACTOR_PRINTED))
 #: §2.4: the numerical A "at the last step of operation", as printed (transcribed on its own,
 #: so that comparing its block with (2.3.3) is a check).
 TEXT_A_PRINTED = np.array([[0.0, 0, 0, 1, 0, 0], [0, 0, 0, 0, 1, 0], [0, 0, 0, 0, 0, 1],
