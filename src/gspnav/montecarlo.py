@@ -455,7 +455,7 @@ def result_stem(result):
     from gspnav.io import settings_hash
     s = result.settings
     return (f"montecarlo_{s['scenario']}_{s['variant']}_{s['injection']}_n{s['n_runs']}_seed{s['seed']}_"
-            f"{settings_hash(s)}")
+            f"{settings_hash(_thaw(s))}")
 
 
 def write_results(result, out_dir, stem=None, *, figures=None, manifest=True):
@@ -500,5 +500,5 @@ def write_results(result, out_dir, stem=None, *, figures=None, manifest=True):
         paths.append(out / f"{stem}_{name}.png")
         io.atomic_write_bytes(paths[-1], png)
     if manifest:
-        paths.append(io.write_manifest(manifest_path, "montecarlo", dict(result.settings), paths))
+        paths.append(io.write_manifest(manifest_path, "montecarlo", _thaw(result.settings), paths))
     return paths
