@@ -47,10 +47,15 @@ def test_check_names_the_differing_file(tmp_path, capsys):
         shutil.copy(p, tmp_path / p.name)
     assert derive.check(tmp_path) == []
     target = tmp_path / "gravity_gradient.py"
+    n = len(target.read_text().splitlines())
     target.write_text(target.read_text() + "# edited\n")
-    assert derive.check(tmp_path) == [str(target)]
+    assert derive.check(tmp_path) == [f"DIFFERS {target}: first difference at line {n + 1} "
+                                      f"({n + 1} lines stored, {n} regenerated)"]
     (tmp_path / "navigation_step.py").unlink()
-    assert sorted(derive.check(tmp_path)) == sorted([str(target), str(tmp_path / "navigation_step.py")])
+    assert sorted(derive.check(tmp_path)) == sorted([derive.check(tmp_path)[0], f"MISSING {tmp_path / 'navigation_step.py'}"])
+    assert derive.main(["--check", "--dir", str(tmp_path)]) == 1
+    err = capsys.readouterr().err
+    assert f"DIFFERS {target}" in err and "MISSING" in err
 
 
 def test_generated_header_and_numpy_module():

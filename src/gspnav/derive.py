@@ -13,7 +13,6 @@ written atomically (:func:`gspnav.io.atomic_write_text`).  Output is determinist
 outputs are ordered (row, column), temporaries are numbered in ``cse`` order.
 """
 
-import argparse
 import sys
 from pathlib import Path
 
@@ -22,6 +21,7 @@ from sympy.printing.numpy import NumPyPrinter
 
 from gspnav import derivation as D
 from gspnav.errors import PARAMETER_NAMES
+from gspnav import io
 from gspnav.io import atomic_write_text
 
 GENERATED_DIR = Path(__file__).resolve().parent / "generated"
@@ -253,32 +253,16 @@ def write(directory=GENERATED_DIR):
 
 
 def check(directory=GENERATED_DIR):
-    """Names of the generated files that are missing or differ from a fresh rendering."""
+    """The generated files that are missing or differ from a fresh rendering (one line each, see
+    :func:`gspnav.io.file_differences`); empty when they are up to date."""
     directory = Path(directory)
-    bad = []
-    for name, text in render().items():
-        path = directory / name
-        if not path.exists() or path.read_text(encoding="utf-8") != text:
-            bad.append(str(path))
-    return bad
+    return io.file_differences({directory / name: text for name, text in render().items()})
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python -m gspnav.derive", description=__doc__.split("\n\n")[0])
-    g = ap.add_mutually_exclusive_group(required=True)
-    g.add_argument("--write", action="store_true", help="write src/gspnav/generated/*.py")
-    g.add_argument("--check", action="store_true", help="exit 1 if a generated file differs")
-    args = ap.parse_args(argv)
-    if args.write:
-        for pth in write():
-            print(f"wrote {pth}")
-        return 0
-    bad = check()
-    for pth in bad:
-        print(f"differs: {pth}", file=sys.stderr)
-    if not bad:
-        print("generated files are up to date")
-    return 1 if bad else 0
+    """Command line: ``--write`` writes ``src/gspnav/generated``; ``--check`` compares byte for byte."""
+    return io.regeneration_main("python -m gspnav.derive", __doc__.split("\n\n")[0], render,
+                                lambda: GENERATED_DIR, argv, what="src/gspnav/generated/*.py")
 
 
 if __name__ == "__main__":

@@ -160,3 +160,81 @@ def verify_manifest(path):
         if not f.is_file() or sha256_file(f) != entry["sha256"]:
             bad.append(name)
     return bad
+
+
+# ----------------------------------------------------------------------------- regeneration checks
+def file_differences(files):
+    """What differs between generated texts and the files on disk.
+
+    Parameters
+    ----------
+    files : mapping of path to str
+        The texts a generator produces now, by the path they are committed at.
+
+    Returns
+    -------
+    list of str
+        One line per missing or different file (``"MISSING <path>"`` or ``"DIFFERS <path>: first
+        difference at line N (A lines stored, B regenerated)"``), empty when all agree byte for byte.
+    """
+    out = []
+    for path, text in files.items():
+        path = Path(path)
+        old = path.read_text(encoding="utf-8") if path.exists() else None
+        if old == text:
+            continue
+        if old is None:
+            out.append(f"MISSING {path}")
+            continue
+        a, b = old.splitlines(), text.splitlines()
+        line = next((i for i, (x, y) in enumerate(zip(a, b)) if x != y), min(len(a), len(b)))
+        out.append(f"DIFFERS {path}: first difference at line {line + 1} ({len(a)} lines stored, "
+                   f"{len(b)} regenerated)")
+    return out
+
+
+def regeneration_main(prog, description, render, default_dir, argv=None, *, what="the generated files"):
+    """The ``--write`` / ``--check`` command line of a generator (``gspnav.derive``, ``gspnav.trajectory``).
+
+    Parameters
+    ----------
+    prog, description : str
+        For ``--help``.
+    render : callable
+        ``render() -> {file name: text}``: everything the generator writes.
+    default_dir : callable
+        ``default_dir() -> path`` of the committed files (``--dir`` overrides it).
+    argv : list of str, optional
+    what : str
+        Words for the help of ``--write``.
+
+    Returns
+    -------
+    int
+        0 when written or when every file agrees byte for byte; 1 (the differences on stderr) otherwise.
+    """
+    import argparse
+    import sys
+    ap = argparse.ArgumentParser(prog=prog, description=description)
+    g = ap.add_mutually_exclusive_group(required=True)
+    g.add_argument("--write", action="store_true", help=f"regenerate {what}")
+    g.add_argument("--check", action="store_true",
+                   help="regenerate in memory and compare byte for byte with the files (exit 1 if one differs)")
+    ap.add_argument("--dir", "--data-dir", dest="dir", default=None, metavar="DIR",
+                    help="folder of the files (default: where the package keeps them)")
+    args = ap.parse_args(argv)
+    d = Path(args.dir) if args.dir is not None else Path(str(default_dir()))
+    files = {d / name: text for name, text in render().items()}
+    if args.write:
+        d.mkdir(parents=True, exist_ok=True)
+        for path, text in files.items():
+            atomic_write_text(path, text)
+            print(f"wrote {path}")
+        return 0
+    bad = file_differences(files)
+    for line in bad:
+        print(line, file=sys.stderr)
+    for path in files:
+        if not any(str(path) in line for line in bad):
+            print(f"ok {path}")
+    return 1 if bad else 0

@@ -21,7 +21,6 @@ Command line::
     python -m gspnav.trajectory --check     # regenerate in memory, compare byte for byte
 """
 
-import argparse
 import json
 import math
 import sys
@@ -35,7 +34,7 @@ from gspnav import earth, navigation
 from gspnav import listing_constants as _listing
 from gspnav.flight import COLUMN_NAMES, COLUMNS, CSV_NAME, JSON_NAME, reference_files
 from gspnav.gravity import gravity
-from gspnav.io import atomic_write_text
+from gspnav import io
 from gspnav.tables import markdown_table
 from gspnav.units import G0_MPS2
 from gspnav.vehicle import (EVENT_SOURCES, EVENTS_S, P0_PA, PITCH_TABLE, REFERENCE_PROGRAMME,
@@ -582,39 +581,17 @@ def build_files():
     return csv_text, json_text, gen
 
 
+def render():
+    """The committed files as :func:`build_files` makes them now: ``{file name: text}``."""
+    csv_text, json_text, _ = build_files()
+    return {CSV_NAME: csv_text, JSON_NAME: json_text}
+
+
 def main(argv=None):
     """Command line: ``--write`` regenerates ``data/``; ``--check`` compares byte for byte."""
-    ap = argparse.ArgumentParser(prog="python -m gspnav.trajectory", description=__doc__.split("\n")[0])
-    g = ap.add_mutually_exclusive_group(required=True)
-    g.add_argument("--write", action="store_true", help="regenerate the reference-flight files")
-    g.add_argument("--check", action="store_true", help="regenerate in memory and compare with the files")
-    ap.add_argument("--data-dir", default=None,
-                    help="folder of the files (default: the package data gspnav.data, i.e. data/ of the checkout)")
-    args = ap.parse_args(argv)
-    d = Path(args.data_dir) if args.data_dir is not None else Path(str(reference_files())).resolve()
-    csv_text, json_text, _ = build_files()
-    files = ((d / CSV_NAME, csv_text), (d / JSON_NAME, json_text))
-    if args.write:
-        d.mkdir(parents=True, exist_ok=True)
-        for path, text in files:
-            atomic_write_text(path, text)
-            print(f"wrote {path}")
-        return 0
-    status = 0
-    for path, text in files:
-        old = path.read_text(encoding="utf-8") if path.exists() else None
-        if old == text:
-            print(f"ok {path}")
-            continue
-        status = 1
-        if old is None:
-            print(f"MISSING {path}", file=sys.stderr)
-            continue
-        a, b = old.splitlines(), text.splitlines()
-        line = next((i for i, (x, y) in enumerate(zip(a, b)) if x != y), min(len(a), len(b)))
-        print(f"DIFFERS {path}: first difference at line {line + 1} ({len(a)} lines stored, "
-              f"{len(b)} regenerated)", file=sys.stderr)
-    return status
+    return io.regeneration_main("python -m gspnav.trajectory", __doc__.split("\n")[0], render,
+                                lambda: Path(str(reference_files())).resolve(), argv,
+                                what="the reference-flight files")
 
 
 if __name__ == "__main__":
