@@ -76,8 +76,13 @@ def _check(cmd):
     return ok
 
 
+#: pytest-xdist workers: the machine's two cores (a module's tests stay on one worker, so its
+#: module-scoped fixtures are built once; a notebook's cells stay together, in order).
+XDIST = ["-n", os.environ.get("GSPNAV_TEST_WORKERS", "2")]
+
+
 def step_unit():
-    return _pytest("unit", ["tests", "-q"])
+    return _pytest("unit", ["tests", "-q", *XDIST, "--dist", "loadfile"])
 
 
 def step_nbval():
@@ -87,7 +92,7 @@ def step_nbval():
         counts["failed"] += 1
         return False
     return _pytest("nbval", ["--nbval", "--nbval-sanitize-with", "tools/nbval_sanitize.cfg",
-                             "--nbval-current-env", "-q", *notebooks])
+                             "--nbval-current-env", "-q", *XDIST, "--dist", "loadscope", *notebooks])
 
 
 def step_regen():
