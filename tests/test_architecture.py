@@ -57,3 +57,23 @@ def test_imports_only_go_left(name):
         if name.startswith("generated"):
             pytest.fail(f"generated code must import numpy only, {name} imports gspnav.{target}")
         assert ORDER.index(target) < here, f"{name} imports gspnav.{target}, which is downstream of it"
+
+
+def test_public_module_constants_are_read_only():
+    """No module hands out a writable array, dict, list or set as a public constant (issue 11)."""
+    import importlib
+    import pkgutil
+
+    import numpy as np
+
+    import gspnav
+    bad = []
+    for m in pkgutil.walk_packages(gspnav.__path__, "gspnav."):
+        if m.name.endswith("__main__"):
+            continue
+        for k, v in vars(importlib.import_module(m.name)).items():
+            if k.startswith("_"):
+                continue
+            if (isinstance(v, np.ndarray) and v.flags.writeable) or isinstance(v, (dict, list, set)):
+                bad.append(f"{m.name}.{k}")
+    assert bad == []

@@ -35,6 +35,7 @@ from functools import lru_cache
 import sympy as sp
 
 from gspnav.errors import GROUPS, PARAMETER_NAMES
+from gspnav.readonly import freeze as _freeze_constant
 
 AXES = ("x", "y", "z")
 #: time and a dummy integration variable
@@ -466,3 +467,15 @@ __all__ = [
     "variational_equations", "navigation_step_jacobian", "g0_approximation", "all_identities",
     "skew", "ddt", "GROUPS",
 ]
+
+
+# the module's public constants are read-only (gspnav.readonly): nothing handed out can be changed
+p = _freeze_constant(p)
+RUNNING_INTEGRALS = _freeze_constant(RUNNING_INTEGRALS)
+B1 = _freeze_constant(B1)
+B2 = _freeze_constant(B2)
+B3 = _freeze_constant(B3)
+L1 = _freeze_constant(L1)
+L2 = _freeze_constant(L2)
+L3 = _freeze_constant(L3)
+L11 = _freeze_constant(L11)

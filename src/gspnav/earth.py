@@ -35,6 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gspnav import checks as _checks
+from gspnav.readonly import freeze as _freeze_constant
 
 # --- PZ-90 constants -------------------------------------------------------------------------
 #: Geocentric gravitational constant including the atmosphere, m^3/s^2 (PZ-90; EPSG:7054
@@ -278,3 +279,7 @@ def _vectors(a, name):
     if a.ndim < 1 or a.shape[-1] != 3:
         raise ValueError(f"{name}: expected shape (..., 3), got {a.shape}")
     return a
+
+
+# the module's public constants are read-only (gspnav.readonly): nothing handed out can be changed
+CONSTANT_SOURCES = _freeze_constant(CONSTANT_SOURCES)

@@ -23,6 +23,7 @@ import numpy as np
 from gspnav import tables as _tables
 
 from gspnav import checks, units
+from gspnav.readonly import freeze as _freeze_constant
 
 #: The 30 parameter names in the listing's order (``Xzad``).
 PARAMETER_NAMES = (
@@ -428,3 +429,10 @@ def groups_markdown():
     rows = [(f"`{k}`", ", ".join(f"`{n}`" for n in g["names"]), g["thesis"],
              SI_UNITS_BY_KIND[g["kind"]], ENGINEERING_UNITS_BY_KIND[g["kind"]]) for k, g in GROUPS.items()]
     return markdown_table(("group", "parameters", "thesis", "SI unit", "engineering unit"), rows)
+
+
+# the module's public constants are read-only (gspnav.readonly): nothing handed out can be changed
+LISTING_DP_3S = _freeze_constant(LISTING_DP_3S)
+LISTING_DP_3S_ZAD = _freeze_constant(LISTING_DP_3S_ZAD)
+LISTING_P2BR = _freeze_constant(LISTING_P2BR)
+LISTING_NORMALIZER_SI = _freeze_constant(LISTING_NORMALIZER_SI)

@@ -43,6 +43,7 @@ import numpy as np
 
 from gspnav import checks, earth
 from gspnav.units import G0_MPS2
+from gspnav.readonly import freeze as _freeze_constant
 
 CSV_NAME = "reference_flight.csv"
 JSON_NAME = "reference_flight.json"
@@ -301,7 +302,7 @@ JSON_OPTIONAL = {"title": "str", "generator": "object", "frame": "str", "stored_
 def _check_kind(path, key, value, kind):
     names = {"real": "a finite number", "int": "an integer", "str": "a string", "object": "an object",
              "list": "an array"}
-    if isinstance(kind, dict):
+    if isinstance(kind, Mapping):
         if not isinstance(value, dict):
             _fail(path, "-", key, f"must be an object, got {_type_name(value)}")
         for sub, subkind in kind.items():
@@ -533,3 +534,10 @@ def flight_profile(flight):
                    ground_speed_mps=_norm(vg),
                    fpa_deg=np.degrees(np.arcsin(np.einsum("ij,ij->i", r, v) / (rn * _norm(v)))),
                    ground_fpa_deg=fpa_g, g_load=_norm(flight.wdot) / G0_MPS2)
+
+
+# the module's public constants are read-only (gspnav.readonly): nothing handed out can be changed
+EVENT_LABELS = _freeze_constant(EVENT_LABELS)
+EVENT_SHORT_LABELS = _freeze_constant(EVENT_SHORT_LABELS)
+JSON_REQUIRED = _freeze_constant(JSON_REQUIRED)
+JSON_OPTIONAL = _freeze_constant(JSON_OPTIONAL)

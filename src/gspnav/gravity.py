@@ -43,6 +43,7 @@ import numpy as np
 
 from gspnav import earth
 from gspnav.generated import gravity_gradient as _generated
+from gspnav.readonly import freeze as _freeze_constant
 
 #: Earth's spin axis in the launch axes of the reference site (listing ``C2``), shape (3,).
 SPIN_AXIS_REF = earth.spin_axis(earth.REFERENCE_SITE)
@@ -151,3 +152,7 @@ def gravity_point(x, y, w, e, j2, gm_m3ps2, a_m):  # pragma: no cover - compiled
 def _gravity_kernel(r, e, j2, gm_m3ps2, a_m, out):  # pragma: no cover - compiled; tested through gravity()
     for i in range(r.shape[0]):
         out[i, 0], out[i, 1], out[i, 2] = gravity_point(r[i, 0], r[i, 1], r[i, 2], e, j2, gm_m3ps2, a_m)
+
+
+# the module's public constants are read-only (gspnav.readonly): nothing handed out can be changed
+SPIN_AXIS_REF = _freeze_constant(SPIN_AXIS_REF)

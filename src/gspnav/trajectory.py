@@ -31,10 +31,12 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from gspnav import earth, navigation
+from gspnav import io
 from gspnav import listing_constants as _listing
 from gspnav.flight import COLUMN_NAMES, COLUMNS, CSV_NAME, JSON_NAME, reference_files
 from gspnav.gravity import gravity
-from gspnav import io
+from gspnav.readonly import freeze as _freeze_constant
+from gspnav.readonly import thaw
 from gspnav.tables import markdown_table
 from gspnav.units import G0_MPS2
 from gspnav.vehicle import (EVENT_SOURCES, EVENTS_S, P0_PA, PITCH_TABLE, REFERENCE_PROGRAMME,
@@ -577,7 +579,7 @@ def build_files():
             "the Earth's centre tilt the orbit plane by about 2 deg",
         ],
     }
-    json_text = json.dumps(meta, indent=1, ensure_ascii=False) + "\n"
+    json_text = json.dumps(thaw(meta), indent=1, ensure_ascii=False) + "\n"
     return csv_text, json_text, gen
 
 
@@ -592,6 +594,11 @@ def main(argv=None):
     return io.regeneration_main("python -m gspnav.trajectory", __doc__.split("\n")[0], render,
                                 lambda: Path(str(reference_files())).resolve(), argv,
                                 what="the reference-flight files")
+
+
+# the module's public constants are read-only (gspnav.readonly): nothing handed out can be changed
+SOLVER = _freeze_constant(SOLVER)
+TUNING_TARGETS = _freeze_constant(TUNING_TARGETS)
 
 
 if __name__ == "__main__":

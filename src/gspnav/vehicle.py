@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gspnav.readonly import freeze as _freeze_constant
 from gspnav.units import G0_MPS2
 
 @dataclass(frozen=True)
@@ -217,3 +218,9 @@ def drag_coefficient(mach):
     m = np.asarray(mach, float)
     return np.where(m <= 0.8, 0.29,
                     np.where(m <= 1.068, m - 0.51, 0.091 + 0.5 / np.maximum(m, 1.068)))
+
+
+# the module's public constants are read-only (gspnav.readonly): nothing handed out can be changed
+VEHICLE_SOURCES = _freeze_constant(VEHICLE_SOURCES)
+EVENTS_S = _freeze_constant(EVENTS_S)
+EVENT_SOURCES = _freeze_constant(EVENT_SOURCES)

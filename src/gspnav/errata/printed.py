@@ -12,6 +12,7 @@ import sympy as sp
 
 from gspnav import listing_constants as _listing
 from gspnav.readonly import freeze_array
+from gspnav.readonly import freeze as _freeze_constant
 
 # =============================================================================================
 # Constants of the listing and of the text (as printed)
@@ -114,3 +115,9 @@ DD1, DD2, DD3 = sp.symbols(r"\Delta\delta_{1} \Delta\delta_{2} \Delta\delta_{3}"
 TEXT_M_2_1_9 = sp.Matrix([[1, 0, 0], [D2, 1, -D3], [-D3, 0, 1]])
 #: (2.1.10) ΔM as printed.
 TEXT_DM_2_1_10 = sp.Matrix([[1, 0, 0], [DD2, 1, -DD3], [-DD3, 0, 1]])
+
+
+# the module's public constants are read-only (gspnav.readonly): nothing handed out can be changed
+TEXT_A_PRINTED = _freeze_constant(TEXT_A_PRINTED)
+TEXT_H_PRINTED = _freeze_constant(TEXT_H_PRINTED)
+TEXT_F_PRINTED = _freeze_constant(TEXT_F_PRINTED)

@@ -6,6 +6,7 @@ import numpy as np
 
 from gspnav import errata, plots
 from gspnav.figures._base import _flight, _markdown, entry
+from gspnav.readonly import freeze as _freeze_constant
 
 
 def _verdicts(flight=None, *, group):
@@ -199,3 +200,8 @@ ENTRIES = (
     entry('errata.summary', 'markdown', 'every item: group, verdict category, kind of evidence',
           errata_summary, convert=_markdown),
 )
+
+
+# the module's public constants are read-only (gspnav.readonly): nothing handed out can be changed
+NORMALIZATION_LABELS = _freeze_constant(NORMALIZATION_LABELS)
+GRADIENT_TIMES_S = _freeze_constant(GRADIENT_TIMES_S)
