@@ -40,7 +40,23 @@ latex:
 sphinx:
   extra_extensions:
     - sphinx-mathjax-offline
+    - sphinx.ext.autodoc
+    - sphinx_exercise
+  # numpydoc sections of the package's docstrings through sphinx.ext.napoleon (book/_ext)
+  local_extensions:
+    gspnav_numpydoc: book/_ext
   config:
+    # A Python cross-reference ({py:func}, :func: in a docstring, a type in a signature) that
+    # does not resolve is a warning, so the strict build (-W) fails on it.  No intersphinx: the
+    # build stays offline, so names of other packages cannot resolve; only they are ignored.
+    nitpicky: true
+    nitpick_ignore_regex:
+      # the two types of other packages the docstrings name (cannot resolve without intersphinx)
+      - ["py:class", "matplotlib\\.figure\\.Figure"]
+      - ["py:class", "types\\.MappingProxyType"]
+    # The API page (book/api.md): members in the order of the source, types from the docstrings
+    autodoc_member_order: bysource
+    autodoc_typehints: none
     bibtex_reference_style: author_year
     bibtex_default_style: plain
     numfig: true

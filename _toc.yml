@@ -28,4 +28,6 @@ parts:
     numbered: true
     chapters:
       - file: book/how-to-run
+      - file: book/glossary
+      - file: book/api
       - file: book/bibliography

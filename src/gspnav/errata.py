@@ -897,7 +897,7 @@ def normalization_experiment(flight, names=errors.GROUPS["initial_attitude"]["na
 
     Injects ``LISTING_3SIGMA`` for ``names`` (nonlinear injection), forms
     z = ETM − TMS (listing) at the listing's update samples, and runs the filter
-    (:func:`_listing_filter`) in four variants: normalizer 3σ (listing ``DP_3S``) or 1σ
+    (:func:`!_listing_filter`) in four variants: normalizer 3σ (listing ``DP_3S``) or 1σ
     (text (1.3.10)), and z = ETM − TMS (listing) or TMS − ETM (text (1.3.3)).
 
     Returns dict: ``estimates`` {(norm, sign): final normalized estimates of ``names``},
@@ -919,7 +919,7 @@ def normalization_experiment(flight, names=errors.GROUPS["initial_attitude"]["na
 def del_experiment(flight):
     """Item 30 on the flight: the listing's filter and compensation for α0β0γ0 + δ.
 
-    Runs the listing's filter (:func:`_listing_filter`) with α0, β0, γ0, δ1..3 at +3σ and
+    Runs the listing's filter (:func:`!_listing_filter`) with α0, β0, γ0, δ1..3 at +3σ and
     applies the listing's ``Del`` line (:func:`del_compensation`) to its de-normalized
     estimate ``Xp``.  Returns dict: ``estimate`` (normalized δ1..3), ``Xp`` (rad),
     ``injected`` (rad), ``Del_before``, ``Del_after``, ``p_after`` (the misalignments δ1, δ2,

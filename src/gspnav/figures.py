@@ -149,7 +149,7 @@ class Context:
                          lambda: observability.analyze(self.prepared, "consistent", **opts))
 
     def mc_experiments(self):
-        """Every scenario × variant, :attr:`mc_runs` nonlinear runs."""
+        """Every scenario × variant, ``mc_runs`` nonlinear runs."""
         def make():
             return {f"{sc} / {v}": montecarlo.run_montecarlo(self.prepared, sc, v, self.mc_runs, MC_SEED,
                                                               workers=self.workers)
@@ -586,6 +586,7 @@ def kalman_estimation_estimates_table(flight=None, *, result=None):
 
 #: GNSS noise levels of the chapter, (σ_r m, σ_v m/s) per axis, and the seed of the noise.
 GNSS_NOISE_LEVELS = ((0.0, 0.0), (2.5, 0.1), (5.0, 0.2))
+#: Seed of the GNSS noise of the chapter's noisy runs.
 GNSS_SEED = 1
 
 

@@ -38,6 +38,7 @@ from gspnav.generated import influence_integrands as _ii
 from gspnav.generated import navigation_step as _ns
 
 TIMINGS = ("listing", "trapezoid")
+#: Row order of the influence functions (axis 1 of ``H``, shape (N, 6, 30)): position, velocity.
 ROWS = ("r_x", "r_y", "r_z", "v_x", "v_y", "v_z")
 _DV0 = [INDEX["dv0_x"], INDEX["dv0_y"], INDEX["dv0_z"]]
 

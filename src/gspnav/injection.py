@@ -48,7 +48,7 @@ against α0, β0, γ0, and a relative error ``dt/t`` of the drift angle itself. 
 ``0`` at ``k = 0``, i.e. the trapezoidal drift angle ``θ(t_0) = 0``.
 
 Remarks on the listing's model (reproduced as printed)
------------------------------------------------------
+------------------------------------------------------
 * ``(1+drow)`` in the loop is undefined; ``(1+dro')`` of the first step is meant (§Г.4.4).
 * Order of operations: scale factor and bias act on the *launch-axis* components of the
   true ẇ, before misalignment and platform rotation; physically they act on the

@@ -45,7 +45,7 @@ Numerical choices
   positive semi-definite terms for any gain, and is far less sensitive to rounding than
   (1.3.9); it is evaluated as ``AP + (K R − AP Hᵀ) Kᵀ`` with ``AP = (I − KH) P`` — an
   exact rewriting for any K, O(n²m) and more accurate than the literal triple product
-  when ‖KH‖ ≫ 1 (see :func:`_joseph`) — and symmetrized explicitly,
+  when ‖KH‖ ≫ 1 (see :func:`!_joseph`) — and symmetrized explicitly,
   ``P ← (P + Pᵀ)/2``, so that it is *exactly* symmetric.  For the optimal gain the
   bracket ``K R − AP Hᵀ`` is rounding-sized, so the evaluated form is no longer
   structurally a sum of PSD terms: positive definiteness is a property tested on the

@@ -270,7 +270,7 @@ def simulate_batch(setup, p, noise):
     Parameters
     ----------
     setup : FilterSetup
-        Of the flight (:attr:`FilterSetup.flight`) the errors are injected into.
+        Of the flight (:attr:`.FilterSetup.flight`) the errors are injected into.
     p : ndarray, shape (B, 30)
         Injected errors, SI.
     noise : ndarray, shape (B, M + 1, 6)

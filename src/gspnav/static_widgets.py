@@ -36,6 +36,7 @@ SIGMA_MULTIPLIERS = (0.5, 1.0, 1.5, 2.0, 3.0)
 STATIC_DPI = 64
 #: Upper bounds of the embedded content.
 MAX_FRAMES = 40
+#: Upper bound of the size of the embedded content, bytes.
 MAX_BYTES = 3_000_000
 
 

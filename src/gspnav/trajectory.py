@@ -590,7 +590,7 @@ class GeneratedFlight:
         State at the cut-off instant (for the orbit).
     cutoff_mass_kg : float
     mass : dict
-        Mass budget (:func:`_mass_budget`).
+        Mass budget (:func:`!_mass_budget`).
     """
 
     t: np.ndarray
