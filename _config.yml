@@ -57,7 +57,9 @@ sphinx:
     # The API page (book/api.md): members in the order of the source, types from the docstrings
     autodoc_member_order: bysource
     autodoc_typehints: none
-    bibtex_reference_style: author_year
+    # Citations numbered, in the text as in the bibliography ("[3]"); the bibliography lists
+    # the cited works only, sorted by author (pybtex's plain style)
+    bibtex_reference_style: label
     bibtex_default_style: plain
     numfig: true
     math_numfig: true
