@@ -7,7 +7,10 @@ nbval   pytest --nbval on every chapter notebook (strict: stored outputs must ma
 regen   regeneration checks: generated code and generated data are byte-identical to a rerun
 book    strict Jupyter Book build (-W --keep-going) into _build/html
 render  every page of the built book renders offline in headless Chromium: MathJax
-        typesets, every image loads, no request leaves 127.0.0.1
+        typesets, every image loads, no request leaves 127.0.0.1; the rendering faults of each
+        page (wide equations and outputs, | tables as text, doubled section numbers, images
+        without a numbered caption, harness words) stay within tools/render_baseline.json
+        (and must not, in the self-test, with one fault of each kind put into a page)
 e2e     the dashboard served by Voilà: a slider moved in headless Chromium must change the
         figure and the table (and must not, in the self-test, with the callback or the kernel
         broken); the book's kernel-free sliders must change their image
@@ -93,7 +96,10 @@ def step_book():
 
 
 def step_render():
-    return _check([PY, "tools/check_offline_render.py"])
+    # every page against the fault ceilings of tools/render_baseline.json, then the self-test
+    # that each fault kind, put into a copy of a built page, fails the check
+    return all([_check([PY, "tools/check_offline_render.py"]),
+                _check([PY, "tools/check_offline_render.py", "--self-test"])])
 
 
 def step_e2e():

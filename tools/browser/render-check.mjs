@@ -1,30 +1,152 @@
 // Offline rendering check of the built book (called by tools/check_offline_render.py).
 //
-//   node render-check.mjs <html-root> <out-dir> <page> [<page> ...]
+//   node render-check.mjs [--json <file>] [--no-screenshots] <html-root> <out-dir> <page> [<page> ...]
 //
-// Serves <html-root> on 127.0.0.1, opens each page in Debian's headless Chromium with every
-// other host unresolvable, and fails unless, on each page:
-//   * MathJax finished and typeset every math element (no raw TeX left, no MathJax errors);
-//   * every <img> loaded (naturalWidth > 0);
-//   * no request was made to a host other than 127.0.0.1.
+// Serves <html-root> on 127.0.0.1 and opens each page in Debian's headless Chromium, 1400 px
+// wide, with every other host unresolvable.  Two kinds of result:
+//
+// Hard problems (the page fails, exit code 1):
+//   * MathJax did not finish or left math untypeset (raw TeX) or reported errors;
+//   * an <img> did not load (naturalWidth 0);
+//   * a request went to a host other than 127.0.0.1.
+//
+// Faults a reader sees, counted per page (written to --json; tools/check_offline_render.py
+// compares the counts with the ceilings of tools/render_baseline.json):
+//   wide_math          a display equation wider than its column (MathJax container);
+//   wide_output        a text output wider than its column: a <pre> or a notebook output block
+//                      whose content overflows its box or the column (a table that scrolls inside
+//                      its own container is fine: only the box the reader sees is measured);
+//   page_overflow      the page itself scrolls horizontally (1 or 0);
+//   pipe_paragraph     a <p> whose text starts with "| " or "|-" (a Markdown table rendered as a
+//                      paragraph; "|cos| is …" is an absolute value, not a table);
+//   doubled_number     a heading numbered twice ("4.1. 1. The measurement model");
+//   uncaptioned_image  (chapter pages, notebooks/*) an image of the content that is not inside a
+//                      <figure> with a <figcaption> carrying a figure number ("Fig. 3");
+//   harness_word       (chapter pages) a visible "nbval", "self-test", "make test",
+//                      "byte for byte" / "byte-for-byte" or "assert" (folded or hidden cells do
+//                      not count: only rendered text is read).
 // A full-page screenshot of each page is written to <out-dir>.  Exit code 4 (CHROMIUM_FAILED):
 // Chromium itself crashed; tools/check_offline_render.py then runs the check once more.
 import fs from 'node:fs';
 import path from 'node:path';
 import { CHROMIUM_FAILED, isChromiumFailure, isExternal, launchChromium, serveStatic } from './common.mjs';
 
-const [rootArg, outDir, ...pages] = process.argv.slice(2);
+const args = process.argv.slice(2);
+let jsonOut = null;
+let screenshots = true;
+const positional = [];
+for (let i = 0; i < args.length; i++) {
+  if (args[i] === '--json') jsonOut = args[++i];
+  else if (args[i] === '--no-screenshots') screenshots = false;
+  else positional.push(args[i]);
+}
+const [rootArg, outDir, ...pages] = positional;
 if (!rootArg || !outDir || pages.length === 0) {
-  console.error('usage: node render-check.mjs <html-root> <out-dir> <page> [...]');
+  console.error('usage: node render-check.mjs [--json <file>] [--no-screenshots] <html-root> <out-dir> <page> [...]');
   process.exit(2);
 }
+
+/** Width of the page in the check: a reader's desktop window. */
+export const VIEWPORT = { width: 1400, height: 900 };
+/** Screenshots are cut at this height (px). */
+const SHOT_MAX_PX = 12000;
+/** Time allowed to load, measure and photograph one page, ms. */
+const TIMEOUT_MS = 120000;
+
+/** Runs in the page: the counts of every fault kind, with a few examples of each. */
+function measure({ chapter }) {
+  const EXAMPLES = 5;
+  const article = document.querySelector('article.bd-article') || document.querySelector('main') || document.body;
+  const counts = { wide_math: 0, wide_output: 0, page_overflow: 0, pipe_paragraph: 0,
+    doubled_number: 0, uncaptioned_image: 0, harness_word: 0 };
+  const examples = Object.fromEntries(Object.keys(counts).map((k) => [k, []]));
+  const add = (kind, what) => {
+    counts[kind] += 1;
+    if (examples[kind].length < EXAMPLES) examples[kind].push(String(what).replace(/\s+/g, ' ').trim().slice(0, 120));
+  };
+  const right = (el) => el.getBoundingClientRect().right;
+  const colRect = article.getBoundingClientRect();
+  const colStyle = getComputedStyle(article);
+  const colRight = colRect.right - parseFloat(colStyle.paddingRight || '0');
+  const SLACK = 2;   // px: rounding of sub-pixel layouts
+
+  // display equations: the typeset math against the box of its container
+  for (const c of article.querySelectorAll('mjx-container[display="true"]')) {
+    const math = c.querySelector('mjx-math');
+    const width = Math.max(c.scrollWidth, math ? math.getBoundingClientRect().width : 0);
+    if (width > c.clientWidth + SLACK || right(c) > colRight + SLACK) {
+      let tex = '';
+      try { tex = MathJax.startup.document.getMathItemsWithin(c)[0].math; } catch (e) { tex = ''; }
+      add('wide_math', `${Math.round(width)} px in ${c.clientWidth} px ${tex}`);
+    }
+  }
+
+  // text outputs: each notebook output block once, then every other <pre> (not code input)
+  const overflows = (el) => el.scrollWidth > el.clientWidth + SLACK || right(el) > colRight + SLACK;
+  const seen = new Set();
+  for (const out of article.querySelectorAll('.cell_output')) {
+    const boxes = [out, ...out.querySelectorAll('.output, pre')];
+    const bad = boxes.find((b) => b.clientWidth > 0 && overflows(b));
+    out.querySelectorAll('pre').forEach((p) => seen.add(p));
+    if (bad) add('wide_output', `${bad.scrollWidth} px in ${bad.clientWidth} px: ${bad.textContent.slice(0, 80)}`);
+  }
+  for (const pre of article.querySelectorAll('pre')) {
+    if (seen.has(pre) || pre.closest('.cell_input') || pre.clientWidth === 0) continue;
+    if (overflows(pre)) add('wide_output', `${pre.scrollWidth} px in ${pre.clientWidth} px: ${pre.textContent.slice(0, 80)}`);
+  }
+  // a table (or anything else) that is not inside a scrolling box and sticks out of the column
+  for (const t of article.querySelectorAll('table')) {
+    if (t.closest('.cell_output')) continue;          // counted with its output block
+    let scroller = null;
+    for (let p = t.parentElement; p && p !== article; p = p.parentElement) {
+      if (/(auto|scroll)/.test(getComputedStyle(p).overflowX)) { scroller = p; break; }
+    }
+    if (!scroller && right(t) > colRight + SLACK) add('wide_output', `table ${Math.round(t.getBoundingClientRect().width)} px: ${t.textContent.slice(0, 80)}`);
+  }
+  const doc = document.scrollingElement || document.documentElement;
+  if (doc.scrollWidth > window.innerWidth + SLACK) add('page_overflow', `${doc.scrollWidth} px in a ${window.innerWidth} px window`);
+
+  // Markdown tables left as paragraphs
+  for (const p of article.querySelectorAll('p')) {
+    // "| a | b |" or "|---|": a table row; not "|cos| between …" (an absolute value)
+    if (/^\|[\s:-]/.test(p.textContent.trimStart())) add('pipe_paragraph', p.textContent);
+  }
+
+  // headings numbered twice: the section number of the book, then one written in the title
+  for (const h of article.querySelectorAll('h1, h2, h3, h4, h5, h6')) {
+    const text = [...h.childNodes].filter((n) => !(n.nodeType === 1 && n.classList.contains('headerlink')))
+      .map((n) => n.textContent).join('');
+    if (/^\s*\d+(?:\.\d+)*\.?\s+\d+(?:\.\d+)*[.)]\s+\S/.test(text)) add('doubled_number', text);
+  }
+
+  let images = 0;
+  let captioned = 0;
+  if (chapter) {
+    for (const img of article.querySelectorAll('img')) {
+      images += 1;
+      const fig = img.closest('figure');
+      const cap = fig && fig.querySelector('figcaption');
+      const num = cap && cap.querySelector('.caption-number');
+      if (num && /(Fig|\d)/.test(num.textContent)) captioned += 1;
+      else add('uncaptioned_image', img.getAttribute('alt') || img.getAttribute('src').slice(0, 80));
+    }
+    const words = /nbval|self-test|make test|byte[ -]for[ -]byte|\bassert\b/gi;
+    for (const line of article.innerText.split('\n')) {
+      for (const m of line.matchAll(words)) add('harness_word', `${m[0]}: ${line}`);
+    }
+  }
+  return { counts, examples, images, captioned };
+}
+
 const { server, base } = await serveStatic(rootArg);
 const browser = await launchChromium();
 fs.mkdirSync(outDir, { recursive: true });
 let failures = 0;
+const report = {};
 try {
 for (const p of pages) {
-  const page = await browser.newPage({ viewport: { width: 1280, height: 900 } });
+  const page = await browser.newPage({ viewport: VIEWPORT });
+  page.setDefaultTimeout(TIMEOUT_MS);   // a loaded two-core machine needs more than the default 30 s
   const external = [];
   page.on('request', (r) => { if (isExternal(r.url())) external.push(r.url()); });
   await page.goto(`${base}/${p}`, { waitUntil: 'load' });
@@ -48,17 +170,33 @@ for (const p of pages) {
       eqrefs: document.querySelectorAll('a[href*="#equation-"]').length,
     };
   });
+  const faults = await page.evaluate(measure, { chapter: p.startsWith('notebooks/') });
   const shot = path.join(outDir, p.replace(/[\/]/g, '_').replace(/\.html$/, '.png'));
-  await page.screenshot({ path: shot, fullPage: true });
+  // A full-page screenshot, at most SHOT_MAX_PX tall (Chromium cannot capture the whole API page).
+  let shotNote = '';
+  if (screenshots) {
+    const height = await page.evaluate(() => document.documentElement.scrollHeight);
+    const clip = { x: 0, y: 0, width: VIEWPORT.width, height: Math.min(height, SHOT_MAX_PX) };
+    try {
+      await page.screenshot({ path: shot, fullPage: true, clip });
+      shotNote = ` (screenshot ${shot}${height > SHOT_MAX_PX ? `, first ${SHOT_MAX_PX} px` : ''})`;
+    } catch (err) {
+      if (isChromiumFailure(err)) throw err;
+      shotNote = ` (no screenshot: ${String(err.message || err).split('\n')[0]})`;
+    }
+  }
   const problems = [];
   if (result.maths > 0 && !result.hasMathJax) problems.push('MathJax did not load');
   if (result.untypeset > 0) problems.push(`${result.untypeset} math element(s) not typeset`);
   if (result.merrors > 0) problems.push(`${result.merrors} MathJax error(s)`);
   if (result.brokenImages.length) problems.push(`images not loaded: ${result.brokenImages.join(', ')}`);
   if (external.length) problems.push(`requests off the machine: ${[...new Set(external)].join(', ')}`);
+  const nonzero = Object.entries(faults.counts).filter(([, n]) => n > 0).map(([k, n]) => `${k} ${n}`);
   console.log(`${problems.length ? 'FAIL' : 'ok  '} ${p}: ${result.maths} math, ${result.mjx} typeset, ` +
     `${result.images} images, ${result.citations} citation links, ${result.eqrefs} equation links` +
-    `${problems.length ? ' — ' + problems.join('; ') : ''} (screenshot ${shot})`);
+    `${problems.length ? ' — ' + problems.join('; ') : ''}; faults: ${nonzero.join(', ') || 'none'}` +
+    shotNote);
+  report[p] = { problems, ...faults, math: result.maths, citations: result.citations, eqrefs: result.eqrefs };
   failures += problems.length ? 1 : 0;
   await page.close();
 }
@@ -69,4 +207,5 @@ for (const p of pages) {
 }
 await browser.close();
 server.close();
+if (jsonOut) fs.writeFileSync(jsonOut, JSON.stringify(report, null, 1) + '\n');
 process.exit(failures ? 1 : 0);
