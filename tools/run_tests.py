@@ -7,7 +7,10 @@ nbval   pytest --nbval on every chapter notebook (strict: stored outputs must ma
 regen   regeneration checks: generated code and generated data are byte-identical to a rerun
 book    strict Jupyter Book build (-W --keep-going) into _build/html
 render  every page of the built book renders offline in headless Chromium: MathJax
-        typesets, every image loads, no request leaves 127.0.0.1
+        typesets, every image loads, no request leaves 127.0.0.1; the rendering faults of each
+        page (wide equations and outputs, | tables as text, doubled section numbers, images
+        without a numbered caption, harness words) stay within tools/render_baseline.json
+        (and must not, in the self-test, with one fault of each kind put into a page)
 wheel   the package as a user gets it: a wheel built from a clean copy of the sources, installed
         (no dependencies, no editable link) into a fresh virtual environment that borrows the
         pinned dependencies of this one through a .pth line; from a temporary folder outside the
@@ -159,7 +162,10 @@ def step_book():
 
 
 def step_render():
-    return _check([PY, "tools/check_offline_render.py"])
+    # every page against the fault ceilings of tools/render_baseline.json, then the self-test
+    # that each fault kind, put into a copy of a built page, fails the check
+    return all([_check([PY, "tools/check_offline_render.py"]),
+                _check([PY, "tools/check_offline_render.py", "--self-test"])])
 
 
 def step_e2e():
