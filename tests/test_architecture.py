@@ -10,7 +10,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "gspnav"
 #: The data flow, left to right (``generated`` is emitted code that imports numpy only).
 ORDER = ["checks", "units", "readonly", "io", "earth", "gravity", "navigation", "trajectory", "errors", "derivation", "derive",
          "generated", "influence", "injection", "kalman", "correction", "prepared", "scenarios", "observability",
-         "montecarlo", "plots", "widgets",
+         "montecarlo", "aiding", "plots", "widgets",
          "static_widgets", "errata", "figures"]
 
 
