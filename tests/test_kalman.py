@@ -320,3 +320,18 @@ def test_listing_form_batch_equals_loop(problem):
         for field in ("x", "P", "K"):
             a, c = getattr(res, field)[b], getattr(one, field)
             assert np.linalg.norm(a - c) <= 1e-9 * np.linalg.norm(c), field
+
+
+def test_predict_is_F_P_Ft_plus_Q_and_checks_shapes():
+    """The time update (gspnav.aiding): x ← F x, P ← F P Fᵀ + Q, exactly symmetric; F may be rectangular."""
+    rng = np.random.default_rng(4)
+    A = rng.standard_normal((4, 4))
+    P = A @ A.T
+    F = rng.standard_normal((5, 4))
+    Q = np.diag([0.0, 1.0, 2.0, 0.0, 3.0])
+    x = rng.standard_normal((3, 4))
+    x2, P2 = kf.predict(x, P, F, Q)
+    assert np.allclose(x2, x @ F.T, rtol=1e-14) and np.allclose(P2, F @ P @ F.T + Q, rtol=1e-13)
+    assert np.array_equal(P2, P2.T)
+    with pytest.raises(ValueError, match="Q"):
+        kf.predict(x, P, F, np.eye(4))

@@ -75,6 +75,7 @@ __all__ = [
     "LeastSquaresResult",
     "update",
     "update_listing",
+    "predict",
     "covariance_sequence",
     "run_filter",
     "batch_least_squares",
@@ -210,6 +211,45 @@ def update(x, P, z, H, R):
     x, P, z, H, R = _single_update_inputs(x, P, z, H, R, spd_P=True)
     x_new, P_new, K, y_std, S, _ = _update_2d(x, P, z, H, R)
     return x_new, P_new, K, y_std, S
+
+
+def predict(x, P, F, Q):
+    """Time update of a linear state, ``x ← F x``, ``P ← F P Fᵀ + Q`` (symmetrized).
+
+    The static filter of the thesis has no time update; this one serves states that change
+    between measurements (:mod:`gspnav.aiding`: Gauss–Markov GNSS errors, the navigation
+    error renewed at a reset).  ``F`` may be rectangular (a state added or copied).
+
+    Parameters
+    ----------
+    x : array_like, shape ([B,] n)
+        Estimates (a leading batch axis of runs shares ``P``).
+    P : array_like, shape (n, n)
+        Covariance (symmetric positive semi-definite).
+    F : array_like, shape (n2, n)
+        Transition.
+    Q : array_like, shape (n2, n2)
+        Process-noise covariance (symmetric positive semi-definite).
+
+    Returns
+    -------
+    x : ndarray, shape ([B,] n2)
+    P : ndarray, shape (n2, n2)
+        Exactly symmetric.
+
+    Raises
+    ------
+    ValueError
+        Non-finite input or inconsistent shapes (the message names the input).
+    """
+    x, P, F, Q = (_as_float_array(a, name) for a, name in ((x, "x"), (P, "P"), (F, "F"), (Q, "Q")))
+    _check_shape(F, "F", [(None, None)])
+    n2, n = F.shape
+    _check_shape(x, "x", [(n,), (None, n)])
+    _check_shape(P, "P", [(n, n)])
+    _check_shape(Q, "Q", [(n2, n2)])
+    P_new = F @ P @ F.T + Q
+    return x @ F.T, 0.5 * (P_new + P_new.T)
 
 
 def update_listing(x, P, z, H, R):
