@@ -298,13 +298,63 @@ _CHUNKS = {"nonlinear": _chunk_nonlinear, "linear": _chunk_linear}
 _WORKER = {}
 
 
-def _worker_init(setup, injection):
-    _WORKER.update(setup=setup, injection=injection)
+def _worker_init(fn, setup):
+    _WORKER.update(fn=fn, setup=setup)
 
 
 def _worker_chunk(args):
     p, noise = args
-    return _CHUNKS[_WORKER["injection"]](_WORKER["setup"], p, noise)
+    return _WORKER["fn"](_WORKER["setup"], p, noise)
+
+
+def map_chunks(fn, setup, p, noise, *, chunk=CHUNK, workers=1, progress=False, desc=None):
+    """``fn(setup, p_chunk, noise_chunk)`` over chunks of runs: in this process or in forked workers.
+
+    The one parallel mechanism of the package's Monte Carlo runs (also :mod:`gspnav.aiding`).
+    Each worker receives ``setup`` once at its start; the results come back in run order, so
+    they do not depend on ``chunk`` or ``workers``.
+
+    Parameters
+    ----------
+    fn : callable
+        A module-level function ``fn(setup, p, noise)`` of one chunk.
+    setup : object
+        What every chunk shares.
+    p : ndarray, shape (B, ...)
+    noise : ndarray, shape (B, ...)
+        Per-run inputs, split along the first axis.
+    chunk, workers : int
+        Runs per chunk, processes (``fork``; 1 runs in this process).
+    progress : bool
+        Show a tqdm progress bar (on stderr), labelled ``desc``.
+
+    Returns
+    -------
+    list
+        ``fn``'s results, one per chunk, in order.
+    """
+    chunk = _checks.integer(chunk, "chunk", 1, 10**4)
+    workers = _checks.integer(workers, "workers", 1, 64)
+    jobs = [(p[i:i + chunk], noise[i:i + chunk]) for i in range(0, p.shape[0], chunk)]
+    from tqdm.auto import tqdm
+    bar = tqdm(total=p.shape[0], disable=not progress, desc=desc, unit="run")
+    try:
+        if workers == 1:
+            results = []
+            for p_chunk, noise_chunk in jobs:
+                results.append(fn(setup, p_chunk, noise_chunk))
+                bar.update(p_chunk.shape[0])
+        else:
+            ctx = multiprocessing.get_context("fork")
+            with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_worker_init,
+                                     initargs=(fn, setup)) as ex:
+                results = []
+                for job, res in zip(jobs, ex.map(_worker_chunk, jobs)):
+                    results.append(res)
+                    bar.update(job[0].shape[0])
+    finally:
+        bar.close()
+    return results
 
 
 def run_montecarlo(source, scenario, variant="consistent", n_runs=1000, seed=0, *, injection="nonlinear",
@@ -352,26 +402,8 @@ def run_montecarlo(source, scenario, variant="consistent", n_runs=1000, seed=0, 
                                     gnss_sigma_r_m=gnss_sigma_r_m, gnss_sigma_v_mps=gnss_sigma_v_mps)
     p, noise = draw(scenario, n_runs, seed, preset=preset, n_updates=len(setup.idx), gnss_sigma=setup.gnss_sigma)
     flight = setup.flight
-    jobs = [(p[i:i + chunk], noise[i:i + chunk]) for i in range(0, p.shape[0], chunk)]
-    from tqdm.auto import tqdm
-    bar = tqdm(total=p.shape[0], disable=not progress, desc=f"{scenario}/{setup.rules.name}/{injection}",
-               unit="run")
-    try:
-        if workers == 1:
-            results = []
-            for p_chunk, noise_chunk in jobs:
-                results.append(_CHUNKS[injection](setup, p_chunk, noise_chunk))
-                bar.update(p_chunk.shape[0])
-        else:
-            ctx = multiprocessing.get_context("fork")
-            with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_worker_init,
-                                     initargs=(setup, injection)) as ex:
-                results = []
-                for job, res in zip(jobs, ex.map(_worker_chunk, jobs)):
-                    results.append(res)
-                    bar.update(job[0].shape[0])
-    finally:
-        bar.close()
+    results = map_chunks(_CHUNKS[injection], setup, p, noise, chunk=chunk, workers=workers, progress=progress,
+                         desc=f"{scenario}/{setup.rules.name}/{injection}")
     cat = lambda i: None if results[0][i] is None else np.concatenate([r[i] for r in results])  # noqa: E731
     chosen = setup.prepared.settings
     settings = dict(scenario=scenario, variant=setup.rules.name, n_runs=int(p.shape[0]), seed=int(seed),
