@@ -194,31 +194,73 @@ def slider_html(grid, *, title="Precomputed frames", t_index=None, k_index=None)
     ValueError
         When the embedded content exceeds :data:`MAX_BYTES`.
     """
-    b64 = [base64.b64encode(p).decode("ascii") for p in grid.pngs]
     ta, kb = len(grid.t_corrections_s), len(grid.sigma_multipliers)
     if t_index is None:
         t_index = min(range(ta), key=lambda i: abs(grid.t_corrections_s[i] - 295.5))
     if k_index is None:
         k_index = min(range(kb), key=lambda j: abs(grid.sigma_multipliers[j] - 1.0))
-    payload = dict(b=kb, frames=b64, tables=list(grid.tables),
-                   t_labels=[f"{t:g} s" for t in grid.t_corrections_s],
-                   k_labels=[f"{k:g} × 3σ" for k in grid.sigma_multipliers])
-    data = json.dumps(payload, separators=(",", ":"), ensure_ascii=True).replace("</", "<\\/")
-    uid = "gspnav-static-" + hashlib.sha256(data.encode("ascii")).hexdigest()[:12]
-    n0 = t_index * kb + k_index
     s = grid.state
     groups = ("all 30 parameters" if len(s.groups) == len(_widgets._errors.GROUPS)
               else ", ".join(_widgets._errors.GROUPS[g]["title"] for g in s.groups))
     fixed = (f"errors: {groups}; {'seeded random draw (seed ' + str(s.seed) + ')' if s.random_draw else 'every parameter at +k × 3σ'}; "
              f"GNSS σ_r = {s.gnss_sigma_r_m:g} m, σ_v = {s.gnss_sigma_v_mps:g} m/s; "
              f"R × {s.R_scale:g}, P₀ × {s.P0_scale:g}; {s.variant} compensation")
+    return two_slider_html(grid.pngs, grid.tables, [f"{t:g} s" for t in grid.t_corrections_s],
+                           [f"{k:g} × 3σ" for k in grid.sigma_multipliers], title=title, fixed=fixed,
+                           a_index=t_index, b_index=k_index)
+
+
+def two_slider_html(pngs, tables, a_labels, b_labels, *, title, fixed, a_index=0, b_index=0,
+                    a_name="correction time", b_name="error magnitude",
+                    alt="reference minus telemetry, three curves per axis"):
+    """Precomputed frames over two parameters behind two HTML range sliders (the mechanism of :func:`slider_html`).
+
+    Parameters
+    ----------
+    pngs : sequence of bytes, length A·B
+        Frame ``i·B + j`` shows value ``i`` of the first slider and ``j`` of the second.
+    tables : sequence of str, length A·B
+        The text shown under each frame.
+    a_labels, b_labels : sequence of str, lengths A, B
+        The slider values as shown.
+    title : str
+        Caption shown above the sliders.
+    fixed : str
+        What every frame shares (shown after the caption).
+    a_index, b_index : int
+        Initial frame.
+    a_name, b_name : str
+        The two sliders' labels.
+    alt : str
+        The image's alternative text.
+
+    Returns
+    -------
+    str
+        Self-contained HTML (inline PNGs and script, no URL), deterministic for given frames.
+
+    Raises
+    ------
+    ValueError
+        Inconsistent lengths, or embedded content beyond :data:`MAX_BYTES`.
+    """
+    ta, kb = len(a_labels), len(b_labels)
+    if len(pngs) != ta * kb or len(tables) != ta * kb:
+        raise ValueError(f"pngs, tables: need {ta} × {kb} = {ta * kb} frames, got {len(pngs)} and {len(tables)}")
+    if not (0 <= a_index < ta and 0 <= b_index < kb):
+        raise ValueError(f"a_index, b_index: must lie in [0, {ta - 1}] and [0, {kb - 1}], got {a_index}, {b_index}")
+    b64 = [base64.b64encode(p).decode("ascii") for p in pngs]
+    payload = dict(b=kb, frames=b64, tables=list(tables), t_labels=list(a_labels), k_labels=list(b_labels))
+    data = json.dumps(payload, separators=(",", ":"), ensure_ascii=True).replace("</", "<\\/")
+    uid = "gspnav-static-" + hashlib.sha256(data.encode("ascii")).hexdigest()[:12]
+    n0 = a_index * kb + b_index
     label = 'style="display: inline-block; min-width: 11em"'
-    out = f"""<div class="gspnav-static" id="{uid}" data-frames="{grid.n_frames}" data-frame="{n0}">
-<p style="margin: 0 0 4px 0"><b>{html.escape(title)}</b> — {grid.n_frames} precomputed frames, no kernel needed ({html.escape(fixed)}).</p>
-<div><label><span {label}>correction time</span> <input type="range" class="gspnav-static-t" min="0" max="{ta - 1}" step="1" value="{t_index}" aria-label="correction time"></label> <span class="gspnav-static-t-value">{payload['t_labels'][t_index]}</span></div>
-<div><label><span {label}>error magnitude</span> <input type="range" class="gspnav-static-k" min="0" max="{kb - 1}" step="1" value="{k_index}" aria-label="error magnitude"></label> <span class="gspnav-static-k-value">{html.escape(payload['k_labels'][k_index])}</span></div>
-<img class="gspnav-static-figure" alt="reference minus telemetry, three curves per axis" style="max-width: 100%" src="data:image/png;base64,{b64[n0]}">
-<pre class="gspnav-static-table" style="font-size: 12px">{html.escape(grid.tables[n0])}</pre>
+    out = f"""<div class="gspnav-static" id="{uid}" data-frames="{len(pngs)}" data-frame="{n0}">
+<p style="margin: 0 0 4px 0"><b>{html.escape(title)}</b> — {len(pngs)} precomputed frames, no kernel needed ({html.escape(fixed)}).</p>
+<div><label><span {label}>{html.escape(a_name)}</span> <input type="range" class="gspnav-static-t" min="0" max="{ta - 1}" step="1" value="{a_index}" aria-label="{html.escape(a_name)}"></label> <span class="gspnav-static-t-value">{html.escape(payload['t_labels'][a_index])}</span></div>
+<div><label><span {label}>{html.escape(b_name)}</span> <input type="range" class="gspnav-static-k" min="0" max="{kb - 1}" step="1" value="{b_index}" aria-label="{html.escape(b_name)}"></label> <span class="gspnav-static-k-value">{html.escape(payload['k_labels'][b_index])}</span></div>
+<img class="gspnav-static-figure" alt="{html.escape(alt)}" style="max-width: 100%" src="data:image/png;base64,{b64[n0]}">
+<pre class="gspnav-static-table" style="font-size: 12px">{html.escape(tables[n0])}</pre>
 <script type="application/json" id="{uid}-data">{data}</script>
 <script>{_SCRIPT % dict(id=json.dumps(uid), data_id=json.dumps(uid + '-data'))}</script>
 </div>"""
