@@ -536,8 +536,7 @@ def simulate(source, sched, p, at_updates, at_resets, model=None, *, estimates=N
     t = flight.t
     s_all, _, _ = _gnss_samples(sched)
     t_last = 0.0 if not aug else float(t[s_all[0]])                    # GM prior is stationary at the first fix
-    j = 0                                                              # next update
-    p_after = A_after = None
+    p_after = A_after = A_before = dw_prev_last = None          # carried from one segment to the next
     for k in range(K + 1):
         # --- the filter's updates in segment k (before reset k)
         sel = np.flatnonzero(sched.segment == k)
@@ -558,7 +557,6 @@ def simulate(source, sched, p, at_updates, at_resets, model=None, *, estimates=N
                 X_hist[:, 1:sel.size + 1] = fr.x[:, 1:]
                 P_hist[1:sel.size + 1, :30, :30] = fr.P[0, 1:]
                 nis[:, sel] = fr.nis
-                j = sel.size
             else:
                 cur_r, cur_v = aid_r, aid_v
                 for i in sel:
@@ -583,7 +581,6 @@ def simulate(source, sched, p, at_updates, at_resets, model=None, *, estimates=N
                     X_hist[:, i + 1] = x[:, :30]
                     P_hist[i + 1, :n_state, :n_state] = P
                     nis[:, i] = fr.nis[:, 0]
-                j = sel[-1] + 1
         if k == K:
             break
         # --- reset k at sample n_k: compensate the estimates, reset the navigation to GNSS
@@ -884,3 +881,324 @@ def finite_difference_check(source, sched, step=1e-2):
     return dict(T_rel=_freeze(T_rel), T_err_m=_freeze(T_err_m), effect_m=_freeze(effect_m),
                 comp_rel=_freeze(comp_rel), comp_err_m=_freeze(comp_err_m), comp_leak=_freeze(comp_leak),
                 Phi_rel=_freeze(Phi_rel))
+
+
+# ----------------------------------------------------------------------------- the chapter's experiments
+#: Aiding periods of the chapter, s (``None``: the thesis's single correction; 0.96 s: every update).
+PERIODS_S = (None, 60.0, 30.0, 10.0, 0.96)
+#: Outage lengths before the end of the flight, s.
+OUTAGES_S = (0.0, 20.0, 40.0, 60.0)
+
+
+def period_label(period_s):
+    """``"single (295.5 s)"``, ``"60 s"``, …, ``"continuous (0.96 s)"``."""
+    if period_s is None:
+        return f"single ({_correction.T_CORRECTION_S:g} s)"
+    return "continuous (0.96 s)" if period_s < 1.0 else f"every {period_s:g} s"
+
+
+def schedule_for(source, period_s=None, outage_s=0.0, start_s=_correction.T_CORRECTION_S):
+    """The chapter's schedules: one correction or a period from ``start_s``, and an outage before the end.
+
+    Parameters
+    ----------
+    source : gspnav.scenarios.Prepared
+    period_s : float or None
+        ``None``: the single correction at ``start_s``.
+    outage_s : float
+        Length of a GNSS outage that ends with the flight, s (0: none).
+    start_s : float
+        First correction, s.
+
+    Returns
+    -------
+    Schedule
+    """
+    t_end = float(source.flight.t[-1])
+    L = _checks.real(outage_s, "outage_s", lo=0.0, hi=t_end - start_s, hi_open=True)
+    out = [(t_end - L, t_end)] if L > 0 else []
+    if period_s is None:
+        return schedule(source, [start_s], outages_s=out)
+    return schedule(source, period_s=period_s, start_s=start_s, outages_s=out)
+
+
+def period_outage_grid(source, scenario="all", periods_s=PERIODS_S, outages_s=OUTAGES_S, **options):
+    """One :func:`run_aiding` per aiding period × outage length.
+
+    Parameters
+    ----------
+    source : gspnav.scenarios.Prepared
+    scenario
+        As :func:`run_aiding` (default: every error at +3σ).
+    periods_s, outages_s : sequence
+        See :data:`PERIODS_S`, :data:`OUTAGES_S`.
+    **options
+        Of :func:`run_aiding`.
+
+    Returns
+    -------
+    mapping
+        ``(period_s, outage_s)`` → :class:`AidingResult` (read-only).
+    """
+    return _freeze({(per, L): run_aiding(source, scenario, schedule_for(source, per, L), **options)
+                    for per in periods_s for L in outages_s})
+
+
+def grid_markdown(grid, what="end_dr_m"):
+    """Markdown table of a :func:`period_outage_grid`: end-of-flight |δr| (m) or |δv| (m/s) of the aided curve."""
+    _checks.option(what, "what", ("end_dr_m", "end_dv_mps"))
+    periods = list(dict.fromkeys(k[0] for k in grid))
+    outages = list(dict.fromkeys(k[1] for k in grid))
+    fmt = "{:.3g}" if what == "end_dr_m" else "{:.3g}"
+    first = grid[(periods[0], outages[0])]
+    head = ["aiding"] + [("no outage" if L == 0 else f"last {L:g} s without GNSS") for L in outages]
+    rows = [[period_label(per)] + [fmt.format(float(getattr(grid[(per, L)], what)[1])) for L in outages]
+            for per in periods]
+    rows.append(["no aiding (inertial)"] + [fmt.format(float(getattr(first, what)[0]))] * len(outages))
+    return _errors.markdown_table(head, rows)
+
+
+def noise_montecarlo(source, scenario="all", periods_s=PERIODS_S, outage_s=0.0, n_runs=20, seed=1, workers=1):
+    """Monte Carlo of the aiding periods with the prepared (white) GNSS noise.
+
+    Returns
+    -------
+    mapping
+        ``period_s`` → :class:`AidingMonteCarlo`.
+    """
+    return _freeze({per: run_montecarlo(source, scenario, schedule_for(source, per, outage_s), n_runs, seed,
+                                        workers=workers) for per in periods_s})
+
+
+def median_interval(values, prob=0.95):
+    """Distribution-free interval of the median from order statistics: (lo, hi, coverage).
+
+    For ``n`` values the interval ``[x_(j), x_(n−j+1)]`` covers the median with probability
+    ``1 − 2·P(Bin(n, ½) < j)``; ``j`` is the largest rank that keeps the coverage ≥ ``prob``.
+    """
+    from scipy import stats
+    x = np.sort(np.asarray(values, float))
+    n = x.size
+    j = 1
+    while j + 1 <= n // 2 and 1 - 2 * stats.binom.cdf(j, n, 0.5) >= prob:
+        j += 1
+    cover = 1 - 2 * stats.binom.cdf(j - 1, n, 0.5)
+    return float(x[j - 1]), float(x[n - j]), float(cover)
+
+
+def noise_markdown(runs):
+    """Markdown table: median end-of-flight |δr| per aiding period, with its order-statistics interval."""
+    rows = []
+    any_mc = next(iter(runs.values()))
+    cover = None
+    for per, mc in list(runs.items()) + [("inertial", any_mc)]:
+        e = np.asarray(mc.end_dr_m)[:, 0 if per == "inertial" else 1]
+        lo, hi, cover = median_interval(e)
+        rows.append(["no aiding (inertial)" if per == "inertial" else period_label(per), f"{np.median(e):.3g}",
+                     f"{lo:.3g} … {hi:.3g}"])
+    return _errors.markdown_table(["aiding", f"median end \\|δr\\|, m ({any_mc.n_runs} runs)",
+                                   f"{cover:.1%} interval of the median, m"], rows)
+
+
+def consistency_runs(source, gm, sched, n_runs=100, seed=1, workers=1, kinds=FILTERS):
+    """The three filter choices under Gauss–Markov GNSS errors, the same draws for each.
+
+    Returns
+    -------
+    mapping
+        kind → :class:`AidingMonteCarlo`.
+    """
+    return _freeze({k: run_montecarlo(source, "all", sched, n_runs, seed, model=filter_model(source, k, gm), gm=gm,
+                                      workers=workers) for k in kinds})
+
+
+def consistency_summary(runs, prob=0.95):
+    """Per filter: average NEES (30 states) at the last update and over the updates, its band, NIS, end errors.
+
+    Returns
+    -------
+    list of dict
+        ``kind``, ``anees_end``, ``anees_mean``, ``band`` (lo, hi), ``inside`` (fraction of the
+        updates whose average NEES lies in the band), ``anis`` (mean NIS, 6 under the model),
+        ``median_end_dr_m`` (aided), ``reduction_pct`` (median per-run reduction against inertial).
+    """
+    out = []
+    for kind, mc in runs.items():
+        a = mc.anees()
+        lo, hi = mc.band(prob)
+        e = np.asarray(mc.end_dr_m)
+        out.append(dict(kind=kind, anees_end=float(a[-1]), anees_mean=float(a[1:].mean()), band=(lo, hi),
+                        inside=float(np.mean((a[1:] >= lo) & (a[1:] <= hi))), anis=float(np.mean(mc.nis)),
+                        median_end_dr_m=float(np.median(e[:, 1])),
+                        reduction_pct=float(np.median(100 * (1 - e[:, 1] / e[:, 0])))))
+    return out
+
+
+_KIND_TEXT = {"white": "white R (σ² of the GNSS error)", "inflated": "R inflated by (1 + a)/(1 − a)",
+              "augmented": "Gauss–Markov states (augmented)"}
+
+
+def consistency_markdown(rows):
+    """Markdown table of :func:`consistency_summary`."""
+    return _errors.markdown_table(
+        ["filter", "average NEES, last update", "average NEES, mean over updates", "95 % band",
+         "updates inside", "mean NIS (6 expected)", "median end \\|δr\\|, m", "median reduction"],
+        [[_KIND_TEXT[r["kind"]], f"{r['anees_end']:.1f}", f"{r['anees_mean']:.1f}",
+          f"{r['band'][0]:.2f} … {r['band'][1]:.2f}", f"{r['inside']:.0%}", f"{r['anis']:.2f}",
+          f"{r['median_end_dr_m']:.1f}", f"{r['reduction_pct']:.1f} %"] for r in rows])
+
+
+def fd_markdown(fd):
+    """Markdown table of :func:`finite_difference_check`."""
+    big = np.asarray(fd["effect_m"]) >= FD_EFFECT_FLOOR_M
+    names = np.array(_errors.PARAMETER_NAMES)
+    T_rel = np.asarray(fd["T_rel"])
+    j = int(np.flatnonzero(big)[np.argmax(T_rel[big])])
+    comp = np.asarray(fd["comp_rel"])[:, big]
+    return _errors.markdown_table(
+        ["quantity", "compared with", "largest difference"],
+        [["∂(telemetry − reference)/∂p after the resets", f"T_k, {int(big.sum())} columns with ≥ 1 mm of effect",
+          f"{T_rel[j]:.1e} relative (worst: {names[j]})".replace("_", r"\_")],
+         ["the same, the other columns", "T_k (position, for a 3σ error)",
+          f"{float(np.max(np.asarray(fd['T_err_m'])[~big])):.1e} m"],
+         ["∂/∂(compensated estimate), every reset", "−σ (T_k − C_k), then −σ C_{k+1}", f"{comp.max():.1e} relative"],
+         ["the same, two resets later", "0 (first order)", f"{float(np.max(fd['comp_leak'])):.1e} m per 3σ"],
+         ["∂/∂(reset error)", "Φ(t, t_k)", f"{float(np.max(fd['Phi_rel'])):.1e} relative"]])
+
+
+# ----------------------------------------------------------------------------- figures
+def _log_ticks(ax):
+    """Decades only on a log y axis (minor ticks over many decades make drawing slow and the axis busy)."""
+    from matplotlib import ticker
+    ax.yaxis.set_major_locator(ticker.LogLocator(numticks=8))
+    ax.yaxis.set_minor_locator(ticker.NullLocator())
+
+
+def _axes_time(ax, sched=None):
+    ax.set_xlabel("time from lift-off, s")
+    ax.grid(alpha=0.3)
+    if sched is not None:
+        for a, b in sched.outages_s:
+            ax.axvspan(a, b, color="0.85", zorder=0)
+
+
+def end_error_figure(grid):
+    """End-of-flight |δr| of the aided curve against the aiding period, one line per outage length.
+
+    Parameters
+    ----------
+    grid : mapping
+        :func:`period_outage_grid`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+    periods = list(dict.fromkeys(k[0] for k in grid))
+    outages = list(dict.fromkeys(k[1] for k in grid))
+    fig, ax = plt.subplots(figsize=(8.0, 4.0), layout="constrained")
+    x = np.arange(len(periods))
+    for L in outages:
+        ax.plot(x, [float(grid[(p, L)].end_dr_m[1]) for p in periods], "o-",
+                label="no outage" if L == 0 else f"last {L:g} s without GNSS")
+    ax.set_xticks(x, [period_label(p).replace(" (", "\n(") for p in periods])
+    ax.set_yscale("log")
+    _log_ticks(ax)
+    ax.set_ylabel("end-of-flight |δr|, m")
+    ax.set_xlabel("aiding")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=9)
+    plt.close(fig)                 # returned, not shown twice by the inline backend
+    return fig
+
+
+def curves_figure(results, labels=None, stride=4, velocity=True):
+    """|δr|(t) and |δv|(t) of aided runs (and the inertial curve of the first).
+
+    Parameters
+    ----------
+    results : sequence of AidingResult
+    labels : sequence of str, optional
+    stride : int
+        Plot every ``stride``-th sample (4: every 0.24 s, finer than the filter's 0.96 s).
+    velocity : bool
+        Add the velocity panel (below the position panel).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Two panels stacked (position, velocity), log scale, outages shaded, corrections marked.
+    """
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(2 if velocity else 1, 1, figsize=(8.0, 6.0 if velocity else 3.4), sharex=True,
+                             layout="constrained", squeeze=False)
+    axes = axes[:, 0]
+    labels = labels or [f"run {i}" for i in range(len(results))]
+    st = slice(None, None, _checks.integer(stride, "stride", 1, 1000))
+    r0 = results[0]
+    for ax, (arr, unit, sym) in zip(axes, (("dr", "m", "δr"), ("dv", "m/s", "δv"))):
+        ax.semilogy(r0.t[st], np.linalg.norm(getattr(r0, arr)[0][st], axis=-1), color="0.4", lw=1.2,
+                    label="inertial")
+        for res, lab in zip(results, labels):
+            line, = ax.semilogy(res.t[st], np.maximum(np.linalg.norm(getattr(res, arr)[1][st], axis=-1), 1e-6),
+                                lw=1.0, label=lab)
+            for a, b in res.schedule.outages_s:
+                ax.axvspan(a, b, color=line.get_color(), alpha=0.12, zorder=0)
+        ax.set_ylabel(f"|{sym}|, {unit}")
+        _axes_time(ax)
+        _log_ticks(ax)
+    axes[0].set_ylim(1e-2, None)
+    if velocity:
+        axes[1].set_ylim(1e-4, None)
+    axes[0].legend(fontsize=9, ncol=2)
+    plt.close(fig)                 # returned, not shown twice by the inline backend
+    return fig
+
+
+def nees_figure(runs, prob=0.95):
+    """Average NEES over the runs against time for each filter choice, with the χ² band.
+
+    Parameters
+    ----------
+    runs : mapping
+        :func:`consistency_runs`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(8.0, 4.0), layout="constrained")
+    for kind, mc in runs.items():
+        ax.semilogy(mc.t_updates_s, mc.anees()[1:], lw=1.2, label=_KIND_TEXT[kind])
+    lo, hi = next(iter(runs.values())).band(prob)
+    ax.axhspan(lo, hi, color="0.7", alpha=0.5, label=f"{prob:.0%} band of the average (χ²(30))")
+    ax.set_ylabel("average NEES (30 errors)")
+    _axes_time(ax)
+    _log_ticks(ax)
+    ax.legend(fontsize=9)
+    plt.close(fig)                 # returned, not shown twice by the inline backend
+    return fig
+
+
+def frame(source, period_s, outage_s, grid=None, scenario="all", stride=8):
+    """One figure and table of the period/outage sliders (from ``grid`` when it holds the setting).
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+        |δr|(t), inertial and aided (:func:`curves_figure`, position only).
+    table : str
+        End-of-flight |δr|, |δv| of the inertial and aided curves.
+    """
+    key = (period_s, float(outage_s))
+    res = grid[key] if grid is not None and key in grid else run_aiding(source, scenario,
+                                                                        schedule_for(source, period_s, outage_s))
+    lab = period_label(period_s) + ("" if outage_s == 0 else f", last {outage_s:g} s without GNSS")
+    fig = curves_figure([res], [lab], stride=stride, velocity=False)
+    table = (f"end of flight      |δr|, m     |δv|, m/s\n"
+             f"inertial      {float(res.end_dr_m[0]):11.3f} {float(res.end_dv_mps[0]):12.4f}\n"
+             f"aided         {float(res.end_dr_m[1]):11.3f} {float(res.end_dv_mps[1]):12.4f}\n"
+             f"corrections: {len(res.schedule.n_corrections)}, filter updates: {len(res.schedule.idx_updates)}")
+    return fig, table
