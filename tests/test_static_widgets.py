@@ -118,3 +118,16 @@ def test_left_out_under_voila(flight, monkeypatch):
     assert "gspnav-static-skipped" in out and "data:image" not in out
     assert "gspnav-static" in static_widgets.static_dashboard(
         flight, t_corrections_s=(295.5,), sigma_multipliers=(1.0,), skip_in_voila=False)._repr_html_()
+
+
+def test_two_slider_html_is_the_mechanism_for_any_two_parameters():
+    """Any chapter's frames (gspnav.aiding: period × outage) go through the same HTML and script."""
+    html = static_widgets.two_slider_html([b"a", b"b", b"c", b"d", b"e", b"f"], list("uvwxyz"), ["p1", "p2", "p3"],
+                                          ["o1", "o2"], title="T", fixed="F", a_index=1, b_index=1,
+                                          a_name="aiding", b_name="GNSS outage")
+    assert 'data-frames="6"' in html and 'data-frame="3"' in html and 'aria-label="GNSS outage"' in html
+    assert html == static_widgets.two_slider_html([b"a", b"b", b"c", b"d", b"e", b"f"], list("uvwxyz"),
+                                                  ["p1", "p2", "p3"], ["o1", "o2"], title="T", fixed="F",
+                                                  a_index=1, b_index=1, a_name="aiding", b_name="GNSS outage")
+    with pytest.raises(ValueError, match="^pngs, tables:"):
+        static_widgets.two_slider_html([b"a"], ["u"], ["p1", "p2"], ["o1"], title="T", fixed="F")

@@ -270,6 +270,50 @@ def two_slider_html(pngs, tables, a_labels, b_labels, *, title, fixed, a_index=0
     return out
 
 
+def frames_html(frame, a_values, b_values, *, a_labels, b_labels, a_name, b_name, title, fixed,
+                alt="precomputed figure", dpi=STATIC_DPI, a_index=0, b_index=0):
+    """Precompute ``frame(a, b)`` over a grid of two parameters and put it behind two sliders.
+
+    The same mechanism as :func:`static_dashboard` (shared y-limits, reproducible PNGs,
+    :func:`two_slider_html`) for any chapter's figure.
+
+    Parameters
+    ----------
+    frame : callable
+        ``frame(a, b) -> (matplotlib.figure.Figure, str)``: the figure and the text under it.
+    a_values, b_values : sequence, lengths A, B
+        The grid (A·B ≤ :data:`MAX_FRAMES`).
+    a_labels, b_labels : sequence of str
+        The values as shown.
+    a_name, b_name, title, fixed, alt, a_index, b_index
+        See :func:`two_slider_html`.
+    dpi : float
+        Resolution of the frames.
+
+    Returns
+    -------
+    IPython.display.HTML
+    """
+    a_values, b_values = list(a_values), list(b_values)
+    if len(a_values) * len(b_values) > MAX_FRAMES:
+        raise ValueError(f"a_values × b_values: {len(a_values) * len(b_values)} frames, at most {MAX_FRAMES} allowed")
+    figs, tables = [], []
+    with matplotlib.rc_context({"figure.max_open_warning": 0}):
+        try:
+            for a in a_values:
+                for b in b_values:
+                    fig, table = frame(a, b)
+                    figs.append(fig)
+                    tables.append(table)
+            _share_ylim(figs)
+            pngs = tuple(_widgets.figure_png(f, dpi) for f in figs)
+        finally:
+            for f in figs:
+                plt.close(f)
+    return HTML(two_slider_html(pngs, tables, a_labels, b_labels, title=title, fixed=fixed, a_index=a_index,
+                                b_index=b_index, a_name=a_name, b_name=b_name, alt=alt))
+
+
 #: Environment variable Voilà sets in the kernels it starts (``voila.utils.ENV_VARIABLE``).
 VOILA_ENV = "VOILA_REQUEST_URL"
 
