@@ -20,6 +20,7 @@ parts:
     chapters:
       - file: notebooks/observability
       - file: notebooks/montecarlo
+      - file: notebooks/aiding
   - caption: The thesis, checked
     numbered: true
     chapters:
