@@ -71,16 +71,16 @@ def plot_flight_profile(t_s, height_m, speed_mps, ground_speed_mps, fpa_deg, gro
     """
     fig, axes = plt.subplots(3, 1, figsize=(8.0, 8.0), sharex=True)
     axes[0].plot(t_s, np.asarray(height_m) / 1e3, color="C0")
-    axes[0].set_ylabel("height above ellipsoid, km")
+    axes[0].set_ylabel("height $h$ above ellipsoid, km")
     axes[1].plot(t_s, np.asarray(speed_mps) / 1e3, color="C1", label="inertial")
     axes[1].plot(t_s, np.asarray(ground_speed_mps) / 1e3, color="C2", label="Earth-relative")
-    axes[1].set_ylabel("speed, km/s")
-    axes[1].legend(loc="upper left", fontsize=8)
+    axes[1].set_ylabel("speed $|v|$, km/s")
+    axes[1].legend(loc="upper left", fontsize=9)
     axes[2].plot(t_s, fpa_deg, color="C1", label="inertial")
     axes[2].plot(t_s, ground_fpa_deg, color="C2", label="Earth-relative")
     axes[2].set_ylabel("flight-path angle, deg")
     axes[2].set_xlabel("time from lift-off, s")
-    axes[2].legend(loc="upper right", fontsize=8)
+    axes[2].legend(loc="upper right", fontsize=9)
     for k, ax in enumerate(axes):
         ax.grid(alpha=0.3)
         if events_s:
@@ -103,9 +103,9 @@ def plot_apparent_acceleration(t_s, wdot_mps2, events_s=None, labels=None):
     for i, name in enumerate("xyz"):
         ax.plot(t_s, w[:, i], lw=1.0, label=rf"$\dot W_{name}$")
     ax.set_xlabel("time from lift-off, s")
-    ax.set_ylabel(r"apparent acceleration, m/s$^2$")
+    ax.set_ylabel(r"apparent acceleration $\dot W$, m/s$^2$")
     ax.grid(alpha=0.3)
-    ax.legend(loc="center left", fontsize=8)
+    ax.legend(loc="center left", fontsize=9)
     if events_s:
         mark_events(ax, events_s, labels)
     return _finish(fig)
@@ -127,7 +127,7 @@ def plot_g_load(t_s, g_load, events_s=None, labels=None, limit=None):
         ax.axhline(limit, color="C3", ls=":", lw=1.0, label=f"limit {limit:g} g")
         ax.legend(loc="upper left", fontsize=8)
     ax.set_xlabel("time from lift-off, s")
-    ax.set_ylabel("load factor, g")
+    ax.set_ylabel(r"load factor $|\dot W|/g_0$")
     ax.grid(alpha=0.3)
     if events_s:
         mark_events(ax, events_s, labels)
@@ -359,20 +359,23 @@ class ScenarioCurves:
         self.quantity, self.curves, self.stride = quantity, tuple(curves), int(stride)
         self._index = [CURVES.index(c) for c in self.curves]
         self._compensated = CURVES.index("compensated")
-        unit, what = ("m", "position") if quantity == "dr" else ("m/s", "velocity")
-        self.figure = fig = plt.figure(figsize=(12, 3.4)) if pyplot else Figure(figsize=(12, 3.4))
-        self.axes = fig.subplots(1, 3, sharex=True)
+        unit, letter = ("m", "r") if quantity == "dr" else ("m/s", "v")
+        # three panels stacked (one per launch axis), so that the tick labels keep their size
+        # at the book's ~800-pixel content width
+        size = SCENARIO_FIGSIZE
+        self.figure = fig = plt.figure(figsize=size) if pyplot else Figure(figsize=size)
+        self.axes = fig.subplots(3, 1, sharex=True)
         self._lines, self._compare, self._vlines = [], [], []
         for k, ax in enumerate(self.axes):
             self._lines.append([ax.plot([], [], **_CURVE_STYLE[c])[0] for c in self.curves])
             self._compare.append(ax.plot([], [], color="tab:olive", ls="--", lw=1.2)[0] if compare else None)
             self._vlines.append(ax.axvline(0.0, color="0.5", ls=":", lw=1))
-            # plain text, not mathtext: laying out math on every redraw costs the dashboard ~50 ms
-            ax.set_title(f"{'xyz'[k]}: GNSS − on-board {what}, {unit}", fontsize=10)
-            ax.set_xlabel("t, s")
+            # set once (matplotlib caches the mathtext layout); the title, redrawn, stays plain text
+            ax.set_ylabel(rf"$\delta {letter}_{'xyz'[k]}$, {unit}")
             ax.grid(alpha=0.3)
+        self.axes[-1].set_xlabel("time from lift-off t, s")
         self._title = fig.suptitle("", fontsize=10)
-        fig.subplots_adjust(left=0.06, right=0.99, bottom=0.15, top=0.80, wspace=0.25)
+        fig.subplots_adjust(left=0.13, right=0.98, bottom=0.08, top=0.91, hspace=0.12)
 
     def update(self, result, compare=None):
         """Show ``result`` (and the compensated curve of ``compare``); returns the figure."""
@@ -388,14 +391,42 @@ class ScenarioCurves:
                     cl.set_data([], [])
                 else:
                     cl.set_data(compare.t[sl], getattr(compare, self.quantity)[self._compensated, sl, k])
-                    cl.set_label(f"3 with '{compare.variant}' compensation")
+                    cl.set_label(f"3 with the {compare.variant} compensation")
             self._vlines[k].set_xdata([result.t_correction, result.t_correction])
             ax.relim()
             ax.autoscale_view()
-        self.axes[0].legend(fontsize=8, loc="best")
-        self._title.set_text(f"scenario '{result.scenario}', variant '{result.variant}', correction at "
-                             f"{result.t_correction:g} s")
+        self.axes[0].legend(fontsize=9, loc="best")
+        self._title.set_text(scenario_title(result, self.quantity))
         return self.figure
+
+
+#: Size of the three-curve figure (three stacked panels), inches.
+SCENARIO_FIGSIZE = (8.0, 6.4)
+
+#: The thesis scenarios in words, for figure titles.
+SCENARIO_WORDS = {"attitude": "initial attitude errors",
+                  "attitude+misalignment": "initial attitude and misalignment errors",
+                  "five_groups": "five error groups",
+                  "all": "all 30 errors",
+                  "custom": "the chosen error groups"}
+
+
+def scenario_title(result, quantity="dr"):
+    """The title of a three-curve figure in words (scenario, variant, correction time).
+
+    Parameters
+    ----------
+    result : gspnav.scenarios.ScenarioResult
+    quantity : {"dr", "dv"}
+
+    Returns
+    -------
+    str
+    """
+    what = "Position" if quantity == "dr" else "Velocity"
+    errors = SCENARIO_WORDS.get(result.scenario, result.scenario)
+    return (f"{what} error, reference − on-board: {errors},\n"
+            f"{result.variant} compensation, correction at t = {result.t_correction:g} s")
 
 
 def scenario_figure(result, quantity="dr", *, curves=("inertial", "correction", "compensated"), compare=None):
@@ -416,7 +447,9 @@ def scenario_figure(result, quantity="dr", *, curves=("inertial", "correction", 
     matplotlib.figure.Figure
     """
     fig = ScenarioCurves(quantity, curves=curves, compare=compare is not None, pyplot=True).update(result, compare)
-    return _finish_titled(fig)
+    fig.tight_layout()   # leaves room for the two-line title
+    plt.close(fig)
+    return fig
 
 
 def estimates_figure(result, names=None, *, ncols=3):

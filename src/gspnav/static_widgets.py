@@ -32,8 +32,8 @@ from gspnav import widgets as _widgets
 T_CORRECTIONS_S = (100.0, 150.0, 200.0, 250.0, 295.5, 350.0, 400.0, 450.0)
 #: Default grid of error magnitudes, × 3σ of the listing preset.
 SIGMA_MULTIPLIERS = (0.5, 1.0, 1.5, 2.0, 3.0)
-#: Resolution of the embedded frames, dpi.
-STATIC_DPI = 64
+#: Resolution of the embedded frames, dpi (72: the 10-pt tick labels are 10 pixels high).
+STATIC_DPI = 72
 #: Upper bounds of the embedded content.
 MAX_FRAMES = 40
 MAX_BYTES = 3_000_000
@@ -173,16 +173,25 @@ _SCRIPT = """(function () {
 })();"""
 
 
-def slider_html(grid, *, title="Precomputed frames", t_index=None, k_index=None):
+#: Caption under the frames of the kernel-free sliders.
+FRAME_CAPTION = ("Reference − on-board error per launch axis (x, y, z) on the reference flight: "
+                 "1 inertial (no correction), 2 correction only (GNSS reset at the correction time, "
+                 "dotted line), 3 correction plus compensation of the Kalman estimates. "
+                 "Below: the end-of-flight errors and their reduction against curve 1.")
+
+
+def slider_html(grid, *, title="Precomputed frames", t_index=None, k_index=None, caption=FRAME_CAPTION):
     """The HTML of the two sliders, the image and the table of a :class:`FrameGrid`.
 
     Parameters
     ----------
     grid : FrameGrid
     title : str
-        Caption shown above the sliders.
+        Heading shown above the sliders.
     t_index, k_index : int, optional
         Initial frame; default the grid value nearest the thesis's 295.5 s and 1 × 3σ.
+    caption : str
+        The figure caption under the frames (``<figcaption>``).
 
     Returns
     -------
@@ -217,7 +226,10 @@ def slider_html(grid, *, title="Precomputed frames", t_index=None, k_index=None)
 <p style="margin: 0 0 4px 0"><b>{html.escape(title)}</b> — {grid.n_frames} precomputed frames, no kernel needed ({html.escape(fixed)}).</p>
 <div><label><span {label}>correction time</span> <input type="range" class="gspnav-static-t" min="0" max="{ta - 1}" step="1" value="{t_index}" aria-label="correction time"></label> <span class="gspnav-static-t-value">{payload['t_labels'][t_index]}</span></div>
 <div><label><span {label}>error magnitude</span> <input type="range" class="gspnav-static-k" min="0" max="{kb - 1}" step="1" value="{k_index}" aria-label="error magnitude"></label> <span class="gspnav-static-k-value">{html.escape(payload['k_labels'][k_index])}</span></div>
-<img class="gspnav-static-figure" alt="reference minus telemetry, three curves per axis" style="max-width: 100%" src="data:image/png;base64,{b64[n0]}">
+<figure class="gspnav-static-frame" style="margin: 4px 0">
+<img class="gspnav-static-figure" alt="reference minus on-board position error per launch axis, three curves" style="max-width: 100%" src="data:image/png;base64,{b64[n0]}">
+<figcaption style="font-size: 90%">{html.escape(caption)}</figcaption>
+</figure>
 <pre class="gspnav-static-table" style="font-size: 12px">{html.escape(grid.tables[n0])}</pre>
 <script type="application/json" id="{uid}-data">{data}</script>
 <script>{_SCRIPT % dict(id=json.dumps(uid), data_id=json.dumps(uid + '-data'))}</script>

@@ -1,0 +1,58 @@
+"""Readability of the chapter figures of the reference-flight and injection chapters.
+
+At the book's content width (about 800 pixels) every tick label must be at least 9 pixels high,
+and titles and labels must be words and symbols, not the package's internal names.
+"""
+
+import matplotlib
+import pytest
+
+from gspnav import figures, plots, scenarios
+
+#: The book's content width, pixels, and the dpi at which the notebooks store their figures.
+CONTENT_WIDTH_PX = 800
+NOTEBOOK_DPI = 100
+MIN_TICK_PX = 9.0
+
+
+def _tick_px(fig, dpi=NOTEBOOK_DPI):
+    """Smallest tick-label height, pixels, once the figure is scaled to the content width."""
+    scale = min(1.0, CONTENT_WIDTH_PX / (fig.get_figwidth() * dpi))
+    sizes = [label.get_fontsize() for ax in fig.axes for axis in (ax.xaxis, ax.yaxis)
+             for label in axis.get_ticklabels()]
+    return min(sizes) * dpi / 72.0 * scale
+
+
+@pytest.fixture(scope="module")
+def result(flight):
+    return scenarios.run_scenario(flight, "attitude", variant="consistent")
+
+
+def test_scenario_figure_stacks_the_axes_and_keeps_ticks_readable(result):
+    fig = plots.scenario_figure(result, "dv")
+    assert len(fig.axes) == 3
+    xs = {round(ax.get_position().x0, 3) for ax in fig.axes}
+    assert len(xs) == 1, "the three axes are stacked in one column"
+    assert _tick_px(fig) >= MIN_TICK_PX
+
+
+def test_scenario_figure_titles_are_words(result):
+    fig = plots.scenario_figure(result, "dr")
+    title = fig._suptitle.get_text()
+    assert "initial attitude errors" in title and "'" not in title and "_" not in title
+    labels = [ax.get_ylabel() for ax in fig.axes]
+    assert labels == [r"$\delta r_x$, m", r"$\delta r_y$, m", r"$\delta r_z$, m"]
+
+
+def test_static_frames_keep_ticks_readable():
+    from gspnav import static_widgets
+    fig = plots.ScenarioCurves("dr").figure
+    # a frame is shown at its natural size (max-width 100 %)
+    assert _tick_px(fig, static_widgets.STATIC_DPI) >= MIN_TICK_PX
+
+
+@pytest.mark.parametrize("name", ["profile", "apparent_acceleration", "g_load", "integrator_residual"])
+def test_reference_flight_figures_keep_ticks_readable(flight, name):
+    matplotlib.use("Agg")
+    fig = figures.build(f"reference_flight.{name}", flight)
+    assert _tick_px(fig) >= MIN_TICK_PX
