@@ -49,7 +49,7 @@ from gspnav.figures.derivation import (  # noqa: F401
     G0_COLUMNS, INFLUENCE_COLUMNS, derivation_g0_error, derivation_g0_relative_difference,
     derivation_influence_columns, derivation_text_comparisons)
 from gspnav.figures.injection_correction import (  # noqa: F401
-    YAW_DEG, injection_correction_injected, injection_correction_listing_fixes,
+    YAW_DEG, injection_correction_factors, injection_correction_injected, injection_correction_listing_fixes,
     injection_correction_reduction, injection_correction_scenario,
     injection_correction_thesis_comparison, injection_correction_yawed)
 from gspnav.figures.kalman_estimation import (  # noqa: F401

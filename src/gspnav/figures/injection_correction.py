@@ -2,26 +2,29 @@
 
 import functools
 
+import numpy as np
 
 from gspnav import correction, errors, plots, scenarios
 from gspnav.figures._base import _flight, _run, _source, entry, slider_entries
 
 
 def injection_correction_injected(flight=None):
-    """The scenarios and the injected 3σ values in engineering units, as the chapter prints them.
+    """The four scenarios' error groups and the listing's 3σ values, as two Markdown tables.
 
     Returns
     -------
     str
-        Plain text.
+        Markdown: the scenarios with their groups, a blank line, the 30 parameters with their
+        3σ values in engineering units.
     """
-    lines = []
+    rows = []
     for name, names in scenarios.THESIS_SCENARIOS.items():
         groups = sorted({errors.GROUP_OF[n] for n in names}, key=list(errors.GROUPS).index)
-        lines.append(f"{name:22s} {len(names):2d} parameters: " + ", ".join(errors.GROUPS[g]["title"] for g in groups))
-    lines += ["", f"{'parameter':12s} {'3σ (listing, as injected)':>28s}"]
-    lines += [f"{n:12s} {val:18.6g} {unit}" for n, g, val, unit in errors.table(errors.LISTING_3SIGMA, system="engineering")]
-    return "\n".join(lines)
+        rows.append((f"`{name}`", len(names), ", ".join(errors.GROUPS[g]["title"] for g in groups)))
+    first = errors.markdown_table(("scenario", "parameters", "error groups"), rows)
+    values = [(f"`{n}`", f"${errors.PARAMETER_LATEX[n]}$", f"{val:.6g} {unit}")
+              for n, g, val, unit in errors.table(errors.LISTING_3SIGMA, system="engineering")]
+    return first + "\n\n" + errors.markdown_table(("parameter", "symbol", "3σ (listing, as injected)"), values)
 
 
 def injection_correction_scenario(flight=None, scenario="attitude", quantity="dr", *, results=None):
@@ -63,47 +66,156 @@ def _scenario_entries():
                  for s, title in _SCENARIO_TITLES.items() for q, what in (("dv", "velocity"), ("dr", "position")))
 
 
-def injection_correction_reduction(flight=None):
-    """:func:`gspnav.scenarios.format_reduction_table` of :func:`~gspnav.scenarios.reduction_table`."""
-    return scenarios.format_reduction_table(scenarios.reduction_table(_source(flight)))
+def reduction_markdown(rows, curves=None):
+    """Markdown version of :func:`gspnav.scenarios.format_reduction_table`.
+
+    Parameters
+    ----------
+    rows : list of dict
+        :func:`gspnav.scenarios.reduction_table` rows.
+    curves : sequence of str, optional
+        Only these curves (default all).
+
+    Returns
+    -------
+    str
+        One row per scenario × variant × curve: end-of-flight norms |δr|, m and |δv|, m/s, and
+        their reduction against the inertial curve, %.
+    """
+    out = [(f"`{r['scenario']}`", r["variant"], r["curve"], f"{r['end_dr_m']:.3f}", f"{r['end_dv_mps']:.4f}",
+            f"{r['reduction_r_pct']:.2f} %", f"{r['reduction_v_pct']:.2f} %")
+           for r in rows if curves is None or r["curve"] in curves]
+    return errors.markdown_table(("scenario", "variant", "curve", "\\|δr\\| end, m", "\\|δv\\| end, m/s",
+                                  "δr reduction", "δv reduction"), out)
 
 
-def injection_correction_thesis_comparison(flight=None):
-    """:func:`gspnav.scenarios.thesis_comparison` of :func:`~gspnav.scenarios.reduction_table`."""
-    return scenarios.thesis_comparison(scenarios.reduction_table(_source(flight)))
+def comparison_markdown(rows):
+    """Markdown version of :func:`gspnav.scenarios.thesis_comparison`: one row per scenario.
+
+    Parameters
+    ----------
+    rows : list of dict
+        :func:`gspnav.scenarios.reduction_table` rows (both variants).
+
+    Returns
+    -------
+    str
+        The thesis's claim, the reduction by the correction alone and by each compensation
+        (position / velocity, % of the inertial end-of-flight error).
+    """
+    out = []
+    for s, claim in scenarios.THESIS_CLAIMS.items():
+        sel = {(r["variant"], r["curve"]): r for r in rows if r["scenario"] == s}
+        if not sel:
+            continue
+        corr = sel.get(("listing", "correction")) or sel.get(("consistent", "correction"))
+        cells = [f"`{s}`", claim, f"{corr['reduction_r_pct']:.2f} / {corr['reduction_v_pct']:.2f}"]
+        for v in ("listing", "consistent"):
+            r = sel.get((v, "compensated"))
+            cells.append(f"{r['reduction_r_pct']:.2f} / {r['reduction_v_pct']:.2f}" if r else "–")
+        out.append(cells)
+    return errors.markdown_table(("scenario", "thesis", "correction alone, % (δr / δv)",
+                                  "with estimates, listing, %", "with estimates, consistent, %"), out)
 
 
-def injection_correction_listing_fixes(flight=None):
-    """The reduction table over :func:`gspnav.correction.listing_fixes`, compensated curve only."""
-    rows = scenarios.reduction_table(_source(flight), variants=correction.listing_fixes())
-    return scenarios.format_reduction_table(rows, curves=("compensated",))
+def correction_factors(result):
+    """How many times the correction alone reduces the error, per axis, two readings.
+
+    Parameters
+    ----------
+    result : gspnav.scenarios.ScenarioResult
+
+    Returns
+    -------
+    list of dict
+        One row per quantity (``"dr"``, ``"dv"``) and axis (``"x"``, ``"y"``, ``"z"``, ``"norm"``):
+        ``end`` = |inertial| / |correction only| at the end of the flight; ``peak`` = the
+        ratio of their largest magnitudes after the correction time.
+    """
+    i, c = correction.CURVES.index("inertial"), correction.CURVES.index("correction")
+    after = result.t > result.t_correction
+    out = []
+    for q in ("dr", "dv"):
+        d = getattr(result, q)
+        series = [(axis, d[:, :, k]) for k, axis in enumerate("xyz")]
+        series.append(("norm", np.linalg.norm(d, axis=-1)))
+        for axis, x in series:
+            out.append(dict(quantity=q, axis=axis,
+                            end=float(abs(x[i, -1]) / abs(x[c, -1])),
+                            peak=float(np.abs(x[i, after]).max() / np.abs(x[c, after]).max())))
+    return out
+
+
+def injection_correction_factors(flight=None, *, results=None):
+    """:func:`correction_factors` of the initial-attitude scenario (consistent variant), Markdown.
+
+    Parameters
+    ----------
+    flight : gspnav.flight.Flight, optional
+    results : dict, optional
+        ``{(scenario, variant): ScenarioResult}`` already run.
+
+    Returns
+    -------
+    str
+    """
+    res = _run(flight, None if results is None else results["attitude", "consistent"], "attitude", "consistent")
+    what = {"dr": "position δr", "dv": "velocity δv"}
+    rows = [(what[r["quantity"]], r["axis"] if r["axis"] != "norm" else "norm of the vector",
+             f"{r['end']:.1f}", f"{r['peak']:.1f}") for r in correction_factors(res)]
+    return errors.markdown_table(("quantity", "axis", "at the end of the flight",
+                                  "largest after the correction"), rows)
+
+
+def injection_correction_reduction(flight=None, *, rows=None):
+    """:func:`reduction_markdown` of :func:`gspnav.scenarios.reduction_table` (``rows`` if given)."""
+    return reduction_markdown(scenarios.reduction_table(_source(flight)) if rows is None else rows)
+
+
+def injection_correction_thesis_comparison(flight=None, *, rows=None):
+    """:func:`comparison_markdown` of :func:`gspnav.scenarios.reduction_table` (``rows`` if given)."""
+    return comparison_markdown(scenarios.reduction_table(_source(flight)) if rows is None else rows)
+
+
+def injection_correction_listing_fixes(flight=None, *, rows=None):
+    """The reduction table over :func:`gspnav.correction.listing_fixes`, compensated curve only (Markdown)."""
+    if rows is None:
+        rows = scenarios.reduction_table(_source(flight), variants=correction.listing_fixes())
+    return reduction_markdown(rows, curves=("compensated",))
 
 
 #: Yaw of the flight of the δ1-sign experiment, deg.
 YAW_DEG = 20.0
 
 
-def injection_correction_yawed(flight=None):
-    """The reduction table on :func:`gspnav.scenarios.yawed_flight` for three variants."""
+def yawed_rows(flight=None):
+    """The reduction-table rows on :func:`gspnav.scenarios.yawed_flight` for three variants."""
     fixes = {v.name: v for v in correction.listing_fixes()}
-    rows = scenarios.reduction_table(scenarios.yawed_flight(_flight(flight), YAW_DEG),
+    return scenarios.reduction_table(scenarios.yawed_flight(_flight(flight), YAW_DEG),
                                      scenarios=["attitude+misalignment"],
                                      variants=[fixes["listing"], fixes["listing + delta1 sign"], fixes["consistent"]])
-    return scenarios.format_reduction_table(rows, curves=("correction", "compensated"))
+
+
+def injection_correction_yawed(flight=None, *, rows=None):
+    """The reduction table on :func:`gspnav.scenarios.yawed_flight` for three variants (Markdown)."""
+    return reduction_markdown(yawed_rows(flight) if rows is None else rows, curves=("correction", "compensated"))
 
 
 #: The chapter's entries, in the order of the chapter.
 ENTRIES = (
-    entry('injection_correction.injected', 'text', "the four scenarios' error groups and the listing's 3σ values",
+    entry('injection_correction.injected', 'markdown', "the four scenarios' error groups and the listing's 3σ values",
           injection_correction_injected),
     *_scenario_entries(),
-    entry('injection_correction.reduction', 'text', 'end-of-flight errors: every scenario × variant × curve',
+    entry('injection_correction.factors', 'markdown',
+          "the correction alone's reduction factor per axis, end of flight and peak after t_c (initial attitude)",
+          injection_correction_factors),
+    entry('injection_correction.reduction', 'markdown', 'end-of-flight errors: every scenario × variant × curve',
           injection_correction_reduction),
-    entry('injection_correction.thesis_comparison', 'text', "the reductions beside the thesis's claims",
+    entry('injection_correction.thesis_comparison', 'markdown', "the reductions beside the thesis's claims",
           injection_correction_thesis_comparison),
-    entry('injection_correction.listing_fixes', 'text', 'the listing variant with one fix at a time (compensated)',
+    entry('injection_correction.listing_fixes', 'markdown', 'the listing variant with one fix at a time (compensated)',
           injection_correction_listing_fixes),
-    entry('injection_correction.yawed', 'text', 'attitude + misalignment on a flight yawed by 20°: the δ1 sign fix',
+    entry('injection_correction.yawed', 'markdown', 'attitude + misalignment on a flight yawed by 20°: the δ1 sign fix',
           injection_correction_yawed),
     *slider_entries("injection_correction", "five_groups", "five groups"),
 )
