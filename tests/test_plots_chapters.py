@@ -56,3 +56,25 @@ def test_reference_flight_figures_keep_ticks_readable(flight, name):
     matplotlib.use("Agg")
     fig = figures.build(f"reference_flight.{name}", flight)
     assert _tick_px(fig) >= MIN_TICK_PX
+
+
+def test_correction_factors_norm_row_is_the_table_ratio(result):
+    from gspnav.figures.injection_correction import correction_factors
+    rows = {(r["quantity"], r["axis"]): r for r in correction_factors(result)}
+    assert len(rows) == 8
+    table = {r["curve"]: r for r in result.table}
+    assert rows["dr", "norm"]["end"] == pytest.approx(table["inertial"]["end_dr_m"] / table["correction"]["end_dr_m"])
+    assert rows["dv", "norm"]["end"] == pytest.approx(table["inertial"]["end_dv_mps"] / table["correction"]["end_dv_mps"])
+    # the peak after t_c of the inertial curve bounds its end value, so the peak ratio is finite and positive
+    assert all(r["peak"] > 0 and r["end"] > 0 for r in rows.values())
+
+
+def test_reduction_markdown_is_a_table_with_one_row_per_input_row(result):
+    from gspnav.figures.injection_correction import reduction_markdown
+    rows = [dict(r, scenario=result.scenario, variant=result.variant) for r in result.table]
+    md = reduction_markdown(rows).splitlines()
+    assert len(md) == 2 + len(rows)
+    n_cols = md[0].count(" | ") + 1
+    # escaped pipes in the header do not split cells: every line has the same number of cells
+    assert all(line.replace("\\|", "").count("|") == n_cols + 1 for line in md)
+    assert len(reduction_markdown(rows, curves=("compensated",)).splitlines()) == 3

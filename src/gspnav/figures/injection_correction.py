@@ -20,7 +20,7 @@ def injection_correction_injected(flight=None):
     rows = []
     for name, names in scenarios.THESIS_SCENARIOS.items():
         groups = sorted({errors.GROUP_OF[n] for n in names}, key=list(errors.GROUPS).index)
-        rows.append((f"`{name}`", len(names), ", ".join(errors.GROUPS[g]["title"] for g in groups)))
+        rows.append((f"`{name}`", len(names), "; ".join(errors.GROUPS[g]["title"] for g in groups)))
     first = errors.markdown_table(("scenario", "parameters", "error groups"), rows)
     values = [(f"`{n}`", f"${errors.PARAMETER_LATEX[n]}$", f"{val:.6g} {unit}")
               for n, g, val, unit in errors.table(errors.LISTING_3SIGMA, system="engineering")]
