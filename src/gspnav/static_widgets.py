@@ -32,8 +32,8 @@ from gspnav import widgets as _widgets
 T_CORRECTIONS_S = (100.0, 150.0, 200.0, 250.0, 295.5, 350.0, 400.0, 450.0)
 #: Default grid of error magnitudes, × 3σ of the listing preset.
 SIGMA_MULTIPLIERS = (0.5, 1.0, 1.5, 2.0, 3.0)
-#: Resolution of the embedded frames, dpi.
-STATIC_DPI = 64
+#: Resolution of the embedded frames, dpi (72: the 10-pt tick labels are 10 pixels high).
+STATIC_DPI = 72
 #: Upper bounds of the embedded content.
 MAX_FRAMES = 40
 #: Upper bound of the size of the embedded content, bytes.
@@ -174,16 +174,25 @@ _SCRIPT = """(function () {
 })();"""
 
 
-def slider_html(grid, *, title="Precomputed frames", t_index=None, k_index=None):
+#: Caption under the frames of the kernel-free sliders.
+FRAME_CAPTION = ("Reference − on-board error per launch axis (x, y, z) on the reference flight: "
+                 "1 inertial (no correction), 2 correction only (GNSS reset at the correction time, "
+                 "dotted line), 3 correction plus compensation of the Kalman estimates. "
+                 "Below: the end-of-flight errors and their reduction against curve 1.")
+
+
+def slider_html(grid, *, title="Precomputed frames", t_index=None, k_index=None, caption=FRAME_CAPTION):
     """The HTML of the two sliders, the image and the table of a :class:`FrameGrid`.
 
     Parameters
     ----------
     grid : FrameGrid
     title : str
-        Caption shown above the sliders.
+        Heading shown above the sliders.
     t_index, k_index : int, optional
         Initial frame; default the grid value nearest the thesis's 295.5 s and 1 × 3σ.
+    caption : str
+        The figure caption under the frames (``<figcaption>``).
 
     Returns
     -------
@@ -208,12 +217,13 @@ def slider_html(grid, *, title="Precomputed frames", t_index=None, k_index=None)
              f"R × {s.R_scale:g}, P₀ × {s.P0_scale:g}; {s.variant} compensation")
     return two_slider_html(grid.pngs, grid.tables, [f"{t:g} s" for t in grid.t_corrections_s],
                            [f"{k:g} × 3σ" for k in grid.sigma_multipliers], title=title, fixed=fixed,
-                           a_index=t_index, b_index=k_index)
+                           a_index=t_index, b_index=k_index, caption=caption,
+                           alt="reference minus on-board position error per launch axis, three curves")
 
 
 def two_slider_html(pngs, tables, a_labels, b_labels, *, title, fixed, a_index=0, b_index=0,
                     a_name="correction time", b_name="error magnitude",
-                    alt="reference minus telemetry, three curves per axis"):
+                    alt="reference minus telemetry, three curves per axis", caption=None):
     """Precomputed frames over two parameters behind two HTML range sliders (the mechanism of :func:`slider_html`).
 
     Parameters
@@ -234,6 +244,8 @@ def two_slider_html(pngs, tables, a_labels, b_labels, *, title, fixed, a_index=0
         The two sliders' labels.
     alt : str
         The image's alternative text.
+    caption : str, optional
+        A caption under the image (the image and it in a ``<figure>``).
 
     Returns
     -------
@@ -256,11 +268,16 @@ def two_slider_html(pngs, tables, a_labels, b_labels, *, title, fixed, a_index=0
     uid = "gspnav-static-" + hashlib.sha256(data.encode("ascii")).hexdigest()[:12]
     n0 = a_index * kb + b_index
     label = 'style="display: inline-block; min-width: 11em"'
+    figure = (f'<img class="gspnav-static-figure" alt="{html.escape(alt)}" style="max-width: 100%" '
+              f'src="data:image/png;base64,{b64[n0]}">')
+    if caption:
+        figure = (f'<figure class="gspnav-static-frame" style="margin: 4px 0">\n{figure}\n'
+                  f'<figcaption style="font-size: 90%">{html.escape(caption)}</figcaption>\n</figure>')
     out = f"""<div class="gspnav-static" id="{uid}" data-frames="{len(pngs)}" data-frame="{n0}">
 <p style="margin: 0 0 4px 0"><b>{html.escape(title)}</b> — {len(pngs)} precomputed frames, no kernel needed ({html.escape(fixed)}).</p>
 <div><label><span {label}>{html.escape(a_name)}</span> <input type="range" class="gspnav-static-t" min="0" max="{ta - 1}" step="1" value="{a_index}" aria-label="{html.escape(a_name)}"></label> <span class="gspnav-static-t-value">{html.escape(payload['t_labels'][a_index])}</span></div>
 <div><label><span {label}>{html.escape(b_name)}</span> <input type="range" class="gspnav-static-k" min="0" max="{kb - 1}" step="1" value="{b_index}" aria-label="{html.escape(b_name)}"></label> <span class="gspnav-static-k-value">{html.escape(payload['k_labels'][b_index])}</span></div>
-<img class="gspnav-static-figure" alt="{html.escape(alt)}" style="max-width: 100%" src="data:image/png;base64,{b64[n0]}">
+{figure}
 <pre class="gspnav-static-table" style="font-size: 12px">{html.escape(tables[n0])}</pre>
 <script type="application/json" id="{uid}-data">{data}</script>
 <script>{_SCRIPT % dict(id=json.dumps(uid), data_id=json.dumps(uid + '-data'))}</script>
