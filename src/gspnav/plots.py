@@ -7,6 +7,8 @@ below the section of their chapter, with units on every axis.
 """
 
 import matplotlib.pyplot as plt
+from types import MappingProxyType
+
 import numpy as np
 
 #: Default size of a single-panel figure, inches.
@@ -404,11 +406,11 @@ class ScenarioCurves:
 SCENARIO_FIGSIZE = (8.0, 6.4)
 
 #: The thesis scenarios in words, for figure titles.
-SCENARIO_WORDS = {"attitude": "initial attitude errors",
+SCENARIO_WORDS = MappingProxyType({"attitude": "initial attitude errors",
                   "attitude+misalignment": "initial attitude and misalignment errors",
                   "five_groups": "five error groups",
                   "all": "all 30 errors",
-                  "custom": "the chosen error groups"}
+                  "custom": "the chosen error groups"})
 
 
 def scenario_title(result, quantity="dr"):
