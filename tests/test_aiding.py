@@ -3,12 +3,13 @@
 import numpy as np
 import pytest
 
-from gspnav import aiding, kalman, montecarlo, scenarios, trajectory
+from gspnav import aiding, kalman, montecarlo, scenarios
+from gspnav.flight import load_reference
 
 
 @pytest.fixture(scope="module")
 def prep():
-    return scenarios.prepare(trajectory.load_reference())
+    return scenarios.prepare(load_reference())
 
 
 @pytest.fixture(scope="module")

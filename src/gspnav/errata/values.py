@@ -259,8 +259,8 @@ def register_values(flight=None, names=None):
         raise ValueError(f"names: unknown placeholders {unknown}; known are those of gspnav.errata.values.SOURCES")
     sources = [s for s in SOURCES if set(s.names) & set(wanted)]
     if flight is None and any(s.needs_flight for s in sources):
-        from gspnav import trajectory
-        flight = trajectory.load_reference()
+        from gspnav.flight import reference
+        flight = reference()
     out = {}
     for s in sources:
         got = s.compute(flight if s.needs_flight else None)
