@@ -9,7 +9,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "gspnav"
 
 #: The data flow, left to right (``generated`` is emitted code that imports numpy only).
 ORDER = ["checks", "units", "readonly", "io", "cli", "earth", "gravity", "navigation", "trajectory", "errors", "derivation", "derive",
-         "generated", "influence", "injection", "kalman", "correction", "prepared", "scenarios", "observability",
+         "generated", "influence", "closed_forms", "injection", "kalman", "correction", "prepared", "scenarios", "observability",
          "montecarlo", "plots", "widgets",
          "static_widgets", "errata", "figures"]
 

@@ -64,3 +64,12 @@ def test_thesis_g0_printed_is_not_derivable():
     g = D.thesis_g0()
     assert g["derived"] != g["printed"]
     assert g["derived"] == g["derived"].T and g["printed"] != g["printed"].T
+
+
+def test_display_helpers():
+    J = D.acceleration_jacobian()
+    tex = D.columns_latex(J[:, 18:21], ["a", "b", "c"])
+    assert tex.startswith(r"\begin{array}{c|ccc} & a & b & c") and "frac{d}" not in tex and r"\dot{W}_z" in tex
+    assert D.to_latex(D.P[0]) == r"\alpha_{0}" and D.to_latex(D.P[20]) == r"\omega_{\tau z}"
+    with pytest.raises(ValueError, match="matrix"):
+        D.columns_latex(J[:, :2], ["a"])

@@ -34,7 +34,7 @@ from functools import lru_cache
 
 import sympy as sp
 
-from gspnav.errors import GROUPS, PARAMETER_NAMES
+from gspnav.errors import GROUPS, PARAMETER_LATEX, PARAMETER_NAMES
 
 AXES = ("x", "y", "z")
 #: time and a dummy integration variable
@@ -457,6 +457,57 @@ def all_identities():
     return ids
 
 
+# ----------------------------------------------------------------- display (the derivation chapter)
+#: Thesis names of the two g²-drift running integrals (§2.2 item 8: K = ∫ẆxẆy, L = ∫ẆyẆz).
+_DISPLAY_NAMES = {"B2_1": "K", "B2_2": "L"}
+
+
+def display_substitutions():
+    """Functions of t → short display symbols: dW_x/dt → Ẇ_x, W_x(t) → W_x, B2_1(t) → K, …;
+    the parameters → their thesis symbols (:data:`gspnav.errors.PARAMETER_LATEX`).
+
+    Returns
+    -------
+    list of (old, new) pairs, derivatives first (for ``expr.subs(pairs)``; the chapter's
+    matrices stay readable: ``\\dot W_x`` instead of ``\\frac{d}{dt} W_x(t)``).
+    """
+    pairs = [(WDOT[i], sp.Symbol(rf"\dot{{W}}_{a}", real=True)) for i, a in enumerate(AXES)]
+    pairs += [(W[i], sp.Symbol(f"W_{a}", real=True)) for i, a in enumerate(AXES)]
+    for name, (f, _, _) in RUNNING_INTEGRALS.items():
+        pairs.append((f, sp.Symbol(_DISPLAY_NAMES.get(name, name), real=True)))
+    pairs += [(P[i], sp.Symbol(PARAMETER_LATEX[n], real=True)) for i, n in enumerate(PARAMETER_NAMES)]
+    return pairs
+
+
+def to_latex(expr):
+    """LaTeX of ``expr`` with :func:`display_substitutions` applied (no ``(t)``, dots for d/dt)."""
+    return sp.latex(sp.sympify(expr).subs(display_substitutions()))
+
+
+def columns_latex(matrix, labels, rows=("x", "y", "z")):
+    """A matrix as a LaTeX ``array`` whose columns are headed by ``labels`` (parameter symbols).
+
+    Parameters
+    ----------
+    matrix : sympy.Matrix, shape (len(rows), len(labels))
+    labels : sequence of str
+        LaTeX of each column's heading, e.g. ``[r"\\alpha_0", r"\\beta_0"]``.
+    rows : sequence of str
+        Row headings (the components).
+
+    Returns
+    -------
+    str
+        ``\\begin{array}{c|ccc} & label_1 & … \\\\ \\hline x & … \\end{array}``.
+    """
+    m = sp.Matrix(matrix)
+    if m.shape != (len(rows), len(labels)):
+        raise ValueError(f"matrix: must have shape ({len(rows)}, {len(labels)}), got {m.shape}")
+    head = " & ".join(labels)
+    body = r" \\ ".join(f"{r} & " + " & ".join(to_latex(e) for e in m.row(i)) for i, r in enumerate(rows))
+    return rf"\begin{{array}}{{c|{'c' * len(labels)}}} & {head} \\ \hline {body} \end{{array}}"
+
+
 __all__ = [
     "AXES", "P", "W", "WDOT", "S", "S1", "B1", "B2", "B3", "L1", "L2", "L3", "L11",
     "RUNNING_INTEGRALS", "Identity", "measurement_model", "acceleration_jacobian",
@@ -464,5 +515,5 @@ __all__ = [
     "listing_velocity_closed_forms", "listing_position_closed_forms", "closed_form_identities",
     "gravity_model", "gravity_identities", "thesis_g0",
     "variational_equations", "navigation_step_jacobian", "g0_approximation", "all_identities",
-    "skew", "ddt", "GROUPS",
+    "skew", "ddt", "GROUPS", "display_substitutions", "to_latex", "columns_latex",
 ]

@@ -675,3 +675,35 @@ def plot_consistency(t_updates_s, series, band, ylabel, title):
         ax.grid(alpha=0.3, which="both")
     axes[0].legend(fontsize=7)
     return _finish(fig)
+
+
+# --- chapter "Derivation": worked examples (gspnav.closed_forms) ----------------------------------
+def plot_closed_form_examples(t_s, panels, t_mark_s=None):
+    """Closed forms (dashed) against influence functions (solid), one panel per example, stacked.
+
+    Parameters
+    ----------
+    t_s : array_like, shape (N,)
+    panels : sequence of (title, ylabel, curves)
+        ``curves`` a sequence of (label, values (N,), closed) with ``closed`` True for a
+        closed form (drawn dashed).
+    t_mark_s : float, optional
+        A time to mark with a vertical line (the correction instant).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, axes = plt.subplots(len(panels), 1, figsize=(8.0, 2.6 * len(panels)), sharex=True, squeeze=False)
+    for ax, (title, ylabel, curves) in zip(axes[:, 0], panels):
+        for label, y, closed in curves:
+            ax.plot(t_s, y, ls="--" if closed else "-", lw=1.6 if closed else 1.1, label=label)
+        if t_mark_s is not None:
+            ax.axvline(t_mark_s, color="0.5", lw=0.8, ls=":")
+        ax.set_title(title, fontsize=11)
+        ax.set_ylabel(ylabel, fontsize=10)
+        ax.tick_params(labelsize=10)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=9, loc="upper left")
+    axes[-1, 0].set_xlabel("time from lift-off, s", fontsize=10)
+    return _finish(fig)
