@@ -474,7 +474,8 @@ def display_substitutions():
     pairs = [(WDOT[i], sp.Symbol(rf"\dot{{W}}_{a}", real=True)) for i, a in enumerate(AXES)]
     pairs += [(W[i], sp.Symbol(f"W_{a}", real=True)) for i, a in enumerate(AXES)]
     for name, (f, _, _) in RUNNING_INTEGRALS.items():
-        pairs.append((f, sp.Symbol(_DISPLAY_NAMES.get(name, name), real=True)))
+        head, _, tail = name.partition("_")               # B1_1 -> \mathrm{B1}_{1}
+        pairs.append((f, sp.Symbol(_DISPLAY_NAMES.get(name, rf"\mathrm{{{head}}}_{{{tail}}}"), real=True)))
     pairs += [(P[i], sp.Symbol(PARAMETER_LATEX[n], real=True)) for i, n in enumerate(PARAMETER_NAMES)]
     return pairs
 
