@@ -1,24 +1,24 @@
 """Figures and tables of the chapter on the derivation (``notebooks/derivation.ipynb``)."""
 
 
-from gspnav import correction, errata, errors, influence, plots
+from gspnav import closed_forms, correction, errors, influence, plots
 from gspnav.figures._base import _flight, entry
 
 
-#: Influence-function columns shown in the derivation chapter.
-INFLUENCE_COLUMNS = ("gamma0", "omega_tau_x", "tau_y", "dv0_x")
 #: Columns of the G0-approximation figure.
-G0_COLUMNS = ("alpha0", "rho_y", "dv0_y")
+G0_COLUMNS = ("alpha0", "omega_tau_x", "tau_y", "dv0_z")
 
 
-def derivation_influence_columns(flight=None, *, H=None):
-    """Four columns of H (per 3σ of the listing preset) along the flight.
+def derivation_closed_forms(flight=None, *, H=None, H0=None, examples=None):
+    """The worked examples' closed forms (dashed) against the influence functions (solid).
 
     Parameters
     ----------
     flight : gspnav.flight.Flight, optional
-    H : ndarray, shape (N, 6, 30), optional
-        :func:`gspnav.influence.influence_functions` of the flight (default: computed here).
+    H, H0 : ndarray, shape (N, 6, 30), optional
+        :func:`gspnav.influence.influence_functions` of the flight with and without gravity.
+    examples : list of dict, optional
+        :func:`gspnav.closed_forms.examples` of the flight.
 
     Returns
     -------
@@ -26,9 +26,20 @@ def derivation_influence_columns(flight=None, *, H=None):
     """
     flight = _flight(flight)
     H = influence.influence_functions(flight) if H is None else H
-    return plots.plot_influence_columns(flight.t, H, [errors.INDEX[n] for n in INFLUENCE_COLUMNS],
-                                        errors.PARAMETER_NAMES, scale=errors.LISTING_3SIGMA_VECTOR,
-                                        units_label="per 3σ")
+    H0 = influence.influence_functions(flight, gravity=False) if H0 is None else H0
+    ex = {e["key"]: e for e in (closed_forms.examples(flight) if examples is None else examples)}
+    j = errors.INDEX
+    panels = [
+        ("constant bias τx: position down-range", "δr_x per m/s², km",
+         [("H", H[:, 0, j["tau_x"]] / 1e3, False), ("H without gravity", H0[:, 0, j["tau_x"]] / 1e3, False),
+          ("(1 − cos √λ t)/λ", ex["bias, horizontal"]["values"] / 1e3, True)]),
+        ("initial velocity error across the plane: Schuler", "δr_z per m/s, m",
+         [("H", H[:, 2, j["dv0_z"]], False), ("t (no gravity)", flight.t, True),
+          ("sin(√λ t)/√λ", ex["Schuler, position"]["values"], True)]),
+        ("initial vertical velocity error: vertical channel", "δv_y per m/s",
+         [("H", H[:, 4, j["dv0_y"]], False), ("cosh √(2λ) t", ex["vertical channel, velocity"]["values"], True)]),
+    ]
+    return plots.plot_closed_form_examples(flight.t, panels, t_mark_s=correction.T_CORRECTION_S)
 
 
 def _g0_summary(flight, summary):
@@ -57,11 +68,6 @@ def derivation_g0_relative_difference(flight=None, *, summary=None):
                                           t_mark_s=correction.T_CORRECTION_S)
 
 
-def derivation_text_comparisons(flight=None):
-    """:func:`gspnav.errata.comparisons_markdown` of :func:`~gspnav.errata.text_comparisons`."""
-    return errata.comparisons_markdown(errata.text_comparisons())
-
-
 def derivation_g0_error(flight=None, *, summary=None):
     """:func:`gspnav.influence.g0_error_markdown` (flight and up to 295.5 s).
 
@@ -81,12 +87,10 @@ def derivation_g0_error(flight=None, *, summary=None):
 
 #: The chapter's entries, in the order of the chapter.
 ENTRIES = (
-    entry('derivation.influence_columns', 'figure', 'influence functions of γ₀, ω_τx, τ_y, dv0_x per 3σ',
-          derivation_influence_columns),
+    entry('derivation.closed_forms', 'figure', 'worked examples: closed forms against the influence functions',
+          derivation_closed_forms),
     entry('derivation.g0_relative_difference', 'figure', 'relative error of the constant-G₀ and the no-gravity influence functions',
           derivation_g0_relative_difference),
-    entry('derivation.text_comparisons', 'markdown', "the thesis text's M matrices against the derivation",
-          derivation_text_comparisons),
     entry('derivation.g0_error', 'markdown', 'error of the G₀ and G = 0 approximations per parameter',
           derivation_g0_error),
 )
