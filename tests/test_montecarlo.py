@@ -116,3 +116,29 @@ def test_csv_and_json(tmp_path, small):
     assert summary["n_runs"] == 6 and summary["settings"]["scenario"] == "five_groups"
     assert set(summary["end_dr_m"]) == {"inertial", "correction", "compensated"}
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(p.name for p in paths)
+
+
+def test_wilson_interval_covers_and_tightens():
+    # the textbook value: 12.7 % of 1000 runs -> about [10.8 %, 14.9 %]
+    lo, hi = mc.wilson_interval(127, 1000)
+    assert 0.107 < lo < 0.109 and 0.148 < hi < 0.150 and lo < 0.127 < hi
+    # an interval, not a point, at the edges (Wilson never collapses to [0, 0])
+    lo0, hi0 = mc.wilson_interval(0, 1000)
+    assert lo0 == 0.0 and 0.003 < hi0 < 0.005
+    # four times the runs halves the width (to a few per cent)
+    w1 = np.subtract(*mc.wilson_interval(127, 1000)[::-1])
+    w4 = np.subtract(*mc.wilson_interval(508, 4000)[::-1])
+    assert abs(w1 / w4 - 2.0) < 0.05
+    # coverage: over many simulated experiments with p = 0.127 the 95 % interval holds p ~95 % of the time
+    rng = np.random.default_rng(0)
+    ks = rng.binomial(200, 0.127, size=2000)
+    cover = np.mean([lo <= 0.127 <= hi for lo, hi in (mc.wilson_interval(int(k), 200) for k in ks)])
+    assert 0.93 < cover < 0.97
+    assert mc.proportion_text(127, 1000) == "12.7 % [10.8, 14.9]"
+
+
+@pytest.mark.parametrize("k, n, conf, match", [(1, 0, 0.95, "n:"), (5, 4, 0.95, "k:"), (-1, 4, 0.95, "k:"),
+                                               (1.5, 4, 0.95, "k:"), (1, 4, 1.0, "confidence")])
+def test_wilson_interval_names_bad_input(k, n, conf, match):
+    with pytest.raises(ValueError, match=match):
+        mc.wilson_interval(k, n, conf)

@@ -146,6 +146,62 @@ def chi2_band(dof, n_runs, prob=0.95):
     return float(stats.chi2.ppf(a, k) / n_runs), float(stats.chi2.ppf(1.0 - a, k) / n_runs)
 
 
+def wilson_interval(k, n, confidence=0.95):
+    """Wilson score interval of a proportion: ``k`` successes in ``n`` runs.
+
+    Parameters
+    ----------
+    k : int
+        Successes, ``0 <= k <= n``.
+    n : int
+        Runs, ``n >= 1``.
+    confidence : float
+        Confidence level, ``0 < confidence < 1``.
+
+    Returns
+    -------
+    lo, hi : float
+        The interval of ``scipy.stats.binomtest(k, n).proportion_ci(confidence, "wilson")``,
+        as fractions (not per cent).
+
+    Raises
+    ------
+    ValueError
+        ``n`` not an integer >= 1, ``k`` not an integer in [0, n], or ``confidence`` not in (0, 1).
+    """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"n: must be an integer >= 1, got {n!r}")
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 0 <= k <= n:
+        raise ValueError(f"k: must be an integer in [0, n] = [0, {n}], got {k!r}")
+    if not (isinstance(confidence, (int, float)) and 0.0 < confidence < 1.0):
+        raise ValueError(f"confidence: must be in (0, 1), got {confidence!r}")
+    ci = stats.binomtest(int(k), int(n)).proportion_ci(confidence_level=float(confidence), method="wilson")
+    return float(ci.low), float(ci.high)
+
+
+def proportion_text(k, n, confidence=0.95):
+    """``"12.7 % [10.8, 14.9]"``: a proportion in per cent with its Wilson interval (:func:`wilson_interval`)."""
+    lo, hi = wilson_interval(k, n, confidence)
+    return f"{100 * k / n:.1f} % [{100 * lo:.1f}, {100 * hi:.1f}]"
+
+
+def worse_than_correction(result):
+    """Runs whose compensated end-of-flight ‖δr‖ is larger than with the correction alone.
+
+    Parameters
+    ----------
+    result : MonteCarloResult
+        With end-of-flight errors (nonlinear or linear injection).
+
+    Returns
+    -------
+    k, n : int
+        Those runs and all runs.
+    """
+    red = result.reduction_pct("r")
+    return int(np.sum(red[:, 2] < red[:, 1])), int(red.shape[0])
+
+
 def nees(x_hat, truth, P):
     """NEES ``(x̂ − x)ᵀ P⁻¹ (x̂ − x)``.
 
@@ -405,11 +461,12 @@ def summary_markdown(results):
         rows.append([label, res.n_runs, f"{med[0]:.1f} / {p95[0]:.1f}", f"{med[1]:.1f} / {p95[1]:.1f}",
                      f"{med[2]:.2f} / {p95[2]:.2f}", f"{np.median(red[:, 1]):.1f}",
                      f"{np.median(red[:, 2]):.2f}", f"{np.percentile(red[:, 2], 5):.1f}",
-                     f"{np.mean(red[:, 2] < red[:, 1]):.1%}"])
+                     proportion_text(*worse_than_correction(res))])
     return _errors.markdown_table(
         ["scenario / variant", "runs", "inertial ‖δr‖, m: median / 95 %", "correction only",
          "compensated", "reduction, correction only, % (median)", "reduction, compensated, % (median)",
-         "compensated, 5th percentile, %", "runs where compensation is worse than correction only"], rows)
+         "compensated, 5th percentile, %",
+         "runs where compensation is worse than correction only, % [95 % Wilson interval]"], rows)
 
 
 def consistency_markdown(results, prob=0.95):

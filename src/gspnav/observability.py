@@ -460,7 +460,7 @@ def directions_markdown(directions, setup):
     """Markdown table of :func:`poor_directions`, their :func:`direction_information` and
     :func:`column_cancellation`."""
     return _errors.markdown_table(
-        ["σ ratio", "direction (normalized parameters)", "groups", "information vᵀYv", "‖W v‖ / Σⱼ |vⱼ| ‖Wⱼ‖"],
+        ["σ ratio", "direction (normalized parameters)", "groups", "information vᵀYv", "‖W v‖ / Σⱼ abs(vⱼ) ‖Wⱼ‖"],
         [[f"{d['ratio']:.3f}", d["combination"].replace("_", r"\_"), ", ".join(d["groups"]).replace("_", r"\_"),
           f"{direction_information(setup, d['vector']):.1e}", f"{column_cancellation(setup, d['vector']):.1e}"]
          for d in directions])
@@ -474,8 +474,8 @@ def information_markdown(rows, ratio):
                     f"{ratio[_errors.INDEX[r['name']]]:.3f}", f"{r['ratio_free']:.3f}", f"{r['exclusive']:.1e}",
                     f"{r['most_similar']} ({r['cos']:.4f})".replace("_", r"\_")])
     return _errors.markdown_table(
-        ["parameter", "information Y_ii (prior = 1)", "σ ratio, others known", "σ ratio, filter",
-         "σ ratio, others free", "exclusive information", "closest column (|cos|)"], out)
+        ["parameter", "information $Y_{ii}$ (prior = 1)", "σ ratio, others known", "σ ratio, filter",
+         "σ ratio, others free", "exclusive information", "closest column (abs cos)"], out)
 
 
 def prediction_markdown(rows):

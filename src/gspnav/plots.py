@@ -270,13 +270,14 @@ def plot_errata_gradient(t_s, off_xy, scale, max_dev, t_mark_s=None):
     if t_mark_s is not None:
         ax.axvline(t_mark_s, color="0.4", lw=0.8, ls=":")
     ax.set_xlabel("time from lift-off, s")
-    ax.set_ylabel("departure from G0, in units of λ = 1.54e-6 1/s²")
+    ax.set_ylabel("departure from G0, units of λ")
+    ax.set_title("Exact gravity gradient along the flight against the constant G0 (λ = 1.54e-6 1/s²)", fontsize=10)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7.5)
+    ax.legend(fontsize=8)
     return _finish(fig)
 
 
-def plot_errata_estimates(t_updates_s, histories, names):
+def plot_errata_estimates(t_updates_s, histories, names, title=None):
     """Normalized estimates against time for several filter set-ups (one panel per parameter).
 
     Parameters
@@ -287,21 +288,27 @@ def plot_errata_estimates(t_updates_s, histories, names):
         Label -> normalized estimates of the k parameters.
     names : sequence of str, length k
         Parameter names (panel titles).
+    title : str, optional
+        Figure title in words.
     """
     t = np.concatenate([[0.0], np.asarray(t_updates_s, dtype=float)])
+    from gspnav.errors import PARAMETER_LATEX
     k = len(names)
-    fig, axes = plt.subplots(1, k, figsize=(3.2 * k, 3.2), sharey=True)
+    fig, axes = plt.subplots(1, k, figsize=(min(3.0 * k, 9.0), 3.4), sharey=True)
     axes = np.atleast_1d(axes)
     for lab, X in histories.items():
         X = np.asarray(X)
         for i in range(k):
             axes[i].plot(t, X[:, i], lw=1.0, label=lab)
     for i, ax in enumerate(axes):
-        ax.set_title(names[i], fontsize=9)
-        ax.set_xlabel("time from lift-off, s")
+        ax.set_title(f"${PARAMETER_LATEX[names[i]]}$" if names[i] in PARAMETER_LATEX else names[i], fontsize=10)
+        ax.set_xlabel("t, s")
         ax.grid(alpha=0.3)
-    axes[0].set_ylabel("normalized estimate (dimensionless)")
-    axes[-1].legend(fontsize=7)
+    axes[0].set_ylabel("normalized estimate")
+    axes[-1].legend(fontsize=8)
+    if title:
+        fig.suptitle(title, fontsize=10)
+        return _finish_titled(fig)
     return _finish(fig)
 
 
@@ -419,7 +426,18 @@ def scenario_figure(result, quantity="dr", *, curves=("inertial", "correction", 
     return _finish_titled(fig)
 
 
-def estimates_figure(result, names=None, *, ncols=3):
+#: Scenario names in words, for figure titles.
+SCENARIO_WORDS = {"attitude": "initial attitude errors", "attitude+misalignment": "initial attitude and misalignment",
+                  "five_groups": "five error groups", "all": "all 30 errors"}
+
+
+def _run_words(result):
+    """"all 30 errors, consistent variant" for a scenario result (custom error sets: "custom errors")."""
+    sc = result.scenario if isinstance(result.scenario, str) else "custom"
+    return f"{SCENARIO_WORDS.get(sc, 'custom errors')}, {result.variant} variant"
+
+
+def estimates_figure(result, names=None, *, ncols=3, title=None):
     """Normalized estimates with ±√P bands and the value they should reach (thesis Figs. 3.13–3.28).
 
     Parameters
@@ -428,7 +446,9 @@ def estimates_figure(result, names=None, *, ncols=3):
     names : sequence of str, optional
         Parameters to show (default: the injected ones, or all 30 if none was injected).
     ncols : int
-        Columns of the subplot grid.
+        Columns of the subplot grid (3 inches wide each).
+    title : str, optional
+        Figure title in words (default: "Normalized Kalman estimates: <scenario>, <variant> variant").
 
     Returns
     -------
@@ -437,8 +457,9 @@ def estimates_figure(result, names=None, *, ncols=3):
     from gspnav.errors import INDEX, PARAMETER_LATEX, PARAMETER_NAMES
     if names is None:
         names = [n for n, v in zip(PARAMETER_NAMES, result.p) if v != 0] or list(PARAMETER_NAMES)
+    ncols = min(ncols, len(names))
     nrows = -(-len(names) // ncols)
-    fig, axs = plt.subplots(nrows, ncols, figsize=(4 * ncols, 2.2 * nrows), sharex=True,
+    fig, axs = plt.subplots(nrows, ncols, figsize=(3.0 * ncols, 2.2 * nrows + 0.4), sharex=True,
                             squeeze=False)
     tt = np.concatenate([[0.0], result.t_updates])
     for ax, n in zip(axs.flat, names):
@@ -447,42 +468,51 @@ def estimates_figure(result, names=None, *, ncols=3):
         ax.fill_between(tt, x - s, x + s, color="tab:blue", alpha=0.2, lw=0, label="±√P")
         ax.plot(tt, x, color="tab:blue", lw=1.2, label="estimate")
         ax.axhline(result.truth[i], color="k", ls="--", lw=0.8, label="injected")
-        ax.set_title(f"${PARAMETER_LATEX[n]}$ (3σ units)", fontsize=9)
+        ax.set_title(f"${PARAMETER_LATEX[n]}$ / 3σ", fontsize=10)
         ax.grid(alpha=0.3)
     for ax in axs.flat[len(names):]:
         ax.set_visible(False)
     for ax in axs[-1]:
         ax.set_xlabel("t, s")
-    axs.flat[0].legend(fontsize=7)
-    fig.suptitle(f"Kalman estimates, scenario '{result.scenario}', variant '{result.variant}'", fontsize=10)
+    axs.flat[0].legend(fontsize=8)
+    fig.suptitle(title or f"Normalized Kalman estimates: {_run_words(result)}", fontsize=10)
     return _finish_titled(fig)
 
 
-def gains_figure(result, name):
-    """Kalman gains of one parameter against the six measurements (thesis Figs. 3.14–3.30).
+def gains_figure(result, names):
+    """Kalman gains of parameters against the six measurements (thesis Figs. 3.14–3.30).
+
+    One row per parameter: its gains on the three position measurements (left, 1/m) and on the
+    three velocity measurements (right, s/m), as the thesis's pairs of figures.
 
     Parameters
     ----------
     result : gspnav.scenarios.ScenarioResult
-    name : str
-        Parameter name.
+    names : str or sequence of str
+        Parameter name(s).
 
     Returns
     -------
     matplotlib.figure.Figure
     """
     from gspnav.errors import INDEX, PARAMETER_LATEX
-    i = INDEX[name]
-    fig, axs = plt.subplots(1, 2, figsize=(10, 3), sharex=True)
-    for k in range(3):
-        axs[0].plot(result.t_updates, result.gains[:, i, k], label=f"$r_{'xyz'[k]}$")
-        axs[1].plot(result.t_updates, result.gains[:, i, 3 + k], label=f"$v_{'xyz'[k]}$")
-    axs[0].set_title(f"gain of ${PARAMETER_LATEX[name]}$ on position, 1/m", fontsize=10)
-    axs[1].set_title(f"gain of ${PARAMETER_LATEX[name]}$ on velocity, s/m", fontsize=10)
-    for ax in axs:
+    names = [names] if isinstance(names, str) else list(names)
+    fig, axs = plt.subplots(len(names), 2, figsize=(8.0, 2.5 * len(names) + 0.2), sharex=True, squeeze=False)
+    for row, name in zip(axs, names):
+        i = INDEX[name]
+        lab = PARAMETER_LATEX[name]
+        for k in range(3):
+            row[0].plot(result.t_updates, result.gains[:, i, k], lw=1.1, label=f"$r_{'xyz'[k]}$")
+            row[1].plot(result.t_updates, result.gains[:, i, 3 + k], lw=1.1, label=f"$v_{'xyz'[k]}$")
+        row[0].set_title(f"gain of ${lab}$ on the position measurements", fontsize=10)
+        row[1].set_title(f"gain of ${lab}$ on the velocity measurements", fontsize=10)
+        row[0].set_ylabel(f"$K_{{{lab},r}}$, 1/m")
+        row[1].set_ylabel(f"$K_{{{lab},v}}$, s/m")
+        for ax in row:
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=8)
+    for ax in axs[-1]:
         ax.set_xlabel("t, s")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
     return _finish(fig)
 
 
@@ -542,9 +572,9 @@ def plot_observability_degree(t_s, ratio, groups, names, latex=None):
     ratio = np.asarray(ratio, float)
     idx = {nm: i for i, nm in enumerate(names)}
     keys = list(groups)
-    ncols = 5
+    ncols = 3
     nrows = -(-len(keys) // ncols)
-    fig, axes = plt.subplots(nrows, ncols, figsize=(12.0, 2.5 * nrows), sharex=True, sharey=True)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(9.0, 2.3 * nrows), sharex=True, sharey=True)
     for ax, key in zip(axes.flat, keys):
         for nm in groups[key]["names"]:
             lab = f"${latex[nm]}$" if latex and nm in latex else nm
@@ -552,14 +582,16 @@ def plot_observability_degree(t_s, ratio, groups, names, latex=None):
         ax.set_title(groups[key]["title"], fontsize=8)
         ax.set_ylim(-0.03, 1.05)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=6, loc="lower left")
+        ax.legend(fontsize=7, loc="lower left")
     for ax in axes.flat[len(keys):]:
         ax.set_visible(False)
-    for ax in axes[-1]:
-        ax.set_xlabel("time, s")
+    for ax in axes.flat[len(keys) - ncols:len(keys)]:
+        ax.set_xlabel("t, s")
+        ax.xaxis.set_tick_params(labelbottom=True)
     for ax in axes[:, 0]:
-        ax.set_ylabel("σ posterior / σ prior")
-    return _finish(fig)
+        ax.set_ylabel(r"$\sigma_i / \sigma_{0,i}$")
+    fig.suptitle("Degree of observability: posterior σ over prior σ of each parameter", fontsize=10)
+    return _finish_titled(fig)
 
 
 def plot_column_similarity(C, names, groups_of=None):
@@ -573,19 +605,21 @@ def plot_column_similarity(C, names, groups_of=None):
     groups_of : sequence of str, optional
         Group key per parameter; group boundaries are drawn.
     """
+    from gspnav.errors import PARAMETER_LATEX
     C = np.abs(np.asarray(C, float))
     n = len(names)
-    fig, ax = plt.subplots(figsize=(7.6, 6.6))
+    labels = [f"${PARAMETER_LATEX[nm]}$" if nm in PARAMETER_LATEX else nm for nm in names]
+    fig, ax = plt.subplots(figsize=(8.0, 7.0))
     im = ax.imshow(np.ma.masked_invalid(C), vmin=0, vmax=1, cmap="magma_r")
-    ax.set_xticks(range(n), names, rotation=90, fontsize=6)
-    ax.set_yticks(range(n), names, fontsize=6)
+    ax.set_xticks(range(n), labels, rotation=90, fontsize=8)
+    ax.set_yticks(range(n), labels, fontsize=8)
     if groups_of is not None:
         for i in range(1, n):
             if groups_of[i] != groups_of[i - 1]:
                 ax.axhline(i - 0.5, color="0.6", lw=0.5)
                 ax.axvline(i - 0.5, color="0.6", lw=0.5)
-    fig.colorbar(im, ax=ax, shrink=0.8, label="|cos| of the two columns (dimensionless)")
-    ax.set_title("How alike the parameters look in GNSS − on-board up to the correction", fontsize=8)
+    fig.colorbar(im, ax=ax, shrink=0.8, label="abs cos of the two columns (dimensionless)")
+    ax.set_title("How alike the parameters look in GNSS − on-board up to the correction", fontsize=10)
     return _finish(fig)
 
 
@@ -601,8 +635,13 @@ def plot_end_error_histograms(results, quantity="r"):
     """
     from gspnav.correction import CURVES
     k = len(results)
-    fig, axes = plt.subplots(1, k, figsize=(3.4 * k, 3.2), sharey=True)
-    axes = np.atleast_1d(axes)
+    ncols = min(k, 2)
+    nrows = -(-k // ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(4.0 * ncols, 2.8 * nrows), sharey=True, squeeze=False)
+    axes = axes.ravel()
+    for ax in axes[k:]:
+        ax.set_visible(False)
+    axes = axes[:k]
     unit = "m" if quantity == "r" else "m/s"
     for ax, (label, res) in zip(axes, results.items()):
         end = res.end_dr_m if quantity == "r" else res.end_dv_mps
@@ -612,11 +651,13 @@ def plot_end_error_histograms(results, quantity="r"):
             st = _CURVE_STYLE[curve]
             ax.hist(end[:, c], bins=bins, histtype="step", color=st["color"], lw=1.2, label=st["label"])
         ax.set_xscale("log")
-        ax.set_title(label, fontsize=8)
-        ax.set_xlabel(f"end-of-flight |δ{quantity}|, {unit}")
+        sc, _, var = label.partition(" / ")
+        ax.set_title(f"{SCENARIO_WORDS.get(sc, sc)}, {var} variant" if var else label, fontsize=9)
+        ax.set_xlabel(f"end-of-flight ‖δ{quantity}‖, {unit}")
         ax.grid(alpha=0.3)
-    axes[0].set_ylabel(f"runs (of {next(iter(results.values())).n_runs})")
-    axes[-1].legend(fontsize=7)
+    for ax in axes[::ncols]:
+        ax.set_ylabel(f"runs (of {next(iter(results.values())).n_runs})")
+    axes[0].legend(fontsize=7)
     return _finish(fig)
 
 
@@ -626,24 +667,27 @@ def plot_reduction_histograms(results):
     ``100 − reduction`` on a log axis: 1 % is a 99 % reduction; above 100 % the compensated
     flight ends worse than the uncorrected one.
     """
-    fig, ax = plt.subplots(figsize=FIGSIZE)
+    fig, ax = plt.subplots(figsize=(8.0, 4.4))
     left = {label: 100.0 - res.reduction_pct("r")[:, 2] for label, res in results.items()}
     allv = np.concatenate(list(left.values()))
     bins = np.geomspace(max(allv[allv > 0].min(), 1e-4), allv.max() * 1.01, 60)
     for label, x in left.items():
-        ax.hist(x, bins=bins, histtype="step", lw=1.2, label=f"{label} (median {np.median(x):.2g} %)")
+        sc, _, var = label.partition(" / ")
+        words = f"{SCENARIO_WORDS.get(sc, sc)}, {var}" if var else label
+        ax.hist(x, bins=bins, histtype="step", lw=1.2, label=f"{words} (median {np.median(x):.2g} %)")
     ax.set_xscale("log")
-    ax.set_xlabel("end-of-flight position error left by the compensation, % of the inertial error")
+    ax.set_xlabel("end-of-flight ‖δr‖ left by the compensation, % of the inertial ‖δr‖")
     ax.set_ylabel("runs")
+    ax.set_title("Position error left by the compensation, per run", fontsize=10)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=6.5, loc="upper left")
+    ax.legend(fontsize=7, loc="upper left")
     return _finish(fig)
 
 
 def plot_consistency(t_updates_s, series, band, ylabel, title):
     """Average NEES or NIS over the runs against time, with the two-sided χ² band.
 
-    Left: every series, log scale.  Right: the series that come near the band, on a linear
+    Top: every series, log scale.  Bottom: the series that come near the band, on a linear
     scale around it.
 
     Parameters
@@ -655,7 +699,7 @@ def plot_consistency(t_updates_s, series, band, ylabel, title):
         (low, high) of the average under a consistent filter.
     """
     t = np.asarray(t_updates_s, float)
-    fig, axes = plt.subplots(1, 2, figsize=(12.0, 3.6))
+    fig, axes = plt.subplots(2, 1, figsize=(8.0, 6.4), sharex=True)
     lo, hi = band
     width = hi - lo
     for ax in axes:
@@ -670,8 +714,111 @@ def plot_consistency(t_updates_s, series, band, ylabel, title):
     axes[0].set_title(title, fontsize=9)
     axes[1].set_title("the series near the band, linear scale", fontsize=9)
     for ax in axes:
-        ax.set_xlabel("time from lift-off, s")
         ax.set_ylabel(ylabel)
         ax.grid(alpha=0.3, which="both")
+    axes[1].set_xlabel("time from lift-off, s")
     axes[0].legend(fontsize=7)
     return _finish(fig)
+
+
+# --- page "The thesis's figures": the geometry of §2.1 ------------------------------------------
+def misaligned_axes(delta1_rad, delta2_rad, delta3_rad):
+    """Unit vectors of the accelerometers' sensitive axes in platform axes, thesis (2.1.8).
+
+    Parameters
+    ----------
+    delta1_rad, delta2_rad, delta3_rad : float
+        Misalignment angles δ₁, δ₂, δ₃, rad.
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        Rows: the sensitive axes x, y, z as components along x_П, y_П, z_П
+        (Ẇ_a = rows · Ẇ_П, as (2.1.8) writes it).
+    """
+    d1, d2, d3 = (float(x) for x in (delta1_rad, delta2_rad, delta3_rad))
+    return np.array([[1.0, 0.0, 0.0],
+                     [-np.sin(d2) * np.cos(d3), np.cos(d2) * np.cos(d3), np.sin(d3)],
+                     [np.sin(d1), 0.0, np.cos(d1)]])
+
+
+def plot_misaligned_axes(delta1_rad, delta2_rad, delta3_rad):
+    """Thesis Fig. 2.1.1: the platform axes and the misaligned sensitive axes of the accelerometers.
+
+    Three projections (x_П–y_П, y_П–z_П, x_П–z_П) of the platform axes (grey) and of the
+    sensitive axes of :func:`misaligned_axes` (blue), with the angles marked.  Draw with angles of
+    about ten degrees: real misalignments (arcseconds) would not be visible.
+    """
+    A = misaligned_axes(delta1_rad, delta2_rad, delta3_rad)
+    views = (((0, 1), "$x_\\Pi$", "$y_\\Pi$", "seen along $z_\\Pi$"),
+             ((2, 1), "$z_\\Pi$", "$y_\\Pi$", "seen along $x_\\Pi$"),
+             ((0, 2), "$x_\\Pi$", "$z_\\Pi$", "seen along $y_\\Pi$"))
+    fig, axes = plt.subplots(1, 3, figsize=(9.0, 3.4))
+    names = ("x", "y", "z")
+    for ax, ((i, j), li, lj, title) in zip(axes, views):
+        for k, lab in ((i, li), (j, lj)):
+            e = np.zeros(2)
+            e[0 if k == i else 1] = 1.0
+            ax.annotate("", xy=e, xytext=(0, 0), arrowprops=dict(arrowstyle="->", color="0.55", lw=1.2))
+            ax.text(*(1.08 * e), lab, color="0.35", fontsize=11, ha="center", va="center")
+        for r, nm in enumerate(names):
+            v = np.array([A[r, i], A[r, j]])
+            if np.linalg.norm(v) < 0.3:
+                continue                                   # the axis points out of this view
+            ax.annotate("", xy=v, xytext=(0, 0), arrowprops=dict(arrowstyle="->", color="tab:blue", lw=1.6))
+            ax.text(*(0.8 * v + np.array([0.06, 0.06])), f"${nm}$", color="tab:blue", fontsize=11)
+        ax.set_xlim(-0.35, 1.25)
+        ax.set_ylim(-0.35, 1.25)
+        ax.set_aspect("equal")
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.set_title(title, fontsize=10)
+    # the angles: δ2 between y and y_Π in the x–y view, δ3 in the z–y view, δ1 between z and z_Π in the x–z view
+    for ax, (row, (i, j)), label in zip(axes, ((1, (0, 1)), (1, (2, 1)), (2, (0, 2))),
+                                        (r"$\delta_2$", r"$\delta_3$", r"$\delta_1$")):
+        _angle_arc(ax, np.pi / 2, np.arctan2(A[row, j], A[row, i]), label, r=0.6)
+    fig.suptitle("Misaligned sensitive axes of the accelerometers (blue) in the platform axes (grey), "
+                 "angles exaggerated", fontsize=10)
+    return _finish_titled(fig)
+
+
+def _angle_arc(ax, a0, a1, label, r=0.45):
+    a = np.linspace(min(a0, a1), max(a0, a1), 30)
+    ax.plot(r * np.cos(a), r * np.sin(a), color="tab:red", lw=1.0)
+    m = 0.5 * (a0 + a1)
+    ax.text(1.22 * r * np.cos(m), 1.22 * r * np.sin(m), label, color="tab:red", fontsize=11, ha="center",
+            va="center")
+
+
+def plot_rotation_sequence(alpha_rad, beta_rad, gamma_rad):
+    """Thesis Fig. 2.1.2: the three successive rotations (α), (β), (γ) of (2.1.13).
+
+    (α) turns the platform about z by α (x, y move), (β) about x by β (y, z move), (γ) about y by
+    γ (z, x move), each positive by the right-hand rule, as the matrices of (2.1.13) read (the
+    platform axes in launch axes are the columns of B).  One panel per rotation: launch axes grey,
+    the rotated platform axes red.
+    """
+    rots = ((alpha_rad, ("x", "y"), "z", r"\alpha"), (beta_rad, ("y", "z"), "x", r"\beta"),
+            (gamma_rad, ("z", "x"), "y", r"\gamma"))
+    fig, axes = plt.subplots(1, 3, figsize=(9.0, 3.4))
+    for ax, (ang, (u, v), about, sym) in zip(axes, rots):
+        c, s = np.cos(ang), np.sin(ang)
+        for e, lab in (((1, 0), u), ((0, 1), v)):
+            ax.annotate("", xy=e, xytext=(0, 0), arrowprops=dict(arrowstyle="->", color="0.55", lw=1.2))
+            ax.text(1.1 * e[0], 1.1 * e[1], f"${lab}$", color="0.35", fontsize=11, ha="center", va="center")
+        for e, lab in (((c, s), u), ((-s, c), v)):
+            ax.annotate("", xy=e, xytext=(0, 0), arrowprops=dict(arrowstyle="->", color="tab:red", lw=1.6))
+            ax.text(1.12 * e[0] + 0.04, 1.12 * e[1], f"${lab}_\\Pi$", color="tab:red", fontsize=11, ha="center",
+                    va="center")
+        _angle_arc(ax, 0.0, ang, f"${sym}$", r=0.55)
+        ax.plot([0], [0], "o", color="k", ms=4)
+        ax.text(-0.08, -0.1, f"${about}$ (towards you)", fontsize=9, ha="left", va="top")
+        ax.set_xlim(-0.45, 1.3)
+        ax.set_ylim(-0.35, 1.3)
+        ax.set_aspect("equal")
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.set_title(f"rotation (${sym}$) about ${about}$", fontsize=10)
+    fig.suptitle("Platform axes (red) against launch axes (grey): the rotations (α), (β), (γ) of (2.1.13), "
+                 "angles exaggerated", fontsize=10)
+    return _finish_titled(fig)

@@ -244,3 +244,46 @@ def misalignment_observability(flight, t_s=LISTING_TKOR_S):
     sig = np.sqrt(np.clip(np.diagonal(cov.P[-1]), 0.0, None))
     out["posterior_sigma"] = {nm: float(sig[errors.INDEX[nm]]) for nm in ("delta1", "delta2", "delta3")}
     return out
+
+
+#: The parameters of the gain test of item 75: observable (α0, δ2) and unobservable (δ1, δ3) on a planar flight.
+GAIN_TEST_OBSERVABLE = ("alpha0", "delta2")
+GAIN_TEST_UNOBSERVABLE = ("delta1", "delta3")
+
+
+def gain_criterion(flight, t_s=LISTING_TKOR_S):
+    """§3.2's claim, tested: "if an error is observable, the gain tends to zero; otherwise it remains non-zero".
+
+    The gains of the listing's filter (``+H``, ``P − KHP``, ``RP``, ``P0 = I``, all 30 states)
+    up to ``t_s``, for :data:`GAIN_TEST_OBSERVABLE` and :data:`GAIN_TEST_UNOBSERVABLE`.  In a
+    linear filter the gains depend on P, H and R only (not on the measurements or the errors
+    injected), so one gain sequence serves every scenario of the thesis.
+
+    Parameters
+    ----------
+    flight : gspnav.flight.Flight or gspnav.prepared.Prepared
+    t_s : float
+        Correction time, s.
+
+    Returns
+    -------
+    dict
+        ``t_updates`` (s, shape (M,)) and, per parameter name, a dict with ``peak_r`` and
+        ``end_r`` (largest |K| on the three position measurements over the updates, and at the
+        last update, 1/m), ``peak_v``, ``end_v`` (the same on velocity, s/m), ``t_peak_s`` (time
+        of ``peak_r``), ``decay_r`` = ``end_r / peak_r`` and ``sigma_end`` (posterior σ of the
+        normalized parameter, prior 1).
+    """
+    from gspnav import scenarios
+    setup = scenarios.filter_setup(flight, "listing", t_s)
+    K = np.abs(setup.covariance.K)                       # (M, 30, 6)
+    t_up = np.asarray(setup.prepared.flight.t)[setup.idx]
+    sig = np.sqrt(np.clip(np.diagonal(setup.covariance.P[-1]), 0.0, None))
+    out = {"t_updates": t_up}
+    for nm in GAIN_TEST_OBSERVABLE + GAIN_TEST_UNOBSERVABLE:
+        j = errors.INDEX[nm]
+        kr, kv = K[:, j, :3].max(axis=1), K[:, j, 3:].max(axis=1)
+        out[nm] = dict(peak_r=float(kr.max()), end_r=float(kr[-1]), peak_v=float(kv.max()), end_v=float(kv[-1]),
+                       t_peak_s=float(t_up[int(kr.argmax())]), decay_r=float(kr[-1] / kr.max()),
+                       sigma_end=float(sig[j]))
+    return out

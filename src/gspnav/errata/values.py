@@ -198,6 +198,21 @@ def _misalignment(flight):
                 item74_sigma_d13=_f(min(s["delta1"], s["delta3"]), ".2g"), item74_sigma_d2=_f(s["delta2"], ".1g"))
 
 
+def _gain_criterion(flight):
+    g = fc.gain_criterion(flight)
+    obs, unobs = fc.GAIN_TEST_OBSERVABLE, fc.GAIN_TEST_UNOBSERVABLE
+    return dict(item75_updates=str(len(g["t_updates"])),
+                item75_end_d1=_f(g["delta1"]["end_r"], ".3f"), item75_end_d3=_f(g["delta3"]["end_r"], ".3f"),
+                item75_end_a0=_f(g["alpha0"]["end_r"], ".3f"), item75_end_d2=_f(g["delta2"]["end_r"], ".3f"),
+                item75_peak_d13=_f(max(g[n]["peak_r"] for n in unobs), ".2f"),
+                item75_peak_a0=_f(g["alpha0"]["peak_r"], ".1f"),
+                item75_decay_obs_max=_f(100 * max(g[n]["decay_r"] for n in obs), ".1f"),
+                item75_decay_unobs_min=_f(100 * min(g[n]["decay_r"] for n in unobs), ".0f"),
+                item75_decay_unobs_max=_f(100 * max(g[n]["decay_r"] for n in unobs), ".0f"),
+                item75_sigma_a0=_f(g["alpha0"]["sigma_end"], ".3f"), item75_sigma_d2=_f(g["delta2"]["sigma_end"], ".3f"),
+                item75_sigma_d13=_f(min(g[n]["sigma_end"] for n in unobs), ".3f"))
+
+
 def _source(fn, needs_flight, names):
     return Source(tuple(names), needs_flight, fn)
 
@@ -232,6 +247,10 @@ SOURCES = (
     _source(_drift_and_gradient, True, ("item64_tau_arcsec", "item64_all_min_arcsec", "item64_all_max_arcsec",
                                         "item64_alpha0_arcsec", "item66_departure_pct", "item66_t_s")),
     _source(_misalignment, True, ("item74_ratio", "item74_updates", "item74_sigma_d13", "item74_sigma_d2")),
+    _source(_gain_criterion, True, ("item75_updates", "item75_end_d1", "item75_end_d3", "item75_end_a0",
+                                    "item75_end_d2", "item75_peak_d13", "item75_peak_a0", "item75_decay_obs_max",
+                                    "item75_decay_unobs_min", "item75_decay_unobs_max", "item75_sigma_a0",
+                                    "item75_sigma_d2", "item75_sigma_d13")),
 )
 #: placeholder name -> its source.
 SOURCE_OF = MappingProxyType({n: s for s in SOURCES for n in s.names})
@@ -259,8 +278,8 @@ def register_values(flight=None, names=None):
         raise ValueError(f"names: unknown placeholders {unknown}; known are those of gspnav.errata.values.SOURCES")
     sources = [s for s in SOURCES if set(s.names) & set(wanted)]
     if flight is None and any(s.needs_flight for s in sources):
-        from gspnav import trajectory
-        flight = trajectory.load_reference()
+        from gspnav.flight import load_reference
+        flight = load_reference()
     out = {}
     for s in sources:
         got = s.compute(flight if s.needs_flight else None)

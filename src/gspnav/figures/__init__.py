@@ -55,8 +55,9 @@ from gspnav.figures.injection_correction import (  # noqa: F401
 from gspnav.figures.kalman_estimation import (  # noqa: F401
     GNSS_NOISE_LEVELS, GNSS_SEED, kalman_estimation_all_estimates,
     kalman_estimation_attitude_estimates, kalman_estimation_attitude_gains,
-    kalman_estimation_estimates_table, kalman_estimation_misalignment_estimates,
-    kalman_estimation_misalignment_gains, kalman_estimation_nis, kalman_estimation_noisy_estimates)
+    kalman_estimation_attitude_gains_beta_gamma, kalman_estimation_estimates_table, kalman_estimation_gain_criterion,
+    kalman_estimation_misalignment_estimates, kalman_estimation_misalignment_gains,
+    kalman_estimation_misalignment_gains_delta1_delta3, kalman_estimation_nis, kalman_estimation_noisy_estimates)
 from gspnav.figures.observability import (  # noqa: F401
     observability_analysis, observability_degree, observability_directions, observability_groups,
     observability_information, observability_prediction, observability_predictions,

@@ -70,7 +70,8 @@ def errata_normalization_estimates(flight=None, *, experiment=None):
     """
     ne = _experiment(flight, experiment)
     return plots.plot_errata_estimates(ne["t_updates"], {NORMALIZATION_LABELS[k]: v for k, v in ne["histories"].items()},
-                                       ne["names"])
+                                       ne["names"], title="The listing's filter with two normalizations and two "
+                                                          "signs of the measurement")
 
 
 def errata_printed_h(flight=None, *, t_s=None, comparison=None):

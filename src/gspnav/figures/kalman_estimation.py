@@ -27,6 +27,11 @@ def kalman_estimation_attitude_gains(flight=None, *, result=None):
     return plots.gains_figure(_run(flight, result, "attitude", "listing"), "alpha0")
 
 
+def kalman_estimation_attitude_gains_beta_gamma(flight=None, *, result=None):
+    """Gains of β₀ and γ₀ (thesis Figs. 3.17, 3.18, 3.20, 3.21); ``result`` as in :func:`kalman_estimation_attitude_estimates`."""
+    return plots.gains_figure(_run(flight, result, "attitude", "listing"), ["beta0", "gamma0"])
+
+
 def kalman_estimation_misalignment_estimates(flight=None, *, result=None):
     """Normalized misalignment estimates; ``result``: scenario ``attitude+misalignment``, variant ``listing``."""
     return plots.estimates_figure(_run(flight, result, "attitude+misalignment", "listing"),
@@ -34,8 +39,41 @@ def kalman_estimation_misalignment_estimates(flight=None, *, result=None):
 
 
 def kalman_estimation_misalignment_gains(flight=None, *, result=None):
-    """Gains of δ₂; ``result`` as in :func:`kalman_estimation_misalignment_estimates`."""
+    """Gains of δ₂ (thesis Figs. 3.26, 3.27); ``result`` as in :func:`kalman_estimation_misalignment_estimates`."""
     return plots.gains_figure(_run(flight, result, "attitude+misalignment", "listing"), "delta2")
+
+
+def kalman_estimation_misalignment_gains_delta1_delta3(flight=None, *, result=None):
+    """Gains of δ₁ and δ₃ (thesis Figs. 3.23, 3.24, 3.29, 3.30); ``result`` as in :func:`kalman_estimation_misalignment_estimates`."""
+    return plots.gains_figure(_run(flight, result, "attitude+misalignment", "listing"), ["delta1", "delta3"])
+
+
+def kalman_estimation_gain_criterion(flight=None, *, gains=None):
+    """§3.2's gain test: peak and final gains, their ratio and the posterior σ of α₀, δ₂, δ₁, δ₃.
+
+    Parameters
+    ----------
+    flight : gspnav.flight.Flight, optional
+    gains : dict, optional
+        :func:`gspnav.errata.gain_criterion` of the flight (default: computed here).
+
+    Returns
+    -------
+    str
+        Markdown table.
+    """
+    from gspnav import errata
+    g = errata.gain_criterion(_source(flight)) if gains is None else gains
+    rows = []
+    for kind, names in (("observable", errata.GAIN_TEST_OBSERVABLE), ("unobservable", errata.GAIN_TEST_UNOBSERVABLE)):
+        for n in names:
+            d = g[n]
+            rows.append((f"${errors.PARAMETER_LATEX[n]}$ ({kind})", f"{d['peak_r']:.3g} at {d['t_peak_s']:.0f} s",
+                         f"{d['end_r']:.3g}", f"{100 * d['decay_r']:.1f}", f"{d['peak_v']:.3g}", f"{d['end_v']:.3g}",
+                         f"{d['sigma_end']:.3f}"))
+    return errors.markdown_table(("parameter", "peak position gain, 1/m", "at the correction, 1/m",
+                                  "at the correction / peak, %", "peak velocity gain, s/m",
+                                  "at the correction, s/m", "posterior σ / prior σ"), rows)
 
 
 def kalman_estimation_all_estimates(flight=None, *, result=None):
@@ -49,14 +87,15 @@ def kalman_estimation_estimates_table(flight=None, *, result=None):
     Returns
     -------
     str
-        Plain text.
+        Markdown table: parameter, estimate, truth, √P and √P₀/√P (normalized state).
     """
     res = _run(flight, result, "all", "consistent")
-    lines = [f"{'parameter':12s} {'estimate':>9s} {'truth':>7s} {'sqrt(P)':>8s} {'sqrt(P0)/sqrt(P)':>17s}"]
+    rows = []
     for i, n in enumerate(errors.PARAMETER_NAMES):
         s = res.sigma_history[-1, i]
-        lines.append(f"{n:12s} {res.estimate[i]:9.3f} {res.truth[i]:7.3f} {s:8.4f} {1 / s:17.1f}")
-    return "\n".join(lines)
+        rows.append((f"${errors.PARAMETER_LATEX[n]}$", f"{res.estimate[i]:.3f}", f"{res.truth[i]:.3f}", f"{s:.4f}",
+                     f"{1 / s:.1f}"))
+    return errors.markdown_table(("parameter", "estimate", "truth", "√P", "√P₀ / √P"), rows)
 
 
 #: GNSS noise levels of the chapter, (σ_r m, σ_v m/s) per axis, and the seed of the noise.
@@ -70,18 +109,19 @@ def kalman_estimation_nis(flight=None):
     Returns
     -------
     str
-        Plain text.
+        Markdown table.
     """
     src = _source(flight)
-    lines = [f"{'GNSS noise':>22s} {'variant':>10s} {'mean NIS':>9s} {'correction':>11s} {'compensated':>12s}"]
+    rows = []
     for sr, sv in GNSS_NOISE_LEVELS:
         for v in correction.VARIANTS:
             res = scenarios.run_scenario(src, "all", variant=v, gnss_sigma_r_m=sr, gnss_sigma_v_mps=sv,
                                          gnss_seed=GNSS_SEED)
-            rows = {r["curve"]: r for r in res.table}
-            lines.append(f"{sr:6.1f} m, {sv:4.2f} m/s {v:>10s} {np.mean(res.nis):9.2f} "
-                         f"{rows['correction']['reduction_r_pct']:10.2f}% {rows['compensated']['reduction_r_pct']:11.2f}%")
-    return "\n".join(lines)
+            r = {row["curve"]: row for row in res.table}
+            rows.append((f"{sr:.1f} m, {sv:.2f} m/s", v, f"{np.mean(res.nis):.2f}",
+                         f"{r['correction']['reduction_r_pct']:.2f}", f"{r['compensated']['reduction_r_pct']:.2f}"))
+    return errors.markdown_table(("GNSS noise σ per axis", "variant", "mean NIS", "reduction of ‖δr‖ at the end, "
+                                  "correction only, %", "the same, compensated, %"), rows)
 
 
 def kalman_estimation_noisy_estimates(flight=None, *, result=None):
@@ -108,15 +148,21 @@ ENTRIES = (
           kalman_estimation_attitude_estimates),
     entry('kalman_estimation.attitude_gains', 'figure', 'Kalman gains of α₀ (Figs. 3.14, 3.15)',
           kalman_estimation_attitude_gains),
+    entry('kalman_estimation.attitude_gains_beta_gamma', 'figure', 'Kalman gains of β₀ and γ₀ (Figs. 3.17, 3.18, 3.20, 3.21)',
+          kalman_estimation_attitude_gains_beta_gamma),
     entry('kalman_estimation.misalignment_estimates', 'figure', 'estimates of δ₁, δ₂, δ₃ (listing variant, Figs. 3.22–3.30)',
           kalman_estimation_misalignment_estimates),
-    entry('kalman_estimation.misalignment_gains', 'figure', 'Kalman gains of δ₂',
+    entry('kalman_estimation.misalignment_gains', 'figure', 'Kalman gains of δ₂ (Figs. 3.26, 3.27)',
           kalman_estimation_misalignment_gains),
+    entry('kalman_estimation.misalignment_gains_delta1_delta3', 'figure',
+          'Kalman gains of δ₁ and δ₃ (Figs. 3.23, 3.24, 3.29, 3.30)', kalman_estimation_misalignment_gains_delta1_delta3),
+    entry('kalman_estimation.gain_criterion', 'markdown', "§3.2's gain test: peak and final gains of α₀, δ₂, δ₁, δ₃",
+          kalman_estimation_gain_criterion),
     entry('kalman_estimation.all_estimates', 'figure', 'estimates of all 30 parameters (consistent variant)',
           kalman_estimation_all_estimates),
-    entry('kalman_estimation.estimates_table', 'text', 'estimate, truth, √P and √P₀/√P of the 30 parameters',
+    entry('kalman_estimation.estimates_table', 'markdown', 'estimate, truth, √P and √P₀/√P of the 30 parameters',
           kalman_estimation_estimates_table),
-    entry('kalman_estimation.nis', 'text', 'mean NIS and reductions under GNSS noise, both variants',
+    entry('kalman_estimation.nis', 'markdown', 'mean NIS and reductions under GNSS noise, both variants',
           kalman_estimation_nis),
     entry('kalman_estimation.noisy_estimates', 'figure', 'six estimates with 5 m / 0.2 m/s GNSS noise',
           kalman_estimation_noisy_estimates),

@@ -81,7 +81,7 @@ ENTRIES = (
           observability_degree),
     entry('observability.groups', 'markdown', 'degree of observability per group at the correction, two R',
           observability_groups),
-    entry('observability.similarity', 'figure', '|cos| between the measurement columns of the parameters',
+    entry('observability.similarity', 'figure', 'abs cos between the measurement columns of the parameters',
           observability_similarity),
     entry('observability.directions', 'markdown', 'the poorly observable directions at the correction',
           observability_directions),
