@@ -375,3 +375,22 @@ def test_text_comparison_verdicts():
         "(2.1.21) ΔB_ω_ε (first formula)", "(2.1.22) ΔB_ω_ρ (first formula)",
         "(2.1.23) ΔB_ω_h (first formula)", "(2.1.24) M_ω_ν (second formula, per g² units)"}
     assert verdict["(2.1.19) M_theta"] and verdict["(2.1.7) M_rho"] and verdict["(2.1.20) M_omega_tau"]
+
+
+def test_gain_criterion_item_75(flight):
+    """§3.2's gain test on the reference flight: the size of a gain does not tell observability, its decay does."""
+    g = errata.gain_criterion(flight)
+    obs, unobs = errata.GAIN_TEST_OBSERVABLE, errata.GAIN_TEST_UNOBSERVABLE
+    assert len(g["t_updates"]) == 307
+    assert all(g[n]["sigma_end"] < 0.05 for n in obs) and all(g[n]["sigma_end"] > 0.99 for n in unobs)
+    # the claim as stated fails: unobservable gains end smaller than observable ones
+    assert max(g[n]["end_r"] for n in unobs) < min(g[n]["end_r"] for n in obs)
+    # the decay against the own peak separates them
+    assert max(g[n]["decay_r"] for n in obs) < 0.02 < 0.1 < min(g[n]["decay_r"] for n in unobs)
+    # the gains are the listing filter's: the same as those of a scenario run (any scenario)
+    from gspnav import scenarios
+    res = scenarios.run_scenario(flight, "attitude", variant="listing")
+    i = errors.INDEX["alpha0"]
+    assert np.isclose(np.abs(res.gains[:, i, :3]).max(), g["alpha0"]["peak_r"], rtol=1e-12)
+    it = errata.item(75, errata.register_values(flight, names=[n for n in errata.SOURCE_OF if n.startswith("item75")]))
+    assert "{" not in it["evidence"] and it["category"] == "text wrong"

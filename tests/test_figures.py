@@ -125,7 +125,7 @@ def test_write_subset_atomic_valid_and_deterministic(tmp_path, flight, monkeypat
     assert png.startswith(PNG_MAGIC) and b"Software" not in png
     assert (tmp_path / "a" / "error_model.bias.md").read_text(encoding="utf-8").startswith("| listing value |")
     nis = (tmp_path / "a" / "kalman_estimation.nis.md").read_text(encoding="utf-8")
-    assert nis.startswith("```text\n") and nis.endswith("\n```\n") and "mean NIS" in nis
+    assert nis.startswith("| GNSS noise") and "mean NIS" in nis
     index = (tmp_path / "a" / "index.md").read_text(encoding="utf-8")
     for n in SUBSET:
         e = figures.FIGURES[n]
