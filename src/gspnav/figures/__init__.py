@@ -57,9 +57,10 @@ from gspnav.figures.kalman_estimation import (  # noqa: F401
     kalman_estimation_attitude_estimates, kalman_estimation_attitude_gains,
     kalman_estimation_attitude_gains_beta_gamma, kalman_estimation_estimates_table, kalman_estimation_gain_criterion,
     kalman_estimation_misalignment_estimates, kalman_estimation_misalignment_gains,
-    kalman_estimation_misalignment_gains_delta1_delta3, kalman_estimation_nis, kalman_estimation_noisy_estimates)
+    kalman_estimation_misalignment_gains_delta1_delta3, kalman_estimation_nis, kalman_estimation_poor_directions, kalman_estimation_noisy_estimates)
 from gspnav.figures.observability import (  # noqa: F401
-    observability_analysis, observability_degree, observability_directions, observability_groups,
+    observability_analysis, observability_degree, observability_directions, observability_families,
+    observability_groups, observability_spectrum_table,
     observability_information, observability_prediction, observability_predictions,
     observability_similarity, observability_spectrum)
 from gspnav.figures.montecarlo import (  # noqa: F401

@@ -98,6 +98,32 @@ def kalman_estimation_estimates_table(flight=None, *, result=None):
     return errors.markdown_table(("parameter", "estimate", "truth", "√P", "√P₀ / √P"), rows)
 
 
+def kalman_estimation_poor_directions(flight=None, *, prediction=None):
+    """The poorly observed directions (variance > 0.5) of the normalized P of scenario ``all`` at the correction
+    and their share of the compensated end-of-flight ‖δr‖ (:func:`gspnav.observability.linear_prediction`).
+
+    Parameters
+    ----------
+    flight : gspnav.flight.Flight, optional
+    prediction : dict, optional
+        The linear prediction for scenario ``all`` (default: computed here).
+
+    Returns
+    -------
+    str
+        Markdown table.
+    """
+    from gspnav import observability
+    from gspnav.figures.observability import observability_analysis
+    if prediction is None:
+        _, p_all = scenarios.scenario_errors("all")
+        prediction = observability.linear_prediction(_source(flight), p_all, observability_analysis(flight))
+    poor = sorted((d for d in prediction["contributions"] if d["ratio"] ** 2 > 0.5), key=lambda d: -d["ratio"])
+    return errors.markdown_table(("variance", "share of ‖δr‖ at the end, m", "direction (normalized parameters)"),
+                                 [(f"{d['ratio'] ** 2:.5f}", f"{d['end_m']:.3f}", d["combination"].replace("_", "\\_"))
+                                  for d in poor])
+
+
 #: GNSS noise levels of the chapter, (σ_r m, σ_v m/s) per axis, and the seed of the noise.
 GNSS_NOISE_LEVELS = ((0.0, 0.0), (2.5, 0.1), (5.0, 0.2))
 GNSS_SEED = 1
@@ -162,6 +188,9 @@ ENTRIES = (
           kalman_estimation_all_estimates),
     entry('kalman_estimation.estimates_table', 'markdown', 'estimate, truth, √P and √P₀/√P of the 30 parameters',
           kalman_estimation_estimates_table),
+    entry('kalman_estimation.poor_directions', 'markdown',
+          "poorly observed directions of scenario 'all' and their share of the compensated error",
+          kalman_estimation_poor_directions),
     entry('kalman_estimation.nis', 'markdown', 'mean NIS and reductions under GNSS noise, both variants',
           kalman_estimation_nis),
     entry('kalman_estimation.noisy_estimates', 'figure', 'six estimates with 5 m / 0.2 m/s GNSS noise',

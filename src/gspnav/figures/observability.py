@@ -19,6 +19,41 @@ def observability_spectrum(flight=None, *, obs=None):
     return plots.plot_information_spectrum(obs.t_s, obs.eigenvalues, t_mark_s=obs.setup.t_correction)
 
 
+#: Times of the chapter's table of the spectrum, s (the last is replaced by the correction time).
+SPECTRUM_TIMES_S = (30.0, 60.0, 120.0, 200.0, None)
+
+
+def observability_spectrum_table(flight=None, *, obs=None):
+    """Counts of eigenvalues of Y above 1, above 1e4, resolved below 1e-3, and the extremes, at :data:`SPECTRUM_TIMES_S`.
+
+    Returns
+    -------
+    str
+        Markdown table.
+    """
+    import numpy as np
+    obs = observability_analysis(flight) if obs is None else obs
+    rows = []
+    for t in SPECTRUM_TIMES_S:
+        t = obs.setup.t_correction if t is None else t
+        k = int(np.searchsorted(obs.t_s, t + 1e-9)) - 1          # the last update at or before t
+        w = obs.eigenvalues[k]
+        resolved = w[w > (30 * np.finfo(float).eps) ** 2 * w[0]]
+        rows.append((f"{obs.t_s[k]:.2f}", int(np.sum(w > 1)), int(np.sum(w > 1e4)), int(np.sum(resolved < 1e-3)),
+                     f"{w[0]:.1e}", f"{resolved.min():.1e}"))
+    return errors.markdown_table(("t, s", "eigenvalues above the prior's 1", "above 1e4", "below 1e-3",
+                                  "largest", "smallest resolved"), rows)
+
+
+def observability_families(flight=None, *, obs=None):
+    """The two families of :func:`gspnav.observability.family_similarity` (Markdown table)."""
+    obs = observability_analysis(flight) if obs is None else obs
+    fam = observability.family_similarity(obs.setup)
+    return errors.markdown_table(("family", "parameters"), [
+        (label, ", ".join(f"${errors.PARAMETER_LATEX[n]}$" for n in fam[key]))
+        for label, key in (("out of plane", "out_of_plane"), ("in plane", "in_plane"))])
+
+
 def observability_degree(flight=None, *, obs=None):
     obs = observability_analysis(flight) if obs is None else obs
     return plots.plot_observability_degree(obs.t_s, obs.ratio, errors.GROUPS, errors.PARAMETER_NAMES,
@@ -77,12 +112,16 @@ def observability_prediction(flight=None, *, rows=None):
 ENTRIES = (
     entry('observability.spectrum', 'figure', 'eigenvalues of the information matrix against time',
           observability_spectrum),
+    entry('observability.spectrum_table', 'markdown', 'eigenvalues of Y above 1, above 1e4, below 1e-3 at five times',
+          observability_spectrum_table),
     entry('observability.degree', 'figure', 'posterior σ / prior σ of every parameter against time, by group',
           observability_degree),
     entry('observability.groups', 'markdown', 'degree of observability per group at the correction, two R',
           observability_groups),
     entry('observability.similarity', 'figure', 'abs cos between the measurement columns of the parameters',
           observability_similarity),
+    entry('observability.families', 'markdown', 'the out-of-plane and in-plane families of parameters',
+          observability_families),
     entry('observability.directions', 'markdown', 'the poorly observable directions at the correction',
           observability_directions),
     entry('observability.information', 'markdown', "information per parameter: alone, the filter's σ ratio, and what other columns leave to it",
