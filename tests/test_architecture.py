@@ -32,7 +32,7 @@ def _gspnav_imports(path):
 
 #: Subpackages whose modules are checked as ``package.module`` (``__init__`` as ``package``); a
 #: subpackage has one place in ORDER and its modules may import each other (not ``generated``).
-SUBPACKAGES = ("generated", "errata", "figures", "aiding")
+SUBPACKAGES = ("generated", "errata", "figures", "aiding", "plots")
 
 
 def _modules():
