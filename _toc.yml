@@ -25,6 +25,7 @@ parts:
     numbered: true
     chapters:
       - file: notebooks/errata
+      - file: notebooks/thesis_figures
   - caption: Using the workbook
     numbered: true
     chapters:
