@@ -17,13 +17,15 @@ is λ·diag(−1, 2, −1) in launch axes, thesis (2.3.3) as derived).  All valu
 parameter, as the columns of H.
 """
 
+from types import MappingProxyType
+
 import numpy as np
 
 from gspnav import earth
 from gspnav.errors import INDEX, markdown_table
 from gspnav.units import G0_MPS2
 
-ROW_INDEX = {"r_x": 0, "r_y": 1, "r_z": 2, "v_x": 3, "v_y": 4, "v_z": 5}
+ROW_INDEX = MappingProxyType({"r_x": 0, "r_y": 1, "r_z": 2, "v_x": 3, "v_y": 4, "v_z": 5})
 
 
 def launch_lambda(flight):

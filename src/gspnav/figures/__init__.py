@@ -47,7 +47,7 @@ from gspnav.figures.reference_flight import (  # noqa: F401
 from gspnav.figures.error_model import (  # noqa: F401
     error_model_bias, error_model_groups, error_model_misprint, error_model_presets)
 from gspnav.figures.derivation import (  # noqa: F401
-    G0_COLUMNS, derivation_closed_forms, derivation_g0_error, derivation_g0_relative_difference)
+    G0_COLUMNS, derivation_closed_form_table, derivation_closed_forms, derivation_g0_error, derivation_g0_relative_difference)
 from gspnav.figures.injection_correction import (  # noqa: F401
     YAW_DEG, injection_correction_factors, injection_correction_injected, injection_correction_listing_fixes,
     injection_correction_reduction, injection_correction_scenario,

@@ -42,6 +42,28 @@ def derivation_closed_forms(flight=None, *, H=None, H0=None, examples=None):
     return plots.plot_closed_form_examples(flight.t, panels, t_mark_s=correction.T_CORRECTION_S)
 
 
+def derivation_closed_form_table(flight=None, *, rows=None):
+    """The worked examples' closed forms against H at t_c and at the end (:func:`gspnav.closed_forms.compare`).
+
+    Parameters
+    ----------
+    flight : gspnav.flight.Flight, optional
+    rows : list of dict, optional
+        :func:`gspnav.closed_forms.compare` at (t_c, end of flight) (default: computed here).
+
+    Returns
+    -------
+    str
+        Markdown table.
+    """
+    flight = _flight(flight)
+    if rows is None:
+        rows = closed_forms.compare(flight, influence.influence_functions(flight),
+                                    influence.influence_functions(flight, gravity=False),
+                                    (correction.T_CORRECTION_S, flight.t[-1]))
+    return closed_forms.compare_markdown(rows)
+
+
 def _g0_summary(flight, summary):
     if summary is None:
         return influence.g0_error_summary(_flight(flight), g0="thesis", t_marks_s=(correction.T_CORRECTION_S,))
@@ -87,6 +109,8 @@ def derivation_g0_error(flight=None, *, summary=None):
 
 #: The chapter's entries, in the order of the chapter.
 ENTRIES = (
+    entry('derivation.closed_form_table', 'markdown', 'worked examples: closed forms against H at t_c and at the end',
+          derivation_closed_form_table),
     entry('derivation.closed_forms', 'figure', 'worked examples: closed forms against the influence functions',
           derivation_closed_forms),
     entry('derivation.g0_relative_difference', 'figure', 'relative error of the constant-G₀ and the no-gravity influence functions',

@@ -148,10 +148,6 @@ def scenario_figure(result, quantity="dr", *, curves=("inertial", "correction", 
 
 
 #: Scenario names in words, for figure titles.
-SCENARIO_WORDS = {"attitude": "initial attitude errors", "attitude+misalignment": "initial attitude and misalignment",
-                  "five_groups": "five error groups", "all": "all 30 errors"}
-
-
 def _run_words(result):
     """"all 30 errors, consistent variant" for a scenario result (custom error sets: "custom errors")."""
     sc = result.scenario if isinstance(result.scenario, str) else "custom"
