@@ -54,6 +54,9 @@ sphinx:
       # the two types of other packages the docstrings name (cannot resolve without intersphinx)
       - ["py:class", "matplotlib\\.figure\\.Figure"]
       - ["py:class", "types\\.MappingProxyType"]
+      # the standard library's modules and classes named in docstrings (no intersphinx either)
+      - ["py:mod", "importlib\\.resources|tomllib"]
+      - ["py:class", "argparse\\.ArgumentParser|string"]
     # The API page (book/api.md): members in the order of the source, types from the docstrings
     autodoc_member_order: bysource
     autodoc_typehints: none

@@ -54,7 +54,7 @@ def examples(flight, lam_per_s2=None):
     Returns
     -------
     list of dict
-        ``key``, ``parameter`` (a column of H), ``row`` (a key of :data:`ROW_INDEX`),
+        ``key``, ``parameter`` (a column of H), ``row`` (a key of ``ROW_INDEX``),
         ``formula`` (LaTeX), ``against`` (``"H"`` or ``"H without gravity"``: the influence
         function for which the closed form is exact, or the full H for approximations),
         ``exact`` (bool: exact for its assumptions, against ``against``), ``assumptions``,

@@ -461,7 +461,7 @@ def reference_files():
     -------
     importlib.resources.abc.Traversable
         The package ``gspnav.data`` (the folder ``data/`` of the checkout, or the installed copy),
-        holding :data:`CSV_NAME` and :data:`JSON_NAME`.
+        holding ``CSV_NAME`` and ``JSON_NAME``.
     """
     return importlib.resources.files(DATA_PACKAGE)
 

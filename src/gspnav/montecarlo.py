@@ -67,7 +67,7 @@ class MonteCarloResult:
         Drawn errors, SI.
     end_dr_m, end_dv_mps : ndarray, shape (n, 3) or None
         ``|reference − telemetry|`` at the last sample for the curves
-        :data:`gspnav.correction.CURVES` (``None`` for the linear injection).
+        ``CURVES`` (``None`` for the linear injection).
     x_hat : ndarray, shape (n, 30)
         Final normalized estimates (the ones the compensation uses).
     truth : ndarray, shape (n, 30)

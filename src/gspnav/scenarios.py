@@ -77,7 +77,7 @@ class ScenarioResult:
         3σ values (SI) the filter state is normalized by.
     dr, dv : ndarray, shape (3, N, 3)
         Reference − telemetry position (m) and velocity (m/s) for the curves
-        :data:`gspnav.correction.CURVES`.
+        ``CURVES``.
     t_updates : ndarray, shape (M,)
         Filter update times, s.
     estimate : ndarray, shape (30,)
@@ -245,7 +245,7 @@ class BatchRun:
     Attributes
     ----------
     dr, dv : ndarray, shape (3, B, N, 3)
-        Reference − telemetry, m and m/s, for the curves :data:`gspnav.correction.CURVES`.
+        Reference − telemetry, m and m/s, for the curves ``CURVES``.
     z : ndarray, shape (B, M, 6)
         The filter's measurements.
     filter : gspnav.kalman.FilterResult

@@ -25,9 +25,9 @@ def markdown_table(header, rows, align=None):
     header : sequence
         Column titles.
     rows : iterable of sequences
-        One cell per column, formatted with :func:`cell`.
+        One cell per column, formatted with :func:`~gspnav.tables.cell`.
     align : str, optional
-        One letter per column from :data:`ALIGNMENTS` (``"lrl"``); default all left.
+        One letter per column from :data:`~gspnav.tables.ALIGNMENTS` (``"lrl"``); default all left.
 
     Returns
     -------

@@ -224,13 +224,13 @@ def generate(site=None, programme=None, vehicle=None, dt=DT_S, events=None, grid
     site : gspnav.earth.Site, optional
         Default :data:`gspnav.earth.REFERENCE_SITE`.
     programme : Programme, optional
-        Default :data:`REFERENCE_PROGRAMME`.
+        Default :data:`~gspnav.vehicle.REFERENCE_PROGRAMME`.
     vehicle : Vehicle, optional
         Default ``Vehicle()``.
     dt : float
         Grid step, s.
     events : dict, optional
-        Event times (default :data:`EVENTS_S`).
+        Event times (default :data:`~gspnav.vehicle.EVENTS_S`).
     grid : bool
         If False, skip the sampling on the grid (used while tuning); the grid fields are None.
 

@@ -142,7 +142,7 @@ PITCH_TABLE = (
 
 @dataclass(frozen=True)
 class Programme:
-    """Guidance of the generator (found once by :func:`tune_parameters`, stored here).
+    """Guidance of the generator (found once by :func:`~gspnav.trajectory.tune_parameters`, stored here).
 
     Stages I-II fly ``pitch(t) = 90 - scale * (90 - PITCH_TABLE(t))`` (deg); after core
     separation ``t_cs`` the third stage flies ``pitch = pitch(t_cs) + rate1 tau + rate2 tau^2``,
@@ -156,7 +156,7 @@ class Programme:
     cutoff_a_m: float = 6586000.0
 
 
-#: The tuned programme of the reference flight: output of :func:`tune_parameters` (residuals
+#: The tuned programme of the reference flight: output of :func:`~gspnav.trajectory.tune_parameters` (residuals
 #: 0.4 m in perigee, 0.2 m in apogee, 5e-8 deg in inclination, 3e-6 deg in flight-path angle).
 REFERENCE_PROGRAMME = Programme(scale=1.0355395443141477, rate1_deg=27.06211112406325,
                                 rate2_deg=-18.98345408636109, cutoff_a_m=6585211.871560625)

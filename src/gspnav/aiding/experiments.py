@@ -53,22 +53,22 @@ def schedule_for(source, period_s=None, outage_s=0.0, start_s=_correction.T_CORR
 
 
 def period_outage_grid(source, scenario="all", periods_s=PERIODS_S, outages_s=OUTAGES_S, **options):
-    """One :func:`run_aiding` per aiding period × outage length.
+    """One :func:`~gspnav.aiding.model.run_aiding` per aiding period × outage length.
 
     Parameters
     ----------
     source : gspnav.scenarios.Prepared
     scenario
-        As :func:`run_aiding` (default: every error at +3σ).
+        As :func:`~gspnav.aiding.model.run_aiding` (default: every error at +3σ).
     periods_s, outages_s : sequence
-        See :data:`PERIODS_S`, :data:`OUTAGES_S`.
+        See :data:`~gspnav.aiding.experiments.PERIODS_S`, :data:`~gspnav.aiding.experiments.OUTAGES_S`.
     **options
-        Of :func:`run_aiding`.
+        Of :func:`~gspnav.aiding.model.run_aiding`.
 
     Returns
     -------
     mapping
-        ``(period_s, outage_s)`` → :class:`AidingResult` (read-only).
+        ``(period_s, outage_s)`` → :class:`~gspnav.aiding.model.AidingResult` (read-only).
     """
     return _freeze({(per, L): run_aiding(source, scenario, schedule_for(source, per, L), **options)
                     for per in periods_s for L in outages_s})
@@ -94,7 +94,7 @@ def noise_montecarlo(source, scenario="all", periods_s=PERIODS_S, outage_s=0.0, 
     Returns
     -------
     mapping
-        ``period_s`` → :class:`AidingMonteCarlo`.
+        ``period_s`` → :class:`~gspnav.aiding.model.AidingMonteCarlo`.
     """
     return _freeze({per: run_montecarlo(source, scenario, schedule_for(source, per, outage_s), n_runs, seed,
                                         workers=workers) for per in periods_s})
@@ -136,7 +136,7 @@ def consistency_runs(source, gm, sched, n_runs=100, seed=1, workers=1, kinds=FIL
     Returns
     -------
     mapping
-        kind → :class:`AidingMonteCarlo`.
+        kind → :class:`~gspnav.aiding.model.AidingMonteCarlo`.
     """
     return _freeze({k: run_montecarlo(source, "all", sched, n_runs, seed, model=filter_model(source, k, gm), gm=gm,
                                       workers=workers) for k in kinds})
@@ -179,7 +179,7 @@ def consistency_markdown(rows):
 
 
 def fd_markdown(fd):
-    """Markdown table of :func:`finite_difference_check`."""
+    """Markdown table of :func:`~gspnav.aiding.fdcheck.finite_difference_check`."""
     big = np.asarray(fd["effect_m"]) >= FD_EFFECT_FLOOR_M
     names = np.array(_errors.PARAMETER_NAMES)
     T_rel = np.asarray(fd["T_rel"])

@@ -28,9 +28,9 @@ def _rel(fd, ref, sigma3):
 
 
 def finite_difference_check(source, sched, step=1e-2):
-    """:func:`reset_influence` and the compensation rule against central differences of the nonlinear injection.
+    """:func:`~gspnav.aiding.model.reset_influence` and the compensation rule against central differences of the nonlinear injection.
 
-    Around the linearization point (no errors, nothing compensated), through :func:`simulate`
+    Around the linearization point (no errors, nothing compensated), through :func:`~gspnav.aiding.model.simulate`
     (the listing's nonlinear platform and accelerometer model, navigation with full J2
     gravity) with the compensated estimates held as inputs:
 

@@ -31,7 +31,7 @@ def end_error_figure(grid):
     Parameters
     ----------
     grid : mapping
-        :func:`period_outage_grid`.
+        :func:`~gspnav.aiding.experiments.period_outage_grid`.
 
     Returns
     -------
@@ -105,7 +105,7 @@ def nees_figure(runs, prob=0.95):
     Parameters
     ----------
     runs : mapping
-        :func:`consistency_runs`.
+        :func:`~gspnav.aiding.experiments.consistency_runs`.
 
     Returns
     -------

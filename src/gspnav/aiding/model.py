@@ -154,7 +154,7 @@ class AidingRun:
     Attributes
     ----------
     dr, dv : ndarray, shape (2, B, N, 3)
-        Reference − telemetry, m and m/s, for :data:`CURVES` (inertial, aided).
+        Reference − telemetry, m and m/s, for ``CURVES`` (inertial, aided).
     x_hat : ndarray, shape (B, M + 1, 30)
         Normalized estimates of the 30 errors, row 0 the prior, then after every update.
     P : ndarray, shape (M + 1, 30, 30)
@@ -221,7 +221,7 @@ def simulate(source, sched, p, at_updates, at_resets, model=None, *, estimates=N
     p : ndarray, shape (B, 30)
         Injected errors, SI.
     at_updates, at_resets : ndarray, shape (B, M, 6), (B, K, 6)
-        GNSS − reference at the updates and at the resets (:func:`draw_gnss`).
+        GNSS − reference at the updates and at the resets (:func:`~gspnav.aiding.schedules.draw_gnss`).
     model : FilterModel, optional
         Default: ``white`` with the prepared R (the filter of :func:`gspnav.scenarios.run_scenario`).
     estimates : ndarray, shape (B, K, 30), optional
@@ -374,7 +374,7 @@ class AidingResult:
     t : ndarray, shape (N,)
     p : ndarray, shape (30,)
     dr, dv : ndarray, shape (2, N, 3)
-        Reference − telemetry for :data:`CURVES`.
+        Reference − telemetry for ``CURVES``.
     x_hat, P, nis, compensated
         As :class:`AidingRun`, without the batch axis.
     t_updates_s : ndarray, shape (M,)
@@ -415,7 +415,7 @@ def run_aiding(source, scenario, sched, *, model=None, gm=None, sigma_multiplier
     sigma_multiplier, random_seed
         As :func:`gspnav.scenarios.scenario_errors`.
     gnss_seed : int
-        Seed of the GNSS errors (:func:`draw_gnss`).
+        Seed of the GNSS errors (:func:`~gspnav.aiding.schedules.draw_gnss`).
 
     Returns
     -------
@@ -493,7 +493,7 @@ def run_montecarlo(source, scenario, sched, n_runs, seed, *, model=None, gm=None
     sched : Schedule
     n_runs, seed : int
         Errors are drawn by :func:`gspnav.montecarlo.draw` from ``seed``; the GNSS errors by
-        :func:`draw_gnss` from ``seed + 1``.
+        :func:`~gspnav.aiding.schedules.draw_gnss` from ``seed + 1``.
     model : FilterModel, optional
     gm : GaussMarkov, optional
     chunk, workers : int

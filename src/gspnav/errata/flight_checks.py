@@ -117,7 +117,7 @@ def normalization_experiment(flight, names=errors.GROUPS["initial_attitude"]["na
 
     Injects ``LISTING_3SIGMA`` for ``names`` (nonlinear injection), forms
     z = ETM − TMS (listing) at the listing's update samples, and runs the filter
-    (:func:`_listing_filter`) in four variants: normalizer 3σ (listing ``DP_3S``) or 1σ
+    (``_listing_filter``) in four variants: normalizer 3σ (listing ``DP_3S``) or 1σ
     (text (1.3.10)), and z = ETM − TMS (listing) or TMS − ETM (text (1.3.3)).
 
     Returns dict: ``estimates`` {(norm, sign): final normalized estimates of ``names``},
@@ -139,8 +139,8 @@ def normalization_experiment(flight, names=errors.GROUPS["initial_attitude"]["na
 def del_experiment(flight):
     """Item 30 on the flight: the listing's filter and compensation for α0β0γ0 + δ.
 
-    Runs the listing's filter (:func:`_listing_filter`) with α0, β0, γ0, δ1..3 at +3σ and
-    applies the listing's ``Del`` line (:func:`del_compensation`) to its de-normalized
+    Runs the listing's filter (``_listing_filter``) with α0, β0, γ0, δ1..3 at +3σ and
+    applies the listing's ``Del`` line (:func:`~gspnav.errata.algebra.del_compensation`) to its de-normalized
     estimate ``Xp``.  Returns dict: ``estimate`` (normalized δ1..3), ``Xp`` (rad),
     ``injected`` (rad), ``Del_before``, ``Del_after``, ``p_after`` (the misalignments δ1, δ2,
     δ3 left in ``Del``, rad).
@@ -255,7 +255,7 @@ def gain_criterion(flight, t_s=LISTING_TKOR_S):
     """§3.2's claim, tested: "if an error is observable, the gain tends to zero; otherwise it remains non-zero".
 
     The gains of the listing's filter (``+H``, ``P − KHP``, ``RP``, ``P0 = I``, all 30 states)
-    up to ``t_s``, for :data:`GAIN_TEST_OBSERVABLE` and :data:`GAIN_TEST_UNOBSERVABLE`.  In a
+    up to ``t_s``, for ``GAIN_TEST_OBSERVABLE`` and ``GAIN_TEST_UNOBSERVABLE``.  In a
     linear filter the gains depend on P, H and R only (not on the measurements or the errors
     injected), so one gain sequence serves every scenario of the thesis.
 

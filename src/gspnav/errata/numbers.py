@@ -3,7 +3,7 @@
 
 Also the consequences of Table 1.5.1's drift unit read literally (formerly in
 :mod:`gspnav.errors`, which keeps only the decided reading, :data:`gspnav.errors.TABLE_3SIGMA`);
-the reasoning behind that decision is text of the register (:func:`drift_unit_decision`).
+the reasoning behind that decision is text of the register (:func:`~gspnav.errata.register.drift_unit_decision`).
 """
 
 from types import MappingProxyType

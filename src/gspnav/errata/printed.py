@@ -2,7 +2,7 @@
 Table 1.5.1 as printed, the counts and percentages the thesis quotes.
 
 Every value here is typed as printed (a quotation), never computed; the checks that use them are
-in :mod:`gspnav.errata.algebra`, :mod:`gspnav.errata.listing` and :mod:`gspnav.errata.flight`.
+in :mod:`gspnav.errata.algebra`, :mod:`gspnav.errata.listing` and :mod:`gspnav.errata.flight_checks`.
 """
 
 from types import MappingProxyType

@@ -34,9 +34,9 @@ def _item(d):
 
 
 #: One verdict per item, as templates: ``n`` (§4 number; 64 ff. found here), ``group`` (key of
-#: :data:`ITEM_GROUPS`), ``title``, what the ``text`` says, what the ``listing`` says, what the
+#: :data:`~gspnav.errata.register.ITEM_GROUPS`), ``title``, what the ``text`` says, what the ``listing`` says, what the
 #: derivation and the numbers say (``evidence``), the ``verdict``, its ``category`` (one of
-#: :data:`CATEGORIES`) and the evidence ``kind``.  :func:`item`/:func:`items` with ``values``
+#: :data:`~gspnav.errata.register.CATEGORIES`) and the evidence ``kind``.  :func:`item`/:func:`items` with ``values``
 #: give them filled.
 ITEMS = tuple(_item(d) for d in _DATA["items"])
 #: Texts of decisions printed by the book (templates, filled as the items).
@@ -79,14 +79,14 @@ def _values_for(templates, values, flight):
 
 # ---------------------------------------------------------------------------- the register
 def item(n, values=None):
-    """The verdict of item ``n``: the template, or filled from ``values`` (:func:`register_values`)."""
+    """The verdict of item ``n``: the template, or filled from ``values`` (:func:`~gspnav.errata.values.register_values`)."""
     if n not in _BY_N:
         raise ValueError(f"n: no item {n!r}; items are {min(_BY_N)}..{max(_BY_N)}")
     return _BY_N[n] if values is None else _filled(_BY_N[n], values)
 
 
 def items(group=None, values=None):
-    """Items of one group (a key of :data:`ITEM_GROUPS`), or all; filled when ``values`` is given."""
+    """Items of one group (a key of :data:`~gspnav.errata.register.ITEM_GROUPS`), or all; filled when ``values`` is given."""
     keys = [k for k, _ in ITEM_GROUPS]
     if group is not None and group not in keys:
         raise ValueError(f"group: must be one of {keys}, got {group!r}")
@@ -95,7 +95,7 @@ def items(group=None, values=None):
 
 
 def category_counts():
-    """``{category: number of items}`` over :data:`ITEMS`, in the order of :data:`CATEGORIES`."""
+    """``{category: number of items}`` over :data:`~gspnav.errata.register.ITEMS`, in the order of :data:`~gspnav.errata.register.CATEGORIES`."""
     return {c: sum(1 for it in ITEMS if it["category"] == c) for c in CATEGORIES}
 
 
@@ -148,7 +148,7 @@ def verdict_table(group, values=None, flight=None):
     Parameters
     ----------
     group : str
-        A key of :data:`ITEM_GROUPS`.
+        A key of :data:`~gspnav.errata.register.ITEM_GROUPS`.
     values : mapping, optional
         :func:`gspnav.errata.values.register_values`; default: computed for this group's
         placeholders on ``flight`` (default the reference flight).

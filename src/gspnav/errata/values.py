@@ -265,7 +265,7 @@ def register_values(flight=None, names=None):
         The flight of the checks on a flight; default the reference flight
         (:func:`gspnav.flight.load_reference`), loaded only if a requested source needs it.
     names : iterable of str, optional
-        The placeholders wanted (default all of :data:`SOURCE_OF`); only their sources run.
+        The placeholders wanted (default all of :data:`~gspnav.errata.values.SOURCE_OF`); only their sources run.
 
     Returns
     -------

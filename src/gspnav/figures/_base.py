@@ -28,7 +28,7 @@ class Entry:
     name : str
         ``chapter.short_name``.
     chapter : str
-        The notebook (one of :data:`CHAPTERS`).
+        The notebook (one of ``CHAPTERS``).
     kind : {"figure", "markdown", "text"}
         What :attr:`builder` returns: a figure, a Markdown table, a plain-text table.
     description : str
@@ -45,7 +45,7 @@ class Entry:
 
     @property
     def filename(self):
-        """The file :func:`write` writes: ``<name>.png`` for a figure, ``<name>.md`` for a table."""
+        """The file :func:`~gspnav.figures.write` writes: ``<name>.png`` for a figure, ``<name>.md`` for a table."""
         return f"{self.name}.png" if self.kind == "figure" else f"{self.name}.md"
 
 
@@ -55,7 +55,7 @@ def entry(name, kind, description, builder, convert=None):
     Raises
     ------
     ValueError
-        ``name`` is not ``chapter.short_name`` of a chapter of :data:`CHAPTERS`, or ``kind`` is
+        ``name`` is not ``chapter.short_name`` of a chapter of ``CHAPTERS``, or ``kind`` is
         not one of :data:`KINDS`.
     """
     chapter = name.split(".")[0]
@@ -87,7 +87,7 @@ def _markdown(table):
 class Context:
     """The derived data several builders share, computed on first use and held by the caller.
 
-    :func:`write` and :func:`build` make one per call and pass it to every builder, so a whole
+    :func:`~gspnav.figures.write` and :func:`~gspnav.figures.build` make one per call and pass it to every builder, so a whole
     build computes each analysis once; a builder called with a plain flight (or nothing) makes
     its own.  Nothing is kept between calls at module level.
 
@@ -96,7 +96,7 @@ class Context:
     flight : gspnav.flight.Flight, optional
         Default: the reference flight.
     mc_runs : int
-        Runs of each Monte Carlo experiment (the chapter's :data:`MC_RUNS`; the unit tests use
+        Runs of each Monte Carlo experiment (the chapter's ``MC_RUNS``; the unit tests use
         fewer).
     workers : int
         Worker processes of the Monte Carlo runs.
@@ -129,7 +129,7 @@ class Context:
                          lambda: observability.analyze(self.prepared, "consistent", **opts))
 
     def mc_experiments(self):
-        """Every scenario × variant, :attr:`mc_runs` nonlinear runs."""
+        """Every scenario × variant, ``mc_runs`` nonlinear runs."""
         def make():
             return {f"{sc} / {v}": montecarlo.run_montecarlo(self.prepared, sc, v, self.mc_runs, MC_SEED,
                                                               workers=self.workers)

@@ -111,7 +111,7 @@ DRIFT_FORMULAS = ("(2.1.19) M_theta", "§2.2 item 3 (α0 β0 γ0)", "(2.1.20) M_
 
 
 def errata_drift_formulas(flight=None, *, comparisons=None):
-    """Which of :data:`DRIFT_FORMULAS` equal the derived Jacobian.
+    """Which of :data:`~gspnav.figures.errata.DRIFT_FORMULAS` equal the derived Jacobian.
 
     Parameters
     ----------

@@ -147,7 +147,7 @@ def correction_factors(result):
 
 
 def injection_correction_factors(flight=None, *, results=None):
-    """:func:`correction_factors` of the initial-attitude scenario (consistent variant), Markdown.
+    """:func:`~gspnav.figures.injection_correction.correction_factors` of the initial-attitude scenario (consistent variant), Markdown.
 
     Parameters
     ----------
@@ -168,12 +168,12 @@ def injection_correction_factors(flight=None, *, results=None):
 
 
 def injection_correction_reduction(flight=None, *, rows=None):
-    """:func:`reduction_markdown` of :func:`gspnav.scenarios.reduction_table` (``rows`` if given)."""
+    """:func:`~gspnav.figures.injection_correction.reduction_markdown` of :func:`gspnav.scenarios.reduction_table` (``rows`` if given)."""
     return reduction_markdown(scenarios.reduction_table(_source(flight)) if rows is None else rows)
 
 
 def injection_correction_thesis_comparison(flight=None, *, rows=None):
-    """:func:`comparison_markdown` of :func:`gspnav.scenarios.reduction_table` (``rows`` if given)."""
+    """:func:`~gspnav.figures.injection_correction.comparison_markdown` of :func:`gspnav.scenarios.reduction_table` (``rows`` if given)."""
     return comparison_markdown(scenarios.reduction_table(_source(flight)) if rows is None else rows)
 
 

@@ -130,7 +130,7 @@ GNSS_SEED = 1
 
 
 def kalman_estimation_nis(flight=None):
-    """Mean NIS and % reduction (correction, compensated) for :data:`GNSS_NOISE_LEVELS`, all errors.
+    """Mean NIS and % reduction (correction, compensated) for :data:`~gspnav.figures.kalman_estimation.GNSS_NOISE_LEVELS`, all errors.
 
     Returns
     -------
@@ -151,13 +151,13 @@ def kalman_estimation_nis(flight=None):
 
 
 def kalman_estimation_noisy_estimates(flight=None, *, result=None):
-    """Estimates of α₀, γ₀, δ₂, ρ_x, ρ_y, dv0_x under the largest GNSS noise of :data:`GNSS_NOISE_LEVELS`.
+    """Estimates of α₀, γ₀, δ₂, ρ_x, ρ_y, dv0_x under the largest GNSS noise of :data:`~gspnav.figures.kalman_estimation.GNSS_NOISE_LEVELS`.
 
     Parameters
     ----------
     flight : gspnav.flight.Flight, optional
     result : gspnav.scenarios.ScenarioResult, optional
-        The run of scenario ``all`` (consistent) with that noise and :data:`GNSS_SEED`.
+        The run of scenario ``all`` (consistent) with that noise and ``GNSS_SEED``.
 
     Returns
     -------

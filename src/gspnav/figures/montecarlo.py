@@ -6,12 +6,12 @@ from gspnav.figures._base import _ctx, entry
 
 
 def montecarlo_experiments(flight=None):
-    """The chapter's runs: every scenario × variant, :data:`MC_RUNS` nonlinear runs (:meth:`Context.mc_experiments`)."""
+    """The chapter's runs: every scenario × variant, ``MC_RUNS`` nonlinear runs (:meth:`~gspnav.figures._base.Context.mc_experiments`)."""
     return _ctx(flight).mc_experiments()
 
 
 def montecarlo_consistency_runs(flight=None):
-    """The chapter's consistency runs (scenario ``all``; :meth:`Context.mc_consistency`)."""
+    """The chapter's consistency runs (scenario ``all``; :meth:`~gspnav.figures._base.Context.mc_consistency`)."""
     return _ctx(flight).mc_consistency()
 
 

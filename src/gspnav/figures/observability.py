@@ -6,10 +6,10 @@ from gspnav.figures._base import NOISE_R_M, NOISE_V_MPS, _ctx, entry
 
 
 def observability_analysis(flight=None, *, noisy=False):
-    """:func:`gspnav.observability.analyze` of the consistent set-up (:meth:`Context.observability`).
+    """:func:`gspnav.observability.analyze` of the consistent set-up (:meth:`~gspnav.figures._base.Context.observability`).
 
-    ``noisy``: R for GNSS noise of :data:`NOISE_R_M`, :data:`NOISE_V_MPS` instead of ``1e-4·I``.
-    ``flight``: a flight or a :class:`Context` (which keeps the analysis for its other builders).
+    ``noisy``: R for GNSS noise of ``NOISE_R_M``, ``NOISE_V_MPS`` instead of ``1e-4·I``.
+    ``flight``: a flight or a :class:`~gspnav.figures._base.Context` (which keeps the analysis for its other builders).
     """
     return _ctx(flight).observability(bool(noisy))
 
@@ -24,7 +24,7 @@ SPECTRUM_TIMES_S = (30.0, 60.0, 120.0, 200.0, None)
 
 
 def observability_spectrum_table(flight=None, *, obs=None):
-    """Counts of eigenvalues of Y above 1, above 1e4, resolved below 1e-3, and the extremes, at :data:`SPECTRUM_TIMES_S`.
+    """Counts of eigenvalues of Y above 1, above 1e4, resolved below 1e-3, and the extremes, at :data:`~gspnav.figures.observability.SPECTRUM_TIMES_S`.
 
     Returns
     -------

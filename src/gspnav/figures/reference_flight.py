@@ -40,7 +40,7 @@ def reference_flight_apparent_acceleration(flight=None):
 
 
 def reference_flight_g_load(flight=None):
-    """Load factor ``|Ẇ| / g₀`` against time, with :data:`G_LOAD_LIMIT`.
+    """Load factor ``|Ẇ| / g₀`` against time, with :data:`~gspnav.figures.reference_flight.G_LOAD_LIMIT`.
 
     Returns
     -------

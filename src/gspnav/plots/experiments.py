@@ -27,7 +27,7 @@ class ScenarioCurves:
     quantity : {"dr", "dv"}
         Position (m) or velocity (m/s) difference, reference − telemetry.
     curves : sequence of str
-        Which of :data:`gspnav.correction.CURVES` to draw.
+        Which of ``CURVES`` to draw.
     compare : bool
         Also draw, dashed, the compensated curve of a second result (another variant).
     stride : int

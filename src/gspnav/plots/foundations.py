@@ -22,7 +22,7 @@ def plot_flight_profile(t_s, height_m, speed_mps, ground_speed_mps, fpa_deg, gro
     fpa_deg, ground_fpa_deg : array_like, shape (N,)
         Inertial and Earth-relative flight-path angle, deg.
     events_s, labels : dict, optional
-        Events to mark (see :func:`mark_events`).
+        Events to mark (see :func:`~gspnav.plots.mark_events`).
     """
     fig, axes = plt.subplots(3, 1, figsize=(8.0, 8.0), sharex=True)
     axes[0].plot(t_s, np.asarray(height_m) / 1e3, color="C0")
