@@ -377,26 +377,42 @@ def reduction_table(source, scenarios=tuple(THESIS_SCENARIOS), variants=_correct
             for i, s in enumerate(scenarios) for j in range(len(variants)) for row in results[i, j].table]
 
 
-def format_reduction_table(rows, curves=None):
-    """Plain-text version of :func:`reduction_table` (optionally only some curves)."""
-    rows = [r for r in rows if curves is None or r["curve"] in curves]
-    w = max([11] + [len(r["variant"]) for r in rows])
-    head = (f"{'scenario':<22} {'variant':<{w}} {'curve':<12} {'|dr| end, m':>12} {'|dv| end, m/s':>14} "
-            f"{'dr red.':>8} {'dv red.':>8}")
-    lines = [head, "-" * len(head)]
-    for r in rows:
-        lines.append(f"{r['scenario']:<22} {r['variant']:<{w}} {r['curve']:<12} {r['end_dr_m']:12.3f} "
-                     f"{r['end_dv_mps']:14.4f} {r['reduction_r_pct']:7.2f}% {r['reduction_v_pct']:7.2f}%")
-    return "\n".join(lines)
+def reduction_markdown(rows, curves=None):
+    """The end-of-flight table of :func:`reduction_table` rows, as Markdown.
+
+    Parameters
+    ----------
+    rows : list of dict
+        :func:`reduction_table` rows.
+    curves : sequence of str, optional
+        Only these curves (default all).
+
+    Returns
+    -------
+    str
+        One row per scenario × variant × curve: end-of-flight norms |δr|, m and |δv|, m/s, and
+        their reduction against the inertial curve, %.
+    """
+    out = [(f"`{r['scenario']}`", r["variant"], r["curve"], f"{r['end_dr_m']:.3f}", f"{r['end_dv_mps']:.4f}",
+            f"{r['reduction_r_pct']:.2f} %", f"{r['reduction_v_pct']:.2f} %")
+           for r in rows if curves is None or r["curve"] in curves]
+    return _errors.markdown_table(("scenario", "variant", "curve", "\\|δr\\| end, m", "\\|δv\\| end, m/s",
+                                  "δr reduction", "δv reduction"), out)
 
 
-def thesis_comparison(rows):
-    """Plain-text comparison of the reduction table with the thesis's claims, one block per scenario.
+def comparison_markdown(rows):
+    """The reductions of :func:`reduction_table` rows beside the thesis's claims, one row per scenario (Markdown).
 
     Parameters
     ----------
     rows : list of dict
         :func:`reduction_table` rows (both variants).
+
+    Returns
+    -------
+    str
+        The thesis's claim, the reduction by the correction alone and by each compensation
+        (position / velocity, % of the inertial end-of-flight error).
     """
     out = []
     for s, claim in THESIS_CLAIMS.items():
@@ -404,17 +420,13 @@ def thesis_comparison(rows):
         if not sel:
             continue
         corr = sel.get(("listing", "correction")) or sel.get(("consistent", "correction"))
-        out.append(f"{s}")
-        out.append(f"  thesis:                       {claim}")
-        out.append(f"  correction alone:             position {corr['reduction_r_pct']:6.2f} %, velocity "
-                   f"{corr['reduction_v_pct']:6.2f} %  (factor {100 / max(100 - corr['reduction_r_pct'], 1e-12):.1f} "
-                   f"in position)")
+        cells = [f"`{s}`", claim, f"{corr['reduction_r_pct']:.2f} / {corr['reduction_v_pct']:.2f}"]
         for v in ("listing", "consistent"):
             r = sel.get((v, "compensated"))
-            if r:
-                out.append(f"  with estimates, {v + ':':<13} position {r['reduction_r_pct']:6.2f} %, velocity "
-                           f"{r['reduction_v_pct']:6.2f} %")
-    return "\n".join(out)
+            cells.append(f"{r['reduction_r_pct']:.2f} / {r['reduction_v_pct']:.2f}" if r else "–")
+        out.append(cells)
+    return _errors.markdown_table(("scenario", "thesis", "correction alone, % (δr / δv)",
+                                  "with estimates, listing, %", "with estimates, consistent, %"), out)
 
 
 def yawed_flight(flight, yaw_deg):

@@ -66,58 +66,6 @@ def _scenario_entries():
                  for s, title in _SCENARIO_TITLES.items() for q, what in (("dv", "velocity"), ("dr", "position")))
 
 
-def reduction_markdown(rows, curves=None):
-    """Markdown version of :func:`gspnav.scenarios.format_reduction_table`.
-
-    Parameters
-    ----------
-    rows : list of dict
-        :func:`gspnav.scenarios.reduction_table` rows.
-    curves : sequence of str, optional
-        Only these curves (default all).
-
-    Returns
-    -------
-    str
-        One row per scenario × variant × curve: end-of-flight norms |δr|, m and |δv|, m/s, and
-        their reduction against the inertial curve, %.
-    """
-    out = [(f"`{r['scenario']}`", r["variant"], r["curve"], f"{r['end_dr_m']:.3f}", f"{r['end_dv_mps']:.4f}",
-            f"{r['reduction_r_pct']:.2f} %", f"{r['reduction_v_pct']:.2f} %")
-           for r in rows if curves is None or r["curve"] in curves]
-    return errors.markdown_table(("scenario", "variant", "curve", "\\|δr\\| end, m", "\\|δv\\| end, m/s",
-                                  "δr reduction", "δv reduction"), out)
-
-
-def comparison_markdown(rows):
-    """Markdown version of :func:`gspnav.scenarios.thesis_comparison`: one row per scenario.
-
-    Parameters
-    ----------
-    rows : list of dict
-        :func:`gspnav.scenarios.reduction_table` rows (both variants).
-
-    Returns
-    -------
-    str
-        The thesis's claim, the reduction by the correction alone and by each compensation
-        (position / velocity, % of the inertial end-of-flight error).
-    """
-    out = []
-    for s, claim in scenarios.THESIS_CLAIMS.items():
-        sel = {(r["variant"], r["curve"]): r for r in rows if r["scenario"] == s}
-        if not sel:
-            continue
-        corr = sel.get(("listing", "correction")) or sel.get(("consistent", "correction"))
-        cells = [f"`{s}`", claim, f"{corr['reduction_r_pct']:.2f} / {corr['reduction_v_pct']:.2f}"]
-        for v in ("listing", "consistent"):
-            r = sel.get((v, "compensated"))
-            cells.append(f"{r['reduction_r_pct']:.2f} / {r['reduction_v_pct']:.2f}" if r else "–")
-        out.append(cells)
-    return errors.markdown_table(("scenario", "thesis", "correction alone, % (δr / δv)",
-                                  "with estimates, listing, %", "with estimates, consistent, %"), out)
-
-
 def correction_factors(result):
     """How many times the correction alone reduces the error, per axis, two readings.
 
@@ -168,20 +116,20 @@ def injection_correction_factors(flight=None, *, results=None):
 
 
 def injection_correction_reduction(flight=None, *, rows=None):
-    """:func:`~gspnav.figures.injection_correction.reduction_markdown` of :func:`gspnav.scenarios.reduction_table` (``rows`` if given)."""
-    return reduction_markdown(scenarios.reduction_table(_source(flight)) if rows is None else rows)
+    """:func:`~gspnav.scenarios.reduction_markdown` of :func:`gspnav.scenarios.reduction_table` (``rows`` if given)."""
+    return scenarios.reduction_markdown(scenarios.reduction_table(_source(flight)) if rows is None else rows)
 
 
 def injection_correction_thesis_comparison(flight=None, *, rows=None):
-    """:func:`~gspnav.figures.injection_correction.comparison_markdown` of :func:`gspnav.scenarios.reduction_table` (``rows`` if given)."""
-    return comparison_markdown(scenarios.reduction_table(_source(flight)) if rows is None else rows)
+    """:func:`~gspnav.scenarios.comparison_markdown` of :func:`gspnav.scenarios.reduction_table` (``rows`` if given)."""
+    return scenarios.comparison_markdown(scenarios.reduction_table(_source(flight)) if rows is None else rows)
 
 
 def injection_correction_listing_fixes(flight=None, *, rows=None):
     """The reduction table over :func:`gspnav.correction.listing_fixes`, compensated curve only (Markdown)."""
     if rows is None:
         rows = scenarios.reduction_table(_source(flight), variants=correction.listing_fixes())
-    return reduction_markdown(rows, curves=("compensated",))
+    return scenarios.reduction_markdown(rows, curves=("compensated",))
 
 
 #: Yaw of the flight of the δ1-sign experiment, deg.
@@ -198,7 +146,7 @@ def yawed_rows(flight=None):
 
 def injection_correction_yawed(flight=None, *, rows=None):
     """The reduction table on :func:`gspnav.scenarios.yawed_flight` for three variants (Markdown)."""
-    return reduction_markdown(yawed_rows(flight) if rows is None else rows, curves=("correction", "compensated"))
+    return scenarios.reduction_markdown(yawed_rows(flight) if rows is None else rows, curves=("correction", "compensated"))
 
 
 #: The chapter's entries, in the order of the chapter.
