@@ -258,45 +258,40 @@ def flight_of(source):
 class FilterSetup:
     """The measurement-independent part of an experiment (shared by every run with these settings).
 
+    The settings that do not depend on the correction time (``rules``, ``normalizer``, ``R``,
+    ``P0``, ``gnss_sigma``, ``flight``) are those of :attr:`prepared`, read through.
+
     Attributes
     ----------
     prepared : Prepared
         The per-flight data it is a slice of.
-    rules : gspnav.correction.Variant
     t_correction : float
         Correction time, s.
     n_c : int
         Correction sample.
     idx : ndarray, shape (M,)
         Filter update samples (strictly before ``n_c``).
-    normalizer : ndarray, shape (30,)
-        3σ values (SI) of the state normalization.
     H : ndarray, shape (M, 6, 30)
         ``h_sign`` × normalized influence functions at the updates.
-    R : ndarray, shape (6, 6)
-    P0 : ndarray, shape (30, 30)
     covariance : gspnav.kalman.CovarianceSequence
         Gains and covariances of the M updates.
-    gnss_sigma : ndarray, shape (6,)
-        GNSS noise σ per component (m, m/s) that the runs draw.
     """
 
     prepared: Prepared
-    rules: "_correction.Variant"
     t_correction: float
     n_c: int
     idx: np.ndarray
-    normalizer: np.ndarray
     H: np.ndarray
-    R: np.ndarray
-    P0: np.ndarray
     covariance: "_kalman.CovarianceSequence"
-    gnss_sigma: np.ndarray
 
-    @property
-    def flight(self):
-        """The flight of :attr:`prepared`."""
-        return self.prepared.flight
+    flight = property(lambda self: self.prepared.flight, doc="The flight of :attr:`prepared`.")
+    rules = property(lambda self: self.prepared.rules, doc="Filter and compensation rules (:attr:`Prepared.rules`).")
+    normalizer = property(lambda self: self.prepared.normalizer,
+                          doc="3σ values (SI) of the state normalization, shape (30,).")
+    R = property(lambda self: self.prepared.R, doc="Measurement-noise covariance, shape (6, 6).")
+    P0 = property(lambda self: self.prepared.P0, doc="Prior covariance, shape (30, 30).")
+    gnss_sigma = property(lambda self: self.prepared.gnss_sigma,
+                          doc="GNSS noise σ per component (m, m/s) that the runs draw, shape (6,).")
 
 
 def filter_setup(source, variant=None, t_correction=_correction.T_CORRECTION_S, **filter_settings):
@@ -328,6 +323,5 @@ def filter_setup(source, variant=None, t_correction=_correction.T_CORRECTION_S, 
                          f"got {t_correction!r}")
     full = prep.covariance
     cov = _kalman.CovarianceSequence(P=full.P[:M + 1], K=full.K[:M], S=full.S[:M], L=full.L[:M], form=full.form)
-    return FilterSetup(prepared=prep, rules=prep.rules, t_correction=float(t_correction),
-                       n_c=n_c, idx=idx, normalizer=prep.normalizer, H=prep.H[:M], R=prep.R, P0=prep.P0,
-                       covariance=cov, gnss_sigma=prep.gnss_sigma)
+    return FilterSetup(prepared=prep, t_correction=float(t_correction), n_c=n_c, idx=idx, H=prep.H[:M],
+                       covariance=cov)
