@@ -15,7 +15,8 @@ Two compensation variants:
     Exactly what Appendix Г does (block Г.3, ``if Wp(n,1)>=Tkor && PrKOR==0``)::
 
         Xp = Xp + X_oc(:,j-1).*DP_3S'.*p2br;
-        Al_t(:,:,n) = Al_t(:,:,n) + [0,-dABG(1),dABG(3); dABG(1),0,-dABG(2); -dABG(3),dABG(2),0];
+        Al_t(:,:,n) = Al_t(:,:,n) + [0,-dABG(1),dABG(3); ...
+                                     dABG(1),0,-dABG(2); -dABG(3),dABG(2),0];
         Del = Del + [0,0,-Xp(4); Xp(5),0,Xp(6); 0,0,0];
         dOMeps = dOMeps + Xp(7:9); ... dtau = dtau + Xp(25:27);
 

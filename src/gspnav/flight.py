@@ -13,7 +13,10 @@ through the link ``src/gspnav/data``), so an installed wheel loads them too
 
 Stored columns (launch-inertial axes of :mod:`gspnav.earth`, geocentric positions)::
 
-    t_s, wdot_x_mps2, wdot_y_mps2, wdot_z_mps2, r_x_m, r_y_m, r_z_m, v_x_mps, v_y_mps, v_z_mps
+    t_s, wdot_x_mps2, wdot_y_mps2, wdot_z_mps2,
+    r_x_m, r_y_m, r_z_m, v_x_mps, v_y_mps, v_z_mps
+
+(one header line in the file, wrapped here).
 
 ``wdot`` is the apparent acceleration (specific force) sampled on the navigation grid
 ``t_n = n dt``, ``dt = 0.06 s`` (listing ``dt=0.06``); ``r``, ``v`` are the listing's

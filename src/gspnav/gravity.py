@@ -27,11 +27,13 @@ The gradient (Jacobian) :math:`G = \\partial\\mathbf g/\\partial\\mathbf r`, wit
 
 .. math::
 
-    G = -\\frac{\\mu}{r^3}\\Bigl(I - 3\\frac{\\mathbf r\\mathbf r^T}{r^2}\\Bigr)
+    \\begin{aligned}
+    G = {}& -\\frac{\\mu}{r^3}\\Bigl(I - 3\\frac{\\mathbf r\\mathbf r^T}{r^2}\\Bigr)
         - k\\Bigl[\\Bigl(\\frac{1}{r^5} - \\frac{5z^2}{r^7}\\Bigr) I
-        + \\Bigl(\\frac{35 z^2}{r^9} - \\frac{5}{r^7}\\Bigr)\\mathbf r\\mathbf r^T
-        - \\frac{10 z}{r^7}(\\mathbf r\\hat{\\mathbf e}^T + \\hat{\\mathbf e}\\mathbf r^T)
+        + \\Bigl(\\frac{35 z^2}{r^9} - \\frac{5}{r^7}\\Bigr)\\mathbf r\\mathbf r^T \\\\
+        & - \\frac{10 z}{r^7}(\\mathbf r\\hat{\\mathbf e}^T + \\hat{\\mathbf e}\\mathbf r^T)
         + \\frac{2}{r^5}\\hat{\\mathbf e}\\hat{\\mathbf e}^T\\Bigr],
+    \\end{aligned}
 
 symmetric and trace-free (Laplace) outside the masses.  The central part is the thesis's
 :math:`G_r(t)` (§2.3, formula before (2.3.3)); its launch-point approximation is

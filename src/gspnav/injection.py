@@ -551,12 +551,14 @@ def propagate_deviation(flight, dwdot, *, dr0=None, dv0=None, start=0):
 
     Solves the listing's discrete navigation recursion (:mod:`gspnav.navigation`)::
 
-        v_n = v_{n−1} + (ẇ_{n−1} + ẇ_n) dt/2 + g(r_{n−1}) dt,   r_n = r_{n−1} + (v_n + v_{n−1}) dt/2
+        v_n = v_{n−1} + (ẇ_{n−1} + ẇ_n) dt/2 + g(r_{n−1}) dt
+        r_n = r_{n−1} + (v_n + v_{n−1}) dt/2
 
     for the measured ``ẇ = flight.wdot + dwdot``, written for ``Δr = r − flight.r``,
     ``Δv = v − flight.v``::
 
-        Δv_n = Δv_{n−1} + (δẇ_{n−1} + δẇ_n) dt/2 + [g(r_ref,n−1 + Δr_{n−1}) − g(r_ref,n−1)] dt
+        Δv_n = Δv_{n−1} + (δẇ_{n−1} + δẇ_n) dt/2
+               + [g(r_ref,n−1 + Δr_{n−1}) − g(r_ref,n−1)] dt
         Δr_n = Δr_{n−1} + (Δv_n + Δv_{n−1}) dt/2
 
     which is exact when the reference itself solves the recursion (``flight.r``, ``flight.v``

@@ -2,7 +2,8 @@
 
 .. code-block:: matlab
 
-    Wp(n,:) = [t(n), Wp(n-1,2:end) + 0.5*(dDWp(n-1,:) + dDWp(n,:))*dt];      % apparent velocity
+    % apparent velocity, velocity, position, gravity
+    Wp(n,:) = [t(n), Wp(n-1,2:end) + 0.5*(dDWp(n-1,:) + dDWp(n,:))*dt];
     Vp(n,:) = Vp(n-1,:) + (Wp(n,2:4) - Wp(n-1,2:4)) + gp(n-1,:)*dt;
     Rp(n,:) = Rp(n-1,:) + 0.5*(Vp(n,:) + Vp(n-1,:))*dt;
     gp(n,:) = grav311(Rp(n,:), C2);

@@ -191,8 +191,8 @@ def slider_html(grid, *, title="Precomputed frames", t_index=None, k_index=None,
         Heading shown above the sliders.
     t_index, k_index : int, optional
         Initial frame; default the grid value nearest the thesis's 295.5 s and 1 × 3σ.
-    caption : str
-        The figure caption under the frames (``<figcaption>``).
+    caption : str or None
+        The figure caption under the frames (``<figcaption>``); ``None``: no caption.
 
     Returns
     -------
@@ -343,7 +343,7 @@ def in_voila():
 
 def static_dashboard(flight=None, *, scenario="all", t_corrections_s=T_CORRECTIONS_S,
                      sigma_multipliers=SIGMA_MULTIPLIERS, state=None, dpi=STATIC_DPI,
-                     title="Kernel-free sliders", skip_in_voila=True):
+                     title="Kernel-free sliders", caption=FRAME_CAPTION, skip_in_voila=True):
     """The kernel-free fallback of the dashboard for the static book.
 
     Parameters
@@ -351,7 +351,10 @@ def static_dashboard(flight=None, *, scenario="all", t_corrections_s=T_CORRECTIO
     flight, scenario, t_corrections_s, sigma_multipliers, state, dpi
         See :func:`frames`.
     title : str
-        Caption.
+        Heading shown above the sliders.
+    caption : str or None
+        The caption under the frames; ``None`` when the book numbers and captions the cell's
+        output as a figure (myst-nb ``figure`` metadata of the cell).
     skip_in_voila : bool
         On the Voilà page (:func:`in_voila`) return a one-line note instead: that page has the
         live dashboard, and precomputing the frames would delay it by seconds.
@@ -366,4 +369,4 @@ def static_dashboard(flight=None, *, scenario="all", t_corrections_s=T_CORRECTIO
                     'are left out of this live page: use the dashboard above.</i></p>')
     grid = frames(flight, scenario=scenario, t_corrections_s=t_corrections_s,
                   sigma_multipliers=sigma_multipliers, state=state, dpi=dpi)
-    return HTML(slider_html(grid, title=title))
+    return HTML(slider_html(grid, title=title, caption=caption))
