@@ -23,9 +23,11 @@ Usage::
     python tools/check_offline_render.py                  # check every page against the baseline
     python tools/check_offline_render.py --write-baseline # record today's counts as the ceilings
     python tools/check_offline_render.py --self-test      # each fault, put into a copy of a page, must fail
+    python tools/check_offline_render.py --screenshots    # and photograph every page
 
 The counts of the last run are written to ``_build/render-check/render-check.json`` and
-summarized in one line; screenshots go to ``_build/render-check/``.
+summarized in one line; screenshots of the pages with a problem or a fault (of every page with
+``--screenshots``) go to ``_build/render-check/``.
 
 Without Chromium or Node.js the check is skipped with a message, unless ``CI`` is set (then
 it fails: ``.ci/run`` installs both).
@@ -82,11 +84,16 @@ def _fault_snippets(image_src):
     }
 
 
-def run_check(node, html_root, pages, json_path, screenshots=True):
-    """Run render-check.mjs on ``pages``; returns (exit code, report dict)."""
+def run_check(node, html_root, pages, json_path, screenshots="all"):
+    """Run render-check.mjs on ``pages``; returns (exit code, report dict).
+
+    ``screenshots``: ``"all"`` pages, only those with a problem or a fault (``"faults"``), or ``"none"``.
+    """
     cmd = [node, "render-check.mjs", "--json", str(json_path)]
-    if not screenshots:
+    if screenshots == "none":
         cmd.append("--no-screenshots")
+    elif screenshots == "faults":
+        cmd.append("--screenshots-of-faults")
     cmd += [str(html_root), str(OUT), *pages]
     if json_path.exists():
         json_path.unlink()
@@ -151,13 +158,15 @@ def _all_pages():
     return PAGES + [p for p in others if p not in PAGES]
 
 
-def main_check(node, write):
+def main_check(node, write, screenshots="faults"):
     missing = [p for p in ["index.html"] + PAGES if not (HTML / p).exists()]
     if missing:
         print(f"render check: pages missing from the build: {missing}", flush=True)
         return 1
     OUT.mkdir(parents=True, exist_ok=True)
-    rc, report = run_check(node, HTML, _all_pages(), OUT / "render-check.json")
+    for old in OUT.glob("*.png"):          # no screenshot of an earlier run is taken for this one's
+        old.unlink()
+    rc, report = run_check(node, HTML, _all_pages(), OUT / "render-check.json", screenshots=screenshots)
     if not report:
         print("render check: no report from render-check.mjs", flush=True)
         return 1
@@ -213,7 +222,7 @@ def main_self_test(node):
             pages[kind] = f"notebooks/self-test-{kind}.html"
             (root / pages[kind]).write_text(text[:anchor.end()] + snip + text[anchor.end():])
         OUT.mkdir(parents=True, exist_ok=True)
-        rc, report = run_check(node, root, list(pages.values()), OUT / "self-test.json", screenshots=False)
+        rc, report = run_check(node, root, list(pages.values()), OUT / "self-test.json", screenshots="none")
     if rc not in (0, 1) or len(report) != len(pages):
         print(f"render self-test: the check did not run on every copy (exit {rc})", flush=True)
         return 1
@@ -247,13 +256,15 @@ def main(argv=None):
                    help="record the counts of this build as the ceilings in tools/render_baseline.json")
     g.add_argument("--self-test", action="store_true",
                    help="put one fault of each kind into a copy of a built page; each must fail the check")
+    ap.add_argument("--screenshots", action="store_true",
+                    help="photograph every page (default: only the pages with a problem or a fault)")
     args = ap.parse_args(argv)
     node = find_node("render check")
     if node is None:
         return 0
     if args.self_test:
         return main_self_test(node)
-    return main_check(node, args.write_baseline)
+    return main_check(node, args.write_baseline, "all" if args.screenshots else "faults")
 
 
 if __name__ == "__main__":

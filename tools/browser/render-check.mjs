@@ -33,16 +33,18 @@ import { CHROMIUM_FAILED, isChromiumFailure, isExternal, launchChromium, serveSt
 
 const args = process.argv.slice(2);
 let jsonOut = null;
-let screenshots = true;
+// screenshots: 'all' pages, only the pages with a problem or a fault ('faults'), or 'none'
+let screenshots = 'all';
 const positional = [];
 for (let i = 0; i < args.length; i++) {
   if (args[i] === '--json') jsonOut = args[++i];
-  else if (args[i] === '--no-screenshots') screenshots = false;
+  else if (args[i] === '--no-screenshots') screenshots = 'none';
+  else if (args[i] === '--screenshots-of-faults') screenshots = 'faults';
   else positional.push(args[i]);
 }
 const [rootArg, outDir, ...pages] = positional;
 if (!rootArg || !outDir || pages.length === 0) {
-  console.error('usage: node render-check.mjs [--json <file>] [--no-screenshots] <html-root> <out-dir> <page> [...]');
+  console.error('usage: node render-check.mjs [--json <file>] [--no-screenshots | --screenshots-of-faults] <html-root> <out-dir> <page> [...]');
   process.exit(2);
 }
 
@@ -171,10 +173,17 @@ for (const p of pages) {
     };
   });
   const faults = await page.evaluate(measure, { chapter: p.startsWith('notebooks/') });
+  const problems = [];
+  if (result.maths > 0 && !result.hasMathJax) problems.push('MathJax did not load');
+  if (result.untypeset > 0) problems.push(`${result.untypeset} math element(s) not typeset`);
+  if (result.merrors > 0) problems.push(`${result.merrors} MathJax error(s)`);
+  if (result.brokenImages.length) problems.push(`images not loaded: ${result.brokenImages.join(', ')}`);
+  if (external.length) problems.push(`requests off the machine: ${[...new Set(external)].join(', ')}`);
   const shot = path.join(outDir, p.replace(/[\/]/g, '_').replace(/\.html$/, '.png'));
   // A full-page screenshot, at most SHOT_MAX_PX tall (Chromium cannot capture the whole API page).
   let shotNote = '';
-  if (screenshots) {
+  const faulty = problems.length > 0 || Object.values(faults.counts).some((n) => n > 0);
+  if (screenshots === 'all' || (screenshots === 'faults' && faulty)) {
     const height = await page.evaluate(() => document.documentElement.scrollHeight);
     const clip = { x: 0, y: 0, width: VIEWPORT.width, height: Math.min(height, SHOT_MAX_PX) };
     try {
@@ -185,12 +194,6 @@ for (const p of pages) {
       shotNote = ` (no screenshot: ${String(err.message || err).split('\n')[0]})`;
     }
   }
-  const problems = [];
-  if (result.maths > 0 && !result.hasMathJax) problems.push('MathJax did not load');
-  if (result.untypeset > 0) problems.push(`${result.untypeset} math element(s) not typeset`);
-  if (result.merrors > 0) problems.push(`${result.merrors} MathJax error(s)`);
-  if (result.brokenImages.length) problems.push(`images not loaded: ${result.brokenImages.join(', ')}`);
-  if (external.length) problems.push(`requests off the machine: ${[...new Set(external)].join(', ')}`);
   const nonzero = Object.entries(faults.counts).filter(([, n]) => n > 0).map(([k, n]) => `${k} ${n}`);
   console.log(`${problems.length ? 'FAIL' : 'ok  '} ${p}: ${result.maths} math, ${result.mjx} typeset, ` +
     `${result.images} images, ${result.citations} citation links, ${result.eqrefs} equation links` +
