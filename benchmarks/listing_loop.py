@@ -387,7 +387,7 @@ def run_scenario_loop(flight, p, variant="consistent", t_correction=_correction.
     nav = [_Track(r_ref[0], v_ref[0] + p[27:30], e)]
     dr[:, 0] = r_ref[0] - nav[0].R
     dv[:, 0] = v_ref[0] - nav[0].V
-    plat_c = None
+    plat_c = d_prev_c = None    # the compensated platform and its last reading, from the correction on
     for n in range(1, N):
         d_cur = plat.measure(wdot[n])                                     # dDWp(n)
         if n <= n_c:
