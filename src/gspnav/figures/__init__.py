@@ -37,8 +37,8 @@ import numpy as np
 
 from gspnav import cli, io, widgets
 from gspnav.tables import markdown_table
-from gspnav.figures import (dashboard, derivation, errata, error_model, injection_correction,
-                            kalman_estimation, montecarlo, observability, reference_flight)
+from gspnav.figures import (aiding, dashboard, derivation, errata, error_model, injection_correction,
+                            kalman_estimation, montecarlo, observability, reference_flight, thesis_figures)
 from gspnav.figures._base import (CHAPTERS, KINDS, MC_RUNS, MC_SEED, NOISE_R_M, NOISE_V_MPS, WORKERS,  # noqa: F401
                                   Context, Entry, _ctx, _flight, slider_default)
 from gspnav.figures.reference_flight import (  # noqa: F401
@@ -67,6 +67,10 @@ from gspnav.figures.montecarlo import (  # noqa: F401
     montecarlo_consistency, montecarlo_consistency_runs, montecarlo_end_dr,
     montecarlo_end_dr_listing, montecarlo_experiments, montecarlo_nees, montecarlo_nis,
     montecarlo_reduction, montecarlo_summary)
+from gspnav.figures.aiding import (  # noqa: F401
+    aiding_consistency, aiding_consistency_runs, aiding_curves, aiding_fd, aiding_fd_check, aiding_grid,
+    aiding_nees, aiding_noise, aiding_noise_runs, aiding_period, aiding_period_outage_grid)
+from gspnav.figures.thesis_figures import thesis_figures_misalignment, thesis_figures_rotations  # noqa: F401
 from gspnav.figures.errata import (  # noqa: F401
     DRIFT_FORMULAS, GRADIENT_TIMES_S, NORMALIZATION_LABELS, errata_categories,
     errata_drift_formulas, errata_gradient, errata_gradient_table, errata_normalization,
@@ -76,7 +80,8 @@ from gspnav.figures.errata import (  # noqa: F401
 CHAPTER_MODULES = MappingProxyType({
     "reference_flight": reference_flight, "error_model": error_model, "derivation": derivation,
     "injection_correction": injection_correction, "kalman_estimation": kalman_estimation,
-    "dashboard": dashboard, "observability": observability, "montecarlo": montecarlo, "errata": errata})
+    "dashboard": dashboard, "observability": observability, "montecarlo": montecarlo, "aiding": aiding,
+    "errata": errata, "thesis_figures": thesis_figures})
 
 
 def _assemble():
