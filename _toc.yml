@@ -15,6 +15,7 @@ parts:
       - file: notebooks/injection_correction
       - file: notebooks/kalman_estimation
       - file: notebooks/dashboard
+      - file: book/explorer
   - caption: Beyond the thesis
     numbered: true
     chapters:

@@ -12,7 +12,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "gspnav"
 ORDER = ["checks", "units", "listing_constants", "readonly", "tables", "generated", "io", "cli", "earth", "gravity", "navigation", "flight", "vehicle",
          "trajectory", "errors", "derivation", "derive", "influence", "closed_forms", "injection", "kalman", "correction",
          "prepared", "scenarios", "observability", "montecarlo", "aiding", "plots", "widgets",
-         "static_widgets", "errata", "figures"]
+         "static_widgets", "linear_export", "errata", "figures"]
 
 
 def _gspnav_imports(path):

@@ -1,0 +1,179 @@
+"""The book's kernel-free explorer against the package (step ``explorer`` of ``make test``).
+
+``python tools/check_linear_explorer.py``
+    Draws :data:`N_CASES` random settings of the explorer (seeded: every error slider, group
+    boxes, correction time, R and P0 multipliers, variant, view, estimated parameter), computes
+    for each the package's linear chain of both variants
+    (:func:`gspnav.linear_export.linear_chain`: :func:`gspnav.kalman.run_filter` and the tails
+    propagated from the correction sample; its end values are those of
+    :func:`gspnav.observability.linear_prediction`, tests/test_linear_export.py) and runs
+    ``tools/browser/linear-explorer-check.mjs`` on the built page from ``file://``: moving each
+    kind of control must change its figure, and the page's curves, estimates, √P, figure data and
+    table must equal the package's to 1e-9 relative, with no request off the machine.
+
+``python tools/check_linear_explorer.py --self-test``
+    Serves the built book on 127.0.0.1 with a copy of ``gspnav-linear.js`` whose covariance
+    update has one sign flipped (``AP = P + K H P``) and requires the same check to fail.
+
+``python tools/check_linear_explorer.py --bench [N]``
+    Not a test: prints the median time from an input event to the redrawn figure, over N events
+    (default 40), for a parameter slider and for R and P0 changes (benchmarks/bench_all.py).
+
+Needs the built book (``make book``); without Chromium or Node.js it is skipped with a message,
+unless ``CI`` is set.  Cases and logs go to ``_build/explorer-check/``.
+"""
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from browser_env import BROWSER_DIR, ROOT, find_node, run_once_more_if_chromium_failed
+
+HTML = ROOT / "_build" / "html"
+PAGE = "book/explorer.html"
+MODULE = "_static/gspnav/gspnav-linear.js"
+OUT = ROOT / "_build" / "explorer-check"
+N_CASES = 10
+SEED = 18
+#: The self-test's fault: one sign of the covariance update (AP = P − K H P, both forms).
+#: Relative tolerance of the curves, the table and the figures (and of the estimates, unless the
+#: package's own rounding error at a setting is larger: see :func:`_own_rounding`).
+REL_TOL = 1e-9
+FAULT = ("AP[a * 30 + b] = P[a * 30 + b] - s;", "AP[a * 30 + b] = P[a * 30 + b] + s;")
+
+
+def _own_rounding(prep, p, t_c):
+    """The package's own rounding error of the final estimate and √P at these settings.
+
+    :func:`gspnav.kalman.run_filter` (the recursion the page reproduces) against the QR batch
+    solution :func:`gspnav.kalman.batch_least_squares`, relative to the largest entry.
+    """
+    from gspnav import kalman, scenarios
+
+    st = scenarios.filter_setup(prep, None, t_c)
+    z = -(prep.H_si[st.idx] @ p)
+    fr = kalman.run_filter(z, st.H, st.R, np.zeros(30), st.P0, form=st.rules.covariance_form,
+                           covariance=st.covariance)
+    ls = kalman.batch_least_squares(z, st.H, st.R, np.zeros(30), st.P0)
+    s_f, s_l = np.sqrt(np.diag(fr.P[-1])), np.sqrt(np.diag(ls.P))
+    return max(np.max(np.abs(fr.x[-1] - ls.x)) / np.max(np.abs(ls.x)),
+               np.max(np.abs(s_f - s_l)) / np.max(s_l))
+
+
+def _cases(n, seed):
+    from gspnav import errors, flight, linear_export, scenarios
+
+    f = flight.reference()
+    base = scenarios.prepare(f, "consistent")
+    n_c0 = int(np.searchsorted(f.t, 295.5 - 1e-6))
+    samples, corr = linear_export.plot_samples(f.n, int(base.settings["update_every"]), n_c0)
+    s3 = errors.preset("listing")
+    rng = np.random.default_rng(seed)
+    groups = list(errors.GROUPS)
+    cases = []
+    for ci in range(n):
+        on = rng.random(30) < 0.6
+        kv = np.where(on, np.round(rng.uniform(-3, 3, 30) / 0.05) * 0.05, 0.0)
+        k = [f"{x:.2f}" if abs(x) > 1e-9 else "0" for x in kv]
+        off = [] if ci == 0 else [g for g in groups if rng.random() < 0.2]
+        jc = int(np.flatnonzero(samples == n_c0)[0]) if ci == 0 else int(rng.integers(1, len(samples) - 1))
+        r_log = "0" if ci == 0 else f"{np.round(rng.uniform(-3, 3), 1):.1f}"
+        p0_log = "0" if ci == 0 else f"{np.round(rng.uniform(-3, 3), 1):.1f}"
+        variant = ["consistent", "listing"][ci % 2]
+        view = ["r", "v"][int(rng.integers(0, 2))]
+        est = int(rng.integers(0, 30))
+        p = np.array([float(x) for x in k]) * s3
+        for g in off:
+            p[errors.SLICES[g]] = 0.0
+        if not np.any(p):
+            p[0] = s3[0]
+            k[0] = "1.00"
+            off = [g for g in off if g != "initial_attitude"]
+        t_c = float(f.t[samples[jc]])
+        ref = dict(t_correction_s=t_c, variants={})
+        tables, own = {}, [0.0]
+        for v in ("consistent", "listing"):
+            prep = scenarios.prepare(base, v, R_scale=10.0 ** float(r_log), P0_scale=10.0 ** float(p0_log))
+            lc = linear_export.linear_chain(prep, p, t_c)
+            dev = -np.concatenate([lc["dr"], lc["dv"]], axis=-1)[:, samples]          # (3, G, 6)
+            ref["inertial"] = dev[0].ravel().tolist()
+            ref["variants"][v] = dict(correction=dev[1].ravel().tolist(), compensated=dev[2].ravel().tolist(),
+                                      X=lc["estimate_history"].ravel().tolist(),
+                                      sigma=lc["sigma_history"].ravel().tolist(), M=len(lc["t_updates"]))
+            tables[v] = lc["table"]
+            own.append(_own_rounding(prep, p, t_c))
+            if v == variant:
+                off3 = 0 if view == "r" else 3
+                ref["err_figure"] = [np.linalg.norm(dev[i, :, off3:off3 + 3], axis=-1).tolist() for i in range(3)]
+                x, s = lc["estimate_history"][:, est], lc["sigma_history"][:, est]
+                rules = prep.rules
+                want = -rules.h_sign * p[est] / prep.normalizer[est]
+                ref["est_figure"] = [x.tolist(), (x + s).tolist(), (x - s).tolist(), [want] * len(x)]
+                ref["est_t"] = [0.0] + lc["t_updates"].tolist()
+        ref["tol_estimates"] = max(REL_TOL, 10 * max(own))
+        ref["table"] = [tables["consistent"][0], tables["consistent"][1], tables["consistent"][2], tables["listing"][2]]
+        cases.append(dict(settings=dict(k=k, groups_off=off, jc=jc, r_log=r_log, p0_log=p0_log, variant=variant,
+                                        view=view, est=est), reference=ref))
+    return cases
+
+
+def _run(node, label, extra, cases_file):
+    out = OUT / label
+    out.mkdir(parents=True, exist_ok=True)
+    cmd = [node, "linear-explorer-check.mjs", str(HTML), PAGE, str(cases_file), str(out), *extra]
+    print("+", " ".join(cmd), flush=True)
+    run = run_once_more_if_chromium_failed(cmd, "explorer check", cwd=BROWSER_DIR, capture_output=True,
+                                           text=True, timeout=600)
+    sys.stdout.write(run.stdout)
+    sys.stdout.write(run.stderr[-4000:])
+    return run
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--self-test", action="store_true")
+    ap.add_argument("--bench", nargs="?", const=40, type=int, default=None)
+    ap.add_argument("--cases", type=int, default=N_CASES)
+    a = ap.parse_args(argv)
+    node = find_node("explorer check")
+    if node is None:
+        return 0
+    if not (HTML / PAGE).exists():
+        print(f"explorer check: {HTML / PAGE} not built — build the book first (make book)", flush=True)
+        return 1
+    OUT.mkdir(parents=True, exist_ok=True)
+    if a.bench is not None:
+        run = _run(node, "bench", ["--bench", str(a.bench)], "")
+        for line in run.stdout.splitlines():
+            if line.startswith("BENCH "):
+                print(line)
+        return run.returncode
+    cases_file = OUT / "cases.json"
+    # the self-test needs a case or two: the broken module fails on the first
+    n = min(a.cases, 2) if a.self_test else a.cases
+    t0 = time.monotonic()
+    cases_file.write_text(json.dumps(dict(cases=_cases(n, SEED))), encoding="utf-8")
+    print(f"explorer check: {n} cases and their references from the package in {time.monotonic() - t0:.1f} s", flush=True)
+    if not a.self_test:
+        return _run(node, "check", [], cases_file).returncode
+    source = (HTML / MODULE).read_text(encoding="utf-8")
+    if source.count(FAULT[0]) != 1:
+        print(f"explorer self-test: the line to break ({FAULT[0]!r}) is not in {MODULE} exactly once", flush=True)
+        return 1
+    broken = OUT / "gspnav-linear-broken.js"
+    broken.write_text(source.replace(*FAULT), encoding="utf-8")
+    run = _run(node, "self-test", ["--http", "--override", f"{MODULE}={broken}"], cases_file)
+    failed_for_agreement = run.returncode == 1 and any(
+        line.startswith("FAIL case") for line in run.stdout.splitlines())
+    print(f"explorer self-test: {'ok — the check fails' if failed_for_agreement else 'FAILED — the check did not fail'} "
+          f"with the covariance update broken (exit code {run.returncode})", flush=True)
+    return 0 if failed_for_agreement else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
