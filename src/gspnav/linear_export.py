@@ -28,7 +28,7 @@ What the compensation leaves (``a = h_sign·x̂·3σ``, the SI increments applie
     ``C(t_c)·a_drift``, stays, so ``q_att = p_att + a_att − C(t_c)·a_drift``.
 
 ``C(t)`` (3, 15) is the platform misorientation (α, β, γ) per unit drift rate at sample ``t``
-(linearization of :func:`gspnav.injection.platform_attitude` by central differences);
+(linearization of :func:`gspnav.injection.platform_matrix` by central differences);
 the initial-velocity entries of ``q`` are zero (the reset removes them).
 
 The plotting grid is lift-off, every sample ``update_every·k + offset`` (k ≥ 1) and the last
@@ -128,7 +128,7 @@ def step_transitions(flight, samples):
 def drift_attitude(flight, samples, sigma3=None):
     """Linearized platform misorientation (α, β, γ) per unit drift rate, at the given samples.
 
-    Central differences of :func:`gspnav.injection.platform_attitude` (the listing's model)
+    Central differences of :func:`gspnav.injection.platform_matrix` (the listing's model)
     with steps of :data:`FD_STEP` × the 3σ value; the angle is read off the antisymmetric part
     as the listing writes it, ``[0, −α, γ; α, 0, −β; −γ, β, 0]``.
 
