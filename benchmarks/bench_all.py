@@ -18,7 +18,11 @@ Rows (goals of the workbook next to each):
     errors, timed for a few runs and extrapolated (goal: 1000 runs ≤ 5 s on 2 cores);
 (e) derivation + emission ``gspnav.derive.render()`` (goal ≤ 30 s); the listing has no
     counterpart (its influence functions are hand-derived closed forms typed into the code),
-    so the ratio is "n/a".
+    so the ratio is "n/a";
+(f) the book's kernel-free explorer in headless Chromium (``tools/check_linear_explorer.py
+    --bench``, needs the built book): median time from an input event to the redrawn figure for
+    a parameter slider (goal ≤ 16 ms, one frame at 60 Hz) and for an R or P0 change (goal ≤ 50 ms),
+    and the page weight of the exported arrays; no loop counterpart.  ``--skip-browser`` leaves it out.
 
 Speed-up goal: the package ≥ 100× the loop transcription.  The loop's influence functions
 are computed once and handed to the loop scenarios, as the package's prepared data holds them.
@@ -38,7 +42,8 @@ from timing import best_and_median  # noqa: E402
 
 import listing_loop  # noqa: E402
 
-GOALS = dict(influence=10.0, scenario=20.0, slider=150.0, mc_1000_s=5.0, derive_s=30.0, speedup=100.0)
+GOALS = dict(influence=10.0, scenario=20.0, slider=150.0, mc_1000_s=5.0, derive_s=30.0, speedup=100.0,
+             explorer_slider=16.0, explorer_filter=50.0)
 
 
 def _ms(x):
@@ -76,12 +81,16 @@ def main(argv=None):
     ap.add_argument("--repeat", type=int, default=20, help="repeats of the package timings (default 20)")
     ap.add_argument("--quick", action="store_true", help="fewer repeats and fewer loop runs")
     ap.add_argument("--skip-derive", action="store_true", help="do not time gspnav.derive.render()")
+    ap.add_argument("--skip-browser", action="store_true", help="do not time the explorer in Chromium")
+    ap.add_argument("--only-browser", action="store_true", help="time the explorer in Chromium only")
     args = ap.parse_args(argv)
     repeat = max(1, min(args.repeat, 5) if args.quick else args.repeat)
     loop_repeat = 1 if args.quick else 3
     loop_mc_runs = 2 if args.quick else 5
 
     print("load average (1, 5, 15 min): %.2f %.2f %.2f on %d CPUs" % (*os.getloadavg(), os.cpu_count()))
+    if args.only_browser:
+        return explorer_row(repeat)
     t0 = time.perf_counter()
     import matplotlib
     matplotlib.use("Agg")
@@ -170,7 +179,37 @@ def main(argv=None):
         print(f"(e) derivation + emission (derive.render): {s:.1f} s | loop: n/a, ratio n/a (the listing "
               f"derives nothing: its influence functions are hand-written closed forms) | goal <= "
               f"{GOALS['derive_s']:g} s: {_verdict(s, GOALS['derive_s'])}")
+    if args.skip_browser:
+        print("(f) explorer in the browser: skipped (--skip-browser)")
+    else:
+        explorer_row(repeat)
     print("(no asserts: these are prints; compare only on an idle machine)")
+
+
+def explorer_row(repeat):
+    """(f): the explorer's input-to-redraw medians in headless Chromium, and its page weight."""
+    import json
+    import subprocess
+    root = Path(__file__).resolve().parents[1]
+    data = root / "_build" / "html" / "_static" / "gspnav" / "gspnav-linear-data.js"
+    if not data.exists():
+        print("(f) explorer in the browser: the book is not built (make book) — skipped")
+        return
+    n = max(20, 2 * repeat)
+    run = subprocess.run([sys.executable, str(root / "tools" / "check_linear_explorer.py"), "--bench", str(n)],
+                         cwd=root, capture_output=True, text=True)
+    lines = [ln for ln in run.stdout.splitlines() if ln.startswith("BENCH ")]
+    if not lines:
+        print(f"(f) explorer in the browser: no timing (exit code {run.returncode}): {run.stdout[-500:]}")
+        return
+    b = json.loads(lines[-1][len("BENCH "):])
+    weight = data.stat().st_size / 1e6
+    print(f"(f) explorer, input event -> redrawn figure (median of {b['n']}), headless Chromium: "
+          f"parameter slider {b['parameter_ms']:.1f} ms | goal <= {GOALS['explorer_slider']:g} ms: "
+          f"{_verdict(b['parameter_ms'], GOALS['explorer_slider'])}; R change {b['R_ms']:.1f} ms, P0 change "
+          f"{b['P0_ms']:.1f} ms ({b['updates']} updates of the shown variant's filter; the other variant's table row follows) | goal <= {GOALS['explorer_filter']:g} ms: "
+          f"{_verdict(max(b['R_ms'], b['P0_ms']), GOALS['explorer_filter'])}; exported arrays {weight:.2f} MB "
+          f"(one script, loaded by the explorer page only)")
 
 
 if __name__ == "__main__":

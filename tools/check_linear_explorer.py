@@ -25,14 +25,19 @@ unless ``CI`` is set.  Cases and logs go to ``_build/explorer-check/``.
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 import time
 from pathlib import Path
 
-import numpy as np
+# one BLAS thread: the references are small matrices, and on a shared machine OpenBLAS's threads
+# make a (1872, 30) QR a hundred times slower
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-from browser_env import BROWSER_DIR, ROOT, find_node, run_once_more_if_chromium_failed
+import numpy as np  # noqa: E402
+
+from browser_env import BROWSER_DIR, ROOT, find_node, run_once_more_if_chromium_failed  # noqa: E402
 
 HTML = ROOT / "_build" / "html"
 PAGE = "book/explorer.html"

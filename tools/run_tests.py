@@ -11,6 +11,11 @@ render  every page of the built book renders offline in headless Chromium: MathJ
         page (wide equations and outputs, | tables as text, doubled section numbers, images
         without a numbered caption, harness words) stay within tools/render_baseline.json
         (and must not, in the self-test, with one fault of each kind put into a page)
+explorer the book's kernel-free explorer (book/explorer.md) in headless Chromium from file://:
+        for 10 random settings its curves, estimates, figures and table equal the package's linear
+        chain (gspnav.linear_export.linear_chain) to 1e-9 relative, each kind of control changes
+        its figure, nothing leaves the machine (and, in the self-test, the check fails with one
+        sign of the module's covariance update flipped)
 wheel   the package as a user gets it: a wheel built from a clean copy of the sources, installed
         (no dependencies, no editable link) into a fresh virtual environment that borrows the
         pinned dependencies of this one through a .pth line; from a temporary folder outside the
@@ -18,7 +23,7 @@ wheel   the package as a user gets it: a wheel built from a clean copy of the so
 e2e     the dashboard served by Voilà: a slider moved in headless Chromium must change the
         figure and the table (and must not, in the self-test, with the callback or the kernel
         broken); the book's kernel-free sliders must change their image
-(render and e2e are skipped with a message when Chromium is absent, unless CI is set)
+(render, explorer and e2e are skipped with a message when Chromium is absent, unless CI is set)
 
 ``python tools/run_tests.py [step ...]`` runs some steps only.  The last line printed is
 ``summary: N passed, N failed`` over all pytest tests plus one per check command.
@@ -168,6 +173,12 @@ def step_render():
                 _check([PY, "tools/check_offline_render.py", "--self-test"])])
 
 
+def step_explorer():
+    # the explorer page against the package, then the self-test with the page's module broken
+    return all([_check([PY, "tools/check_linear_explorer.py"]),
+                _check([PY, "tools/check_linear_explorer.py", "--self-test"])])
+
+
 def step_e2e():
     # the live dashboard in headless Chromium (+ the static book's kernel-free sliders), then
     # the self-test that the same check fails with the callback or the kernel broken
@@ -176,7 +187,7 @@ def step_e2e():
 
 
 STEPS = {"unit": step_unit, "nbval": step_nbval, "regen": step_regen, "wheel": step_wheel,
-         "book": step_book, "render": step_render, "e2e": step_e2e}
+         "book": step_book, "render": step_render, "explorer": step_explorer, "e2e": step_e2e}
 
 
 def main(argv):

@@ -126,15 +126,24 @@
   const fmt = (x, d) => (Math.abs(x) >= 1e5 ? x.toExponential(3) : x.toFixed(d));
   const X = window.gspnavExplorer = { state, L, errPlot, estPlot, result: null, draws: 0 };
 
-  function compute() {
+  // The selected variant first (it is what the figures show); the other one too when its gains
+  // are cached (a parameter, the correction time), else right after the redraw (a new R or P0:
+  // its table row follows a moment later; X.pending until then).
+  const cached = (v) => covCache[v] && covCache[v].key === `${v}|${state.rLog}|${state.p0Log}`;
+  function compute(deferOther) {
     const p = pSI();
     const inertialDev = L.inertial(p);
     const out = { p, jc: state.jc, rScale: rScale(), p0Scale: p0Scale(), inertialDev, variants: {} };
-    for (const v of Object.keys(D.variants)) out.variants[v] = L.chain(cov(v), p, state.jc, inertialDev);
-    const devs = [inertialDev, out.variants.consistent.correctionDev,
+    const sel = state.variant, other = sel === 'consistent' ? 'listing' : 'consistent';
+    out.variants[sel] = L.chain(cov(sel), p, state.jc, inertialDev);
+    if (!deferOther || cached(other)) finish(out, other);
+    return out;
+  }
+  function finish(out, other) {
+    out.variants[other] = L.chain(cov(other), out.p, out.jc, out.inertialDev);
+    const devs = [out.inertialDev, out.variants.consistent.correctionDev,
       out.variants.consistent.compensatedDev, out.variants.listing.compensatedDev];
     out.table = L.table(devs);       // inertial, correction, compensated (consistent), compensated (listing)
-    return out;
   }
 
   function norms(dev, off) {
@@ -160,18 +169,7 @@
     const want = -D.variants[state.variant].h_sign * res.p[i] / sig;
     for (let k = 0; k <= M; k++) truth.push(want);
     estPlot.setData([tu, x, hi, lo, truth]);
-    // table
-    const rows = ['inertial', 'correction only', 'correction + compensation, consistent',
-      'correction + compensation, listing'];
-    const tb = el('tbody');
-    res.table.forEach((row, k) => tb.append(el('tr', {}, el('td', { text: rows[k] }),
-      el('td', { text: fmt(row.end_dr_m, 3) }), el('td', { text: fmt(row.end_dv_mps, 4) }),
-      el('td', { text: `${row.reduction_r_pct.toFixed(2)} %` }), el('td', { text: `${row.reduction_v_pct.toFixed(2)} %` }))));
-    const table = el('table', { class: 'gspnav-x-endtable table' },
-      el('thead', {}, el('tr', {}, ...['curve', '|δr| end, m', '|δv| end, m/s', 'δr reduction', 'δv reduction']
-        .map((h) => el('th', { text: h })))), tb);
-    tableBox.replaceChildren(el('div', { class: 'gspnav-x-caption',
-      text: `End of flight (t = ${A.t_plot[G - 1].toFixed(2)} s); correction at t = ${A.t_plot[state.jc].toFixed(2)} s after ${r.M} filter updates; R × ${fmt(res.rScale, 3)}, P₀ × ${fmt(res.p0Scale, 3)}.` }), table);
+    drawTable(res, r);
     // labels
     corr.out.textContent = `${A.t_plot[state.jc].toFixed(2)} s`;
     rr.out.textContent = `× ${fmt(rScale(), 3)}`;
@@ -179,12 +177,43 @@
     for (let j = 0; j < 30; j++) sliders[j].out.textContent = `${(+state.k[j]).toFixed(2)}`;
   }
 
+  function drawTable(res, r) {
+    const rows = ['inertial', 'correction only', 'correction + compensation, consistent',
+      'correction + compensation, listing'];
+    const tb = el('tbody');
+    if (res.table) {
+      res.table.forEach((row, k) => tb.append(el('tr', {}, el('td', { text: rows[k] }),
+        el('td', { text: fmt(row.end_dr_m, 3) }), el('td', { text: fmt(row.end_dv_mps, 4) }),
+        el('td', { text: `${row.reduction_r_pct.toFixed(2)} %` }), el('td', { text: `${row.reduction_v_pct.toFixed(2)} %` }))));
+    } else {
+      tb.append(el('tr', {}, el('td', { text: '(the other variant’s filter is being computed)', colspan: '5' })));
+    }
+    const table = el('table', { class: 'gspnav-x-endtable table' },
+      el('thead', {}, el('tr', {}, ...['curve', '|δr| end, m', '|δv| end, m/s', 'δr reduction', 'δv reduction']
+        .map((h) => el('th', { text: h })))), tb);
+    tableBox.replaceChildren(el('div', { class: 'gspnav-x-caption',
+      text: `End of flight (t = ${A.t_plot[G - 1].toFixed(2)} s); correction at t = ${A.t_plot[state.jc].toFixed(2)} s after ${r.M} filter updates; R × ${fmt(res.rScale, 3)}, P₀ × ${fmt(res.p0Scale, 3)}.` }), table);
+  }
+
+  let timer = null;
   function refresh() {
     const t0 = performance.now();
-    X.result = compute();
-    draw(X.result);
+    const res = compute(true);
+    X.result = res;
+    draw(res);
     X.draws += 1;
     X.lastComputeMs = performance.now() - t0;
+    if (timer !== null) { clearTimeout(timer); timer = null; }
+    X.pending = !res.table;
+    if (X.pending) {
+      timer = setTimeout(() => {
+        timer = null;
+        const other = state.variant === 'consistent' ? 'listing' : 'consistent';
+        finish(res, other);
+        drawTable(res, res.variants[state.variant]);
+        X.pending = false;
+      }, 0);
+    }
   }
 
   // ---------------------------------------------------------------- events

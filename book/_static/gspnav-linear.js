@@ -126,15 +126,16 @@
       let P = Float64Array.from(cov.P);
       const HP = new Float64Array(180), S = new Float64Array(36), L = new Float64Array(36);
       const Kt = new Float64Array(180), AP = new Float64Array(900), Bm = new Float64Array(180);
-      const St = new Float64Array(36);
+      const St = new Float64Array(36), row = new Float64Array(30);
       let Pn = new Float64Array(900);
       for (let k = cov.done; k < Mneed; k++) {
         const Ho = k * 180;
+        // HP = H P (rows accumulated over j in order: the same sums as element by element)
+        HP.fill(0);
         for (let i = 0; i < 6; i++)
-          for (let c = 0; c < 30; c++) {
-            let s = 0;
-            for (let j = 0; j < 30; j++) s += H[Ho + i * 30 + j] * P[j * 30 + c];
-            HP[i * 30 + c] = s;
+          for (let j = 0; j < 30; j++) {
+            const h = H[Ho + i * 30 + j], ro = i * 30, po = j * 30;
+            for (let c = 0; c < 30; c++) HP[ro + c] += h * P[po + c];
           }
         for (let i = 0; i < 6; i++)
           for (let l = 0; l < 6; l++) {
@@ -171,12 +172,14 @@
         const Ko = k * 180;                       // K (30, 6) = Kt^T
         for (let a = 0; a < 30; a++) for (let i = 0; i < 6; i++) K[Ko + a * 6 + i] = Kt[i * 30 + a];
         // AP = P - K HP
-        for (let a = 0; a < 30; a++)
-          for (let b = 0; b < 30; b++) {
-            let s = 0;
-            for (let i = 0; i < 6; i++) s += K[Ko + a * 6 + i] * HP[i * 30 + b];
-            AP[a * 30 + b] = P[a * 30 + b] - s;
+        for (let a = 0; a < 30; a++) {
+          row.fill(0);
+          for (let i = 0; i < 6; i++) {
+            const k = K[Ko + a * 6 + i], ho = i * 30;
+            for (let b = 0; b < 30; b++) row[b] += k * HP[ho + b];
           }
+          for (let b = 0; b < 30; b++) AP[a * 30 + b] = P[a * 30 + b] - row[b];
+        }
         if (joseph) {
           // Bm = K R - AP H^T ; P = AP + Bm Kt ; symmetrized
           for (let a = 0; a < 30; a++)
@@ -186,12 +189,14 @@
               for (let c = 0; c < 30; c++) s2 += AP[a * 30 + c] * H[Ho + l * 30 + c];
               Bm[a * 6 + l] = s1 - s2;
             }
-          for (let a = 0; a < 30; a++)
-            for (let b = 0; b < 30; b++) {
-              let s = 0;
-              for (let l = 0; l < 6; l++) s += Bm[a * 6 + l] * Kt[l * 30 + b];
-              Pn[a * 30 + b] = AP[a * 30 + b] + s;
+          for (let a = 0; a < 30; a++) {
+            row.fill(0);
+            for (let l = 0; l < 6; l++) {
+              const bm = Bm[a * 6 + l], ko = l * 30;
+              for (let b = 0; b < 30; b++) row[b] += bm * Kt[ko + b];
             }
+            for (let b = 0; b < 30; b++) Pn[a * 30 + b] = AP[a * 30 + b] + row[b];
+          }
           for (let a = 0; a < 30; a++)
             for (let b = a; b < 30; b++) {
               const s = (Pn[a * 30 + b] + Pn[b * 30 + a]) * 0.5;

@@ -111,7 +111,7 @@ try {
     for (const [what, fig, act] of actions) {
       const before = await snap();
       await act();
-      await page.waitForTimeout(50);
+      await page.waitForFunction(() => !window.gspnavExplorer.pending);
       const after = await snap();
       const bad = [];
       if (after[fig] === before[fig]) bad.push(`its figure's pixels did not change`);
@@ -149,16 +149,17 @@ try {
       for (const [cls, v] of [['gspnav-x-variant', s.variant], ['gspnav-x-view', s.view], ['gspnav-x-est', String(s.est)]]) {
         const e = host.querySelector('select.' + cls); e.value = v; fire(e, 'change');
       }
-      return new Promise((resolve) => setTimeout(() => {
+      const wait = (f) => new Promise((ok) => { const go = () => (window.gspnavExplorer.pending ? setTimeout(go, 5) : ok(f())); setTimeout(go, 0); });
+      return wait(() => {
         const X = window.gspnavExplorer, R = X.result, A = Array.from;
         const v = Object.fromEntries(Object.entries(R.variants).map(([k, r]) => [k, {
           correction: A(r.correctionDev), compensated: A(r.compensatedDev), X: A(r.X), sigma: A(r.sigma), M: r.M }]));
         const cells = [...host.querySelectorAll('table.gspnav-x-endtable tbody tr')]
           .map((tr) => [...tr.querySelectorAll('td')].slice(1).map((td) => td.textContent));
-        resolve({ inertial: A(R.inertialDev), variants: v, table: R.table, cells, jc: R.jc,
+        return ({ inertial: A(R.inertialDev), variants: v, table: R.table, cells, jc: R.jc,
           errData: X.errPlot.data.map((a) => A(a)), estData: X.estPlot.data.map((a) => A(a)),
           sliders: [...host.querySelectorAll('input.gspnav-x-p')].map((e) => e.value) });
-      }, 0));
+      });
     }, c.settings);
     const ref = c.reference, errs = {};
     errs.inertial = rel(got.inertial, ref.inertial);
