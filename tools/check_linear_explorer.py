@@ -49,7 +49,7 @@ SEED = 18
 #: Relative tolerance of the curves, the table and the figures (and of the estimates, unless the
 #: package's own rounding error at a setting is larger: see :func:`_own_rounding`).
 REL_TOL = 1e-9
-FAULT = ("AP[a * 30 + b] = P[a * 30 + b] - s;", "AP[a * 30 + b] = P[a * 30 + b] + s;")
+FAULT = ("AP[a * 30 + b] = P[a * 30 + b] - row[b];", "AP[a * 30 + b] = P[a * 30 + b] + row[b];")
 
 
 def _own_rounding(prep, p, t_c):
@@ -172,7 +172,7 @@ def main(argv=None):
         return 1
     broken = OUT / "gspnav-linear-broken.js"
     broken.write_text(source.replace(*FAULT), encoding="utf-8")
-    run = _run(node, "self-test", ["--http", "--override", f"{MODULE}={broken}"], cases_file)
+    run = _run(node, "self-test", ["--http", "--cases-only", "--override", f"{MODULE}={broken}"], cases_file)
     failed_for_agreement = run.returncode == 1 and any(
         line.startswith("FAIL case") for line in run.stdout.splitlines())
     print(f"explorer self-test: {'ok — the check fails' if failed_for_agreement else 'FAILED — the check did not fail'} "

@@ -1,7 +1,7 @@
 // The kernel-free explorer of the built book against the package (called by tools/check_linear_explorer.py).
 //
 //   node linear-explorer-check.mjs <html-root> <page> <cases.json> <out-dir> [--http] [--override <static-path>=<file>]
-//           [--bench <n>]
+//           [--cases-only] [--bench <n>]
 //
 // Opens <html-root>/<page> in Debian's headless Chromium, from file:// (default) or, with --http,
 // from a static server on 127.0.0.1 (then --override serves <file> in place of <html-root>/<static-path>,
@@ -26,6 +26,7 @@ const args = process.argv.slice(2);
 const opt = (name) => { const i = args.indexOf(name); return i >= 0 ? args.splice(i, 2)[1] : null; };
 const flag = (name) => { const i = args.indexOf(name); if (i >= 0) args.splice(i, 1); return i >= 0; };
 const useHttp = flag('--http');
+const casesOnly = flag('--cases-only');   // the self-test: skip moving the controls
 const override = opt('--override');
 const bench = opt('--bench');
 const [rootArg, pageArg, casesArg, outDir] = args;
@@ -106,7 +107,7 @@ try {
     ['view (velocity)', 'err', () => page.selectOption('#gspnav-explorer select.gspnav-x-view', 'v')],
     ['estimated parameter (ω_εx)', 'est', () => page.selectOption('#gspnav-explorer select.gspnav-x-est', '6')],
   ];
-  if (!bench && !problems.length) {
+  if (!bench && !casesOnly && !problems.length) {
     await page.screenshot({ path: path.join(outDir, 'explorer-before.png'), fullPage: true });
     for (const [what, fig, act] of actions) {
       const before = await snap();
