@@ -25,7 +25,11 @@ VENDORED = ("uPlot.iife.min.js", "uPlot.min.css")
 
 def _uplot():
     if not all((UPLOT / f).exists() for f in VENDORED):
-        subprocess.run(["npm", "ci", "--no-audit", "--no-fund"], cwd=NPM_DIR, check=True)
+        try:
+            subprocess.run(["npm", "ci", "--no-audit", "--no-fund"], cwd=NPM_DIR, check=True)
+        except (OSError, subprocess.CalledProcessError) as exc:
+            raise RuntimeError(f"gspnav_linear: the explorer page needs uPlot from npm ({UPLOT} is missing and "
+                               f"'npm ci' in {NPM_DIR} failed: {exc}); install Node.js and run it there") from exc
     return UPLOT
 
 
