@@ -11,7 +11,8 @@ render  every page of the built book renders offline in headless Chromium: MathJ
         page (wide equations and outputs, | tables as text, doubled section numbers, images
         without a numbered caption, harness words) stay within tools/render_baseline.json
         (and must not, in the self-test, with one fault of each kind put into a page)
-explorer the book's kernel-free explorer (book/explorer.md) in headless Chromium from file://:
+explorer the book's kernel-free explorer (book/explorer.md): its module's algebra under Node's test
+        runner, then the page in headless Chromium from file://:
         for 10 random settings its curves, estimates, figures and table equal the package's linear
         chain (gspnav.linear_export.linear_chain) to 1e-9 relative, each kind of control changes
         its figure, nothing leaves the machine (and, in the self-test, the check fails with one
@@ -174,9 +175,12 @@ def step_render():
 
 
 def step_explorer():
-    # the explorer page against the package, then the self-test with the page's module broken
-    return all([_check([PY, "tools/check_linear_explorer.py"]),
-                _check([PY, "tools/check_linear_explorer.py", "--self-test"])])
+    # the module's algebra under Node's test runner, the explorer page against the package, then
+    # the self-test with the page's module broken
+    node = shutil.which("node")
+    unit = [_check([node, "--test", "tools/browser/gspnav-linear.test.mjs"])] if node else []
+    return all(unit + [_check([PY, "tools/check_linear_explorer.py"]),
+                       _check([PY, "tools/check_linear_explorer.py", "--self-test"])])
 
 
 def step_e2e():
