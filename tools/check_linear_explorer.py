@@ -8,8 +8,12 @@
     propagated from the correction sample; its end values are those of
     :func:`gspnav.observability.linear_prediction`, tests/test_linear_export.py) and runs
     ``tools/browser/linear-explorer-check.mjs`` on the built page from ``file://``: moving each
-    kind of control must change its figure, and the page's curves, estimates, √P, figure data and
-    table must equal the package's to 1e-9 relative, with no request off the machine.
+    kind of control must change its figure, and the page's curves, figure data and table must
+    equal the package's to 1e-9 relative (largest difference over the largest value of each
+    array), its estimates and √P to 1e-9 or, where it is larger, ten times the package's own
+    rounding error at that setting (:func:`_own_rounding`: late corrections with a weak prior
+    make the filter ill-conditioned, and two float64 evaluations then differ by more than 1e-9);
+    no request may leave the machine.
 
 ``python tools/check_linear_explorer.py --self-test``
     Serves the built book on 127.0.0.1 with a copy of ``gspnav-linear.js`` whose covariance

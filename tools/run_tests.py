@@ -14,7 +14,8 @@ render  every page of the built book renders offline in headless Chromium: MathJ
 explorer the book's kernel-free explorer (book/explorer.md): its module's algebra under Node's test
         runner, then the page in headless Chromium from file://:
         for 10 random settings its curves, estimates, figures and table equal the package's linear
-        chain (gspnav.linear_export.linear_chain) to 1e-9 relative, each kind of control changes
+        chain (gspnav.linear_export.linear_chain) to 1e-9 relative (the estimates and √P to 1e-9 or
+        ten times the package's own rounding error there, if larger), each kind of control changes
         its figure, nothing leaves the machine (and, in the self-test, the check fails with one
         sign of the module's covariance update flipped)
 wheel   the package as a user gets it: a wheel built from a clean copy of the sources, installed
