@@ -202,6 +202,11 @@ def main(argv):
         sys.exit(f"unknown step(s) {unknown}; allowed: {list(STEPS)}")
     os.environ.setdefault("PYTHONHASHSEED", "0")
     os.environ.setdefault("MPLBACKEND", "Agg")
+    # One BLAS thread per process: the steps already run two processes on the two cores (pytest
+    # workers, Voilà beside Chromium), and OpenBLAS's threads fighting them over the cores make a
+    # 1872×30 QR 30× slower (4 ms against 120 ms measured on this machine under load).
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
     ok = True
     for n in names:
         t0 = time.monotonic()
