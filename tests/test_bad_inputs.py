@@ -416,3 +416,51 @@ def test_filter_setup_inputs(short, kw, match):
     kw = dict(kw)
     tc = kw.pop("t_correction", 60.0)
     _raises(match, lambda: scenarios.filter_setup(short, "consistent", tc, **kw))
+
+
+# =============================================================================================
+# The yaw manoeuvre of the generator and the manoeuvre sweep (issue 16): all fail before any
+# integration
+# =============================================================================================
+from gspnav import manoeuvre, trajectory  # noqa: E402
+
+YAW = {
+    "amplitude 30": (lambda: trajectory.YawManoeuvre(30.0, 150.0, 40.0),
+                     r"^YawManoeuvre\.amplitude_deg: must be a finite real number in \[-20, 20\], got 30"),
+    "amplitude nan": (lambda: trajectory.YawManoeuvre(NAN, 150.0, 40.0),
+                      r"^YawManoeuvre\.amplitude_deg: must be a finite real number in \[-20, 20\], got nan"),
+    "amplitude str": (lambda: trajectory.YawManoeuvre("5", 150.0, 40.0), r"^YawManoeuvre\.amplitude_deg: .*got '5' \(str\)"),
+    "start negative": (lambda: trajectory.YawManoeuvre(5.0, -1.0, 40.0),
+                       r"^YawManoeuvre\.start_s: must be a finite real number in \[0, 480\], got -1"),
+    "start None": (lambda: trajectory.YawManoeuvre(5.0, None, 40.0), r"^YawManoeuvre\.start_s: .*got None"),
+    "duration zero": (lambda: trajectory.YawManoeuvre(5.0, 150.0, 0.0),
+                      r"^YawManoeuvre\.duration_s: must be a finite real number in \[1, 300\], got 0"),
+    "duration bool": (lambda: trajectory.YawManoeuvre(5.0, 150.0, True), r"^YawManoeuvre\.duration_s: .*got True \(bool\)"),
+    "window past 500 s": (lambda: trajectory.YawManoeuvre(5.0, 450.0, 100.0),
+                          r"^YawManoeuvre\.duration_s: the window must end by 500 s \(start_s \+ duration_s <= 500\), got 450 \+ 100"),
+    "generate manoeuvre dict": (lambda: trajectory.generate(manoeuvre={"amplitude_deg": 5.0}),
+                                r"^manoeuvre: must be a gspnav\.trajectory\.YawManoeuvre or None, got dict"),
+    "generate_batch empty": (lambda: trajectory.generate_batch([]), r"^manoeuvres: must be a non-empty sequence"),
+    "generate_batch one manoeuvre": (lambda: trajectory.generate_batch(trajectory.YawManoeuvre(1.0)),
+                                     r"^manoeuvres: must be a non-empty sequence"),
+    "generate_batch item": (lambda: trajectory.generate_batch([None, 3.0]),
+                            r"^manoeuvres\[1\]: must be a gspnav\.trajectory\.YawManoeuvre or None, got float"),
+    "to_flights empty": (lambda: trajectory.to_flights([]), r"^gens: must be a non-empty sequence"),
+    "sweep amplitudes decreasing": (lambda: manoeuvre.sweep(amplitudes_deg=(0.0, 3.0, 1.0)),
+                                    r"^amplitudes_deg: must be a non-empty, strictly increasing sequence"),
+    "sweep amplitude 25": (lambda: manoeuvre.sweep(amplitudes_deg=(0.0, 25.0)),
+                           r"^amplitudes_deg\[1\]: must be a finite real number in \[-20, 20\], got 25"),
+    "sweep amplitudes scalar": (lambda: manoeuvre.sweep(amplitudes_deg=3.0), r"^amplitudes_deg: must be a sequence of real numbers"),
+    "sweep starts empty": (lambda: manoeuvre.sweep(starts_s=()), r"^starts_s: must be a non-empty, strictly increasing sequence"),
+    "sweep start 490": (lambda: manoeuvre.sweep(starts_s=(490.0,)), r"^starts_s\[0\]: must be a finite real number in \[0, 480\], got 490"),
+    "sweep window too late": (lambda: manoeuvre.sweep(starts_s=(450.0,), duration_s=100.0),
+                              r"^YawManoeuvre\.duration_s: the window must end by 500 s"),
+    "sweep duration str": (lambda: manoeuvre.sweep(duration_s="40"), r"^duration_s: must be a finite real number in \[1, 300\], got '40'"),
+    "sweep t_correction 0": (lambda: manoeuvre.sweep(t_correction=0.0), r"^t_correction: must be a finite real number > 0, got 0"),
+}
+
+
+@pytest.mark.parametrize("case", list(YAW))
+def test_manoeuvre_inputs(case):
+    fn, match = YAW[case]
+    _raises(match, fn)

@@ -30,10 +30,10 @@ from pathlib import Path
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from gspnav import earth, navigation
+from gspnav import checks, earth, navigation
 from gspnav import io
 from gspnav import listing_constants as _listing
-from gspnav.flight import COLUMN_NAMES, COLUMNS, CSV_NAME, JSON_NAME, reference_files
+from gspnav.flight import COLUMN_NAMES, COLUMNS, CSV_NAME, JSON_NAME, Flight, reference_files
 from gspnav.gravity import gravity
 from gspnav.readonly import freeze as _freeze_constant
 from gspnav.readonly import thaw
@@ -99,11 +99,110 @@ def _pitch_deg(t, prog, t_cs):
     return np.where(tt < t_cs, early, late)
 
 
+# =============================================================================================
+# Out-of-plane (yaw) manoeuvre
+# =============================================================================================
+#: Allowed ranges of a :class:`YawManoeuvre` (see its docstring for why).
+YAW_AMPLITUDE_MAX_DEG = 20.0
+YAW_START_MAX_S = 480.0
+YAW_DURATION_RANGE_S = (1.0, 300.0)
+YAW_END_MAX_S = 500.0
+
+
+@dataclass(frozen=True)
+class YawManoeuvre:
+    """A yaw (dog-leg) manoeuvre of the ascent programme: thrust turned out of the launch plane.
+
+    The programme's thrust direction ``u = (cos θ, sin θ, 0)`` (pitch θ in the launch x-y plane)
+    becomes ``u = (cos θ cos ψ, sin θ, cos θ sin ψ)``: the yaw angle ψ turns the horizontal part
+    of the thrust from the launch azimuth (x) towards +z, i.e. to the right of the launch azimuth
+    seen from above (a *positive* ψ is an increase of heading; note that
+    :func:`gspnav.scenarios.yawed_flight` turns x towards −z for a positive angle).  The yaw
+    angle is a **raised cosine** in and out,
+
+        ψ(t) = A · ½ (1 − cos(2π (t − t₀)/D))   for t₀ ≤ t ≤ t₀ + D,   0 otherwise,
+
+    so the yaw angle and its rate are continuous (a real vehicle cannot step its attitude; a
+    constant yaw over the window would need one), the peak yaw rate is ``π A / D`` and the
+    thrust returns to the launch plane: the manoeuvre leaves an out-of-plane velocity of about
+    ``A · ½ ∫ |ẇ| dt`` over the window and changes the in-plane components only to second
+    order in A (the thrust lost in the plane is ``1 − cos ψ``).  The pitch programme is flown
+    unchanged (open loop); the cut-off is still at the target semi-major axis.
+
+    Attributes
+    ----------
+    amplitude_deg : float
+        Peak yaw angle A, deg, in [−20, 20] (larger dog-legs exhaust the Blok I propellant
+        margin of this vehicle before the target orbit; the generator reports it).
+    start_s : float
+        Start t₀ of the window, s from lift-off, in [0, 480].
+    duration_s : float
+        Duration D of the window, s, in [1, 300]; the window must end by 500 s
+        (``start_s + duration_s <= 500``, before the third-stage cut-off, ~528 s on the
+        reference flight).
+
+    Raises
+    ------
+    ValueError
+        Naming the field (``YawManoeuvre.amplitude_deg: must be a finite real number in [-20, 20], got 30``).
+    """
+
+    amplitude_deg: float = 0.0
+    start_s: float = 150.0
+    duration_s: float = 40.0
+
+    def __post_init__(self):
+        a = checks.real(self.amplitude_deg, "YawManoeuvre.amplitude_deg",
+                        lo=-YAW_AMPLITUDE_MAX_DEG, hi=YAW_AMPLITUDE_MAX_DEG)
+        t0 = checks.real(self.start_s, "YawManoeuvre.start_s", lo=0.0, hi=YAW_START_MAX_S)
+        d = checks.real(self.duration_s, "YawManoeuvre.duration_s", *YAW_DURATION_RANGE_S)
+        if t0 + d > YAW_END_MAX_S:
+            raise ValueError(f"YawManoeuvre.duration_s: the window must end by {YAW_END_MAX_S:g} s "
+                             f"(start_s + duration_s <= {YAW_END_MAX_S:g}), got {t0:g} + {d:g} = {t0 + d:g} s")
+        object.__setattr__(self, "amplitude_deg", a)
+        object.__setattr__(self, "start_s", t0)
+        object.__setattr__(self, "duration_s", d)
+
+    @property
+    def active(self):
+        """True when the amplitude is not zero (a zero manoeuvre is the planar programme)."""
+        return self.amplitude_deg != 0.0
+
+    @property
+    def end_s(self):
+        """End of the window, s."""
+        return self.start_s + self.duration_s
+
+    def yaw_deg(self, t_s):
+        """The yaw angle ψ(t), deg, at times ``t_s`` (array_like, any shape; same shape out)."""
+        return np.rad2deg(_yaw_rad(np.asarray(t_s, float), np.deg2rad(self.amplitude_deg), self.start_s,
+                                   self.duration_s))
+
+
+def _yaw_rad(t, amp_rad, start_s, duration_s):
+    """Raised-cosine yaw angle (rad), broadcast over ``t`` and the parameters (arrays or scalars)."""
+    phase = (t - start_s) / duration_s
+    inside = (phase > 0.0) & (phase < 1.0)
+    return np.where(inside, amp_rad * 0.5 * (1.0 - np.cos(2.0 * np.pi * np.clip(phase, 0.0, 1.0))), 0.0)
+
+
+def _check_manoeuvre(manoeuvre, name="manoeuvre"):
+    """``None`` for no (or a zero) manoeuvre, else the :class:`YawManoeuvre`; one ValueError otherwise."""
+    if manoeuvre is None:
+        return None
+    if not isinstance(manoeuvre, YawManoeuvre):
+        raise ValueError(f"{name}: must be a gspnav.trajectory.YawManoeuvre or None, "
+                         f"got {type(manoeuvre).__name__}")
+    return manoeuvre if manoeuvre.active else None
+
+
 class _Model:
     """Forces of the 3-DOF model (vectorized over samples)."""
 
-    def __init__(self, veh, prog, site, ev):
+    def __init__(self, veh, prog, site, ev, yaw=None):
         self.veh, self.prog, self.site, self.ev = veh, prog, site, ev
+        # None: the planar programme; else (amplitude rad, start s, duration s), arrays over flights
+        self.yaw = yaw
         self.e = earth.spin_axis(site)
         self.w = earth.earth_rate_vector(site)
         self.sched = _schedules(veh, ev)
@@ -130,7 +229,13 @@ class _Model:
                   + thr_3 * veh.rd0110_thrust_vac_n)
         mdot = veh.n_boosters * thr_b * self.mdot[0] + thr_c * self.mdot[1] + thr_3 * self.mdot[2]
         pitch = np.deg2rad(_pitch_deg(t, self.prog, ev["core_separation"]))
-        u = np.stack([np.cos(pitch), np.sin(pitch), np.zeros_like(pitch)], axis=-1)
+        if self.yaw is None:
+            psi = np.zeros_like(pitch)
+            u = np.stack([np.cos(pitch), np.sin(pitch), np.zeros_like(pitch)], axis=-1)
+        else:
+            psi = _yaw_rad(t, *self.yaw)
+            cp = np.cos(pitch)
+            u = np.stack([cp * np.cos(psi), np.sin(pitch), cp * np.sin(psi)], axis=-1)
         v_air = v - np.cross(self.w, r)
         s_air = np.sqrt(np.einsum("...i,...i->...", v_air, v_air))
         mach = s_air / a
@@ -142,13 +247,20 @@ class _Model:
         f = (thrust[..., None] * u + d_vec) / m[..., None]
         n_x = np.einsum("...i,...i->...", f, u) / G0_MPS2
         return dict(wdot=f, thrust_n=thrust, drag_n=drag, mdot_kgps=mdot, q_pa=q, mach=mach,
-                    height_m=h, pitch_deg=np.rad2deg(pitch), n_x=n_x)
+                    height_m=h, pitch_deg=np.rad2deg(pitch), yaw_deg=np.rad2deg(psi), n_x=n_x)
 
     def rhs(self, t, y):
         r, v, m = y[None, 0:3], y[None, 3:6], y[None, 6]
         fo = self.forces(np.array([t]), r, v, m)
         acc = fo["wdot"][0] + gravity(y[0:3], spin_axis=self.e)
         return np.concatenate([y[3:6], acc, [-fo["mdot_kgps"][0]]])
+
+    def rhs_batch(self, t, y):
+        """Right-hand side of K flights stacked as one state ``[r, v, m]`` per flight, shape (7 K,)."""
+        Y = y.reshape(-1, 7)
+        fo = self.forces(np.full(len(Y), t), Y[:, 0:3], Y[:, 3:6], Y[:, 6])
+        acc = fo["wdot"] + gravity(Y[:, 0:3], spin_axis=self.e)
+        return np.concatenate([Y[:, 3:6], acc, -fo["mdot_kgps"][:, None]], axis=1).reshape(-1)
 
 
 @dataclass(frozen=True, eq=False)
@@ -175,6 +287,10 @@ class GeneratedFlight:
     cutoff_mass_kg : float
     mass : dict
         Mass budget (:func:`!_mass_budget`).
+    manoeuvre : YawManoeuvre or None
+        The yaw manoeuvre flown (None: the planar programme, also for a zero amplitude).
+    yaw_deg : ndarray, shape (N,) or None
+        Programme yaw angle, deg (zeros for the planar programme).
     """
 
     t: np.ndarray
@@ -199,25 +315,29 @@ class GeneratedFlight:
     programme: Programme
     vehicle: Vehicle
     dt: float = DT_S
+    manoeuvre: "YawManoeuvre | None" = None
+    yaw_deg: np.ndarray = None
 
 
 #: Integrator settings of the generator (DOP853, restarted at every discontinuity of the model).
 SOLVER = dict(method="DOP853", rtol=1e-11, atol=np.array([1e-5] * 3 + [1e-8] * 3 + [1e-6]))
 
 
-def generate(site=None, programme=None, vehicle=None, dt=DT_S, events=None, grid=True):
+def generate(site=None, programme=None, vehicle=None, dt=DT_S, events=None, grid=True, manoeuvre=None):
     """Integrate the 3-DOF ascent from lift-off to third-stage cut-off.
 
     Equations (launch-inertial axes, geocentric r): ``dr/dt = v``,
     ``dv/dt = wdot + g(r)`` with ``wdot = (T u + D)/m`` (thesis (2.3.1), first system),
     ``dm/dt = -sum mdot``; ``g`` = :func:`gspnav.gravity.gravity` (PZ-90, J2), drag
     ``D = -q S c_D(M) v_air/|v_air|`` on the air velocity ``v_air = v - omega x r`` in the
-    standard atmosphere, thrust along ``u = (cos pitch, sin pitch, 0)``.
+    standard atmosphere, thrust along ``u = (cos pitch, sin pitch, 0)`` — or, with a yaw
+    ``manoeuvre``, ``u = (cos pitch cos ψ, sin pitch, cos pitch sin ψ)`` (:class:`YawManoeuvre`).
 
     DOP853 (rtol 1e-11) is restarted at every kink and jump of the model (throttle and
-    programme nodes, separations), so the 8th-order method never steps across a
-    discontinuity; its dense output gives the state on the 0.06 s grid.  The cut-off is a
-    terminal event (osculating semi-major axis = target).  Deterministic.
+    programme nodes, separations, the ends of a manoeuvre's window), so the 8th-order method
+    never steps across a discontinuity; its dense output gives the state on the 0.06 s grid.
+    The cut-off is a terminal event (osculating semi-major axis = target).  Deterministic; a
+    zero-amplitude manoeuvre is the planar programme, bit for bit.
 
     Parameters
     ----------
@@ -233,16 +353,60 @@ def generate(site=None, programme=None, vehicle=None, dt=DT_S, events=None, grid
         Event times (default :data:`~gspnav.vehicle.EVENTS_S`).
     grid : bool
         If False, skip the sampling on the grid (used while tuning); the grid fields are None.
+    manoeuvre : YawManoeuvre, optional
+        A yaw (dog-leg) manoeuvre flown on top of the pitch programme (default none: planar).
 
     Returns
     -------
     GeneratedFlight
     """
+    return _generate(site, programme, vehicle, dt, events, grid, [manoeuvre], "manoeuvre")[0]
+
+
+def generate_batch(manoeuvres, site=None, programme=None, vehicle=None, dt=DT_S, events=None):
+    """Integrate K ascents that differ only by their yaw manoeuvre, as one stacked system.
+
+    The K states ``[r, v, m]`` are integrated together by the solver of :func:`generate`
+    (vectorized right-hand side: K flights cost about one); each flight's cut-off is its own
+    event and the integration stops at the last.  The solver's steps are shared, so a flight
+    of a batch differs from its own :func:`generate` by the solver's tolerance (rtol 1e-11; a
+    test bounds the difference) — and depends, at that level, on its companions in the batch.
+    Deterministic: the same list gives the same flights, bit for bit.
+
+    Parameters
+    ----------
+    manoeuvres : sequence of YawManoeuvre or None, length K >= 1
+        None (or a zero amplitude) is the planar programme.
+    site, programme, vehicle, dt, events
+        As :func:`generate`.
+
+    Returns
+    -------
+    list of GeneratedFlight, length K
+        On the grid, each up to its own cut-off.
+    """
+    ms = list(manoeuvres) if not isinstance(manoeuvres, YawManoeuvre) else None
+    if not ms:
+        raise ValueError("manoeuvres: must be a non-empty sequence of YawManoeuvre or None, "
+                         f"got {manoeuvres!r}")
+    return _generate(site, programme, vehicle, dt, events, True, ms, "manoeuvres", batch=True)
+
+
+def _generate(site, programme, vehicle, dt, events, grid, manoeuvres, name, batch=False):
+    """:func:`generate` (one flight, ``batch=False``) and :func:`generate_batch` (K flights)."""
     site = earth.REFERENCE_SITE if site is None else site
     prog = REFERENCE_PROGRAMME if programme is None else programme
     veh = Vehicle() if vehicle is None else vehicle
     ev = dict(EVENTS_S if events is None else events)
-    model = _Model(veh, prog, site, ev)
+    ms = [_check_manoeuvre(m, name if not batch else f"{name}[{i}]") for i, m in enumerate(manoeuvres)]
+    K = len(ms)
+    active = [m for m in ms if m is not None]
+    yaw = None if not active else (np.array([0.0 if m is None else math.radians(m.amplitude_deg) for m in ms]),
+                                   np.array([0.0 if m is None else m.start_s for m in ms]),
+                                   np.array([1.0 if m is None else m.duration_s for m in ms]))
+    if yaw is not None and not batch:
+        yaw = tuple(float(a[0]) for a in yaw)
+    model = _Model(veh, prog, site, ev, yaw)
     mass = _mass_budget(veh, ev)
     r0, v0 = earth.initial_state(site)
 
@@ -252,69 +416,132 @@ def generate(site=None, programme=None, vehicle=None, dt=DT_S, events=None, grid
              ev["aft_skirt_jettison"]: veh.aft_skirt_kg}
     (tb, _), (tc, _), (t3, _) = model.sched
     kinks = set(tb) | set(tc) | set(t3) | {p[0] for p in PITCH_TABLE if p[0] < ev["core_separation"]}
+    kinks |= {x for m in active for x in (m.start_s, m.end_s)}
     breaks = sorted(x for x in kinks | set(jumps) if x > 0.0)
     e_target = -earth.GM_M3PS2 / (2.0 * prog.cutoff_a_m)
     m_min = veh.payload_kg + veh.adapter_kg + veh.third_dry_kg - veh.aft_skirt_kg + veh.third_residual_kg
 
-    def cutoff(t, y):
-        return 0.5 * (y[3] ** 2 + y[4] ** 2 + y[5] ** 2) - earth.GM_M3PS2 / math.sqrt(y[0] ** 2 + y[1] ** 2 + y[2] ** 2) - e_target
-    cutoff.terminal, cutoff.direction = True, 1.0
+    def _energy(y, k):
+        j = 7 * k
+        return 0.5 * (y[j + 3] ** 2 + y[j + 4] ** 2 + y[j + 5] ** 2) - earth.GM_M3PS2 / math.sqrt(
+            y[j] ** 2 + y[j + 1] ** 2 + y[j + 2] ** 2) - e_target
 
-    def depleted(t, y):
-        return y[6] - m_min
-    depleted.terminal, depleted.direction = True, -1.0
+    if not batch:
+        def cutoff(t, y):
+            return 0.5 * (y[3] ** 2 + y[4] ** 2 + y[5] ** 2) - earth.GM_M3PS2 / math.sqrt(y[0] ** 2 + y[1] ** 2 + y[2] ** 2) - e_target
+        cutoff.terminal, cutoff.direction = True, 1.0
 
-    y = np.concatenate([r0, v0, [mass["liftoff_kg"]]])
+        def depleted(t, y):
+            return y[6] - m_min
+        depleted.terminal, depleted.direction = True, -1.0
+        final_events, rhs = (cutoff, depleted), model.rhs
+    else:
+        def _cut(k):
+            def f(t, y):
+                return _energy(y, k)
+            f.terminal, f.direction = False, 1.0
+            return f
+
+        def _dep(k):
+            def f(t, y):                     # only before the flight's own cut-off
+                return y[7 * k + 6] - m_min if _energy(y, k) < 0.0 else 1.0 + abs(y[7 * k + 6] - m_min)
+            f.terminal, f.direction = True, -1.0
+            return f
+
+        def all_cut(t, y):
+            return min(_energy(y, k) for k in range(K))
+        all_cut.terminal, all_cut.direction = True, 1.0
+        final_events = (all_cut, *[_cut(k) for k in range(K)], *[_dep(k) for k in range(K)])
+        rhs = model.rhs_batch
+
+    def describe(k):
+        return f"programme {prog}" + ("" if ms[k] is None else f" with {ms[k]}")
+
+    solver = SOLVER if not batch else dict(SOLVER, atol=np.tile(SOLVER["atol"], K))
+    y0 = np.concatenate([r0, v0, [mass["liftoff_kg"]]])
+    y = np.tile(y0, K)
     at_event = {name: tv for name, tv in ev.items()}
     event_states = {"liftoff": y.copy()}
     segments = []
     t_start = 0.0
     for t_end in breaks + [1000.0]:
         last = t_end == 1000.0
-        sol = solve_ivp(model.rhs, (t_start, t_end), y, dense_output=grid,
-                        events=(cutoff, depleted) if last else None, **SOLVER)
+        if last:
+            over = [k for k in range(K) if _energy(y, k) >= 0.0]
+            if over:
+                raise ValueError(f"{describe(over[0])}: target orbit reached before {t_start:g} s, inside the "
+                                 "programme's nodes or the manoeuvre window (end the manoeuvre earlier)")
+        sol = solve_ivp(rhs, (t_start, t_end), y, dense_output=grid,
+                        events=final_events if last else None, **solver)
         if sol.status < 0:
             raise RuntimeError(f"generator: integration failed at t={sol.t[-1]:.3f} s: {sol.message}")
         if last:
-            if sol.t_events[1].size:
-                raise ValueError(f"programme {prog}: third stage depleted at {sol.t_events[1][0]:.2f} s "
-                                 "before reaching the target orbit")
-            if not sol.t_events[0].size:
-                raise ValueError(f"programme {prog}: target orbit not reached by {t_end} s")
-            t_co = float(sol.t_events[0][0])
-            y_co = sol.y_events[0][0]
-            segments.append((t_start, t_co, sol.sol))
+            if not batch:
+                if sol.t_events[1].size:
+                    raise ValueError(f"{describe(0)}: third stage depleted at {sol.t_events[1][0]:.2f} s "
+                                     "before reaching the target orbit")
+                if not sol.t_events[0].size:
+                    raise ValueError(f"{describe(0)}: target orbit not reached by {t_end} s")
+                t_cos, y_cos = [float(sol.t_events[0][0])], [sol.y_events[0][0]]
+            else:
+                for k in range(K):
+                    if sol.t_events[1 + K + k].size:
+                        raise ValueError(f"{describe(k)}: third stage depleted at "
+                                         f"{sol.t_events[1 + K + k][0]:.2f} s before reaching the target orbit")
+                if not sol.t_events[0].size:
+                    k = next(k for k in range(K) if not sol.t_events[1 + k].size)
+                    raise ValueError(f"{describe(k)}: target orbit not reached by {t_end} s")
+                t_cos, y_cos = [], []
+                for k in range(K):
+                    te, ye = sol.t_events[1 + k], sol.y_events[1 + k]
+                    if te.size:
+                        t_cos.append(float(te[0]))
+                        y_cos.append(ye[0][7 * k:7 * k + 7])
+                    else:                      # the flight whose cut-off ended the integration
+                        t_cos.append(float(sol.t_events[0][0]))
+                        y_cos.append(sol.y_events[0][0][7 * k:7 * k + 7])
+            segments.append((t_start, max(t_cos), sol.sol))
             break
         segments.append((t_start, t_end, sol.sol))
         y = sol.y[:, -1].copy()
-        for name, tv in at_event.items():
+        for name_, tv in at_event.items():
             if tv == t_end:
-                event_states[name] = y.copy()
-        y[6] -= jumps.get(t_end, 0.0)
+                event_states[name_] = y.copy()
+        y[6::7] -= jumps.get(t_end, 0.0)
         t_start = t_end
-    ev["third_stage_cutoff"] = t_co
-    event_states["third_stage_cutoff"] = y_co.copy()
-    if not grid:
-        return GeneratedFlight(None, None, None, None, None, None, None, None, None, None, None,
-                               None, ev, event_states, y_co[0:3], y_co[3:6], float(y_co[6]), mass,
-                               site, prog, veh, dt)
 
-    n = int(math.floor(t_co / dt + 1e-9)) + 1
-    t = np.arange(n) * dt
-    y_grid = np.empty((n, 7))
-    for a, b, s in segments:
-        sel = (t >= a) & (t < b) if b != t_co else (t >= a) & (t <= b)
-        if np.any(sel):
-            y_grid[sel] = s(t[sel]).T
-    y_grid[0] = np.concatenate([r0, v0, [mass["liftoff_kg"]]])
-    fo = model.forces(t, y_grid[:, 0:3], y_grid[:, 3:6], y_grid[:, 6])
-    return GeneratedFlight(t=t, wdot=fo["wdot"], r_true=y_grid[:, 0:3], v_true=y_grid[:, 3:6],
-                           m_kg=y_grid[:, 6], thrust_n=fo["thrust_n"], drag_n=fo["drag_n"],
-                           q_pa=fo["q_pa"], mach=fo["mach"], height_m=fo["height_m"],
-                           pitch_deg=fo["pitch_deg"], n_x=fo["n_x"], events=ev,
-                           event_states=event_states,
-                           cutoff_r=y_co[0:3], cutoff_v=y_co[3:6], cutoff_mass_kg=float(y_co[6]),
-                           mass=mass, site=site, programme=prog, vehicle=veh, dt=dt)
+    out = []
+    for k in range(K):
+        t_co, y_co = t_cos[k], y_cos[k]
+        evk = dict(ev, third_stage_cutoff=t_co)
+        stk = {nm: st[7 * k:7 * k + 7].copy() for nm, st in event_states.items()}
+        stk["third_stage_cutoff"] = y_co.copy()
+        if not grid:
+            out.append(GeneratedFlight(None, None, None, None, None, None, None, None, None, None, None,
+                                       None, evk, stk, y_co[0:3], y_co[3:6], float(y_co[6]), mass,
+                                       site, prog, veh, dt, ms[k], None))
+            continue
+        n = int(math.floor(t_co / dt + 1e-9)) + 1
+        t = np.arange(n) * dt
+        y_grid = np.empty((n, 7))
+        for a, b, s in segments:
+            sel = (t >= a) & (t < b) if b != segments[-1][1] else (t >= a) & (t <= b)
+            if np.any(sel):
+                y_grid[sel] = s(t[sel])[7 * k:7 * k + 7].T
+        y_grid[0] = y0
+        m = ms[k]
+        mk = model if not batch else _Model(veh, prog, site, ev, None if m is None else
+                                            (math.radians(m.amplitude_deg), m.start_s, m.duration_s))
+        fo = mk.forces(t, y_grid[:, 0:3], y_grid[:, 3:6], y_grid[:, 6])
+        out.append(GeneratedFlight(t=t, wdot=fo["wdot"], r_true=y_grid[:, 0:3], v_true=y_grid[:, 3:6],
+                                   m_kg=y_grid[:, 6], thrust_n=fo["thrust_n"], drag_n=fo["drag_n"],
+                                   q_pa=fo["q_pa"], mach=fo["mach"], height_m=fo["height_m"],
+                                   pitch_deg=fo["pitch_deg"], n_x=fo["n_x"], events=evk,
+                                   event_states=stk,
+                                   cutoff_r=y_co[0:3], cutoff_v=y_co[3:6], cutoff_mass_kg=float(y_co[6]),
+                                   mass=mass, site=site, programme=prog, vehicle=veh, dt=dt,
+                                   manoeuvre=m, yaw_deg=fo["yaw_deg"]))
+    return out
 
 
 def orbit_elements(r_m, v_mps, site=None):
@@ -351,6 +578,109 @@ def orbit_elements(r_m, v_mps, site=None):
             "inclination_deg": inc, "a_m": a, "e": ecc,
             "fpa_deg": math.degrees(math.asin(float(r @ v) / (rn * vn))),
             "period_min": 2 * math.pi * math.sqrt(a**3 / mu) / 60.0}
+
+
+
+def to_flight(gen):
+    """A :class:`gspnav.flight.Flight` of a generated flight, as the reference flight is stored.
+
+    ``r``, ``v`` are the listing's navigation integrator applied to ``gen.wdot`` from the
+    pad's initial state (what :func:`build_files` stores, so that an error-free injection gives
+    ETM − TMS = 0); events are the generator's; ``meta`` records the manoeuvre.  For the
+    reference programme this is :func:`gspnav.flight.reference` array for array (tested).
+
+    Parameters
+    ----------
+    gen : GeneratedFlight
+        With its grid (``generate(grid=True)``).
+
+    Returns
+    -------
+    gspnav.flight.Flight
+    """
+    return to_flights([gen])[0]
+
+
+def to_flights(gens):
+    """:func:`to_flight` of several generated flights of one site, integrated as one batch.
+
+    The navigation integrator is a sequential loop; here it runs once over the batch (each
+    flight's ``wdot`` padded with its last sample to the longest grid, then cut back), which
+    gives every flight exactly what :func:`to_flight` alone gives (tested), in about the time
+    of one.
+
+    Parameters
+    ----------
+    gens : sequence of GeneratedFlight, length B >= 1
+        On their grids, all of the same site and step.
+
+    Returns
+    -------
+    list of gspnav.flight.Flight, length B
+    """
+    gens = list(gens)
+    if not gens or any(g.wdot is None for g in gens):
+        raise ValueError("gens: must be a non-empty sequence of generated flights with their grid "
+                         "(generate(grid=True))")
+    site, dt = gens[0].site, gens[0].dt
+    if any(g.site != site or g.dt != dt for g in gens):
+        raise ValueError("gens: all flights must share the site and the grid step")
+    n = max(len(g.t) for g in gens)
+    w = np.empty((len(gens), n, 3))
+    for b, g in enumerate(gens):
+        k = len(g.t)
+        w[b, :k] = g.wdot
+        w[b, k:] = g.wdot[-1]
+    r0, v0 = earth.initial_state(site)
+    r, v = navigation.integrate_arrays(dt, w, np.broadcast_to(r0, (len(gens), 3)), np.broadcast_to(v0, (len(gens), 3)),
+                                       earth.spin_axis(site))
+    out = []
+    for b, g in enumerate(gens):
+        k, m = len(g.t), g.manoeuvre
+        meta = {"title": "generated flight (gspnav.trajectory.generate)",
+                "manoeuvre": None if m is None else asdict(m)}
+        out.append(Flight(t=g.t, wdot=g.wdot, r=r[b, :k], v=v[b, :k], dt=dt, site=site, events=g.events, meta=meta))
+    return out
+
+
+def manoeuvre_cost(gen, planar):
+    """What a manoeuvre costs against the planar flight, and the orbit it reaches instead.
+
+    Both flights are cut off at the same osculating semi-major axis, so the cost shows as the
+    extra Blok I propellant burnt (``propellant_kg``) and its ideal velocity at the end of the
+    burn (``delta_v_mps = c ln(m_planar / m)``, ``c`` = RD-0110 vacuum exhaust velocity, the
+    velocity the vehicle loses), and as the change of the orbit (:func:`orbit_elements`).
+    Negative costs mean the manoeuvre *saved* propellant: thrust towards +z while the flight
+    has a velocity along +z in the launch-inertial axes (the pad's own velocity) adds energy to
+    first order in the amplitude.
+
+    Parameters
+    ----------
+    gen, planar : GeneratedFlight
+        The manoeuvring flight and the planar one (same site, programme and vehicle).
+
+    Returns
+    -------
+    dict
+        ``propellant_kg``, ``delta_v_mps``, ``cutoff_delay_s``, ``out_of_plane_velocity_mps``
+        (``v_z`` at cut-off minus the planar one), ``out_of_plane_position_m`` (same for ``r_z``),
+        ``inclination_change_deg``, ``perigee_change_m``, ``apogee_change_m`` (geodetic heights),
+        ``plane_change_dv_mps`` (``2 v sin(|Δi|/2)``: what undoing the inclination change would
+        cost in orbit).
+    """
+    o, o0 = orbit_elements(gen.cutoff_r, gen.cutoff_v, gen.site), orbit_elements(planar.cutoff_r, planar.cutoff_v,
+                                                                                 planar.site)
+    c = gen.vehicle.rd0110_isp_vac_s * G0_MPS2
+    di = o["inclination_deg"] - o0["inclination_deg"]
+    return {"propellant_kg": float(planar.cutoff_mass_kg - gen.cutoff_mass_kg),
+            "delta_v_mps": float(c * math.log(planar.cutoff_mass_kg / gen.cutoff_mass_kg)),
+            "cutoff_delay_s": float(gen.events["third_stage_cutoff"] - planar.events["third_stage_cutoff"]),
+            "out_of_plane_velocity_mps": float(gen.cutoff_v[2] - planar.cutoff_v[2]),
+            "out_of_plane_position_m": float(gen.cutoff_r[2] - planar.cutoff_r[2]),
+            "inclination_change_deg": float(di),
+            "perigee_change_m": float(o["perigee_m"] - o0["perigee_m"]),
+            "apogee_change_m": float(o["apogee_m"] - o0["apogee_m"]),
+            "plane_change_dv_mps": float(2.0 * np.linalg.norm(gen.cutoff_v) * math.sin(math.radians(abs(di)) / 2.0))}
 
 
 #: Targets of the shooting in :func:`tune_parameters`.
