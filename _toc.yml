@@ -19,6 +19,7 @@ parts:
     numbered: true
     chapters:
       - file: notebooks/observability
+      - file: notebooks/manoeuvre_observability
       - file: notebooks/montecarlo
       - file: notebooks/aiding
   - caption: The thesis, checked

@@ -46,6 +46,8 @@ AMPLITUDES_DEG = (0.0, 0.1, 0.3, 1.0, 3.0, 10.0, 20.0)
 STARTS_S = (120.0, 180.0, 320.0)
 #: ... and the window's duration, s.
 DURATION_S = 100.0
+#: Rows of whitened measurements per QR step of :func:`ratio_at_correction` (40 updates).
+QR_BLOCK_ROWS = 240
 #: The costs recorded per flight (keys of :func:`gspnav.trajectory.manoeuvre_cost`).
 COST_KEYS = ("propellant_kg", "delta_v_mps", "cutoff_delay_s", "out_of_plane_velocity_mps",
              "inclination_change_deg", "perigee_change_m", "apogee_change_m", "plane_change_dv_mps")
@@ -129,8 +131,9 @@ def _grid(values, name, lo, hi):
 def ratio_at_correction(source, variant="consistent", t_correction=_correction.T_CORRECTION_S, **setup_options):
     """Posterior σ / prior σ of every parameter after the last update before ``t_correction``.
 
-    The final square-root information factor is the triangular factor of one QR of all the
-    whitened measurement rows up to ``t_c`` (the same ``UᵀU = Y`` as the sequential factor of
+    The final square-root information factor is the triangular factor of the QR of all the
+    whitened measurement rows up to ``t_c``, taken :data:`QR_BLOCK_ROWS` rows at a time (the
+    same ``UᵀU = Y`` as the update-by-update factor of
     :func:`gspnav.observability.information_factor`); the posterior follows by
     :func:`gspnav.observability.posterior_from_factor`.  Equal to
     ``observability.analyze(source, ...).ratio[-1]`` (tested), without the per-update history.
@@ -148,7 +151,10 @@ def ratio_at_correction(source, variant="consistent", t_correction=_correction.T
     """
     setup = _scenarios.filter_setup(source, variant, t_correction, **setup_options)
     W = _observability.whitened(setup.H, setup.R).reshape(-1, setup.H.shape[-1])     # (M·6, 30)
-    U = np.linalg.qr(W, mode="r")
+    n = W.shape[1]
+    U = np.zeros((n, n))
+    for b in range(0, len(W), QR_BLOCK_ROWS):          # blocked: one tall QR is slow with a busy BLAS
+        U = np.linalg.qr(np.concatenate([U, W[b:b + QR_BLOCK_ROWS]]), mode="r")[:n]
     P = _observability.posterior_from_factor(U, setup.P0)
     return _freeze(_observability.degree_of_observability(P, setup.P0))
 

@@ -38,7 +38,8 @@ import numpy as np
 from gspnav import cli, io, widgets
 from gspnav.tables import markdown_table
 from gspnav.figures import (dashboard, derivation, errata, error_model, injection_correction,
-                            kalman_estimation, montecarlo, observability, reference_flight)
+                            kalman_estimation, manoeuvre_observability, montecarlo, observability,
+                            reference_flight)
 from gspnav.figures._base import (CHAPTERS, KINDS, MC_RUNS, MC_SEED, NOISE_R_M, NOISE_V_MPS, WORKERS,  # noqa: F401
                                   Context, Entry, _ctx, _flight, slider_default)
 from gspnav.figures.reference_flight import (  # noqa: F401
@@ -63,6 +64,11 @@ from gspnav.figures.observability import (  # noqa: F401
     observability_groups, observability_spectrum_table,
     observability_information, observability_prediction, observability_predictions,
     observability_similarity, observability_spectrum)
+from gspnav.figures.manoeuvre_observability import (  # noqa: F401
+    manoeuvre_observability_bars, manoeuvre_observability_cost, manoeuvre_observability_count,
+    manoeuvre_observability_experiment_rows, manoeuvre_observability_experiments, manoeuvre_observability_frame,
+    manoeuvre_observability_ratio, manoeuvre_observability_ratios, manoeuvre_observability_smallest,
+    manoeuvre_observability_wdot_z, manoeuvre_sweep)
 from gspnav.figures.montecarlo import (  # noqa: F401
     montecarlo_consistency, montecarlo_consistency_runs, montecarlo_end_dr,
     montecarlo_end_dr_listing, montecarlo_experiments, montecarlo_nees, montecarlo_nis,
@@ -76,7 +82,8 @@ from gspnav.figures.errata import (  # noqa: F401
 CHAPTER_MODULES = MappingProxyType({
     "reference_flight": reference_flight, "error_model": error_model, "derivation": derivation,
     "injection_correction": injection_correction, "kalman_estimation": kalman_estimation,
-    "dashboard": dashboard, "observability": observability, "montecarlo": montecarlo, "errata": errata})
+    "dashboard": dashboard, "observability": observability, "manoeuvre_observability": manoeuvre_observability,
+    "montecarlo": montecarlo, "errata": errata})
 
 
 def _assemble():
