@@ -60,6 +60,7 @@ def manoeuvre_observability_ratio(flight=None, *, sweep=None):
     for ax in axes[:-1, 0]:
         ax.set_xlabel("")
     fig.tight_layout()
+    plt.close(fig)   # returned, not shown twice by the inline backend
     return fig
 
 
@@ -78,6 +79,7 @@ def manoeuvre_observability_count(flight=None, *, sweep=None):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=9)
     fig.tight_layout()
+    plt.close(fig)   # returned, not shown twice by the inline backend
     return fig
 
 
@@ -98,6 +100,7 @@ def manoeuvre_observability_wdot_z(flight=None, *, sweep=None, start_s=EXPERIMEN
     ax.grid(alpha=0.3)
     ax.legend(fontsize=9)
     fig.tight_layout()
+    plt.close(fig)   # returned, not shown twice by the inline backend
     return fig
 
 
@@ -126,6 +129,7 @@ def manoeuvre_observability_frame(sweep, amplitude_deg, start_s):
     ax.legend(fontsize=9, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2, frameon=False)
     ax.set_xlim(-0.7, len(x) - 0.3)
     fig.subplots_adjust(left=0.08, right=0.99, bottom=0.2, top=0.88)     # fixed: no layout pass per frame
+    plt.close(fig)
     return fig, frame_text(sw, amplitude_deg, start_s)
 
 
