@@ -348,7 +348,7 @@ def smallest_markdown(rows):
             continue
         below = "–" if r["below_amplitude_deg"] is None else f"{r['below_amplitude_deg']:g}°"
         out.append([_symbol(r["name"]), f"{r['planar_ratio']:.3f}", f"{r['amplitude_deg']:g}° (not at {below})",
-                    f"{r['start_s']:g}", f"{r['ratio']:.3f}", f"{r['delta_v_mps']:+.2f}",
+                    f"{r['start_s']:g}", f"{r['ratio']:.4f}", f"{r['delta_v_mps']:+.2f}",
                     f"{r['inclination_change_deg']:+.4f}", f"{r['plane_change_dv_mps']:.2f}"])
     return _errors.markdown_table(
         ["parameter", "σ ratio, planar", "smallest amplitude", "start, s", "σ ratio", "velocity cost, m/s",
