@@ -10,7 +10,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "gspnav"
 #: The data flow, left to right (``generated`` is emitted code that imports numpy only, so it sits at
 #: the start: gravity uses its gradient; ``derive`` writes it).
 ORDER = ["checks", "units", "listing_constants", "readonly", "tables", "generated", "io", "cli", "earth", "gravity", "navigation", "flight", "vehicle",
-         "trajectory", "errors", "derivation", "derive", "influence", "closed_forms", "injection", "kalman", "correction",
+         "trajectory", "telemetry", "errors", "derivation", "derive", "influence", "closed_forms", "injection", "kalman", "correction",
          "prepared", "scenarios", "observability", "montecarlo", "aiding", "plots", "widgets",
          "static_widgets", "errata", "figures"]
 

@@ -42,6 +42,7 @@ REPORTS = ROOT / "_build" / "test-reports"
 REGEN_CHECKS = [
     [PY, "-m", "gspnav.trajectory", "--check"],
     [PY, "-m", "gspnav.derive", "--check"],
+    [PY, "-m", "gspnav.telemetry", "--check"],
 ]
 
 counts = {"passed": 0, "failed": 0}

@@ -1,0 +1,289 @@
+"""The telemetry reader and writer (gspnav.telemetry, issue 16 item 1): round trips, the increments
+and every bad input of the schema, each one error naming the file, the row and the column."""
+
+import json
+import re
+
+import numpy as np
+import pytest
+
+from gspnav import earth, navigation, telemetry
+from gspnav.flight import Flight, FlightFileError
+
+N_HEAD = 300
+
+
+@pytest.fixture(scope="module")
+def head(flight):
+    """The first 18 s of the reference flight (fast round trips)."""
+    n = N_HEAD
+    return Flight(t=flight.t[:n], wdot=flight.wdot[:n], r=flight.r[:n], v=flight.v[:n], dt=flight.dt,
+                  site=flight.site, events={"liftoff": 0.0})
+
+
+def _write(tmp_path, flight, form, name="tel"):
+    c, j = tmp_path / f"{name}.csv", tmp_path / f"{name}.json"
+    telemetry.write_telemetry(c, flight, form, json_path=j)
+    return c, j
+
+
+# ============================================================================ round trips (properties)
+@pytest.mark.parametrize("form", ["wdot", "dW"])
+def test_round_trip_reproduces_r_v(flight, tmp_path, form):
+    """A flight written to the schema and read back has the flight's t, dt, site and r, v to round-off."""
+    c, j = _write(tmp_path, flight, form)
+    back = telemetry.read_telemetry(c, j)
+    assert back.dt == flight.dt and back.site == flight.site and np.array_equal(back.t, flight.t)
+    scale_r, scale_v = np.abs(flight.r).max(), np.abs(flight.v).max()
+    assert np.abs(back.r - flight.r).max() <= 1e-14 * scale_r * flight.n
+    assert np.abs(back.v - flight.v).max() <= 1e-14 * scale_v * flight.n
+    # and the flight read is consistent: the listing's integrator of its own wdot gives its r, v exactly
+    r, v = navigation.integrate(back, back.wdot)
+    assert np.array_equal(r, back.r) and np.array_equal(v, back.v)
+    assert dict(back.events) == dict(flight.events)
+
+
+def test_wdot_form_round_trip_is_exact(flight, tmp_path):
+    c, j = _write(tmp_path, flight, "wdot")
+    back = telemetry.read_telemetry(c, j)
+    assert np.array_equal(back.wdot, flight.wdot) and np.array_equal(back.r, flight.r)
+
+
+def test_increments_are_wdot_integrated_over_the_step(head):
+    """dW[n] = ∫ wdot over (t_{n-1}, t_n] by the listing's trapezoid; dW[0] = 0; their sum is the
+    apparent velocity the integrator accumulates."""
+    dW = telemetry.increments(head)
+    w, dt = np.asarray(head.wdot), head.dt
+    assert np.array_equal(dW[0], np.zeros(3))
+    assert np.allclose(dW[1:], 0.5 * dt * (w[1:] + w[:-1]), rtol=1e-15, atol=0)
+    # the accumulated increments against scipy's trapezoid of wdot over [0, t_n]
+    from scipy.integrate import cumulative_trapezoid
+    W = cumulative_trapezoid(w, dx=dt, axis=0, initial=0)
+    assert np.allclose(np.cumsum(dW, axis=0), W, rtol=1e-12, atol=1e-12)
+
+
+def test_wdot_from_increments_recovers_the_acceleration(flight):
+    """The recovered wdot reproduces the increments and, across the flight's jumps, the acceleration."""
+    dW = telemetry.increments(flight)
+    w = telemetry.wdot_from_increments(dW, flight.dt)
+    assert np.allclose(0.5 * flight.dt * (w[1:] + w[:-1]), dW[1:], rtol=0, atol=1e-12)
+    assert np.abs(w - flight.wdot).max() < 1e-7           # 40 m/s^2 peak; jumps at staging and jettisons
+
+
+def test_wdot_from_increments_removes_an_alternating_term():
+    """Break it on purpose: a sequence with an alternating term has the same increments; it is removed."""
+    t = np.arange(50) * 0.1
+    w = np.column_stack([1.0 + 0.3 * t, np.sin(t), -2.0 + 0.0 * t])
+    dW = np.zeros_like(w)
+    dW[1:] = 0.5 * 0.1 * (w[1:] + w[:-1])
+    s = np.where(np.arange(50) % 2 == 0, 1.0, -1.0)[:, None]
+    wrong = w + 0.7 * s
+    assert np.allclose(0.5 * 0.1 * (wrong[1:] + wrong[:-1]), dW[1:])      # the same increments
+    rec = telemetry.wdot_from_increments(dW, 0.1)
+    assert np.abs(rec - w).max() < 1e-3 and np.abs(rec - wrong).max() > 0.6
+
+
+def test_site_from_argument(head, tmp_path):
+    c = tmp_path / "bare.csv"
+    telemetry.write_telemetry(c, head, "wdot")
+    f = telemetry.read_telemetry(c, site=head.site)
+    r0, v0 = earth.initial_state(head.site)
+    assert np.array_equal(f.r[0], r0) and np.array_equal(f.v[0], v0)
+    assert np.array_equal(f.r, head.r)
+
+
+def test_the_example_reads_and_regenerates_from_its_files():
+    f = telemetry.load_example()
+    assert f.site.name == "Vostochny 1S" and f.dt == 0.06 and f.meta["telemetry"]["form"] == "dW"
+    c, j = telemetry.example_files()
+    prov = json.loads(j.read_text(encoding="utf-8"))["provenance"]
+    assert abs(prov["orbit_at_cutoff"]["inclination_deg"] - prov["sso_inclination_deg"]) < 1e-6
+    assert f.t[-1] <= f.events["third_stage_cutoff"] < f.t[-1] + f.dt
+
+
+@pytest.mark.slow
+def test_example_regeneration_check_passes():
+    assert telemetry.main(["--check"]) == 0
+
+
+def test_regeneration_check_names_a_differing_file(tmp_path, capsys, monkeypatch):
+    (tmp_path / telemetry.EXAMPLE_CSV).write_text("t_s,dW_x_mps\n", encoding="utf-8")
+    monkeypatch.setattr(telemetry, "render", lambda: {telemetry.EXAMPLE_CSV: "t_s\n0.0\n", telemetry.EXAMPLE_JSON: "{}\n"})
+    assert telemetry.main(["--check", "--dir", str(tmp_path)]) == 1
+    err = capsys.readouterr().err
+    assert f"DIFFERS {tmp_path / telemetry.EXAMPLE_CSV}" in err and f"MISSING {tmp_path / telemetry.EXAMPLE_JSON}" in err
+
+
+# ============================================================================ bad inputs
+def _lines(head, form):
+    return telemetry.csv_text(head, form).splitlines()
+
+
+def _set_cell(lines, row, col, value):
+    """``lines`` with the cell of file row ``row`` (1 = header) and column ``col`` replaced."""
+    out = list(lines)
+    header = out[0].split(",")
+    cells = out[row - 1].split(",")
+    cells[header.index(col)] = value
+    out[row - 1] = ",".join(cells)
+    return out
+
+
+def _rename(lines, old, new):
+    return [lines[0].replace(old, new)] + lines[1:]
+
+
+def _add_column(lines, name):
+    return [lines[0] + "," + name] + [ln + ",0.0" for ln in lines[1:]]
+
+
+# name -> (form, mutate(lines) -> lines, expected row, expected field, message regex)
+CSV_CASES = {
+    "missing column": ("wdot", lambda L: [",".join(L[0].split(",")[:3])] + [",".join(x.split(",")[:3]) for x in L[1:]],
+                       1, "wdot_z_mps2", r"required column missing"),
+    "missing time column": ("dW", lambda L: [",".join(x.split(",")[1:]) for x in L], 1, "t_s", r"required time column missing"),
+    "no accelerometer columns": ("wdot", lambda L: [x.split(",")[0] for x in L], 1, "-", r"no accelerometer columns"),
+    "both column sets": ("wdot", lambda L: _add_column(L, "dW_x_mps"), 1, "dW_x_mps", r"both apparent-acceleration"),
+    "duplicated column": ("wdot", lambda L: _add_column(L, "wdot_x_mps2"), 1, "wdot_x_mps2", r"duplicated column"),
+    "wrong units suffix wdot": ("wdot", lambda L: _rename(L, "wdot_y_mps2", "wdot_y_g"), 1, "wdot_y_g",
+                                r"units suffix '_g' is not the schema's: the column is 'wdot_y_mps2' in m/s\^2"),
+    "wrong units suffix dW": ("dW", lambda L: _rename(L, "dW_z_mps", "dW_z_mps2"), 1, "dW_z_mps2",
+                              r"units suffix '_mps2' is not the schema's: the column is 'dW_z_mps' in m/s"),
+    "wrong time unit": ("dW", lambda L: _rename(L, "t_s", "t_ms"), 1, "t_ms", r"the time column is 't_s' in seconds"),
+    "unknown column": ("dW", lambda L: _add_column(L, "pressure_pa"), 1, "pressure_pa", r"unexpected column"),
+    "non-uniform step": ("wdot", lambda L: _set_cell(L, 41, "t_s", "2.35"), 41, "t_s", r"non-uniform step"),
+    "duplicate times": ("wdot", lambda L: _set_cell(L, 12, "t_s", repr(float(L[10].split(",")[0]))), 12, "t_s",
+                        r"time not increasing \(duplicated time\)"),
+    "time not starting at 0": ("wdot", lambda L: [L[0]] + [_shift(x, 0.06) for x in L[1:]], 2, "t_s",
+                               r"must start at lift-off"),
+    "NaN": ("wdot", lambda L: _set_cell(L, 7, "wdot_y_mps2", "nan"), 7, "wdot_y_mps2", r"value 'nan' is not finite"),
+    "infinite": ("dW", lambda L: _set_cell(L, 9, "dW_x_mps", "-inf"), 9, "dW_x_mps", r"value '-inf' is not finite"),
+    "non-numeric cell": ("dW", lambda L: _set_cell(L, 5, "dW_y_mps", "0.8x"), 5, "dW_y_mps", r"not a number: '0\.8x'"),
+    "empty cell": ("wdot", lambda L: _set_cell(L, 6, "wdot_z_mps2", ""), 6, "wdot_z_mps2", r"not a number: ''"),
+    "short row": ("wdot", lambda L: L[:20] + [",".join(L[20].split(",")[:3])] + L[21:], 21, "-", r"3 fields, expected 4"),
+    "empty file": ("wdot", lambda L: [], 1, "-", r"empty file \(no header\)"),
+    "header only": ("wdot", lambda L: L[:1], 2, "-", r"0 data rows: a flight needs at least 2"),
+    "first increment not zero": ("dW", lambda L: _set_cell(L, 2, "dW_y_mps", "0.5"), 2, "dW_y_mps",
+                                 r"first row \(t_s = 0\) has no preceding cycle"),
+}
+
+
+def _shift(line, dt):
+    cells = line.split(",")
+    cells[0] = repr(float(cells[0]) + dt)
+    return ",".join(cells)
+
+
+@pytest.mark.parametrize("case", sorted(CSV_CASES))
+def test_bad_csv(head, tmp_path, case):
+    form, mutate, row, field, message = CSV_CASES[case]
+    lines = mutate(_lines(head, form))
+    c = tmp_path / "bad telemetry.csv"
+    c.write_text("\n".join(lines) + ("\n" if lines else ""), encoding="utf-8")
+    shown = str(c)
+    with pytest.raises(FlightFileError) as info:
+        telemetry.read_telemetry(shown, site=head.site)
+    err = info.value
+    assert isinstance(err, ValueError)
+    assert (err.path, err.row, err.field) == (shown, row, field), str(err)
+    assert str(err).startswith(f"{shown}: row {row}, field {field!r}: "), str(err)
+    assert re.search(message, str(err)), str(err)
+
+
+def test_bad_csv_names_the_path_as_given(head, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "t.csv").write_text("t_s,wdot_x_mps2,wdot_y_mps2\n", encoding="utf-8")
+    with pytest.raises(FlightFileError, match=r"^t\.csv: row 1, field 'wdot_z_mps2'"):
+        telemetry.read_telemetry("t.csv", site=head.site)
+
+
+def test_not_utf8(head, tmp_path):
+    c = tmp_path / "x.csv"
+    c.write_bytes(b"t_s,wdot_x_mps2,wdot_y_mps2,wdot_z_mps2\n0.0,1,2,\xff\n")
+    with pytest.raises(FlightFileError, match=r"row 2, field '-': not a UTF-8 text file"):
+        telemetry.read_telemetry(c, site=head.site)
+
+
+def _good_sidecar(head, tmp_path):
+    c, j = _write(tmp_path, head, "dW")
+    return c, j, json.loads(j.read_text(encoding="utf-8"))
+
+
+def _edit(meta, path, value):
+    m = json.loads(json.dumps(meta))
+    keys = path.split(".")
+    d = m
+    for k in keys[:-1]:
+        d = d[k]
+    if value is _DELETE:
+        del d[keys[-1]]
+    else:
+        d[keys[-1]] = value
+    return m
+
+
+_DELETE = object()
+
+# name -> (edit of the sidecar, expected field, message regex)
+JSON_CASES = {
+    "site latitude out of range": (("site.latitude_deg", 95.0), "site.latitude_deg",
+                                   r"must be a finite real number in \[-90, 90\], got 95"),
+    "site azimuth not a number": (("site.azimuth_deg", "east"), "site.azimuth_deg", r"must be a finite number, got 'east'"),
+    "site field missing": (("site.height_m", _DELETE), "site.height_m", r"required field missing"),
+    "site unknown field": (("site.altitude_m", 3.0), "site.altitude_m", r"unknown field"),
+    "site not an object": (("site", [51.9, 128.3]), "site", r"must be an object"),
+    "unknown key": (("dt", 0.06), "dt", r"unknown field \(allowed: \['format'"),
+    "wrong format": (("format", "gspnav-telemetry/2"), "format", r"must be 'gspnav-telemetry/1'"),
+    "event outside the flight": (("events_s.liftoff", 99.0), "events_s.liftoff", r"lies outside the flight"),
+    "event not a number": (("events_s.liftoff", None), "events_s.liftoff", r"must be a finite number of seconds"),
+    "sha256 differs": (("csv_sha256", "0" * 64), "csv_sha256", r"does not match the sha256"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(JSON_CASES))
+def test_bad_sidecar(head, tmp_path, case):
+    (path, value), field, message = JSON_CASES[case][0], JSON_CASES[case][1], JSON_CASES[case][2]
+    c, j, meta = _good_sidecar(head, tmp_path)
+    j.write_text(json.dumps(_edit(meta, path, value)), encoding="utf-8")
+    with pytest.raises(FlightFileError) as info:
+        telemetry.read_telemetry(c, j)
+    err = info.value
+    assert (err.path, err.row, err.field) == (str(j), "-", field), str(err)
+    assert re.search(message, str(err)), str(err)
+
+
+def test_bad_json_syntax_names_the_line(head, tmp_path):
+    c, j, meta = _good_sidecar(head, tmp_path)
+    j.write_text('{\n "site": {\n  "name": "x",,\n }\n}\n', encoding="utf-8")
+    with pytest.raises(FlightFileError, match=r"row 3, field '-': not valid JSON"):
+        telemetry.read_telemetry(c, j)
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({}, r"^site: no sidecar JSON and no site argument"),
+    ({"site": (51.9, 128.3, 278.0, 347.0)}, r"^site: must be a gspnav\.earth\.Site, got tuple"),
+])
+def test_site_argument(head, tmp_path, kw, match):
+    c = tmp_path / "bare.csv"
+    telemetry.write_telemetry(c, head, "wdot")
+    with pytest.raises(ValueError, match=match):
+        telemetry.read_telemetry(c, **kw)
+
+
+def test_site_given_twice(head, tmp_path):
+    c, j, _ = _good_sidecar(head, tmp_path)
+    with pytest.raises(ValueError, match=r"^site: given both as the argument and in .*tel\.json"):
+        telemetry.read_telemetry(c, j, site=head.site)
+
+
+def test_writer_inputs(head):
+    with pytest.raises(ValueError, match=r"^form: must be one of \['wdot', 'dW'\], got 'dw'"):
+        telemetry.csv_text(head, "dw")
+    with pytest.raises(ValueError, match=r"^flight: must be a gspnav\.flight\.Flight"):
+        telemetry.csv_text({"t": head.t}, "dW")
+
+
+def test_every_schema_column_has_its_unit_in_its_name():
+    suffix = {"s": "_s", "m/s^2": "_mps2", "m/s": "_mps"}
+    assert all(c.endswith(suffix[u]) for c, u in telemetry.UNITS.items())
+    assert set(telemetry.ALLOWED_COLUMNS) == set(telemetry.UNITS)
