@@ -287,3 +287,28 @@ def test_every_schema_column_has_its_unit_in_its_name():
     suffix = {"s": "_s", "m/s^2": "_mps2", "m/s": "_mps"}
     assert all(c.endswith(suffix[u]) for c, u in telemetry.UNITS.items())
     assert set(telemetry.ALLOWED_COLUMNS) == set(telemetry.UNITS)
+
+
+def test_a_missing_file_is_named_first(tmp_path):
+    missing = str(tmp_path / "nothing.csv")
+    with pytest.raises(FlightFileError, match=r"nothing\.csv: row -, field '-': cannot read the file"):
+        telemetry.read_telemetry(missing)
+
+
+@pytest.mark.slow
+def test_command_line_prints_the_chain(capsys):
+    from gspnav.__main__ import main
+    c, _ = telemetry.example_files()
+    assert main(["own-flight", str(c)]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("# Example telemetry") and "## Observability at the correction" in out
+    assert "| `all` | consistent | compensated |" in out
+
+
+def test_command_line_error_is_one_line(tmp_path, capsys):
+    from gspnav.__main__ import main
+    bad = tmp_path / "x.csv"
+    bad.write_text("t_s,wdot_x_g\n", encoding="utf-8")
+    assert main(["own-flight", str(bad)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "x.csv: row 1, field 'wdot_x_g': units suffix" in err[0]

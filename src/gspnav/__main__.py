@@ -1,4 +1,4 @@
-"""Command line of the workbook: ``python -m gspnav {figures,montecarlo} ...``.
+"""Command line of the workbook: ``python -m gspnav {figures,montecarlo,own-flight} ...``.
 
 ``figures``
     Regenerate every figure (PNG) and table (Markdown) of the book into a folder
@@ -6,6 +6,9 @@
 ``montecarlo``
     Run seeded Monte Carlo experiments (:mod:`gspnav.montecarlo`) and write per-run CSV, a JSON
     summary and the chapter's figures.
+``own-flight``
+    Read a telemetry file (:mod:`gspnav.telemetry`) and print the chain of the chapter "Use your
+    own flight" on it (:func:`gspnav.figures.own_flight.report`).
 """
 
 import argparse
@@ -155,6 +158,9 @@ def main(argv=None):
                 return code
         from gspnav import figures
         return figures.main(argv[1:])
+    if argv and argv[0] == "own-flight":        # the chain on a telemetry file (gspnav.figures.own_flight)
+        from gspnav.figures import own_flight
+        return own_flight.main(argv[1:])
     prog = "python -m gspnav" + (" montecarlo" if argv and argv[0] == "montecarlo" else "")
 
     def command():

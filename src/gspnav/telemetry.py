@@ -370,6 +370,8 @@ def read_telemetry(csv_path, json_path=None, *, site=None):
     shown_json = None if json_path is None else os.fspath(json_path)
     if site is not None and not isinstance(site, earth.Site):
         raise ValueError(f"site: must be a gspnav.earth.Site, got {type(site).__name__}")
+    text = _read_text(csv_path, shown_csv)
+    form, data = _parse(text, shown_csv)
     meta = {} if json_path is None else read_sidecar(json_path)
     if site is not None and "site" in meta:
         raise ValueError(f"site: given both as the argument and in {shown_json}; give one")
@@ -378,8 +380,6 @@ def read_telemetry(csv_path, json_path=None, *, site=None):
             where = f"{shown_json} has no 'site' and " if json_path is not None else "no sidecar JSON and "
             raise ValueError(f"site: {where}no site argument; give the launch site and azimuth in one of them")
         site = meta["site"]
-    text = _read_text(csv_path, shown_csv)
-    form, data = _parse(text, shown_csv)
     t = data[:, 0]
     dt = _time_step(t, shown_csv)
     acc = data[:, 1:4]

@@ -38,7 +38,7 @@ import numpy as np
 from gspnav import cli, io, widgets
 from gspnav.tables import markdown_table
 from gspnav.figures import (dashboard, derivation, errata, error_model, injection_correction,
-                            kalman_estimation, montecarlo, observability, reference_flight)
+                            kalman_estimation, montecarlo, observability, own_flight, reference_flight)
 from gspnav.figures._base import (CHAPTERS, KINDS, MC_RUNS, MC_SEED, NOISE_R_M, NOISE_V_MPS, WORKERS,  # noqa: F401
                                   Context, Entry, _ctx, _flight, slider_default)
 from gspnav.figures.reference_flight import (  # noqa: F401
@@ -67,6 +67,10 @@ from gspnav.figures.montecarlo import (  # noqa: F401
     montecarlo_consistency, montecarlo_consistency_runs, montecarlo_end_dr,
     montecarlo_end_dr_listing, montecarlo_experiments, montecarlo_nees, montecarlo_nis,
     montecarlo_reduction, montecarlo_summary)
+from gspnav.figures.own_flight import (  # noqa: F401
+    own_flight_acceleration, own_flight_comparison, own_flight_experiment, own_flight_flights, own_flight_influence,
+    own_flight_observability, own_flight_observability_figure, own_flight_observability_table, own_flight_prepared,
+    own_flight_reduction, own_flight_rows, own_flight_schema_columns, own_flight_schema_sidecar)
 from gspnav.figures.errata import (  # noqa: F401
     DRIFT_FORMULAS, GRADIENT_TIMES_S, NORMALIZATION_LABELS, errata_categories,
     errata_drift_formulas, errata_gradient, errata_gradient_table, errata_normalization,
@@ -76,7 +80,8 @@ from gspnav.figures.errata import (  # noqa: F401
 CHAPTER_MODULES = MappingProxyType({
     "reference_flight": reference_flight, "error_model": error_model, "derivation": derivation,
     "injection_correction": injection_correction, "kalman_estimation": kalman_estimation,
-    "dashboard": dashboard, "observability": observability, "montecarlo": montecarlo, "errata": errata})
+    "dashboard": dashboard, "observability": observability, "montecarlo": montecarlo, "own_flight": own_flight,
+    "errata": errata})
 
 
 def _assemble():

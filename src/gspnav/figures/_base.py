@@ -13,7 +13,7 @@ from gspnav.flight import reference as _reference
 
 #: The chapters, in the order of the book (``_toc.yml``).
 CHAPTERS = ("reference_flight", "error_model", "derivation", "injection_correction",
-            "kalman_estimation", "dashboard", "observability", "montecarlo", "errata")
+            "kalman_estimation", "dashboard", "observability", "montecarlo", "own_flight", "errata")
 
 #: Kinds of entries: a figure (PNG), a Markdown table, or a plain-text table (printed in the book).
 KINDS = ("figure", "markdown", "text")
