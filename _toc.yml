@@ -21,6 +21,7 @@ parts:
       - file: notebooks/observability
       - file: notebooks/montecarlo
       - file: notebooks/aiding
+      - file: notebooks/own_flight
   - caption: The thesis, checked
     numbered: true
     chapters:
