@@ -87,8 +87,9 @@ FORMS = {"wdot": ("wdot_x_mps2", "wdot_y_mps2", "wdot_z_mps2"),
 UNITS = {TIME_COLUMN: "s", **{c: "m/s^2" for c in FORMS["wdot"]}, **{c: "m/s" for c in FORMS["dW"]}}
 #: Every column the schema allows.
 ALLOWED_COLUMNS = (TIME_COLUMN,) + FORMS["wdot"] + FORMS["dW"]
-#: Keys of the sidecar JSON (``site`` is required unless passed as an argument).
+#: Keys of the sidecar's ``site`` object (the fields of :class:`gspnav.earth.Site`; ``source`` may be added).
 SITE_KEYS = ("name", "latitude_deg", "longitude_deg", "height_m", "azimuth_deg")
+#: Keys of the sidecar JSON (``site`` is required unless passed as an argument; the others are optional).
 SIDECAR_KEYS = ("format", "title", "site", "events_s", "csv_sha256", "provenance")
 #: The suffixes of the schema's units, for the message on a wrong one.
 _SUFFIX = {"wdot": "mps2", "dW": "mps"}
