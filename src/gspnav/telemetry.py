@@ -331,6 +331,8 @@ def wdot_from_increments(dW, dt):
 def read_telemetry(csv_path, json_path=None, *, site=None):
     """Read a telemetry file of the schema ``gspnav-telemetry/1`` into a :class:`~gspnav.flight.Flight`.
 
+    Every check passes before anything is built: a bad file gives one error and no flight.
+
     Parameters
     ----------
     csv_path : str or os.PathLike
@@ -364,8 +366,6 @@ def read_telemetry(csv_path, json_path=None, *, site=None):
         not match the CSV).
     ValueError
         ``site`` given twice (argument and sidecar) or not at all, or not a :class:`gspnav.earth.Site`.
-
-    Nothing is built before every check has passed.
     """
     shown_csv = os.fspath(csv_path)
     shown_json = None if json_path is None else os.fspath(json_path)
