@@ -55,8 +55,8 @@ depend on it (they equal the increments' integration to round-off).
 
 Command line::
 
-    python -m gspnav.telemetry --write   # regenerate the example data/flights/vostochny_sso_telemetry.{csv,json}
-    python -m gspnav.telemetry --check   # regenerate in memory, compare byte for byte (exit 1 naming the file)
+    python -m gspnav.telemetry --write   # regenerate data/flights/vostochny_sso_telemetry.*
+    python -m gspnav.telemetry --check   # compare a rerun byte for byte (exit 1 naming the file)
 """
 
 import csv
