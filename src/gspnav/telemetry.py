@@ -53,10 +53,10 @@ The listing's integrator uses the trapezoidal increment ``dW_n = (wdot_{n-1} + w
 the few samples of a jump); every choice reproduces the increments, so ``r`` and ``v`` do not
 depend on it (they equal the increments' integration to round-off).
 
-Command line::
+Command line (the example ``data/flights/vostochny_sso_telemetry.{csv,json}``)::
 
-    python -m gspnav.telemetry --write   # regenerate data/flights/vostochny_sso_telemetry.*
-    python -m gspnav.telemetry --check   # compare a rerun byte for byte (exit 1 naming the file)
+    python -m gspnav.telemetry --write   # regenerate the example
+    python -m gspnav.telemetry --check   # rerun, compare byte for byte
 """
 
 import csv
