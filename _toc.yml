@@ -23,6 +23,7 @@ parts:
       - file: notebooks/manoeuvre_observability
       - file: notebooks/montecarlo
       - file: notebooks/aiding
+      - file: notebooks/own_flight
   - caption: The thesis, checked
     numbered: true
     chapters:

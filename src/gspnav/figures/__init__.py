@@ -39,7 +39,7 @@ from gspnav import cli, io, widgets
 from gspnav.tables import markdown_table
 from gspnav.figures import (aiding, dashboard, derivation, errata, error_model, injection_correction,
                             kalman_estimation, manoeuvre_observability, montecarlo, observability,
-                            reference_flight, thesis_figures)
+                            own_flight, reference_flight, thesis_figures)
 from gspnav.figures._base import (CHAPTERS, KINDS, MC_RUNS, MC_SEED, NOISE_R_M, NOISE_V_MPS, WORKERS,  # noqa: F401
                                   Context, Entry, _ctx, _flight, slider_default)
 from gspnav.figures.reference_flight import (  # noqa: F401
@@ -77,6 +77,10 @@ from gspnav.figures.aiding import (  # noqa: F401
     aiding_consistency, aiding_consistency_runs, aiding_curves, aiding_fd, aiding_fd_check, aiding_grid,
     aiding_nees, aiding_noise, aiding_noise_runs, aiding_period, aiding_period_outage_grid)
 from gspnav.figures.thesis_figures import thesis_figures_misalignment, thesis_figures_rotations  # noqa: F401
+from gspnav.figures.own_flight import (  # noqa: F401
+    own_flight_acceleration, own_flight_comparison, own_flight_experiment, own_flight_flights, own_flight_influence,
+    own_flight_observability, own_flight_observability_figure, own_flight_observability_table, own_flight_prepared,
+    own_flight_reduction, own_flight_rows, own_flight_schema_columns, own_flight_schema_sidecar)
 from gspnav.figures.errata import (  # noqa: F401
     DRIFT_FORMULAS, GRADIENT_TIMES_S, NORMALIZATION_LABELS, errata_categories,
     errata_drift_formulas, errata_gradient, errata_gradient_table, errata_normalization,
@@ -87,7 +91,8 @@ CHAPTER_MODULES = MappingProxyType({
     "reference_flight": reference_flight, "error_model": error_model, "derivation": derivation,
     "injection_correction": injection_correction, "kalman_estimation": kalman_estimation,
     "dashboard": dashboard, "observability": observability, "manoeuvre_observability": manoeuvre_observability,
-    "montecarlo": montecarlo, "aiding": aiding, "errata": errata, "thesis_figures": thesis_figures})
+    "montecarlo": montecarlo, "aiding": aiding, "own_flight": own_flight, "errata": errata,
+    "thesis_figures": thesis_figures})
 
 
 def _assemble():
