@@ -24,6 +24,9 @@ import functools
 import html
 import io
 import math
+import struct
+import time
+import zlib
 from dataclasses import dataclass, fields, replace
 from types import MappingProxyType
 
@@ -48,6 +51,12 @@ CURVE_STRIDE = 4
 T_CORRECTION_RANGE_S = (60.0, 500.0)
 #: Margin kept between the latest correction time and the end of the flight, s.
 T_END_MARGIN_S = 5.0
+#: Correction times whose curves fix the dashboard's axis limits, as fractions of the slider's
+#: range (:meth:`Workbench.envelope`).
+ENVELOPE_FRACTIONS = (0.0, 0.25, 0.5, 0.75, 1.0)
+#: zlib level of the dashboard's PNG (:func:`png_bytes`): 1 is several times faster than 6 for a
+#: few per cent more bytes.
+PNG_COMPRESS_LEVEL = 1
 
 #: Short checkbox labels of the error groups (the full title is the tooltip).
 GROUP_LABELS = MappingProxyType({
@@ -253,6 +262,7 @@ class Workbench:
         self.max_prepared = int(max_prepared)
         self._prepared = {}
         self._figures = {}
+        self._envelopes = {}
 
     def prepared(self, state):
         """The :class:`gspnav.scenarios.Prepared` of a validated state's filter settings."""
@@ -275,11 +285,56 @@ class Workbench:
                                        sigma_multiplier=s.sigma_multiplier,
                                        random_seed=s.seed if s.random_draw else None)
 
-    def curves_figure(self, quantity):
-        """The persistent three-curve figure of ``quantity`` (:class:`gspnav.plots.ScenarioCurves`)."""
-        if quantity not in self._figures:
-            self._figures[quantity] = _plots.ScenarioCurves(quantity, stride=CURVE_STRIDE)
-        return self._figures[quantity]
+    def curves_figure(self, quantity, dpi=DPI):
+        """The persistent three-curve figure of ``quantity`` (:class:`gspnav.plots.ScenarioCurves`,
+        blitting, at ``dpi``)."""
+        key = (quantity, float(dpi))
+        if key not in self._figures:
+            self._figures[key] = _plots.ScenarioCurves(quantity, stride=CURVE_STRIDE, dpi=dpi, blit=True)
+        return self._figures[key]
+
+    #: Envelopes kept (least recently used dropped first).
+    MAX_ENVELOPES = 64
+
+    def envelope(self, state):
+        """The range of the curves the dashboard's axes show whatever the correction time.
+
+        Per launch axis, the lowest and highest value of ``state.quantity`` over the three curves
+        at the correction times :data:`ENVELOPE_FRACTIONS` of the slider's range (the state's own
+        correction time plays no part).  Without GNSS noise the curves are proportional to the
+        magnitude, so the envelope is that of magnitude 1 scaled by ``state.sigma_multiplier``
+        (one envelope per experiment and setting serves every magnitude).  The figure's limits are
+        those of this range and the shown curves together (:meth:`gspnav.plots.ScenarioCurves.update`),
+        so moving the correction time seldom changes them and the axes are not redrawn.
+
+        Parameters
+        ----------
+        state : State
+            Validated.
+
+        Returns
+        -------
+        ndarray, shape (3, 2)
+            ``(low, high)`` per axis, m or m/s.
+        """
+        k = state.sigma_multiplier
+        linear = state.gnss_sigma_r_m == 0.0 and state.gnss_sigma_v_mps == 0.0
+        base = replace(state, t_correction_s=0.0, sigma_multiplier=1.0 if linear else k,
+                       seed=state.seed if state.random_draw else 0)
+        env = self._envelopes.pop(base, None)
+        if env is None:
+            lo, hi = limits(self.flight)
+            data = [getattr(self.compute(replace(base, t_correction_s=lo + f * (hi - lo))), state.quantity)
+                    for f in ENVELOPE_FRACTIONS]
+            env = np.stack([np.min([d.min(axis=(0, 1)) for d in data], axis=0),
+                            np.max([d.max(axis=(0, 1)) for d in data], axis=0)], axis=1)
+            env.flags.writeable = False
+        self._envelopes[base] = env                       # most recently used last
+        while len(self._envelopes) > self.MAX_ENVELOPES:
+            self._envelopes.pop(next(iter(self._envelopes)))
+        if not linear:
+            return env
+        return np.sort(k * env, axis=1)
 
 
 def _workbench(source):
@@ -365,7 +420,35 @@ def figure_png(fig, dpi=DPI, close=True):
     return buf.getvalue()
 
 
-def render(state, flight=None, dpi=DPI, *, curves=True, estimates=True):
+def png_bytes(rgba, compress_level=PNG_COMPRESS_LEVEL):
+    """PNG bytes of an opaque RGBA image (colour type RGB, no filter, no metadata).
+
+    The dashboard's encoder: matplotlib's ``savefig`` (Pillow, adaptive row filters) takes
+    several times longer for the same 576 × 461 pixels and about the same number of bytes.
+
+    Parameters
+    ----------
+    rgba : ndarray, shape (H, W, 4), uint8
+        Pixels; the alpha channel is dropped (the figures are opaque).
+    compress_level : int
+        zlib level, 0 to 9.
+
+    Returns
+    -------
+    bytes
+    """
+    h, w = rgba.shape[:2]
+    raw = np.zeros((h, 1 + 3 * w), dtype=np.uint8)       # filter byte 0 ("none") per row
+    raw[:, 1:] = np.asarray(rgba)[:, :, :3].reshape(h, 3 * w)
+
+    def chunk(tag, data):
+        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data))
+
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
+            + chunk(b"IDAT", zlib.compress(raw.tobytes(), compress_level)) + chunk(b"IEND", b""))
+
+
+def render(state, flight=None, dpi=DPI, *, curves=True, estimates=True, timings=None):
     """What a dashboard callback does: compute a state, draw its figures as PNG bytes.
 
     Parameters
@@ -376,21 +459,43 @@ def render(state, flight=None, dpi=DPI, *, curves=True, estimates=True):
     dpi : float
     curves, estimates : bool
         Draw the three-curve figure / the estimates figure (``None`` in their place otherwise).
+    timings : dict, optional
+        Filled with the wall time of each phase, s (the benchmarks' instrumentation):
+        ``compute`` (validation and scenario), ``limits`` (:meth:`Workbench.envelope`),
+        ``draw`` (the three-curve figure, :meth:`gspnav.plots.ScenarioCurves.draw_rgba`),
+        ``encode`` (its PNG), ``estimates`` (the estimates figure, drawn and encoded) and
+        ``table``.
 
     Returns
     -------
     Rendered
-        The same figures as :func:`update`, as PNG (:func:`figure_png`), and the table.
+        The three-curve figure of ``state.quantity`` with the dashboard's fixed axis limits
+        (:meth:`Workbench.envelope`), drawn by blitting on the workbench's persistent figure
+        (the pixels of a full redraw) and encoded by :func:`png_bytes`; the estimates figure of
+        :func:`update` (:func:`figure_png`); and the table.
     """
+    clock = time.perf_counter
+    marks = [("start", clock())]
     bench = _workbench(flight)
     s = validate(state, bench.flight)
     result = bench.compute(s)
+    marks.append(("compute", clock()))
     png = None
     if curves:
-        # the fast path: one persistent figure per quantity, redrawn in place
-        png = figure_png(bench.curves_figure(s.quantity).update(result), dpi, close=False)
-    fig_est = _plots.estimates_figure(result) if estimates else None
-    return Rendered(png, figure_png(fig_est, dpi) if estimates else None, _scenarios.format_table(result))
+        # the fast path: one persistent figure per quantity, fixed limits, only the curves redrawn
+        env = bench.envelope(s)
+        marks.append(("limits", clock()))
+        rgba = bench.curves_figure(s.quantity, dpi).draw_rgba(result, env)
+        marks.append(("draw", clock()))
+        png = png_bytes(rgba)
+        marks.append(("encode", clock()))
+    est = figure_png(_plots.estimates_figure(result), dpi) if estimates else None
+    marks.append(("estimates", clock()))
+    table = _scenarios.format_table(result)
+    marks.append(("table", clock()))
+    if timings is not None:
+        timings.update({name: t - marks[i][1] for i, (name, t) in enumerate(marks[1:])})
+    return Rendered(png, est, table)
 
 
 # ----------------------------------------------------------------------------- the widget
@@ -559,6 +664,7 @@ def dashboard(flight=None, *, scenario="all", state=None, show_estimates=False):
     c["sigma_multiplier"] = slider(W.FloatSlider, "sigma_multiplier", "magnitude, ×3σ",
                                    min=RANGES["sigma_multiplier"][1], max=RANGES["sigma_multiplier"][2],
                                    step=0.25, readout_format=".2f")
+    c["sigma_multiplier"].add_class("gspnav-magnitude")
     c["random_draw"] = W.Checkbox(value=s.random_draw, description="seeded random draw", indent=False)
     c["seed"] = W.BoundedIntText(value=s.seed, min=RANGES["seed"][1], max=RANGES["seed"][2],
                                  description="seed", continuous_update=False, disabled=not s.random_draw,

@@ -15,6 +15,84 @@ _CURVE_STYLE = {
     "compensated": dict(color="tab:green", lw=1.6, label="3 correction + compensation"),
 }
 
+class _RecordingFont:
+    """An FT2Font seen by ``RendererAgg._draw_text_glyphs_and_boxes``: the bitmaps it renders are
+    appended to ``record`` (in drawing order)."""
+
+    __slots__ = ("_font", "_record")
+
+    def __init__(self, font, record):
+        self._font, self._record = font, record
+
+    def set_size(self, size, dpi):
+        self._font.set_size(size, dpi)
+
+    def _set_transform(self, matrix, delta):
+        self._font._set_transform(matrix, delta)
+
+    def _render_glyph(self, glyph_index, flags, mode):
+        bitmap = self._font._render_glyph(glyph_index, flags, mode)
+        self._record.append(bitmap)
+        return bitmap
+
+
+def _text_caching_canvas(figure, max_texts=2000):
+    """An Agg canvas for ``figure`` whose renderer keeps the glyph bitmaps of every line of text.
+
+    A line of plain text drawn again with the same string, font, angle and position (the
+    dashboard's legend and the unchanged line of its title, at every update) is composited from
+    the kept bitmaps, skipping the layout and FreeType's rendering; the pixels are the same
+    (tested).  Relies on the private glyph loop of matplotlib's Agg renderer
+    (``RendererAgg._draw_text_glyphs_and_boxes``, matplotlib >= 3.10); without it the canvas is a
+    plain one.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg
+
+    if not hasattr(RendererAgg, "_draw_text_glyphs_and_boxes"):
+        return FigureCanvasAgg(figure)
+
+    class Renderer(RendererAgg):
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **kwargs)
+            self._texts, self._record = {}, None
+
+        def _draw_text_glyphs_and_boxes(self, gc, x, y, angle, glyphs, boxes):
+            if self._record is not None:
+                glyphs = ((_RecordingFont(font, self._record), *rest) for font, *rest in glyphs)
+            return super()._draw_text_glyphs_and_boxes(gc, x, y, angle, glyphs, boxes)
+
+        def draw_text(self, gc, x, y, s, prop, angle, ismath=False, mtext=None):
+            if ismath:
+                return super().draw_text(gc, x, y, s, prop, angle, ismath, mtext)
+            key = (s, prop, prop.get_size_in_points(), self.dpi, self.height, angle, x, y, gc.get_antialiased(),
+                   mtext and tuple(mtext.get_fontfeatures() or ()), mtext and mtext.get_language())
+            bitmaps = self._texts.get(key)
+            if bitmaps is None:
+                self._record = bitmaps = []
+                try:
+                    super().draw_text(gc, x, y, s, prop, angle, ismath, mtext)
+                finally:
+                    self._record = None
+                if len(self._texts) >= max_texts:
+                    self._texts.clear()
+                self._texts[key] = bitmaps
+                return
+            height = int(self.height)
+            for b in bitmaps:          # what the glyph loop does with each rendered bitmap
+                self._renderer.draw_text_image(b.buffer, b.left, height - b.top + b.buffer.shape[0], 0, gc)
+
+    class Canvas(FigureCanvasAgg):
+        def get_renderer(self):
+            w, h = self.get_width_height(physical=True)
+            key = w, h, self.figure.dpi
+            if self._lastKey != key:
+                self.renderer = Renderer(w, h, self.figure.dpi)
+                self._lastKey = key
+            return self.renderer
+
+    return Canvas(figure)
+
+
 class ScenarioCurves:
     """The three-curve figure of a scenario, redrawn in place (the dashboard's fast path).
 
@@ -37,10 +115,17 @@ class ScenarioCurves:
         Create the figure through pyplot (so that Jupyter displays it, as every figure of the
         book); the dashboard uses a bare :class:`matplotlib.figure.Figure` that pyplot never
         tracks.
+    dpi : float, optional
+        Resolution of the figure (default: matplotlib's); :meth:`draw_rgba` draws at it.
+    blit : bool
+        Prepare :meth:`draw_rgba` (the dashboard): an Agg canvas, and the artists that change
+        from one result to the next (curves, correction-time marks, spines, legend, title)
+        marked animated, so that the axes, ticks and labels are drawn once per set of axis
+        limits and kept as a background.  The pixels are those of a full redraw (tested).
     """
 
     def __init__(self, quantity="dr", *, curves=("inertial", "correction", "compensated"),
-                 compare=False, stride=1, pyplot=False):
+                 compare=False, stride=1, pyplot=False, dpi=None, blit=False):
         from matplotlib.figure import Figure
 
         from gspnav.correction import CURVES
@@ -71,9 +156,82 @@ class ScenarioCurves:
         self.axes[-1].set_xlabel("time from lift-off t, s")
         self._title = fig.suptitle("", fontsize=10)
         fig.subplots_adjust(left=0.13, right=0.98, bottom=0.08, top=0.91, hspace=0.12)
+        if dpi is not None:
+            fig.set_dpi(dpi)
+        self.blit = bool(blit)
+        self._legend_labels = None
+        self._backgrounds = {}          # axis limits -> saved pixels of the non-animated artists
+        if self.blit:
+            _text_caching_canvas(fig)
+            for a in self._moving(legend=False):
+                a.set_animated(True)
 
-    def update(self, result, compare=None):
-        """Show ``result`` (and the compensated curve of ``compare``); returns the figure."""
+    #: Backgrounds kept by :meth:`draw_rgba` (one per set of axis limits met, least recently used
+    #: dropped first; each holds the figure's RGBA pixels, about 1 MB at 72 dpi).
+    MAX_BACKGROUNDS = 16
+
+    def _moving(self, legend=True):
+        """The artists drawn on top of the background, per axes in their drawing order, then the title."""
+        out = []
+        for k, ax in enumerate(self.axes):
+            mine = [*self._lines[k], *[self._compare[k]] * (self._compare[k] is not None),
+                    self._vlines[k], *ax.spines.values()]      # the order Axes.get_children gives
+            if legend and ax.get_legend() is not None:
+                mine.append(ax.get_legend())
+            out.extend(sorted(mine, key=lambda a: a.get_zorder()))   # stable, as Axes.draw
+        return out + [self._title]
+
+    def limits(self):
+        """The axis limits now shown: ``((xlim, ylim), ...)`` per axes, tuple of float tuples."""
+        return tuple((tuple(map(float, ax.get_xlim())), tuple(map(float, ax.get_ylim()))) for ax in self.axes)
+
+    def draw_rgba(self, result, envelope=None):
+        """:meth:`update` and draw, redrawing the axes only when their limits changed (blitting).
+
+        Parameters
+        ----------
+        result : gspnav.scenarios.ScenarioResult
+        envelope : array_like, shape (3, 2), optional
+            See :meth:`update`.
+
+        Returns
+        -------
+        ndarray, shape (H, W, 4), uint8
+            The canvas pixels (a view, valid until the next draw); the same pixels as a full
+            redraw of the figure (``savefig``) with this result.
+        """
+        if not self.blit:
+            raise ValueError("draw_rgba: needs a ScenarioCurves made with blit=True")
+        self.update(result, envelope=envelope)
+        fig, canvas = self.figure, self.figure.canvas
+        key = self.limits()
+        background = self._backgrounds.pop(key, None)
+        if background is None:
+            canvas.draw()                                  # everything but the animated artists
+            background = canvas.copy_from_bbox(fig.bbox)
+        else:
+            canvas.restore_region(background)
+        self._backgrounds[key] = background                # most recently used last
+        while len(self._backgrounds) > self.MAX_BACKGROUNDS:
+            self._backgrounds.pop(next(iter(self._backgrounds)))
+        renderer = canvas.get_renderer()
+        for a in self._moving():
+            a.draw(renderer)
+        return np.asarray(canvas.buffer_rgba())
+
+    def update(self, result, compare=None, envelope=None):
+        """Show ``result`` (and the compensated curve of ``compare``); returns the figure.
+
+        Parameters
+        ----------
+        result : gspnav.scenarios.ScenarioResult
+        compare : gspnav.scenarios.ScenarioResult, optional
+        envelope : array_like, shape (3, 2), optional
+            Per launch axis, a range ``(low, high)`` of ``quantity`` that the y-axis shows in any
+            case (the dashboard's fixed limits: :meth:`gspnav.widgets.Workbench.envelope`); the
+            limits are matplotlib's autoscaling of the curves and this range together.  Default:
+            the curves alone.
+        """
         sl = slice(None, None, self.stride)
         t = result.t[sl]
         data = getattr(result, self.quantity)
@@ -89,8 +247,13 @@ class ScenarioCurves:
                     cl.set_label(f"3 with the {compare.variant} compensation")
             self._vlines[k].set_xdata([result.t_correction, result.t_correction])
             ax.relim()
+            if envelope is not None:
+                ax.update_datalim([(t[0], envelope[k][0]), (t[0], envelope[k][1])])
             ax.autoscale_view()
-        self.axes[0].legend(fontsize=9, loc="best")
+        labels = tuple(line.get_label() for line in self.axes[0].get_lines())
+        if self.axes[0].get_legend() is None or labels != self._legend_labels:
+            self.axes[0].legend(fontsize=9, loc="best").set_animated(self.blit)   # placed when drawn
+            self._legend_labels = labels
         self._title.set_text(scenario_title(result, self.quantity))
         return self.figure
 
