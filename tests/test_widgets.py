@@ -244,3 +244,85 @@ def test_thesis_experiments_keep_their_name(flight):
     for name in scenarios.THESIS_SCENARIOS:
         assert widgets.compute(widgets.State(groups=widgets.groups_of(name)), flight).scenario == name
     assert widgets.compute(widgets.State(groups=("bias",)), flight).scenario == "custom"
+
+
+# ----------------------------------------------------------------------------- the fast path
+def _pixels(png):
+    import io
+
+    from PIL import Image
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"))
+
+
+def _full_redraw(bench, state, dpi=widgets.DPI):
+    """The dashboard's figure of ``state`` drawn from scratch: a new figure, every artist drawn by savefig."""
+    import io
+
+    from gspnav import plots
+    s = widgets.validate(state, bench.flight)
+    fig = plots.ScenarioCurves(s.quantity, stride=widgets.CURVE_STRIDE, dpi=dpi)
+    fig.update(bench.compute(s), envelope=bench.envelope(s))
+    buf = io.BytesIO()
+    fig.figure.savefig(buf, format="rgba", dpi=dpi)
+    w, h = fig.figure.canvas.get_width_height()
+    return np.frombuffer(buf.getvalue(), np.uint8).reshape(h, w, 4)[:, :, :3]
+
+
+def test_blitted_figure_has_the_pixels_of_a_full_redraw(flight):
+    bench = widgets.Workbench(flight)
+    moves = [S(t_correction_s=t) for t in (295.5, 295.0, 294.5, 120.0)] + [S(sigma_multiplier=2.0), S()]
+    figure = None
+    for s in moves:
+        out = widgets.render(s, bench, estimates=False)
+        np.testing.assert_array_equal(_pixels(out.figure_png), _full_redraw(bench, s), err_msg=str(s))
+        figure = figure or bench.curves_figure("dr")
+    assert bench.curves_figure("dr") is figure                    # one persistent figure, redrawn
+    assert len(figure._backgrounds) == 2                          # magnitudes 1 and 2: two sets of limits
+
+
+def test_figure_after_moves_equals_the_figure_drawn_fresh(flight):
+    final = S(t_correction_s=200.0, sigma_multiplier=-1.5)
+    bench = widgets.Workbench(flight)
+    for s in (S(), S(t_correction_s=450.0), S(sigma_multiplier=3.0), S(quantity="dv"), S(variant="listing"),
+              S(sigma_multiplier=-1.5), S(t_correction_s=201.0, sigma_multiplier=-1.5)):
+        widgets.render(s, bench, estimates=False)
+    assert widgets.render(final, bench) == widgets.render(final, widgets.Workbench(flight))
+
+
+def test_axis_limits_do_not_follow_the_correction_time_and_never_clip(flight):
+    bench = widgets.Workbench(flight)
+    seen = set()
+    for t in np.arange(60.0, 490.0, 17.5):
+        s = widgets.validate(S(t_correction_s=float(t)), flight)
+        fig = bench.curves_figure("dr")
+        result = bench.compute(s)
+        fig.update(result, envelope=bench.envelope(s))
+        seen.add(fig.limits())
+        for k, (_, (lo, hi)) in enumerate(fig.limits()):
+            assert lo <= result.dr[:, :, k].min() and result.dr[:, :, k].max() <= hi
+    assert len(seen) == 1                          # the axes are drawn once for the whole slider
+
+
+def test_envelope_scales_with_the_magnitude(flight):
+    bench = widgets.Workbench(flight)
+    one = bench.envelope(widgets.validate(S(), flight))
+    np.testing.assert_allclose(bench.envelope(widgets.validate(S(sigma_multiplier=-2.0), flight)),
+                               -2.0 * one[:, ::-1])
+    # the magnitude-1 curves at every correction time of the envelope, scaled, are inside it
+    r = bench.compute(widgets.validate(S(sigma_multiplier=-2.0, t_correction_s=widgets.limits(flight)[1]),
+                                       flight))
+    env = bench.envelope(widgets.validate(S(sigma_multiplier=-2.0), flight))
+    assert np.all(r.dr.min(axis=(0, 1)) >= env[:, 0]) and np.all(r.dr.max(axis=(0, 1)) <= env[:, 1])
+
+
+def test_png_bytes_round_trip():
+    rng = np.random.default_rng(0)
+    rgba = rng.integers(0, 256, (7, 5, 4), dtype=np.uint8)
+    np.testing.assert_array_equal(_pixels(widgets.png_bytes(rgba)), rgba[:, :, :3])
+
+
+def test_render_reports_its_phases(flight):
+    timings = {}
+    widgets.render(S(), widgets.Workbench(flight), estimates=False, timings=timings)
+    assert set(timings) == {"compute", "limits", "draw", "encode", "estimates", "table"}
+    assert all(v >= 0.0 for v in timings.values())

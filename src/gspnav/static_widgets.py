@@ -23,7 +23,6 @@ import os
 from dataclasses import dataclass, replace
 
 import matplotlib
-import matplotlib.pyplot as plt
 from IPython.display import HTML
 
 from gspnav import widgets as _widgets
@@ -112,6 +111,7 @@ def frames(flight=None, *, scenario="all", t_corrections_s=T_CORRECTIONS_S,
     ValueError
         A grid value outside its control's range, or more than :data:`MAX_FRAMES` frames.
     """
+    import matplotlib.pyplot as plt
     bench = flight if isinstance(flight, _widgets.Workbench) else _widgets.Workbench(flight)
     flight = bench.flight
     base = state if state is not None else _widgets.State(groups=_widgets.groups_of(scenario))
@@ -312,6 +312,7 @@ def frames_html(frame, a_values, b_values, *, a_labels, b_labels, a_name, b_name
     -------
     IPython.display.HTML
     """
+    import matplotlib.pyplot as plt
     a_values, b_values = list(a_values), list(b_values)
     if len(a_values) * len(b_values) > MAX_FRAMES:
         raise ValueError(f"a_values × b_values: {len(a_values) * len(b_values)} frames, at most {MAX_FRAMES} allowed")

@@ -31,7 +31,6 @@ from dataclasses import dataclass, fields, replace
 from types import MappingProxyType
 
 import ipywidgets as W
-import matplotlib.pyplot as plt
 import numpy as np
 
 from gspnav import errors as _errors
@@ -52,8 +51,11 @@ T_CORRECTION_RANGE_S = (60.0, 500.0)
 #: Margin kept between the latest correction time and the end of the flight, s.
 T_END_MARGIN_S = 5.0
 #: Correction times whose curves fix the dashboard's axis limits, as fractions of the slider's
-#: range (:meth:`Workbench.envelope`).
-ENVELOPE_FRACTIONS = (0.0, 0.25, 0.5, 0.75, 1.0)
+#: range, and the margin added to their range on both sides (:meth:`Workbench.envelope`): on the
+#: reference flight the curves of every correction time (2.5 s apart) then fit, for the four
+#: experiments, both variants and both quantities.
+ENVELOPE_FRACTIONS = (0.0, 1 / 6, 2 / 6, 3 / 6, 4 / 6, 5 / 6, 1.0)
+ENVELOPE_PAD = 0.02
 #: zlib level of the dashboard's PNG (:func:`png_bytes`): 1 is several times faster than 6 for a
 #: few per cent more bytes.
 PNG_COMPRESS_LEVEL = 1
@@ -300,8 +302,9 @@ class Workbench:
         """The range of the curves the dashboard's axes show whatever the correction time.
 
         Per launch axis, the lowest and highest value of ``state.quantity`` over the three curves
-        at the correction times :data:`ENVELOPE_FRACTIONS` of the slider's range (the state's own
-        correction time plays no part).  Without GNSS noise the curves are proportional to the
+        at the correction times :data:`ENVELOPE_FRACTIONS` of the slider's range, widened by
+        :data:`ENVELOPE_PAD` of that range on both sides (the state's own correction time plays
+        no part).  Without GNSS noise the curves are proportional to the
         magnitude, so the envelope is that of magnitude 1 scaled by ``state.sigma_multiplier``
         (one envelope per experiment and setting serves every magnitude).  The figure's limits are
         those of this range and the shown curves together (:meth:`gspnav.plots.ScenarioCurves.update`),
@@ -328,6 +331,7 @@ class Workbench:
                     for f in ENVELOPE_FRACTIONS]
             env = np.stack([np.min([d.min(axis=(0, 1)) for d in data], axis=0),
                             np.max([d.max(axis=(0, 1)) for d in data], axis=0)], axis=1)
+            env += ENVELOPE_PAD * (env[:, 1:] - env[:, :1]) * np.array([-1.0, 1.0])
             env.flags.writeable = False
         self._envelopes[base] = env                       # most recently used last
         while len(self._envelopes) > self.MAX_ENVELOPES:
@@ -416,6 +420,7 @@ def figure_png(fig, dpi=DPI, close=True):
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi, metadata={"Software": None})
     if close:
+        import matplotlib.pyplot as plt
         plt.close(fig)
     return buf.getvalue()
 

@@ -1,7 +1,5 @@
 """Helpers every figure module shares: the default size, event marks, finishing a figure."""
 
-import matplotlib.pyplot as plt
-
 
 #: Default size of a single-panel figure, inches.
 FIGSIZE = (8.0, 3.6)
@@ -41,6 +39,7 @@ def mark_events(ax, events_s, labels=None, annotate=True, merge_s=15.0):
 
 
 def _finish(fig):
+    import matplotlib.pyplot as plt
     fig.tight_layout()
     plt.close(fig)   # returned, not shown twice by the inline backend
     return fig
@@ -48,6 +47,7 @@ def _finish(fig):
 
 def _finish_titled(fig):
     """Like :func:`_finish`, leaving room for a suptitle."""
+    import matplotlib.pyplot as plt
     fig.tight_layout(rect=(0, 0, 1, 1 - 0.35 / fig.get_figheight()))
     plt.close(fig)
     return fig

@@ -1,6 +1,5 @@
 """Figures of the analyses: observability, Monte Carlo and the errata."""
 
-import matplotlib.pyplot as plt
 
 import numpy as np
 
@@ -25,6 +24,7 @@ def plot_errata_gradient(t_s, off_xy, scale, max_dev, t_mark_s=None):
     t_mark_s : float, optional
         A time to mark (the correction instant).
     """
+    import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=FIGSIZE)
     ax.plot(t_s, off_xy, label="G[x,y] / λ  (G0: 0)")
     ax.plot(t_s, np.asarray(scale) - 1.0, label="(GM/r³)/λ − 1  (G0: 0)")
@@ -53,6 +53,7 @@ def plot_errata_estimates(t_updates_s, histories, names, title=None):
     title : str, optional
         Figure title in words.
     """
+    import matplotlib.pyplot as plt
     t = np.concatenate([[0.0], np.asarray(t_updates_s, dtype=float)])
     from gspnav.errors import PARAMETER_LATEX
     k = len(names)
@@ -87,6 +88,7 @@ def plot_information_spectrum(t_s, eigenvalues, t_mark_s=None):
     t_mark_s : float, optional
         A time to mark (the correction).
     """
+    import matplotlib.pyplot as plt
     t = np.asarray(t_s, float)
     w = np.asarray(eigenvalues, float)
     fig, ax = plt.subplots(figsize=FIGSIZE)
@@ -125,6 +127,7 @@ def plot_observability_degree(t_s, ratio, groups, names, latex=None):
     latex : mapping, optional
         Parameter name → label.
     """
+    import matplotlib.pyplot as plt
     t = np.asarray(t_s, float)
     ratio = np.asarray(ratio, float)
     idx = {nm: i for i, nm in enumerate(names)}
@@ -162,6 +165,7 @@ def plot_column_similarity(C, names, groups_of=None):
     groups_of : sequence of str, optional
         Group key per parameter; group boundaries are drawn.
     """
+    import matplotlib.pyplot as plt
     from gspnav.errors import PARAMETER_LATEX
     C = np.abs(np.asarray(C, float))
     n = len(names)
@@ -190,6 +194,7 @@ def plot_end_error_histograms(results, quantity="r"):
         Label → result (nonlinear injection).
     quantity : {"r", "v"}
     """
+    import matplotlib.pyplot as plt
     from gspnav.correction import CURVES
     k = len(results)
     ncols = min(k, 2)
@@ -224,6 +229,7 @@ def plot_reduction_histograms(results):
     ``100 − reduction`` on a log axis: 1 % is a 99 % reduction; above 100 % the compensated
     flight ends worse than the uncorrected one.
     """
+    import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(8.0, 4.4))
     left = {label: 100.0 - res.reduction_pct("r")[:, 2] for label, res in results.items()}
     allv = np.concatenate(list(left.values()))
@@ -255,6 +261,7 @@ def plot_consistency(t_updates_s, series, band, ylabel, title):
     band : tuple of float
         (low, high) of the average under a consistent filter.
     """
+    import matplotlib.pyplot as plt
     t = np.asarray(t_updates_s, float)
     fig, axes = plt.subplots(2, 1, figsize=(8.0, 6.4), sharex=True)
     lo, hi = band

@@ -1,6 +1,5 @@
 """Figures of the experiments: the three-curve figure, the estimates and the gains (injection, Kalman, dashboard)."""
 
-import matplotlib.pyplot as plt
 from types import MappingProxyType
 
 import numpy as np
@@ -143,7 +142,11 @@ class ScenarioCurves:
         # three panels stacked (one per launch axis), so that the tick labels keep their size
         # at the book's ~800-pixel content width
         size = SCENARIO_FIGSIZE
-        self.figure = fig = plt.figure(figsize=size) if pyplot else Figure(figsize=size)
+        if pyplot:
+            import matplotlib.pyplot as plt
+            self.figure = fig = plt.figure(figsize=size)
+        else:
+            self.figure = fig = Figure(figsize=size)     # pyplot not even imported (start-up)
         self.axes = fig.subplots(3, 1, sharex=True)
         self._lines, self._compare, self._vlines = [], [], []
         for k, ax in enumerate(self.axes):
@@ -304,6 +307,7 @@ def scenario_figure(result, quantity="dr", *, curves=("inertial", "correction", 
     -------
     matplotlib.figure.Figure
     """
+    import matplotlib.pyplot as plt
     fig = ScenarioCurves(quantity, curves=curves, compare=compare is not None, pyplot=True).update(result, compare)
     fig.tight_layout()   # leaves room for the two-line title
     plt.close(fig)
@@ -334,6 +338,7 @@ def estimates_figure(result, names=None, *, ncols=3, title=None):
     -------
     matplotlib.figure.Figure
     """
+    import matplotlib.pyplot as plt
     from gspnav.errors import INDEX, PARAMETER_LATEX, PARAMETER_NAMES
     if names is None:
         names = [n for n, v in zip(PARAMETER_NAMES, result.p) if v != 0] or list(PARAMETER_NAMES)
@@ -375,6 +380,7 @@ def gains_figure(result, names):
     -------
     matplotlib.figure.Figure
     """
+    import matplotlib.pyplot as plt
     from gspnav.errors import INDEX, PARAMETER_LATEX
     names = [names] if isinstance(names, str) else list(names)
     fig, axs = plt.subplots(len(names), 2, figsize=(8.0, 2.5 * len(names) + 0.2), sharex=True, squeeze=False)

@@ -1,6 +1,5 @@
 """Figures of the foundations: the reference flight, the derivation, its worked examples, the thesis's geometry figures."""
 
-import matplotlib.pyplot as plt
 
 import numpy as np
 
@@ -24,6 +23,7 @@ def plot_flight_profile(t_s, height_m, speed_mps, ground_speed_mps, fpa_deg, gro
     events_s, labels : dict, optional
         Events to mark (see :func:`~gspnav.plots.mark_events`).
     """
+    import matplotlib.pyplot as plt
     fig, axes = plt.subplots(3, 1, figsize=(8.0, 8.0), sharex=True)
     axes[0].plot(t_s, np.asarray(height_m) / 1e3, color="C0")
     axes[0].set_ylabel("height $h$ above ellipsoid, km")
@@ -53,6 +53,7 @@ def plot_apparent_acceleration(t_s, wdot_mps2, events_s=None, labels=None):
         Apparent acceleration in launch-inertial axes, m/s^2.
     events_s, labels : dict, optional
     """
+    import matplotlib.pyplot as plt
     w = np.asarray(wdot_mps2)
     fig, ax = plt.subplots(figsize=FIGSIZE)
     for i, name in enumerate("xyz"):
@@ -76,6 +77,7 @@ def plot_g_load(t_s, g_load, events_s=None, labels=None, limit=None):
     limit : float, optional
         A published limit to draw as a horizontal line, g.
     """
+    import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=FIGSIZE)
     ax.plot(t_s, g_load, color="C3")
     if limit is not None:
@@ -101,6 +103,7 @@ def plot_integrator_residual(t_s, dr_m, dv_mps, label="", events_s=None, labels=
         What the difference is (used in the title).
     events_s, labels : dict, optional
     """
+    import matplotlib.pyplot as plt
     dr = np.sqrt(np.sum(np.asarray(dr_m) ** 2, axis=-1))
     dv = np.sqrt(np.sum(np.asarray(dv_mps) ** 2, axis=-1))
     t = np.asarray(t_s)
@@ -137,6 +140,7 @@ def plot_relative_difference(t_s, H_ref, approximations, columns, names, t_mark_
     The drawn quantity is max over the 3 components of |H_approx − H_ref|(t) divided by
     max over t and components of |H_ref| (position and velocity separately), dimensionless.
     """
+    import matplotlib.pyplot as plt
     R = np.asarray(H_ref)
     fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.6), sharex=True)
     styles = ["-", "--", ":", "-."]
@@ -176,6 +180,7 @@ def plot_closed_form_examples(t_s, panels, t_mark_s=None):
     -------
     matplotlib.figure.Figure
     """
+    import matplotlib.pyplot as plt
     fig, axes = plt.subplots(len(panels), 1, figsize=(8.0, 2.6 * len(panels)), sharex=True, squeeze=False)
     for ax, (title, ylabel, curves) in zip(axes[:, 0], panels):
         for label, y, closed in curves:
@@ -218,6 +223,7 @@ def plot_misaligned_axes(delta1_rad, delta2_rad, delta3_rad):
     sensitive axes of :func:`misaligned_axes` (blue), with the angles marked.  Draw with angles of
     about ten degrees: real misalignments (arcseconds) would not be visible.
     """
+    import matplotlib.pyplot as plt
     A = misaligned_axes(delta1_rad, delta2_rad, delta3_rad)
     views = (((0, 1), "$x_\\Pi$", "$y_\\Pi$", "seen along $z_\\Pi$"),
              ((2, 1), "$z_\\Pi$", "$y_\\Pi$", "seen along $x_\\Pi$"),
@@ -267,6 +273,7 @@ def plot_rotation_sequence(alpha_rad, beta_rad, gamma_rad):
     platform axes in launch axes are the columns of B).  One panel per rotation: launch axes grey,
     the rotated platform axes red.
     """
+    import matplotlib.pyplot as plt
     rots = ((alpha_rad, ("x", "y"), "z", r"\alpha"), (beta_rad, ("y", "z"), "x", r"\beta"),
             (gamma_rad, ("z", "x"), "y", r"\gamma"))
     fig, axes = plt.subplots(1, 3, figsize=(9.0, 3.4))

@@ -1,0 +1,30 @@
+"""Start-up: importing the package and drawing the first dashboard figure loads no heavy module it does not use."""
+
+import json
+import os
+import subprocess
+import sys
+
+#: Modules the dashboard never needs: they are imported by the functions that use them.
+HEAVY = ("matplotlib.pyplot", "sympy", "scipy.integrate", "tqdm")
+
+
+def _modules_after(code):
+    env = dict(os.environ, MPLBACKEND="Agg")
+    run = subprocess.run([sys.executable, "-c", code + "\nimport json, sys\nprint(json.dumps(sorted(sys.modules)))"],
+                         env=env, capture_output=True, text=True, check=True)
+    return set(json.loads(run.stdout.strip().splitlines()[-1]))
+
+
+def test_import_loads_no_heavy_module():
+    loaded = _modules_after("import gspnav, gspnav.influence, gspnav.scenarios, gspnav.widgets, gspnav.plots")
+    assert "gspnav.widgets" in loaded
+    assert sorted(set(HEAVY) & loaded) == []
+
+
+def test_first_dashboard_figure_loads_no_heavy_module():
+    loaded = _modules_after("from gspnav import widgets\n"
+                            "png = widgets.render(widgets.State(groups=('bias',)), estimates=False).figure_png\n"
+                            "assert png.startswith(b'\\x89PNG')")
+    assert "matplotlib.figure" in loaded
+    assert sorted(set(HEAVY) & loaded) == []
