@@ -283,8 +283,8 @@ def test_blitted_figure_has_the_pixels_of_a_full_redraw(flight):
 def test_figure_after_moves_equals_the_figure_drawn_fresh(flight):
     final = S(t_correction_s=200.0, sigma_multiplier=-1.5)
     bench = widgets.Workbench(flight)
-    for s in (S(), S(t_correction_s=450.0), S(sigma_multiplier=3.0), S(quantity="dv"), S(variant="listing"),
-              S(sigma_multiplier=-1.5), S(t_correction_s=201.0, sigma_multiplier=-1.5)):
+    for s in (S(variant="listing"), S(t_correction_s=450.0), S(sigma_multiplier=3.0), S(quantity="dv"),
+              S(groups=("bias",)), S(sigma_multiplier=-1.5), S(t_correction_s=201.0, sigma_multiplier=-1.5)):
         widgets.render(s, bench, estimates=False)
     assert widgets.render(final, bench) == widgets.render(final, widgets.Workbench(flight))
 
