@@ -18,7 +18,13 @@ Rows (goals of the workbook next to each):
     errors, timed for a few runs and extrapolated (goal: 1000 runs ≤ 5 s on 2 cores);
 (e) derivation + emission ``gspnav.derive.render()`` (goal ≤ 30 s); the listing has no
     counterpart (its influence functions are hand-derived closed forms typed into the code),
-    so the ratio is "n/a".
+    so the ratio is "n/a";
+(f) live slider latency (``bench_slider.py``): kernel side, ``widgets.render`` phase by phase
+    (compute, limits, draw, encode) along 20 moves of the correction-time and of the magnitude
+    slider; browser side, the Voilà dashboard in headless Chromium, key release to the new figure
+    decoded, median and 90th percentile (goal: median ≤ 50 ms; ``--skip-browser`` leaves it out);
+(g) start-up (``bench_startup.py``): ``import gspnav`` with the widgets and the first dashboard
+    figure in a fresh process, median of 5 (goal ≤ 1.5 s).
 
 Speed-up goal: the package ≥ 100× the loop transcription.  The loop's influence functions
 are computed once and handed to the loop scenarios, as the package's prepared data holds them.
@@ -38,7 +44,8 @@ from timing import best_and_median  # noqa: E402
 
 import listing_loop  # noqa: E402
 
-GOALS = dict(influence=10.0, scenario=20.0, slider=150.0, mc_1000_s=5.0, derive_s=30.0, speedup=100.0)
+GOALS = dict(influence=10.0, scenario=20.0, slider=150.0, mc_1000_s=5.0, derive_s=30.0, speedup=100.0,
+             slider_browser_ms=50.0, scenario_fresh_ms=10.0, startup_s=1.5)
 
 
 def _ms(x):
@@ -76,6 +83,7 @@ def main(argv=None):
     ap.add_argument("--repeat", type=int, default=20, help="repeats of the package timings (default 20)")
     ap.add_argument("--quick", action="store_true", help="fewer repeats and fewer loop runs")
     ap.add_argument("--skip-derive", action="store_true", help="do not time gspnav.derive.render()")
+    ap.add_argument("--skip-browser", action="store_true", help="no headless-Chromium slider latency (row f)")
     args = ap.parse_args(argv)
     repeat = max(1, min(args.repeat, 5) if args.quick else args.repeat)
     loop_repeat = 1 if args.quick else 3
@@ -117,6 +125,8 @@ def main(argv=None):
     loop, _ = _timed_calls(lambda tc: listing_loop.run_scenario_loop(flight, p_all, "consistent", tc, H=H_loop),
                            _fresh_times(250.25, loop_repeat))
     _row("(b) one scenario 'all', consistent", pkg, loop, GOALS["scenario"], "  [fresh t_correction]")
+    print(f"    the dashboard's scenario for a fresh correction time: {pkg:.2f} ms | goal <= "
+          f"{GOALS['scenario_fresh_ms']:g} ms: {_verdict(pkg, GOALS['scenario_fresh_ms'])}")
     pkg2, _ = _timed_calls(lambda i: scenarios.run_scenario(prep, "all", t_correction=300.0 + 0.5 * i,
                                                             sigma_multiplier=1.0 + 1e-9 * (i + 1)),
                            range(repeat))
@@ -170,6 +180,23 @@ def main(argv=None):
         print(f"(e) derivation + emission (derive.render): {s:.1f} s | loop: n/a, ratio n/a (the listing "
               f"derives nothing: its influence functions are hand-written closed forms) | goal <= "
               f"{GOALS['derive_s']:g} s: {_verdict(s, GOALS['derive_s'])}")
+    # (f) live slider latency --------------------------------------------------------------------
+    import bench_slider
+    print("(f) live slider, 20 moves per slider (kernel: widgets.render on one Workbench; browser: Voilà + "
+          "headless Chromium, key release -> figure decoded):")
+    bench_slider.print_kernel(bench_slider.kernel_split(20, flight))
+    if args.skip_browser:
+        print("    browser: skipped (--skip-browser)")
+    else:
+        lat = bench_slider.browser_latency(20)
+        if lat:
+            bench_slider.print_browser(lat, GOALS["slider_browser_ms"])
+
+    # (g) start-up ---------------------------------------------------------------------------------
+    import bench_startup
+    print("(g) ", end="")
+    bench_startup.print_startup(bench_startup.startup(5), GOALS["startup_s"])
+    print("load average at the end (1, 5, 15 min): %.2f %.2f %.2f" % os.getloadavg())
     print("(no asserts: these are prints; compare only on an idle machine)")
 
 

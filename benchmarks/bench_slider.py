@@ -10,8 +10,9 @@ Browser side
 Kernel side
     The same sequences of states through :func:`gspnav.widgets.render` on one
     :class:`gspnav.widgets.Workbench` (what the dashboard holds), with the phases timed by the
-    ``timings`` argument of ``render``: compute (validation + scenario), draw (matplotlib), encode
-    (PNG), table.
+    ``timings`` argument of ``render``: compute (validation + scenario), limits (the fixed axis
+    limits of a new experiment or magnitude), draw (matplotlib), encode (PNG), table.  Run on the
+    code before issue 15 (no ``widgets.png_bytes``), the phases are those of the old full redraw.
 
 Goal (issue 15): median <= 50 ms from release to figure; the scenario for a fresh correction time
 <= 10 ms.  :func:`browser_latency` and :func:`kernel_split` are called by ``bench_all.py``.
@@ -40,8 +41,10 @@ def _pct(values):
     return float(np.median(v)), float(np.percentile(v, 90))
 
 
-def browser_latency(moves=20):
+def browser_latency(moves=20, src=ROOT / "src"):
     """Run the browser benchmark once; return ``{slider: {"decoded": [...], ...}}`` (ms) or ``None``.
+
+    ``src`` is the folder whose ``gspnav`` the Voilà kernel imports (another checkout's, to compare).
 
     ``None`` (with a message) when Chromium, Node.js or Voilà is missing or the run failed.
     """
@@ -55,7 +58,7 @@ def browser_latency(moves=20):
     assert (BROWSER_DIR / "node_modules" / "playwright-core").exists()
     OUT.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ, PYTHONHASHSEED="0")
-    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT / "src"), env.get("PYTHONPATH")]))
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(src), env.get("PYTHONPATH")]))
     env["JUPYTER_PATH"] = os.pathsep.join(filter(None, [str(VOILA_TEMPLATES), env.get("JUPYTER_PATH")]))
     port = _free_port()
     cmd = [str(voila), "--no-browser", "--Voila.ip=127.0.0.1", f"--port={port}",
@@ -109,18 +112,41 @@ def kernel_split(moves=20, flight=None):
     from gspnav import widgets
     bench = widgets.Workbench(flight)
     widgets.render(widgets.State(), bench, estimates=False)      # the dashboard's first figure
+    render = widgets.render if hasattr(widgets, "png_bytes") else _render_before
     out = {}
     for name, states in state_sequences(moves).items():
-        rows = {k: [] for k in ("compute", "draw", "encode", "table", "total")}
+        rows = {k: [] for k in ("compute", "limits", "draw", "encode", "table", "total")}
         for s in states:
             timings = {}
             t0 = time.perf_counter()
-            widgets.render(s, bench, estimates=False, timings=timings)
+            render(s, bench, estimates=False, timings=timings)
             rows["total"].append(time.perf_counter() - t0)
-            for k in ("compute", "draw", "encode", "table"):
-                rows[k].append(timings.get(k, float("nan")))
+            for k in ("compute", "limits", "draw", "encode", "table"):
+                rows[k].append(timings.get(k, 0.0))
         out[name] = rows
     return out
+
+
+def _render_before(state, bench, estimates=False, timings=None):
+    """What ``widgets.render`` did before issue 15 (autoscaled figure redrawn whole, ``savefig``),
+    phase by phase: draw = set the data + a full Agg draw; encode = ``savefig`` (which draws again)
+    minus that draw."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from gspnav import scenarios, widgets
+    clock = time.perf_counter
+    t0 = clock()
+    s = widgets.validate(state, bench.flight)
+    result = bench.compute(s)
+    t1 = clock()
+    fig = bench.curves_figure(s.quantity).update(result)
+    FigureCanvasAgg(fig).draw()
+    t2 = clock()
+    widgets.figure_png(fig, widgets.DPI, close=False)
+    t3 = clock()
+    scenarios.format_table(result)
+    t4 = clock()
+    timings.update(compute=t1 - t0, draw=t2 - t1, encode=max(0.0, (t3 - t2) - (t2 - t1)), table=t4 - t3)
 
 
 def print_browser(lat, goal_ms=50.0):
@@ -146,6 +172,9 @@ def main(argv=None):
     ap.add_argument("--moves", type=int, default=20)
     ap.add_argument("--skip-browser", action="store_true")
     ap.add_argument("--skip-kernel", action="store_true")
+    ap.add_argument("--src", default=str(ROOT / "src"),
+                    help="folder of the gspnav served to the browser (default: this checkout's src; "
+                         "the kernel side imports the gspnav of PYTHONPATH)")
     args = ap.parse_args(argv)
     import matplotlib
     matplotlib.use("Agg")
@@ -153,7 +182,7 @@ def main(argv=None):
     if not args.skip_kernel:
         print_kernel(kernel_split(args.moves))
     if not args.skip_browser:
-        lat = browser_latency(args.moves)
+        lat = browser_latency(args.moves, args.src)
         if lat:
             print_browser(lat)
     print("load average after (1, 5, 15 min): %.2f %.2f %.2f" % os.getloadavg())

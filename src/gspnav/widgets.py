@@ -16,6 +16,15 @@ and is drawn only while the panel is open.  :func:`curves`, the drawing half of
 :func:`update`, also builds the frames of the kernel-free fallback
 (:mod:`gspnav.static_widgets`).
 
+The live figure is fast because little of it is drawn per update (issue 15): its axis limits
+are fixed per experiment and magnitude (:meth:`Workbench.envelope`: the range of the curves at a
+few correction times, scaled by the magnitude), so while the correction time moves the axes,
+ticks and labels are drawn once and kept as a background, and only the curves, the marks, the
+legend and the title are drawn onto it (:meth:`gspnav.plots.ScenarioCurves.draw_rgba`, the pixels
+of a full redraw); the PNG is written by :func:`png_bytes` (zlib level 1).  A new magnitude
+redraws the axes once (up to 16 sets of limits are kept).  The book's figures
+(:func:`gspnav.plots.scenario_figure`) are unchanged.
+
 Sign convention of the curves: ``dr``, ``dv`` are **reference − telemetry** (listing
 ``dRV = RV − RVp``), as in :mod:`gspnav.scenarios`.
 """
