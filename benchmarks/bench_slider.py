@@ -120,7 +120,10 @@ def kernel_split(moves=20, flight=None):
             timings = {}
             t0 = time.perf_counter()
             render(s, bench, estimates=False, timings=timings)
-            rows["total"].append(time.perf_counter() - t0)
+            total = time.perf_counter() - t0
+            if render is _render_before:          # it draws twice (to time the draw alone): sum the phases
+                total = sum(timings.values())
+            rows["total"].append(total)
             for k in ("compute", "limits", "draw", "encode", "table"):
                 rows[k].append(timings.get(k, 0.0))
         out[name] = rows
