@@ -215,7 +215,7 @@ def main(argv=None):
 
 
 def explorer_row(repeat):
-    """(f): the explorer's input-to-redraw medians in headless Chromium, and its page weight."""
+    """(h): the explorer's input-to-redraw medians in headless Chromium, and its page weight."""
     import json
     import subprocess
     root = Path(__file__).resolve().parents[1]
