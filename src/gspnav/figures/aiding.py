@@ -13,7 +13,7 @@ from gspnav.figures._base import _ctx, entry
 FD_CORRECTIONS_S, FD_OUTAGES_S, FD_STEP = (295.5, 415.5), ((430.0, 470.0),), 1e-2
 #: White GNSS noise of the periods' Monte Carlo (m, m/s; R and P0 matched), its runs and seed.
 NOISE_R_M, NOISE_V_MPS, NOISE_RUNS, NOISE_SEED = 5.0, 0.2, 20, 1
-#: The aiding periods of that Monte Carlo: the first four of :data:`gspnav.aiding.PERIODS_S`.
+#: The aiding periods of that Monte Carlo: the first four of :data:`gspnav.aiding.experiments.PERIODS_S`.
 NOISE_PERIODS_S = aiding.PERIODS_S[:4]
 #: The white part the filters assume under correlated GNSS errors (m, m/s), and the errors'
 #: first-order Gauss–Markov model (:func:`gspnav.aiding.gauss_markov` keywords).
@@ -27,7 +27,7 @@ CURVES = (((60.0, 40.0), "every 60 s, last 40 s without GNSS"),
 
 
 def aiding_fd_check(flight=None):
-    """:func:`gspnav.aiding.finite_difference_check` at :data:`FD_CORRECTIONS_S` with :data:`FD_OUTAGES_S`."""
+    """:func:`gspnav.aiding.finite_difference_check` at :data:`~gspnav.figures.aiding.FD_CORRECTIONS_S` with :data:`~gspnav.figures.aiding.FD_OUTAGES_S`."""
     ctx = _ctx(flight)
 
     def make():
@@ -60,7 +60,7 @@ def aiding_curves(flight=None, *, grid=None):
 
 
 def aiding_noise_runs(flight=None):
-    """:func:`gspnav.aiding.noise_montecarlo` with :data:`NOISE_R_M`, :data:`NOISE_V_MPS` (R and P0 matched)."""
+    """:func:`gspnav.aiding.noise_montecarlo` with :data:`~gspnav.figures.aiding.NOISE_R_M`, :data:`~gspnav.figures.aiding.NOISE_V_MPS` (R and P0 matched)."""
     ctx = _ctx(flight)
 
     def make():
@@ -76,7 +76,7 @@ def aiding_noise(flight=None, *, runs=None):
 
 
 def aiding_consistency_runs(flight=None):
-    """:func:`gspnav.aiding.consistency_runs` under the Gauss–Markov errors :data:`GAUSS_MARKOV`."""
+    """:func:`gspnav.aiding.consistency_runs` under the Gauss–Markov errors :data:`~gspnav.figures.aiding.GAUSS_MARKOV`."""
     ctx = _ctx(flight)
 
     def make():
