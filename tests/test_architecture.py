@@ -11,7 +11,7 @@ SRC = Path(__file__).resolve().parents[1] / "src" / "gspnav"
 #: the start: gravity uses its gradient; ``derive`` writes it).
 ORDER = ["checks", "units", "listing_constants", "readonly", "tables", "generated", "io", "cli", "earth", "gravity", "navigation", "flight", "vehicle",
          "trajectory", "errors", "derivation", "derive", "influence", "closed_forms", "injection", "kalman", "correction",
-         "prepared", "scenarios", "observability", "montecarlo", "aiding", "plots", "widgets",
+         "prepared", "scenarios", "observability", "montecarlo", "campaign", "aiding", "plots", "widgets",
          "static_widgets", "errata", "figures"]
 
 

@@ -26,7 +26,17 @@ share a name): <stem>.csv (one row per run: drawn errors in SI, end-of-flight er
 three curves, reductions, mean NIS, final NEES), <stem>.json (settings, percentiles, NEES/NIS
 against their 95 % chi-square bands), <stem>_*.png (histograms and consistency plots) and, last,
 <stem>.manifest.json (settings, versions, sha256 of every file): a set without its manifest is
-incomplete.  The results do not depend on --workers, --quiet or --no-figures.
+incomplete.  The results do not depend on --workers, --scheduler, --chunk, --quiet or
+--no-figures.
+
+Campaigns (--campaign, and every run of more than 20000 runs): the runs are not held in memory;
+each chunk of --chunk runs is written to --out as chunks/chunk-NNNNNN.parquet (atomically) as
+soon as it is done, after campaign.json (the settings); summary.json (percentiles, the share of
+runs where compensation is worse than correction alone with its 95 % Wilson interval, NEES/NIS
+against their bands) is computed from the stored chunks at the end.  Run the same command again
+after an interrupt: it computes only the missing chunks; other settings in the same folder are
+refused.  --scheduler ADDRESS runs the chunks on an existing dask cluster (dask scheduler /
+dask worker ADDRESS); without it, --workers processes on this machine.
 Every option is checked before the simulation starts; an error is one line on stderr and exit
 code 2; Ctrl-C exits 130, SIGTERM 143, and neither leaves a temp file behind."""
 
@@ -34,6 +44,9 @@ code 2; Ctrl-C exits 130, SIGTERM 143, and neither leaves a temp file behind."""
 MAX_RUNS = 10**6
 MAX_SEED = 2**63 - 1
 MAX_WORKERS = 64
+MAX_CHUNK = 10**5
+#: More runs than this are always a campaign (streamed to Parquet).
+IN_MEMORY_MAX_RUNS = 20_000
 MAX_GNSS_SIGMA_R_M = 1e4
 MAX_GNSS_SIGMA_V_MPS = 1e3
 
@@ -71,7 +84,18 @@ def _montecarlo_parser(sub, with_choices):
     p.add_argument("--t-correction", type=cli.real(0.0, 1e4, lo_open=True, unit="s"), default=None, metavar="S",
                    help=f"correction time, s, inside the flight after its first filter update ({tc})")
     p.add_argument("--workers", type=cli.integer(1, MAX_WORKERS), default=None,
-                   help=f"worker processes, 1 … {MAX_WORKERS} (default: the CPUs, at most 8)")
+                   help=f"worker processes on this machine (a dask LocalCluster), 1 … {MAX_WORKERS} "
+                        "(default: the CPUs, at most 8)")
+    p.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                   help="run on an existing dask cluster: its scheduler's address, e.g. tcp://10.0.0.5:8786 "
+                        "(not with --workers)")
+    p.add_argument("--campaign", action="store_true",
+                   help=f"stream the runs to Parquet chunk files in --out, resumable (always above "
+                        f"{IN_MEMORY_MAX_RUNS} runs)")
+    p.add_argument("--chunk", type=cli.integer(1, MAX_CHUNK), default=None,
+                   help=f"runs per chunk, 1 … {MAX_CHUNK} (default 1000 in a campaign, 100 otherwise)")
+    p.add_argument("--max-chunks", type=cli.integer(0, MAX_RUNS), default=None, metavar="K",
+                   help="campaign: compute at most K missing chunks, then stop (run again to go on)")
     p.add_argument("--out", required=True, metavar="DIR",
                    help="output folder (created if missing; must not be a file)")
     p.add_argument("--no-figures", action="store_true", help="write only the CSV, JSON and manifest files")
@@ -97,26 +121,104 @@ def _check_montecarlo(args):
     if not lo < args.t_correction < hi:
         raise cli.UsageError(f"--t-correction: must lie in ({lo:g}, {hi:g}) s (after the first filter update, "
                              f"before the end of the flight), got {args.t_correction:g}")
+    if args.scheduler is not None:
+        if args.workers is not None:
+            raise cli.UsageError(f"--workers: not with --scheduler (the cluster's workers run the chunks), "
+                                 f"got --workers {args.workers}")
+        try:
+            args.scheduler = montecarlo.check_scheduler(args.scheduler, "--scheduler")
+        except ValueError as exc:
+            raise cli.UsageError(str(exc)) from None
+        args.client = _connect(args.scheduler)
+        args.workers = 1
     if args.workers is None:
         args.workers = montecarlo.default_workers()
+    args.campaign = args.campaign or args.runs > IN_MEMORY_MAX_RUNS
+    if args.max_chunks is not None and not args.campaign:
+        raise cli.UsageError(f"--max-chunks: only for a campaign (--campaign), got --max-chunks {args.max_chunks}")
     return flight, cli.check_out_dir(args.out, "--out")
+
+
+def _connect(address):
+    """A client of the dask scheduler at ``address``, or one line naming --scheduler."""
+    import logging
+    import distributed
+    from gspnav import montecarlo
+    try:
+        return distributed.Client(address, timeout=montecarlo.SCHEDULER_TIMEOUT_S)
+    except (OSError, TimeoutError, ValueError) as exc:
+        logging.getLogger("distributed").setLevel(logging.CRITICAL)
+        raise cli.UsageError(f"--scheduler: cannot connect to {address!r} within "
+                             f"{montecarlo.SCHEDULER_TIMEOUT_S} s ({type(exc).__name__})") from None
+
+
+def _campaign(args, flight, out):
+    from gspnav import campaign, montecarlo
+    label = f"{args.scenario} / {args.variant} / {args.injection}"
+    where = f"scheduler {args.scheduler}" if args.scheduler else f"{args.workers} workers"
+    chunk = args.chunk or campaign.CHUNK_RUNS
+    print(f"campaign: {args.runs} runs of {label} (seed {args.seed}, chunks of {chunk}, {where}) -> {out}",
+          flush=True)
+    t0 = time.perf_counter()
+    try:
+        st = campaign.run_campaign(
+            flight, out, args.scenario, args.variant, args.runs, args.seed, chunk=chunk, workers=args.workers,
+            scheduler=getattr(args, "client", None), progress=not args.quiet, max_chunks=args.max_chunks,
+            injection=args.injection, t_correction=args.t_correction, gnss_sigma_r_m=args.gnss_sigma_r,
+            gnss_sigma_v_mps=args.gnss_sigma_v,
+            P0_scale=montecarlo.P0_SCALE_MATCHED if args.matched_prior else 1.0)
+    except ValueError as exc:
+        msg = str(exc)
+        raise cli.UsageError("--out:" + msg[len("out_dir:"):] if msg.startswith("out_dir:") else msg) from None
+    elapsed = time.perf_counter() - t0
+    runs_done = min(st["computed"] * chunk, args.runs)
+    print(f"{st['computed']} chunks computed in {elapsed:.2f} s"
+          + (f" ({runs_done / elapsed:.0f} runs/s)" if st["computed"] else "")
+          + f"; {st['chunks_done']} of {st['n_chunks']} stored")
+    if not st["complete"]:
+        print("incomplete: run the same command again to compute the missing chunks")
+        return 0
+    s = st["summary"]
+    if "end_dr_m" in s:
+        c = s["end_dr_m"]["compensated"]
+        w = s["worse_than_correction"]
+        print(f"compensated end ||dr||, m: median {c['p50']:.3g}, 95 % {c['p95']:.3g}, 99 % {c['p99']:.3g}")
+        print(f"compensation worse than correction alone: "
+              f"{montecarlo.proportion_text(w['k'], w['n'])} of {w['n']} runs (95 % Wilson interval)")
+    k = s["consistency"]
+    print(f"average NEES at the correction {k['anees_final']:.3f} (band {k['nees_band'][0]:.3f} … "
+          f"{k['nees_band'][1]:.3f}); average NIS {k['anis_mean']:.4g} (band {k['nis_band'][0]:.3f} … "
+          f"{k['nis_band'][1]:.3f})")
+    print(f"wrote {out / campaign.SUMMARY_FILE}")
+    return 0
 
 
 def _montecarlo(args):
     import matplotlib
     matplotlib.use("Agg")
     flight, out = _check_montecarlo(args)
+    try:
+        if args.campaign:
+            return _campaign(args, flight, out)
+        return _in_memory(args, flight, out)
+    finally:
+        if getattr(args, "client", None) is not None:
+            args.client.close()
+
+
+def _in_memory(args, flight, out):
     from gspnav import montecarlo, plots
     from gspnav.widgets import figure_png
     label = f"{args.scenario} / {args.variant} / {args.injection}"
-    print(f"montecarlo: {args.runs} runs of {label} (seed {args.seed}, {args.workers} workers) -> {out}",
+    where = f"scheduler {args.scheduler}" if args.scheduler else f"{args.workers} workers"
+    print(f"montecarlo: {args.runs} runs of {label} (seed {args.seed}, {where}) -> {out}",
           flush=True)
     t0 = time.perf_counter()
     res = montecarlo.run_montecarlo(
         flight, args.scenario, args.variant, args.runs, args.seed, injection=args.injection,
         t_correction=args.t_correction, gnss_sigma_r_m=args.gnss_sigma_r, gnss_sigma_v_mps=args.gnss_sigma_v,
         P0_scale=montecarlo.P0_SCALE_MATCHED if args.matched_prior else 1.0, workers=args.workers,
-        progress=not args.quiet)
+        scheduler=getattr(args, "client", None), chunk=args.chunk or montecarlo.TASK_RUNS, progress=not args.quiet)
     elapsed = time.perf_counter() - t0
     pngs = {}
     if not args.no_figures:
@@ -130,7 +232,7 @@ def _montecarlo(args):
             figs["reduction"] = plots.plot_reduction_histograms({label: res})
         pngs = {name: figure_png(fig, close=True) for name, fig in figs.items()}
     paths = montecarlo.write_results(res, out, figures=pngs)
-    print(f"{res.n_runs} runs in {elapsed:.2f} s ({res.n_runs / elapsed:.0f} runs/s, {args.workers} workers)")
+    print(f"{res.n_runs} runs in {elapsed:.2f} s ({res.n_runs / elapsed:.0f} runs/s, {where})")
     if res.end_dr_m is not None:
         print(montecarlo.summary_markdown({label: res}))
     print(montecarlo.consistency_markdown({label: res}))

@@ -253,7 +253,7 @@ def compensation(flight, p, x_hat, normalizer, n_c, variant):
     normalizer = checks.array(normalizer, "normalizer", shape=(30,))
     applied = rules.h_sign * x_hat * normalizer     # ≈ −p; listing ``Xp``
     head = _head(flight, n_c + 1)                  # the products need samples 0..n_c only
-    A = _injection.platform_attitude(head, p)[..., n_c, :, :]
+    A = _injection.platform_attitude(head, p, last_only=True)
     p_after = np.zeros(p.shape)
     p_after[..., _INSTR] = p[..., _INSTR] + applied[..., _INSTR]
     p_after[..., _MIS] = p[..., _MIS] + applied[..., _MIS]
@@ -262,7 +262,7 @@ def compensation(flight, p, x_hat, normalizer, n_c, variant):
         p_after[..., 3] = p[..., 3] - applied[..., 3]
     if rules.drift_angle:
         # the whole estimated misorientation at t_c: initial attitude + accumulated drift
-        A_hat = _injection.platform_attitude(head, -applied)[..., n_c, :, :]
+        A_hat = _injection.platform_attitude(head, -applied, last_only=True)
         A_after = A - (A_hat - np.eye(3))
     else:
         A_after = A + skew_attitude(applied[..., _ATT])

@@ -414,7 +414,7 @@ def _platform_terms(flight, p, model, timing, start, attitude0):
     return wc, total, A0
 
 
-def platform_matrix(flight, errors, *, model="listing", timing="listing", start=0, attitude0=None):
+def platform_matrix(flight, errors, *, model="listing", timing="listing", start=0, attitude0=None, last_only=False):
     """The platform matrix ``Al_t(t)`` of the listing for every sample.
 
     Parameters
@@ -430,6 +430,9 @@ def platform_matrix(flight, errors, *, model="listing", timing="listing", start=
         Platform matrix *at* ``start`` (e.g. after a compensation at the correction, listing
         ``Al_t(:,:,n) = Al_t(:,:,n) + …``); the product then continues from it with the
         drift increments of samples ``start+1 …``.  Default: the same model from lift-off.
+    last_only : bool
+        Return only the matrix at the last sample, shape ([B,] 3, 3): the same numbers as
+        ``[..., -1, :, :]`` of the full result, without the product at every other sample.
 
     Returns
     -------
@@ -441,8 +444,11 @@ def platform_matrix(flight, errors, *, model="listing", timing="listing", start=
     p = _as_error_array(errors)
     start = _check_start(flight, start)
     if attitude0 is None and start:
-        return platform_matrix(flight, p, model=model, timing=timing)[..., start:, :, :]
+        full = platform_matrix(flight, p, model=model, timing=timing, last_only=last_only)
+        return full if last_only else full[..., start:, :, :]
     _, total, A0 = _platform_terms(flight, p, model, timing, start, attitude0)
+    if last_only:
+        return A0 @ (np.moveaxis(total[..., -1], (0, 1), (-2, -1)) + np.eye(3))
     Pm = np.moveaxis(total, (0, 1), (-2, -1)) + np.eye(3)
     return A0[..., None, :, :] @ Pm
 

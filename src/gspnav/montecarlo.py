@@ -4,8 +4,18 @@ Each run draws the scenario's parameters from the preset, σ = 3σ-value/3 (the 
 ``normrnd(0, x/3)``, :func:`gspnav.errors.sample`), the other parameters are zero, and GNSS
 noise if asked; then it does what :func:`gspnav.scenarios.run_scenario` does — inject, filter,
 reset, compensate — for a batch of runs at once (:func:`gspnav.scenarios.simulate_batch`).
-Every random number is drawn up front from one seeded generator, so a result depends on
-``seed`` and ``n_runs`` only, not on the chunk size or the number of worker processes.
+Seeding: the runs are drawn in blocks of :data:`SEED_BLOCK` runs; block 0 from
+``numpy.random.default_rng(seed)`` (the root ``numpy.random.SeedSequence(seed)``), block
+``b ≥ 1`` from the ``b − 1``-th child of ``numpy.random.SeedSequence(seed).spawn`` (:func:`block_seed`);
+within a block the errors of its runs first, then their GNSS noise.  Any chunk of runs draws its
+own inputs (:func:`draw_range`), so a result depends on ``seed`` and ``n_runs`` only, not on the
+chunk size, the number of workers or where they run; up to :data:`SEED_BLOCK` runs it is the
+draw of one generator (errors, then noise) that this module always made.
+
+Parallel runs use ``dask.distributed`` (imported only when used, :func:`map_tasks`): a
+``LocalCluster`` of worker processes on 127.0.0.1, or an existing cluster given by its scheduler
+address; one worker (the default) runs in this process.  The set-up every run shares (the gains)
+is sent to each worker once.
 
 Two injections:
 
@@ -29,8 +39,6 @@ is consistent only if its prior and noise model match the truth: the listing's `
 """
 
 from dataclasses import dataclass
-from concurrent.futures import ProcessPoolExecutor
-import multiprocessing
 import os
 
 import numpy as np
@@ -50,6 +58,12 @@ INJECTIONS = ("nonlinear", "linear")
 PERCENTILES = (5, 50, 95, 99)
 #: Runs simulated together in one batch (memory ≈ 6 MB per run).
 CHUNK = 20
+#: Default runs per task of :func:`run_montecarlo` (its ``chunk``): the unit of work sent to a worker.
+TASK_RUNS = 100
+#: Runs drawn from one generator (:func:`block_seed`).
+SEED_BLOCK = 1000
+#: Largest number of runs of one experiment.
+MAX_RUNS = 10**6
 #: The prior that matches the draws: σ = 3σ/3 on 3σ-normalized states.
 P0_SCALE_MATCHED = 1.0 / 9.0
 
@@ -118,18 +132,103 @@ def _included(scenario):
     return _errors.name_mask(_scenarios.THESIS_SCENARIOS[scenario])
 
 
-def draw(scenario, n_runs, seed, *, preset="listing", n_updates=0, gnss_sigma=None):
-    """The random inputs of ``n_runs`` runs: errors (n, 30) and GNSS noise (n, M + 1, 6).
+def block_seed(seed, block):
+    """The seed sequence of block ``block`` of runs (runs ``block·SEED_BLOCK …``).
 
-    Errors first, then noise, from ``numpy.random.default_rng(seed)``; parameters outside the
-    scenario are zero.
+    Parameters
+    ----------
+    seed : int
+        The experiment's seed, 0 … 2⁶³ − 1.
+    block : int
+        Block index, ≥ 0.
+
+    Returns
+    -------
+    numpy.random.SeedSequence
+        Block 0: ``SeedSequence(seed)`` itself (what ``numpy.random.default_rng(seed)`` uses);
+        block ``b ≥ 1``: ``SeedSequence(seed).spawn(b)[b − 1]``, made directly.
     """
-    n = _checks.integer(n_runs, "n_runs", 1, 10**6)
-    rng = np.random.default_rng(_checks.integer(seed, "seed", 0, 2**63 - 1))
-    p = _errors.sample(_errors.preset(preset), rng, size=n) * _included(scenario)
-    sig = np.zeros(6) if gnss_sigma is None else np.asarray(gnss_sigma, float)
-    noise = rng.standard_normal((n, n_updates + 1, 6)) * sig
-    return p, noise
+    seed = _checks.integer(seed, "seed", 0, 2**63 - 1)
+    block = _checks.integer(block, "block", 0, MAX_RUNS)
+    if block == 0:
+        return np.random.SeedSequence(seed)
+    return np.random.SeedSequence(seed, spawn_key=(block - 1,))
+
+
+def _noise_sigma(gnss_sigma):
+    return np.zeros(6) if gnss_sigma is None else np.asarray(gnss_sigma, float)
+
+
+def draw_range(scenario, n_runs, seed, start, stop, *, preset="listing", n_updates=0, gnss_sigma=None):
+    """The random inputs of runs ``start … stop − 1`` of an experiment of ``n_runs`` runs.
+
+    Each block of :data:`SEED_BLOCK` runs is drawn from its own generator
+    (:func:`block_seed`): the errors of all the block's runs, then their GNSS noise.  Only the
+    blocks that hold the runs asked for are drawn (the noise of a block's earlier runs is drawn
+    and dropped in pieces of at most 100 runs), so any split of the runs into chunks gives the
+    same numbers.  Without GNSS noise (``gnss_sigma`` zero or ``None``) the noise is exactly 0
+    and not drawn.
+
+    Parameters
+    ----------
+    scenario : str
+        A :data:`gspnav.scenarios.THESIS_SCENARIOS` name; parameters outside it are zero.
+    n_runs : int
+        Runs of the whole experiment, 1 … :data:`MAX_RUNS` (the last block may be shorter).
+    seed : int
+    start, stop : int
+        ``0 <= start < stop <= n_runs``.
+    preset : {"listing", "table"}
+        The 3σ preset the errors are drawn from (:func:`gspnav.errors.sample`).
+    n_updates : int
+        Filter updates ``M``.
+    gnss_sigma : array_like, shape (6,), optional
+        σ of the GNSS position (m) and velocity (m/s) noise per axis.
+
+    Returns
+    -------
+    p : ndarray, shape (stop − start, 30)
+        Errors, SI.
+    noise : ndarray, shape (stop − start, M + 1, 6)
+        GNSS − reference at the updates and (last row) at the reset.
+    """
+    n = _checks.integer(n_runs, "n_runs", 1, MAX_RUNS)
+    seed = _checks.integer(seed, "seed", 0, 2**63 - 1)
+    start = _checks.integer(start, "start", 0, n - 1)
+    stop = _checks.integer(stop, "stop", start + 1, n)
+    mask = _included(scenario)
+    sigma3 = _errors.preset(preset)
+    sig = _noise_sigma(gnss_sigma)
+    shape = (int(n_updates) + 1, 6)
+    ps, noises = [], []
+    for b in range(start // SEED_BLOCK, (stop - 1) // SEED_BLOCK + 1):
+        b0 = b * SEED_BLOCK
+        size = min(SEED_BLOCK, n - b0)
+        lo, hi = max(start, b0) - b0, min(stop, b0 + size) - b0
+        rng = np.random.default_rng(block_seed(seed, b))
+        ps.append((_errors.sample(sigma3, rng, size=size) * mask)[lo:hi])
+        if np.any(sig != 0):
+            for i in range(0, lo, 100):                                # the earlier runs' noise
+                rng.standard_normal((min(100, lo - i),) + shape)
+            noises.append(rng.standard_normal((hi - lo,) + shape) * sig)
+        else:
+            noises.append(np.zeros((hi - lo,) + shape))
+    return np.concatenate(ps), np.concatenate(noises)
+
+
+def draw(scenario, n_runs, seed, *, preset="listing", n_updates=0, gnss_sigma=None):
+    """The random inputs of all ``n_runs`` runs: :func:`draw_range` of ``0 … n_runs − 1``.
+
+    Up to :data:`SEED_BLOCK` runs: errors first, then noise, from
+    ``numpy.random.default_rng(seed)``; parameters outside the scenario are zero.
+
+    Returns
+    -------
+    p : ndarray, shape (n_runs, 30)
+    noise : ndarray, shape (n_runs, M + 1, 6)
+    """
+    n = _checks.integer(n_runs, "n_runs", 1, MAX_RUNS)
+    return draw_range(scenario, n, seed, 0, n, preset=preset, n_updates=n_updates, gnss_sigma=gnss_sigma)
 
 
 # ----------------------------------------------------------------------------- statistics
@@ -329,58 +428,316 @@ def linearization_residual(source, p, n_max=None):
 
 
 # ----------------------------------------------------------------------------- the runs
-def _chunk_nonlinear(setup, p, noise):
+def _chunk_nonlinear(setup, L, p, noise):
     run = _scenarios.simulate_batch(setup, p, noise)
     fr = run.filter
     end_dr = np.linalg.norm(run.dr[:, :, -1], axis=-1).T                # (b, 3)
     end_dv = np.linalg.norm(run.dv[:, :, -1], axis=-1).T
     truth = np.broadcast_to(run.truth[:, None], fr.x.shape)
-    return end_dr, end_dv, fr.x[:, -1], nees(fr.x, truth, setup.covariance.P), fr.nis
+    return end_dr, end_dv, fr.x[:, -1], _nees_factored(fr.x, truth, L), fr.nis
 
 
-def _chunk_linear(setup, p, noise):
+def _chunk_linear(setup, L, p, noise):
     H = setup.prepared.H_si[setup.idx]                                 # (M, 6, 30) SI
     z = -np.einsum("mij,bj->bmi", H, p) + noise[:, :-1]                # GNSS − on-board, linear
     fr = _kalman.run_filter(z, setup.H, setup.R, np.zeros(30), setup.P0, form=setup.rules.covariance_form,
-                    covariance=setup.covariance)
+                            covariance=setup.covariance)
     truth = -setup.rules.h_sign * p / setup.normalizer
     tb = np.broadcast_to(truth[:, None], fr.x.shape)
-    return None, None, fr.x[:, -1], nees(fr.x, tb, setup.covariance.P), fr.nis
+    return None, None, fr.x[:, -1], _nees_factored(fr.x, tb, L), fr.nis
 
 
 _CHUNKS = {"nonlinear": _chunk_nonlinear, "linear": _chunk_linear}
 
-#: The set-up a forked worker process received once at its start (only ever set in a worker).
-_WORKER = {}
+
+def _nees_factored(x_hat, truth, L):
+    """:func:`nees` with the Cholesky factor of the symmetric part of P made once (the same numbers)."""
+    e = np.moveaxis(x_hat - truth, 0, -1)                              # (K, d, n)
+    w = np.linalg.solve(L, e)
+    return np.einsum("kdn,kdn->nk", w, w)
 
 
-def _worker_init(fn, setup):
-    _WORKER.update(fn=fn, setup=setup)
+def _cholesky(P):
+    P = np.asarray(P, float)
+    return np.linalg.cholesky(0.5 * (P + np.swapaxes(P, -1, -2)))
 
 
-def _worker_chunk(args):
-    p, noise = args
-    return _WORKER["fn"](_WORKER["setup"], p, noise)
+def simulate_runs(shared, spec, start, stop):
+    """Runs ``start … stop − 1`` of an experiment: draw their inputs, simulate, keep the end values.
+
+    The task every worker runs (:func:`map_tasks`); its inputs come from :func:`draw_range`, so
+    the numbers of a run do not depend on the chunk it belongs to.  The runs are simulated in
+    batches of :data:`CHUNK` (a batch of one run is simulated as two equal runs, so that a run
+    gives the same numbers whatever the batch's size).
+
+    Parameters
+    ----------
+    shared : tuple
+        ``(setup, L)``: the :class:`gspnav.scenarios.FilterSetup` and the Cholesky factors of
+        its covariance sequence, shape (M + 1, 30, 30).
+    spec : dict
+        ``scenario``, ``n_runs``, ``seed``, ``preset``, ``injection``.
+    start, stop : int
+        The runs, ``0 <= start < stop <= n_runs``.
+
+    Returns
+    -------
+    dict
+        ``p`` (b, 30), ``end_dr_m``, ``end_dv_mps`` (b, 3) or ``None`` (linear injection),
+        ``x_hat`` (b, 30), ``nees`` (b, M + 1), ``nis`` (b, M), with ``b = stop − start``.
+    """
+    setup, L = shared
+    p, noise = draw_range(spec["scenario"], spec["n_runs"], spec["seed"], start, stop, preset=spec["preset"],
+                          n_updates=len(setup.idx), gnss_sigma=setup.gnss_sigma)
+    fn = _CHUNKS[spec["injection"]]
+    parts = []
+    for i in range(0, p.shape[0], CHUNK):
+        pb, nb = p[i:i + CHUNK], noise[i:i + CHUNK]
+        if pb.shape[0] == 1:                                           # one run: as one of two
+            out = fn(setup, L, np.concatenate([pb, pb]), np.concatenate([nb, nb]))
+            out = tuple(None if a is None else a[:1] for a in out)
+        else:
+            out = fn(setup, L, pb, nb)
+        parts.append(out)
+    cat = lambda i: None if parts[0][i] is None else np.concatenate([q[i] for q in parts])  # noqa: E731
+    return dict(p=p, end_dr_m=cat(0), end_dv_mps=cat(1), x_hat=cat(2), nees=cat(3), nis=cat(4))
 
 
-def map_chunks(fn, setup, p, noise, *, chunk=CHUNK, workers=1, progress=False, desc=None):
-    """``fn(setup, p_chunk, noise_chunk)`` over chunks of runs: in this process or in forked workers.
+# ----------------------------------------------------------------------------- parallel: dask.distributed
+#: Runs below which ``workers > 1`` still runs in this process (starting worker processes costs more).
+SYNC_MAX_RUNS = 200
+#: Seconds to wait for an existing scheduler (``scheduler=ADDRESS``).
+SCHEDULER_TIMEOUT_S = 10
+
+
+def _mappingproxy(d):
+    import types
+    return types.MappingProxyType(d)
+
+
+def _dumps(obj):
+    """Pickle ``obj``; the package's read-only mappings (``types.MappingProxyType``) as dicts."""
+    import copyreg
+    import io as _io
+    import pickle
+    import types
+    buf = _io.BytesIO()
+    pk = pickle.Pickler(buf, protocol=5)
+    pk.dispatch_table = copyreg.dispatch_table.copy()
+    pk.dispatch_table[types.MappingProxyType] = lambda m: (_mappingproxy, (dict(m),))
+    pk.dump(obj)
+    return buf.getvalue()
+
+
+def _loads(payload):
+    import pickle
+    return pickle.loads(payload)
+
+
+class _Shared:
+    """Wraps what every task shares; a worker unpickles it into the object itself, once."""
+
+    def __init__(self, obj):
+        self.obj = obj
+
+    def __reduce__(self):
+        return (_loads, (_dumps(self.obj),))
+
+
+def _call(fn, shared, job):
+    return fn(shared, *job)
+
+
+def check_scheduler(scheduler, name="scheduler"):
+    """``scheduler`` if it is ``None``, a ``distributed.Client`` or a scheduler address.
+
+    Parameters
+    ----------
+    scheduler : None, str or distributed.Client
+        An address is ``[tcp://]host:port`` (``tcp://10.0.0.5:8786``, as ``dask scheduler``
+        prints it) or ``tls://…``, ``inproc://…``; a bare ``host:port`` gets ``tcp://``.
+    name : str
+        Its name in the error message.
+
+    Returns
+    -------
+    None, str or distributed.Client
+
+    Raises
+    ------
+    ValueError
+        Naming ``name``: not a string, empty, no port or a port outside 1 … 65535.
+    """
+    if scheduler is None or type(scheduler).__name__ == "Client":
+        return scheduler
+    if not isinstance(scheduler, str) or not scheduler.strip():
+        raise ValueError(f"{name}: must be a scheduler address such as tcp://10.0.0.5:8786, got {scheduler!r}")
+    addr = scheduler.strip()
+    if "://" not in addr:
+        addr = "tcp://" + addr
+    proto, _, rest = addr.partition("://")
+    if proto not in ("tcp", "tls", "inproc", "ucx", "ws", "wss"):
+        raise ValueError(f"{name}: unknown protocol {proto!r} in {scheduler!r} (tcp://host:port)")
+    if proto != "inproc":
+        host, _, port = rest.rpartition(":")
+        if not host or not port.isdigit() or not 1 <= int(port) <= 65535:
+            raise ValueError(f"{name}: must be host:port with a port in 1 … 65535 (tcp://10.0.0.5:8786), "
+                             f"got {scheduler!r}")
+    return addr
+
+
+def _n_workers(client):
+    return max(1, len(client.scheduler_info().get("workers", {})))
+
+
+class _Cluster:
+    """The client of one call: an existing one, a connection to an address, or a LocalCluster."""
+
+    def __init__(self, workers, scheduler):
+        self.workers, self.scheduler = workers, scheduler
+        self.client = self.cluster = None
+
+    def __enter__(self):
+        import logging
+        import distributed
+        if isinstance(self.scheduler, distributed.Client):
+            return self.scheduler
+        if self.scheduler is not None:
+            try:
+                self.client = distributed.Client(self.scheduler, timeout=SCHEDULER_TIMEOUT_S)
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise ValueError(f"scheduler: cannot connect to {self.scheduler!r} within "
+                                 f"{SCHEDULER_TIMEOUT_S} s ({type(exc).__name__}: {exc})") from None
+            return self.client
+        self.cluster = distributed.LocalCluster(
+            n_workers=self.workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+            dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
+        self.client = distributed.Client(self.cluster)
+        return self.client
+
+    def __exit__(self, *exc):
+        if self.client is not None:
+            self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+        return False
+
+
+def map_tasks(fn, shared, jobs, *, workers=1, scheduler=None, sizes=None, progress=False, desc=None,
+              on_result=None):
+    """``fn(shared, *job)`` for every job: in this process, or on ``dask.distributed`` workers.
 
     The one parallel mechanism of the package's Monte Carlo runs (also :mod:`gspnav.aiding`).
-    Each worker receives ``setup`` once at its start; the results come back in run order, so
-    they do not depend on ``chunk`` or ``workers``.
+    ``shared`` goes to every worker once (``Client.scatter(..., broadcast=True)``); at most
+    two jobs per worker are in flight, so results do not pile up.  dask is imported here, only
+    when a cluster is used.
+
+    Parameters
+    ----------
+    fn : callable
+        A module-level function (workers import it by name).
+    shared : object
+        What every job shares (may hold the package's read-only mappings).
+    jobs : sequence of tuple
+        The further arguments of each call; small (they are sent with each task).
+    workers : int
+        Worker processes of a ``LocalCluster`` on 127.0.0.1, 1 … 64; 1 (and ``scheduler``
+        ``None``) runs everything in this process.
+    scheduler : None, str or distributed.Client
+        An existing cluster: its scheduler's address (:func:`check_scheduler`) or a client;
+        then ``workers`` must be 1 (the cluster's workers run the jobs).
+    sizes : sequence of int, optional
+        Runs per job, for the progress bar (default 1 each).
+    progress : bool
+        Show a tqdm progress bar (on stderr), labelled ``desc``.
+    on_result : callable, optional
+        ``on_result(i, result)`` as each job finishes (in any order); the results are then not
+        kept.
+
+    Returns
+    -------
+    list or None
+        ``fn``'s results in job order; ``None`` with ``on_result``.
+    """
+    workers = _checks.integer(workers, "workers", 1, 64)
+    scheduler = check_scheduler(scheduler)
+    if scheduler is not None and workers != 1:
+        raise ValueError(f"workers: must be 1 with a scheduler (its workers run the jobs), got {workers}")
+    jobs = list(jobs)
+    sizes = [1] * len(jobs) if sizes is None else list(sizes)
+    results = None if on_result is not None else [None] * len(jobs)
+
+    def done(i, res):
+        if on_result is not None:
+            on_result(i, res)
+        else:
+            results[i] = res
+        bar.update(sizes[i])
+
+    from tqdm.auto import tqdm
+    bar = tqdm(total=sum(sizes), disable=not progress, desc=desc, unit="run")
+    try:
+        if scheduler is None and workers == 1:
+            for i, job in enumerate(jobs):
+                done(i, fn(shared, *job))
+        else:
+            with _Cluster(workers, scheduler) as client:
+                _map_on(client, fn, shared, jobs, done)
+    finally:
+        bar.close()
+    return results
+
+
+def _map_on(client, fn, shared, jobs, done):
+    import distributed
+    [shared_f] = client.scatter([_Shared(shared)], broadcast=True, hash=False)
+    window = 2 * _n_workers(client)
+    queue = iter(enumerate(jobs))
+    pending = {}
+    ac = distributed.as_completed()
+
+    def submit():
+        for i, job in queue:
+            fut = client.submit(_call, fn, shared_f, job, pure=False)
+            pending[fut.key] = (i, fut)
+            ac.add(fut)
+            return True
+        return False
+
+    try:
+        for _ in range(window):
+            if not submit():
+                break
+        for fut in ac:
+            res = fut.result()
+            i, _ = pending.pop(fut.key)
+            fut.release()
+            done(i, res)
+            submit()
+    finally:
+        if pending:
+            client.cancel([f for _, f in pending.values()])
+        shared_f.release()
+
+
+def map_chunks(fn, setup, p, noise, *, chunk=CHUNK, workers=1, scheduler=None, progress=False, desc=None):
+    """``fn(setup, p_chunk, noise_chunk)`` over chunks of given per-run inputs (:func:`map_tasks`).
 
     Parameters
     ----------
     fn : callable
         A module-level function ``fn(setup, p, noise)`` of one chunk.
     setup : object
-        What every chunk shares.
+        What every chunk shares (sent to each worker once).
     p : ndarray, shape (B, ...)
     noise : ndarray, shape (B, ...)
         Per-run inputs, split along the first axis.
-    chunk, workers : int
-        Runs per chunk, processes (``fork``; 1 runs in this process).
+    chunk : int
+        Runs per chunk, 1 … 10⁴.
+    workers : int
+        Worker processes (1: this process; so are runs of at most :data:`SYNC_MAX_RUNS` runs).
+    scheduler : None, str or distributed.Client
+        An existing cluster (see :func:`map_tasks`).
     progress : bool
         Show a tqdm progress bar (on stderr), labelled ``desc``.
 
@@ -391,32 +748,54 @@ def map_chunks(fn, setup, p, noise, *, chunk=CHUNK, workers=1, progress=False, d
     """
     chunk = _checks.integer(chunk, "chunk", 1, 10**4)
     workers = _checks.integer(workers, "workers", 1, 64)
+    scheduler = check_scheduler(scheduler)
     jobs = [(p[i:i + chunk], noise[i:i + chunk]) for i in range(0, p.shape[0], chunk)]
-    from tqdm.auto import tqdm
-    bar = tqdm(total=p.shape[0], disable=not progress, desc=desc, unit="run")
-    try:
-        if workers == 1:
-            results = []
-            for p_chunk, noise_chunk in jobs:
-                results.append(fn(setup, p_chunk, noise_chunk))
-                bar.update(p_chunk.shape[0])
-        else:
-            ctx = multiprocessing.get_context("fork")
-            with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_worker_init,
-                                     initargs=(fn, setup)) as ex:
-                results = []
-                for job, res in zip(jobs, ex.map(_worker_chunk, jobs)):
-                    results.append(res)
-                    bar.update(job[0].shape[0])
-    finally:
-        bar.close()
-    return results
+    return map_tasks(fn, setup, jobs, workers=_effective_workers(workers, scheduler, p.shape[0]), scheduler=scheduler, sizes=[len(j[0]) for j in jobs],
+                     progress=progress, desc=desc)
+
+
+def _effective_workers(workers, scheduler, n_runs):
+    """1 for small runs on this machine (starting worker processes would cost more than it saves)."""
+    return 1 if scheduler is None and n_runs <= SYNC_MAX_RUNS else workers
+
+
+def experiment(source, scenario, variant="consistent", n_runs=1000, seed=0, *, injection="nonlinear",
+               preset="listing", t_correction=_correction.T_CORRECTION_S, gnss_sigma_r_m=0.0, gnss_sigma_v_mps=0.0,
+               R_scale=1.0, P0_scale=1.0, update_every=_scenarios.UPDATE_EVERY):
+    """The validated settings, set-up and task description of a Monte Carlo experiment.
+
+    What :func:`run_montecarlo` and :func:`gspnav.campaign.run_campaign` share; the arguments are
+    those of :func:`run_montecarlo`.
+
+    Returns
+    -------
+    settings : dict
+        JSON-ready: every setting that changes the results.
+    shared : tuple
+        ``(setup, L)`` for :func:`simulate_runs`.
+    spec : dict
+        The task description for :func:`simulate_runs`.
+    """
+    _checks.option(injection, "injection", INJECTIONS)
+    n = _checks.integer(n_runs, "n_runs", 1, MAX_RUNS)
+    seed = _checks.integer(seed, "seed", 0, 2**63 - 1)
+    _included(scenario)
+    setup = _scenarios.filter_setup(source, variant, t_correction, update_every=update_every,
+                                    R_scale=R_scale, P0_scale=P0_scale, preset=preset,
+                                    gnss_sigma_r_m=gnss_sigma_r_m, gnss_sigma_v_mps=gnss_sigma_v_mps)
+    chosen = setup.prepared.settings
+    settings = dict(scenario=scenario, variant=setup.rules.name, n_runs=n, seed=seed,
+                    injection=injection, preset=chosen["preset"], t_correction_s=float(setup.t_correction),
+                    **{k: chosen[k] for k in ("gnss_sigma_r_m", "gnss_sigma_v_mps", "R_scale", "P0_scale",
+                                              "update_every")})
+    spec = dict(scenario=scenario, n_runs=n, seed=seed, preset=chosen["preset"], injection=injection)
+    return settings, (setup, _cholesky(setup.covariance.P)), spec
 
 
 def run_montecarlo(source, scenario, variant="consistent", n_runs=1000, seed=0, *, injection="nonlinear",
                    preset="listing", t_correction=_correction.T_CORRECTION_S, gnss_sigma_r_m=0.0,
                    gnss_sigma_v_mps=0.0, R_scale=1.0, P0_scale=1.0, update_every=_scenarios.UPDATE_EVERY,
-                   chunk=CHUNK, workers=1, progress=False):
+                   chunk=TASK_RUNS, workers=1, scheduler=None, progress=False):
     """Run ``n_runs`` seeded experiments of one scenario and variant.
 
     Parameters
@@ -429,9 +808,10 @@ def run_montecarlo(source, scenario, variant="consistent", n_runs=1000, seed=0, 
         others are zero.
     variant : {"listing", "consistent"}
     n_runs : int
-        Number of runs, 1 … 10⁶.
+        Number of runs, 1 … 10⁶ (kept in memory: for large runs see
+        :func:`gspnav.campaign.run_campaign`).
     seed : int
-        Seed of the one generator every draw comes from.
+        Seed of the draws (:func:`draw_range`).
     injection : {"nonlinear", "linear"}
         See the module docstring.
     preset : {"listing", "table"}
@@ -440,38 +820,42 @@ def run_montecarlo(source, scenario, variant="consistent", n_runs=1000, seed=0, 
         As in :func:`gspnav.scenarios.run_scenario`; ``P0_scale =``
         :data:`P0_SCALE_MATCHED` makes the prior match the draws.
     chunk : int
-        Runs simulated together (memory ≈ 6 MB per run).
+        Runs per task sent to a worker, 1 … 10⁴ (simulated in batches of :data:`CHUNK`).
     workers : int
-        Processes (``fork``); 1 runs in this process.
+        Worker processes of a ``LocalCluster`` on 127.0.0.1 (:func:`map_tasks`); 1 runs in
+        this process, and so does any run of at most :data:`SYNC_MAX_RUNS` runs.
+    scheduler : None, str or distributed.Client
+        Run on an existing dask cluster (its scheduler's address, or a client); ``workers``
+        must then be 1.
     progress : bool
         Show a tqdm progress bar (on stderr).
 
     Returns
     -------
     MonteCarloResult
+        The same numbers for any ``chunk``, ``workers`` and ``scheduler``.
     """
-    _checks.option(injection, "injection", INJECTIONS)
     chunk = _checks.integer(chunk, "chunk", 1, 10**4)
     workers = _checks.integer(workers, "workers", 1, 64)
-    setup = _scenarios.filter_setup(source, variant, t_correction, update_every=update_every,
-                                    R_scale=R_scale, P0_scale=P0_scale, preset=preset,
-                                    gnss_sigma_r_m=gnss_sigma_r_m, gnss_sigma_v_mps=gnss_sigma_v_mps)
-    p, noise = draw(scenario, n_runs, seed, preset=preset, n_updates=len(setup.idx), gnss_sigma=setup.gnss_sigma)
-    flight = setup.flight
-    results = map_chunks(_CHUNKS[injection], setup, p, noise, chunk=chunk, workers=workers, progress=progress,
-                         desc=f"{scenario}/{setup.rules.name}/{injection}")
-    cat = lambda i: None if results[0][i] is None else np.concatenate([r[i] for r in results])  # noqa: E731
-    chosen = setup.prepared.settings
-    settings = dict(scenario=scenario, variant=setup.rules.name, n_runs=int(p.shape[0]), seed=int(seed),
-                    injection=injection, preset=chosen["preset"], t_correction_s=setup.t_correction,
-                    **{k: chosen[k] for k in ("gnss_sigma_r_m", "gnss_sigma_v_mps", "R_scale", "P0_scale",
-                                              "update_every")})
+    scheduler = check_scheduler(scheduler)
+    settings, shared, spec = experiment(
+        source, scenario, variant, n_runs, seed, injection=injection, preset=preset, t_correction=t_correction,
+        gnss_sigma_r_m=gnss_sigma_r_m, gnss_sigma_v_mps=gnss_sigma_v_mps, R_scale=R_scale, P0_scale=P0_scale,
+        update_every=update_every)
+    setup = shared[0]
+    n = settings["n_runs"]
+    jobs = [(spec, i, min(i + chunk, n)) for i in range(0, n, chunk)]
+    results = map_tasks(simulate_runs, shared, jobs, workers=_effective_workers(workers, scheduler, n),
+                        scheduler=scheduler, sizes=[j[2] - j[1] for j in jobs], progress=progress,
+                        desc=f"{scenario}/{setup.rules.name}/{injection}")
+    cat = lambda k: None if results[0][k] is None else np.concatenate([r[k] for r in results])  # noqa: E731
+    p = cat("p")
     sigma = np.sqrt(np.maximum(np.diagonal(setup.covariance.P, axis1=-2, axis2=-1), 0.0))
     truth = -setup.rules.h_sign * p / setup.normalizer
-    return MonteCarloResult(settings=_freeze(settings), p=_freeze(p), end_dr_m=_freeze(cat(0)),
-                            end_dv_mps=_freeze(cat(1)), x_hat=_freeze(cat(2)), truth=_freeze(truth),
-                            nees=_freeze(cat(3)), nis=_freeze(cat(4)), t_updates_s=_freeze(flight.t[setup.idx]),
-                            sigma=_freeze(sigma))
+    return MonteCarloResult(settings=_freeze(settings), p=_freeze(p), end_dr_m=_freeze(cat("end_dr_m")),
+                            end_dv_mps=_freeze(cat("end_dv_mps")), x_hat=_freeze(cat("x_hat")),
+                            truth=_freeze(truth), nees=_freeze(cat("nees")), nis=_freeze(cat("nis")),
+                            t_updates_s=_freeze(setup.flight.t[setup.idx]), sigma=_freeze(sigma))
 
 
 def default_workers():
