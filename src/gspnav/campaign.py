@@ -71,8 +71,8 @@ def _chunk_task(shared, spec, start, stop):
                 nees_sum=r["nees"].sum(axis=0), nis_sum=r["nis"].sum(axis=0))
 
 
-def _record(settings, chunk):
-    return dict(kind="gspnav-campaign", format=FORMAT, settings=settings, chunk=chunk,
+def _record(settings, chunk, seed_block):
+    return dict(kind="gspnav-campaign", format=FORMAT, settings=settings, chunk=chunk, seed_block=seed_block,
                 n_chunks=-(-settings["n_runs"] // chunk))
 
 
@@ -182,7 +182,7 @@ def run_campaign(source, out_dir, scenario="all", variant="consistent", n_runs=1
     if out_dir is None or not str(out_dir).strip():
         raise ValueError(f"out_dir: must name a folder, got {out_dir!r}")
     exp, shared, spec = _mc.experiment(source, scenario, variant, n_runs, seed, **settings)
-    record = _record(exp, chunk)
+    record = _record(exp, chunk, spec["seed_block"])
     out = _open_folder(out_dir, record)
     n, n_chunks = exp["n_runs"], record["n_chunks"]
     folder = out / CHUNK_DIR

@@ -159,7 +159,8 @@ def _noise_sigma(gnss_sigma):
     return np.zeros(6) if gnss_sigma is None else np.asarray(gnss_sigma, float)
 
 
-def draw_range(scenario, n_runs, seed, start, stop, *, preset="listing", n_updates=0, gnss_sigma=None):
+def draw_range(scenario, n_runs, seed, start, stop, *, preset="listing", n_updates=0, gnss_sigma=None,
+               seed_block=None):
     """The random inputs of runs ``start … stop − 1`` of an experiment of ``n_runs`` runs.
 
     Each block of :data:`SEED_BLOCK` runs is drawn from its own generator
@@ -184,6 +185,8 @@ def draw_range(scenario, n_runs, seed, start, stop, *, preset="listing", n_updat
         Filter updates ``M``.
     gnss_sigma : array_like, shape (6,), optional
         σ of the GNSS position (m) and velocity (m/s) noise per axis.
+    seed_block : int, optional
+        Runs per generator; default :data:`SEED_BLOCK`.
 
     Returns
     -------
@@ -196,14 +199,15 @@ def draw_range(scenario, n_runs, seed, start, stop, *, preset="listing", n_updat
     seed = _checks.integer(seed, "seed", 0, 2**63 - 1)
     start = _checks.integer(start, "start", 0, n - 1)
     stop = _checks.integer(stop, "stop", start + 1, n)
+    B = SEED_BLOCK if seed_block is None else _checks.integer(seed_block, "seed_block", 1, MAX_RUNS)
     mask = _included(scenario)
     sigma3 = _errors.preset(preset)
     sig = _noise_sigma(gnss_sigma)
     shape = (int(n_updates) + 1, 6)
     ps, noises = [], []
-    for b in range(start // SEED_BLOCK, (stop - 1) // SEED_BLOCK + 1):
-        b0 = b * SEED_BLOCK
-        size = min(SEED_BLOCK, n - b0)
+    for b in range(start // B, (stop - 1) // B + 1):
+        b0 = b * B
+        size = min(B, n - b0)
         lo, hi = max(start, b0) - b0, min(stop, b0 + size) - b0
         rng = np.random.default_rng(block_seed(seed, b))
         ps.append((_errors.sample(sigma3, rng, size=size) * mask)[lo:hi])
@@ -476,7 +480,7 @@ def simulate_runs(shared, spec, start, stop):
         ``(setup, L)``: the :class:`gspnav.scenarios.FilterSetup` and the Cholesky factors of
         its covariance sequence, shape (M + 1, 30, 30).
     spec : dict
-        ``scenario``, ``n_runs``, ``seed``, ``preset``, ``injection``.
+        ``scenario``, ``n_runs``, ``seed``, ``preset``, ``injection``, ``seed_block``.
     start, stop : int
         The runs, ``0 <= start < stop <= n_runs``.
 
@@ -488,7 +492,7 @@ def simulate_runs(shared, spec, start, stop):
     """
     setup, L = shared
     p, noise = draw_range(spec["scenario"], spec["n_runs"], spec["seed"], start, stop, preset=spec["preset"],
-                          n_updates=len(setup.idx), gnss_sigma=setup.gnss_sigma)
+                          n_updates=len(setup.idx), gnss_sigma=setup.gnss_sigma, seed_block=spec["seed_block"])
     fn = _CHUNKS[spec["injection"]]
     parts = []
     for i in range(0, p.shape[0], CHUNK):
@@ -788,7 +792,8 @@ def experiment(source, scenario, variant="consistent", n_runs=1000, seed=0, *, i
                     injection=injection, preset=chosen["preset"], t_correction_s=float(setup.t_correction),
                     **{k: chosen[k] for k in ("gnss_sigma_r_m", "gnss_sigma_v_mps", "R_scale", "P0_scale",
                                               "update_every")})
-    spec = dict(scenario=scenario, n_runs=n, seed=seed, preset=chosen["preset"], injection=injection)
+    spec = dict(scenario=scenario, n_runs=n, seed=seed, preset=chosen["preset"], injection=injection,
+                seed_block=SEED_BLOCK)
     return settings, (setup, _cholesky(setup.covariance.P)), spec
 
 

@@ -1,0 +1,232 @@
+"""Monte Carlo on dask.distributed and campaigns streamed to Parquet (gspnav.montecarlo, gspnav.campaign).
+
+Properties: the seeds of the blocks are SeedSequence children; a run's numbers do not depend on
+the chunk it is in, the number of workers or whether a LocalCluster (2 workers, 127.0.0.1) runs
+it; an interrupted campaign resumes without recomputing its stored chunks and ends identical to
+an uninterrupted one; the summary from the stored chunks is the in-memory one; bad input is one
+ValueError naming it.  Run counts are small: the whole file takes seconds.
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from gspnav import campaign, montecarlo as mc, scenarios
+
+ARRAYS = ("p", "end_dr_m", "end_dv_mps", "x_hat", "truth", "nees", "nis")
+
+
+@pytest.fixture(scope="module")
+def prep(flight):
+    return scenarios.prepare(flight)
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """The package's own LocalCluster (``workers=2``): 2 worker processes on 127.0.0.1, one for the module."""
+    pytest.importorskip("distributed")
+    local = mc._Cluster(2, None)
+    client = local.__enter__()
+    yield client
+    local.__exit__(None, None, None)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def small_blocks():
+    """Seed blocks of 5 runs, so that a few runs cross blocks (the workers get it in the task)."""
+    with pytest.MonkeyPatch.context() as m:
+        m.setattr(mc, "SEED_BLOCK", 5)
+        yield
+
+
+@pytest.fixture(scope="module")
+def reference(prep, small_blocks):
+    """13 runs in this process in one chunk (three seed blocks of 5 with the patched block size)."""
+    return mc.run_montecarlo(prep, "five_groups", "listing", 13, 4, chunk=13)
+
+
+def _same(a, b):
+    for name in ARRAYS:
+        x, y = getattr(a, name), getattr(b, name)
+        assert x.shape == y.shape and x.tobytes() == y.tobytes(), name
+
+
+# ----------------------------------------------------------------------------- seeds and draws
+def test_block_seeds_are_the_spawned_children():
+    root = np.random.SeedSequence(12)
+    kids = np.random.SeedSequence(12).spawn(4)
+    assert np.array_equal(mc.block_seed(12, 0).generate_state(4), root.generate_state(4))
+    for b in range(1, 5):
+        assert np.array_equal(mc.block_seed(12, b).generate_state(4), kids[b - 1].generate_state(4))
+
+
+def test_first_block_is_the_one_generator_errors_then_noise(monkeypatch):
+    """Up to SEED_BLOCK runs: default_rng(seed), all errors first, then all noise (as always)."""
+    monkeypatch.setattr(mc, "SEED_BLOCK", 1000)
+    sig = np.arange(1.0, 7.0)
+    p, noise = mc.draw("attitude", 9, 5, n_updates=3, gnss_sigma=sig)
+    rng = np.random.default_rng(5)
+    from gspnav import errors
+    p0 = errors.sample(errors.preset("listing"), rng, size=9) * mc._included("attitude")
+    n0 = rng.standard_normal((9, 4, 6)) * sig
+    assert p.tobytes() == p0.tobytes() and noise.tobytes() == n0.tobytes()
+
+
+@pytest.mark.parametrize("cuts", [(0, 23), (0, 4, 5, 11, 23), (0, 1, 2, 3, 17, 22, 23)])
+def test_draw_range_is_the_same_for_any_split(cuts):
+    sig = np.full(6, 0.1)
+    whole = mc.draw_range("all", 23, 8, 0, 23, n_updates=2, gnss_sigma=sig)
+    parts = [mc.draw_range("all", 23, 8, a, b, n_updates=2, gnss_sigma=sig) for a, b in zip(cuts[:-1], cuts[1:])]
+    for k in range(2):
+        assert np.concatenate([q[k] for q in parts]).tobytes() == whole[k].tobytes()
+    # the blocks are independent draws: block 1 is not block 0 again
+    assert not np.allclose(whole[0][5:10], whole[0][:5])
+
+
+# ----------------------------------------------------------------------------- chunks, workers, cluster
+def test_results_do_not_depend_on_the_chunk_size(prep, reference):
+    for chunk in (1, 4, 6):
+        _same(mc.run_montecarlo(prep, "five_groups", "listing", 13, 4, chunk=chunk), reference)
+
+
+def test_a_batch_of_one_run_gives_the_run_of_a_larger_batch(prep, reference):
+    one = mc.simulate_runs(*mc.experiment(prep, "five_groups", "listing", 13, 4)[1:], 12, 13)
+    for name in ("end_dr_m", "x_hat", "nees", "nis"):
+        assert one[name].tobytes() == getattr(reference, name)[12:].tobytes(), name
+
+
+def test_local_cluster_with_2_workers_is_identical_to_this_process(prep, reference, cluster):
+    """Spawned workers import gspnav themselves and receive the set-up once; by address and by client."""
+    address = cluster.scheduler.address
+    assert address.startswith("tcp://127.0.0.1:") and len(cluster.scheduler_info()["workers"]) == 2
+    _same(mc.run_montecarlo(prep, "five_groups", "listing", 13, 4, chunk=3, scheduler=address), reference)
+    _same(mc.run_montecarlo(prep, "five_groups", "listing", 13, 4, chunk=13, scheduler=cluster), reference)
+
+
+# ----------------------------------------------------------------------------- campaigns
+def _tables(out):
+    runs, ne, ni = campaign.read_chunks(out)
+    return runs, ne, ni
+
+
+def test_campaign_stores_the_runs_of_run_montecarlo(prep, reference, tmp_path):
+    st = campaign.run_campaign(prep, tmp_path / "c", "five_groups", "listing", 13, 4, chunk=6)
+    assert st["complete"] and st["n_chunks"] == 3 and st["computed"] == 3
+    runs, nees_sum, nis_sum = _tables(tmp_path / "c")
+    assert np.array_equal(runs["run"], np.arange(13))
+    assert np.stack([runs[f"end_dr_{c}_m"] for c in ("inertial", "correction", "compensated")], 1).tobytes() \
+        == reference.end_dr_m.tobytes()
+    assert np.array_equal(runs["p_alpha0_si"], reference.p[:, 0])
+    assert np.array_equal(runs["nees_final"], reference.nees[:, -1])
+    np.testing.assert_allclose(nees_sum, reference.nees.sum(axis=0), rtol=1e-13)
+    # the summary from the stored chunks is the in-memory one
+    mem, disk = mc.summary(reference), st["summary"]
+    for key in ("end_dr_m", "end_dv_mps", "reduction_r_pct", "reduction_v_pct"):
+        assert disk[key] == mem[key], key
+    for key, value in mem["consistency"].items():
+        if isinstance(value, (float, tuple)):
+            assert disk["consistency"][key] == pytest.approx(value, rel=1e-12), key
+        else:
+            assert disk["consistency"][key] == value, key
+    k, n = mc.worse_than_correction(reference)
+    assert disk["worse_than_correction"]["k"] == k and disk["worse_than_correction"]["n"] == n
+    assert disk["worse_than_correction"]["wilson_95"] == list(mc.wilson_interval(k, n))
+    assert json.loads((tmp_path / "c" / campaign.SUMMARY_FILE).read_text()) == json.loads(json.dumps(disk))
+
+
+class Interrupted(Exception):
+    """Stands for Ctrl-C or a crash in the middle of a campaign."""
+
+
+def test_interrupted_campaign_resumes_identical(prep, tmp_path, monkeypatch):
+    args = (prep, "attitude", "consistent", 11, 2)
+    whole = campaign.run_campaign(prep, tmp_path / "whole", *args[1:], chunk=3)
+    # stop after 1 chunk (chunk limit), then crash in the 3rd (injected exception), then resume
+    st = campaign.run_campaign(prep, tmp_path / "cut", *args[1:], chunk=3, max_chunks=1)
+    assert not st["complete"] and st["chunks_done"] == 1 and st["summary"] is None
+    calls, armed = [], [True]
+    orig = mc.simulate_runs
+
+    def crash(shared, spec, start, stop):
+        calls.append(start)
+        if len(calls) == 2 and armed and armed.pop():
+            raise Interrupted
+        return orig(shared, spec, start, stop)
+    monkeypatch.setattr(mc, "simulate_runs", crash)
+    with pytest.raises(Interrupted):
+        campaign.run_campaign(prep, tmp_path / "cut", *args[1:], chunk=3)
+    assert calls == [3, 6]
+    assert sorted(p.name for p in (tmp_path / "cut" / "chunks").iterdir()) == [campaign.chunk_name(i) for i in (0, 1)]
+    calls.clear()
+    st = campaign.run_campaign(prep, tmp_path / "cut", *args[1:], chunk=3)
+    assert calls == [6, 9], "only the missing chunks are computed"
+    assert st["complete"] and st["computed"] == 2 and st["summary"] == whole["summary"]
+    for i in range(4):
+        a = (tmp_path / "whole" / "chunks" / campaign.chunk_name(i)).read_bytes()
+        assert a == (tmp_path / "cut" / "chunks" / campaign.chunk_name(i)).read_bytes(), i
+    again = campaign.run_campaign(prep, tmp_path / "cut", *args[1:], chunk=3)
+    assert again["computed"] == 0 and again["summary"] == whole["summary"]
+
+
+def test_campaign_on_a_cluster_and_other_chunk_sizes(prep, tmp_path, cluster):
+    a = campaign.run_campaign(prep, tmp_path / "a", "attitude", "consistent", 11, 2, chunk=4,
+                              scheduler=cluster.scheduler.address)
+    b = campaign.run_campaign(prep, tmp_path / "b", "attitude", "consistent", 11, 2, chunk=11)
+    ra, rb = _tables(tmp_path / "a")[0], _tables(tmp_path / "b")[0]
+    assert ra.keys() == rb.keys()
+    for k in ra:
+        assert ra[k].tobytes() == rb[k].tobytes(), k
+    for key in ("end_dr_m", "reduction_r_pct", "worse_than_correction"):
+        assert a["summary"][key] == b["summary"][key]
+
+
+def test_linear_campaign_has_filter_columns_only(prep, tmp_path):
+    st = campaign.run_campaign(prep, tmp_path / "lin", "all", "consistent", 4, 0, chunk=2, injection="linear",
+                               gnss_sigma_r_m=1.0, gnss_sigma_v_mps=0.1)
+    runs = _tables(tmp_path / "lin")[0]
+    assert "end_dr_compensated_m" not in runs and "nis_mean" in runs
+    assert "end_dr_m" not in st["summary"] and st["summary"]["consistency"]["nis_band"][0] > 0
+
+
+# ----------------------------------------------------------------------------- bad input
+def test_resume_with_other_settings_is_one_error(prep, tmp_path):
+    campaign.run_campaign(prep, tmp_path / "c", "attitude", "consistent", 4, 1, chunk=2, max_chunks=1)
+    for kw, word in ((dict(seed=2), "seed 1 (asked 2)"), (dict(chunk=3), "chunk 2 (asked 3)"),
+                     (dict(n_runs=5), "n_runs 4 (asked 5)"), (dict(t_correction=250.0), "t_correction_s")):
+        args = dict(scenario="attitude", variant="consistent", n_runs=4, seed=1, chunk=2) | kw
+        with pytest.raises(ValueError, match=r"^out_dir: .* other settings: .*" + word.replace("(", r"\(").replace(")", r"\)")):
+            campaign.run_campaign(prep, tmp_path / "c", **args)
+    assert len(list((tmp_path / "c" / "chunks").iterdir())) == 1
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(chunk=0), r"^chunk: must be an integer in \[1, 100000\]"), (dict(n_runs=0), "^n_runs:"),
+    (dict(n_runs=10**6 + 1), "^n_runs:"), (dict(workers=0), "^workers:"), (dict(max_chunks=-1), "^max_chunks:"),
+    (dict(scheduler="nonsense"), "^scheduler: must be host:port"), (dict(scheduler=""), "^scheduler: must be"),
+    (dict(scheduler="ftp://a:1"), "^scheduler: unknown protocol"), (dict(scheduler="h:99999"), "^scheduler:"),
+    (dict(scheduler=8786), "^scheduler: must be"), (dict(scheduler="h:1", workers=2), "^workers: must be 1"),
+    (dict(bogus=1), "^bogus: not a campaign setting"), (dict(out_dir=""), "^out_dir: must name a folder"),
+])
+def test_bad_campaign_input_is_named(prep, tmp_path, kw, match):
+    args = dict(out_dir=tmp_path / "c", scenario="attitude", variant="consistent", n_runs=2, seed=0) | kw
+    with pytest.raises(ValueError, match=match):
+        campaign.run_campaign(prep, **args)
+
+
+def test_out_dir_that_is_no_campaign_is_refused(prep, tmp_path):
+    (tmp_path / "f").write_text("x")
+    with pytest.raises(ValueError, match="^out_dir: .* existing file"):
+        campaign.run_campaign(prep, tmp_path / "f", "attitude", n_runs=2)
+    (tmp_path / "d").mkdir()
+    (tmp_path / "d" / "notes.txt").write_text("x")
+    with pytest.raises(ValueError, match="^out_dir: .* not empty and holds no campaign.json"):
+        campaign.run_campaign(prep, tmp_path / "d", "attitude", n_runs=2)
+    with pytest.raises(ValueError, match="^out_dir: .* holds no campaign"):
+        campaign.campaign_summary(tmp_path / "d")
+
+
+def test_unreachable_scheduler_is_named(prep, monkeypatch):
+    monkeypatch.setattr(mc, "SCHEDULER_TIMEOUT_S", 1)
+    with pytest.raises(ValueError, match=r"^scheduler: cannot connect to 'tcp://127\.0\.0\.1:1'"):
+        mc.run_montecarlo(prep, "attitude", n_runs=2, scheduler="127.0.0.1:1")
