@@ -69,6 +69,18 @@ BAD = [
     pytest.param(MC + ["--scenario", "bogus"], "--scenario", id="scenario-unknown", marks=SLOW),
     pytest.param(MC + ["--variant", "bogus"], "--variant", id="variant-unknown", marks=SLOW),
     pytest.param(MC + ["--bogus"], "--bogus", id="unknown-option"),
+    pytest.param(MC + ["--chunk", "0"], "--chunk", id="chunk-zero"),
+    pytest.param(MC + ["--chunk", "2.5"], "--chunk", id="chunk-non-integer"),
+    pytest.param(MC + ["--chunk", "100001"], "--chunk", id="chunk-too-large"),
+    pytest.param(MC + ["--campaign", "--max-chunks", "-1"], "--max-chunks", id="max-chunks-negative"),
+    pytest.param(MC + ["--max-chunks", "2"], "--max-chunks", id="max-chunks-without-campaign", marks=SLOW),
+    pytest.param(["montecarlo", "--quiet", "--scheduler", "nonsense"], "--scheduler", id="scheduler-no-port",
+                 marks=SLOW),
+    pytest.param(["montecarlo", "--quiet", "--scheduler", "tcp://127.0.0.1:99999"], "--scheduler",
+                 id="scheduler-port-range", marks=SLOW),
+    pytest.param(["montecarlo", "--quiet", "--scheduler", "ftp://h:1"], "--scheduler", id="scheduler-protocol",
+                 marks=SLOW),
+    pytest.param(MC + ["--scheduler", "tcp://127.0.0.1:8786"], "--workers", id="scheduler-with-workers", marks=SLOW),
     pytest.param(["figures", "--dpi", "inf"], "--dpi", id="dpi-inf"),
     pytest.param(["figures", "--dpi", "nan"], "--dpi", id="dpi-nan"),
     pytest.param(["figures", "--dpi", "0"], "--dpi", id="dpi-zero"),
@@ -204,6 +216,30 @@ def test_figures_write_a_manifest_and_refuse_to_mix_dpi(tmp_path):
     line = _assert_one_line_error(mixed, "--out")
     assert "dpi" in line
     assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before, "a refused run changes nothing"
+
+
+@pytest.mark.slow
+def test_campaign_streams_chunks_resumes_and_refuses_other_settings(tmp_path):
+    """--campaign: Parquet chunk files, stop after --max-chunks, resume, summary; other settings: one line."""
+    out = tmp_path / "camp"
+    common = ["montecarlo", "--campaign", "--runs", "5", "--chunk", "2", "--seed", "3", "--scenario", "attitude",
+              "--workers", "1", "--quiet", "--out", str(out)]
+    first = _cli(*common, "--max-chunks", "2")
+    assert first.returncode == 0, first.stderr
+    assert "2 of 3 stored" in first.stdout and "incomplete" in first.stdout
+    stored = {p.name: p.read_bytes() for p in (out / "chunks").iterdir()}
+    assert sorted(stored) == ["chunk-000000.parquet", "chunk-000001.parquet"]
+    second = _cli(*common)
+    assert second.returncode == 0, second.stderr
+    assert "1 chunks computed" in second.stdout and "3 of 3 stored" in second.stdout
+    assert "Wilson" in second.stdout and "average NEES" in second.stdout
+    assert {p.name: p.read_bytes() for p in (out / "chunks").iterdir() if p.name in stored} == stored
+    assert sorted(p.name for p in out.iterdir()) == ["campaign.json", "chunks", "summary.json"]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["n_runs"] == 5 and summary["settings"]["seed"] == 3
+    other = _cli(*[a if a != "3" else "4" for a in common])
+    line = _assert_one_line_error(other, "--out")
+    assert "other settings" in line and "seed 3 (asked 4)" in line
 
 
 # ----------------------------------------------------------------------------- signals
