@@ -432,33 +432,36 @@ def linearization_residual(source, p, n_max=None):
 
 
 # ----------------------------------------------------------------------------- the runs
-def _chunk_nonlinear(setup, L, p, noise):
+def _chunk_nonlinear(setup, p, noise):
     run = _scenarios.simulate_batch(setup, p, noise)
     fr = run.filter
     end_dr = np.linalg.norm(run.dr[:, :, -1], axis=-1).T                # (b, 3)
     end_dv = np.linalg.norm(run.dv[:, :, -1], axis=-1).T
-    truth = np.broadcast_to(run.truth[:, None], fr.x.shape)
-    return end_dr, end_dv, fr.x[:, -1], _nees_factored(fr.x, truth, L), fr.nis
+    return end_dr, end_dv, fr.x, run.truth, fr.nis
 
 
-def _chunk_linear(setup, L, p, noise):
+def _chunk_linear(setup, p, noise):
     H = setup.prepared.H_si[setup.idx]                                 # (M, 6, 30) SI
     z = -np.einsum("mij,bj->bmi", H, p) + noise[:, :-1]                # GNSS − on-board, linear
     fr = _kalman.run_filter(z, setup.H, setup.R, np.zeros(30), setup.P0, form=setup.rules.covariance_form,
                             covariance=setup.covariance)
     truth = -setup.rules.h_sign * p / setup.normalizer
-    tb = np.broadcast_to(truth[:, None], fr.x.shape)
-    return None, None, fr.x[:, -1], _nees_factored(fr.x, tb, L), fr.nis
+    return None, None, fr.x, truth, fr.nis
 
 
 _CHUNKS = {"nonlinear": _chunk_nonlinear, "linear": _chunk_linear}
 
 
 def _nees_factored(x_hat, truth, L):
-    """:func:`nees` with the Cholesky factor of the symmetric part of P made once (the same numbers)."""
+    """:func:`nees` with the Cholesky factor of the symmetric part of P made once (the same numbers).
+
+    The solve is column by column the same for any number of runs ≥ 2 (LAPACK ``gesv``), but
+    not for one: a single run is solved as one of two equal runs.
+    """
     e = np.moveaxis(x_hat - truth, 0, -1)                              # (K, d, n)
-    w = np.linalg.solve(L, e)
-    return np.einsum("kdn,kdn->nk", w, w)
+    one = e.shape[-1] == 1
+    w = np.linalg.solve(L, np.concatenate([e, e], axis=-1) if one else e)
+    return np.einsum("kdn,kdn->nk", w, w)[:1 if one else None]
 
 
 def _cholesky(P):
@@ -498,13 +501,16 @@ def simulate_runs(shared, spec, start, stop):
     for i in range(0, p.shape[0], CHUNK):
         pb, nb = p[i:i + CHUNK], noise[i:i + CHUNK]
         if pb.shape[0] == 1:                                           # one run: as one of two
-            out = fn(setup, L, np.concatenate([pb, pb]), np.concatenate([nb, nb]))
+            out = fn(setup, np.concatenate([pb, pb]), np.concatenate([nb, nb]))
             out = tuple(None if a is None else a[:1] for a in out)
         else:
-            out = fn(setup, L, pb, nb)
+            out = fn(setup, pb, nb)
         parts.append(out)
     cat = lambda i: None if parts[0][i] is None else np.concatenate([q[i] for q in parts])  # noqa: E731
-    return dict(p=p, end_dr_m=cat(0), end_dv_mps=cat(1), x_hat=cat(2), nees=cat(3), nis=cat(4))
+    x, truth = cat(2), cat(3)
+    nees_all = _nees_factored(x, np.broadcast_to(truth[:, None], x.shape), L)   # one solve for the chunk
+    return dict(p=p, end_dr_m=cat(0), end_dv_mps=cat(1), x_hat=np.ascontiguousarray(x[:, -1]), nees=nees_all,
+                nis=cat(4))
 
 
 # ----------------------------------------------------------------------------- parallel: dask.distributed
