@@ -15,7 +15,15 @@ Rows (goals of the workbook next to each):
     (the same persistent three-curve figure, PNG encoding, table) (goal ≤ 150 ms);
 (d) Monte Carlo throughput — ``gspnav.montecarlo.run_montecarlo(flight, "all", "consistent",
     n_runs=1000, seed=0)`` (nonlinear injection) vs repeated loop runs with seeded random
-    errors, timed for a few runs and extrapolated (goal: 1000 runs ≤ 5 s on 2 cores);
+    errors, timed for a few runs and extrapolated (goal: 1000 runs ≤ 1.5 s on 2 cores); in this
+    process (1 worker) and on a dask ``LocalCluster`` of 2 workers on 127.0.0.1, warm (started
+    once, as a caller holding a client has it) and cold (started and closed by the call):
+    runs/s and the 1 → 2 worker scaling (goal ≥ 1.7×);
+(f) memory of a 10⁵-run campaign streamed to Parquet (``gspnav.campaign.run_campaign``, chunks of
+    1000 runs, 2 workers): peak traced allocation (tracemalloc) and peak RSS of this process, peak
+    RSS of the workers — bounded by the chunk size, not by the run count (goal: this process
+    < 200 MB traced); ``--campaign-chunks K`` stops after K chunks (the memory per chunk is the
+    same; a full 10⁵-run campaign takes minutes);
 (e) derivation + emission ``gspnav.derive.render()`` (goal ≤ 30 s); the listing has no
     counterpart (its influence functions are hand-derived closed forms typed into the code),
     so the ratio is "n/a".
@@ -38,7 +46,8 @@ from timing import best_and_median  # noqa: E402
 
 import listing_loop  # noqa: E402
 
-GOALS = dict(influence=10.0, scenario=20.0, slider=150.0, mc_1000_s=5.0, derive_s=30.0, speedup=100.0)
+GOALS = dict(influence=10.0, scenario=20.0, slider=150.0, mc_1000_s=1.5, derive_s=30.0, speedup=100.0,
+             mc_scaling=1.7, campaign_traced_mb=200.0)
 
 
 def _ms(x):
@@ -76,6 +85,9 @@ def main(argv=None):
     ap.add_argument("--repeat", type=int, default=20, help="repeats of the package timings (default 20)")
     ap.add_argument("--quick", action="store_true", help="fewer repeats and fewer loop runs")
     ap.add_argument("--skip-derive", action="store_true", help="do not time gspnav.derive.render()")
+    ap.add_argument("--campaign-chunks", type=int, default=None, metavar="K",
+                    help="(f): stop the 10^5-run campaign after K chunks of 1000 runs (default: all 100)")
+    ap.add_argument("--skip-campaign", action="store_true", help="do not run (f)")
     args = ap.parse_args(argv)
     repeat = max(1, min(args.repeat, 5) if args.quick else args.repeat)
     loop_repeat = 1 if args.quick else 3
@@ -149,15 +161,13 @@ def main(argv=None):
     t0 = time.perf_counter()
     montecarlo.run_montecarlo(prep, "all", "consistent", n_runs=20, seed=0)        # warm-up (kernels)
     print(f"    package warm-up (20 runs): {time.perf_counter() - t0:.2f} s")
-    for workers in sorted({1, montecarlo.default_workers()}):
-        t0 = time.perf_counter()
-        montecarlo.run_montecarlo(prep, "all", "consistent", n_runs=1000, seed=0, workers=workers)
-        s = time.perf_counter() - t0
-        rate = 1000 / s
-        print(f"(d) Monte Carlo 1000 nonlinear runs, package, {workers} worker(s): {s:.2f} s = {rate:.0f} runs/s | "
-              f"speed-up {rate / loop_rate:.0f}x over the loop | goal <= {GOALS['mc_1000_s']:g} s on "
-              f"2 cores: {_verdict(s, GOALS['mc_1000_s'])}; >= {GOALS['speedup']:g}x: "
-              f"{'met' if rate / loop_rate >= GOALS['speedup'] else 'NOT met'}")
+    workers = _montecarlo_rows(prep, loop_rate)
+
+    # (f) memory of a 10^5-run campaign ---------------------------------------------------------
+    if args.skip_campaign:
+        print("(f) campaign memory: skipped (--skip-campaign)")
+    else:
+        _campaign_memory(prep, workers, args.campaign_chunks)
 
     # (e) derivation + emission -----------------------------------------------------------------
     if args.skip_derive:
@@ -171,6 +181,67 @@ def main(argv=None):
               f"derives nothing: its influence functions are hand-written closed forms) | goal <= "
               f"{GOALS['derive_s']:g} s: {_verdict(s, GOALS['derive_s'])}")
     print("(no asserts: these are prints; compare only on an idle machine)")
+
+
+def _montecarlo_rows(prep, loop_rate):
+    """Rows (d): 1000 runs in this process and on 2 (or more) LocalCluster workers, warm and cold."""
+    from gspnav import montecarlo
+    mc_args = (prep, "all", "consistent")
+    t0 = time.perf_counter()
+    montecarlo.run_montecarlo(*mc_args, n_runs=1000, seed=0)
+    s1 = time.perf_counter() - t0
+    rate1 = 1000 / s1
+    print(f"(d) Monte Carlo 1000 nonlinear runs, package, this process: {s1:.2f} s = {rate1:.0f} runs/s | "
+          f"speed-up {rate1 / loop_rate:.0f}x over the loop | goal <= {GOALS['mc_1000_s']:g} s on "
+          f"2 cores: {_verdict(s1, GOALS['mc_1000_s'])}; >= {GOALS['speedup']:g}x: "
+          f"{'met' if rate1 / loop_rate >= GOALS['speedup'] else 'NOT met'}")
+    print(f"    [{montecarlo.TASK_RUNS} runs per task; the cold row includes starting and closing the workers]")
+    workers = max(2, montecarlo.default_workers())
+    t0 = time.perf_counter()
+    montecarlo.run_montecarlo(*mc_args, n_runs=1000, seed=0, workers=workers)
+    cold = time.perf_counter() - t0
+    cluster = montecarlo._Cluster(workers, None)
+    client = cluster.__enter__()
+    try:
+        montecarlo.run_montecarlo(*mc_args, n_runs=4 * workers, seed=0, chunk=2, scheduler=client)   # warm-up
+        t0 = time.perf_counter()
+        montecarlo.run_montecarlo(*mc_args, n_runs=1000, seed=0, scheduler=client)
+        warm = time.perf_counter() - t0
+    finally:
+        cluster.__exit__(None, None, None)
+    for label, s in (("warm LocalCluster", warm), ("cold LocalCluster (start + close)", cold)):
+        print(f"(d) Monte Carlo 1000 nonlinear runs, {workers} workers, {label}: {s:.2f} s = {1000 / s:.0f} runs/s | "
+              f"scaling {s1 / s:.2f}x over 1 worker (goal >= {GOALS['mc_scaling']:g}x: "
+              f"{'met' if s1 / s >= GOALS['mc_scaling'] else 'NOT met'}) | goal <= {GOALS['mc_1000_s']:g} s: "
+              f"{_verdict(s, GOALS['mc_1000_s'])}")
+
+    return workers
+
+
+def _campaign_memory(prep, workers, max_chunks):
+    import resource
+    import tempfile
+    import tracemalloc
+    from gspnav import campaign
+    n_runs, chunk = 100_000, 1000
+    with tempfile.TemporaryDirectory(prefix="gspnav-campaign-") as tmp:
+        tracemalloc.start()
+        t0 = time.perf_counter()
+        st = campaign.run_campaign(prep, tmp, "all", "consistent", n_runs, 0, chunk=chunk, workers=workers,
+                                   max_chunks=max_chunks)
+        s = time.perf_counter() - t0
+        _, peak = tracemalloc.get_traced_memory()
+        tracemalloc.stop()
+        rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+        kids = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+        size = sum(p.stat().st_size for p in Path(tmp, "chunks").iterdir())
+    done = st["chunks_done"] * chunk
+    mb = peak / 2**20
+    print(f"(f) campaign of {n_runs} runs in chunks of {chunk}, {workers} workers: {done} runs stored in {s:.1f} s "
+          f"({done / s:.0f} runs/s, {size / done:.0f} B per run on disk) | this process: traced peak {mb:.1f} MB, "
+          f"peak RSS {rss:.0f} MB; largest worker peak RSS {kids:.0f} MB | goal traced < "
+          f"{GOALS['campaign_traced_mb']:g} MB: {'met' if mb < GOALS['campaign_traced_mb'] else 'NOT met'}"
+          + ("" if st["complete"] else f"  [stopped after {st['chunks_done']} chunks: --campaign-chunks]"))
 
 
 if __name__ == "__main__":
