@@ -189,6 +189,19 @@ def test_linear_campaign_has_filter_columns_only(prep, tmp_path):
     assert "end_dr_m" not in st["summary"] and st["summary"]["consistency"]["nis_band"][0] > 0
 
 
+def test_sweep_is_one_campaign_per_point(prep, tmp_path):
+    sweep = {"tc250": dict(t_correction=250.0), "attitude": dict(scenario="attitude")}
+    st = campaign.run_sweep(prep, tmp_path, sweep, n_runs=3, seed=1, chunk=3, scenario="five_groups")
+    assert list(st) == ["tc250", "attitude"] and all(v["complete"] for v in st.values())
+    assert st["tc250"]["summary"]["settings"]["t_correction_s"] == 250.0
+    assert st["tc250"]["summary"]["settings"]["scenario"] == "five_groups"
+    assert st["attitude"]["summary"]["settings"]["scenario"] == "attitude"
+    alone = campaign.run_campaign(prep, tmp_path / "alone", "attitude", "consistent", 3, 1, chunk=3)
+    assert alone["summary"]["end_dr_m"] == st["attitude"]["summary"]["end_dr_m"]
+    with pytest.raises(ValueError, match="^sweep: label '../x'"):
+        campaign.run_sweep(prep, tmp_path, {"../x": {}}, n_runs=3)
+
+
 # ----------------------------------------------------------------------------- bad input
 def test_resume_with_other_settings_is_one_error(prep, tmp_path):
     campaign.run_campaign(prep, tmp_path / "c", "attitude", "consistent", 4, 1, chunk=2, max_chunks=1)

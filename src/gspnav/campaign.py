@@ -207,6 +207,52 @@ def run_campaign(source, out_dir, scenario="all", variant="consistent", n_runs=1
     return dict(complete=done == n_chunks, chunks_done=done, n_chunks=n_chunks, computed=len(jobs), summary=summ)
 
 
+def run_sweep(source, out_dir, sweep, *, n_runs=100_000, seed=0, chunk=CHUNK_RUNS, workers=1, scheduler=None,
+              progress=False, max_chunks=None, **common):
+    """Several campaigns in one folder: one sub-folder per point of the sweep, each resumable.
+
+    Parameters
+    ----------
+    source : gspnav.flight.Flight or gspnav.scenarios.Prepared
+    out_dir : str or os.PathLike
+        The sweep's folder; point ``label`` goes to ``out_dir/label``.
+    sweep : dict of str to dict
+        ``label -> settings`` of the point (any of :func:`run_campaign`'s ``scenario``,
+        ``variant`` and ``**settings``, e.g. ``{"tc250": {"t_correction": 250.0}}``); a label is
+        a folder name (letters, digits, ``._-``).
+    n_runs, seed, chunk, workers, scheduler, progress, max_chunks
+        As in :func:`run_campaign`, the same for every point (``max_chunks`` per point).
+    **common
+        Settings shared by every point (overridden by the point's own).
+
+    Returns
+    -------
+    dict of str to dict
+        ``label -> run_campaign(...)``'s status, in the order of ``sweep``.
+
+    Raises
+    ------
+    ValueError
+        ``sweep`` empty or not a mapping of labels to dicts, a label that is not a plain folder
+        name, or any error of :func:`run_campaign` (naming the point's folder).
+    """
+    import re
+    if not isinstance(sweep, dict) or not sweep:
+        raise ValueError(f"sweep: must be a non-empty dict of label -> settings, got {sweep!r}")
+    for label, point in sweep.items():
+        if not isinstance(label, str) or not re.fullmatch(r"[A-Za-z0-9._-]+", label) or label in (".", ".."):
+            raise ValueError(f"sweep: label {label!r} is not a plain folder name (letters, digits, '._-')")
+        if not isinstance(point, dict):
+            raise ValueError(f"sweep: point {label!r} must be a dict of settings, got {point!r}")
+    out = {}
+    for label, point in sweep.items():
+        kw = dict(common) | point
+        out[label] = run_campaign(source, Path(out_dir) / label, kw.pop("scenario", "all"),
+                                  kw.pop("variant", "consistent"), n_runs, seed, chunk=chunk, workers=workers,
+                                  scheduler=scheduler, progress=progress, max_chunks=max_chunks, **kw)
+    return out
+
+
 def read_record(out_dir):
     """The ``campaign.json`` of a campaign folder (settings, chunk, n_chunks).
 
