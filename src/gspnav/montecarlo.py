@@ -619,9 +619,15 @@ class _Cluster:
                 raise ValueError(f"scheduler: cannot connect to {self.scheduler!r} within "
                                  f"{SCHEDULER_TIMEOUT_S} s ({type(exc).__name__}: {exc})") from None
             return self.client
-        self.cluster = distributed.LocalCluster(
-            n_workers=self.workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-            dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
+        import dask
+        # dask's nannies give their workers MALLOC_TRIM_THRESHOLD_=65536, which turns off glibc's
+        # dynamic mmap threshold: every numpy temporary above 128 kB is then a fresh mmap (page
+        # faults), and a run costs twice as long as in this process; one BLAS thread per worker
+        with dask.config.set({"distributed.nanny.pre-spawn-environ": {
+                "OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THREADS": 1}}):
+            self.cluster = distributed.LocalCluster(
+                n_workers=self.workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
         self.client = distributed.Client(self.cluster)
         return self.client
 
