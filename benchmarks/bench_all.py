@@ -264,7 +264,7 @@ def _montecarlo_rows(prep, loop_rate):
     t0 = time.perf_counter()
     montecarlo.run_montecarlo(*mc_args, n_runs=1000, seed=0, workers=workers)
     cold = time.perf_counter() - t0
-    cluster = montecarlo._Cluster(workers, None)
+    cluster = montecarlo.Cluster(workers, None)
     client = cluster.__enter__()
     try:
         montecarlo.run_montecarlo(*mc_args, n_runs=4 * workers, seed=0, chunk=2, scheduler=client)   # warm-up

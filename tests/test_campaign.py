@@ -26,7 +26,7 @@ def prep(flight):
 def cluster():
     """The package's own LocalCluster (``workers=2``): 2 worker processes on 127.0.0.1, one for the module."""
     pytest.importorskip("distributed")
-    local = mc._Cluster(2, None)
+    local = mc.Cluster(2, None)
     client = local.__enter__()
     yield client
     local.__exit__(None, None, None)

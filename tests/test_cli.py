@@ -246,9 +246,15 @@ def test_campaign_streams_chunks_resumes_and_refuses_other_settings(tmp_path):
 LONG_RUN = ["montecarlo", "--runs", "5000", "--seed", "1", "--workers", "1", "--quiet", "--no-figures"]
 
 
+def _default_sigint():
+    """In the child: Ctrl-C as in an interactive shell (a test runner's worker may ignore SIGINT, and
+    a process started with SIGINT ignored keeps ignoring it, as a background job of a shell does)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start(args):
     return subprocess.Popen([sys.executable, "-m", "gspnav", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, env=_env())
+                            text=True, env=_env(), preexec_fn=_default_sigint)
 
 
 def _no_temp_files(folder):
@@ -302,7 +308,7 @@ def test_signal_while_writing_leaves_no_temp_file_and_no_manifest(tmp_path, sig,
     args = ["montecarlo", "--runs", "2", "--seed", "3", "--scenario", "attitude", "--workers", "1", "--quiet",
             "--no-figures", "--out", str(tmp_path)]
     out = subprocess.run([sys.executable, "-c", _SIGNAL_WHILE_WRITING, str(int(sig)), "2", *args],
-                         capture_output=True, text=True, timeout=TIMEOUT_S, env=_env())
+                         capture_output=True, text=True, timeout=TIMEOUT_S, env=_env(), preexec_fn=_default_sigint)
     assert out.returncode == code, (out.returncode, out.stderr)
     assert out.stderr.splitlines() == [f"python -m gspnav montecarlo: {word}"], out.stderr
     _no_temp_files(tmp_path)

@@ -600,12 +600,33 @@ def _n_workers(client):
     return max(1, len(client.scheduler_info().get("workers", {})))
 
 
-class _Cluster:
-    """The client of one call: an existing one, a connection to an address, or a LocalCluster."""
+class Cluster:
+    """A ``distributed.Client`` for one or several calls: an existing one, a connection to an address, or a LocalCluster.
 
-    def __init__(self, workers, scheduler):
+    As a context manager it gives the client and closes what it opened; :meth:`start` and
+    :meth:`close` do the same for a caller that keeps it across several calls (a chapter's
+    :class:`gspnav.figures.Context`), so that the worker processes start once.
+
+    Parameters
+    ----------
+    workers : int
+        Worker processes of the LocalCluster (on 127.0.0.1, one thread each) when ``scheduler``
+        is ``None``.
+    scheduler : None, str or distributed.Client
+        See :func:`check_scheduler`.
+    """
+
+    def __init__(self, workers, scheduler=None):
         self.workers, self.scheduler = workers, scheduler
         self.client = self.cluster = None
+
+    def start(self):
+        """The client (the LocalCluster's workers start now); see :meth:`close`."""
+        return self.__enter__()
+
+    def close(self):
+        """Close the client and the cluster this object opened (nothing that was passed in)."""
+        self.__exit__(None, None, None)
 
     def __enter__(self):
         import logging
@@ -636,7 +657,9 @@ class _Cluster:
             self.client.close()
         if self.cluster is not None:
             self.cluster.close()
+        self.client = self.cluster = None
         return False
+
 
 
 def map_tasks(fn, shared, jobs, *, workers=1, scheduler=None, sizes=None, progress=False, desc=None,
@@ -697,7 +720,7 @@ def map_tasks(fn, shared, jobs, *, workers=1, scheduler=None, sizes=None, progre
             for i, job in enumerate(jobs):
                 done(i, fn(shared, *job))
         else:
-            with _Cluster(workers, scheduler) as client:
+            with Cluster(workers, scheduler) as client:
                 _map_on(client, fn, shared, jobs, done)
     finally:
         bar.close()

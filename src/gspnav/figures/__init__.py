@@ -157,7 +157,12 @@ def build(name, flight=None):
     """
     if name not in FIGURES:
         raise ValueError(f"name: unknown {name!r}; allowed: {list(FIGURES)}")
-    return FIGURES[name].builder(_ctx(flight))
+    ctx = _ctx(flight)
+    try:
+        return FIGURES[name].builder(ctx)
+    finally:
+        if ctx is not flight:
+            ctx.close()
 
 
 def _table_file(entry, text):
@@ -274,17 +279,21 @@ def write(out_dir, names=None, *, flight=None, dpi=100, progress=None):
     out.mkdir(parents=True, exist_ok=True)
     (out / MANIFEST).unlink(missing_ok=True)        # the set is incomplete from here until the end
     paths = []
-    for k, e in enumerate(entries, 1):
-        t0 = time.perf_counter()
-        obj = e.builder(ctx)
-        path = out / e.filename
-        if e.kind == "figure":
-            io.atomic_write_bytes(path, widgets.figure_png(obj, dpi, close=True))
-        else:
-            io.atomic_write_text(path, _table_file(e, obj))
-        paths.append(path)
-        if progress is not None:
-            progress(k, len(entries), e, path, time.perf_counter() - t0)
+    try:
+        for k, e in enumerate(entries, 1):
+            t0 = time.perf_counter()
+            obj = e.builder(ctx)
+            path = out / e.filename
+            if e.kind == "figure":
+                io.atomic_write_bytes(path, widgets.figure_png(obj, dpi, close=True))
+            else:
+                io.atomic_write_text(path, _table_file(e, obj))
+            paths.append(path)
+            if progress is not None:
+                progress(k, len(entries), e, path, time.perf_counter() - t0)
+    finally:
+        if ctx is not flight:
+            ctx.close()
     index = out / "index.md"
     io.atomic_write_text(index, index_markdown(entries))
     paths.append(index)

@@ -100,7 +100,9 @@ class Context:
         Runs of each Monte Carlo experiment (the chapter's ``MC_RUNS``; the unit tests use
         fewer).
     workers : int
-        Worker processes of the Monte Carlo runs.
+        Worker processes of the Monte Carlo runs: with more than one, the runs larger than
+        :data:`gspnav.montecarlo.SYNC_MAX_RUNS` share one LocalCluster (:attr:`scheduler`),
+        started on the first of them; :meth:`close` stops it.
     """
 
     def __init__(self, flight=None, *, mc_runs=None, workers=None):
@@ -108,6 +110,34 @@ class Context:
         self.mc_runs = MC_RUNS if mc_runs is None else int(mc_runs)
         self.workers = WORKERS if workers is None else int(workers)
         self._memo = {}
+        self._cluster = None
+
+    @property
+    def scheduler(self):
+        """The ``distributed.Client`` of the context's worker processes (``None`` with one worker).
+
+        Started on first use and shared by every later run of this context, so that a chapter's
+        Monte Carlo experiments start the workers once, not once per experiment.
+        """
+        if self.workers <= 1:
+            return None
+        if self._cluster is None:
+            cluster = montecarlo.Cluster(self.workers)
+            cluster.start()
+            self._cluster = cluster
+        return self._cluster.client
+
+    def parallel(self, n_runs):
+        """Keywords of :func:`gspnav.montecarlo.run_montecarlo` for ``n_runs`` runs: the shared :attr:`scheduler`, or this process for a small run."""
+        if n_runs <= montecarlo.SYNC_MAX_RUNS or self.workers <= 1:
+            return {"workers": 1}
+        return {"scheduler": self.scheduler}
+
+    def close(self):
+        """Stop the worker processes, if :attr:`scheduler` started them (the derived data stays)."""
+        if self._cluster is not None:
+            self._cluster.close()
+            self._cluster = None
 
     def _get(self, key, make):
         if key not in self._memo:
@@ -133,7 +163,7 @@ class Context:
         """Every scenario × variant, ``mc_runs`` nonlinear runs."""
         def make():
             return {f"{sc} / {v}": montecarlo.run_montecarlo(self.prepared, sc, v, self.mc_runs, MC_SEED,
-                                                              workers=self.workers)
+                                                              **self.parallel(self.mc_runs))
                     for sc in scenarios.THESIS_SCENARIOS for v in correction.VARIANTS}
         return self._get("mc_experiments", make)
 
@@ -150,7 +180,7 @@ class Context:
                 "nonlinear, the thesis's P0 = I, R = 1e-4·I, no noise": dict(injection="nonlinear"),
             }
             return {k: montecarlo.run_montecarlo(self.prepared, "all", o.pop("variant", "consistent"),
-                                                 self.mc_runs, MC_SEED + 1, workers=self.workers, **o)
+                                                 self.mc_runs, MC_SEED + 1, **self.parallel(self.mc_runs), **o)
                     for k, o in runs.items()}
         return self._get("mc_consistency", make)
 
