@@ -8,7 +8,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: book test unit nbval regen wheel strict-book render-check e2e notebooks dashboard benchmarks lab clean env
+.PHONY: book test unit nbval regen wheel strict-book render-check explorer e2e notebooks dashboard benchmarks lab clean env
 
 env: $(STAMP)
 
@@ -40,6 +40,8 @@ strict-book: $(STAMP)
 	$(PY) tools/run_tests.py book
 render-check: $(STAMP)
 	$(PY) tools/run_tests.py render
+explorer: $(STAMP)
+	$(PY) tools/run_tests.py explorer
 e2e: $(STAMP)
 	$(PY) tools/run_tests.py e2e
 
