@@ -6,7 +6,7 @@ import subprocess
 import sys
 
 #: Modules the dashboard never needs: they are imported by the functions that use them.
-HEAVY = ("matplotlib.pyplot", "sympy", "scipy.integrate", "tqdm")
+HEAVY = ("matplotlib.pyplot", "sympy", "scipy.integrate", "scipy.stats", "tqdm")
 
 
 def _modules_after(code):

@@ -42,7 +42,6 @@ from dataclasses import dataclass
 import os
 
 import numpy as np
-from scipy import stats
 
 from gspnav import checks as _checks
 from gspnav import correction as _correction
@@ -246,6 +245,7 @@ def chi2_band(dof, n_runs, prob=0.95):
     """
     a = (1.0 - prob) / 2.0
     k = dof * n_runs
+    from scipy import stats             # here: scipy.stats costs ~1 s to import, and only these two use it
     return float(stats.chi2.ppf(a, k) / n_runs), float(stats.chi2.ppf(1.0 - a, k) / n_runs)
 
 
@@ -278,6 +278,7 @@ def wilson_interval(k, n, confidence=0.95):
         raise ValueError(f"k: must be an integer in [0, n] = [0, {n}], got {k!r}")
     if not (isinstance(confidence, (int, float)) and 0.0 < confidence < 1.0):
         raise ValueError(f"confidence: must be in (0, 1), got {confidence!r}")
+    from scipy import stats
     ci = stats.binomtest(int(k), int(n)).proportion_ci(confidence_level=float(confidence), method="wilson")
     return float(ci.low), float(ci.high)
 
