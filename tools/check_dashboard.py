@@ -139,7 +139,7 @@ def run_live(node, fault=None, label="live", template=VOILA_TEMPLATE):
             return 1, {}
         node_env = dict(os.environ, DEBUG="pw:browser")   # Chromium's stderr and exit, for crashes
         if fault:   # a working dashboard updates in a few seconds; no need to wait 45 s
-            node_env["DASHBOARD_CHANGE_TIMEOUT_MS"] = "20000"
+            node_env["DASHBOARD_CHANGE_TIMEOUT_MS"] = "10000"
         run = subprocess.run([node, "dashboard-test.mjs", f"http://127.0.0.1:{port}/", str(out)],
                              cwd=BROWSER_DIR, env=node_env, capture_output=True, text=True, timeout=900)
         sys.stdout.write(run.stdout)

@@ -64,6 +64,7 @@ T_END_MARGIN_S = 5.0
 #: reference flight the curves of every correction time (2.5 s apart) then fit, for the four
 #: experiments, both variants and both quantities.
 ENVELOPE_FRACTIONS = (0.0, 1 / 6, 2 / 6, 3 / 6, 4 / 6, 5 / 6, 1.0)
+#: The margin of the dashboard's axis limits on both sides, as a fraction of the curves' range.
 ENVELOPE_PAD = 0.02
 #: zlib level of the dashboard's PNG (:func:`png_bytes`): 1 is several times faster than 6 for a
 #: few per cent more bytes.
@@ -312,7 +313,7 @@ class Workbench:
 
         Per launch axis, the lowest and highest value of ``state.quantity`` over the three curves
         at the correction times :data:`ENVELOPE_FRACTIONS` of the slider's range, widened by
-        :data:`ENVELOPE_PAD` of that range on both sides (the state's own correction time plays
+        :data:`~gspnav.widgets.ENVELOPE_PAD` of that range on both sides (the state's own correction time plays
         no part).  Without GNSS noise the curves are proportional to the
         magnitude, so the envelope is that of magnitude 1 scaled by ``state.sigma_multiplier``
         (one envelope per experiment and setting serves every magnitude).  The figure's limits are

@@ -15,9 +15,9 @@ FD_CORRECTIONS_S, FD_OUTAGES_S, FD_STEP = (295.5, 415.5), ((430.0, 470.0),), 1e-
 NOISE_R_M, NOISE_V_MPS, NOISE_RUNS, NOISE_SEED = 5.0, 0.2, 20, 1
 #: The aiding periods of that Monte Carlo: the first four of :data:`gspnav.aiding.experiments.PERIODS_S`.
 NOISE_PERIODS_S = aiding.PERIODS_S[:4]
-#: The white part the filters assume under correlated GNSS errors (m, m/s), and the errors'
-#: first-order Gauss–Markov model (:func:`gspnav.aiding.gauss_markov` keywords).
+#: The white part the filters assume under correlated GNSS errors (m, m/s).
 CORRELATED_R_M, CORRELATED_V_MPS = 0.5, 0.01
+#: The correlated GNSS errors: a first-order Gauss–Markov model (:func:`gspnav.aiding.gauss_markov` keywords).
 GAUSS_MARKOV = (("sigma_r_m", 5.0), ("sigma_v_mps", 0.1), ("tau_r_s", 60.0), ("tau_v_s", 20.0))
 #: Runs, seed and the single correction time of the consistency runs.
 CONSISTENCY_RUNS, CONSISTENCY_SEED, CONSISTENCY_CORRECTIONS_S = 100, 1, (295.5,)

@@ -5,8 +5,9 @@ import numpy as np
 from gspnav import plots
 from gspnav.figures._base import entry
 
-#: The angles the figures draw, deg: exaggerated so that the geometry is visible.
+#: The misalignment angles Fig. 2.1.1 draws, deg: exaggerated so that the geometry is visible.
 MISALIGNMENT_DEG = 12.0
+#: The rotation angles Fig. 2.1.2 draws, deg (exaggerated too).
 ROTATION_DEG = 15.0
 
 
