@@ -266,16 +266,17 @@ def _fail(path, row, fld, message):
     raise FlightFileError(path, row, fld, message)
 
 
-def _read_text(path):
-    """The text of a UTF-8 file, or one error naming the file and the line of a bad byte."""
+def _read_text(path, shown=None):
+    """The text of a UTF-8 file, or one error naming the file (as ``shown``, default ``path``) and the line of a bad byte."""
+    shown = path if shown is None else shown
     try:
         raw = Path(path).read_bytes()
     except OSError as exc:
-        _fail(path, "-", "-", f"cannot read the file: {exc.strerror or exc}")
+        _fail(shown, "-", "-", f"cannot read the file: {exc.strerror or exc}")
     try:
         return raw.decode("utf-8")
     except UnicodeDecodeError as exc:
-        _fail(path, raw[:exc.start].count(b"\n") + 1, "-",
+        _fail(shown, raw[:exc.start].count(b"\n") + 1, "-",
               f"not a UTF-8 text file (byte 0x{raw[exc.start]:02x} at offset {exc.start})")
     return None  # unreachable
 

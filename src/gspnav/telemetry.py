@@ -73,7 +73,9 @@ from pathlib import Path
 import numpy as np
 
 from gspnav import checks, earth, io, navigation
-from gspnav.flight import TIME_TOL, Flight, FlightFileError, reference_files
+from gspnav.flight import TIME_TOL, Flight, reference_files
+# the file checks read_flight makes, shared (one error per bad file, naming it as the caller wrote it)
+from gspnav.flight import _fail, _is_real, _read_text
 from gspnav.readonly import freeze as _freeze_constant
 
 #: Name and version of the schema (the sidecar's optional ``format``).
@@ -93,27 +95,6 @@ SITE_KEYS = ("name", "latitude_deg", "longitude_deg", "height_m", "azimuth_deg")
 SIDECAR_KEYS = ("format", "title", "site", "events_s", "csv_sha256", "provenance")
 #: The suffixes of the schema's units, for the message on a wrong one.
 _SUFFIX = {"wdot": "mps2", "dW": "mps"}
-
-
-def _fail(path, row, fld, message):
-    raise FlightFileError(path, row, fld, message)
-
-
-def _read_text(path, shown):
-    try:
-        raw = Path(path).read_bytes()
-    except OSError as exc:
-        _fail(shown, "-", "-", f"cannot read the file: {exc.strerror or exc}")
-    try:
-        return raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        _fail(shown, raw[:exc.start].count(b"\n") + 1, "-",
-              f"not a UTF-8 text file (byte 0x{raw[exc.start]:02x} at offset {exc.start})")
-    return None  # unreachable
-
-
-def _is_real(v):
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
 # ============================================================================================
