@@ -281,6 +281,29 @@ def _read_text(path, shown=None):
     return None  # unreachable
 
 
+def _numeric_rows(rows, idx, names, shown):
+    """The data rows of a parsed CSV (``rows[0]`` the header) as floats, shape (len(rows) - 1, len(idx)).
+
+    Column ``idx[j]`` of every row, named ``names[j]`` in the one error a bad cell gets (not a
+    number, not finite; a row of another length), which names the file as ``shown``, the row
+    (1-based, the header is row 1) and the column.
+    """
+    header = rows[0]
+    data = np.empty((len(rows) - 1, len(idx)))
+    for i, row in enumerate(rows[1:]):
+        if len(row) != len(header):
+            _fail(shown, i + 2, "-", f"{len(row)} fields, expected {len(header)} (header: {header})")
+        for j, k in enumerate(idx):
+            try:
+                x = float(row[k])
+            except ValueError:
+                _fail(shown, i + 2, names[j], f"not a number: {row[k]!r}")
+            if not math.isfinite(x):
+                _fail(shown, i + 2, names[j], f"value {row[k]!r} is not finite")
+            data[i, j] = x
+    return data
+
+
 def _is_real(v):
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
@@ -406,18 +429,7 @@ def read_flight(csv_path, json_path):
         if name not in header:
             _fail(csv_path, 1, name, f"required column missing (header: {header})")
     idx = [header.index(name) for name in COLUMN_NAMES]
-    data = np.empty((len(rows) - 1, len(COLUMN_NAMES)))
-    for i, row in enumerate(rows[1:]):
-        if len(row) != len(header):
-            _fail(csv_path, i + 2, "-", f"{len(row)} fields, expected {len(header)}")
-        for j, k in enumerate(idx):
-            try:
-                x = float(row[k])
-            except ValueError:
-                _fail(csv_path, i + 2, COLUMN_NAMES[j], f"not a number: {row[k]!r}")
-            if not math.isfinite(x):
-                _fail(csv_path, i + 2, COLUMN_NAMES[j], f"value {row[k]!r} is not finite")
-            data[i, j] = x
+    data = _numeric_rows(rows, idx, COLUMN_NAMES, csv_path)
     n = len(data)
     if n != meta["n_samples"]:
         _fail(csv_path, n + 1, "-", f"{n} data rows, but {json_path.name} says n_samples={meta['n_samples']}")

@@ -75,7 +75,7 @@ import numpy as np
 from gspnav import checks, earth, io, navigation
 from gspnav.flight import TIME_TOL, Flight, reference_files
 # the file checks read_flight makes, shared (one error per bad file, naming it as the caller wrote it)
-from gspnav.flight import _fail, _is_real, _read_text
+from gspnav.flight import _fail, _is_real, _numeric_rows, _read_text
 from gspnav.readonly import freeze as _freeze_constant
 
 #: Name and version of the schema (the sidecar's optional ``format``).
@@ -232,19 +232,7 @@ def _parse(text, shown):
     names = (TIME_COLUMN,) + FORMS[form]
     if len(rows) < 3:
         _fail(shown, len(rows) + 1, "-", f"{len(rows) - 1} data rows: a flight needs at least 2")
-    data = np.empty((len(rows) - 1, 4))
-    for i, row in enumerate(rows[1:]):
-        if len(row) != len(header):
-            _fail(shown, i + 2, "-", f"{len(row)} fields, expected {len(header)} (header: {header})")
-        for j, k in enumerate(idx):
-            try:
-                x = float(row[k])
-            except ValueError:
-                _fail(shown, i + 2, names[j], f"not a number: {row[k]!r}")
-            if not math.isfinite(x):
-                _fail(shown, i + 2, names[j], f"value {row[k]!r} is not finite")
-            data[i, j] = x
-    return form, data
+    return form, _numeric_rows(rows, idx, names, shown)
 
 
 def _time_step(t, shown):
