@@ -351,14 +351,21 @@ def _check_kind(path, key, value, kind):
         _fail(path, "-", key, f"must be {names[kind]}, got {_type_name(value)} {value!r:.60}")
 
 
-def _read_meta(json_path):
-    text = _read_text(json_path)
+def _read_json_object(path, shown=None):
+    """The JSON object of a UTF-8 file, or one error naming the file (as ``shown``) and the line of a syntax error."""
+    shown = path if shown is None else shown
+    text = _read_text(path, shown)
     try:
         meta = json.loads(text)
     except json.JSONDecodeError as exc:
-        _fail(json_path, exc.lineno, "-", f"not valid JSON: {exc.msg} (column {exc.colno})")
+        _fail(shown, exc.lineno, "-", f"not valid JSON: {exc.msg} (column {exc.colno})")
     if not isinstance(meta, dict):
-        _fail(json_path, "-", "-", f"must hold a JSON object, got {_type_name(meta)}")
+        _fail(shown, "-", "-", f"must hold a JSON object, got {_type_name(meta)}")
+    return meta
+
+
+def _read_meta(json_path):
+    meta = _read_json_object(json_path)
     for key, kind in JSON_REQUIRED.items():
         if key not in meta:
             _fail(json_path, "-", key, "required field missing")

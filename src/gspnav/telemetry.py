@@ -75,7 +75,7 @@ import numpy as np
 from gspnav import checks, earth, io, navigation
 from gspnav.flight import TIME_TOL, Flight, reference_files
 # the file checks read_flight makes, shared (one error per bad file, naming it as the caller wrote it)
-from gspnav.flight import _fail, _is_real, _numeric_rows, _read_text
+from gspnav.flight import _fail, _is_real, _numeric_rows, _read_json_object, _read_text
 from gspnav.readonly import freeze as _freeze_constant
 
 #: Name and version of the schema (the sidecar's optional ``format``).
@@ -144,13 +144,7 @@ def read_sidecar(json_path):
         (a ``ValueError``) naming the file, the line (JSON syntax) or ``-``, and the dotted key.
     """
     shown = os.fspath(json_path)
-    text = _read_text(json_path, shown)
-    try:
-        meta = json.loads(text)
-    except json.JSONDecodeError as exc:
-        _fail(shown, exc.lineno, "-", f"not valid JSON: {exc.msg} (column {exc.colno})")
-    if not isinstance(meta, dict):
-        _fail(shown, "-", "-", f"must hold a JSON object, got {type(meta).__name__}")
+    meta = _read_json_object(json_path, shown)
     for k in meta:
         if k not in SIDECAR_KEYS:
             _fail(shown, "-", k, f"unknown field (allowed: {list(SIDECAR_KEYS)})")
