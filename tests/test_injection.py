@@ -295,3 +295,76 @@ def test_propagate_deviation_bad_input(short_flight):
         inj.propagate_deviation(short_flight, np.full((n, 3), np.nan))
     with pytest.raises(ValueError, match="start"):
         inj.propagate_deviation(short_flight, np.zeros((n, 3)), start=n)
+
+
+# ----------------------------------------------------------------------------- the fused pass
+def _draws(n, seed):
+    """n error sets drawn around the listing's 3σ (all 30 parameters)."""
+    return np.random.default_rng(seed).normal(size=(n, 30)) * P3 / 3.0
+
+
+def test_skew_step_equals_the_general_step():
+    """The listing's step without its zero terms gives the general step's numbers exactly."""
+    rng = np.random.default_rng(5)
+    for scale_s, scale_om in ((1e-3, 1e-8), (1.0, 1.0), (0.0, 1e-6), (1e-3, 0.0)):
+        S = tuple(rng.normal(size=9) * scale_s)
+        x, y, z = rng.normal(size=3) * scale_om
+        np.testing.assert_array_equal(inj._skew_step(S, x, y, z), inj._product_step(S, x, y, z, 1.0, 0.0))
+
+
+def test_deviation_samples_equal_the_array_path(flight):
+    """One compiled pass = measured_wdot + propagate_deviation (+ reset_tail), bit for bit."""
+    from gspnav import correction
+    p = _draws(5, 1)
+    n, n_c = len(flight.t), len(flight.t) // 2
+    idx = np.array([0, 7, 100, n_c - 1, n_c, n - 1])
+    rng = np.random.default_rng(2)
+    dr_c, dv_c = rng.normal(size=(5, 3)), rng.normal(size=(5, 3)) * 0.1
+    dw = inj.measured_wdot(flight, p) - flight.wdot
+    dr, dv = inj.propagate_deviation(flight, dw, dv0=p[:, 27:30])
+    got = inj.deviation_samples(flight, p, idx, dv0=p[:, 27:30], reset=(n_c, dr_c, dv_c))
+    np.testing.assert_array_equal(got.dr, dr[:, idx])
+    np.testing.assert_array_equal(got.dv, dv[:, idx])
+    tr, tv = correction.reset_tail(flight, dw[:, n_c:], n_c, dr_c, dv_c)
+    np.testing.assert_array_equal(got.reset_dr, tr[:, -1])
+    np.testing.assert_array_equal(got.reset_dv, tv[:, -1])
+    np.testing.assert_array_equal(got.dwdot_reset, dw[:, n_c])
+    np.testing.assert_array_equal(got.attitude_reset, inj.platform_attitude(flight, p)[:, n_c])
+    # a pass from a given attitude, with the first sample's δẇ given (the compensated tail)
+    A = got.attitude_reset + 1e-4
+    q = 0.3 * p
+    dw3 = inj.measured_wdot(flight, q, start=n_c, attitude0=A) - flight.wdot[n_c:]
+    dw3[:, 0] = dw[:, n_c]
+    r3, v3 = correction.reset_tail(flight, dw3, n_c, dr_c, dv_c)
+    tail = inj.deviation_samples(flight, q, [n_c, n - 1], start=n_c, attitude0=A, dwdot_start=dw[:, n_c],
+                                 dr0=dr_c, dv0=dv_c)
+    np.testing.assert_array_equal(tail.dr, r3[:, [n_c, n - 1]])
+    np.testing.assert_array_equal(tail.dv, v3[:, [n_c, n - 1]])
+    assert tail.reset_dr is None
+    # one error set (no batch axis) = the first of the batch
+    one = inj.deviation_samples(flight, p[0], idx, dv0=p[0, 27:30])
+    np.testing.assert_array_equal(one.dr, got.dr[0])
+
+
+def test_platform_matrix_last_only_equals_the_full_product(flight):
+    p = _draws(3, 4)
+    full = inj.platform_matrix(flight, p)
+    np.testing.assert_array_equal(inj.platform_matrix(flight, p, last_only=True), full[:, -1])
+    s = len(flight.t) // 3
+    A = full[:, s] + 1e-5
+    np.testing.assert_array_equal(inj.platform_matrix(flight, p, start=s, attitude0=A, last_only=True),
+                                  inj.platform_matrix(flight, p, start=s, attitude0=A)[:, -1])
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(samples=[5, 3]), "samples: expected ascending"),
+    (dict(samples=[0.5]), "samples: expected ascending"),
+    (dict(samples=[10**6]), "samples: expected ascending"),
+    (dict(samples=[5], start=3), "start: without attitude0"),
+    (dict(samples=[5], reset=(10**6, np.zeros(3), np.zeros(3))), "reset: its sample"),
+    (dict(samples=[5], dr0=np.zeros(2)), "dr0: expected shape"),
+    (dict(samples=[5], dwdot_start=[np.nan, 0, 0]), "dwdot_start must be finite"),
+])
+def test_deviation_samples_bad_input(short_flight, kw, match):
+    with pytest.raises(ValueError, match=match):
+        inj.deviation_samples(short_flight, np.zeros(30), **kw)

@@ -336,3 +336,28 @@ def test_predict_is_F_P_Ft_plus_Q_and_checks_shapes():
     assert np.array_equal(P2, P2.T)
     with pytest.raises(ValueError, match="Q"):
         kf.predict(x, P, F, np.eye(4))
+
+
+def test_solve_lower_is_the_triangular_solve_and_each_run_is_independent():
+    """Compiled forward substitution = scipy's triangular solve; a run's numbers alone = in a batch."""
+    from scipy.linalg import solve_triangular
+    rng = np.random.default_rng(8)
+    T, m, B = 4, 6, 5
+    A = rng.normal(size=(T, m, m))
+    L = np.linalg.cholesky(A @ np.swapaxes(A, -1, -2) + m * np.eye(m))
+    Y = rng.normal(size=(B, T, m))
+    X = kf.solve_lower(L, Y)
+    for b in range(B):
+        for t in range(T):
+            np.testing.assert_allclose(X[b, t], solve_triangular(L[t], Y[b, t], lower=True), rtol=1e-13)
+            np.testing.assert_array_equal(kf.solve_lower(L, Y[b:b + 1])[0], X[b])
+    # one factor per run; the upper triangle is not read
+    Lb = np.broadcast_to(L, (B,) + L.shape) + np.triu(np.ones((m, m)), 1)
+    np.testing.assert_array_equal(kf.solve_lower(Lb, Y), X)
+    # a non-finite factor gives NaN at its update only
+    Ln = L.copy()
+    Ln[2, 3, 1] = np.nan
+    Xn = kf.solve_lower(Ln, Y)
+    assert np.all(np.isnan(Xn[:, 2])) and np.array_equal(np.delete(Xn, 2, axis=1), np.delete(X, 2, axis=1))
+    with pytest.raises(ValueError, match="L: expected shape"):
+        kf.solve_lower(L[:3], Y)

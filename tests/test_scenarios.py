@@ -209,3 +209,22 @@ def test_no_module_keeps_derived_arrays_after_a_batch(flight):
             if size > 100_000:
                 held.append((m.name, k, size))
     assert held == []
+
+
+@pytest.mark.parametrize("variant", ["listing", "consistent"])
+def test_simulate_ends_equals_the_batch_at_the_end(flight, variant):
+    """The Monte Carlo's pass (no curves) gives simulate_batch's numbers bit for bit."""
+    from gspnav import montecarlo
+    setup = scenarios.filter_setup(flight, variant, gnss_sigma_r_m=5.0, gnss_sigma_v_mps=0.05)
+    p, noise = montecarlo.draw_range("all", 6, 3, 0, 6, n_updates=len(setup.idx), gnss_sigma=setup.gnss_sigma)
+    full = scenarios.simulate_batch(setup, p, noise)
+    ends = scenarios.simulate_ends(setup, p, noise)
+    np.testing.assert_array_equal(ends.dr, full.dr[:, :, -1:])
+    np.testing.assert_array_equal(ends.dv, full.dv[:, :, -1:])
+    np.testing.assert_array_equal(ends.z, full.z)
+    np.testing.assert_array_equal(ends.truth, full.truth)
+    for name in ("x", "nis", "y_std"):
+        np.testing.assert_array_equal(getattr(ends.filter, name), getattr(full.filter, name))
+    for name in ("p_after", "attitude_after", "attitude_before", "applied"):
+        np.testing.assert_array_equal(getattr(ends.compensation, name), getattr(full.compensation, name))
+    assert np.all(np.abs(noise) > 0)                 # the GNSS noise reached both

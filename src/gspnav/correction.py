@@ -220,7 +220,7 @@ class Compensation:
     applied: np.ndarray
 
 
-def compensation(flight, p, x_hat, normalizer, n_c, variant):
+def compensation(flight, p, x_hat, normalizer, n_c, variant, *, attitude_before=None):
     """The compensation of the estimated errors at the correction sample.
 
     Parameters
@@ -236,6 +236,10 @@ def compensation(flight, p, x_hat, normalizer, n_c, variant):
     n_c : int
         Correction sample index.
     variant : str or Variant
+    attitude_before : ndarray, shape ([B,] 3, 3), optional
+        The platform matrix at ``n_c`` if the caller has it (the same numbers as
+        ``platform_attitude(flight, p)[..., n_c, :, :]``, e.g. from
+        :func:`gspnav.injection.deviation_samples`); default: computed here.
 
     Returns
     -------
@@ -254,7 +258,10 @@ def compensation(flight, p, x_hat, normalizer, n_c, variant):
     normalizer = checks.array(normalizer, "normalizer", shape=(30,))
     applied = rules.h_sign * x_hat * normalizer     # ≈ −p; listing ``Xp``
     head = _head(flight, n_c + 1)                  # the products need samples 0..n_c only
-    A = _injection.platform_attitude(head, p, last_only=True)
+    if attitude_before is None:
+        A = _injection.platform_attitude(head, p, last_only=True)
+    else:
+        A = checks.array(attitude_before, "attitude_before", shape=p.shape[:-1] + (3, 3))
     p_after = np.zeros(p.shape)
     p_after[..., _INSTR] = p[..., _INSTR] + applied[..., _INSTR]
     p_after[..., _MIS] = p[..., _MIS] + applied[..., _MIS]

@@ -89,6 +89,7 @@ in either model.
 from __future__ import annotations
 
 from types import MappingProxyType
+from typing import NamedTuple, Optional
 
 import numba
 import numpy as np
@@ -105,6 +106,8 @@ __all__ = [
     "simulate_telemetry",
     "measured_wdot",
     "propagate_deviation",
+    "deviation_samples",
+    "Deviations",
     "reference_residuals",
     "platform_matrix",
     "platform_attitude",
@@ -252,6 +255,52 @@ def _to_cf(x):
     return np.ascontiguousarray(np.moveaxis(x, -1, 0))
 
 
+@numba.njit(cache=True, nogil=True, inline="always")
+def _product_step(S, x, y, z, a, b):  # pragma: no cover - compiled; tested through callers
+    """One step ``S + D + S D`` of the ordered product, ``D = a [om]× + b [om]×²``.
+
+    ``S`` is the tuple ``(S00, S01, S02, S10, …, S22)`` (row by row) and so is the result: scalars,
+    which the compiler keeps in registers.  The one form of the step: :func:`_product_kernel`
+    (every sample) and the fused kernels (:func:`_injection_kernel`, :func:`_platform_last_kernel`)
+    call it.
+    """
+    s00, s01, s02, s10, s11, s12, s20, s21, s22 = S
+    q = x * x + y * y + z * z
+    # [om]× and [om]×² = om omᵀ − |om|² I
+    d00 = b * (x * x - q)
+    d11 = b * (y * y - q)
+    d22 = b * (z * z - q)
+    d01 = -a * z + b * x * y
+    d10 = a * z + b * x * y
+    d02 = a * y + b * x * z
+    d20 = -a * y + b * x * z
+    d12 = -a * x + b * y * z
+    d21 = a * x + b * y * z
+    return (s00 + (d00 + (s00 * d00 + s01 * d10 + s02 * d20)),
+            s01 + (d01 + (s00 * d01 + s01 * d11 + s02 * d21)),
+            s02 + (d02 + (s00 * d02 + s01 * d12 + s02 * d22)),
+            s10 + (d10 + (s10 * d00 + s11 * d10 + s12 * d20)),
+            s11 + (d11 + (s10 * d01 + s11 * d11 + s12 * d21)),
+            s12 + (d12 + (s10 * d02 + s11 * d12 + s12 * d22)),
+            s20 + (d20 + (s20 * d00 + s21 * d10 + s22 * d20)),
+            s21 + (d21 + (s20 * d01 + s21 * d11 + s22 * d21)),
+            s22 + (d22 + (s20 * d02 + s21 * d12 + s22 * d22)))
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _skew_step(S, x, y, z):  # pragma: no cover - compiled; tested equal to _product_step
+    """:func:`_product_step` for the listing's ``D = [om]×`` (``a = 1``, ``b = 0``), its zero terms left out.
+
+    Equal to ``_product_step(S, x, y, z, 1.0, 0.0)`` number for number: the terms left out are
+    signed zeros (``0·(…)``), and adding a zero to a sum does not change it (at most the sign
+    of an exact zero).
+    """
+    s00, s01, s02, s10, s11, s12, s20, s21, s22 = S
+    return (s00 + (s01 * z - s02 * y), s01 + (-z + (s02 * x - s00 * z)), s02 + (y + (s00 * y - s01 * x)),
+            s10 + (z + (s11 * z - s12 * y)), s11 + (s12 * x - s10 * z), s12 + (-x + (s10 * y - s11 * x)),
+            s20 + (-y + (s21 * z - s22 * y)), s21 + (x + (s22 * x - s20 * z)), s22 + (s20 * y - s21 * x))
+
+
 @numba.njit(cache=True, nogil=True)
 def _product_kernel(om, ca, cb, out):  # pragma: no cover - compiled; tested through callers
     """``S_i = S_{i−1} + D_i + S_{i−1} D_i`` (S_{−1} = 0), i.e. ``Π_{k≤i}(I + D_k) − I``.
@@ -260,34 +309,13 @@ def _product_kernel(om, ca, cb, out):  # pragma: no cover - compiled; tested thr
     out : (3, 3, K, N) component-first.  The small part S is accumulated directly.
     """
     K, N = om.shape[1], om.shape[2]
-    D = np.empty((3, 3))
-    S = np.empty((3, 3))
-    T = np.empty((3, 3))
     for r in range(K):
-        for i in range(3):
-            for j in range(3):
-                S[i, j] = 0.0
+        S = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         for n in range(N):
-            x, y, z = om[0, r, n], om[1, r, n], om[2, r, n]
-            a, b = ca[r, n], cb[r, n]
-            q = x * x + y * y + z * z
-            # [om]× and [om]×² = om omᵀ − |om|² I
-            D[0, 0] = b * (x * x - q)
-            D[1, 1] = b * (y * y - q)
-            D[2, 2] = b * (z * z - q)
-            D[0, 1] = -a * z + b * x * y
-            D[1, 0] = a * z + b * x * y
-            D[0, 2] = a * y + b * x * z
-            D[2, 0] = -a * y + b * x * z
-            D[1, 2] = -a * x + b * y * z
-            D[2, 1] = a * x + b * y * z
+            S = _product_step(S, om[0, r, n], om[1, r, n], om[2, r, n], ca[r, n], cb[r, n])
             for i in range(3):
                 for j in range(3):
-                    T[i, j] = S[i, 0] * D[0, j] + S[i, 1] * D[1, j] + S[i, 2] * D[2, j]
-            for i in range(3):
-                for j in range(3):
-                    S[i, j] += D[i, j] + T[i, j]
-                    out[i, j, r, n] = S[i, j]
+                    out[i, j, r, n] = S[3 * i + j]
 
 
 def _product_minus_identity(om_cf, model):
@@ -446,6 +474,12 @@ def platform_matrix(flight, errors, *, model="listing", timing="listing", start=
     if attitude0 is None and start:
         full = platform_matrix(flight, p, model=model, timing=timing, last_only=last_only)
         return full if last_only else full[..., start:, :, :]
+    if last_only and model == "listing" and timing == "listing":          # one compiled pass, no arrays
+        A0 = np.array(_al0(p, model) if attitude0 is None else _check_attitude0(attitude0, p.shape[:-1]))
+        S = np.empty((int(np.prod(p.shape[:-1], dtype=int)), 3, 3))
+        _platform_last_kernel(np.ascontiguousarray(np.asarray(flight.wdot, dtype=float)[start:]), _coefficients(p),
+                              float(flight.dt), attitude0 is not None, S)
+        return A0 @ (S.reshape(p.shape[:-1] + (3, 3)) + np.eye(3))
     _, total, A0 = _platform_terms(flight, p, model, timing, start, attitude0)
     if last_only:
         return A0 @ (np.moveaxis(total[..., -1], (0, 1), (-2, -1)) + np.eye(3))
@@ -487,15 +521,34 @@ def measured_wdot(flight, errors, *, model="listing", timing="listing", start=0,
     if attitude0 is None and start:
         return measured_wdot(flight, p, model=model, timing=timing)[..., start:, :]
     wc, total, A0 = _platform_terms(flight, p, model, timing, start, attitude0)
-    u = wc @ np.swapaxes(_del(p), -1, -2)                          # Del * dDWp_
-    uc = _to_cf(u)                                                 # (3, …, N')
+    uc = _to_cf(_del_apply(wc, p))                                 # Del * dDWp_, (3, …, N')
     v = uc.copy()                                                  # Π Al_tn · u = u + total u
     tmp = np.empty_like(v)
     for j in range(3):
         np.multiply(total[:, j], uc[j], out=tmp)
         v += tmp
-    v = np.moveaxis(v, 0, -1)                                      # (…, N', 3)
-    return v @ np.swapaxes(A0, -1, -2)                             # Al0 · …
+    return _matrix_apply(A0[..., None, :, :], np.moveaxis(v, 0, -1))   # Al0 · …, (…, N', 3)
+
+
+def _del_apply(wc, p):
+    """``Del · wc`` for the listing's ``Del = [1 0 δ1; δ2 1 δ3; 0 0 1]``, written out: (…, N, 3).
+
+    The products by the unit and zero entries are left out (they are exact) and the sums run
+    left to right, as in the compiled :func:`_measured_point` — not through BLAS, whose
+    summation order (and fused multiply-adds) depends on the processor's kernel.
+    """
+    d1, d2, d3 = (p[..., None, _I[k]] for k in ("delta1", "delta2", "delta3"))
+    u = np.empty(np.broadcast_shapes(wc.shape, d1.shape + (3,)))
+    u[..., 0] = wc[..., 0] + d1 * wc[..., 2]
+    u[..., 1] = d2 * wc[..., 0] + wc[..., 1] + d3 * wc[..., 2]
+    u[..., 2] = wc[..., 2]
+    return u
+
+
+def _matrix_apply(A, v):
+    """``A · v`` for (…, 3, 3) and (…, 3), sums left to right (as :func:`_measured_point`)."""
+    return np.stack([v[..., 0] * A[..., i, 0] + v[..., 1] * A[..., i, 1] + v[..., 2] * A[..., i, 2]
+                     for i in range(3)], axis=-1)
 
 
 # --------------------------------------------------------------------------- navigation
@@ -522,13 +575,29 @@ def reference_residuals(flight):
     return e_r, e_v
 
 
+@numba.njit(cache=True, nogil=True, inline="always")
+def _nav_step(rx, ry, rz, vx, vy, vz, px, py, pz, dx, dy, dz, x, y, w, g0x, g0y, g0z, e, j2, gm, a, dt,
+              h):  # pragma: no cover - compiled
+    """One step of the deviation recursion (:func:`propagate_deviation`), on scalars (compiled).
+
+    (rx … vz) the deviation at n − 1, (px, py, pz) and (dx, dy, dz) the δẇ at n − 1 and n,
+    (x, y, w) the reference position and (g0x, g0y, g0z) its gravity at n − 1; returns the
+    deviation at n.  ``g(r_ref)`` and ``g(r_ref + Δr)`` come from the same
+    :func:`gspnav.gravity.gravity_point`, so zero errors give exactly zero deviation.
+    """
+    g1x, g1y, g1z = _gravity.gravity_point(x + rx, y + ry, w + rz, e, j2, gm, a)
+    nvx = vx + (px + dx) * h + (g1x - g0x) * dt
+    nvy = vy + (py + dy) * h + (g1y - g0y) * dt
+    nvz = vz + (pz + dz) * h + (g1z - g0z) * dt
+    return rx + (nvx + vx) * h, ry + (nvy + vy) * h, rz + (nvz + vz) * h, nvx, nvy, nvz
+
+
 @numba.njit(cache=True, nogil=True)
-def _deviation_kernel(r_ref, d, dr0, dv0, dt, e, j2, gm, a, dr, dv):  # pragma: no cover - compiled
+def _deviation_kernel(r_ref, g_ref, d, dr0, dv0, dt, e, j2, gm, a, dr, dv):  # pragma: no cover - compiled
     """The navigation recursion for the deviation, run by run, step by step (exact gravity difference).
 
-    r_ref : (m, 3) reference positions; d : (K, m, 3) δẇ; dr0, dv0 : (K, 3); outputs dr, dv (K, m, 3).
-    ``g(r_ref)`` and ``g(r_ref + Δr)`` come from the same :func:`gspnav.gravity.gravity_point`, so
-    zero errors give exactly zero deviation.
+    r_ref, g_ref : (m, 3) reference positions and their gravity; d : (K, m, 3) δẇ; dr0, dv0 : (K, 3);
+    outputs dr, dv (K, m, 3).
     """
     K, m = d.shape[0], d.shape[1]
     h = 0.5 * dt
@@ -538,16 +607,10 @@ def _deviation_kernel(r_ref, d, dr0, dv0, dt, e, j2, gm, a, dr, dv):  # pragma: 
         dr[k, 0, 0], dr[k, 0, 1], dr[k, 0, 2] = rx, ry, rz
         dv[k, 0, 0], dv[k, 0, 1], dv[k, 0, 2] = vx, vy, vz
         for n in range(1, m):
-            x, y, w = r_ref[n - 1, 0], r_ref[n - 1, 1], r_ref[n - 1, 2]
-            g0x, g0y, g0z = _gravity.gravity_point(x, y, w, e, j2, gm, a)
-            g1x, g1y, g1z = _gravity.gravity_point(x + rx, y + ry, w + rz, e, j2, gm, a)
-            nvx = vx + (d[k, n - 1, 0] + d[k, n, 0]) * h + (g1x - g0x) * dt
-            nvy = vy + (d[k, n - 1, 1] + d[k, n, 1]) * h + (g1y - g0y) * dt
-            nvz = vz + (d[k, n - 1, 2] + d[k, n, 2]) * h + (g1z - g0z) * dt
-            rx += (nvx + vx) * h
-            ry += (nvy + vy) * h
-            rz += (nvz + vz) * h
-            vx, vy, vz = nvx, nvy, nvz
+            rx, ry, rz, vx, vy, vz = _nav_step(
+                rx, ry, rz, vx, vy, vz, d[k, n - 1, 0], d[k, n - 1, 1], d[k, n - 1, 2], d[k, n, 0], d[k, n, 1],
+                d[k, n, 2], r_ref[n - 1, 0], r_ref[n - 1, 1], r_ref[n - 1, 2], g_ref[n - 1, 0], g_ref[n - 1, 1],
+                g_ref[n - 1, 2], e, j2, gm, a, dt, h)
             dr[k, n, 0], dr[k, n, 1], dr[k, n, 2] = rx, ry, rz
             dv[k, n, 0], dv[k, n, 1], dv[k, n, 2] = vx, vy, vz
 
@@ -607,9 +670,11 @@ def propagate_deviation(flight, dwdot, *, dr0=None, dv0=None, start=0):
     K = db.shape[0]
     dr = np.empty((K, n - start, 3))
     dv = np.empty((K, n - start, 3))
-    _deviation_kernel(np.asarray(flight.r, dtype=float)[start:], db, np.ascontiguousarray(dr0.reshape(K, 3)),
-                      np.ascontiguousarray(dv0.reshape(K, 3)), float(flight.dt), earth.spin_axis(flight.site),
-                      earth.J2, earth.GM_M3PS2, earth.A_M, dr, dv)
+    r_ref = np.ascontiguousarray(np.asarray(flight.r, dtype=float)[start:])
+    e = earth.spin_axis(flight.site)
+    _deviation_kernel(r_ref, _gravity.gravity(r_ref, spin_axis=e), db, np.ascontiguousarray(dr0.reshape(K, 3)),
+                      np.ascontiguousarray(dv0.reshape(K, 3)), float(flight.dt), e, earth.J2, earth.GM_M3PS2,
+                      earth.A_M, dr, dv)
     dr = dr.reshape(batch + (n - start, 3))
     dv = dv.reshape(batch + (n - start, 3))
     if start == 0:
@@ -619,6 +684,232 @@ def propagate_deviation(flight, dwdot, *, dr0=None, dv0=None, start=0):
     out_r[..., start:, :] = dr
     out_v[..., start:, :] = dv
     return out_r, out_v
+
+
+# --------------------------------------------------------------------------- the fused pass
+#: Columns of the packed per-run coefficients of the compiled injection (:func:`_coefficients`):
+#: ρ (0–2), τ (3–5), ω_ρ (6–8), ω_ε (9–11), ω_h (12–14), ω_ν (15–17), ω_τ (18–20), δ1 δ2 δ3 (21–23).
+_COEF_INDEX = np.concatenate([np.arange(30)[_SL[g]] for g in (
+    "rho", "tau", "omega_rho", "omega_eps", "omega_h", "omega_nu", "omega_tau")]
+    + [np.array([_I["delta1"], _I["delta2"], _I["delta3"]])])
+
+
+def _coefficients(p):
+    """(K, 24) packed coefficients of :data:`_COEF_INDEX` from (…, 30) parameters."""
+    return np.ascontiguousarray(np.asarray(p, dtype=float).reshape(-1, 30)[:, _COEF_INDEX])
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _increments(c, w0, w1, w2, dt):  # pragma: no cover - compiled; tested against the array path
+    """One sample of :func:`_corrupted_wdot` and :func:`drift_increments`: ``dDWp_`` and ``om``."""
+    wc0 = w0 * (1.0 + c[0]) + c[3]
+    wc1 = w1 * (1.0 + c[1]) + c[4]
+    wc2 = w2 * (1.0 + c[2]) + c[5]
+    wxy = wc0 * wc1
+    om0 = (c[6] * wc0 + c[9] * wc2 + c[12] * wc1 + c[15] * wxy + c[18]) * dt
+    om1 = (c[7] * wc1 + c[10] * wc2 + c[13] * wc0 + c[16] * wxy + c[19]) * dt
+    om2 = (c[8] * wc2 + c[11] * wc0 + c[14] * wc1 + c[17] * (wc1 * wc2) + c[20]) * dt
+    return wc0, wc1, wc2, om0, om1, om2
+
+
+@numba.njit(cache=True, nogil=True, inline="always")
+def _measured_point(c, S, A, wc0, wc1, wc2):  # pragma: no cover - compiled; tested against the array path
+    """One sample of :func:`measured_wdot`: ``A · (I + S) · Del · dDWp_`` (the array path's order).
+
+    ``S`` is the product's tuple (:func:`_product_step`), ``A`` the (3, 3) left factor.
+    """
+    s00, s01, s02, s10, s11, s12, s20, s21, s22 = S
+    u0 = wc0 + c[21] * wc2
+    u1 = c[22] * wc0 + wc1 + c[23] * wc2
+    u2 = wc2
+    v0 = u0 + s00 * u0 + s01 * u1 + s02 * u2
+    v1 = u1 + s10 * u0 + s11 * u1 + s12 * u2
+    v2 = u2 + s20 * u0 + s21 * u1 + s22 * u2
+    return (v0 * A[0, 0] + v1 * A[0, 1] + v2 * A[0, 2],
+            v0 * A[1, 0] + v1 * A[1, 1] + v2 * A[1, 2],
+            v0 * A[2, 0] + v1 * A[2, 1] + v2 * A[2, 2])
+
+
+@numba.njit(cache=True, nogil=True)
+def _platform_last_kernel(wdot, coef, dt, zero_first, out):  # pragma: no cover - compiled
+    """``S = Π Al_tn − I`` at the last sample only (listing model and timing), run by run: out (K, 3, 3)."""
+    for k in range(coef.shape[0]):
+        c = coef[k]
+        S = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        for n in range(wdot.shape[0]):
+            _, _, _, x, y, z = _increments(c, wdot[n, 0], wdot[n, 1], wdot[n, 2], dt)
+            if zero_first and n == 0:
+                x, y, z = 0.0, 0.0, 0.0
+            S = _skew_step(S, x, y, z)
+        for i in range(3):
+            for j in range(3):
+                out[k, i, j] = S[3 * i + j]
+
+
+@numba.njit(cache=True, nogil=True)
+def _injection_kernel(wdot, r_ref, g_ref, dt, e, j2, gm, a, coef, A0, zero_first, d_first, use_d_first,
+                      dr0, dv0, samples, n_b, b_r0, b_v0, out, out_b, out_d_b, out_s_b):  # pragma: no cover - compiled
+    """Measured ẇ, navigation deviation and an optional reset branch in one pass, run by run.
+
+    The numbers of :func:`measured_wdot` followed by :func:`propagate_deviation` (listing model
+    and timing), without their (K, m, 3) arrays.  Arrays start at the pass's first sample:
+    wdot, r_ref, g_ref (m, 3) (``g_ref = g(r_ref)``); coef (K, 24) (:func:`_coefficients`);
+    A0 (K, 3, 3) the left factor; ``zero_first``: no drift increment at the first sample (a
+    given attitude there); ``use_d_first``: δẇ of the first sample is ``d_first`` (K, 3);
+    dr0, dv0 (K, 3); samples (M,) ascending; out (K, M, 6) the deviation (Δr, Δv) at them.
+    ``n_b ≥ 0``: a second navigation state starts at sample n_b from (b_r0, b_v0) (K, 3) with
+    the same δẇ (the correction-only reset); out_b (K, 6) is it at the last sample, out_d_b
+    (K, 3) the δẇ at n_b, out_s_b (K, 9) the product's small part S there (row by row).
+    """
+    K, m, M = coef.shape[0], wdot.shape[0], samples.shape[0]
+    h = 0.5 * dt
+    for k in range(K):
+        c = coef[k]
+        A = A0[k]
+        S = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        rx, ry, rz = dr0[k, 0], dr0[k, 1], dr0[k, 2]
+        vx, vy, vz = dv0[k, 0], dv0[k, 1], dv0[k, 2]
+        bx, by, bz = b_r0[k, 0], b_r0[k, 1], b_r0[k, 2]
+        ux, uy, uz = b_v0[k, 0], b_v0[k, 1], b_v0[k, 2]
+        px = py = pz = 0.0
+        j = 0
+        for n in range(m):
+            w0, w1, w2 = wdot[n, 0], wdot[n, 1], wdot[n, 2]
+            wc0, wc1, wc2, x, y, z = _increments(c, w0, w1, w2, dt)
+            if zero_first and n == 0:
+                x, y, z = 0.0, 0.0, 0.0
+            S = _skew_step(S, x, y, z)
+            m0, m1, m2 = _measured_point(c, S, A, wc0, wc1, wc2)
+            dx, dy, dz = m0 - w0, m1 - w1, m2 - w2
+            if use_d_first and n == 0:
+                dx, dy, dz = d_first[k, 0], d_first[k, 1], d_first[k, 2]
+            if n > 0:
+                gx, gy, gz = r_ref[n - 1, 0], r_ref[n - 1, 1], r_ref[n - 1, 2]
+                g0x, g0y, g0z = g_ref[n - 1, 0], g_ref[n - 1, 1], g_ref[n - 1, 2]
+                rx, ry, rz, vx, vy, vz = _nav_step(rx, ry, rz, vx, vy, vz, px, py, pz, dx, dy, dz,
+                                                   gx, gy, gz, g0x, g0y, g0z, e, j2, gm, a, dt, h)
+                if 0 <= n_b < n:
+                    bx, by, bz, ux, uy, uz = _nav_step(bx, by, bz, ux, uy, uz, px, py, pz, dx, dy, dz,
+                                                       gx, gy, gz, g0x, g0y, g0z, e, j2, gm, a, dt, h)
+            if n == n_b:
+                out_d_b[k, 0], out_d_b[k, 1], out_d_b[k, 2] = dx, dy, dz
+                for i in range(9):
+                    out_s_b[k, i] = S[i]
+            while j < M and samples[j] == n:
+                o = out[k, j]
+                o[0], o[1], o[2], o[3], o[4], o[5] = rx, ry, rz, vx, vy, vz
+                j += 1
+            px, py, pz = dx, dy, dz
+        ob = out_b[k]
+        ob[0], ob[1], ob[2], ob[3], ob[4], ob[5] = bx, by, bz, ux, uy, uz
+
+
+class Deviations(NamedTuple):
+    """What :func:`deviation_samples` returns (B = the batch of error sets, M = the samples)."""
+
+    #: Telemetry minus reference at the samples, m and m/s, shape ([B,] M, 3).
+    dr: np.ndarray
+    dv: np.ndarray
+    #: The reset branch at the last sample, m and m/s, shape ([B,] 3) (``None`` without a reset).
+    reset_dr: Optional[np.ndarray]
+    reset_dv: Optional[np.ndarray]
+    #: Measured minus true apparent acceleration at the reset sample, m/s², shape ([B,] 3).
+    dwdot_reset: Optional[np.ndarray]
+    #: The platform matrix at the reset sample (:func:`platform_matrix` there), shape ([B,] 3, 3).
+    attitude_reset: Optional[np.ndarray]
+
+
+def _batch3(a, batch, name):
+    a = np.asarray(a, dtype=float)
+    try:
+        out = np.broadcast_to(a, batch + (3,))
+    except ValueError:
+        raise ValueError(f"{name}: expected shape (3,) or {batch + (3,)}, got {a.shape}") from None
+    if not np.all(np.isfinite(out)):
+        raise ValueError(f"{name} must be finite")
+    return np.ascontiguousarray(out.reshape(-1, 3))
+
+
+def deviation_samples(flight, errors, samples, *, start=0, attitude0=None, dwdot_start=None, dr0=None, dv0=None,
+                      reset=None):
+    """:func:`measured_wdot` then :func:`propagate_deviation`, kept only at some samples (one compiled pass).
+
+    The same numbers, bit for bit, as the two array functions (listing model and timing),
+    without holding the (B, N, 3) arrays: what a Monte Carlo run needs (the deviation at the
+    filter's updates and at the end).  One pass per error set: the drift increments, the ordered
+    product, the measured apparent acceleration and the deviation recursion (with the
+    reference's gravity ``g(flight.r)`` evaluated once for all runs) advance sample by sample.
+
+    Parameters
+    ----------
+    flight : gspnav.flight.Flight
+    errors : mapping or array_like, shape (30,) or (B, 30)
+        SI, as in :func:`measured_wdot`.
+    samples : array_like of int, shape (M,)
+        Ascending sample indices in ``[start, N − 1]``.
+    start : int
+        First sample of the pass (with ``attitude0``: the platform matrix there, as in
+        :func:`measured_wdot`; without it, ``start`` must be 0).
+    attitude0 : array_like, shape (3, 3) or (B, 3, 3), optional
+    dwdot_start : array_like, shape ([B,] 3), optional
+        Replaces the measured − true ẇ of sample ``start`` (the listing's compensation acts after
+        that sample was measured).
+    dr0, dv0 : array_like, shape ([B,] 3), optional
+        Deviation at ``start`` (default 0).
+    reset : tuple (n_r, dr_r, dv_r), optional
+        A second navigation state restarted at sample ``n_r ≥ start`` from (dr_r, dv_r) (shape
+        ([B,] 3)) with the same measured ẇ: the listing's correction without compensation
+        (:func:`gspnav.correction.reset_tail`); returned at the last sample, with the measured ẇ
+        and the platform matrix at ``n_r``.
+
+    Returns
+    -------
+    Deviations
+    """
+    p = _as_error_array(errors)
+    n = len(flight.t)
+    start = _check_start(flight, start)
+    batch = p.shape[:-1]
+    if attitude0 is None:
+        if start:
+            raise ValueError(f"start: without attitude0 the pass starts at lift-off (0); got {start}")
+        A0 = np.array(_al0(p, "listing"))
+    else:
+        A0 = np.array(_check_attitude0(attitude0, batch))
+    idx = np.asarray(samples)
+    if idx.ndim != 1 or not np.issubdtype(idx.dtype, np.integer) or idx.size == 0 \
+            or np.any(idx < start) or np.any(idx > n - 1) or np.any(np.diff(idx) < 0):
+        raise ValueError(f"samples: expected ascending integer sample indices in [{start}, {n - 1}], got {samples!r}")
+    K = int(np.prod(batch, dtype=int))
+    zeros = np.zeros((K, 3))
+    d_first = zeros if dwdot_start is None else _batch3(dwdot_start, batch, "dwdot_start")
+    r0 = zeros if dr0 is None else _batch3(dr0, batch, "dr0")
+    v0 = zeros if dv0 is None else _batch3(dv0, batch, "dv0")
+    if reset is None:
+        n_b, b_r0, b_v0 = -1, zeros, zeros
+    else:
+        n_b, b_r0, b_v0 = reset
+        if not (isinstance(n_b, (int, np.integer)) and start <= n_b < n):
+            raise ValueError(f"reset: its sample must be an integer in [{start}, {n - 1}], got {n_b!r}")
+        b_r0, b_v0 = _batch3(b_r0, batch, "reset dr"), _batch3(b_v0, batch, "reset dv")
+    r_ref = np.ascontiguousarray(np.asarray(flight.r, dtype=float)[start:])
+    e = earth.spin_axis(flight.site)
+    out = np.empty((K, idx.size, 6))
+    out_b = np.empty((K, 6))
+    out_d = np.zeros((K, 3))
+    out_s = np.zeros((K, 9))
+    _injection_kernel(np.ascontiguousarray(np.asarray(flight.wdot, dtype=float)[start:]), r_ref,
+                      _gravity.gravity(r_ref, spin_axis=e), float(flight.dt), e, earth.J2, earth.GM_M3PS2,
+                      earth.A_M, _coefficients(p), np.ascontiguousarray(A0.reshape(K, 3, 3)),
+                      attitude0 is not None, d_first, dwdot_start is not None, r0, v0,
+                      np.ascontiguousarray(idx - start, dtype=np.int64), int(n_b) - start if reset else -1,
+                      b_r0, b_v0, out, out_b, out_d, out_s)
+    out = out.reshape(batch + (idx.size, 6))
+    if reset is None:
+        return Deviations(out[..., :3], out[..., 3:], None, None, None, None)
+    out_b = out_b.reshape(batch + (6,))
+    A_b = A0 @ (out_s.reshape(batch + (3, 3)) + np.eye(3))             # as platform_matrix(last_only=True)
+    return Deviations(out[..., :3], out[..., 3:], out_b[..., :3], out_b[..., 3:], out_d.reshape(batch + (3,)), A_b)
 
 
 def simulate_telemetry(flight, errors, *, model="listing", timing="listing", integrator="deviation"):

@@ -65,11 +65,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import NamedTuple
 
+import numba
 import numpy as np
 from scipy.linalg import lapack as _lapack
 from scipy.linalg import solve_triangular as _solve_triangular
 
 __all__ = [
+    "solve_lower",
     "FilterResult",
     "CovarianceSequence",
     "LeastSquaresResult",
@@ -579,16 +581,56 @@ def run_filter(z_seq, H_seq, R, x0, P0, *, form="joseph", covariance=None):
     return FilterResult(x=X, P=Pout, K=Kout, y_std=Y, nis=nis, S=Sout, form=form)
 
 
+@numba.njit(cache=True, nogil=True)
+def _forward_kernel(L, Y, out):  # pragma: no cover - compiled; tested against a triangular solve
+    """Forward substitution ``out[b, t] = L[t]⁻¹ Y[b, t]`` (L (T|B·T, m, m) lower, Y (B, T, m)).
+
+    Row by row, the sum over ``j < i`` left to right: the same numbers for a run whatever the
+    other runs of the batch (no blocking that depends on the number of right-hand sides).
+    """
+    B, T, m = Y.shape
+    per_run = L.shape[0] != T
+    for b in range(B):
+        for t in range(T):
+            Lt = L[b * T + t] if per_run else L[t]
+            for i in range(m):
+                acc = Y[b, t, i]
+                for j in range(i):
+                    acc -= Lt[i, j] * out[b, t, j]
+                out[b, t, i] = acc / Lt[i, i]
+
+
+def solve_lower(L, Y):
+    """``L⁻¹ y`` for stacks of lower-triangular factors (e.g. Cholesky factors of S or P).
+
+    Parameters
+    ----------
+    L : array_like, shape (T, m, m) or (B, T, m, m)
+        Lower triangular (the upper triangle is not read), shared by all B or one per run.
+    Y : array_like, shape (B, T, m)
+
+    Returns
+    -------
+    ndarray, shape (B, T, m)
+        NaN at every ``t`` whose factor is not finite.  A run's numbers do not depend on the other
+        runs of the batch (compiled forward substitution, not a blocked BLAS solve).
+    """
+    Y = np.ascontiguousarray(Y, dtype=float)
+    L = np.asarray(L, dtype=float)
+    B, T, m = Y.shape
+    if L.shape[-3:] != (T, m, m) or L.ndim not in (3, 4) or (L.ndim == 4 and L.shape[0] != B):
+        raise ValueError(f"L: expected shape ({T}, {m}, {m}) or ({B}, {T}, {m}, {m}) for Y {Y.shape}, got {L.shape}")
+    out = np.empty_like(Y)
+    _forward_kernel(np.ascontiguousarray(L.reshape(-1, m, m)), Y, out)
+    bad = ~np.all(np.isfinite(L), axis=(-1, -2))                     # (T,) or (B, T)
+    if np.any(bad):
+        out[np.broadcast_to(bad, (B, T))] = np.nan
+    return out
+
+
 def _standardize(L, Y):
     """``L⁻¹ y`` for stacks: L (B|1, M, m, m) lower, Y (B, M, m); NaN where L is NaN."""
-    ok = np.all(np.isfinite(L), axis=(-1, -2))
-    if np.all(ok):
-        return np.linalg.solve(L, Y[..., None])[..., 0]
-    out = np.full_like(Y, np.nan)
-    Lb = np.broadcast_to(L, Y.shape[:2] + L.shape[-2:])
-    okb = np.broadcast_to(ok, Y.shape[:2])
-    out[okb] = np.linalg.solve(Lb[okb], Y[okb][..., None])[..., 0]
-    return out
+    return solve_lower(L[0] if L.shape[0] == 1 else L, Y)
 
 
 # --------------------------------------------------------------------------- batch LS

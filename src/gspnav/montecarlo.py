@@ -322,9 +322,8 @@ def nees(x_hat, truth, P):
     """
     P = np.asarray(P, float)
     L = np.linalg.cholesky(0.5 * (P + np.swapaxes(P, -1, -2)))       # both triangles count
-    e = np.moveaxis(x_hat - truth, 0, -1)                              # (K, d, n)
-    w = np.linalg.solve(L, e)                                          # L⁻¹ e
-    return np.einsum("kdn,kdn->nk", w, w)
+    w = _kalman.solve_lower(L, x_hat - truth)                          # L⁻¹ e, (n, K, d)
+    return np.einsum("nkd,nkd->nk", w, w)
 
 
 def consistency(result, prob=0.95):
@@ -434,7 +433,7 @@ def linearization_residual(source, p, n_max=None):
 
 # ----------------------------------------------------------------------------- the runs
 def _chunk_nonlinear(setup, p, noise):
-    run = _scenarios.simulate_batch(setup, p, noise)
+    run = _scenarios.simulate_ends(setup, p, noise)
     fr = run.filter
     end_dr = np.linalg.norm(run.dr[:, :, -1], axis=-1).T                # (b, 3)
     end_dv = np.linalg.norm(run.dv[:, :, -1], axis=-1).T
@@ -454,15 +453,9 @@ _CHUNKS = {"nonlinear": _chunk_nonlinear, "linear": _chunk_linear}
 
 
 def _nees_factored(x_hat, truth, L):
-    """:func:`nees` with the Cholesky factor of the symmetric part of P made once (the same numbers).
-
-    The solve is column by column the same for any number of runs ≥ 2 (LAPACK ``gesv``), but
-    not for one: a single run is solved as one of two equal runs.
-    """
-    e = np.moveaxis(x_hat - truth, 0, -1)                              # (K, d, n)
-    one = e.shape[-1] == 1
-    w = np.linalg.solve(L, np.concatenate([e, e], axis=-1) if one else e)
-    return np.einsum("kdn,kdn->nk", w, w)[:1 if one else None]
+    """:func:`nees` with the Cholesky factor of the symmetric part of P made once (the same numbers)."""
+    w = _kalman.solve_lower(L, x_hat - truth)                          # (n, K, d)
+    return np.einsum("nkd,nkd->nk", w, w)
 
 
 def _cholesky(P):

@@ -319,6 +319,55 @@ def simulate_batch(setup, p, noise):
     return BatchRun(dr=dr, dv=dv, z=z, filter=fr, truth=truth, compensation=comp)
 
 
+def simulate_ends(setup, p, noise):
+    """:func:`simulate_batch` kept at the end of the flight: the same numbers, without the curves.
+
+    What a Monte Carlo run needs (:mod:`gspnav.montecarlo`): the filter on the measurements at
+    the updates and the three curves' values at the last sample.  Each inertial pass is one
+    compiled pass per run (:func:`gspnav.injection.deviation_samples`) that keeps the deviation
+    only at the updates and the end; the correction-only reset rides along the first pass.  The
+    results equal :func:`simulate_batch`'s bit for bit (tests).
+
+    Parameters
+    ----------
+    setup, p, noise
+        As in :func:`simulate_batch`.
+
+    Returns
+    -------
+    BatchRun
+        ``dr``, ``dv`` of shape (3, B, 1, 3): the curves at the last sample only.
+    """
+    flight = setup.flight
+    p = np.asarray(p, dtype=float)
+    noise = np.asarray(noise, dtype=float)
+    rules, n_c, idx = setup.rules, setup.n_c, setup.idx
+    if p.ndim != 2 or p.shape[1] != _errors.N_PARAMETERS or noise.shape != (p.shape[0], len(idx) + 1, 6):
+        raise ValueError(f"p, noise: expected shapes (B, 30), (B, {len(idx) + 1}, 6); got {p.shape}, {noise.shape}")
+    for nm, a in (("p", p), ("noise", noise)):
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"{nm}: must be finite")
+    N = len(flight.t)
+    gnss_c = noise[:, -1]                                              # GNSS − reference at n_c
+    # 1. inertial, and 3. the correction-only reset at n_c, in one pass
+    first = _injection.deviation_samples(flight, p, np.append(idx, N - 1),
+                                         dv0=p[:, _errors.SLICES["initial_velocity"]],
+                                         reset=(n_c, gnss_c[:, :3], gnss_c[:, 3:]))
+    z = -np.concatenate([first.dr[:, :-1], first.dv[:, :-1]], axis=-1) + noise[:, :-1]   # GNSS − on-board
+    # 2. the filter
+    fr = _kalman.run_filter(z, setup.H, setup.R, np.zeros(30), setup.P0, form=rules.covariance_form,
+                            covariance=setup.covariance)
+    truth = -rules.h_sign * p / setup.normalizer
+    # 4. correction + compensation of the estimates
+    comp = _correction.compensation(flight, p, fr.x[:, -1], setup.normalizer, n_c, rules,
+                                    attitude_before=first.attitude_reset)
+    tail = _injection.deviation_samples(flight, comp.p_after, [N - 1], start=n_c, attitude0=comp.attitude_after,
+                                        dwdot_start=first.dwdot_reset, dr0=gnss_c[:, :3], dv0=gnss_c[:, 3:])
+    dr = -np.stack([first.dr[:, -1], first.reset_dr, tail.dr[:, -1]])[:, :, None]   # reference − telemetry
+    dv = -np.stack([first.dv[:, -1], first.reset_dv, tail.dv[:, -1]])[:, :, None]
+    return BatchRun(dr=dr, dv=dv, z=z, filter=fr, truth=truth, compensation=comp)
+
+
 def end_of_flight_table(dr, dv):
     """Rows (one per curve) of end-of-flight error norms and % reduction against the inertial curve.
 
