@@ -583,21 +583,29 @@ def run_filter(z_seq, H_seq, R, x0, P0, *, form="joseph", covariance=None):
 
 @numba.njit(cache=True, nogil=True)
 def _forward_kernel(L, Y, out):  # pragma: no cover - compiled; tested against a triangular solve
-    """Forward substitution ``out[b, t] = L[t]⁻¹ Y[b, t]`` (L (T|B·T, m, m) lower, Y (B, T, m)).
+    """Forward substitution ``out[t, :, b] = L[t]⁻¹ Y[t, :, b]``: L (T|B·T, m, m) lower, Y and out (T, m, B).
 
     Row by row, the sum over ``j < i`` left to right: the same numbers for a run whatever the
-    other runs of the batch (no blocking that depends on the number of right-hand sides).
+    other runs of the batch (no blocking that depends on the number of right-hand sides).  The
+    innermost loop runs over the runs (independent sums), not along one run's sum.
     """
-    B, T, m = Y.shape
+    T, m, B = Y.shape
     per_run = L.shape[0] != T
-    for b in range(B):
-        for t in range(T):
-            Lt = L[b * T + t] if per_run else L[t]
-            for i in range(m):
-                acc = Y[b, t, i]
-                for j in range(i):
-                    acc -= Lt[i, j] * out[b, t, j]
-                out[b, t, i] = acc / Lt[i, i]
+    acc = np.empty(B)
+    for t in range(T):
+        for i in range(m):
+            for b in range(B):
+                acc[b] = Y[t, i, b]
+            for j in range(i):
+                if per_run:
+                    for b in range(B):
+                        acc[b] -= L[b * T + t, i, j] * out[t, j, b]
+                else:
+                    lij = L[t, i, j]
+                    for b in range(B):
+                        acc[b] -= lij * out[t, j, b]
+            for b in range(B):
+                out[t, i, b] = acc[b] / L[b * T + t if per_run else t, i, i]
 
 
 def solve_lower(L, Y):
@@ -615,13 +623,15 @@ def solve_lower(L, Y):
         NaN at every ``t`` whose factor is not finite.  A run's numbers do not depend on the other
         runs of the batch (compiled forward substitution, not a blocked BLAS solve).
     """
-    Y = np.ascontiguousarray(Y, dtype=float)
+    Y = np.asarray(Y, dtype=float)
     L = np.asarray(L, dtype=float)
     B, T, m = Y.shape
     if L.shape[-3:] != (T, m, m) or L.ndim not in (3, 4) or (L.ndim == 4 and L.shape[0] != B):
         raise ValueError(f"L: expected shape ({T}, {m}, {m}) or ({B}, {T}, {m}, {m}) for Y {Y.shape}, got {L.shape}")
-    out = np.empty_like(Y)
-    _forward_kernel(np.ascontiguousarray(L.reshape(-1, m, m)), Y, out)
+    Yt = np.ascontiguousarray(np.moveaxis(Y, 0, -1))                  # (T, m, B)
+    out_t = np.empty_like(Yt)
+    _forward_kernel(np.ascontiguousarray(L.reshape(-1, m, m)), Yt, out_t)
+    out = np.ascontiguousarray(np.moveaxis(out_t, -1, 0))
     bad = ~np.all(np.isfinite(L), axis=(-1, -2))                     # (T,) or (B, T)
     if np.any(bad):
         out[np.broadcast_to(bad, (B, T))] = np.nan

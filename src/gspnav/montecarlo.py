@@ -55,8 +55,8 @@ from gspnav.readonly import thaw as _thaw
 INJECTIONS = ("nonlinear", "linear")
 #: Percentiles reported in the summaries.
 PERCENTILES = (5, 50, 95, 99)
-#: Runs simulated together in one batch (memory ≈ 6 MB per run).
-CHUNK = 20
+#: Runs simulated together in one batch (≈ 0.1 MB per run: the filter's estimates at every update).
+CHUNK = 100
 #: Default runs per task of :func:`run_montecarlo` (its ``chunk``): the unit of work sent to a worker.
 TASK_RUNS = 100
 #: Runs drawn from one generator (:func:`block_seed`).
