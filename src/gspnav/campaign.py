@@ -141,7 +141,7 @@ def run_campaign(source, out_dir, scenario="all", variant="consistent", n_runs=1
         As in :func:`gspnav.montecarlo.run_montecarlo` (``n_runs`` 1 … 10⁶).
     chunk : int
         Runs per chunk file, 1 … :data:`MAX_CHUNK` (memory of this process and of each worker
-        ≈ a few MB plus 6 MB per run of a batch of :data:`gspnav.montecarlo.CHUNK`; the file
+        ≈ a few MB plus 0.1 MB per run of a batch of :data:`gspnav.montecarlo.CHUNK`; the file
         ≈ 0.3 kB per run).
     workers : int
         Worker processes of a ``LocalCluster`` on 127.0.0.1 (1: this process).

@@ -3,7 +3,9 @@
 Each run draws the scenario's parameters from the preset, σ = 3σ-value/3 (the listing's
 ``normrnd(0, x/3)``, :func:`gspnav.errors.sample`), the other parameters are zero, and GNSS
 noise if asked; then it does what :func:`gspnav.scenarios.run_scenario` does — inject, filter,
-reset, compensate — for a batch of runs at once (:func:`gspnav.scenarios.simulate_batch`).
+reset, compensate — for a batch of runs at once, keeping only what the statistics need: the
+filter's estimates and the three curves at the end (:func:`gspnav.scenarios.simulate_ends`, the
+numbers of :func:`gspnav.scenarios.simulate_batch` bit for bit, one compiled pass per run).
 Seeding: the runs are drawn in blocks of :data:`SEED_BLOCK` runs; block 0 from
 ``numpy.random.default_rng(seed)`` (the root ``numpy.random.SeedSequence(seed)``), block
 ``b ≥ 1`` from the ``b − 1``-th child of ``numpy.random.SeedSequence(seed).spawn`` (:func:`block_seed`);

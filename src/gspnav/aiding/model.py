@@ -479,7 +479,11 @@ def _chunk(setup, p, noise):
     return end_dr, end_dv, _montecarlo.nees(run.x_hat, truth, run.P), run.nis
 
 
-def run_montecarlo(source, scenario, sched, n_runs, seed, *, model=None, gm=None, chunk=_montecarlo.CHUNK,
+#: Runs simulated together in one batch (the whole curves of every run are held: ≈ 6 MB per run).
+CHUNK = 20
+
+
+def run_montecarlo(source, scenario, sched, n_runs, seed, *, model=None, gm=None, chunk=CHUNK,
                    workers=1):
     """``n_runs`` seeded aided experiments, errors drawn from the preset with σ = 3σ/3.
 
