@@ -23,6 +23,11 @@ reference (:mod:`gspnav.navigation`): either step by step on the absolute positi
 same discrete equations written for the deviation from the reference and run by a compiled
 kernel (:func:`propagate_deviation`, ``integrator="deviation"``), equal to the sequential
 solution to its rounding (≈3e-8 m, 3e-11 m/s on the reference flight) and far faster.
+A Monte Carlo run needs the deviation at a few samples only: :func:`deviation_samples` does
+the whole chain — drift increments, ordered product, measured ẇ, deviation recursion — in one
+compiled pass per error set without the (B, N, 3) arrays, with the same numbers bit for bit
+(the array path's products by ``Del`` and ``Al0`` are written out for that, not left to BLAS,
+whose summation order and fused multiply-adds depend on the processor's kernel).
 
 Conventions
 -----------
