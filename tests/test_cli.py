@@ -81,6 +81,19 @@ BAD = [
     pytest.param(["montecarlo", "--quiet", "--scheduler", "ftp://h:1"], "--scheduler", id="scheduler-protocol",
                  marks=SLOW),
     pytest.param(MC + ["--scheduler", "tcp://127.0.0.1:8786"], "--workers", id="scheduler-with-workers", marks=SLOW),
+    pytest.param(MC + ["--sweep", "bogus=1,2"], "--sweep", id="sweep-unknown-name"),
+    pytest.param(MC + ["--sweep", "t-correction"], "--sweep", id="sweep-no-values"),
+    pytest.param(MC + ["--sweep", "t-correction=250,250"], "--sweep", id="sweep-repeated-value"),
+    pytest.param(MC + ["--sweep", "t-correction=250,,300"], "--sweep", id="sweep-empty-value"),
+    pytest.param(MC + ["--sweep", "t-correction=250,9000"], "--sweep", id="sweep-t-after-flight", marks=SLOW),
+    pytest.param(MC + ["--sweep", "t-correction=250,abc"], "--sweep", id="sweep-t-not-a-number", marks=SLOW),
+    pytest.param(MC + ["--sweep", "scenario=all,bogus"], "--sweep", id="sweep-scenario-unknown", marks=SLOW),
+    pytest.param(MC + ["--sweep", "gnss-sigma=5"], "--sweep", id="sweep-gnss-sigma-not-a-pair", marks=SLOW),
+    pytest.param(MC + ["--sweep", "gnss-sigma=5:0"], "--sweep", id="sweep-gnss-sigma-zero", marks=SLOW),
+    pytest.param(MC + ["--sweep", "t-correction=250,300", "--t-correction", "280"], "--t-correction",
+                 id="sweep-and-its-own-option", marks=SLOW),
+    pytest.param(MC + ["--sweep", "gnss-sigma=5:0.05", "--gnss-sigma-r", "1", "--gnss-sigma-v", "1"],
+                 "--gnss-sigma-r", id="sweep-gnss-and-its-options", marks=SLOW),
     pytest.param(["figures", "--dpi", "inf"], "--dpi", id="dpi-inf"),
     pytest.param(["figures", "--dpi", "nan"], "--dpi", id="dpi-nan"),
     pytest.param(["figures", "--dpi", "0"], "--dpi", id="dpi-zero"),
@@ -240,6 +253,36 @@ def test_campaign_streams_chunks_resumes_and_refuses_other_settings(tmp_path):
     other = _cli(*[a if a != "3" else "4" for a in common])
     line = _assert_one_line_error(other, "--out")
     assert "other settings" in line and "seed 3 (asked 4)" in line
+
+
+@pytest.mark.slow
+def test_sweep_is_one_campaign_per_value_with_a_table(tmp_path):
+    """--sweep t-correction=A,B: the campaigns of --t-correction A and B in sub-folders, sweep.csv from them."""
+    common = ["montecarlo", "--runs", "4", "--chunk", "2", "--seed", "2", "--scenario", "attitude",
+              "--workers", "1", "--quiet"]
+    out = tmp_path / "sweep"
+    first = _cli(*common, "--sweep", "t-correction=250,320.5", "--max-chunks", "1", "--out", str(out))
+    assert first.returncode == 0, first.stderr
+    assert "incomplete" in first.stdout and not (out / "sweep.csv").exists()
+    done = _cli(*common, "--sweep", "t-correction=250,320.5", "--out", str(out))
+    assert done.returncode == 0, done.stderr
+    assert sorted(p.name for p in out.iterdir()) == ["sweep.csv", "t-correction-250", "t-correction-320.5"]
+    rows = (out / "sweep.csv").read_text().splitlines()
+    head = rows[0].split(",")
+    assert head[:3] == ["point", "t-correction", "runs"] and len(rows) == 3
+    for row, t in zip(rows[1:], ("250", "320.5")):
+        single = tmp_path / f"single-{t}"
+        alone = _cli(*common, "--campaign", "--t-correction", t, "--out", str(single))
+        assert alone.returncode == 0, alone.stderr
+        want = json.loads((single / "summary.json").read_text())
+        got = json.loads((out / f"t-correction-{t}" / "summary.json").read_text())
+        assert got == want                                   # the point is that campaign, nothing else
+        rec = dict(zip(head, row.split(",")))
+        assert rec["point"] == f"t-correction-{t}" and rec["t-correction"] == t and rec["runs"] == "4"
+        assert float(rec["compensated_end_dr_p50_m"]) == pytest.approx(want["end_dr_m"]["compensated"]["p50"],
+                                                                       rel=1e-9)
+        assert float(rec["anees_at_correction"]) == pytest.approx(want["consistency"]["anees_final"], rel=1e-9)
+    assert rows[1] != rows[2]
 
 
 # ----------------------------------------------------------------------------- signals

@@ -12,6 +12,7 @@
 """
 
 import argparse
+import math
 import sys
 import time
 
@@ -40,6 +41,12 @@ against their bands) is computed from the stored chunks at the end.  Run the sam
 after an interrupt: it computes only the missing chunks; other settings in the same folder are
 refused.  --scheduler ADDRESS runs the chunks on an existing dask cluster (dask scheduler /
 dask worker ADDRESS); without it, --workers processes on this machine.
+
+Sweeps (--sweep NAME=V1,V2,...): one campaign per value, in --out/<NAME>-<value>/ (other
+characters than letters, digits and ._- written _), each resumable, with the other options common to all; NAME is t-correction (s), scenario, variant or
+gnss-sigma (values R:V, m and m/s).  At the end --out/sweep.csv has one row per value (end
+error quantiles, the share of runs where compensation is worse than correction alone with its
+95 % Wilson interval, NEES at the correction against its band).
 Every option is checked before the simulation starts; an error is one line on stderr and exit
 code 2; Ctrl-C exits 130, SIGTERM 143, and neither leaves a temp file behind."""
 
@@ -52,6 +59,12 @@ MAX_CHUNK = 10**5
 IN_MEMORY_MAX_RUNS = 20_000
 MAX_GNSS_SIGMA_R_M = 1e4
 MAX_GNSS_SIGMA_V_MPS = 1e3
+#: What ``--sweep NAME=V1,V2,...`` can vary.
+SWEEPABLE = ("t-correction", "scenario", "variant", "gnss-sigma")
+#: Columns of ``sweep.csv`` after the point and its value.
+SWEEP_COLUMNS = ("runs", "compensated_end_dr_p50_m", "compensated_end_dr_p95_m", "compensated_end_dr_p99_m",
+                 "worse_than_correction_k", "worse_than_correction_n", "worse_wilson95_lo", "worse_wilson95_hi",
+                 "anees_at_correction", "nees_band95_lo", "nees_band95_hi")
 
 
 def _montecarlo_parser(sub, with_choices):
@@ -71,9 +84,9 @@ def _montecarlo_parser(sub, with_choices):
                    help=f"number of runs, 1 … {MAX_RUNS} (default 1000)")
     p.add_argument("--seed", type=cli.integer(0, MAX_SEED), default=0,
                    help="seed of every random draw, 0 … 2**63-1 (default 0)")
-    p.add_argument("--scenario", default="all", metavar="NAME",
+    p.add_argument("--scenario", default=None, metavar="NAME",
                    help=f"which parameters are drawn (default all){choice('--scenario')}; the others are zero")
-    p.add_argument("--variant", default="consistent", metavar="NAME",
+    p.add_argument("--variant", default=None, metavar="NAME",
                    help=f"filter and compensation rules (default consistent){choice('--variant')}")
     p.add_argument("--injection", default="nonlinear", metavar="NAME",
                    help=f"truth model (default nonlinear; linear gives filter statistics only){choice('--injection')}")
@@ -97,6 +110,9 @@ def _montecarlo_parser(sub, with_choices):
                         f"{IN_MEMORY_MAX_RUNS} runs)")
     p.add_argument("--chunk", type=cli.integer(1, MAX_CHUNK), default=None,
                    help=f"runs per chunk, 1 … {MAX_CHUNK} (default 1000 in a campaign, 100 otherwise)")
+    p.add_argument("--sweep", type=_sweep_spec, default=None, metavar="NAME=V1,V2,...",
+                   help=f"one campaign per value of NAME ({', '.join(SWEEPABLE)}; gnss-sigma values R:V in m "
+                        "and m/s) in --out/NAME-VALUE, with sweep.csv at the end")
     p.add_argument("--max-chunks", type=cli.integer(0, MAX_RUNS), default=None, metavar="K",
                    help="campaign: compute at most K missing chunks, then stop (run again to go on)")
     p.add_argument("--out", required=True, metavar="DIR",
@@ -111,6 +127,16 @@ def _check_montecarlo(args):
     cli.check_out_dir(args.out, "--out", create=False)            # cheap, before the imports
     from gspnav import correction, montecarlo, scenarios
     from gspnav.flight import load_reference
+    sweeping = args.sweep[0] if args.sweep else None
+    for name, default in (("scenario", "all"), ("variant", "consistent"), ("t-correction", None)):
+        if sweeping == name and getattr(args, name.replace("-", "_")) is not None:
+            raise cli.UsageError(f"--{name}: not with --sweep {name}=... (the sweep sets it), "
+                                 f"got --{name} {getattr(args, name.replace('-', '_'))}")
+        if default is not None and getattr(args, name) is None:
+            setattr(args, name, default)
+    if sweeping == "gnss-sigma" and (args.gnss_sigma_r or args.gnss_sigma_v):
+        raise cli.UsageError("--gnss-sigma-r, --gnss-sigma-v: not with --sweep gnss-sigma=... (the sweep sets "
+                             f"them), got {args.gnss_sigma_r:g} m and {args.gnss_sigma_v:g} m/s")
     cli.check_choice(args.scenario, "--scenario", scenarios.THESIS_SCENARIOS)
     cli.check_choice(args.variant, "--variant", correction.VARIANTS)
     cli.check_choice(args.injection, "--injection", montecarlo.INJECTIONS)
@@ -124,6 +150,8 @@ def _check_montecarlo(args):
     if not lo < args.t_correction < hi:
         raise cli.UsageError(f"--t-correction: must lie in ({lo:g}, {hi:g}) s (after the first filter update, "
                              f"before the end of the flight), got {args.t_correction:g}")
+    if args.sweep:
+        args.points = _sweep_points(args.sweep, (lo, hi), scenarios.THESIS_SCENARIOS, correction.VARIANTS)
     if args.scheduler is not None:
         if args.workers is not None:
             raise cli.UsageError(f"--workers: not with --scheduler (the cluster's workers run the chunks), "
@@ -136,10 +164,102 @@ def _check_montecarlo(args):
         args.workers = 1
     if args.workers is None:
         args.workers = montecarlo.default_workers()
-    args.campaign = args.campaign or args.runs > IN_MEMORY_MAX_RUNS
+    args.campaign = args.campaign or args.runs > IN_MEMORY_MAX_RUNS or args.sweep is not None
     if args.max_chunks is not None and not args.campaign:
         raise cli.UsageError(f"--max-chunks: only for a campaign (--campaign), got --max-chunks {args.max_chunks}")
     return flight, cli.check_out_dir(args.out, "--out")
+
+
+def _sweep_spec(text):
+    """argparse ``type`` of ``--sweep``: ``NAME=V1,V2,...`` -> (NAME, [values]) (the values checked later)."""
+    name, sep, values = text.partition("=")
+    vals = [v.strip() for v in values.split(",")]
+    if not sep or name not in SWEEPABLE:
+        raise argparse.ArgumentTypeError(f"expected NAME=V1,V2,... with NAME one of {', '.join(SWEEPABLE)}, "
+                                         f"got {text!r}")
+    if any(not v for v in vals) or len(set(vals)) != len(vals):
+        raise argparse.ArgumentTypeError(f"the values must be non-empty and distinct, got {text!r}")
+    return name, vals
+
+
+def _sweep_points(sweep, t_range, scenario_names, variant_names):
+    """``label -> run_campaign settings`` of every value of ``--sweep`` (each checked like its own option)."""
+    import re
+    name, vals = sweep
+    lo, hi = t_range
+    points = {}
+    for v in vals:
+        if name == "t-correction":
+            if not (_is_real(v) and lo < float(v) < hi):
+                raise cli.UsageError(f"--sweep: t-correction values must lie in ({lo:g}, {hi:g}) s, got {v!r}")
+            point = dict(t_correction=float(v))
+        elif name in ("scenario", "variant"):
+            allowed = scenario_names if name == "scenario" else variant_names
+            if v not in allowed:
+                raise cli.UsageError(f"--sweep: {name} values must be among {list(allowed)}, got {v!r}")
+            point = {name: v}
+        else:
+            r, sep, w = v.partition(":")
+            ok = sep and _is_real(r) and _is_real(w) and 0 < float(r) <= MAX_GNSS_SIGMA_R_M \
+                and 0 < float(w) <= MAX_GNSS_SIGMA_V_MPS
+            if not ok:
+                raise cli.UsageError(f"--sweep: gnss-sigma values must be R:V with 0 < R <= {MAX_GNSS_SIGMA_R_M:g} m "
+                                     f"and 0 < V <= {MAX_GNSS_SIGMA_V_MPS:g} m/s, got {v!r}")
+            point = dict(gnss_sigma_r_m=float(r), gnss_sigma_v_mps=float(w))
+        points[f"{name}-" + re.sub(r"[^A-Za-z0-9._-]", "_", v.replace(":", "-"))] = point
+    if len(points) != len(vals):
+        raise cli.UsageError(f"--sweep: the values {vals} give the same folder names")
+    return points
+
+
+def _is_real(text):
+    try:
+        return math.isfinite(float(text))
+    except ValueError:
+        return False
+
+
+def _sweep(args, flight, out):
+    from gspnav import campaign, io, montecarlo
+    name, vals = args.sweep
+    where = f"scheduler {args.scheduler}" if args.scheduler else f"{args.workers} workers"
+    chunk = args.chunk or campaign.CHUNK_RUNS
+    print(f"sweep: {len(vals)} campaigns of {args.runs} runs over {name} = {', '.join(vals)} (seed {args.seed}, "
+          f"chunks of {chunk}, {where}) -> {out}", flush=True)
+    common = dict(scenario=args.scenario, variant=args.variant, injection=args.injection,
+                  t_correction=args.t_correction, gnss_sigma_r_m=args.gnss_sigma_r, gnss_sigma_v_mps=args.gnss_sigma_v,
+                  P0_scale=montecarlo.P0_SCALE_MATCHED if args.matched_prior else 1.0)
+    t0 = time.perf_counter()
+    try:
+        status = campaign.run_sweep(flight, out, args.points, n_runs=args.runs, seed=args.seed, chunk=chunk,
+                                    workers=args.workers, scheduler=getattr(args, "client", None),
+                                    progress=not args.quiet, max_chunks=args.max_chunks, **common)
+    except ValueError as exc:
+        raise cli.UsageError(str(exc)) from None
+    print(f"{sum(st['computed'] for st in status.values())} chunks computed in {time.perf_counter() - t0:.2f} s")
+    if not all(st["complete"] for st in status.values()):
+        print("incomplete: run the same command again to compute the missing chunks")
+        return 0
+    width = max(len(label) for label in status)
+    rows = [",".join(("point", name) + SWEEP_COLUMNS)]
+    for (label, st), v in zip(status.items(), vals):
+        s = st["summary"]
+        k = s["consistency"]
+        if "end_dr_m" in s:
+            c, w = s["end_dr_m"]["compensated"], s["worse_than_correction"]
+            end = [c["p50"], c["p95"], c["p99"], w["k"], w["n"], *w["wilson_95"]]
+            print(f"  {label:{width}s} compensated end ||dr|| median {c['p50']:.3g} m, 99 % {c['p99']:.3g} m; worse than "
+                  f"correction alone {montecarlo.proportion_text(w['k'], w['n'])}; average NEES at the correction "
+                  f"{k['anees_final']:.3f}")
+        else:
+            end = [""] * 7
+            print(f"  {label:{width}s} average NEES at the correction {k['anees_final']:.3f}")
+        vals_row = [s.get("n_runs", args.runs), *end, k["anees_final"], *k["nees_band"]]
+        rows.append(",".join([label, v.replace(",", ";")] + [f"{x:.10g}" if isinstance(x, float) else str(x)
+                                                             for x in vals_row]))
+    io.atomic_write_text(out / "sweep.csv", "\n".join(rows) + "\n")
+    print(f"wrote {out / 'sweep.csv'}")
+    return 0
 
 
 def _connect(address):
@@ -201,6 +321,8 @@ def _montecarlo(args):
     matplotlib.use("Agg")
     flight, out = _check_montecarlo(args)
     try:
+        if args.sweep:
+            return _sweep(args, flight, out)
         if args.campaign:
             return _campaign(args, flight, out)
         return _in_memory(args, flight, out)
