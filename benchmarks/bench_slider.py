@@ -41,10 +41,44 @@ def _pct(values):
     return float(np.median(v)), float(np.percentile(v, 90))
 
 
+#: Appended to a copy of the dashboard notebook that Voilà serves: every ``render`` of the kernel
+#: (what each callback calls) is logged, one JSON line per call, with the wall clock at its start and
+#: end (s since the epoch: the page's clock is the same machine's) and its phases (``timings``).
+KERNEL_LOG_CELL = """import json as _json, time as _time
+import gspnav.widgets as _w
+_render = _w.render
+def _logged_render(*args, **kwargs):
+    timings, t0 = {}, _time.time()
+    out = _render(*args, **{**kwargs, "timings": timings})
+    with open(%r, "a", encoding="utf-8") as f:
+        f.write(_json.dumps({"start": t0, "end": _time.time(), **timings}) + "\\n")
+    return out
+_w.render = _logged_render"""
+
+
+def _logged_notebook(log):
+    """A copy of the dashboard notebook (next to the benchmark's output) that logs every render to ``log``."""
+    from check_dashboard import NOTEBOOK
+    nb = json.loads((ROOT / NOTEBOOK).read_text(encoding="utf-8"))
+    nb["cells"].append({"cell_type": "code", "execution_count": None, "metadata": {}, "outputs": [],
+                        "source": KERNEL_LOG_CELL % str(log)})
+    path = OUT / "dashboard-logged.ipynb"
+    path.write_text(json.dumps(nb), encoding="utf-8")
+    return path
+
+
+def _kernel_log(path):
+    if not path.exists():
+        return []
+    return [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines() if line.strip()]
+
+
 def browser_latency(moves=20, src=ROOT / "src"):
     """Run the browser benchmark once; return ``{slider: {"decoded": [...], ...}}`` (ms) or ``None``.
 
     ``src`` is the folder whose ``gspnav`` the Voilà kernel imports (another checkout's, to compare).
+    Each slider's dict also holds ``"trace"``: per move, the times of the steps between the key and the
+    figure (:func:`split_of`, ms).
 
     ``None`` (with a message) when Chromium, Node.js or Voilà is missing or the run failed.
     """
@@ -61,8 +95,10 @@ def browser_latency(moves=20, src=ROOT / "src"):
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(src), env.get("PYTHONPATH")]))
     env["JUPYTER_PATH"] = os.pathsep.join(filter(None, [str(VOILA_TEMPLATES), env.get("JUPYTER_PATH")]))
     port = _free_port()
+    log_path = OUT / "kernel-log.jsonl"
+    log_path.unlink(missing_ok=True)
     cmd = [str(voila), "--no-browser", "--Voila.ip=127.0.0.1", f"--port={port}",
-           f"--template={VOILA_TEMPLATE}", str(ROOT / NOTEBOOK)]
+           f"--template={VOILA_TEMPLATE}", str(_logged_notebook(log_path))]
     with open(OUT / "voila.log", "w") as log:
         proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=log, stderr=subprocess.STDOUT,
                                 start_new_session=True)
@@ -82,9 +118,55 @@ def browser_latency(moves=20, src=ROOT / "src"):
     if run.returncode != 0:
         print(f"slider benchmark: failed (exit {run.returncode}): {result.get('message')}\n{run.stderr[-2000:]}")
         return None
+    result["kernel_log"] = _kernel_log(log_path)
     (OUT / "result.json").write_text(json.dumps(result, indent=1), encoding="utf-8")
-    return {name: {k: [r[f"{k}_ms"] for r in runs] for k in ("changed", "decoded", "painted")}
+    return {name: {**{k: [r[f"{k}_ms"] for r in runs] for k in ("changed", "decoded", "painted")},
+                   "trace": [split_of(r["trace"], result["kernel_log"], result.get("time_origin_ms")) for r in runs]}
             for name, runs in result["sliders"].items()}
+
+
+#: The steps of one move, in order, as :func:`split_of` names them (ms each).
+STEPS = ("to kernel", "kernel before render", "render", "kernel after render", "to page", "to img src",
+         "decode")
+
+
+def split_of(trace, kernel_log=(), time_origin_ms=None):
+    """Where the time of one move went, ms (``None`` for a step whose marks are missing).
+
+    From the key release: ``to kernel`` (the slider's update sent by the page — at the key press,
+    before the release, so this is often negative — to the kernel starting on it, kernel clock),
+    ``kernel before render`` (to the start of ``render``, from the kernel log), ``render``,
+    ``kernel after render`` (to the figure's message sent), ``to page`` (the message travelling
+    through Voilà's server to the page), ``to img src`` (the page handling it until the image's src
+    changed) and ``decode`` (to the image decoded); they add up to the latency.  Without a kernel log
+    the three kernel steps are one, ``render``.
+    """
+    t = trace
+
+    def d(a, b):
+        return None if a is None or b is None else b - a
+    out = dict.fromkeys(STEPS)
+    out["to kernel"] = t.get("busy_kernel")
+    render = None
+    if kernel_log and time_origin_ms is not None and t.get("busy_kernel") is not None:
+        keyup_epoch = time_origin_ms + t["keyup_page"]
+        start = keyup_epoch + t["busy_kernel"]
+        mine = [r for r in kernel_log if start - 1.0 <= r["start"] * 1e3 <= keyup_epoch + (t.get("figure_kernel") or 0)]
+        if mine:
+            render = mine[0]
+    if render is not None:
+        r0, r1 = render["start"] * 1e3 - keyup_epoch, render["end"] * 1e3 - keyup_epoch
+        out["kernel before render"] = d(t["busy_kernel"], r0)
+        out["render"] = r1 - r0
+        out["kernel after render"] = d(r1, t.get("figure_kernel"))
+        out["phases"] = {k: v * 1e3 for k, v in render.items() if k not in ("start", "end")}
+    else:
+        out["render"] = d(t.get("busy_kernel"), t.get("figure_kernel"))
+    out["to page"] = d(t.get("figure_kernel"), t.get("figure_arrived"))
+    out["to img src"] = d(t.get("figure_arrived"), t.get("changed"))
+    out["decode"] = d(t.get("changed"), t.get("decoded"))
+    out["figure_bytes"] = t.get("figure_bytes")
+    return out
 
 
 def state_sequences(moves=20):
@@ -160,6 +242,20 @@ def print_browser(lat, goal_ms=50.0):
         print(f"    browser, {name:12s} slider, {len(d['decoded'])} moves: key release -> figure decoded "
               f"median {med:6.1f} ms, p90 {p90:6.1f} ms (src changed {cmed:.1f}, painted {pmed:.1f} ms "
               f"median) | goal median <= {goal_ms:g} ms: {'met' if med <= goal_ms else 'NOT met'}")
+        steps = []
+        for step in STEPS:
+            v = [s[step] for s in d.get("trace", []) if s.get(step) is not None]
+            if v:
+                steps.append(f"{step} {np.median(v):.1f}")
+        phases = [s["phases"] for s in d.get("trace", []) if "phases" in s]
+        if steps:
+            print(f"      split, median ms: {', '.join(steps)}")
+        if phases:
+            print("      render in the Voilà kernel, median ms: " + ", ".join(
+                f"{k} {np.median([p[k] for p in phases]):.1f}" for k in phases[0]))
+        sizes = [s["figure_bytes"] for s in d.get("trace", []) if s.get("figure_bytes")]
+        if sizes:
+            print(f"      figure message {np.median(sizes) / 1e3:.1f} kB median")
 
 
 def print_kernel(split):

@@ -260,7 +260,7 @@ def _full_redraw(bench, state, dpi=widgets.DPI):
 
     from gspnav import plots
     s = widgets.validate(state, bench.flight)
-    fig = plots.ScenarioCurves(s.quantity, stride=widgets.CURVE_STRIDE, dpi=dpi)
+    fig = plots.ScenarioCurves(s.quantity, stride=widgets.CURVE_STRIDE, dpi=dpi, fixed_layout=True)
     fig.update(bench.compute(s), envelope=bench.envelope(s))
     buf = io.BytesIO()
     fig.figure.savefig(buf, format="rgba", dpi=dpi)

@@ -302,7 +302,8 @@ class Workbench:
         blitting, at ``dpi``)."""
         key = (quantity, float(dpi))
         if key not in self._figures:
-            self._figures[key] = _plots.ScenarioCurves(quantity, stride=CURVE_STRIDE, dpi=dpi, blit=True)
+            self._figures[key] = _plots.ScenarioCurves(quantity, stride=CURVE_STRIDE, dpi=dpi, blit=True,
+                                                         fixed_layout=True)
         return self._figures[key]
 
     #: Envelopes kept (least recently used dropped first).
@@ -453,14 +454,15 @@ def png_bytes(rgba, compress_level=PNG_COMPRESS_LEVEL):
     bytes
     """
     h, w = rgba.shape[:2]
-    raw = np.zeros((h, 1 + 3 * w), dtype=np.uint8)       # filter byte 0 ("none") per row
-    raw[:, 1:] = np.asarray(rgba)[:, :, :3].reshape(h, 3 * w)
+    raw = np.empty((h, 1 + 3 * w), dtype=np.uint8)
+    raw[:, 0] = 0                                        # filter byte 0 ("none") per row
+    raw[:, 1:].reshape(h, w, 3)[...] = np.asarray(rgba)[:, :, :3]
 
     def chunk(tag, data):
         return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data))
 
     return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
-            + chunk(b"IDAT", zlib.compress(raw.tobytes(), compress_level)) + chunk(b"IEND", b""))
+            + chunk(b"IDAT", zlib.compress(raw, compress_level)) + chunk(b"IEND", b""))
 
 
 def render(state, flight=None, dpi=DPI, *, curves=True, estimates=True, timings=None):

@@ -1,5 +1,6 @@
 """Figures of the experiments: the three-curve figure, the estimates and the gains (injection, Kalman, dashboard)."""
 
+import math
 from types import MappingProxyType
 
 import numpy as np
@@ -118,13 +119,21 @@ class ScenarioCurves:
         Resolution of the figure (default: matplotlib's); :meth:`draw_rgba` draws at it.
     blit : bool
         Prepare :meth:`draw_rgba` (the dashboard): an Agg canvas, and the artists that change
-        from one result to the next (curves, correction-time marks, spines, legend, title)
-        marked animated, so that the axes, ticks and labels are drawn once per set of axis
-        limits and kept as a background.  The pixels are those of a full redraw (tested).
+        from one result to the next (curves, correction-time marks, spines, and the legend and
+        title unless ``fixed_layout``) marked animated, so that the axes, ticks and labels are
+        drawn once per set of axis limits and kept as a background.  The pixels are those of a
+        full redraw (tested).
+    fixed_layout : bool
+        The dashboard's layout, where little changes from one result to the next: the legend in
+        a row above the panels (not ``loc="best"`` inside them, which must be placed and drawn
+        again over every new set of curves), the title's second line split so that only the
+        correction time is new text (:data:`DASHBOARD_TITLE_SPLIT`), and the axis labels at
+        fixed positions (not moved with the widest tick label).  Everything but the curves, the
+        correction-time marks, the spines and that number is then part of the background.
     """
 
     def __init__(self, quantity="dr", *, curves=("inertial", "correction", "compensated"),
-                 compare=False, stride=1, pyplot=False, dpi=None, blit=False):
+                 compare=False, stride=1, pyplot=False, dpi=None, blit=False, fixed_layout=False):
         from matplotlib.figure import Figure
 
         from gspnav.correction import CURVES
@@ -157,12 +166,30 @@ class ScenarioCurves:
             ax.set_ylabel(rf"$\delta {letter}_{'xyz'[k]}$, {unit}")
             ax.grid(alpha=0.3)
         self.axes[-1].set_xlabel("time from lift-off t, s")
-        self._title = fig.suptitle("", fontsize=10)
-        fig.subplots_adjust(left=0.13, right=0.98, bottom=0.08, top=0.91, hspace=0.12)
         if dpi is not None:
             fig.set_dpi(dpi)
+        self.fixed_layout = bool(fixed_layout)
+        self._time_text = None
+        if self.fixed_layout:
+            # title: line 1 centred; line 2 = a fixed prefix (right-aligned) and the correction
+            # time (left-aligned), split where a line ending in DASHBOARD_TIME_WIDEST is centred
+            y1 = 1.0 - 0.02 - 10.0 / (72.0 * size[1])                # first baseline, 10-pt font
+            y2 = y1 - 1.2 * 10.0 / (72.0 * size[1])
+            self._title = fig.text(0.5, y1, "", ha="center", va="baseline", fontsize=10)
+            self._title_prefix = fig.text(0.5, y2, "", ha="right", va="baseline", fontsize=10)
+            self._time_text = fig.text(0.5, y2, "", ha="left", va="baseline", fontsize=10)
+            fig.legend(handles=self._lines[0], loc="lower center", ncols=len(self._lines[0]), fontsize=9,
+                       frameon=False, bbox_to_anchor=(0.5, 0.875), borderaxespad=0.0, handlelength=1.8)
+            fig.subplots_adjust(left=0.13, right=0.98, bottom=0.08, top=0.875, hspace=0.12)
+            for ax in self.axes:
+                ax.yaxis.set_label_coords(-0.105, 0.5)
+            self.axes[-1].xaxis.set_label_coords(0.5, -0.2)
+        else:
+            self._title = fig.suptitle("", fontsize=10)
+            fig.subplots_adjust(left=0.13, right=0.98, bottom=0.08, top=0.91, hspace=0.12)
         self.blit = bool(blit)
         self._legend_labels = None
+        self._datalim = [None] * len(self.axes)   # per axes: data limits of the last autoscaling
         self._backgrounds = {}          # axis limits -> saved pixels of the non-animated artists
         if self.blit:
             _text_caching_canvas(fig)
@@ -182,7 +209,7 @@ class ScenarioCurves:
             if legend and ax.get_legend() is not None:
                 mine.append(ax.get_legend())
             out.extend(sorted(mine, key=lambda a: a.get_zorder()))   # stable, as Axes.draw
-        return out + [self._title]
+        return out + ([self._time_text] if self.fixed_layout else [self._title])
 
     def limits(self):
         """The axis limits now shown: ``((xlim, ylim), ...)`` per axes, tuple of float tuples."""
@@ -207,7 +234,8 @@ class ScenarioCurves:
             raise ValueError("draw_rgba: needs a ScenarioCurves made with blit=True")
         self.update(result, envelope=envelope)
         fig, canvas = self.figure, self.figure.canvas
-        key = self.limits()
+        key = (self.limits(), self._title.get_text(),
+               self._title_prefix.get_position() if self.fixed_layout else None)
         background = self._backgrounds.pop(key, None)
         if background is None:
             canvas.draw()                                  # everything but the animated artists
@@ -238,9 +266,11 @@ class ScenarioCurves:
         sl = slice(None, None, self.stride)
         t = result.t[sl]
         data = getattr(result, self.quantity)
+        tc = float(result.t_correction)
         for k, ax in enumerate(self.axes):
-            for line, i in zip(self._lines[k], self._index):
-                line.set_data(t, data[i, sl, k])
+            ys = data[self._index, sl, k]
+            for line, y in zip(self._lines[k], ys):
+                line.set_data(t, y)
             cl = self._compare[k]
             if cl is not None:
                 if compare is None:
@@ -248,11 +278,24 @@ class ScenarioCurves:
                 else:
                     cl.set_data(compare.t[sl], getattr(compare, self.quantity)[self._compensated, sl, k])
                     cl.set_label(f"3 with the {compare.variant} compensation")
-            self._vlines[k].set_xdata([result.t_correction, result.t_correction])
-            ax.relim()
-            if envelope is not None:
-                ax.update_datalim([(t[0], envelope[k][0]), (t[0], envelope[k][1])])
-            ax.autoscale_view()
+            self._vlines[k].set_xdata([tc, tc])
+            # the data limits relim() + update_datalim() would give: when they are those of the
+            # last autoscaling of this axes, so are the view limits, and both are skipped
+            datalim = None
+            if envelope is not None and cl is None and t.size and ys.size:
+                datalim = (min(float(t.min()), tc), max(float(t.max()), tc),
+                           min(float(ys.min()), float(envelope[k][0])), max(float(ys.max()), float(envelope[k][1])))
+                if not all(map(math.isfinite, datalim)):
+                    datalim = None
+            if datalim is None or datalim != self._datalim[k]:
+                ax.relim()
+                if envelope is not None:
+                    ax.update_datalim([(t[0], envelope[k][0]), (t[0], envelope[k][1])])
+                ax.autoscale_view()
+                self._datalim[k] = datalim
+        if self.fixed_layout:
+            self._set_fixed_title(result)
+            return self.figure
         labels = tuple(line.get_label() for line in self.axes[0].get_lines())
         if self.axes[0].get_legend() is None or labels != self._legend_labels:
             self.axes[0].legend(fontsize=9, loc="best").set_animated(self.blit)   # placed when drawn
@@ -260,9 +303,43 @@ class ScenarioCurves:
         self._title.set_text(scenario_title(result, self.quantity))
         return self.figure
 
+    def _set_fixed_title(self, result):
+        """The title of the fixed layout: the words of :func:`scenario_title`, its second line split
+        before the correction time."""
+        line1, line2 = scenario_title(result, self.quantity).split("\n")
+        prefix, number = line2.split(DASHBOARD_TITLE_SPLIT)
+        prefix += DASHBOARD_TITLE_SPLIT.rstrip()
+        if (line1, prefix) != (self._title.get_text(), self._title_prefix.get_text()):
+            fig = self.figure
+            width_px = fig.get_figwidth() * fig.dpi
+            w_prefix, w_time = (_text_width_px(s, 10, fig.dpi) for s in (prefix, " " + DASHBOARD_TIME_WIDEST))
+            x = 0.5 + (w_prefix - w_time) / (2.0 * width_px)
+            self._title.set_text(line1)
+            self._title_prefix.set_text(prefix)
+            self._title_prefix.set_x(x)
+            self._time_text.set_x(x)
+        self._time_text.set_text(" " + number)
+
 
 #: Size of the three-curve figure (three stacked panels), inches.
 SCENARIO_FIGSIZE = (8.0, 6.4)
+
+#: Where the fixed layout of :class:`ScenarioCurves` splits the title's second line: before the
+#: correction time, the only part that changes while the correction-time slider moves.
+DASHBOARD_TITLE_SPLIT = " t = "
+#: The widest correction time of the title (DejaVu Sans digits are all as wide): the split is
+#: placed so that the line ending in it is centred, whatever the correction time.
+DASHBOARD_TIME_WIDEST = "888.8 s"
+
+
+def _text_width_px(text, fontsize, dpi):
+    """Width of a line of plain text in the default font, pixels (Agg's measure)."""
+    from matplotlib.backends.backend_agg import RendererAgg
+    from matplotlib.font_manager import FontProperties
+
+    width, _, _ = RendererAgg(1, 1, dpi).get_text_width_height_descent(text, FontProperties(size=fontsize),
+                                                                       ismath=False)
+    return width
 
 #: The thesis scenarios in words, for figure titles.
 SCENARIO_WORDS = MappingProxyType({"attitude": "initial attitude errors",
