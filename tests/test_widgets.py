@@ -280,6 +280,72 @@ def test_blitted_figure_has_the_pixels_of_a_full_redraw(flight):
     assert len(figure._backgrounds) == 2                          # magnitudes 1 and 2: two sets of limits
 
 
+def test_backgrounds_drawn_ahead_are_those_a_move_draws(flight):
+    """draw_ahead draws the axes of the neighbouring magnitudes; a move there draws no new axes and
+    shows the pixels of a full redraw."""
+    bench = widgets.Workbench(flight)
+    shown = widgets.validate(S(sigma_multiplier=1.0), flight)
+    before = widgets.render(shown, bench, estimates=False).figure_png
+    figure = bench.curves_figure("dr")
+    limits = figure.limits()
+    drawn = 0
+    while bench.draw_ahead(shown):
+        drawn += 1
+    assert drawn == 2 and len(figure._backgrounds) == 3       # magnitudes 0.75 and 1.25 added
+    assert figure.limits() == limits
+    # what is shown is unchanged: the same state draws the same PNG from the kept background
+    assert widgets.render(shown, bench, estimates=False).figure_png == before
+    for k in (1.25, 0.75):
+        s = S(sigma_multiplier=k)
+        out = widgets.render(s, bench, estimates=False)
+        assert len(figure._backgrounds) == 3                   # found, not drawn
+        np.testing.assert_array_equal(_pixels(out.figure_png), _full_redraw(bench, s), err_msg=str(s))
+    assert not bench.draw_ahead(widgets.validate(S(sigma_multiplier=1.0), flight))   # nothing missing
+    assert not bench.draw_ahead(widgets.validate(S(gnss_sigma_r_m=5.0), flight))     # noise: never
+
+
+def test_dashboard_draws_ahead_while_its_event_loop_is_idle(flight):
+    import asyncio
+
+    async def session():
+        board = widgets.dashboard(flight, state=S())        # built inside a running loop, as in a kernel
+        figure = board.workbench.curves_figure("dr")
+        assert len(figure._backgrounds) == 1
+        for _ in range(200):                                 # at most 10 s
+            await asyncio.sleep(0.05)
+            if board._draw_ahead is None:
+                break
+        return len(figure._backgrounds)
+
+    assert asyncio.run(session()) == 3
+    board = widgets.dashboard(flight, state=S())            # no event loop: nothing scheduled
+    assert getattr(board, "_draw_ahead", None) is None
+    assert len(board.workbench.curves_figure("dr")._backgrounds) == 1
+
+
+def test_fixed_layout_draws_only_the_curves_marks_and_time_over_the_background():
+    from gspnav import plots
+    fig = plots.ScenarioCurves("dr", blit=True, fixed_layout=True)
+    moving = fig._moving()
+    assert {type(a).__name__ for a in moving} == {"Line2D", "Text"}
+    assert [a for a in moving if type(a).__name__ == "Text"] == [fig._time_text]
+    assert all(a.get_animated() for a in moving)
+    assert fig.axes[0].get_legend() is None and len(fig.figure.legends) == 1
+
+
+def test_fixed_title_keeps_the_words_of_the_book_title(flight):
+    from gspnav import plots
+    bench = widgets.Workbench(flight)
+    s = widgets.validate(S(t_correction_s=123.5, variant="listing"), flight)
+    result = bench.compute(s)
+    fig = plots.ScenarioCurves("dr", fixed_layout=True)
+    fig.update(result)
+    line1, line2 = plots.scenario_title(result, "dr").split("\n")
+    assert fig._title.get_text() == line1
+    assert fig._title_prefix.get_text() + fig._time_text.get_text() == line2
+    assert fig._time_text.get_text() == " 123.5 s"
+
+
 def test_figure_after_moves_equals_the_figure_drawn_fresh(flight):
     final = S(t_correction_s=200.0, sigma_multiplier=-1.5)
     bench = widgets.Workbench(flight)

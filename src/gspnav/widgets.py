@@ -29,6 +29,7 @@ Sign convention of the curves: ``dr``, ``dv`` are **reference − telemetry** (l
 ``dRV = RV − RVp``), as in :mod:`gspnav.scenarios`.
 """
 
+import asyncio
 import functools
 import html
 import io
@@ -66,6 +67,11 @@ T_END_MARGIN_S = 5.0
 ENVELOPE_FRACTIONS = (0.0, 1 / 6, 2 / 6, 3 / 6, 4 / 6, 5 / 6, 1.0)
 #: The margin of the dashboard's axis limits on both sides, as a fraction of the curves' range.
 ENVELOPE_PAD = 0.02
+#: Step of the magnitude slider (its neighbours' axes are drawn ahead: :meth:`Workbench.draw_ahead`).
+MAGNITUDE_STEP = 0.25
+#: How long the dashboard's kernel waits after an update before drawing ahead, s (a message that
+#: arrives meanwhile is served first).
+DRAW_AHEAD_DELAY_S = 0.03
 #: zlib level of the dashboard's PNG (:func:`png_bytes`): 1 is several times faster than 6 for a
 #: few per cent more bytes.
 PNG_COMPRESS_LEVEL = 1
@@ -352,6 +358,38 @@ class Workbench:
         return np.sort(k * env, axis=1)
 
 
+    def draw_ahead(self, state, dpi=DPI):
+        """Draw the background of one magnitude next to ``state``'s, if one is missing.
+
+        What the dashboard does while its kernel is idle (:func:`refresh` schedules it): the
+        axes of the magnitudes one slider step (:data:`MAGNITUDE_STEP`) above and below are drawn
+        and kept (:meth:`gspnav.plots.ScenarioCurves.draw_background`), so that a move of the
+        magnitude slider only draws the curves.  Only without GNSS noise, where the envelope of
+        another magnitude is a scaling (no scenario is run).  Nothing shown changes: a figure is
+        the same whether its background was drawn ahead or not (tested).
+
+        Parameters
+        ----------
+        state : State
+            Validated; the state shown.
+        dpi : float
+
+        Returns
+        -------
+        bool
+            True if a background was drawn (call again for the other neighbour), False when
+            there is nothing left to draw.
+        """
+        if state.gnss_sigma_r_m != 0.0 or state.gnss_sigma_v_mps != 0.0:
+            return False
+        fig = self.curves_figure(state.quantity, dpi)
+        _, lo, hi, _ = RANGES["sigma_multiplier"]
+        for k in (state.sigma_multiplier + MAGNITUDE_STEP, state.sigma_multiplier - MAGNITUDE_STEP):
+            if lo <= k <= hi and fig.draw_background(self.envelope(replace(state, sigma_multiplier=k))):
+                return True
+        return False
+
+
 def _workbench(source):
     return source if isinstance(source, Workbench) else Workbench(source)
 
@@ -587,6 +625,33 @@ def refresh(board, curves=True):
     board.table.value = _table_html(out.table)
     board.status.value = ""
     board.updates += 1
+    _schedule_draw_ahead(board)
+
+
+def _schedule_draw_ahead(board):
+    """Have the kernel's event loop call :meth:`Workbench.draw_ahead` once it is idle, one
+    background per call (so that a message never waits for more than one), until none is missing.
+
+    Without a running event loop (a script, the tests) nothing is scheduled.
+    """
+    try:
+        loop = asyncio.get_running_loop()
+    except RuntimeError:
+        return
+    pending = getattr(board, "_draw_ahead", None)
+    if pending is not None:
+        pending.cancel()
+    state = validate(controls_state(board), board.flight)
+    updates = board.updates
+
+    def step():
+        board._draw_ahead = None
+        if board.updates != updates:            # a newer update came first: it schedules its own
+            return
+        if board.workbench.draw_ahead(state):
+            board._draw_ahead = loop.call_later(DRAW_AHEAD_DELAY_S, step)
+
+    board._draw_ahead = loop.call_later(DRAW_AHEAD_DELAY_S, step)
 
 
 def apply_state(board, state):
@@ -680,7 +745,7 @@ def dashboard(flight=None, *, scenario="all", state=None, show_estimates=False):
              for g, spec in _errors.GROUPS.items()}
     c["sigma_multiplier"] = slider(W.FloatSlider, "sigma_multiplier", "magnitude, ×3σ",
                                    min=RANGES["sigma_multiplier"][1], max=RANGES["sigma_multiplier"][2],
-                                   step=0.25, readout_format=".2f")
+                                   step=MAGNITUDE_STEP, readout_format=".2f")
     c["sigma_multiplier"].add_class("gspnav-magnitude")
     c["random_draw"] = W.Checkbox(value=s.random_draw, description="seeded random draw", indent=False)
     c["seed"] = W.BoundedIntText(value=s.seed, min=RANGES["seed"][1], max=RANGES["seed"][2],

@@ -127,9 +127,10 @@ class ScenarioCurves:
         The dashboard's layout, where little changes from one result to the next: the legend in
         a row above the panels (not ``loc="best"`` inside them, which must be placed and drawn
         again over every new set of curves), the title's second line split so that only the
-        correction time is new text (:data:`DASHBOARD_TITLE_SPLIT`), and the axis labels at
-        fixed positions (not moved with the widest tick label).  Everything but the curves, the
-        correction-time marks, the spines and that number is then part of the background.
+        correction time is new text (:data:`DASHBOARD_TITLE_SPLIT`), the axis labels at fixed
+        positions (not moved with the widest tick label) and the spines under the curves
+        (:data:`DASHBOARD_SPINE_ZORDER`).  Everything but the curves, the correction-time marks
+        and that number is then part of the background.
     """
 
     def __init__(self, quantity="dr", *, curves=("inertial", "correction", "compensated"),
@@ -183,6 +184,8 @@ class ScenarioCurves:
             fig.subplots_adjust(left=0.13, right=0.98, bottom=0.08, top=0.875, hspace=0.12)
             for ax in self.axes:
                 ax.yaxis.set_label_coords(-0.105, 0.5)
+                for spine in ax.spines.values():     # under the curves (above grid and ticks):
+                    spine.set_zorder(DASHBOARD_SPINE_ZORDER)     # part of the background
             self.axes[-1].xaxis.set_label_coords(0.5, -0.2)
         else:
             self._title = fig.suptitle("", fontsize=10)
@@ -205,7 +208,7 @@ class ScenarioCurves:
         out = []
         for k, ax in enumerate(self.axes):
             mine = [*self._lines[k], *[self._compare[k]] * (self._compare[k] is not None),
-                    self._vlines[k], *ax.spines.values()]      # the order Axes.get_children gives
+                    self._vlines[k], *(() if self.fixed_layout else ax.spines.values())]   # get_children order
             if legend and ax.get_legend() is not None:
                 mine.append(ax.get_legend())
             out.extend(sorted(mine, key=lambda a: a.get_zorder()))   # stable, as Axes.draw
@@ -234,21 +237,70 @@ class ScenarioCurves:
             raise ValueError("draw_rgba: needs a ScenarioCurves made with blit=True")
         self.update(result, envelope=envelope)
         fig, canvas = self.figure, self.figure.canvas
-        key = (self.limits(), self._title.get_text(),
-               self._title_prefix.get_position() if self.fixed_layout else None)
+        key = self._background_key()
         background = self._backgrounds.pop(key, None)
         if background is None:
             canvas.draw()                                  # everything but the animated artists
             background = canvas.copy_from_bbox(fig.bbox)
         else:
             canvas.restore_region(background)
-        self._backgrounds[key] = background                # most recently used last
-        while len(self._backgrounds) > self.MAX_BACKGROUNDS:
-            self._backgrounds.pop(next(iter(self._backgrounds)))
+        self._keep(key, background)
         renderer = canvas.get_renderer()
         for a in self._moving():
             a.draw(renderer)
         return np.asarray(canvas.buffer_rgba())
+
+    def _background_key(self):
+        return (self.limits(), self._title.get_text(),
+                self._title_prefix.get_position() if self.fixed_layout else None)
+
+    def _keep(self, key, background):
+        self._backgrounds.pop(key, None)
+        self._backgrounds[key] = background                # most recently used last
+        while len(self._backgrounds) > self.MAX_BACKGROUNDS:
+            self._backgrounds.pop(next(iter(self._backgrounds)))
+
+    def draw_background(self, envelope):
+        """Draw ahead, and keep, the background :meth:`draw_rgba` uses with another ``envelope``.
+
+        The dashboard calls it while the kernel is idle, for the magnitudes next to the one shown
+        (:func:`gspnav.widgets.draw_ahead`), so that a move of the magnitude slider finds its axes
+        drawn.  The axis limits are those :meth:`update` gives with ``envelope`` for curves that
+        lie inside it (the data limits: the shown times by ``envelope``); the title is that of the
+        last update.  What is shown (curves, limits) is left as it was.
+
+        Parameters
+        ----------
+        envelope : array_like, shape (3, 2)
+            As in :meth:`update`.
+
+        Returns
+        -------
+        bool
+            True if a background was drawn, False if it was kept already or nothing was shown yet.
+        """
+        if not self.blit:
+            raise ValueError("draw_background: needs a ScenarioCurves made with blit=True")
+        t = np.asarray(self._lines[0][0].get_xdata(), dtype=float)
+        if t.size == 0:
+            return False
+        tc = float(self._vlines[0].get_xdata()[0])
+        shown = [(ax.get_xlim(), ax.get_ylim()) for ax in self.axes]
+        try:
+            for k, ax in enumerate(self.axes):
+                ax.dataLim.set_points(np.array([[min(float(t.min()), tc), float(envelope[k][0])],
+                                                [max(float(t.max()), tc), float(envelope[k][1])]]))
+                ax.autoscale_view()
+            key = self._background_key()
+            if key in self._backgrounds:
+                return False
+            self.figure.canvas.draw()
+            self._keep(key, self.figure.canvas.copy_from_bbox(self.figure.bbox))
+            return True
+        finally:
+            for ax, (xlim, ylim) in zip(self.axes, shown):
+                ax.set_xlim(xlim, auto=None)
+                ax.set_ylim(ylim, auto=None)
 
     def update(self, result, compare=None, envelope=None):
         """Show ``result`` (and the compensated curve of ``compare``); returns the figure.
@@ -327,6 +379,9 @@ SCENARIO_FIGSIZE = (8.0, 6.4)
 #: Where the fixed layout of :class:`ScenarioCurves` splits the title's second line: before the
 #: correction time, the only part that changes while the correction-time slider moves.
 DASHBOARD_TITLE_SPLIT = " t = "
+#: Z-order of the spines in the fixed layout: above the grid and ticks (1.5), below the curves
+#: (2), so that nothing inside the axes is drawn over the curves and the spines are background.
+DASHBOARD_SPINE_ZORDER = 1.75
 #: The widest correction time of the title (DejaVu Sans digits are all as wide): the split is
 #: placed so that the line ending in it is centred, whatever the correction time.
 DASHBOARD_TIME_WIDEST = "888.8 s"
