@@ -381,10 +381,18 @@ def test_envelope_scales_with_the_magnitude(flight):
     assert np.all(r.dr.min(axis=(0, 1)) >= env[:, 0]) and np.all(r.dr.max(axis=(0, 1)) <= env[:, 1])
 
 
-def test_png_bytes_round_trip():
+@pytest.mark.parametrize("deflate", ["default", "zlib"])
+def test_png_bytes_round_trip(deflate, monkeypatch):
+    import io
+    import zlib
+
+    from PIL import Image
+    if deflate == "zlib":                          # the encoder where isal is not installed
+        monkeypatch.setattr(widgets, "_deflate", zlib)
     rng = np.random.default_rng(0)
     rgba = rng.integers(0, 256, (7, 5, 4), dtype=np.uint8)
-    np.testing.assert_array_equal(_pixels(widgets.png_bytes(rgba)), rgba[:, :, :3])
+    png = widgets.png_bytes(rgba[:, ::-1])         # a non-contiguous view as well
+    np.testing.assert_array_equal(np.asarray(Image.open(io.BytesIO(png))), rgba[:, ::-1])
 
 
 def test_render_reports_its_phases(flight):

@@ -21,7 +21,7 @@ are fixed per experiment and magnitude (:meth:`Workbench.envelope`: the range of
 few correction times, scaled by the magnitude), so while the correction time moves the axes,
 ticks and labels are drawn once and kept as a background, and only the curves, the marks, the
 legend and the title are drawn onto it (:meth:`gspnav.plots.ScenarioCurves.draw_rgba`, the pixels
-of a full redraw); the PNG is written by :func:`png_bytes` (zlib level 1).  A new magnitude
+of a full redraw); the PNG is written by :func:`png_bytes` (deflate level 1, by isal).  A new magnitude
 redraws the axes once (up to 16 sets of limits are kept).  The book's figures
 (:func:`gspnav.plots.scenario_figure`) are unchanged.
 
@@ -42,6 +42,11 @@ from types import MappingProxyType
 
 import ipywidgets as W
 import numpy as np
+
+try:
+    from isal import isal_zlib as _deflate
+except ImportError:                 # pragma: no cover - environment.txt installs isal
+    _deflate = zlib
 
 from gspnav import errors as _errors
 from gspnav import plots as _plots
@@ -72,8 +77,8 @@ MAGNITUDE_STEP = 0.25
 #: How long the dashboard's kernel waits after an update before drawing ahead, s (a message that
 #: arrives meanwhile is served first).
 DRAW_AHEAD_DELAY_S = 0.03
-#: zlib level of the dashboard's PNG (:func:`png_bytes`): 1 is several times faster than 6 for a
-#: few per cent more bytes.
+#: Deflate level of the dashboard's PNG (:func:`png_bytes`): 1 is several times faster than 6 for
+#: a few per cent more bytes.
 PNG_COMPRESS_LEVEL = 1
 
 #: Short checkbox labels of the error groups (the full title is the tooltip).
@@ -475,32 +480,37 @@ def figure_png(fig, dpi=DPI, close=True):
 
 
 def png_bytes(rgba, compress_level=PNG_COMPRESS_LEVEL):
-    """PNG bytes of an opaque RGBA image (colour type RGB, no filter, no metadata).
+    """PNG bytes of an RGBA image (colour type RGBA, no row filter, no metadata).
 
     The dashboard's encoder: matplotlib's ``savefig`` (Pillow, adaptive row filters) takes
-    several times longer for the same 576 × 461 pixels and about the same number of bytes.
+    several times longer for the same 576 × 461 pixels and about the same number of bytes.  The
+    rows are copied whole (dropping the alpha channel of the opaque figures costs more than
+    deflating it) and deflated by ISA-L (``isal.isal_zlib``, about 1 ms here, zlib level 1
+    about 5 ms), or by :mod:`zlib` where isal is not installed: the bytes then differ, the
+    pixels do not.
 
     Parameters
     ----------
     rgba : ndarray, shape (H, W, 4), uint8
-        Pixels; the alpha channel is dropped (the figures are opaque).
+        Pixels.
     compress_level : int
-        zlib level, 0 to 9.
+        Deflate level: 0 to 3 with isal, 0 to 9 with zlib.
 
     Returns
     -------
     bytes
     """
+    rgba = np.ascontiguousarray(rgba, dtype=np.uint8)
     h, w = rgba.shape[:2]
-    raw = np.empty((h, 1 + 3 * w), dtype=np.uint8)
+    raw = np.empty((h, 1 + 4 * w), dtype=np.uint8)
     raw[:, 0] = 0                                        # filter byte 0 ("none") per row
-    raw[:, 1:].reshape(h, w, 3)[...] = np.asarray(rgba)[:, :, :3]
+    raw[:, 1:] = rgba.reshape(h, 4 * w)
 
     def chunk(tag, data):
         return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data))
 
-    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
-            + chunk(b"IDAT", zlib.compress(raw, compress_level)) + chunk(b"IEND", b""))
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 6, 0, 0, 0))
+            + chunk(b"IDAT", _deflate.compress(raw, compress_level)) + chunk(b"IEND", b""))
 
 
 def render(state, flight=None, dpi=DPI, *, curves=True, estimates=True, timings=None):
