@@ -11,8 +11,16 @@ Kernel side
     The same sequences of states through :func:`gspnav.widgets.render` on one
     :class:`gspnav.widgets.Workbench` (what the dashboard holds), with the phases timed by the
     ``timings`` argument of ``render``: compute (validation + scenario), limits (the fixed axis
-    limits of a new experiment or magnitude), draw (matplotlib), encode (PNG), table.  Run on the
-    code before issue 15 (no ``widgets.png_bytes``), the phases are those of the old full redraw.
+    limits of a new experiment or magnitude), draw (matplotlib), encode (PNG), table.  Between two
+    moves, untimed, what the dashboard's kernel does while idle: ``Workbench.draw_ahead`` (the axes
+    of the neighbouring magnitudes).  Run on the code before issue 15 (no ``widgets.png_bytes``),
+    the phases are those of the old full redraw.
+Where the browser's time goes
+    The page logs every kernel message it sends or receives (page clock, and the kernel's own
+    ``header.date``), and the Voilà kernel serves a copy of the notebook whose last cell logs each
+    ``render`` (wall clock and phases; :data:`KERNEL_LOG_CELL`): per move, :func:`split_of` cuts the
+    latency into to kernel, kernel before render, render, kernel after render, to page, to img src
+    and decode, printed as medians with the render's phases inside the Voilà kernel.
 
 Goal (issue 15): median <= 50 ms from release to figure; the scenario for a fresh correction time
 <= 10 ms.  :func:`browser_latency` and :func:`kernel_split` are called by ``bench_all.py``.
@@ -195,6 +203,7 @@ def kernel_split(moves=20, flight=None):
     bench = widgets.Workbench(flight)
     widgets.render(widgets.State(), bench, estimates=False)      # the dashboard's first figure
     render = widgets.render if hasattr(widgets, "png_bytes") else _render_before
+    ahead = getattr(bench, "draw_ahead", None)
     out = {}
     for name, states in state_sequences(moves).items():
         rows = {k: [] for k in ("compute", "limits", "draw", "encode", "table", "total")}
@@ -208,6 +217,10 @@ def kernel_split(moves=20, flight=None):
             rows["total"].append(total)
             for k in ("compute", "limits", "draw", "encode", "table"):
                 rows[k].append(timings.get(k, 0.0))
+            if ahead is not None:                 # what the dashboard's kernel does while idle (untimed)
+                v = widgets.validate(s, bench.flight)
+                while ahead(v):
+                    pass
         out[name] = rows
     return out
 

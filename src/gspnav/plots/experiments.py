@@ -192,7 +192,8 @@ class ScenarioCurves:
             fig.subplots_adjust(left=0.13, right=0.98, bottom=0.08, top=0.91, hspace=0.12)
         self.blit = bool(blit)
         self._legend_labels = None
-        self._datalim = [None] * len(self.axes)   # per axes: data limits of the last autoscaling
+        self._datalim = [None] * len(self.axes)   # per axes: data limits of the view shown
+        self._view_of = [{} for _ in self.axes]    # per axes: data limits -> view limits autoscaled
         self._backgrounds = {}          # axis limits -> saved pixels of the non-animated artists
         if self.blit:
             _text_caching_canvas(fig)
@@ -250,6 +251,18 @@ class ScenarioCurves:
             a.draw(renderer)
         return np.asarray(canvas.buffer_rgba())
 
+    #: Sets of data limits whose view limits are kept per axes (:meth:`update`).
+    MAX_VIEWS = 64
+
+    def _remember_view(self, k, datalim):
+        if datalim is None:
+            return
+        views = self._view_of[k]
+        views.pop(datalim, None)
+        views[datalim] = (self.axes[k].get_xlim(), self.axes[k].get_ylim())
+        while len(views) > self.MAX_VIEWS:
+            views.pop(next(iter(views)))
+
     def _background_key(self):
         return (self.limits(), self._title.get_text(),
                 self._title_prefix.get_position() if self.fixed_layout else None)
@@ -288,9 +301,11 @@ class ScenarioCurves:
         shown = [(ax.get_xlim(), ax.get_ylim()) for ax in self.axes]
         try:
             for k, ax in enumerate(self.axes):
-                ax.dataLim.set_points(np.array([[min(float(t.min()), tc), float(envelope[k][0])],
-                                                [max(float(t.max()), tc), float(envelope[k][1])]]))
+                datalim = (min(float(t.min()), tc), max(float(t.max()), tc),
+                           float(envelope[k][0]), float(envelope[k][1]))
+                ax.dataLim.set_points(np.array([[datalim[0], datalim[2]], [datalim[1], datalim[3]]]))
                 ax.autoscale_view()
+                self._remember_view(k, datalim)
             key = self._background_key()
             if key in self._backgrounds:
                 return False
@@ -340,10 +355,16 @@ class ScenarioCurves:
                 if not all(map(math.isfinite, datalim)):
                     datalim = None
             if datalim is None or datalim != self._datalim[k]:
-                ax.relim()
-                if envelope is not None:
-                    ax.update_datalim([(t[0], envelope[k][0]), (t[0], envelope[k][1])])
-                ax.autoscale_view()
+                known = self._view_of[k].get(datalim) if datalim is not None else None
+                if known is not None:                 # autoscaled before: the same view limits
+                    ax.set_xlim(known[0], auto=None)
+                    ax.set_ylim(known[1], auto=None)
+                else:
+                    ax.relim()
+                    if envelope is not None:
+                        ax.update_datalim([(t[0], envelope[k][0]), (t[0], envelope[k][1])])
+                    ax.autoscale_view()
+                    self._remember_view(k, datalim)
                 self._datalim[k] = datalim
         if self.fixed_layout:
             self._set_fixed_title(result)
