@@ -6,7 +6,8 @@ Each run is a new ``python`` process (this interpreter, this ``PYTHONPATH``) tha
 ``import gspnav`` with ``gspnav.widgets`` (which brings in influence and scenarios), then the first
 dashboard figure: a :class:`gspnav.widgets.Workbench` on the reference flight and one
 :func:`gspnav.widgets.render` of the default state with the estimates panel closed, as the
-dashboard's first cell does.  The numba kernels come from their on-disk cache (``cache=True``): the
+dashboard's first cell does.  Printed: the total and its phases (the libraries' imports one by one,
+the package's own modules, the Workbench, matplotlib's import and the first render's phases).  The numba kernels come from their on-disk cache (``cache=True``): the
 first run after a change of a kernel compiles it and is not representative, so one untimed run goes
 first.  Goal (issue 15): median <= 1.5 s.  :func:`startup` is called by ``bench_all.py``.
 """
@@ -19,20 +20,40 @@ import sys
 
 import numpy as np
 
-#: What each fresh process runs; it prints the phases in seconds as JSON.
+#: What each fresh process runs; it prints the phases in seconds as JSON.  The libraries the
+#: package imports are imported one by one first, each timed alone (the total is the same as
+#: importing them through ``gspnav``; the phases say where it goes); ``gspnav`` is then the rest.
 SNIPPET = """
 import time
-t0 = time.perf_counter()
+marks = [time.perf_counter()]
+def mark():
+    marks.append(time.perf_counter())
+    return marks[-1] - marks[-2]
+lib = {}
+import numpy
+lib["numpy"] = mark()
+import numba
+lib["numba"] = mark()
+import scipy.linalg
+lib["scipy.linalg"] = mark()
+import ipywidgets
+lib["ipywidgets"] = mark()
 import gspnav
 from gspnav import widgets
-t1 = time.perf_counter()
+lib["gspnav"] = mark()
 bench = widgets.Workbench()
-t2 = time.perf_counter()
-widgets.render(widgets.State(), bench, estimates=False)
-t3 = time.perf_counter()
+workbench = mark()
+import matplotlib.figure, matplotlib.backends.backend_agg
+mpl = mark()
+timings = {}
+widgets.render(widgets.State(), bench, estimates=False, timings=timings)
+figure = mark()
 import json, sys
 heavy = [m for m in ("matplotlib.pyplot", "sympy", "scipy.integrate", "tqdm") if m in sys.modules]
-print(json.dumps({"import": t1 - t0, "workbench": t2 - t1, "figure": t3 - t2, "total": t3 - t0, "heavy": heavy}))
+print(json.dumps({"import": sum(lib.values()), "libraries": lib, "workbench": workbench, "matplotlib": mpl,
+                  "render": figure, "render_phases": timings, "figure": mpl + figure,
+                  "total": marks[-1] - marks[0], "heavy": heavy,
+                  "coverage_loaded": "coverage" in sys.modules}))
 """
 
 
@@ -56,6 +77,15 @@ def print_startup(rows, goal_s=1.5):
           f"{med['import']:.2f} s, Workbench {med['workbench']:.2f} s, first figure {med['figure']:.2f} s; "
           f"runs {each} s; heavy modules loaded: {heavy}) | goal <= {goal_s:g} s: "
           f"{'met' if med['total'] <= goal_s else 'NOT met'}")
+    if rows and "libraries" in rows[0]:
+        libs = ", ".join(f"{k} {np.median([r['libraries'][k] for r in rows]):.2f}" for k in rows[0]["libraries"])
+        phases = ", ".join(f"{k} {np.median([r['render_phases'][k] for r in rows]) * 1e3:.0f} ms"
+                           for k in ("compute", "limits", "draw", "encode"))
+        print(f"    import, median s: {libs} (gspnav: its own modules, on top of the libraries; numba imported "
+              f"coverage: {rows[0]['coverage_loaded']})")
+        print(f"    first figure, median: import matplotlib.figure + backend_agg "
+              f"{np.median([r['matplotlib'] for r in rows]):.2f} s, render {np.median([r['render'] for r in rows]):.2f} s "
+              f"({phases}; limits = the envelope's 7 scenarios, draw = the first full draw)")
 
 
 def main(argv=None):

@@ -22,9 +22,15 @@ def test_import_loads_no_heavy_module():
     assert sorted(set(HEAVY) & loaded) == []
 
 
+def test_import_defers_matplotlib_until_a_figure_is_drawn():
+    loaded = _modules_after("import gspnav, gspnav.widgets, gspnav.plots, gspnav.static_widgets")
+    assert "gspnav.static_widgets" in loaded
+    assert sorted(m for m in loaded if m == "matplotlib" or m.startswith("matplotlib.")) == []
+
+
 def test_first_dashboard_figure_loads_no_heavy_module():
     loaded = _modules_after("from gspnav import widgets\n"
                             "png = widgets.render(widgets.State(groups=('bias',)), estimates=False).figure_png\n"
                             "assert png.startswith(b'\\x89PNG')")
-    assert "matplotlib.figure" in loaded
+    assert {"matplotlib.figure", "matplotlib.backends.backend_agg"} <= loaded
     assert sorted(set(HEAVY) & loaded) == []

@@ -22,7 +22,6 @@ import json
 import os
 from dataclasses import dataclass, replace
 
-import matplotlib
 from IPython.display import HTML
 
 from gspnav import widgets as _widgets
@@ -111,6 +110,7 @@ def frames(flight=None, *, scenario="all", t_corrections_s=T_CORRECTIONS_S,
     ValueError
         A grid value outside its control's range, or more than :data:`MAX_FRAMES` frames.
     """
+    import matplotlib
     import matplotlib.pyplot as plt
     bench = flight if isinstance(flight, _widgets.Workbench) else _widgets.Workbench(flight)
     flight = bench.flight
@@ -312,6 +312,7 @@ def frames_html(frame, a_values, b_values, *, a_labels, b_labels, a_name, b_name
     -------
     IPython.display.HTML
     """
+    import matplotlib
     import matplotlib.pyplot as plt
     a_values, b_values = list(a_values), list(b_values)
     if len(a_values) * len(b_values) > MAX_FRAMES:
