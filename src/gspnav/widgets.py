@@ -10,7 +10,7 @@ three-curve figure per axis (:func:`gspnav.plots.scenario_figure`), the estimate
 
 Every callback calls one tested function, :func:`render` (``State`` → PNGs and the table
 text), and writes its result into ``ipywidgets.Image`` widgets and an HTML ``<pre>``; nothing
-else happens in a callback.  The estimates figure (a panel per injected parameter, 30 for
+else happens in a callback but scheduling the idle-time drawing ahead described below.  The estimates figure (a panel per injected parameter, 30 for
 "all") costs several times the three-curve figure to draw, so it sits in a collapsed panel
 and is drawn only while the panel is open.  :func:`curves`, the drawing half of
 :func:`update`, also builds the frames of the kernel-free fallback
@@ -18,12 +18,15 @@ and is drawn only while the panel is open.  :func:`curves`, the drawing half of
 
 The live figure is fast because little of it is drawn per update (issue 15): its axis limits
 are fixed per experiment and magnitude (:meth:`Workbench.envelope`: the range of the curves at a
-few correction times, scaled by the magnitude), so while the correction time moves the axes,
-ticks and labels are drawn once and kept as a background, and only the curves, the marks, the
-legend and the title are drawn onto it (:meth:`gspnav.plots.ScenarioCurves.draw_rgba`, the pixels
-of a full redraw); the PNG is written by :func:`png_bytes` (deflate level 1, by isal).  A new magnitude
-redraws the axes once (up to 16 sets of limits are kept).  The book's figures
-(:func:`gspnav.plots.scenario_figure`) are unchanged.
+few correction times, scaled by the magnitude), and its layout is fixed (legend in a row above the
+panels, the title's correction time a text of its own: ``fixed_layout`` of
+:class:`gspnav.plots.ScenarioCurves`), so the axes, ticks, labels, legend and title are drawn once
+per set of limits and kept as a background, and only the curves, the correction-time marks and
+the time in the title are drawn onto it (:meth:`gspnav.plots.ScenarioCurves.draw_rgba`, the
+pixels of a full redraw); the PNG is written by :func:`png_bytes` (deflate level 1, by isal).  A
+new magnitude needs new axes: while the kernel is idle after an update, those of the two
+neighbouring magnitudes are drawn ahead (:meth:`Workbench.draw_ahead`; up to 16 backgrounds are
+kept).  The book's figures (:func:`gspnav.plots.scenario_figure`) are unchanged.
 
 Sign convention of the curves: ``dr``, ``dv`` are **reference − telemetry** (listing
 ``dRV = RV − RVp``), as in :mod:`gspnav.scenarios`.
