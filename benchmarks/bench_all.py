@@ -34,9 +34,12 @@ Rows (goals of the workbook next to each):
 (f) live slider latency (``bench_slider.py``): kernel side, ``widgets.render`` phase by phase
     (compute, limits, draw, encode) along 20 moves of the correction-time and of the magnitude
     slider; browser side, the Voilà dashboard in headless Chromium, key release to the new figure
-    decoded, median and 90th percentile (goal: median ≤ 50 ms; ``--skip-browser`` leaves it out);
+    decoded, median and 90th percentile (goal: median ≤ 50 ms; ``--skip-browser`` leaves it out),
+    with where the time went (to the kernel, render inside the Voilà kernel and its phases, to
+    the page, to the image's src, decode) and the figure message's size;
 (g) start-up (``bench_startup.py``): ``import gspnav`` with the widgets and the first dashboard
-    figure in a fresh process, median of 5 (goal ≤ 1.5 s).
+    figure in a fresh process, median of 5 (goal ≤ 1.5 s), with its phases (numpy, numba,
+    scipy.linalg, ipywidgets, the package's modules, Workbench, matplotlib, the first render).
 
 Speed-up goal: the package ≥ 100× the loop transcription.  The loop's influence functions
 are computed once and handed to the loop scenarios, as the package's prepared data holds them.
