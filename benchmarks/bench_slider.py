@@ -61,7 +61,16 @@ def _logged_render(*args, **kwargs):
     with open(%r, "a", encoding="utf-8") as f:
         f.write(_json.dumps({"start": t0, "end": _time.time(), **timings}) + "\\n")
     return out
-_w.render = _logged_render"""
+_w.render = _logged_render
+_draw_ahead = getattr(_w.Workbench, "draw_ahead", None)
+def _logged_draw_ahead(self, *args, **kwargs):
+    t0 = _time.time()
+    drawn = _draw_ahead(self, *args, **kwargs)
+    with open(%r, "a", encoding="utf-8") as f:
+        f.write(_json.dumps({"draw_ahead": t0, "end": _time.time(), "drawn": drawn}) + "\\n")
+    return drawn
+if _draw_ahead is not None:
+    _w.Workbench.draw_ahead = _logged_draw_ahead"""
 
 
 def _logged_notebook(log):
@@ -69,7 +78,7 @@ def _logged_notebook(log):
     from check_dashboard import NOTEBOOK
     nb = json.loads((ROOT / NOTEBOOK).read_text(encoding="utf-8"))
     nb["cells"].append({"cell_type": "code", "execution_count": None, "metadata": {}, "outputs": [],
-                        "source": KERNEL_LOG_CELL % str(log)})
+                        "source": KERNEL_LOG_CELL % (str(log), str(log))})
     path = OUT / "dashboard-logged.ipynb"
     path.write_text(json.dumps(nb), encoding="utf-8")
     return path
@@ -159,7 +168,8 @@ def split_of(trace, kernel_log=(), time_origin_ms=None):
     if kernel_log and time_origin_ms is not None and t.get("busy_kernel") is not None:
         keyup_epoch = time_origin_ms + t["keyup_page"]
         start = keyup_epoch + t["busy_kernel"]
-        mine = [r for r in kernel_log if start - 1.0 <= r["start"] * 1e3 <= keyup_epoch + (t.get("figure_kernel") or 0)]
+        mine = [r for r in kernel_log if "start" in r
+                and start - 1.0 <= r["start"] * 1e3 <= keyup_epoch + (t.get("figure_kernel") or 0)]
         if mine:
             render = mine[0]
     if render is not None:

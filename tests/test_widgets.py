@@ -323,6 +323,22 @@ def test_dashboard_draws_ahead_while_its_event_loop_is_idle(flight):
     assert len(board.workbench.curves_figure("dr")._backgrounds) == 1
 
 
+def test_magnitude_from_the_browser_is_the_one_drawn_ahead(flight):
+    """The browser's slider arithmetic leaves last-digit errors (1.2500000000000004): the state the
+    dashboard reads is on the slider's grid, whose neighbours draw_ahead drew."""
+    board = widgets.dashboard(flight, state=S())
+    board._quiet = True                                     # set the control without a callback
+    board.controls["sigma_multiplier"].value = 1.25 + 4e-16
+    assert widgets.controls_state(board).sigma_multiplier == 1.25
+    bench, shown = board.workbench, widgets.validate(S(), flight)
+    while bench.draw_ahead(shown):
+        pass
+    figure = bench.curves_figure("dr")
+    n = len(figure._backgrounds)
+    widgets.render(widgets.controls_state(board), bench, estimates=False)
+    assert len(figure._backgrounds) == n                   # its axes were drawn ahead
+
+
 def test_fixed_layout_draws_only_the_curves_marks_and_time_over_the_background():
     from gspnav import plots
     fig = plots.ScenarioCurves("dr", blit=True, fixed_layout=True)

@@ -392,7 +392,7 @@ class Workbench:
             return False
         fig = self.curves_figure(state.quantity, dpi)
         _, lo, hi, _ = RANGES["sigma_multiplier"]
-        for k in (state.sigma_multiplier + MAGNITUDE_STEP, state.sigma_multiplier - MAGNITUDE_STEP):
+        for k in (_on_grid(state.sigma_multiplier + MAGNITUDE_STEP), _on_grid(state.sigma_multiplier - MAGNITUDE_STEP)):
             if lo <= k <= hi and fig.draw_background(self.envelope(replace(state, sigma_multiplier=k))):
                 return True
         return False
@@ -606,12 +606,19 @@ def controls_state(board):
     c = board.controls
     return State(
         groups=tuple(g for g, box in board.group_boxes.items() if box.value),
-        sigma_multiplier=float(c["sigma_multiplier"].value), random_draw=bool(c["random_draw"].value),
+        sigma_multiplier=_on_grid(c["sigma_multiplier"].value), random_draw=bool(c["random_draw"].value),
         seed=int(c["seed"].value), t_correction_s=float(c["t_correction_s"].value),
         gnss_sigma_r_m=float(c["gnss_sigma_r_m"].value),
         gnss_sigma_v_mps=float(c["gnss_sigma_v_mps"].value),
         R_scale=float(c["R_scale"].value), P0_scale=float(c["P0_scale"].value),
         variant=c["variant"].value, quantity=c["quantity"].value)
+
+
+def _on_grid(value):
+    """A slider's value without the last-digit error of the browser's step arithmetic
+    (1.2499999999999998 for 1 + 0.25): rounded to 12 decimals, so that the magnitude the browser
+    sends is the one whose axes were drawn ahead."""
+    return round(float(value), 12)
 
 
 def estimates_shown(board):
