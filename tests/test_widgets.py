@@ -291,7 +291,7 @@ def test_backgrounds_drawn_ahead_are_those_a_move_draws(flight):
     drawn = 0
     while bench.draw_ahead(shown):
         drawn += 1
-    assert drawn == 2 and len(figure._backgrounds) == 3       # magnitudes 0.75 and 1.25 added
+    assert drawn == 4 and len(figure._backgrounds) == 3       # t ± 0.5 s; magnitudes 0.75 and 1.25
     assert figure.limits() == limits
     # what is shown is unchanged: the same state draws the same PNG from the kept background
     assert widgets.render(shown, bench, estimates=False).figure_png == before
@@ -301,7 +301,25 @@ def test_backgrounds_drawn_ahead_are_those_a_move_draws(flight):
         assert len(figure._backgrounds) == 3                   # found, not drawn
         np.testing.assert_array_equal(_pixels(out.figure_png), _full_redraw(bench, s), err_msg=str(s))
     assert not bench.draw_ahead(widgets.validate(S(sigma_multiplier=1.0), flight))   # nothing missing
-    assert not bench.draw_ahead(widgets.validate(S(gnss_sigma_r_m=5.0), flight))     # noise: never
+    noisy = widgets.validate(S(gnss_sigma_r_m=5.0), flight)
+    while bench.draw_ahead(noisy):                              # the times only: no magnitudes
+        pass
+    assert len(figure._backgrounds) == 3
+
+
+def test_correction_times_laid_out_ahead_are_those_a_move_draws(flight):
+    bench = widgets.Workbench(flight)
+    shown = widgets.validate(S(), flight)
+    widgets.render(shown, bench, estimates=False)
+    while bench.draw_ahead(shown):
+        pass
+    texts = bench.curves_figure("dr").figure.canvas.get_renderer()._texts
+    n = len(texts)
+    for t in (shown.t_correction_s - 0.5, shown.t_correction_s + 0.5):
+        s = S(t_correction_s=t)
+        out = widgets.render(s, bench, estimates=False)
+        assert len(texts) == n                                  # laid out ahead: nothing new
+        np.testing.assert_array_equal(_pixels(out.figure_png), _full_redraw(bench, s), err_msg=str(s))
 
 
 def test_dashboard_draws_ahead_while_its_event_loop_is_idle(flight):
@@ -317,7 +335,7 @@ def test_dashboard_draws_ahead_while_its_event_loop_is_idle(flight):
                 break
         return len(figure._backgrounds)
 
-    assert asyncio.run(session()) == 3
+    assert asyncio.run(session()) == 3                        # and t ± 0.5 s laid out
     board = widgets.dashboard(flight, state=S())            # no event loop: nothing scheduled
     assert getattr(board, "_draw_ahead", None) is None
     assert len(board.workbench.curves_figure("dr")._backgrounds) == 1

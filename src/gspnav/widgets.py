@@ -75,6 +75,8 @@ T_END_MARGIN_S = 5.0
 ENVELOPE_FRACTIONS = (0.0, 1 / 6, 2 / 6, 3 / 6, 4 / 6, 5 / 6, 1.0)
 #: The margin of the dashboard's axis limits on both sides, as a fraction of the curves' range.
 ENVELOPE_PAD = 0.02
+#: Step of the correction-time slider, s (the title's neighbouring times are laid out ahead).
+T_CORRECTION_STEP_S = 0.5
 #: Step of the magnitude slider (its neighbours' axes are drawn ahead: :meth:`Workbench.draw_ahead`).
 MAGNITUDE_STEP = 0.25
 #: How long the dashboard's kernel waits after an update before drawing ahead, s (a message that
@@ -370,11 +372,13 @@ class Workbench:
         """Draw the background of one magnitude next to ``state``'s, if one is missing.
 
         What the dashboard does while its kernel is idle (:func:`refresh` schedules it): the
-        axes of the magnitudes one slider step (:data:`MAGNITUDE_STEP`) above and below are drawn
-        and kept (:meth:`gspnav.plots.ScenarioCurves.draw_background`), so that a move of the
-        magnitude slider only draws the curves.  Only without GNSS noise, where the envelope of
-        another magnitude is a scaling (no scenario is run).  Nothing shown changes: a figure is
-        the same whether its background was drawn ahead or not (tested).
+        title's correction time one slider step (:data:`T_CORRECTION_STEP_S`) before and after
+        is laid out and kept (:meth:`gspnav.plots.ScenarioCurves.draw_time_ahead`), and the axes
+        of the magnitudes one step (:data:`MAGNITUDE_STEP`) above and below are drawn and kept
+        (:meth:`gspnav.plots.ScenarioCurves.draw_background`; only without GNSS noise, where the
+        envelope of another magnitude is a scaling and no scenario is run), so that a move of
+        either slider only draws the curves.  Nothing shown changes: a figure is the same
+        whether its parts were drawn ahead or not (tested).
 
         Parameters
         ----------
@@ -388,9 +392,13 @@ class Workbench:
             True if a background was drawn (call again for the other neighbour), False when
             there is nothing left to draw.
         """
+        fig = self.curves_figure(state.quantity, dpi)
+        t_lo, t_hi = limits(self.flight)
+        for t in (state.t_correction_s - T_CORRECTION_STEP_S, state.t_correction_s + T_CORRECTION_STEP_S):
+            if t_lo <= t <= t_hi and fig.draw_time_ahead(t):
+                return True
         if state.gnss_sigma_r_m != 0.0 or state.gnss_sigma_v_mps != 0.0:
             return False
-        fig = self.curves_figure(state.quantity, dpi)
         _, lo, hi, _ = RANGES["sigma_multiplier"]
         for k in (_on_grid(state.sigma_multiplier + MAGNITUDE_STEP), _on_grid(state.sigma_multiplier - MAGNITUDE_STEP)):
             if lo <= k <= hi and fig.draw_background(self.envelope(replace(state, sigma_multiplier=k))):
@@ -772,7 +780,7 @@ def dashboard(flight=None, *, scenario="all", state=None, show_estimates=False):
                                  description="seed", continuous_update=False, disabled=not s.random_draw,
                                  style={"description_width": "3em"}, layout=W.Layout(width="12em"))
     c["t_correction_s"] = slider(W.FloatSlider, "t_correction_s", "correction time, s",
-                                 min=t_lo, max=t_hi, step=0.5, readout_format=".1f")
+                                 min=t_lo, max=t_hi, step=T_CORRECTION_STEP_S, readout_format=".1f")
     c["t_correction_s"].add_class("gspnav-t-correction")
     c["gnss_sigma_r_m"] = slider(W.FloatSlider, "gnss_sigma_r_m", "GNSS σ_r, m",
                                  min=0.0, max=RANGES["gnss_sigma_r_m"][2], step=0.5, readout_format=".1f")

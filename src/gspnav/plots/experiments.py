@@ -317,6 +317,33 @@ class ScenarioCurves:
                 ax.set_xlim(xlim, auto=None)
                 ax.set_ylim(ylim, auto=None)
 
+    def draw_time_ahead(self, t_correction_s):
+        """Lay out and keep the title's correction time ``t_correction_s`` (fixed layout), so that
+        a later :meth:`draw_rgba` with it composites kept glyphs (the dashboard's idle time, for
+        the correction times next to the one shown).  Draws onto the canvas only, whose pixels the
+        next :meth:`draw_rgba` replaces; what is shown is unchanged.
+
+        Returns
+        -------
+        bool
+            True if the text was new (drawn), False if it was kept already or there is no
+            canvas with kept texts (not ``blit`` and ``fixed_layout``).
+        """
+        if not (self.blit and self.fixed_layout) or not self._title_prefix.get_text():
+            return False
+        renderer = self.figure.canvas.get_renderer()
+        texts = getattr(renderer, "_texts", None)
+        if texts is None:
+            return False
+        shown = self._time_text.get_text()
+        n = len(texts)
+        try:
+            self._time_text.set_text(" " + f"{float(t_correction_s):g} s")
+            self._time_text.draw(renderer)
+        finally:
+            self._time_text.set_text(shown)
+        return len(texts) != n
+
     def update(self, result, compare=None, envelope=None):
         """Show ``result`` (and the compensated curve of ``compare``); returns the figure.
 
