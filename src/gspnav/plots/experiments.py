@@ -127,10 +127,11 @@ class ScenarioCurves:
         The dashboard's layout, where little changes from one result to the next: the legend in
         a row above the panels (not ``loc="best"`` inside them, which must be placed and drawn
         again over every new set of curves), the title's second line split so that only the
-        correction time is new text (:data:`DASHBOARD_TITLE_SPLIT`), the axis labels at fixed
-        positions (not moved with the widest tick label) and the spines under the curves
-        (:data:`DASHBOARD_SPINE_ZORDER`).  Everything but the curves, the correction-time marks
-        and that number is then part of the background.
+        correction time is new text (:data:`gspnav.plots.experiments.DASHBOARD_TITLE_SPLIT`),
+        the axis labels at fixed positions (not moved with the widest tick label) and the
+        spines under the curves (:data:`gspnav.plots.experiments.DASHBOARD_SPINE_ZORDER`).
+        Everything but the curves, the correction-time marks and that number is then part of
+        the background.
     """
 
     def __init__(self, quantity="dr", *, curves=("inertial", "correction", "compensated"),
@@ -276,9 +277,9 @@ class ScenarioCurves:
     def draw_background(self, envelope):
         """Draw ahead, and keep, the background :meth:`draw_rgba` uses with another ``envelope``.
 
-        The dashboard calls it while the kernel is idle, for the magnitudes next to the one shown
-        (:func:`gspnav.widgets.draw_ahead`), so that a move of the magnitude slider finds its axes
-        drawn.  The axis limits are those :meth:`update` gives with ``envelope`` for curves that
+        The dashboard calls it while the kernel is idle, for the magnitudes next to the one
+        shown (:meth:`gspnav.widgets.Workbench.draw_ahead`), so that a move of the magnitude
+        slider finds its axes drawn.  The axis limits are those :meth:`update` gives with ``envelope`` for curves that
         lie inside it (the data limits: the shown times by ``envelope``); the title is that of the
         last update.  What is shown (curves, limits) is left as it was.
 
