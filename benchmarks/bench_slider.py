@@ -77,7 +77,7 @@ def _logged_notebook(log):
     """A copy of the dashboard notebook (next to the benchmark's output) that logs every render to ``log``."""
     from check_dashboard import NOTEBOOK
     nb = json.loads((ROOT / NOTEBOOK).read_text(encoding="utf-8"))
-    nb["cells"].append({"cell_type": "code", "execution_count": None, "metadata": {}, "outputs": [],
+    nb["cells"].append({"cell_type": "code", "id": "bench-kernel-log", "execution_count": None, "metadata": {}, "outputs": [],
                         "source": KERNEL_LOG_CELL % (str(log), str(log))})
     path = OUT / "dashboard-logged.ipynb"
     path.write_text(json.dumps(nb), encoding="utf-8")
