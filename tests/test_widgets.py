@@ -260,7 +260,7 @@ def _full_redraw(bench, state, dpi=widgets.DPI):
 
     from gspnav import plots
     s = widgets.validate(state, bench.flight)
-    fig = plots.ScenarioCurves(s.quantity, stride=widgets.CURVE_STRIDE, dpi=dpi)
+    fig = plots.ScenarioCurves(s.quantity, stride=widgets.CURVE_STRIDE, dpi=dpi, fixed_layout=True)
     fig.update(bench.compute(s), envelope=bench.envelope(s))
     buf = io.BytesIO()
     fig.figure.savefig(buf, format="rgba", dpi=dpi)
@@ -278,6 +278,106 @@ def test_blitted_figure_has_the_pixels_of_a_full_redraw(flight):
         figure = figure or bench.curves_figure("dr")
     assert bench.curves_figure("dr") is figure                    # one persistent figure, redrawn
     assert len(figure._backgrounds) == 2                          # magnitudes 1 and 2: two sets of limits
+
+
+def test_backgrounds_drawn_ahead_are_those_a_move_draws(flight):
+    """draw_ahead draws the axes of the neighbouring magnitudes; a move there draws no new axes and
+    shows the pixels of a full redraw."""
+    bench = widgets.Workbench(flight)
+    shown = widgets.validate(S(sigma_multiplier=1.0), flight)
+    before = widgets.render(shown, bench, estimates=False).figure_png
+    figure = bench.curves_figure("dr")
+    limits = figure.limits()
+    drawn = 0
+    while bench.draw_ahead(shown):
+        drawn += 1
+    assert drawn == 4 and len(figure._backgrounds) == 3       # t ± 0.5 s; magnitudes 0.75 and 1.25
+    assert figure.limits() == limits
+    # what is shown is unchanged: the same state draws the same PNG from the kept background
+    assert widgets.render(shown, bench, estimates=False).figure_png == before
+    for k in (1.25, 0.75):
+        s = S(sigma_multiplier=k)
+        out = widgets.render(s, bench, estimates=False)
+        assert len(figure._backgrounds) == 3                   # found, not drawn
+        np.testing.assert_array_equal(_pixels(out.figure_png), _full_redraw(bench, s), err_msg=str(s))
+    assert not bench.draw_ahead(widgets.validate(S(sigma_multiplier=1.0), flight))   # nothing missing
+    noisy = widgets.validate(S(gnss_sigma_r_m=5.0), flight)
+    while bench.draw_ahead(noisy):                              # the times only: no magnitudes
+        pass
+    assert len(figure._backgrounds) == 3
+
+
+def test_correction_times_laid_out_ahead_are_those_a_move_draws(flight):
+    bench = widgets.Workbench(flight)
+    shown = widgets.validate(S(), flight)
+    widgets.render(shown, bench, estimates=False)
+    while bench.draw_ahead(shown):
+        pass
+    texts = bench.curves_figure("dr").figure.canvas.get_renderer()._texts
+    n = len(texts)
+    for t in (shown.t_correction_s - 0.5, shown.t_correction_s + 0.5):
+        s = S(t_correction_s=t)
+        out = widgets.render(s, bench, estimates=False)
+        assert len(texts) == n                                  # laid out ahead: nothing new
+        np.testing.assert_array_equal(_pixels(out.figure_png), _full_redraw(bench, s), err_msg=str(s))
+
+
+def test_dashboard_draws_ahead_while_its_event_loop_is_idle(flight):
+    import asyncio
+
+    async def session():
+        board = widgets.dashboard(flight, state=S())        # built inside a running loop, as in a kernel
+        figure = board.workbench.curves_figure("dr")
+        assert len(figure._backgrounds) == 1
+        for _ in range(200):                                 # at most 10 s
+            await asyncio.sleep(0.05)
+            if board._draw_ahead is None:
+                break
+        return len(figure._backgrounds)
+
+    assert asyncio.run(session()) == 3                        # and t ± 0.5 s laid out
+    board = widgets.dashboard(flight, state=S())            # no event loop: nothing scheduled
+    assert getattr(board, "_draw_ahead", None) is None
+    assert len(board.workbench.curves_figure("dr")._backgrounds) == 1
+
+
+def test_magnitude_from_the_browser_is_the_one_drawn_ahead(flight):
+    """The browser's slider arithmetic leaves last-digit errors (1.2500000000000004): the state the
+    dashboard reads is on the slider's grid, whose neighbours draw_ahead drew."""
+    board = widgets.dashboard(flight, state=S())
+    board._quiet = True                                     # set the control without a callback
+    board.controls["sigma_multiplier"].value = 1.25 + 4e-16
+    assert widgets.controls_state(board).sigma_multiplier == 1.25
+    bench, shown = board.workbench, widgets.validate(S(), flight)
+    while bench.draw_ahead(shown):
+        pass
+    figure = bench.curves_figure("dr")
+    n = len(figure._backgrounds)
+    widgets.render(widgets.controls_state(board), bench, estimates=False)
+    assert len(figure._backgrounds) == n                   # its axes were drawn ahead
+
+
+def test_fixed_layout_draws_only_the_curves_marks_and_time_over_the_background():
+    from gspnav import plots
+    fig = plots.ScenarioCurves("dr", blit=True, fixed_layout=True)
+    moving = fig._moving()
+    assert {type(a).__name__ for a in moving} == {"Line2D", "Text"}
+    assert [a for a in moving if type(a).__name__ == "Text"] == [fig._time_text]
+    assert all(a.get_animated() for a in moving)
+    assert fig.axes[0].get_legend() is None and len(fig.figure.legends) == 1
+
+
+def test_fixed_title_keeps_the_words_of_the_book_title(flight):
+    from gspnav import plots
+    bench = widgets.Workbench(flight)
+    s = widgets.validate(S(t_correction_s=123.5, variant="listing"), flight)
+    result = bench.compute(s)
+    fig = plots.ScenarioCurves("dr", fixed_layout=True)
+    fig.update(result)
+    line1, line2 = plots.scenario_title(result, "dr").split("\n")
+    assert fig._title.get_text() == line1
+    assert fig._title_prefix.get_text() + fig._time_text.get_text() == line2
+    assert fig._time_text.get_text() == " 123.5 s"
 
 
 def test_figure_after_moves_equals_the_figure_drawn_fresh(flight):
@@ -315,10 +415,18 @@ def test_envelope_scales_with_the_magnitude(flight):
     assert np.all(r.dr.min(axis=(0, 1)) >= env[:, 0]) and np.all(r.dr.max(axis=(0, 1)) <= env[:, 1])
 
 
-def test_png_bytes_round_trip():
+@pytest.mark.parametrize("deflate", ["default", "zlib"])
+def test_png_bytes_round_trip(deflate, monkeypatch):
+    import io
+    import zlib
+
+    from PIL import Image
+    if deflate == "zlib":                          # the encoder where isal is not installed
+        monkeypatch.setattr(widgets, "_deflate", zlib)
     rng = np.random.default_rng(0)
     rgba = rng.integers(0, 256, (7, 5, 4), dtype=np.uint8)
-    np.testing.assert_array_equal(_pixels(widgets.png_bytes(rgba)), rgba[:, :, :3])
+    png = widgets.png_bytes(rgba[:, ::-1])         # a non-contiguous view as well
+    np.testing.assert_array_equal(np.asarray(Image.open(io.BytesIO(png))), rgba[:, ::-1])
 
 
 def test_render_reports_its_phases(flight):

@@ -10,7 +10,7 @@ three-curve figure per axis (:func:`gspnav.plots.scenario_figure`), the estimate
 
 Every callback calls one tested function, :func:`render` (``State`` → PNGs and the table
 text), and writes its result into ``ipywidgets.Image`` widgets and an HTML ``<pre>``; nothing
-else happens in a callback.  The estimates figure (a panel per injected parameter, 30 for
+else happens in a callback but scheduling the idle-time drawing ahead described below.  The estimates figure (a panel per injected parameter, 30 for
 "all") costs several times the three-curve figure to draw, so it sits in a collapsed panel
 and is drawn only while the panel is open.  :func:`curves`, the drawing half of
 :func:`update`, also builds the frames of the kernel-free fallback
@@ -18,17 +18,21 @@ and is drawn only while the panel is open.  :func:`curves`, the drawing half of
 
 The live figure is fast because little of it is drawn per update (issue 15): its axis limits
 are fixed per experiment and magnitude (:meth:`Workbench.envelope`: the range of the curves at a
-few correction times, scaled by the magnitude), so while the correction time moves the axes,
-ticks and labels are drawn once and kept as a background, and only the curves, the marks, the
-legend and the title are drawn onto it (:meth:`gspnav.plots.ScenarioCurves.draw_rgba`, the pixels
-of a full redraw); the PNG is written by :func:`png_bytes` (zlib level 1).  A new magnitude
-redraws the axes once (up to 16 sets of limits are kept).  The book's figures
-(:func:`gspnav.plots.scenario_figure`) are unchanged.
+few correction times, scaled by the magnitude), and its layout is fixed (legend in a row above the
+panels, the title's correction time a text of its own: ``fixed_layout`` of
+:class:`gspnav.plots.ScenarioCurves`), so the axes, ticks, labels, legend and title are drawn once
+per set of limits and kept as a background, and only the curves, the correction-time marks and
+the time in the title are drawn onto it (:meth:`gspnav.plots.ScenarioCurves.draw_rgba`, the
+pixels of a full redraw); the PNG is written by :func:`png_bytes` (deflate level 1, by isal).  A
+new magnitude needs new axes: while the kernel is idle after an update, those of the two
+neighbouring magnitudes are drawn ahead (:meth:`Workbench.draw_ahead`; up to 16 backgrounds are
+kept).  The book's figures (:func:`gspnav.plots.scenario_figure`) are unchanged.
 
 Sign convention of the curves: ``dr``, ``dv`` are **reference − telemetry** (listing
 ``dRV = RV − RVp``), as in :mod:`gspnav.scenarios`.
 """
 
+import asyncio
 import functools
 import html
 import io
@@ -41,6 +45,11 @@ from types import MappingProxyType
 
 import ipywidgets as W
 import numpy as np
+
+try:
+    from isal import isal_zlib as _deflate
+except ImportError:                 # pragma: no cover - environment.txt installs isal
+    _deflate = zlib
 
 from gspnav import errors as _errors
 from gspnav import plots as _plots
@@ -66,8 +75,15 @@ T_END_MARGIN_S = 5.0
 ENVELOPE_FRACTIONS = (0.0, 1 / 6, 2 / 6, 3 / 6, 4 / 6, 5 / 6, 1.0)
 #: The margin of the dashboard's axis limits on both sides, as a fraction of the curves' range.
 ENVELOPE_PAD = 0.02
-#: zlib level of the dashboard's PNG (:func:`png_bytes`): 1 is several times faster than 6 for a
-#: few per cent more bytes.
+#: Step of the correction-time slider, s (the title's neighbouring times are laid out ahead).
+T_CORRECTION_STEP_S = 0.5
+#: Step of the magnitude slider (its neighbours' axes are drawn ahead: :meth:`Workbench.draw_ahead`).
+MAGNITUDE_STEP = 0.25
+#: How long the dashboard's kernel waits after an update before drawing ahead, s (a message that
+#: arrives meanwhile is served first).
+DRAW_AHEAD_DELAY_S = 0.03
+#: Deflate level of the dashboard's PNG (:func:`png_bytes`): 1 is several times faster than 6 for
+#: a few per cent more bytes.
 PNG_COMPRESS_LEVEL = 1
 
 #: Short checkbox labels of the error groups (the full title is the tooltip).
@@ -302,7 +318,8 @@ class Workbench:
         blitting, at ``dpi``)."""
         key = (quantity, float(dpi))
         if key not in self._figures:
-            self._figures[key] = _plots.ScenarioCurves(quantity, stride=CURVE_STRIDE, dpi=dpi, blit=True)
+            self._figures[key] = _plots.ScenarioCurves(quantity, stride=CURVE_STRIDE, dpi=dpi, blit=True,
+                                                         fixed_layout=True)
         return self._figures[key]
 
     #: Envelopes kept (least recently used dropped first).
@@ -349,6 +366,44 @@ class Workbench:
         if not linear:
             return env
         return np.sort(k * env, axis=1)
+
+
+    def draw_ahead(self, state, dpi=DPI):
+        """Draw the background of one magnitude next to ``state``'s, if one is missing.
+
+        What the dashboard does while its kernel is idle (:func:`refresh` schedules it): the
+        title's correction time one slider step (:data:`T_CORRECTION_STEP_S`) before and after
+        is laid out and kept (:meth:`gspnav.plots.ScenarioCurves.draw_time_ahead`), and the axes
+        of the magnitudes one step (:data:`MAGNITUDE_STEP`) above and below are drawn and kept
+        (:meth:`gspnav.plots.ScenarioCurves.draw_background`; only without GNSS noise, where the
+        envelope of another magnitude is a scaling and no scenario is run), so that a move of
+        either slider only draws the curves.  Nothing shown changes: a figure is the same
+        whether its parts were drawn ahead or not (tested).
+
+        Parameters
+        ----------
+        state : State
+            Validated; the state shown.
+        dpi : float
+
+        Returns
+        -------
+        bool
+            True if a background was drawn (call again for the other neighbour), False when
+            there is nothing left to draw.
+        """
+        fig = self.curves_figure(state.quantity, dpi)
+        t_lo, t_hi = limits(self.flight)
+        for t in (state.t_correction_s - T_CORRECTION_STEP_S, state.t_correction_s + T_CORRECTION_STEP_S):
+            if t_lo <= t <= t_hi and fig.draw_time_ahead(t):
+                return True
+        if state.gnss_sigma_r_m != 0.0 or state.gnss_sigma_v_mps != 0.0:
+            return False
+        _, lo, hi, _ = RANGES["sigma_multiplier"]
+        for k in (_on_grid(state.sigma_multiplier + MAGNITUDE_STEP), _on_grid(state.sigma_multiplier - MAGNITUDE_STEP)):
+            if lo <= k <= hi and fig.draw_background(self.envelope(replace(state, sigma_multiplier=k))):
+                return True
+        return False
 
 
 def _workbench(source):
@@ -436,31 +491,37 @@ def figure_png(fig, dpi=DPI, close=True):
 
 
 def png_bytes(rgba, compress_level=PNG_COMPRESS_LEVEL):
-    """PNG bytes of an opaque RGBA image (colour type RGB, no filter, no metadata).
+    """PNG bytes of an RGBA image (colour type RGBA, no row filter, no metadata).
 
     The dashboard's encoder: matplotlib's ``savefig`` (Pillow, adaptive row filters) takes
-    several times longer for the same 576 × 461 pixels and about the same number of bytes.
+    several times longer for the same 576 × 461 pixels and about the same number of bytes.  The
+    rows are copied whole (dropping the alpha channel of the opaque figures costs more than
+    deflating it) and deflated by ISA-L (``isal.isal_zlib``, about 1 ms here, zlib level 1
+    about 5 ms), or by :mod:`zlib` where isal is not installed: the bytes then differ, the
+    pixels do not.
 
     Parameters
     ----------
     rgba : ndarray, shape (H, W, 4), uint8
-        Pixels; the alpha channel is dropped (the figures are opaque).
+        Pixels.
     compress_level : int
-        zlib level, 0 to 9.
+        Deflate level: 0 to 3 with isal, 0 to 9 with zlib.
 
     Returns
     -------
     bytes
     """
+    rgba = np.ascontiguousarray(rgba, dtype=np.uint8)
     h, w = rgba.shape[:2]
-    raw = np.zeros((h, 1 + 3 * w), dtype=np.uint8)       # filter byte 0 ("none") per row
-    raw[:, 1:] = np.asarray(rgba)[:, :, :3].reshape(h, 3 * w)
+    raw = np.empty((h, 1 + 4 * w), dtype=np.uint8)
+    raw[:, 0] = 0                                        # filter byte 0 ("none") per row
+    raw[:, 1:] = rgba.reshape(h, 4 * w)
 
     def chunk(tag, data):
         return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data))
 
-    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
-            + chunk(b"IDAT", zlib.compress(raw.tobytes(), compress_level)) + chunk(b"IEND", b""))
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 6, 0, 0, 0))
+            + chunk(b"IDAT", _deflate.compress(raw, compress_level)) + chunk(b"IEND", b""))
 
 
 def render(state, flight=None, dpi=DPI, *, curves=True, estimates=True, timings=None):
@@ -553,12 +614,19 @@ def controls_state(board):
     c = board.controls
     return State(
         groups=tuple(g for g, box in board.group_boxes.items() if box.value),
-        sigma_multiplier=float(c["sigma_multiplier"].value), random_draw=bool(c["random_draw"].value),
+        sigma_multiplier=_on_grid(c["sigma_multiplier"].value), random_draw=bool(c["random_draw"].value),
         seed=int(c["seed"].value), t_correction_s=float(c["t_correction_s"].value),
         gnss_sigma_r_m=float(c["gnss_sigma_r_m"].value),
         gnss_sigma_v_mps=float(c["gnss_sigma_v_mps"].value),
         R_scale=float(c["R_scale"].value), P0_scale=float(c["P0_scale"].value),
         variant=c["variant"].value, quantity=c["quantity"].value)
+
+
+def _on_grid(value):
+    """A slider's value without the last-digit error of the browser's step arithmetic
+    (1.2499999999999998 for 1 + 0.25): rounded to 12 decimals, so that the magnitude the browser
+    sends is the one whose axes were drawn ahead."""
+    return round(float(value), 12)
 
 
 def estimates_shown(board):
@@ -585,6 +653,33 @@ def refresh(board, curves=True):
     board.table.value = _table_html(out.table)
     board.status.value = ""
     board.updates += 1
+    _schedule_draw_ahead(board)
+
+
+def _schedule_draw_ahead(board):
+    """Have the kernel's event loop call :meth:`Workbench.draw_ahead` once it is idle, one
+    background per call (so that a message never waits for more than one), until none is missing.
+
+    Without a running event loop (a script, the tests) nothing is scheduled.
+    """
+    try:
+        loop = asyncio.get_running_loop()
+    except RuntimeError:
+        return
+    pending = getattr(board, "_draw_ahead", None)
+    if pending is not None:
+        pending.cancel()
+    state = validate(controls_state(board), board.flight)
+    updates = board.updates
+
+    def step():
+        board._draw_ahead = None
+        if board.updates != updates:            # a newer update came first: it schedules its own
+            return
+        if board.workbench.draw_ahead(state):
+            board._draw_ahead = loop.call_later(DRAW_AHEAD_DELAY_S, step)
+
+    board._draw_ahead = loop.call_later(DRAW_AHEAD_DELAY_S, step)
 
 
 def apply_state(board, state):
@@ -678,14 +773,14 @@ def dashboard(flight=None, *, scenario="all", state=None, show_estimates=False):
              for g, spec in _errors.GROUPS.items()}
     c["sigma_multiplier"] = slider(W.FloatSlider, "sigma_multiplier", "magnitude, ×3σ",
                                    min=RANGES["sigma_multiplier"][1], max=RANGES["sigma_multiplier"][2],
-                                   step=0.25, readout_format=".2f")
+                                   step=MAGNITUDE_STEP, readout_format=".2f")
     c["sigma_multiplier"].add_class("gspnav-magnitude")
     c["random_draw"] = W.Checkbox(value=s.random_draw, description="seeded random draw", indent=False)
     c["seed"] = W.BoundedIntText(value=s.seed, min=RANGES["seed"][1], max=RANGES["seed"][2],
                                  description="seed", continuous_update=False, disabled=not s.random_draw,
                                  style={"description_width": "3em"}, layout=W.Layout(width="12em"))
     c["t_correction_s"] = slider(W.FloatSlider, "t_correction_s", "correction time, s",
-                                 min=t_lo, max=t_hi, step=0.5, readout_format=".1f")
+                                 min=t_lo, max=t_hi, step=T_CORRECTION_STEP_S, readout_format=".1f")
     c["t_correction_s"].add_class("gspnav-t-correction")
     c["gnss_sigma_r_m"] = slider(W.FloatSlider, "gnss_sigma_r_m", "GNSS σ_r, m",
                                  min=0.0, max=RANGES["gnss_sigma_r_m"][2], step=0.5, readout_format=".1f")

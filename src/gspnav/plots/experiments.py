@@ -1,5 +1,6 @@
 """Figures of the experiments: the three-curve figure, the estimates and the gains (injection, Kalman, dashboard)."""
 
+import math
 from types import MappingProxyType
 
 import numpy as np
@@ -118,13 +119,23 @@ class ScenarioCurves:
         Resolution of the figure (default: matplotlib's); :meth:`draw_rgba` draws at it.
     blit : bool
         Prepare :meth:`draw_rgba` (the dashboard): an Agg canvas, and the artists that change
-        from one result to the next (curves, correction-time marks, spines, legend, title)
-        marked animated, so that the axes, ticks and labels are drawn once per set of axis
-        limits and kept as a background.  The pixels are those of a full redraw (tested).
+        from one result to the next (curves, correction-time marks, spines, and the legend and
+        title unless ``fixed_layout``) marked animated, so that the axes, ticks and labels are
+        drawn once per set of axis limits and kept as a background.  The pixels are those of a
+        full redraw (tested).
+    fixed_layout : bool
+        The dashboard's layout, where little changes from one result to the next: the legend in
+        a row above the panels (not ``loc="best"`` inside them, which must be placed and drawn
+        again over every new set of curves), the title's second line split so that only the
+        correction time is new text (:data:`gspnav.plots.experiments.DASHBOARD_TITLE_SPLIT`),
+        the axis labels at fixed positions (not moved with the widest tick label) and the
+        spines under the curves (:data:`gspnav.plots.experiments.DASHBOARD_SPINE_ZORDER`).
+        Everything but the curves, the correction-time marks and that number is then part of
+        the background.
     """
 
     def __init__(self, quantity="dr", *, curves=("inertial", "correction", "compensated"),
-                 compare=False, stride=1, pyplot=False, dpi=None, blit=False):
+                 compare=False, stride=1, pyplot=False, dpi=None, blit=False, fixed_layout=False):
         from matplotlib.figure import Figure
 
         from gspnav.correction import CURVES
@@ -157,12 +168,33 @@ class ScenarioCurves:
             ax.set_ylabel(rf"$\delta {letter}_{'xyz'[k]}$, {unit}")
             ax.grid(alpha=0.3)
         self.axes[-1].set_xlabel("time from lift-off t, s")
-        self._title = fig.suptitle("", fontsize=10)
-        fig.subplots_adjust(left=0.13, right=0.98, bottom=0.08, top=0.91, hspace=0.12)
         if dpi is not None:
             fig.set_dpi(dpi)
+        self.fixed_layout = bool(fixed_layout)
+        self._time_text = None
+        if self.fixed_layout:
+            # title: line 1 centred; line 2 = a fixed prefix (right-aligned) and the correction
+            # time (left-aligned), split where a line ending in DASHBOARD_TIME_WIDEST is centred
+            y1 = 1.0 - 0.02 - 10.0 / (72.0 * size[1])                # first baseline, 10-pt font
+            y2 = y1 - 1.2 * 10.0 / (72.0 * size[1])
+            self._title = fig.text(0.5, y1, "", ha="center", va="baseline", fontsize=10)
+            self._title_prefix = fig.text(0.5, y2, "", ha="right", va="baseline", fontsize=10)
+            self._time_text = fig.text(0.5, y2, "", ha="left", va="baseline", fontsize=10)
+            fig.legend(handles=self._lines[0], loc="lower center", ncols=len(self._lines[0]), fontsize=9,
+                       frameon=False, bbox_to_anchor=(0.5, 0.875), borderaxespad=0.0, handlelength=1.8)
+            fig.subplots_adjust(left=0.13, right=0.98, bottom=0.08, top=0.875, hspace=0.12)
+            for ax in self.axes:
+                ax.yaxis.set_label_coords(-0.105, 0.5)
+                for spine in ax.spines.values():     # under the curves (above grid and ticks):
+                    spine.set_zorder(DASHBOARD_SPINE_ZORDER)     # part of the background
+            self.axes[-1].xaxis.set_label_coords(0.5, -0.2)
+        else:
+            self._title = fig.suptitle("", fontsize=10)
+            fig.subplots_adjust(left=0.13, right=0.98, bottom=0.08, top=0.91, hspace=0.12)
         self.blit = bool(blit)
         self._legend_labels = None
+        self._datalim = [None] * len(self.axes)   # per axes: data limits of the view shown
+        self._view_of = [{} for _ in self.axes]    # per axes: data limits -> view limits autoscaled
         self._backgrounds = {}          # axis limits -> saved pixels of the non-animated artists
         if self.blit:
             _text_caching_canvas(fig)
@@ -178,11 +210,11 @@ class ScenarioCurves:
         out = []
         for k, ax in enumerate(self.axes):
             mine = [*self._lines[k], *[self._compare[k]] * (self._compare[k] is not None),
-                    self._vlines[k], *ax.spines.values()]      # the order Axes.get_children gives
+                    self._vlines[k], *(() if self.fixed_layout else ax.spines.values())]   # get_children order
             if legend and ax.get_legend() is not None:
                 mine.append(ax.get_legend())
             out.extend(sorted(mine, key=lambda a: a.get_zorder()))   # stable, as Axes.draw
-        return out + [self._title]
+        return out + ([self._time_text] if self.fixed_layout else [self._title])
 
     def limits(self):
         """The axis limits now shown: ``((xlim, ylim), ...)`` per axes, tuple of float tuples."""
@@ -207,20 +239,111 @@ class ScenarioCurves:
             raise ValueError("draw_rgba: needs a ScenarioCurves made with blit=True")
         self.update(result, envelope=envelope)
         fig, canvas = self.figure, self.figure.canvas
-        key = self.limits()
+        key = self._background_key()
         background = self._backgrounds.pop(key, None)
         if background is None:
             canvas.draw()                                  # everything but the animated artists
             background = canvas.copy_from_bbox(fig.bbox)
         else:
             canvas.restore_region(background)
-        self._backgrounds[key] = background                # most recently used last
-        while len(self._backgrounds) > self.MAX_BACKGROUNDS:
-            self._backgrounds.pop(next(iter(self._backgrounds)))
+        self._keep(key, background)
         renderer = canvas.get_renderer()
         for a in self._moving():
             a.draw(renderer)
         return np.asarray(canvas.buffer_rgba())
+
+    #: Sets of data limits whose view limits are kept per axes (:meth:`update`).
+    MAX_VIEWS = 64
+
+    def _remember_view(self, k, datalim):
+        if datalim is None:
+            return
+        views = self._view_of[k]
+        views.pop(datalim, None)
+        views[datalim] = (self.axes[k].get_xlim(), self.axes[k].get_ylim())
+        while len(views) > self.MAX_VIEWS:
+            views.pop(next(iter(views)))
+
+    def _background_key(self):
+        return (self.limits(), self._title.get_text(),
+                self._title_prefix.get_position() if self.fixed_layout else None)
+
+    def _keep(self, key, background):
+        self._backgrounds.pop(key, None)
+        self._backgrounds[key] = background                # most recently used last
+        while len(self._backgrounds) > self.MAX_BACKGROUNDS:
+            self._backgrounds.pop(next(iter(self._backgrounds)))
+
+    def draw_background(self, envelope):
+        """Draw ahead, and keep, the background :meth:`draw_rgba` uses with another ``envelope``.
+
+        The dashboard calls it while the kernel is idle, for the magnitudes next to the one
+        shown (:meth:`gspnav.widgets.Workbench.draw_ahead`), so that a move of the magnitude
+        slider finds its axes drawn.  The axis limits are those :meth:`update` gives with ``envelope`` for curves that
+        lie inside it (the data limits: the shown times by ``envelope``); the title is that of the
+        last update.  What is shown (curves, limits) is left as it was.
+
+        Parameters
+        ----------
+        envelope : array_like, shape (3, 2)
+            As in :meth:`update`.
+
+        Returns
+        -------
+        bool
+            True if a background was drawn, False if it was kept already or nothing was shown yet.
+        """
+        if not self.blit:
+            raise ValueError("draw_background: needs a ScenarioCurves made with blit=True")
+        t = np.asarray(self._lines[0][0].get_xdata(), dtype=float)
+        if t.size == 0:
+            return False
+        tc = float(self._vlines[0].get_xdata()[0])
+        shown = [(ax.get_xlim(), ax.get_ylim()) for ax in self.axes]
+        try:
+            for k, ax in enumerate(self.axes):
+                datalim = (min(float(t.min()), tc), max(float(t.max()), tc),
+                           float(envelope[k][0]), float(envelope[k][1]))
+                ax.dataLim.set_points(np.array([[datalim[0], datalim[2]], [datalim[1], datalim[3]]]))
+                ax.autoscale_view()
+                self._remember_view(k, datalim)
+            key = self._background_key()
+            if key in self._backgrounds:
+                return False
+            self.figure.canvas.draw()
+            self._keep(key, self.figure.canvas.copy_from_bbox(self.figure.bbox))
+            return True
+        finally:
+            for ax, (xlim, ylim) in zip(self.axes, shown):
+                ax.set_xlim(xlim, auto=None)
+                ax.set_ylim(ylim, auto=None)
+
+    def draw_time_ahead(self, t_correction_s):
+        """Lay out and keep the title's correction time ``t_correction_s`` (fixed layout), so that
+        a later :meth:`draw_rgba` with it composites kept glyphs (the dashboard's idle time, for
+        the correction times next to the one shown).  Draws onto the canvas only, whose pixels the
+        next :meth:`draw_rgba` replaces; what is shown is unchanged.
+
+        Returns
+        -------
+        bool
+            True if the text was new (drawn), False if it was kept already or there is no
+            canvas with kept texts (not ``blit`` and ``fixed_layout``).
+        """
+        if not (self.blit and self.fixed_layout) or not self._title_prefix.get_text():
+            return False
+        renderer = self.figure.canvas.get_renderer()
+        texts = getattr(renderer, "_texts", None)
+        if texts is None:
+            return False
+        shown = self._time_text.get_text()
+        n = len(texts)
+        try:
+            self._time_text.set_text(" " + f"{float(t_correction_s):g} s")
+            self._time_text.draw(renderer)
+        finally:
+            self._time_text.set_text(shown)
+        return len(texts) != n
 
     def update(self, result, compare=None, envelope=None):
         """Show ``result`` (and the compensated curve of ``compare``); returns the figure.
@@ -238,9 +361,11 @@ class ScenarioCurves:
         sl = slice(None, None, self.stride)
         t = result.t[sl]
         data = getattr(result, self.quantity)
+        tc = float(result.t_correction)
         for k, ax in enumerate(self.axes):
-            for line, i in zip(self._lines[k], self._index):
-                line.set_data(t, data[i, sl, k])
+            ys = data[self._index, sl, k]
+            for line, y in zip(self._lines[k], ys):
+                line.set_data(t, y)
             cl = self._compare[k]
             if cl is not None:
                 if compare is None:
@@ -248,11 +373,30 @@ class ScenarioCurves:
                 else:
                     cl.set_data(compare.t[sl], getattr(compare, self.quantity)[self._compensated, sl, k])
                     cl.set_label(f"3 with the {compare.variant} compensation")
-            self._vlines[k].set_xdata([result.t_correction, result.t_correction])
-            ax.relim()
-            if envelope is not None:
-                ax.update_datalim([(t[0], envelope[k][0]), (t[0], envelope[k][1])])
-            ax.autoscale_view()
+            self._vlines[k].set_xdata([tc, tc])
+            # the data limits relim() + update_datalim() would give: when they are those of the
+            # last autoscaling of this axes, so are the view limits, and both are skipped
+            datalim = None
+            if envelope is not None and cl is None and t.size and ys.size:
+                datalim = (min(float(t.min()), tc), max(float(t.max()), tc),
+                           min(float(ys.min()), float(envelope[k][0])), max(float(ys.max()), float(envelope[k][1])))
+                if not all(map(math.isfinite, datalim)):
+                    datalim = None
+            if datalim is None or datalim != self._datalim[k]:
+                known = self._view_of[k].get(datalim) if datalim is not None else None
+                if known is not None:                 # autoscaled before: the same view limits
+                    ax.set_xlim(known[0], auto=None)
+                    ax.set_ylim(known[1], auto=None)
+                else:
+                    ax.relim()
+                    if envelope is not None:
+                        ax.update_datalim([(t[0], envelope[k][0]), (t[0], envelope[k][1])])
+                    ax.autoscale_view()
+                    self._remember_view(k, datalim)
+                self._datalim[k] = datalim
+        if self.fixed_layout:
+            self._set_fixed_title(result)
+            return self.figure
         labels = tuple(line.get_label() for line in self.axes[0].get_lines())
         if self.axes[0].get_legend() is None or labels != self._legend_labels:
             self.axes[0].legend(fontsize=9, loc="best").set_animated(self.blit)   # placed when drawn
@@ -260,9 +404,46 @@ class ScenarioCurves:
         self._title.set_text(scenario_title(result, self.quantity))
         return self.figure
 
+    def _set_fixed_title(self, result):
+        """The title of the fixed layout: the words of :func:`scenario_title`, its second line split
+        before the correction time."""
+        line1, line2 = scenario_title(result, self.quantity).split("\n")
+        prefix, number = line2.split(DASHBOARD_TITLE_SPLIT)
+        prefix += DASHBOARD_TITLE_SPLIT.rstrip()
+        if (line1, prefix) != (self._title.get_text(), self._title_prefix.get_text()):
+            fig = self.figure
+            width_px = fig.get_figwidth() * fig.dpi
+            w_prefix, w_time = (_text_width_px(s, 10, fig.dpi) for s in (prefix, " " + DASHBOARD_TIME_WIDEST))
+            x = 0.5 + (w_prefix - w_time) / (2.0 * width_px)
+            self._title.set_text(line1)
+            self._title_prefix.set_text(prefix)
+            self._title_prefix.set_x(x)
+            self._time_text.set_x(x)
+        self._time_text.set_text(" " + number)
+
 
 #: Size of the three-curve figure (three stacked panels), inches.
 SCENARIO_FIGSIZE = (8.0, 6.4)
+
+#: Where the fixed layout of :class:`ScenarioCurves` splits the title's second line: before the
+#: correction time, the only part that changes while the correction-time slider moves.
+DASHBOARD_TITLE_SPLIT = " t = "
+#: Z-order of the spines in the fixed layout: above the grid and ticks (1.5), below the curves
+#: (2), so that nothing inside the axes is drawn over the curves and the spines are background.
+DASHBOARD_SPINE_ZORDER = 1.75
+#: The widest correction time of the title (DejaVu Sans digits are all as wide): the split is
+#: placed so that the line ending in it is centred, whatever the correction time.
+DASHBOARD_TIME_WIDEST = "888.8 s"
+
+
+def _text_width_px(text, fontsize, dpi):
+    """Width of a line of plain text in the default font, pixels (Agg's measure)."""
+    from matplotlib.backends.backend_agg import RendererAgg
+    from matplotlib.font_manager import FontProperties
+
+    width, _, _ = RendererAgg(1, 1, dpi).get_text_width_height_descent(text, FontProperties(size=fontsize),
+                                                                       ismath=False)
+    return width
 
 #: The thesis scenarios in words, for figure titles.
 SCENARIO_WORDS = MappingProxyType({"attitude": "initial attitude errors",
