@@ -326,8 +326,8 @@ def test_deviation_samples_equal_the_array_path(flight):
     np.testing.assert_array_equal(got.dr, dr[:, idx])
     np.testing.assert_array_equal(got.dv, dv[:, idx])
     tr, tv = correction.reset_tail(flight, dw[:, n_c:], n_c, dr_c, dv_c)
-    np.testing.assert_array_equal(got.reset_dr, tr[:, -1])
-    np.testing.assert_array_equal(got.reset_dv, tv[:, -1])
+    np.testing.assert_array_equal(got.reset_dr, tr[:, idx])          # 0 before the reset, as reset_tail
+    np.testing.assert_array_equal(got.reset_dv, tv[:, idx])
     np.testing.assert_array_equal(got.dwdot_reset, dw[:, n_c])
     np.testing.assert_array_equal(got.attitude_reset, inj.platform_attitude(flight, p)[:, n_c])
     # a pass from a given attitude, with the first sample's δẇ given (the compensated tail)
@@ -368,3 +368,18 @@ def test_platform_matrix_last_only_equals_the_full_product(flight):
 def test_deviation_samples_bad_input(short_flight, kw, match):
     with pytest.raises(ValueError, match=match):
         inj.deviation_samples(short_flight, np.zeros(30), **kw)
+
+
+def test_platform_matrix_stop_uses_the_samples_before_it_only(flight):
+    """``stop`` = the product over samples [start, stop) only: the full result's rows, and the later samples ignored."""
+    p = _draws(2, 6)
+    n = len(flight.t)
+    s = n // 3
+    full = inj.platform_matrix(flight, p)
+    np.testing.assert_array_equal(inj.platform_matrix(flight, p, stop=s + 1, last_only=True), full[:, s])
+    np.testing.assert_array_equal(inj.platform_matrix(flight, p, stop=s + 1), full[:, :s + 1])
+    np.testing.assert_array_equal(inj.platform_matrix(flight, p, stop=s + 1, model="exact", last_only=True),
+                                  inj.platform_matrix(flight, p, model="exact")[:, s])
+    for bad in (0, n + 1, 2.5):
+        with pytest.raises(ValueError, match="stop must be an integer sample index"):
+            inj.platform_matrix(flight, p, stop=bad)

@@ -211,20 +211,44 @@ def test_no_module_keeps_derived_arrays_after_a_batch(flight):
     assert held == []
 
 
+def _batch_by_arrays(setup, p, noise):
+    """The experiment on whole arrays (measured_wdot, propagate_deviation, reset_tail): the reference."""
+    from gspnav import injection, kalman
+    flight, rules, n_c, idx = setup.flight, setup.rules, setup.n_c, setup.idx
+    N = len(flight.t)
+    dw1 = injection.measured_wdot(flight, p) - flight.wdot
+    dev_r, dev_v = injection.propagate_deviation(flight, dw1, dv0=p[:, 27:30])
+    z = -np.concatenate([dev_r[:, idx], dev_v[:, idx]], axis=-1) + noise[:, :-1]
+    fr = kalman.run_filter(z, setup.H, setup.R, np.zeros(30), setup.P0, form=rules.covariance_form,
+                           covariance=setup.covariance)
+    comp = correction.compensation(flight, p, fr.x[:, -1], setup.normalizer, n_c, rules)
+    dw3 = injection.measured_wdot(flight, comp.p_after, start=n_c, attitude0=comp.attitude_after) - flight.wdot[n_c:]
+    dw3[:, 0] = dw1[:, n_c]
+    r23, v23 = correction.reset_tail(flight, np.stack([dw1[:, n_c:], dw3]), n_c, noise[:, -1, :3], noise[:, -1, 3:])
+    dr = -np.concatenate([dev_r[None], r23])
+    dv = -np.concatenate([dev_v[None], v23])
+    dr[1:, :, :n_c], dv[1:, :, :n_c] = dr[0, :, :n_c], dv[0, :, :n_c]
+    assert dr.shape == (3, p.shape[0], N, 3)
+    return dr, dv, z, fr, comp
+
+
 @pytest.mark.parametrize("variant", ["listing", "consistent"])
-def test_simulate_ends_equals_the_batch_at_the_end(flight, variant):
-    """The Monte Carlo's pass (no curves) gives simulate_batch's numbers bit for bit."""
+def test_batch_and_ends_equal_the_array_path_bit_for_bit(flight, variant):
+    """The compiled passes give the whole-array experiment's numbers exactly: curves, filter, compensation."""
     from gspnav import montecarlo
     setup = scenarios.filter_setup(flight, variant, gnss_sigma_r_m=5.0, gnss_sigma_v_mps=0.05)
     p, noise = montecarlo.draw_range("all", 6, 3, 0, 6, n_updates=len(setup.idx), gnss_sigma=setup.gnss_sigma)
+    assert np.all(np.abs(noise) > 0)                 # the GNSS noise reaches every path
+    dr, dv, z, fr, comp = _batch_by_arrays(setup, p, noise)
     full = scenarios.simulate_batch(setup, p, noise)
     ends = scenarios.simulate_ends(setup, p, noise)
-    np.testing.assert_array_equal(ends.dr, full.dr[:, :, -1:])
-    np.testing.assert_array_equal(ends.dv, full.dv[:, :, -1:])
-    np.testing.assert_array_equal(ends.z, full.z)
-    np.testing.assert_array_equal(ends.truth, full.truth)
-    for name in ("x", "nis", "y_std"):
-        np.testing.assert_array_equal(getattr(ends.filter, name), getattr(full.filter, name))
-    for name in ("p_after", "attitude_after", "attitude_before", "applied"):
-        np.testing.assert_array_equal(getattr(ends.compensation, name), getattr(full.compensation, name))
-    assert np.all(np.abs(noise) > 0)                 # the GNSS noise reached both
+    np.testing.assert_array_equal(full.dr, dr)
+    np.testing.assert_array_equal(full.dv, dv)
+    np.testing.assert_array_equal(ends.dr, dr[:, :, -1:])
+    np.testing.assert_array_equal(ends.dv, dv[:, :, -1:])
+    for run in (full, ends):
+        np.testing.assert_array_equal(run.z, z)
+        for name in ("x", "nis", "y_std"):
+            np.testing.assert_array_equal(getattr(run.filter, name), getattr(fr, name))
+        for name in ("p_after", "attitude_after", "attitude_before", "applied"):
+            np.testing.assert_array_equal(getattr(run.compensation, name), getattr(comp, name))

@@ -257,9 +257,9 @@ def compensation(flight, p, x_hat, normalizer, n_c, variant, *, attitude_before=
         raise ValueError(f"x_hat: expected shape (..., 30), got {x_hat.shape}")
     normalizer = checks.array(normalizer, "normalizer", shape=(30,))
     applied = rules.h_sign * x_hat * normalizer     # ≈ −p; listing ``Xp``
-    head = _head(flight, n_c + 1)                  # the products need samples 0..n_c only
+    head = dict(stop=n_c + 1, last_only=True)       # the products need samples 0..n_c only
     if attitude_before is None:
-        A = _injection.platform_attitude(head, p, last_only=True)
+        A = _injection.platform_attitude(flight, p, **head)
     else:
         A = checks.array(attitude_before, "attitude_before", shape=p.shape[:-1] + (3, 3))
     p_after = np.zeros(p.shape)
@@ -270,7 +270,7 @@ def compensation(flight, p, x_hat, normalizer, n_c, variant, *, attitude_before=
         p_after[..., 3] = p[..., 3] - applied[..., 3]
     if rules.drift_angle:
         # the whole estimated misorientation at t_c: initial attitude + accumulated drift
-        A_hat = _injection.platform_attitude(head, -applied, last_only=True)
+        A_hat = _injection.platform_attitude(flight, -applied, **head)
         A_after = A - (A_hat - np.eye(3))
     else:
         A_after = A + skew_attitude(applied[..., _ATT])
@@ -284,11 +284,6 @@ def compensation(flight, p, x_hat, normalizer, n_c, variant, *, attitude_before=
 def _check_flight(flight):
     if not isinstance(flight, Flight):
         raise ValueError(f"flight: must be a gspnav.flight.Flight, got {type(flight).__name__}")
-
-
-def _head(flight, n):
-    """The flight's first ``n`` samples (same type, same site and cycle)."""
-    return replace(flight, t=flight.t[:n], wdot=flight.wdot[:n], r=flight.r[:n], v=flight.v[:n])
 
 
 def reset_tail(flight, dwdot_tail, n_c, dr_c, dv_c):

@@ -433,9 +433,9 @@ def _check_attitude0(attitude0, batch):
         raise ValueError(f"attitude0 of shape {A.shape} does not match the batch {batch}") from None
 
 
-def _platform_terms(flight, p, model, timing, start, attitude0):
-    """(wc, total, A0) on samples start … N−1: corrupted ẇ, Σ S_j (component-first), left factor."""
-    wdot = np.asarray(flight.wdot, dtype=float)[start:]
+def _platform_terms(flight, p, model, timing, start, attitude0, stop=None):
+    """(wc, total, A0) on samples start … stop−1: corrupted ẇ, Σ S_j (component-first), left factor."""
+    wdot = np.asarray(flight.wdot, dtype=float)[start:stop]
     wc = _corrupted_wdot(wdot, p)                                  # dDWp_
     om = _retime(drift_increments(wc, p, float(flight.dt)), timing)  # om_x, om_y, om_z
     if attitude0 is None:                                          # from lift-off (start = 0)
@@ -447,7 +447,8 @@ def _platform_terms(flight, p, model, timing, start, attitude0):
     return wc, total, A0
 
 
-def platform_matrix(flight, errors, *, model="listing", timing="listing", start=0, attitude0=None, last_only=False):
+def platform_matrix(flight, errors, *, model="listing", timing="listing", start=0, attitude0=None, last_only=False,
+                    stop=None):
     """The platform matrix ``Al_t(t)`` of the listing for every sample.
 
     Parameters
@@ -466,26 +467,33 @@ def platform_matrix(flight, errors, *, model="listing", timing="listing", start=
     last_only : bool
         Return only the matrix at the last sample, shape ([B,] 3, 3): the same numbers as
         ``[..., -1, :, :]`` of the full result, without the product at every other sample.
+    stop : int, optional
+        One past the last sample used (default N: the whole flight), ``start < stop <= N``.
 
     Returns
     -------
-    ndarray, shape ([B,] N − start, 3, 3)
+    ndarray, shape ([B,] stop − start, 3, 3)
         ``Al0 · Π_{k≤i} Al_tn(k)`` (or ``attitude0 · Π_{start<k≤i} Al_tn(k)``).
     """
     _check_option("model", model, MODELS)
     _check_option("timing", timing, TIMINGS)
     p = _as_error_array(errors)
     start = _check_start(flight, start)
+    n = len(flight.t)
+    if stop is None:
+        stop = n
+    if not (isinstance(stop, (int, np.integer)) and start < stop <= n):
+        raise ValueError(f"stop must be an integer sample index in [{start + 1}, {n}], got {stop!r}")
     if attitude0 is None and start:
-        full = platform_matrix(flight, p, model=model, timing=timing, last_only=last_only)
+        full = platform_matrix(flight, p, model=model, timing=timing, last_only=last_only, stop=stop)
         return full if last_only else full[..., start:, :, :]
     if last_only and model == "listing" and timing == "listing":          # one compiled pass, no arrays
         A0 = np.array(_al0(p, model) if attitude0 is None else _check_attitude0(attitude0, p.shape[:-1]))
         S = np.empty((int(np.prod(p.shape[:-1], dtype=int)), 3, 3))
-        _platform_last_kernel(np.ascontiguousarray(np.asarray(flight.wdot, dtype=float)[start:]), _coefficients(p),
-                              float(flight.dt), attitude0 is not None, S)
+        _platform_last_kernel(np.ascontiguousarray(np.asarray(flight.wdot, dtype=float)[start:stop]),
+                              _coefficients(p), float(flight.dt), attitude0 is not None, S)
         return A0 @ (S.reshape(p.shape[:-1] + (3, 3)) + np.eye(3))
-    _, total, A0 = _platform_terms(flight, p, model, timing, start, attitude0)
+    _, total, A0 = _platform_terms(flight, p, model, timing, start, attitude0, stop)
     if last_only:
         return A0 @ (np.moveaxis(total[..., -1], (0, 1), (-2, -1)) + np.eye(3))
     Pm = np.moveaxis(total, (0, 1), (-2, -1)) + np.eye(3)
@@ -763,8 +771,9 @@ def _injection_kernel(wdot, r_ref, g_ref, dt, e, j2, gm, a, coef, A0, zero_first
     given attitude there); ``use_d_first``: δẇ of the first sample is ``d_first`` (K, 3);
     dr0, dv0 (K, 3); samples (M,) ascending; out (K, M, 6) the deviation (Δr, Δv) at them.
     ``n_b ≥ 0``: a second navigation state starts at sample n_b from (b_r0, b_v0) (K, 3) with
-    the same δẇ (the correction-only reset); out_b (K, 6) is it at the last sample, out_d_b
-    (K, 3) the δẇ at n_b, out_s_b (K, 9) the product's small part S there (row by row).
+    the same δẇ (the correction-only reset); out_b (K, M, 6) is it at the samples from n_b on
+    (left as given before n_b), out_d_b (K, 3) the δẇ at n_b, out_s_b (K, 9) the product's small
+    part S there (row by row).
     """
     K, m, M = coef.shape[0], wdot.shape[0], samples.shape[0]
     h = 0.5 * dt
@@ -803,10 +812,11 @@ def _injection_kernel(wdot, r_ref, g_ref, dt, e, j2, gm, a, coef, A0, zero_first
             while j < M and samples[j] == n:
                 o = out[k, j]
                 o[0], o[1], o[2], o[3], o[4], o[5] = rx, ry, rz, vx, vy, vz
+                if 0 <= n_b <= n:
+                    o = out_b[k, j]
+                    o[0], o[1], o[2], o[3], o[4], o[5] = bx, by, bz, ux, uy, uz
                 j += 1
             px, py, pz = dx, dy, dz
-        ob = out_b[k]
-        ob[0], ob[1], ob[2], ob[3], ob[4], ob[5] = bx, by, bz, ux, uy, uz
 
 
 class Deviations(NamedTuple):
@@ -815,7 +825,7 @@ class Deviations(NamedTuple):
     #: Telemetry minus reference at the samples, m and m/s, shape ([B,] M, 3).
     dr: np.ndarray
     dv: np.ndarray
-    #: The reset branch at the last sample, m and m/s, shape ([B,] 3) (``None`` without a reset).
+    #: The reset branch at the samples, m and m/s, shape ([B,] M, 3); 0 before the reset (``None`` without one).
     reset_dr: Optional[np.ndarray]
     reset_dv: Optional[np.ndarray]
     #: Measured minus true apparent acceleration at the reset sample, m/s², shape ([B,] 3).
@@ -864,8 +874,8 @@ def deviation_samples(flight, errors, samples, *, start=0, attitude0=None, dwdot
     reset : tuple (n_r, dr_r, dv_r), optional
         A second navigation state restarted at sample ``n_r ≥ start`` from (dr_r, dv_r) (shape
         ([B,] 3)) with the same measured ẇ: the listing's correction without compensation
-        (:func:`gspnav.correction.reset_tail`); returned at the last sample, with the measured ẇ
-        and the platform matrix at ``n_r``.
+        (:func:`gspnav.correction.reset_tail`); returned at the samples (0 before ``n_r``), with the
+        measured ẇ and the platform matrix at ``n_r``.
 
     Returns
     -------
@@ -900,7 +910,7 @@ def deviation_samples(flight, errors, samples, *, start=0, attitude0=None, dwdot
     r_ref = np.ascontiguousarray(np.asarray(flight.r, dtype=float)[start:])
     e = earth.spin_axis(flight.site)
     out = np.empty((K, idx.size, 6))
-    out_b = np.empty((K, 6))
+    out_b = np.zeros((K, idx.size, 6))
     out_d = np.zeros((K, 3))
     out_s = np.zeros((K, 9))
     _injection_kernel(np.ascontiguousarray(np.asarray(flight.wdot, dtype=float)[start:]), r_ref,
@@ -912,7 +922,7 @@ def deviation_samples(flight, errors, samples, *, start=0, attitude0=None, dwdot
     out = out.reshape(batch + (idx.size, 6))
     if reset is None:
         return Deviations(out[..., :3], out[..., 3:], None, None, None, None)
-    out_b = out_b.reshape(batch + (6,))
+    out_b = out_b.reshape(batch + (idx.size, 6))
     A_b = A0 @ (out_s.reshape(batch + (3, 3)) + np.eye(3))             # as platform_matrix(last_only=True)
     return Deviations(out[..., :3], out[..., 3:], out_b[..., :3], out_b[..., 3:], out_d.reshape(batch + (3,)), A_b)
 

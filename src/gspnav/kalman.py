@@ -504,6 +504,32 @@ def covariance_sequence(H_seq, R, P0, *, form="joseph"):
     return CovarianceSequence(P=P, K=K, S=S, L=L, form=form)
 
 
+@numba.njit(cache=True, nogil=True)
+def _state_kernel(z, H, K, X, Y):  # pragma: no cover - compiled; tested against the textbook update
+    """The state recursion with given gains, run by run: ``y = z − H x``, ``x ← x + K y`` (1.3.7).
+
+    z (B, M, m); H (M|B·M, m, n), K (M|B·M, n, m) shared or one sequence per run; X (B, M + 1, n)
+    with the prior in ``X[:, 0]``; Y (B, M, m) the innovations.  Every sum runs over its index in
+    order, so a run's numbers do not depend on the processor's BLAS kernel nor on the other runs.
+    """
+    B, M, m = z.shape
+    n = X.shape[2]
+    per_run = H.shape[0] != M
+    for b in range(B):
+        for k in range(M):
+            q = b * M + k if per_run else k
+            for i in range(m):
+                acc = 0.0
+                for j in range(n):
+                    acc += H[q, i, j] * X[b, k, j]
+                Y[b, k, i] = z[b, k, i] - acc
+            for i in range(n):
+                acc = 0.0
+                for j in range(m):
+                    acc += K[q, i, j] * Y[b, k, j]
+                X[b, k + 1, i] = X[b, k, i] + acc
+
+
 def run_filter(z_seq, H_seq, R, x0, P0, *, form="joseph", covariance=None):
     """Run the static-parameter filter over a measurement sequence (thesis (1.3.7)–(1.3.9)).
 
@@ -544,27 +570,13 @@ def run_filter(z_seq, H_seq, R, x0, P0, *, form="joseph", covariance=None):
                          f"H_seq {H_seq.shape} / form {form!r}")
     K, L, S, P = covariance.K, covariance.L, covariance.S, covariance.P
 
-    zb = z_seq if batched else z_seq[None]                        # (B', M, m)
+    zb = np.ascontiguousarray(z_seq if batched else z_seq[None])  # (B', M, m)
     Bn = zb.shape[0]
-    xk = np.broadcast_to(x0, (Bn, n)).astype(float, copy=True)
     X = np.empty((Bn, M + 1, n))
     Y = np.empty((Bn, M, m))
-    X[:, 0] = xk
+    X[:, 0] = np.broadcast_to(x0, (Bn, n))
     per_run = H_seq.ndim == 4
-    if per_run:
-        for k in range(M):
-            y = zb[:, k] - np.einsum("bij,bj->bi", H_seq[:, k], xk)       # innovation
-            xk = xk + np.einsum("bij,bj->bi", K[:, k], y)                 # (1.3.7)
-            Y[:, k] = y
-            X[:, k + 1] = xk
-    else:
-        HT = np.swapaxes(H_seq, -1, -2)
-        KT = np.swapaxes(K, -1, -2)
-        for k in range(M):
-            y = zb[:, k] - xk @ HT[k]                                     # innovation
-            xk = xk + y @ KT[k]                                           # (1.3.7)
-            Y[:, k] = y
-            X[:, k + 1] = xk
+    _state_kernel(zb, np.ascontiguousarray(H_seq.reshape(-1, m, n)), np.ascontiguousarray(K.reshape(-1, n, m)), X, Y)
     Y = _standardize(L if per_run else L[None], Y)                        # L⁻¹ y
     nis = np.einsum("...i,...i->...", Y, Y)
 

@@ -279,54 +279,24 @@ def simulate_batch(setup, p, noise):
     Returns
     -------
     BatchRun
+        The three curves at every sample.
+
+    Notes
+    -----
+    Each inertial pass is one compiled pass per run (:func:`gspnav.injection.deviation_samples`,
+    the numbers of :func:`gspnav.injection.measured_wdot` and
+    :func:`gspnav.injection.propagate_deviation` bit for bit); the correction-only reset rides
+    along the first pass.
     """
-    flight = setup.flight
-    p = np.asarray(p, dtype=float)
-    noise = np.asarray(noise, dtype=float)
-    rules, n_c, idx = setup.rules, setup.n_c, setup.idx
-    if p.ndim != 2 or p.shape[1] != _errors.N_PARAMETERS or noise.shape != (p.shape[0], len(idx) + 1, 6):
-        raise ValueError(f"p, noise: expected shapes (B, 30), (B, {len(idx) + 1}, 6); got {p.shape}, {noise.shape}")
-    for nm, a in (("p", p), ("noise", noise)):
-        if not np.all(np.isfinite(a)):
-            raise ValueError(f"{nm}: must be finite")
-    B, N = p.shape[0], len(flight.t)
-    # 1. inertial: the on-board solution with the errors, as a deviation from the reference
-    wdot_true = np.asarray(flight.wdot, dtype=float)
-    dw1 = _injection.measured_wdot(flight, p) - wdot_true
-    dev_r, dev_v = _injection.propagate_deviation(flight, dw1, dv0=p[:, _errors.SLICES["initial_velocity"]])   # telemetry − reference
-
-    # 2. the filter on GNSS − on-board up to the correction
-    z = -np.concatenate([dev_r[:, idx], dev_v[:, idx]], axis=-1) + noise[:, :-1]   # GNSS − on-board
-    fr = _kalman.run_filter(z, setup.H, setup.R, np.zeros(30), setup.P0, form=rules.covariance_form,
-                            covariance=setup.covariance)
-    x_hat = fr.x[:, -1]
-    truth = -rules.h_sign * p / setup.normalizer
-
-    # 3. correction only: reset to GNSS at n_c, instruments unchanged;
-    # 4. correction + compensation of the estimates (both tails integrated as one batch)
-    comp = _correction.compensation(flight, p, x_hat, setup.normalizer, n_c, rules)
-    dw3 = _injection.measured_wdot(flight, comp.p_after, start=n_c, attitude0=comp.attitude_after) \
-        - wdot_true[n_c:]
-    # the listing compensates after sample n_c was measured: its trapezoid still uses it
-    dw3[:, 0] = dw1[:, n_c]
-    gnss_c = noise[:, -1]                                              # GNSS − reference at n_c
-    r23, v23 = _correction.reset_tail(flight, np.stack([dw1[:, n_c:], dw3]), n_c, gnss_c[:, :3], gnss_c[:, 3:])
-    dr, dv = np.empty((3, B, N, 3)), np.empty((3, B, N, 3))           # reference − telemetry
-    for out, inertial, tails in ((dr, dev_r, r23), (dv, dev_v, v23)):
-        np.negative(inertial, out=out[0])
-        out[1:, :, :n_c] = out[0, :, :n_c]
-        np.negative(tails[:, :, n_c:], out=out[1:, :, n_c:])
-    return BatchRun(dr=dr, dv=dv, z=z, filter=fr, truth=truth, compensation=comp)
+    return _simulate(setup, p, noise, curves=True)
 
 
 def simulate_ends(setup, p, noise):
     """:func:`simulate_batch` kept at the end of the flight: the same numbers, without the curves.
 
     What a Monte Carlo run needs (:mod:`gspnav.montecarlo`): the filter on the measurements at
-    the updates and the three curves' values at the last sample.  Each inertial pass is one
-    compiled pass per run (:func:`gspnav.injection.deviation_samples`) that keeps the deviation
-    only at the updates and the end; the correction-only reset rides along the first pass.  The
-    results equal :func:`simulate_batch`'s bit for bit (tests).
+    the updates and the three curves' values at the last sample; the passes keep the deviation
+    only there (no (B, N, 3) arrays).
 
     Parameters
     ----------
@@ -338,6 +308,10 @@ def simulate_ends(setup, p, noise):
     BatchRun
         ``dr``, ``dv`` of shape (3, B, 1, 3): the curves at the last sample only.
     """
+    return _simulate(setup, p, noise, curves=False)
+
+
+def _simulate(setup, p, noise, curves):
     flight = setup.flight
     p = np.asarray(p, dtype=float)
     noise = np.asarray(noise, dtype=float)
@@ -347,24 +321,36 @@ def simulate_ends(setup, p, noise):
     for nm, a in (("p", p), ("noise", noise)):
         if not np.all(np.isfinite(a)):
             raise ValueError(f"{nm}: must be finite")
-    N = len(flight.t)
+    B, N = p.shape[0], len(flight.t)
     gnss_c = noise[:, -1]                                              # GNSS − reference at n_c
-    # 1. inertial, and 3. the correction-only reset at n_c, in one pass
-    first = _injection.deviation_samples(flight, p, np.append(idx, N - 1),
-                                         dv0=p[:, _errors.SLICES["initial_velocity"]],
+    # 1. inertial (telemetry − reference), and 3. the correction-only reset at n_c, in one pass
+    samples = np.arange(N) if curves else np.append(idx, N - 1)
+    first = _injection.deviation_samples(flight, p, samples, dv0=p[:, _errors.SLICES["initial_velocity"]],
                                          reset=(n_c, gnss_c[:, :3], gnss_c[:, 3:]))
-    z = -np.concatenate([first.dr[:, :-1], first.dv[:, :-1]], axis=-1) + noise[:, :-1]   # GNSS − on-board
-    # 2. the filter
+    at = idx if curves else slice(0, len(idx))
+    z = -np.concatenate([first.dr[:, at], first.dv[:, at]], axis=-1) + noise[:, :-1]   # GNSS − on-board
+    # 2. the filter on GNSS − on-board up to the correction
     fr = _kalman.run_filter(z, setup.H, setup.R, np.zeros(30), setup.P0, form=rules.covariance_form,
                             covariance=setup.covariance)
     truth = -rules.h_sign * p / setup.normalizer
-    # 4. correction + compensation of the estimates
+    # 4. correction + compensation of the estimates; the listing compensates after sample n_c was
+    # measured: its trapezoid still uses that sample's measured ẇ
     comp = _correction.compensation(flight, p, fr.x[:, -1], setup.normalizer, n_c, rules,
                                     attitude_before=first.attitude_reset)
-    tail = _injection.deviation_samples(flight, comp.p_after, [N - 1], start=n_c, attitude0=comp.attitude_after,
-                                        dwdot_start=first.dwdot_reset, dr0=gnss_c[:, :3], dv0=gnss_c[:, 3:])
-    dr = -np.stack([first.dr[:, -1], first.reset_dr, tail.dr[:, -1]])[:, :, None]   # reference − telemetry
-    dv = -np.stack([first.dv[:, -1], first.reset_dv, tail.dv[:, -1]])[:, :, None]
+    tail = _injection.deviation_samples(flight, comp.p_after, np.arange(n_c, N) if curves else [N - 1], start=n_c,
+                                        attitude0=comp.attitude_after, dwdot_start=first.dwdot_reset,
+                                        dr0=gnss_c[:, :3], dv0=gnss_c[:, 3:])
+    if not curves:
+        dr = -np.stack([first.dr[:, -1], first.reset_dr[:, -1], tail.dr[:, -1]])[:, :, None]   # reference − telemetry
+        dv = -np.stack([first.dv[:, -1], first.reset_dv[:, -1], tail.dv[:, -1]])[:, :, None]
+        return BatchRun(dr=dr, dv=dv, z=z, filter=fr, truth=truth, compensation=comp)
+    dr, dv = np.empty((3, B, N, 3)), np.empty((3, B, N, 3))           # reference − telemetry
+    for out, inertial, reset, compensated in ((dr, first.dr, first.reset_dr, tail.dr),
+                                              (dv, first.dv, first.reset_dv, tail.dv)):
+        np.negative(inertial, out=out[0])
+        out[1:, :, :n_c] = out[0, :, :n_c]
+        np.negative(reset[:, n_c:], out=out[1, :, n_c:])
+        np.negative(compensated, out=out[2, :, n_c:])
     return BatchRun(dr=dr, dv=dv, z=z, filter=fr, truth=truth, compensation=comp)
 
 
