@@ -248,9 +248,9 @@ def _sweep(args, flight, out):
         if "end_dr_m" in s:
             c, w = s["end_dr_m"]["compensated"], s["worse_than_correction"]
             end = [c["p50"], c["p95"], c["p99"], w["k"], w["n"], *w["wilson_95"]]
-            print(f"  {label:{width}s} compensated end ||dr|| median {c['p50']:.3g} m, 99 % {c['p99']:.3g} m; worse than "
-                  f"correction alone {montecarlo.proportion_text(w['k'], w['n'])}; average NEES at the correction "
-                  f"{k['anees_final']:.3f}")
+            print(f"  {label:{width}s} compensated end ||dr|| median {c['p50']:.3g} m, 99 % {c['p99']:.3g} m; "
+                  f"worse than correction alone {montecarlo.proportion_text(w['k'], w['n'])}; average NEES at "
+                  f"the correction {k['anees_final']:.3f}")
         else:
             end = [""] * 7
             print(f"  {label:{width}s} average NEES at the correction {k['anees_final']:.3f}")

@@ -10,7 +10,8 @@ three-curve figure per axis (:func:`gspnav.plots.scenario_figure`), the estimate
 
 Every callback calls one tested function, :func:`render` (``State`` → PNGs and the table
 text), and writes its result into ``ipywidgets.Image`` widgets and an HTML ``<pre>``; nothing
-else happens in a callback but scheduling the idle-time drawing ahead described below.  The estimates figure (a panel per injected parameter, 30 for
+else happens in a callback but scheduling the idle-time drawing ahead described below.  The
+estimates figure (a panel per injected parameter, 30 for
 "all") costs several times the three-curve figure to draw, so it sits in a collapsed panel
 and is drawn only while the panel is open.  :func:`curves`, the drawing half of
 :func:`update`, also builds the frames of the kernel-free fallback
