@@ -679,14 +679,14 @@ def propagate_deviation(flight, dwdot, *, dr0=None, dv0=None, start=0):
     for name, a in (("dr0", dr0), ("dv0", dv0)):
         if not np.all(np.isfinite(a)):
             raise ValueError(f"{name} must be finite")
-    db = np.ascontiguousarray(d.reshape((-1, n, 3))[:, start:])
+    db = np.array(d.reshape((-1, n, 3))[:, start:], order="C")     # writable copies: one compiled signature
     K = db.shape[0]
     dr = np.empty((K, n - start, 3))
     dv = np.empty((K, n - start, 3))
     r_ref = np.ascontiguousarray(np.asarray(flight.r, dtype=float)[start:])
     e = earth.spin_axis(flight.site)
-    _deviation_kernel(r_ref, _gravity.gravity(r_ref, spin_axis=e), db, np.ascontiguousarray(dr0.reshape(K, 3)),
-                      np.ascontiguousarray(dv0.reshape(K, 3)), float(flight.dt), e, earth.J2, earth.GM_M3PS2,
+    _deviation_kernel(r_ref, _gravity.gravity(r_ref, spin_axis=e), db, np.array(dr0.reshape(K, 3), order="C"),
+                      np.array(dv0.reshape(K, 3), order="C"), float(flight.dt), e, earth.J2, earth.GM_M3PS2,
                       earth.A_M, dr, dv)
     dr = dr.reshape(batch + (n - start, 3))
     dv = dv.reshape(batch + (n - start, 3))
@@ -842,7 +842,7 @@ def _batch3(a, batch, name):
         raise ValueError(f"{name}: expected shape (3,) or {batch + (3,)}, got {a.shape}") from None
     if not np.all(np.isfinite(out)):
         raise ValueError(f"{name} must be finite")
-    return np.ascontiguousarray(out.reshape(-1, 3))
+    return np.array(out.reshape(-1, 3), order="C")        # a writable copy: one compiled signature
 
 
 def deviation_samples(flight, errors, samples, *, start=0, attitude0=None, dwdot_start=None, dr0=None, dv0=None,

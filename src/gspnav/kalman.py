@@ -504,6 +504,11 @@ def covariance_sequence(H_seq, R, P0, *, form="joseph"):
     return CovarianceSequence(P=P, K=K, S=S, L=L, form=form)
 
 
+def _writable(a):
+    """A writable C-ordered float copy: the compiled kernels then see one array type (one compilation)."""
+    return np.array(a, dtype=float, order="C")
+
+
 @numba.njit(cache=True, nogil=True)
 def _state_kernel(z, H, K, X, Y):  # pragma: no cover - compiled; tested against the textbook update
     """The state recursion with given gains, run by run: ``y = z − H x``, ``x ← x + K y`` (1.3.7).
@@ -576,7 +581,7 @@ def run_filter(z_seq, H_seq, R, x0, P0, *, form="joseph", covariance=None):
     Y = np.empty((Bn, M, m))
     X[:, 0] = np.broadcast_to(x0, (Bn, n))
     per_run = H_seq.ndim == 4
-    _state_kernel(zb, np.ascontiguousarray(H_seq.reshape(-1, m, n)), np.ascontiguousarray(K.reshape(-1, n, m)), X, Y)
+    _state_kernel(_writable(zb), _writable(H_seq.reshape(-1, m, n)), _writable(K.reshape(-1, n, m)), X, Y)
     Y = _standardize(L if per_run else L[None], Y)                        # L⁻¹ y
     nis = np.einsum("...i,...i->...", Y, Y)
 
@@ -640,9 +645,9 @@ def solve_lower(L, Y):
     B, T, m = Y.shape
     if L.shape[-3:] != (T, m, m) or L.ndim not in (3, 4) or (L.ndim == 4 and L.shape[0] != B):
         raise ValueError(f"L: expected shape ({T}, {m}, {m}) or ({B}, {T}, {m}, {m}) for Y {Y.shape}, got {L.shape}")
-    Yt = np.ascontiguousarray(np.moveaxis(Y, 0, -1))                  # (T, m, B)
+    Yt = _writable(np.moveaxis(Y, 0, -1))                              # (T, m, B)
     out_t = np.empty_like(Yt)
-    _forward_kernel(np.ascontiguousarray(L.reshape(-1, m, m)), Yt, out_t)
+    _forward_kernel(_writable(L.reshape(-1, m, m)), Yt, out_t)
     out = np.ascontiguousarray(np.moveaxis(out_t, -1, 0))
     bad = ~np.all(np.isfinite(L), axis=(-1, -2))                     # (T,) or (B, T)
     if np.any(bad):
