@@ -498,7 +498,7 @@ def png_bytes(rgba, compress_level=PNG_COMPRESS_LEVEL):
     several times longer for the same 576 × 461 pixels and about the same number of bytes.  The
     rows are copied whole (dropping the alpha channel of the opaque figures costs more than
     deflating it) and deflated by ISA-L (``isal.isal_zlib``, about 1 ms here, zlib level 1
-    about 5 ms), or by :mod:`zlib` where isal is not installed: the bytes then differ, the
+    about 5 ms), or by ``zlib`` where isal is not installed: the bytes then differ, the
     pixels do not.
 
     Parameters
