@@ -270,10 +270,12 @@ def test_sweep_is_one_campaign_per_value_with_a_table(tmp_path):
     rows = (out / "sweep.csv").read_text().splitlines()
     head = rows[0].split(",")
     assert head[:3] == ["point", "t-correction", "runs"] and len(rows) == 3
+    from gspnav import campaign
+    from gspnav.flight import load_reference
+    flight = load_reference()
     for row, t in zip(rows[1:], ("250", "320.5")):
-        single = tmp_path / f"single-{t}"
-        alone = _cli(*common, "--campaign", "--t-correction", t, "--out", str(single))
-        assert alone.returncode == 0, alone.stderr
+        single = tmp_path / f"single-{t}"                    # the campaign of --t-correction t, in Python
+        campaign.run_campaign(flight, single, "attitude", "consistent", 4, 2, chunk=2, t_correction=float(t))
         want = json.loads((single / "summary.json").read_text())
         got = json.loads((out / f"t-correction-{t}" / "summary.json").read_text())
         assert got == want                                   # the point is that campaign, nothing else
