@@ -270,7 +270,8 @@ def _montecarlo_rows(prep, loop_rate):
     cluster = montecarlo.Cluster(workers, None)
     client = cluster.__enter__()
     try:
-        montecarlo.run_montecarlo(*mc_args, n_runs=4 * workers, seed=0, chunk=2, scheduler=client)   # warm-up
+        # warm-up: every worker runs full tasks first (kernels loaded from the cache, memory pools grown)
+        montecarlo.run_montecarlo(*mc_args, n_runs=2 * workers * montecarlo.TASK_RUNS, seed=0, scheduler=client)
         t0 = time.perf_counter()
         montecarlo.run_montecarlo(*mc_args, n_runs=1000, seed=0, scheduler=client)
         warm = time.perf_counter() - t0

@@ -443,7 +443,7 @@ def _chunk_nonlinear(setup, p, noise):
 
 
 def _chunk_linear(setup, p, noise):
-    H = setup.prepared.H_si[setup.idx]                                 # (M, 6, 30) SI
+    H = setup.H_si                                                     # (M, 6, 30) SI
     z = -np.einsum("mij,bj->bmi", H, p) + noise[:, :-1]                # GNSS − on-board, linear
     fr = _kalman.run_filter(z, setup.H, setup.R, np.zeros(30), setup.P0, form=setup.rules.covariance_form,
                             covariance=setup.covariance)
@@ -465,6 +465,36 @@ def _cholesky(P):
     return np.linalg.cholesky(0.5 * (P + np.swapaxes(P, -1, -2)))
 
 
+@dataclass(frozen=True)
+class _RunSetup:
+    """What a run reads of a :class:`gspnav.scenarios.FilterSetup` (sent to every worker).
+
+    The same attributes, without :attr:`~gspnav.scenarios.FilterSetup.prepared` (whose
+    influence functions at every sample are most of its 19 MB); ``H_si`` is the SI influence
+    functions at the updates (the linear injection).
+    """
+
+    flight: object
+    rules: object
+    t_correction: float
+    n_c: int
+    idx: np.ndarray
+    H: np.ndarray
+    H_si: np.ndarray
+    covariance: object
+    normalizer: np.ndarray
+    R: np.ndarray
+    P0: np.ndarray
+    gnss_sigma: np.ndarray
+
+    @classmethod
+    def of(cls, setup):
+        return cls(flight=setup.flight, rules=setup.rules, t_correction=setup.t_correction, n_c=setup.n_c,
+                   idx=setup.idx, H=setup.H, H_si=_freeze(setup.prepared.H_si[setup.idx]),
+                   covariance=setup.covariance, normalizer=setup.normalizer, R=setup.R, P0=setup.P0,
+                   gnss_sigma=setup.gnss_sigma)
+
+
 def simulate_runs(shared, spec, start, stop):
     """Runs ``start … stop − 1`` of an experiment: draw their inputs, simulate, keep the end values.
 
@@ -476,8 +506,9 @@ def simulate_runs(shared, spec, start, stop):
     Parameters
     ----------
     shared : tuple
-        ``(setup, L)``: the :class:`gspnav.scenarios.FilterSetup` and the Cholesky factors of
-        its covariance sequence, shape (M + 1, 30, 30).
+        ``(setup, L)`` of :func:`experiment`: what the runs need of the
+        :class:`gspnav.scenarios.FilterSetup`, and the Cholesky factors of its covariance
+        sequence, shape (M + 1, 30, 30).
     spec : dict
         ``scenario``, ``n_runs``, ``seed``, ``preset``, ``injection``, ``seed_block``.
     start, stop : int
@@ -807,7 +838,10 @@ def experiment(source, scenario, variant="consistent", n_runs=1000, seed=0, *, i
     settings : dict
         JSON-ready: every setting that changes the results.
     shared : tuple
-        ``(setup, L)`` for :func:`simulate_runs`.
+        ``(setup, L)`` for :func:`simulate_runs`: what the runs need of the
+        :class:`gspnav.scenarios.FilterSetup` (its arrays, without the prepared data of every
+        sample: 6 MB to send to each worker instead of 25) and the Cholesky factors of its
+        covariance sequence.
     spec : dict
         The task description for :func:`simulate_runs`.
     """
@@ -825,7 +859,7 @@ def experiment(source, scenario, variant="consistent", n_runs=1000, seed=0, *, i
                                               "update_every")})
     spec = dict(scenario=scenario, n_runs=n, seed=seed, preset=chosen["preset"], injection=injection,
                 seed_block=SEED_BLOCK)
-    return settings, (setup, _cholesky(setup.covariance.P)), spec
+    return settings, (_RunSetup.of(setup), _cholesky(setup.covariance.P)), spec
 
 
 def run_montecarlo(source, scenario, variant="consistent", n_runs=1000, seed=0, *, injection="nonlinear",
