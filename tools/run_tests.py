@@ -27,7 +27,8 @@ e2e     the dashboard served by Voilà: a slider moved in headless Chromium must
         broken); the book's kernel-free sliders must change their image
 (render, explorer and e2e are skipped with a message when Chromium is absent, unless CI is set)
 
-``python tools/run_tests.py [step ...]`` runs some steps only.  The last line printed is
+``python tools/run_tests.py [step ...]`` runs some steps only.  ``regen`` and ``wheel`` run beside the
+book's build (:data:`BESIDE`), their output interleaved with its.  The last line printed is
 ``summary: N passed, N failed`` over all pytest tests plus one per check command.
 """
 
@@ -37,6 +38,7 @@ import subprocess
 import sys
 import sysconfig
 import tempfile
+import threading
 import time
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -53,6 +55,17 @@ REGEN_CHECKS = [
 ]
 
 counts = {"passed": 0, "failed": 0}
+_counts_lock = threading.Lock()
+#: Steps that run in a thread beside another one: ``regen`` and ``wheel`` beside the book's build
+#: (none needs the book, and the build is one process: the two cores are otherwise half idle;
+#: measured here 81 s for the three against 146 s in a row).  ``explorer`` beside ``render`` gained
+#: nothing (155 s against 158 s: both drive Chromium), so they stay in a row.
+BESIDE = {"book": ("regen", "wheel")}
+
+
+def _count(key, n=1):
+    with _counts_lock:
+        counts[key] += n
 
 
 def _run(cmd, **kw):
@@ -66,7 +79,7 @@ def _pytest(name, args):
     rc = _run([PY, "-m", "pytest", "-p", "no:cacheprovider", f"--junitxml={xml}", *args])
     if rc == 5:
         print(f"{name}: pytest collected no tests — that is a failure here", flush=True)
-        counts["failed"] += 1
+        _count("failed", 1)
         return False
     if xml.exists():
         suite = ET.parse(xml).getroot()
@@ -74,16 +87,16 @@ def _pytest(name, args):
         tests = sum(int(s.get("tests", 0)) for s in suites)
         bad = sum(int(s.get("failures", 0)) + int(s.get("errors", 0)) for s in suites)
         skipped = sum(int(s.get("skipped", 0)) for s in suites)
-        counts["passed"] += tests - bad - skipped
-        counts["failed"] += bad
+        _count("passed", tests - bad - skipped)
+        _count("failed", bad)
     if rc != 0 and not xml.exists():
-        counts["failed"] += 1
+        _count("failed", 1)
     return rc == 0
 
 
 def _check(cmd):
     ok = _run(cmd) == 0
-    counts["passed" if ok else "failed"] += 1
+    _count("passed" if ok else "failed")
     return ok
 
 
@@ -100,7 +113,7 @@ def step_nbval():
     notebooks = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "notebooks").glob("*.ipynb"))
     if not notebooks:
         print("nbval: no notebooks found", flush=True)
-        counts["failed"] += 1
+        _count("failed", 1)
         return False
     return _pytest("nbval", ["--nbval", "--nbval-sanitize-with", "tools/nbval_sanitize.cfg",
                              "--nbval-current-env", "-q", *XDIST, "--dist", "loadscope", *notebooks])
@@ -138,11 +151,11 @@ def step_wheel():
         wheels = tmp / "wheels"
         if _run([PY, "-m", "pip", "wheel", "--quiet", "--disable-pip-version-check", "--no-deps",
                  "--no-build-isolation", "--wheel-dir", str(wheels), str(src)]) != 0:
-            counts["failed"] += 1
+            _count("failed", 1)
             return False
         venv = tmp / "venv"
         if _run([PY, "-m", "venv", "--without-pip", str(venv)]) != 0:
-            counts["failed"] += 1
+            _count("failed", 1)
             return False
         vpy = venv / "bin" / "python"
         purelib = Path(subprocess.check_output(
@@ -150,7 +163,7 @@ def step_wheel():
         env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
         if _run([PY, "-m", "pip", "--python", str(vpy), "install", "--quiet", "--disable-pip-version-check",
                  "--no-deps", "--no-index", *map(str, wheels.glob("*.whl"))], env=env) != 0:
-            counts["failed"] += 1
+            _count("failed", 1)
             return False
         # then the pinned dependencies (numpy, scipy, ...) of this environment, but not its editable
         # gspnav: a path line in a .pth adds the folder after the venv's own site-packages, without
@@ -160,7 +173,7 @@ def step_wheel():
         run_dir.mkdir()
         print("+", vpy, "-c WHEEL_SMOKE  (in", run_dir, ")", flush=True)
         ok = subprocess.run([str(vpy), "-c", WHEEL_SMOKE], cwd=run_dir, env=env).returncode == 0
-        counts["passed" if ok else "failed"] += 1
+        _count("passed" if ok else "failed")
         return ok
 
 
@@ -208,12 +221,27 @@ def main(argv):
     # 1872×30 QR 30× slower (4 ms against 120 ms measured on this machine under load).
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")
-    ok = True
-    for n in names:
+    beside = {main: [n for n in names if n in side] for main, side in BESIDE.items() if main in names}
+    aside = {n for side in beside.values() for n in side}
+    done = {}
+
+    def run(n):
         t0 = time.monotonic()
         passed = STEPS[n]()
         print(f"== step {n}: {'ok' if passed else 'FAILED'} ({time.monotonic() - t0:.1f} s)", flush=True)
-        ok &= passed
+        done[n] = passed
+
+    for n in names:
+        if n in aside:
+            continue
+        if beside.get(n):
+            side = threading.Thread(target=lambda steps=beside[n]: [run(b) for b in steps], name=f"beside-{n}")
+            side.start()
+            run(n)
+            side.join()
+        else:
+            run(n)
+    ok = all(done.get(n, False) for n in names)          # a step that raised counts as failed
     print(f"summary: {counts['passed']} passed, {counts['failed']} failed", flush=True)
     return 0 if ok else 1
 
