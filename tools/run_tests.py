@@ -40,6 +40,7 @@ import sysconfig
 import tempfile
 import threading
 import time
+import traceback
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -227,7 +228,12 @@ def main(argv):
 
     def run(n):
         t0 = time.monotonic()
-        passed = STEPS[n]()
+        try:
+            passed = STEPS[n]()
+        except Exception:                       # a step that raises is a failed step, not a lost one
+            traceback.print_exc()
+            _count("failed")
+            passed = False
         print(f"== step {n}: {'ok' if passed else 'FAILED'} ({time.monotonic() - t0:.1f} s)", flush=True)
         done[n] = passed
 
@@ -241,7 +247,7 @@ def main(argv):
             side.join()
         else:
             run(n)
-    ok = all(done.get(n, False) for n in names)          # a step that raised counts as failed
+    ok = all(done.get(n, False) for n in names)
     print(f"summary: {counts['passed']} passed, {counts['failed']} failed", flush=True)
     return 0 if ok else 1
 
