@@ -500,8 +500,8 @@ def simulate_runs(shared, spec, start, stop):
 
     The task every worker runs (:func:`map_tasks`); its inputs come from :func:`draw_range`, so
     the numbers of a run do not depend on the chunk it belongs to.  The runs are simulated in
-    batches of :data:`CHUNK` (a batch of one run is simulated as two equal runs, so that a run
-    gives the same numbers whatever the batch's size).
+    batches of :data:`CHUNK`; every sum of a run runs in its own order in compiled code (no BLAS
+    blocking), so a run gives the same numbers whatever the batch's size (tests).
 
     Parameters
     ----------
@@ -524,15 +524,7 @@ def simulate_runs(shared, spec, start, stop):
     p, noise = draw_range(spec["scenario"], spec["n_runs"], spec["seed"], start, stop, preset=spec["preset"],
                           n_updates=len(setup.idx), gnss_sigma=setup.gnss_sigma, seed_block=spec["seed_block"])
     fn = _CHUNKS[spec["injection"]]
-    parts = []
-    for i in range(0, p.shape[0], CHUNK):
-        pb, nb = p[i:i + CHUNK], noise[i:i + CHUNK]
-        if pb.shape[0] == 1:                                           # one run: as one of two
-            out = fn(setup, np.concatenate([pb, pb]), np.concatenate([nb, nb]))
-            out = tuple(None if a is None else a[:1] for a in out)
-        else:
-            out = fn(setup, pb, nb)
-        parts.append(out)
+    parts = [fn(setup, p[i:i + CHUNK], noise[i:i + CHUNK]) for i in range(0, p.shape[0], CHUNK)]
     cat = lambda i: None if parts[0][i] is None else np.concatenate([q[i] for q in parts])  # noqa: E731
     x, truth = cat(2), cat(3)
     nees_all = _nees_factored(x, np.broadcast_to(truth[:, None], x.shape), L)   # one solve for the chunk
