@@ -36,7 +36,10 @@ Rows (goals of the workbook next to each):
     slider; browser side, the Voilà dashboard in headless Chromium, key release to the new figure
     decoded, median and 90th percentile (goal: median ≤ 50 ms; ``--skip-browser`` leaves it out),
     with where the time went (to the kernel, render inside the Voilà kernel and its phases, to
-    the page, to the image's src, decode) and the figure message's size;
+    the page, to the image's src, decode) and the figure message's size; twice: one step after
+    the kernel was idle (the dashboard has rendered the neighbouring steps' frames ahead, so the
+    move only sends one) and with nothing rendered ahead (every move computes and draws: a jump,
+    or a drag faster than the kernel renders ahead);
 (g) start-up (``bench_startup.py``): ``import gspnav`` with the widgets and the first dashboard
     figure in a fresh process, median of 5 (goal ≤ 1.5 s), with its phases (numpy, numba,
     scipy.linalg, ipywidgets, the package's modules, Workbench, matplotlib, the first render).
@@ -205,11 +208,13 @@ def main(argv=None):
     import bench_slider
     print("(f) live slider, 20 moves per slider (kernel: widgets.render on one Workbench; browser: Voilà + "
           "headless Chromium, key release -> figure decoded):")
-    bench_slider.print_kernel(bench_slider.kernel_split(20, flight))
-    if args.skip_browser:
-        print("    browser: skipped (--skip-browser)")
-    else:
-        lat = bench_slider.browser_latency(20)
+    for ahead in (True, False):
+        print(bench_slider.AHEAD_LABELS[ahead] + ":")
+        bench_slider.print_kernel(bench_slider.kernel_split(20, flight, ahead=ahead))
+        if args.skip_browser:
+            print("    browser: skipped (--skip-browser)")
+            continue
+        lat = bench_slider.browser_latency(20, ahead=ahead)
         if lat:
             bench_slider.print_browser(lat, GOALS["slider_browser_ms"])
 

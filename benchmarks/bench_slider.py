@@ -59,7 +59,8 @@ def _logged_render(*args, **kwargs):
     timings, t0 = {}, _time.time()
     out = _render(*args, **{**kwargs, "timings": timings})
     with open(%r, "a", encoding="utf-8") as f:
-        f.write(_json.dumps({"start": t0, "end": _time.time(), **timings}) + "\\n")
+        f.write(_json.dumps({"start": t0, "end": _time.time(), **timings,
+                             "reused": bool(getattr(out, "reused", False))}) + "\\n")
     return out
 _w.render = _logged_render
 _draw_ahead = getattr(_w.Workbench, "draw_ahead", None)
@@ -71,14 +72,20 @@ def _logged_draw_ahead(self, *args, **kwargs):
     return drawn
 if _draw_ahead is not None:
     _w.Workbench.draw_ahead = _logged_draw_ahead"""
+#: Appended as well for the moves with nothing rendered ahead (``ahead=False``).
+NO_RENDER_AHEAD_CELL = """
+if hasattr(_w.Workbench, "render_ahead"):
+    _w.Workbench.render_ahead = lambda self, *args, **kwargs: False"""
 
 
-def _logged_notebook(log):
-    """A copy of the dashboard notebook (next to the benchmark's output) that logs every render to ``log``."""
+def _logged_notebook(log, ahead=True):
+    """A copy of the dashboard notebook (next to the benchmark's output) that logs every render to
+    ``log`` (and, unless ``ahead``, renders no frame ahead)."""
     from check_dashboard import NOTEBOOK
     nb = json.loads((ROOT / NOTEBOOK).read_text(encoding="utf-8"))
+    source = KERNEL_LOG_CELL % (str(log), str(log)) + ("" if ahead else NO_RENDER_AHEAD_CELL)
     nb["cells"].append({"cell_type": "code", "id": "bench-kernel-log", "execution_count": None, "metadata": {}, "outputs": [],
-                        "source": KERNEL_LOG_CELL % (str(log), str(log))})
+                        "source": source})
     path = OUT / "dashboard-logged.ipynb"
     path.write_text(json.dumps(nb), encoding="utf-8")
     return path
@@ -90,10 +97,13 @@ def _kernel_log(path):
     return [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines() if line.strip()]
 
 
-def browser_latency(moves=20, src=ROOT / "src"):
+def browser_latency(moves=20, src=ROOT / "src", ahead=True):
     """Run the browser benchmark once; return ``{slider: {"decoded": [...], ...}}`` (ms) or ``None``.
 
     ``src`` is the folder whose ``gspnav`` the Voilà kernel imports (another checkout's, to compare).
+    ``ahead=False``: the kernel renders no frame ahead (``Workbench.render_ahead`` switched off in
+    the served copy), so every move computes and draws: the latency of a jump, or of a drag faster
+    than the kernel renders ahead.
     Each slider's dict also holds ``"trace"``: per move, the times of the steps between the key and the
     figure (:func:`split_of`, ms).
 
@@ -115,7 +125,7 @@ def browser_latency(moves=20, src=ROOT / "src"):
     log_path = OUT / "kernel-log.jsonl"
     log_path.unlink(missing_ok=True)
     cmd = [str(voila), "--no-browser", "--Voila.ip=127.0.0.1", f"--port={port}",
-           f"--template={VOILA_TEMPLATE}", str(_logged_notebook(log_path))]
+           f"--template={VOILA_TEMPLATE}", str(_logged_notebook(log_path, ahead))]
     with open(OUT / "voila.log", "w") as log:
         proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=log, stderr=subprocess.STDOUT,
                                 start_new_session=True)
@@ -177,7 +187,8 @@ def split_of(trace, kernel_log=(), time_origin_ms=None):
         out["kernel before render"] = d(t["busy_kernel"], r0)
         out["render"] = r1 - r0
         out["kernel after render"] = d(r1, t.get("figure_kernel"))
-        out["phases"] = {k: v * 1e3 for k, v in render.items() if k not in ("start", "end")}
+        out["phases"] = {k: v * 1e3 for k, v in render.items() if k not in ("start", "end", "reused")}
+        out["reused"] = bool(render.get("reused"))
     else:
         out["render"] = d(t.get("busy_kernel"), t.get("figure_kernel"))
     out["to page"] = d(t.get("figure_kernel"), t.get("figure_arrived"))
@@ -200,8 +211,12 @@ def state_sequences(moves=20):
             "magnitude": [widgets.State(sigma_multiplier=k) for k in ks]}
 
 
-def kernel_split(moves=20, flight=None):
+def kernel_split(moves=20, flight=None, ahead=True):
     """Time :func:`gspnav.widgets.render` phase by phase along :func:`state_sequences`.
+
+    Between two moves, untimed, what the dashboard's kernel does while idle: with ``ahead`` the
+    frames of the neighbouring steps rendered (``Workbench.render_ahead``), then the backgrounds
+    drawn (``Workbench.draw_ahead``); without it, the backgrounds only.
 
     Returns
     -------
@@ -213,7 +228,7 @@ def kernel_split(moves=20, flight=None):
     bench = widgets.Workbench(flight)
     widgets.render(widgets.State(), bench, estimates=False)      # the dashboard's first figure
     render = widgets.render if hasattr(widgets, "png_bytes") else _render_before
-    ahead = getattr(bench, "draw_ahead", None)
+    pieces = [getattr(bench, m) for m in ("render_ahead", "draw_ahead")[0 if ahead else 1:] if hasattr(bench, m)]
     out = {}
     for name, states in state_sequences(moves).items():
         rows = {k: [] for k in ("compute", "limits", "draw", "encode", "table", "total")}
@@ -227,9 +242,9 @@ def kernel_split(moves=20, flight=None):
             rows["total"].append(total)
             for k in ("compute", "limits", "draw", "encode", "table"):
                 rows[k].append(timings.get(k, 0.0))
-            if ahead is not None:                 # what the dashboard's kernel does while idle (untimed)
-                v = widgets.validate(s, bench.flight)
-                while ahead(v):
+            v = widgets.validate(s, bench.flight)    # what the dashboard's kernel does while idle (untimed)
+            for piece in pieces:
+                while piece(v):
                     pass
         out[name] = rows
     return out
@@ -257,6 +272,11 @@ def _render_before(state, bench, estimates=False, timings=None):
     timings.update(compute=t1 - t0, draw=t2 - t1, encode=max(0.0, (t3 - t2) - (t2 - t1)), table=t4 - t3)
 
 
+#: What the two runs measure (``ahead`` True / False).
+AHEAD_LABELS = {True: "  one step after the kernel was idle (frames rendered ahead)",
+                False: "  nothing rendered ahead (a jump, or a drag faster than the kernel renders ahead)"}
+
+
 def print_browser(lat, goal_ms=50.0):
     for name, d in lat.items():
         med, p90 = _pct(d["decoded"])
@@ -276,6 +296,9 @@ def print_browser(lat, goal_ms=50.0):
         if phases:
             print("      render in the Voilà kernel, median ms: " + ", ".join(
                 f"{k} {np.median([p[k] for p in phases]):.1f}" for k in phases[0]))
+        reused = [s["reused"] for s in d.get("trace", []) if "reused" in s]
+        if reused:
+            print(f"      frames rendered ahead (only sent): {sum(reused)} of {len(reused)} moves")
         sizes = [s["figure_bytes"] for s in d.get("trace", []) if s.get("figure_bytes")]
         if sizes:
             print(f"      figure message {np.median(sizes) / 1e3:.1f} kB median")
@@ -301,12 +324,14 @@ def main(argv=None):
     import matplotlib
     matplotlib.use("Agg")
     print("load average (1, 5, 15 min): %.2f %.2f %.2f on %d CPUs" % (*os.getloadavg(), os.cpu_count()))
-    if not args.skip_kernel:
-        print_kernel(kernel_split(args.moves))
-    if not args.skip_browser:
-        lat = browser_latency(args.moves, args.src)
-        if lat:
-            print_browser(lat)
+    for ahead in (True, False):
+        print(AHEAD_LABELS[ahead] + ":")
+        if not args.skip_kernel:
+            print_kernel(kernel_split(args.moves, ahead=ahead))
+        if not args.skip_browser:
+            lat = browser_latency(args.moves, args.src, ahead=ahead)
+            if lat:
+                print_browser(lat)
     print("load average after (1, 5, 15 min): %.2f %.2f %.2f" % os.getloadavg())
 
 

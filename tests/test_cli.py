@@ -30,6 +30,19 @@ def _cli(*args, cwd=None):
                           timeout=TIMEOUT_S, env=_env(), cwd=cwd)
 
 
+def _main(capsys, *args):
+    """``gspnav.__main__.main(args)`` in this process (what ``python -m gspnav`` runs, minus the
+    interpreter's start: ~1-3 s a subprocess), its exit code and output as a subprocess' would be."""
+    from gspnav.__main__ import main
+    capsys.readouterr()
+    try:
+        code = main(list(args))
+    except SystemExit as exc:                      # --help: argparse exits 0
+        code = exc.code
+    out = capsys.readouterr()
+    return subprocess.CompletedProcess(["python", "-m", "gspnav", *args], code, out.out, out.err)
+
+
 def _assert_one_line_error(out, option, code=2):
     lines = out.stderr.splitlines()
     assert out.returncode == code, (out.returncode, out.stderr)
@@ -105,11 +118,26 @@ BAD = [
 
 
 @pytest.mark.parametrize("argv, option", BAD)
-def test_bad_option_is_one_line_exit_2_and_creates_nothing(tmp_path, argv, option):
+def test_bad_option_is_one_line_exit_2_and_creates_nothing(tmp_path, capsys, argv, option):
+    out_dir = tmp_path / "new" / "out"
+    line = _assert_one_line_error(_main(capsys, *argv, "--out", str(out_dir)), option)
+    assert line.startswith("python -m gspnav")
+    assert not (tmp_path / "new").exists(), "the output folder is created only once every option is good"
+
+
+#: The same, run as a user runs it (a subprocess): a cheap check, one after the package's import
+#: (a warning printed by an import would make a second line), one of the figure registry.
+AS_A_USER = ["runs-zero", "t-correction-after-flight", "figures-unknown-entry"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("argv, option", [p for p in BAD if p.id in AS_A_USER],
+                         ids=[p.id for p in BAD if p.id in AS_A_USER])
+def test_bad_option_in_a_subprocess_is_one_line_exit_2(tmp_path, argv, option):
     out_dir = tmp_path / "new" / "out"
     line = _assert_one_line_error(_cli(*argv, "--out", str(out_dir)), option)
     assert line.startswith("python -m gspnav")
-    assert not (tmp_path / "new").exists(), "the output folder is created only once every option is good"
+    assert not (tmp_path / "new").exists()
 
 
 def _bad_out(tmp_path, kind):
@@ -136,9 +164,10 @@ OUT_KINDS = ["empty", "blank", "file", "under-a-file", "uncreatable", "read-only
 @pytest.mark.parametrize("kind", OUT_KINDS)
 @pytest.mark.parametrize("command", [MC + ["--runs", "2"], ["figures", "--only", "error_model.bias"]],
                          ids=["montecarlo", "figures"])
-def test_bad_out_is_one_line_exit_2(tmp_path, command, kind):
+def test_bad_out_is_one_line_exit_2(tmp_path, capsys, monkeypatch, command, kind):
     out = _bad_out(tmp_path, kind)
-    _assert_one_line_error(_cli(*command, "--out", out, cwd=tmp_path), "--out")
+    monkeypatch.chdir(tmp_path)
+    _assert_one_line_error(_main(capsys, *command, "--out", out), "--out")
     left = {p.name for p in tmp_path.iterdir()}
     assert left <= {"a_file"}, f"written into the current folder: {sorted(left)}"
 
@@ -147,21 +176,19 @@ def test_missing_out_is_one_line_exit_2():
     _assert_one_line_error(_cli(*MC), "--out")
 
 
-@pytest.mark.slow
-def test_figures_without_out_is_one_line_exit_2():
-    _assert_one_line_error(_cli("figures", "--only", "error_model.bias"), "--out")
+def test_figures_without_out_is_one_line_exit_2(capsys):
+    _assert_one_line_error(_main(capsys, "figures", "--only", "error_model.bias"), "--out")
 
 
 # ----------------------------------------------------------------------------- help
-@pytest.mark.slow
-def test_help():
-    top = _cli("--help")
+def test_help(capsys):
+    top = _main(capsys, "--help")
     assert top.returncode == 0 and "figures" in top.stdout and "montecarlo" in top.stdout
-    sub = _cli("montecarlo", "--help")
+    sub = _main(capsys, "montecarlo", "--help")
     assert sub.returncode == 0 and "--runs" in sub.stdout and "normrnd" in sub.stdout
     for word in ("five_groups", "consistent", "manifest", "130"):          # choices and the contract
         assert word in sub.stdout, word
-    fig = _cli("figures", "--help")
+    fig = _main(capsys, "figures", "--help")
     assert fig.returncode == 0 and "manifest.json" in fig.stdout
 
 

@@ -341,6 +341,66 @@ def test_dashboard_draws_ahead_while_its_event_loop_is_idle(flight):
     assert len(board.workbench.curves_figure("dr")._backgrounds) == 1
 
 
+def test_neighbours_are_one_step_away_the_slider_moved_last_first(flight):
+    bench = widgets.Workbench(flight)
+    shown = widgets.validate(S(t_correction_s=200.0, sigma_multiplier=1.0), flight)
+
+    def steps(previous=None, state=shown):
+        return [(n.t_correction_s, n.sigma_multiplier) for n in bench.neighbours(state, previous)]
+
+    assert steps() == [(200.5, 1.0), (199.5, 1.0), (200.0, 1.25), (200.0, 0.75)]
+    assert steps(replace(shown, t_correction_s=200.5)) == [(199.5, 1.0), (200.5, 1.0), (200.0, 1.25), (200.0, 0.75)]
+    assert steps(replace(shown, sigma_multiplier=1.25)) == [(200.0, 0.75), (200.0, 1.25), (200.5, 1.0), (199.5, 1.0)]
+    assert steps(replace(shown, sigma_multiplier=0.75)) == [(200.0, 1.25), (200.0, 0.75), (200.5, 1.0), (199.5, 1.0)]
+    t_lo, t_hi = widgets.limits(flight)
+    edge = widgets.validate(S(t_correction_s=t_hi, sigma_multiplier=3.0), flight)
+    assert steps(state=edge) == [(t_hi - 0.5, 3.0), (t_hi, 2.75)]            # nothing beyond the ranges
+    assert all(n == widgets.validate(n, flight) for n in bench.neighbours(shown))
+
+
+def test_frames_rendered_ahead_are_those_rendered_fresh(flight):
+    """A move of one step finds its frame rendered ahead: the bytes any workbench renders for it."""
+    bench = widgets.Workbench(flight)
+    shown = widgets.validate(S(), flight)
+    first = widgets.render(shown, bench, estimates=False)
+    assert not first.reused and widgets.render(shown, bench, estimates=False).reused   # kept
+    rendered = 0
+    while bench.render_ahead(shown):
+        rendered += 1
+    assert rendered == 4 and not bench.render_ahead(shown)
+    for n in bench.neighbours(shown):
+        out = widgets.render(n, bench, estimates=False)
+        fresh = widgets.render(n, widgets.Workbench(flight), estimates=False)
+        assert out.reused and not fresh.reused, n
+        assert (out.figure_png, out.table) == (fresh.figure_png, fresh.table), n
+    # with the estimates every move computes (they are not kept)
+    assert not widgets.render(bench.neighbours(shown)[0], bench).reused
+    bench.MAX_FRAMES = 2                                       # the oldest frames are dropped
+    widgets.render(S(t_correction_s=100.0), bench, estimates=False)
+    assert len(bench._frames) == 2 and bench.frame(shown) is None
+
+
+def test_a_move_after_idle_sends_the_frame_rendered_ahead(flight):
+    import asyncio
+
+    async def session():
+        board = widgets.dashboard(flight, state=S())
+        for _ in range(400):                                 # at most 20 s
+            await asyncio.sleep(0.05)
+            if board._draw_ahead is None:
+                break
+        frames = [board.workbench.frame(n) for n in board.workbench.neighbours(board.shown_state)]
+        board.controls["t_correction_s"].value = 296.0         # one step later
+        return board, frames
+
+    board, frames = asyncio.run(session())
+    assert all(f is not None for f in frames)
+    assert board.figure.value == frames[0].figure_png
+    assert board.previous_state.t_correction_s == 295.5 and board.shown_state.t_correction_s == 296.0
+    fresh = widgets.render(S(t_correction_s=296.0), flight, estimates=False)
+    assert board.figure.value == fresh.figure_png and board.table.value == widgets._table_html(fresh.table)
+
+
 def test_magnitude_from_the_browser_is_the_one_drawn_ahead(flight):
     """The browser's slider arithmetic leaves last-digit errors (1.2500000000000004): the state the
     dashboard reads is on the slider's grid, whose neighbours draw_ahead drew."""

@@ -27,6 +27,7 @@ e2e     the dashboard served by Voilà: a slider moved in headless Chromium must
         broken); the book's kernel-free sliders must change their image
 (render, explorer and e2e are skipped with a message when Chromium is absent, unless CI is set)
 
+``unit`` and ``nbval`` asked together run as one pytest run (:func:`step_unit_nbval`).
 ``python tools/run_tests.py [step ...]`` runs some steps only.  ``regen`` and ``wheel`` run beside the
 book's build (:data:`BESIDE`), their output interleaved with its.  The last line printed is
 ``summary: N passed, N failed`` over all pytest tests plus one per check command.
@@ -106,18 +107,50 @@ def _check(cmd):
 XDIST = ["-n", os.environ.get("GSPNAV_TEST_WORKERS", "2")]
 
 
-def step_unit():
-    return _pytest("unit", ["tests", "-q", *XDIST, "--dist", "loadfile"])
+NBVAL = ["--nbval", "--nbval-sanitize-with", "tools/nbval_sanitize.cfg", "--nbval-current-env"]
+#: The files that take longest (seconds of one worker in a clean-clone run), handed out first so
+#: that the two workers end together; the rest follow in name order.  Only the order depends on it.
+SLOW_FIRST = ["tests/test_figures.py", "tests/test_cli.py", "notebooks/montecarlo.ipynb",
+              "notebooks/derivation.ipynb", "tests/test_widgets.py", "notebooks/aiding.ipynb",
+              "notebooks/dashboard.ipynb", "notebooks/errata.ipynb", "notebooks/kalman_estimation.ipynb",
+              "tests/test_derive.py", "tests/test_listing_loop.py"]
 
 
-def step_nbval():
-    notebooks = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "notebooks").glob("*.ipynb"))
+def _slow_first(paths):
+    return sorted(paths, key=lambda p: (SLOW_FIRST.index(p) if p in SLOW_FIRST else len(SLOW_FIRST), p))
+
+
+def _unit_files():
+    return [str(p.relative_to(ROOT)) for p in (ROOT / "tests").glob("test_*.py")]
+
+
+def _notebooks():
+    notebooks = [str(p.relative_to(ROOT)) for p in (ROOT / "notebooks").glob("*.ipynb")]
     if not notebooks:
         print("nbval: no notebooks found", flush=True)
         _count("failed", 1)
-        return False
-    return _pytest("nbval", ["--nbval", "--nbval-sanitize-with", "tools/nbval_sanitize.cfg",
-                             "--nbval-current-env", "-q", *XDIST, "--dist", "loadscope", *notebooks])
+    return notebooks
+
+
+#: Each file (a notebook's cells in order) stays on one worker, handed out in the order given.
+DIST = [*XDIST, "--dist", "loadfile", "--no-loadscope-reorder"]
+
+
+def step_unit():
+    return _pytest("unit", ["-q", *DIST, *_slow_first(_unit_files())])
+
+
+def step_nbval():
+    notebooks = _notebooks()
+    return bool(notebooks) and _pytest("nbval", [*NBVAL, "-q", *DIST, *_slow_first(notebooks)])
+
+
+def step_unit_nbval():
+    """``unit`` and ``nbval`` in one pytest run: the two workers fill each other's tail (one run of
+    both took 45x s here against 548 s for the two in a row)."""
+    notebooks = _notebooks()
+    return bool(notebooks) and _pytest("unit+nbval", [*NBVAL, "-q", *DIST,
+                                                      *_slow_first(_unit_files() + notebooks)])
 
 
 def step_regen():
@@ -222,6 +255,9 @@ def main(argv):
     # 1872×30 QR 30× slower (4 ms against 120 ms measured on this machine under load).
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")
+    if "unit" in names and "nbval" in names:          # one pytest run for both (step_unit_nbval)
+        names = [n for n in names if n != "nbval"]
+        names[names.index("unit")] = "unit+nbval"
     beside = {main: [n for n in names if n in side] for main, side in BESIDE.items() if main in names}
     aside = {n for side in beside.values() for n in side}
     done = {}
@@ -229,7 +265,7 @@ def main(argv):
     def run(n):
         t0 = time.monotonic()
         try:
-            passed = STEPS[n]()
+            passed = step_unit_nbval() if n == "unit+nbval" else STEPS[n]()
         except Exception:                       # a step that raises is a failed step, not a lost one
             traceback.print_exc()
             _count("failed")

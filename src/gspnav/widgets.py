@@ -160,6 +160,9 @@ class Rendered:
     figure_png: object
     estimates_png: object
     table: str
+    #: True when the frame was rendered before (ahead, while the kernel was idle:
+    #: :meth:`Workbench.render_ahead`, or at an earlier visit of the state) and only handed out again.
+    reused: bool = False
 
 
 # ----------------------------------------------------------------------------- inputs
@@ -292,6 +295,7 @@ class Workbench:
         self._prepared = {}
         self._figures = {}
         self._envelopes = {}
+        self._frames = {}
 
     def prepared(self, state):
         """The :class:`gspnav.scenarios.Prepared` of a validated state's filter settings."""
@@ -403,6 +407,85 @@ class Workbench:
         _, lo, hi, _ = RANGES["sigma_multiplier"]
         for k in (_on_grid(state.sigma_multiplier + MAGNITUDE_STEP), _on_grid(state.sigma_multiplier - MAGNITUDE_STEP)):
             if lo <= k <= hi and fig.draw_background(self.envelope(replace(state, sigma_multiplier=k))):
+                return True
+        return False
+
+
+    #: Frames kept (:meth:`frame`; least recently used dropped first), about 50 kB each.
+    MAX_FRAMES = 32
+
+    def frame(self, state, dpi=DPI):
+        """The frame (:class:`Rendered`, estimates not drawn) of a validated state, if this workbench
+        has rendered it (:func:`render` keeps every such frame), else ``None``."""
+        got = self._frames.pop((state, float(dpi)), None)
+        if got is not None:
+            self._frames[(state, float(dpi))] = got           # most recently used last
+        return got
+
+    def keep_frame(self, state, dpi, rendered):
+        """Keep the frame of a validated state (called by :func:`render`)."""
+        self._frames.pop((state, float(dpi)), None)
+        self._frames[(state, float(dpi))] = rendered
+        while len(self._frames) > self.MAX_FRAMES:
+            self._frames.pop(next(iter(self._frames)))
+
+    def neighbours(self, state, previous=None):
+        """The states one slider step from ``state`` that the slider ranges allow.
+
+        The correction time :data:`T_CORRECTION_STEP_S` later and earlier, the magnitude
+        :data:`MAGNITUDE_STEP` higher and lower (on the slider's grid), in that order, unless the
+        move from ``previous`` to ``state`` says otherwise: the slider moved last comes first, the
+        step in the direction it moved first.
+
+        Parameters
+        ----------
+        state : State
+            Validated.
+        previous : State, optional
+            The state shown before ``state``.
+
+        Returns
+        -------
+        list of State
+            Validated.
+        """
+        t_lo, t_hi = limits(self.flight)
+        _, k_lo, k_hi, _ = RANGES["sigma_multiplier"]
+        t = state.t_correction_s
+        k = state.sigma_multiplier
+        times = [replace(state, t_correction_s=t + d) for d in (T_CORRECTION_STEP_S, -T_CORRECTION_STEP_S)
+                 if t_lo <= t + d <= t_hi]
+        mags = [replace(state, sigma_multiplier=_on_grid(k + d)) for d in (MAGNITUDE_STEP, -MAGNITUDE_STEP)
+                if k_lo <= _on_grid(k + d) <= k_hi]
+        if previous is not None and previous.t_correction_s > t:
+            times.reverse()
+        if previous is not None and previous.sigma_multiplier > k:
+            mags.reverse()
+        moved_magnitude = previous is not None and previous.sigma_multiplier != k and previous.t_correction_s == t
+        return [validate(n, self.flight) for n in (mags + times if moved_magnitude else times + mags)]
+
+    def render_ahead(self, state, previous=None, dpi=DPI):
+        """Render the frame of one neighbour of ``state`` (:meth:`neighbours`), if one is missing.
+
+        What the dashboard's kernel does first while it is idle (:func:`refresh` schedules it, then
+        :meth:`draw_ahead`): a move of one slider step then finds its frame rendered
+        (:meth:`frame`) and only sends it.  The frame is what :func:`render` gives for that state on
+        any workbench (tested), so nothing shown depends on whether it was rendered ahead.
+
+        Parameters
+        ----------
+        state, previous : State
+            As in :meth:`neighbours`.
+        dpi : float
+
+        Returns
+        -------
+        bool
+            True if a frame was rendered (call again for the next), False when none is missing.
+        """
+        for n in self.neighbours(state, previous):
+            if self.frame(n, dpi) is None:
+                render(n, self, dpi, estimates=False)
                 return True
         return False
 
@@ -546,7 +629,8 @@ def render(state, flight=None, dpi=DPI, *, curves=True, estimates=True, timings=
     Returns
     -------
     Rendered
-        The three-curve figure of ``state.quantity`` with the dashboard's fixed axis limits
+        Without the estimates, a frame the workbench rendered before (:meth:`Workbench.frame`:
+        the same bytes) when it has one.  The three-curve figure of ``state.quantity`` with the dashboard's fixed axis limits
         (:meth:`Workbench.envelope`), drawn by blitting on the workbench's persistent figure
         (the pixels of a full redraw) and encoded by :func:`png_bytes`; the estimates figure of
         :func:`update` (:func:`figure_png`); and the table.
@@ -555,6 +639,12 @@ def render(state, flight=None, dpi=DPI, *, curves=True, estimates=True, timings=
     marks = [("start", clock())]
     bench = _workbench(flight)
     s = validate(state, bench.flight)
+    kept = bench.frame(s, dpi) if curves and not estimates else None
+    if kept is not None:                     # rendered before, or ahead while the kernel was idle
+        if timings is not None:
+            timings.update(dict.fromkeys(("compute", "limits", "draw", "encode", "estimates", "table"), 0.0),
+                           compute=clock() - marks[0][1])
+        return kept
     result = bench.compute(s)
     marks.append(("compute", clock()))
     png = None
@@ -572,7 +662,10 @@ def render(state, flight=None, dpi=DPI, *, curves=True, estimates=True, timings=
     marks.append(("table", clock()))
     if timings is not None:
         timings.update({name: t - marks[i][1] for i, (name, t) in enumerate(marks[1:])})
-    return Rendered(png, est, table)
+    out = Rendered(png, est, table)
+    if curves and not estimates:
+        bench.keep_frame(s, dpi, replace(out, reused=True))
+    return out
 
 
 # ----------------------------------------------------------------------------- the widget
@@ -603,6 +696,8 @@ class Dashboard(W.VBox):
         The prepared data and persistent figures of this dashboard.
     updates : int
         Number of completed renders.
+    shown_state, previous_state : State or None
+        The validated state of the last completed render and of the one before it.
     """
 
     def __repr__(self):
@@ -647,6 +742,7 @@ def refresh(board, curves=True):
     except ValueError as exc:
         board.status.value = f'<span style="color: #b00">{html.escape(str(exc))}</span>'
         return
+    board.previous_state, board.shown_state = board.shown_state, validate(controls_state(board), board.flight)
     if out.figure_png is not None:
         board.figure.value = out.figure_png
     if out.estimates_png is not None:
@@ -658,8 +754,11 @@ def refresh(board, curves=True):
 
 
 def _schedule_draw_ahead(board):
-    """Have the kernel's event loop call :meth:`Workbench.draw_ahead` once it is idle, one
-    background per call (so that a message never waits for more than one), until none is missing.
+    """Have the kernel's event loop, once it is idle, render the frames of the neighbouring slider
+    steps (:meth:`Workbench.render_ahead`; not while the estimates are shown, which every move
+    draws anyway), then draw the backgrounds still missing (:meth:`Workbench.draw_ahead`): one
+    frame or background per call, so that a message never waits for more than one, until none is
+    missing.
 
     Without a running event loop (a script, the tests) nothing is scheduled.
     """
@@ -670,14 +769,15 @@ def _schedule_draw_ahead(board):
     pending = getattr(board, "_draw_ahead", None)
     if pending is not None:
         pending.cancel()
-    state = validate(controls_state(board), board.flight)
+    state, previous = board.shown_state, board.previous_state
     updates = board.updates
 
     def step():
         board._draw_ahead = None
         if board.updates != updates:            # a newer update came first: it schedules its own
             return
-        if board.workbench.draw_ahead(state):
+        bench = board.workbench
+        if (not estimates_shown(board) and bench.render_ahead(state, previous)) or bench.draw_ahead(state):
             board._draw_ahead = loop.call_later(DRAW_AHEAD_DELAY_S, step)
 
     board._draw_ahead = loop.call_later(DRAW_AHEAD_DELAY_S, step)
@@ -834,6 +934,7 @@ def dashboard(flight=None, *, scenario="all", state=None, show_estimates=False):
     board.figure, board.estimates, board.table, board.status = figure, estimates, table, status
     board.estimates_panel = panel
     board.flight, board.workbench, board.updates, board._quiet = flight, bench, 0, False
+    board.previous_state = board.shown_state = None
     refresh(board)
     callback = functools.partial(_on_change, board)
     for w in [*c.values(), *boxes.values()]:
