@@ -504,9 +504,14 @@ def covariance_sequence(H_seq, R, P0, *, form="joseph"):
     return CovarianceSequence(P=P, K=K, S=S, L=L, form=form)
 
 
-def _writable(a):
-    """A writable C-ordered float copy: the compiled kernels then see one array type (one compilation)."""
-    return np.array(a, dtype=float, order="C")
+def _kernel_input(a):
+    """``a`` as a read-only C-ordered float array (a copy only if it is not C-ordered float): the
+    compiled kernels then see one array type for their inputs, so each compiles once."""
+    out = np.ascontiguousarray(a, dtype=float)
+    if out.flags.writeable:
+        out = out.view()
+        out.flags.writeable = False
+    return out
 
 
 @numba.njit(cache=True, nogil=True)
@@ -516,23 +521,47 @@ def _state_kernel(z, H, K, X, Y):  # pragma: no cover - compiled; tested against
     z (B, M, m); H (M|B·M, m, n), K (M|B·M, n, m) shared or one sequence per run; X (B, M + 1, n)
     with the prior in ``X[:, 0]``; Y (B, M, m) the innovations.  Every sum runs over its index in
     order, so a run's numbers do not depend on the processor's BLAS kernel nor on the other runs.
+    The innermost loops run over the runs (independent sums, vectorized), on scratch copies of
+    the current x and y laid out run-contiguous.
     """
     B, M, m = z.shape
     n = X.shape[2]
     per_run = H.shape[0] != M
-    for b in range(B):
-        for k in range(M):
-            q = b * M + k if per_run else k
-            for i in range(m):
-                acc = 0.0
-                for j in range(n):
-                    acc += H[q, i, j] * X[b, k, j]
-                Y[b, k, i] = z[b, k, i] - acc
-            for i in range(n):
-                acc = 0.0
-                for j in range(m):
-                    acc += K[q, i, j] * Y[b, k, j]
-                X[b, k + 1, i] = X[b, k, i] + acc
+    xs = np.empty((n, B))
+    ys = np.empty((m, B))
+    acc = np.empty(B)
+    for i in range(n):
+        for b in range(B):
+            xs[i, b] = X[b, 0, i]
+    for k in range(M):
+        for i in range(m):
+            acc[:] = 0.0
+            for j in range(n):
+                xj = xs[j]
+                if per_run:
+                    for b in range(B):
+                        acc[b] += H[b * M + k, i, j] * xj[b]
+                else:
+                    hij = H[k, i, j]
+                    for b in range(B):
+                        acc[b] += hij * xj[b]
+            for b in range(B):
+                ys[i, b] = z[b, k, i] - acc[b]
+                Y[b, k, i] = ys[i, b]
+        for i in range(n):
+            acc[:] = 0.0
+            for j in range(m):
+                yj = ys[j]
+                if per_run:
+                    for b in range(B):
+                        acc[b] += K[b * M + k, i, j] * yj[b]
+                else:
+                    kij = K[k, i, j]
+                    for b in range(B):
+                        acc[b] += kij * yj[b]
+            for b in range(B):
+                xs[i, b] = xs[i, b] + acc[b]
+                X[b, k + 1, i] = xs[i, b]
 
 
 def run_filter(z_seq, H_seq, R, x0, P0, *, form="joseph", covariance=None):
@@ -581,7 +610,7 @@ def run_filter(z_seq, H_seq, R, x0, P0, *, form="joseph", covariance=None):
     Y = np.empty((Bn, M, m))
     X[:, 0] = np.broadcast_to(x0, (Bn, n))
     per_run = H_seq.ndim == 4
-    _state_kernel(_writable(zb), _writable(H_seq.reshape(-1, m, n)), _writable(K.reshape(-1, n, m)), X, Y)
+    _state_kernel(_kernel_input(zb), _kernel_input(H_seq.reshape(-1, m, n)), _kernel_input(K.reshape(-1, n, m)), X, Y)
     Y = _standardize(L if per_run else L[None], Y)                        # L⁻¹ y
     nis = np.einsum("...i,...i->...", Y, Y)
 
@@ -600,29 +629,33 @@ def run_filter(z_seq, H_seq, R, x0, P0, *, form="joseph", covariance=None):
 
 @numba.njit(cache=True, nogil=True)
 def _forward_kernel(L, Y, out):  # pragma: no cover - compiled; tested against a triangular solve
-    """Forward substitution ``out[t, :, b] = L[t]⁻¹ Y[t, :, b]``: L (T|B·T, m, m) lower, Y and out (T, m, B).
+    """Forward substitution ``out[b, t] = L[t]⁻¹ Y[b, t]``: L (T|B·T, m, m) lower, Y and out (B, T, m).
 
     Row by row, the sum over ``j < i`` left to right: the same numbers for a run whatever the
     other runs of the batch (no blocking that depends on the number of right-hand sides).  The
-    innermost loop runs over the runs (independent sums), not along one run's sum.
+    innermost loops run over the runs (independent sums, vectorized), on a scratch copy of the
+    rows of one ``t`` laid out run-contiguous.
     """
-    T, m, B = Y.shape
+    B, T, m = Y.shape
     per_run = L.shape[0] != T
-    acc = np.empty(B)
+    w = np.empty((m, B))
     for t in range(T):
         for i in range(m):
+            wi = w[i]
             for b in range(B):
-                acc[b] = Y[t, i, b]
+                wi[b] = Y[b, t, i]
             for j in range(i):
+                wj = w[j]
                 if per_run:
                     for b in range(B):
-                        acc[b] -= L[b * T + t, i, j] * out[t, j, b]
+                        wi[b] -= L[b * T + t, i, j] * wj[b]
                 else:
                     lij = L[t, i, j]
                     for b in range(B):
-                        acc[b] -= lij * out[t, j, b]
+                        wi[b] -= lij * wj[b]
             for b in range(B):
-                out[t, i, b] = acc[b] / L[b * T + t if per_run else t, i, i]
+                wi[b] = wi[b] / L[b * T + t if per_run else t, i, i]
+                out[b, t, i] = wi[b]
 
 
 def solve_lower(L, Y):
@@ -645,10 +678,8 @@ def solve_lower(L, Y):
     B, T, m = Y.shape
     if L.shape[-3:] != (T, m, m) or L.ndim not in (3, 4) or (L.ndim == 4 and L.shape[0] != B):
         raise ValueError(f"L: expected shape ({T}, {m}, {m}) or ({B}, {T}, {m}, {m}) for Y {Y.shape}, got {L.shape}")
-    Yt = _writable(np.moveaxis(Y, 0, -1))                              # (T, m, B)
-    out_t = np.empty_like(Yt)
-    _forward_kernel(_writable(L.reshape(-1, m, m)), Yt, out_t)
-    out = np.ascontiguousarray(np.moveaxis(out_t, -1, 0))
+    out = np.empty((B, T, m))
+    _forward_kernel(_kernel_input(L.reshape(-1, m, m)), _kernel_input(Y), out)
     bad = ~np.all(np.isfinite(L), axis=(-1, -2))                     # (T,) or (B, T)
     if np.any(bad):
         out[np.broadcast_to(bad, (B, T))] = np.nan
