@@ -42,7 +42,9 @@ Rows (goals of the workbook next to each):
     or a drag faster than the kernel renders ahead);
 (g) start-up (``bench_startup.py``): ``import gspnav`` with the widgets and the first dashboard
     figure in a fresh process, median of 5 (goal ≤ 1.5 s), with its phases (numpy, numba,
-    scipy.linalg, ipywidgets, the package's modules, Workbench, matplotlib, the first render).
+    scipy.linalg, ipywidgets, the package's modules, Workbench, matplotlib, the first render),
+    and the floor under it: those libraries, numba's first cached kernel and a first labelled
+    matplotlib draw to PNG, without the package.
 
 Speed-up goal: the package ≥ 100× the loop transcription.  The loop's influence functions
 are computed once and handed to the loop scenarios, as the package's prepared data holds them.
@@ -222,6 +224,7 @@ def main(argv=None):
     import bench_startup
     print("(g) ", end="")
     bench_startup.print_startup(bench_startup.startup(5), GOALS["startup_s"])
+    bench_startup.print_floor(bench_startup.floor(5), GOALS["startup_s"])
     print("load average at the end (1, 5, 15 min): %.2f %.2f %.2f" % os.getloadavg())
     # (h) the kernel-free explorer ------------------------------------------------------------------
     if args.skip_browser:

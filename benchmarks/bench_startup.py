@@ -9,7 +9,9 @@ dashboard figure: a :class:`gspnav.widgets.Workbench` on the reference flight an
 dashboard's first cell does.  Printed: the total and its phases (the libraries' imports one by one,
 the package's own modules, the Workbench, matplotlib's import and the first render's phases).  The numba kernels come from their on-disk cache (``cache=True``): the
 first run after a change of a kernel compiles it and is not representative, so one untimed run goes
-first.  Goal (issue 15): median <= 1.5 s.  :func:`startup` is called by ``bench_all.py``.
+first.  Goal (issue 15): median <= 1.5 s.  Then the floor under it (:func:`floor`): the same
+libraries' imports, numba's first cached kernel and a first labelled matplotlib draw, without the
+package.  :func:`startup` and :func:`floor` are called by ``bench_all.py``.
 """
 
 import argparse
@@ -17,6 +19,7 @@ import json
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -57,6 +60,59 @@ print(json.dumps({"import": sum(lib.values()), "libraries": lib, "workbench": wo
 """
 
 
+#: The floor under any dashboard built on these libraries: what each fresh process of
+#: :func:`floor` runs.  numpy, numba with one cached kernel loaded and called (numba's first
+#: kernel of a process sets up its compiler's target, whatever the kernel), ipywidgets,
+#: matplotlib's figure and Agg canvas, and a first draw of three empty axes labelled like the
+#: dashboard's (mathtext), encoded as PNG: none of the package's work.
+FLOOR_SNIPPET = """
+import time
+t0 = time.perf_counter()
+import numpy as np
+import numba
+@numba.njit("f8(f8[::1])", cache=True)
+def _floor_kernel(x):
+    return x.sum()
+_floor_kernel(np.ones(3))
+import ipywidgets
+import io
+import matplotlib.figure, matplotlib.backends.backend_agg
+fig = matplotlib.figure.Figure(figsize=(9.5, 6.2), dpi=72)
+for k, ax in enumerate(fig.subplots(3, 1, sharex=True)):
+    ax.set_ylabel(r"$\\delta r_%s$, m" % "xyz"[k])
+    ax.plot(np.arange(2200.0), np.sin(np.arange(2200.0) / 300.0) * (k + 1), label="curve")
+ax.legend()
+fig.suptitle("floor")
+matplotlib.backends.backend_agg.FigureCanvasAgg(fig)
+fig.savefig(io.BytesIO(), format="png")
+import json
+print(json.dumps({"total": time.perf_counter() - t0}))
+"""
+
+
+def floor(runs=5):
+    """Run :data:`FLOOR_SNIPPET` in ``runs`` fresh processes (after one untimed, which compiles
+    its kernel into the cache); return the totals, s."""
+    import tempfile
+    out = []
+    with tempfile.TemporaryDirectory(prefix="gspnav-floor-") as tmp:
+        script = Path(tmp) / "floor.py"          # a file: numba caches the kernels of files only
+        script.write_text(FLOOR_SNIPPET, encoding="utf-8")
+        env = dict(os.environ, MPLBACKEND="Agg", NUMBA_CACHE_DIR=tmp)
+        for i in range(runs + 1):
+            run = subprocess.run([sys.executable, str(script)], env=env, capture_output=True, text=True, check=True)
+            if i:
+                out.append(json.loads(run.stdout.strip().splitlines()[-1])["total"])
+    return out
+
+
+def print_floor(totals, goal_s=1.5):
+    print(f"    floor (numpy, numba's first cached kernel, ipywidgets, matplotlib, a first draw of three "
+          f"labelled axes to PNG; no gspnav), median of {len(totals)}: {np.median(totals):.2f} s "
+          f"(runs {', '.join(f'{t:.2f}' for t in totals)} s) — the goal's {goal_s:g} s minus this is what "
+          f"the package's own work may take")
+
+
 def startup(runs=5):
     """Run :data:`SNIPPET` in ``runs`` fresh processes (after one untimed); return the list of dicts."""
     env = dict(os.environ, MPLBACKEND="Agg")
@@ -94,6 +150,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     print("load average (1, 5, 15 min): %.2f %.2f %.2f on %d CPUs" % (*os.getloadavg(), os.cpu_count()))
     print_startup(startup(args.runs))
+    print_floor(floor(args.runs))
 
 
 if __name__ == "__main__":
