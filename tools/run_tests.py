@@ -24,7 +24,8 @@ wheel   the package as a user gets it: a wheel built from a clean copy of the so
         checkout it loads the reference flight from the package data and runs one scenario
 e2e     the dashboard served by Voilà: a slider moved in headless Chromium must change the
         figure and the table (and must not, in the self-test, with the callback or the kernel
-        broken); the book's kernel-free sliders must change their image
+        broken); the book's kernel-free sliders must change their image (the check and its
+        self-test run side by side)
 (render, explorer and e2e are skipped with a message when Chromium is absent, unless CI is set)
 
 ``unit`` and ``nbval`` asked together run as one pytest run (:func:`step_unit_nbval`).
@@ -232,11 +233,27 @@ def step_explorer():
                        _check([PY, "tools/check_linear_explorer.py", "--self-test"])])
 
 
+def _side_by_side(cmds):
+    """Run check commands at the same time, each one's output printed whole when it ends; the
+    passed/failed count of :func:`_check`."""
+    procs = []
+    for cmd in cmds:
+        print("+", " ".join(str(c) for c in cmd), "  (beside the others)", flush=True)
+        procs.append(subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True))
+    oks = []
+    for cmd, proc in zip(cmds, procs):
+        out, _ = proc.communicate()
+        print(f"--- output of {' '.join(str(c) for c in cmd[1:])}:\n{out}", end="", flush=True)
+        oks.append(proc.returncode == 0)
+        _count("passed" if oks[-1] else "failed")
+    return all(oks)
+
+
 def step_e2e():
-    # the live dashboard in headless Chromium (+ the static book's kernel-free sliders), then
-    # the self-test that the same check fails with the callback or the kernel broken
-    return all([_check([PY, "tools/check_dashboard.py"]),
-                _check([PY, "tools/check_dashboard.py", "--self-test"])])
+    # the live dashboard in headless Chromium (+ the static book's kernel-free sliders), and the
+    # self-test that the same check fails with the callback or the kernel broken: side by side
+    # (96 s against 132 s in a row here: each spends much of its time waiting on a kernel or a page)
+    return _side_by_side([[PY, "tools/check_dashboard.py"], [PY, "tools/check_dashboard.py", "--self-test"]])
 
 
 STEPS = {"unit": step_unit, "nbval": step_nbval, "regen": step_regen, "wheel": step_wheel,
