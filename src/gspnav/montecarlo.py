@@ -471,7 +471,7 @@ class _RunSetup:
 
     The same attributes, without :attr:`~gspnav.scenarios.FilterSetup.prepared` (whose
     influence functions at every sample are most of its 19 MB); ``H_si`` is the SI influence
-    functions at the updates (the linear injection).
+    functions at the updates, for the linear injection only (``None`` otherwise).
     """
 
     flight: object
@@ -488,9 +488,10 @@ class _RunSetup:
     gnss_sigma: np.ndarray
 
     @classmethod
-    def of(cls, setup):
+    def of(cls, setup, injection="nonlinear"):
         return cls(flight=setup.flight, rules=setup.rules, t_correction=setup.t_correction, n_c=setup.n_c,
-                   idx=setup.idx, H=setup.H, H_si=_freeze(setup.prepared.H_si[setup.idx]),
+                   idx=setup.idx, H=setup.H,
+                   H_si=_freeze(setup.prepared.H_si[setup.idx]) if injection == "linear" else None,
                    covariance=setup.covariance, normalizer=setup.normalizer, R=setup.R, P0=setup.P0,
                    gnss_sigma=setup.gnss_sigma)
 
@@ -851,7 +852,7 @@ def experiment(source, scenario, variant="consistent", n_runs=1000, seed=0, *, i
                                               "update_every")})
     spec = dict(scenario=scenario, n_runs=n, seed=seed, preset=chosen["preset"], injection=injection,
                 seed_block=SEED_BLOCK)
-    return settings, (_RunSetup.of(setup), _cholesky(setup.covariance.P)), spec
+    return settings, (_RunSetup.of(setup, injection), _cholesky(setup.covariance.P)), spec
 
 
 def run_montecarlo(source, scenario, variant="consistent", n_runs=1000, seed=0, *, injection="nonlinear",
