@@ -148,7 +148,7 @@ def step_nbval():
 
 def step_unit_nbval():
     """``unit`` and ``nbval`` in one pytest run: the two workers fill each other's tail (one run of
-    both took 45x s here against 548 s for the two in a row)."""
+    both took 455 s here against 548 s, 320 + 228, for the two in a row)."""
     notebooks = _notebooks()
     return bool(notebooks) and _pytest("unit+nbval", [*NBVAL, "-q", *DIST,
                                                       *_slow_first(_unit_files() + notebooks)])

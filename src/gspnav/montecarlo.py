@@ -809,8 +809,8 @@ def map_chunks(fn, setup, p, noise, *, chunk=CHUNK, workers=1, scheduler=None, p
     workers = _checks.integer(workers, "workers", 1, 64)
     scheduler = check_scheduler(scheduler)
     jobs = [(p[i:i + chunk], noise[i:i + chunk]) for i in range(0, p.shape[0], chunk)]
-    return map_tasks(fn, setup, jobs, workers=_effective_workers(workers, scheduler, p.shape[0]), scheduler=scheduler, sizes=[len(j[0]) for j in jobs],
-                     progress=progress, desc=desc)
+    return map_tasks(fn, setup, jobs, workers=_effective_workers(workers, scheduler, p.shape[0]), scheduler=scheduler,
+                     sizes=[len(j[0]) for j in jobs], progress=progress, desc=desc)
 
 
 def _effective_workers(workers, scheduler, n_runs):

@@ -410,7 +410,6 @@ class Workbench:
                 return True
         return False
 
-
     #: Frames kept (:meth:`frame`; least recently used dropped first), about 50 kB each.
     MAX_FRAMES = 32
 
@@ -629,11 +628,12 @@ def render(state, flight=None, dpi=DPI, *, curves=True, estimates=True, timings=
     Returns
     -------
     Rendered
-        Without the estimates, a frame the workbench rendered before (:meth:`Workbench.frame`:
-        the same bytes) when it has one.  The three-curve figure of ``state.quantity`` with the dashboard's fixed axis limits
+        The three-curve figure of ``state.quantity`` with the dashboard's fixed axis limits
         (:meth:`Workbench.envelope`), drawn by blitting on the workbench's persistent figure
         (the pixels of a full redraw) and encoded by :func:`png_bytes`; the estimates figure of
-        :func:`update` (:func:`figure_png`); and the table.
+        :func:`update` (:func:`figure_png`); and the table.  Without the estimates, the frame
+        the workbench rendered before for this state (:meth:`Workbench.frame`, the same bytes),
+        when it has one.
     """
     clock = time.perf_counter
     marks = [("start", clock())]
