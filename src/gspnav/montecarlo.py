@@ -41,6 +41,7 @@ is consistent only if its prior and noise model match the truth: the listing's `
 """
 
 from dataclasses import dataclass
+from types import MappingProxyType
 import os
 
 import numpy as np
@@ -620,6 +621,16 @@ def _n_workers(client):
     return max(1, len(client.scheduler_info().get("workers", {})))
 
 
+#: dask settings of the LocalCluster this module starts (diagnostics polled less often: the
+#: event-loop health tick, the system monitor and the memory monitor; no statistical profiler).
+CLUSTER_CONFIG = MappingProxyType({
+    "distributed.admin.tick.interval": "1000ms",
+    "distributed.admin.system-monitor.interval": "5000ms",
+    "distributed.worker.memory.monitor-interval": "1000ms",
+    "distributed.worker.profile.enabled": False,
+})
+
+
 class Cluster:
     """A ``distributed.Client`` for one or several calls: an existing one, a connection to an address, or a LocalCluster.
 
@@ -663,9 +674,13 @@ class Cluster:
         import dask
         # dask's nannies give their workers MALLOC_TRIM_THRESHOLD_=65536, which turns off glibc's
         # dynamic mmap threshold: every numpy temporary above 128 kB is then a fresh mmap (page
-        # faults), and a run costs twice as long as in this process; one BLAS thread per worker
+        # faults), and a run costs twice as long as in this process; one BLAS thread per worker.
+        # The cluster's own bookkeeping polls less often (CLUSTER_CONFIG): with dask's defaults an
+        # idle LocalCluster of 2 workers took ~0.2 s of CPU per second here (mostly the 20 ms
+        # event-loop health tick of every server, and the workers' 10 ms statistical profiler),
+        # 0.025 s with these.
         with dask.config.set({"distributed.nanny.pre-spawn-environ": {
-                "OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THREADS": 1}}):
+                "OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THREADS": 1}, **CLUSTER_CONFIG}):
             self.cluster = distributed.LocalCluster(
                 n_workers=self.workers, threads_per_worker=1, processes=True, host="127.0.0.1",
                 dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
