@@ -18,7 +18,9 @@ Rows (goals of the workbook next to each):
     errors, timed for a few runs and extrapolated (goal: 1000 runs ≤ 1.5 s on 2 cores); in this
     process (1 worker) and on a dask ``LocalCluster`` of 2 workers on 127.0.0.1, warm (started
     once, as a caller holding a client has it) and cold (started and closed by the call):
-    runs/s and the 1 → 2 worker scaling (goal ≥ 1.7×);
+    runs/s and the 1 → 2 worker scaling (goal ≥ 1.7×), the in-process and warm runs alternating
+    (three pairs, medians, the scaling as the median of the pairwise ratios), then one pair of
+    5000 runs;
 (i) memory of a 10⁵-run campaign streamed to Parquet (``gspnav.campaign.run_campaign``, chunks of
     1000 runs, 2 workers): peak traced allocation (tracemalloc) and peak RSS of this process, peak
     RSS of the workers — bounded by the chunk size, not by the run count (goal: this process
@@ -258,39 +260,53 @@ def explorer_row(repeat):
           f"{b['P0_ms']:.1f} ms ({b['updates']} updates of the shown variant's filter; the other variant's table row follows) | goal <= {GOALS['explorer_filter']:g} ms: "
           f"{_verdict(max(b['R_ms'], b['P0_ms']), GOALS['explorer_filter'])}; exported arrays {weight:.2f} MB "
           f"(one script, loaded by the explorer page only)")
-def _montecarlo_rows(prep, loop_rate):
-    """Rows (d): 1000 runs in this process and on 2 (or more) LocalCluster workers, warm and cold."""
+def _montecarlo_rows(prep, loop_rate, pairs=3, large=5000):
+    """Rows (d): 1000 runs in this process and on 2 (or more) LocalCluster workers, warm and cold.
+
+    The in-process and warm-cluster runs alternate (``pairs`` of each), and the scaling is the
+    median of the pairwise ratios: this VM's speed drifts by ±30 % within a minute, which two
+    runs far apart would read as scaling.  Then one pair of ``large`` runs, where the cluster's
+    fixed cost per call (the set-up sent to every worker, the first tasks' round trips) weighs less.
+    """
     from gspnav import montecarlo
     mc_args = (prep, "all", "consistent")
-    t0 = time.perf_counter()
-    montecarlo.run_montecarlo(*mc_args, n_runs=1000, seed=0)
-    s1 = time.perf_counter() - t0
-    rate1 = 1000 / s1
-    print(f"(d) Monte Carlo 1000 nonlinear runs, package, this process: {s1:.2f} s = {rate1:.0f} runs/s | "
-          f"speed-up {rate1 / loop_rate:.0f}x over the loop | goal <= {GOALS['mc_1000_s']:g} s on "
-          f"2 cores: {_verdict(s1, GOALS['mc_1000_s'])}; >= {GOALS['speedup']:g}x: "
-          f"{'met' if rate1 / loop_rate >= GOALS['speedup'] else 'NOT met'}")
-    print(f"    [{montecarlo.TASK_RUNS} runs per task; the cold row includes starting and closing the workers]")
     workers = max(2, montecarlo.default_workers())
     t0 = time.perf_counter()
     montecarlo.run_montecarlo(*mc_args, n_runs=1000, seed=0, workers=workers)
     cold = time.perf_counter() - t0
     cluster = montecarlo.Cluster(workers, None)
     client = cluster.__enter__()
+
+    def timed(n, **kw):
+        t0 = time.perf_counter()
+        montecarlo.run_montecarlo(*mc_args, n_runs=n, seed=0, **kw)
+        return time.perf_counter() - t0
+
     try:
         # warm-up: every worker runs full tasks first (kernels loaded from the cache, memory pools grown)
         montecarlo.run_montecarlo(*mc_args, n_runs=2 * workers * montecarlo.TASK_RUNS, seed=0, scheduler=client)
-        t0 = time.perf_counter()
-        montecarlo.run_montecarlo(*mc_args, n_runs=1000, seed=0, scheduler=client)
-        warm = time.perf_counter() - t0
+        runs = [(timed(1000), timed(1000, scheduler=client)) for _ in range(pairs)]
+        big = (timed(large), timed(large, scheduler=client))
     finally:
         cluster.__exit__(None, None, None)
-    for label, s in (("warm LocalCluster", warm), ("cold LocalCluster (start + close)", cold)):
-        print(f"(d) Monte Carlo 1000 nonlinear runs, {workers} workers, {label}: {s:.2f} s = {1000 / s:.0f} runs/s | "
-              f"scaling {s1 / s:.2f}x over 1 worker (goal >= {GOALS['mc_scaling']:g}x: "
-              f"{'met' if s1 / s >= GOALS['mc_scaling'] else 'NOT met'}) | goal <= {GOALS['mc_1000_s']:g} s: "
-              f"{_verdict(s, GOALS['mc_1000_s'])}")
-
+    s1 = float(np.median([a for a, _ in runs]))
+    warm = float(np.median([b for _, b in runs]))
+    scaling = float(np.median([a / b for a, b in runs]))
+    rate1 = 1000 / s1
+    print(f"(d) Monte Carlo 1000 nonlinear runs, package, this process: {s1:.2f} s = {rate1:.0f} runs/s "
+          f"(median of {pairs}: {', '.join(f'{a:.2f}' for a, _ in runs)} s) | speed-up {rate1 / loop_rate:.0f}x over "
+          f"the loop | >= {GOALS['speedup']:g}x: {'met' if rate1 / loop_rate >= GOALS['speedup'] else 'NOT met'}")
+    print(f"    [{montecarlo.TASK_RUNS} runs per task; the cold row includes starting and closing the workers]")
+    print(f"(d) Monte Carlo 1000 nonlinear runs, {workers} workers, warm LocalCluster: {warm:.2f} s = {1000 / warm:.0f} "
+          f"runs/s (median of {pairs}: {', '.join(f'{b:.2f}' for _, b in runs)} s) | goal <= {GOALS['mc_1000_s']:g} s: "
+          f"{_verdict(warm, GOALS['mc_1000_s'])}")
+    print(f"    scaling over this process, median of the {pairs} pairs run back to back: {scaling:.2f}x "
+          f"({', '.join(f'{a / b:.2f}' for a, b in runs)}) | goal >= {GOALS['mc_scaling']:g}x: "
+          f"{'met' if scaling >= GOALS['mc_scaling'] else 'NOT met'}")
+    print(f"    {large} runs: this process {big[0]:.2f} s, {workers} warm workers {big[1]:.2f} s: scaling "
+          f"{big[0] / big[1]:.2f}x")
+    print(f"(d) Monte Carlo 1000 nonlinear runs, {workers} workers, cold LocalCluster (start + close): {cold:.2f} s "
+          f"= {1000 / cold:.0f} runs/s")
     return workers
 
 
