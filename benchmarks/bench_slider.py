@@ -298,7 +298,8 @@ def print_browser(lat, goal_ms=50.0):
                 f"{k} {np.median([p[k] for p in phases]):.1f}" for k in phases[0]))
         reused = [s["reused"] for s in d.get("trace", []) if "reused" in s]
         if reused:
-            print(f"      frames rendered ahead (only sent): {sum(reused)} of {len(reused)} moves")
+            print(f"      frames kept (rendered ahead, or at an earlier visit; only sent): "
+                  f"{sum(reused)} of {len(reused)} moves")
         sizes = [s["figure_bytes"] for s in d.get("trace", []) if s.get("figure_bytes")]
         if sizes:
             print(f"      figure message {np.median(sizes) / 1e3:.1f} kB median")
