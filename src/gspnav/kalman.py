@@ -514,6 +514,21 @@ def _kernel_input(a):
     return out
 
 
+@numba.njit(cache=True, nogil=True, inline="always")
+def _row_times_runs(A, k, M, i, V, per_run, acc):  # pragma: no cover - compiled
+    """``acc[b] = Σ_j A[q, i, j] V[j, b]`` over j in order, q = k (shared) or b·M + k (per run)."""
+    acc[:] = 0.0
+    for j in range(V.shape[0]):
+        vj = V[j]
+        if per_run:
+            for b in range(acc.shape[0]):
+                acc[b] += A[b * M + k, i, j] * vj[b]
+        else:
+            aij = A[k, i, j]
+            for b in range(acc.shape[0]):
+                acc[b] += aij * vj[b]
+
+
 @numba.njit(cache=True, nogil=True)
 def _state_kernel(z, H, K, X, Y):  # pragma: no cover - compiled; tested against the textbook update
     """The state recursion with given gains, run by run: ``y = z − H x``, ``x ← x + K y`` (1.3.7).
@@ -535,30 +550,12 @@ def _state_kernel(z, H, K, X, Y):  # pragma: no cover - compiled; tested against
             xs[i, b] = X[b, 0, i]
     for k in range(M):
         for i in range(m):
-            acc[:] = 0.0
-            for j in range(n):
-                xj = xs[j]
-                if per_run:
-                    for b in range(B):
-                        acc[b] += H[b * M + k, i, j] * xj[b]
-                else:
-                    hij = H[k, i, j]
-                    for b in range(B):
-                        acc[b] += hij * xj[b]
+            _row_times_runs(H, k, M, i, xs, per_run, acc)
             for b in range(B):
                 ys[i, b] = z[b, k, i] - acc[b]
                 Y[b, k, i] = ys[i, b]
         for i in range(n):
-            acc[:] = 0.0
-            for j in range(m):
-                yj = ys[j]
-                if per_run:
-                    for b in range(B):
-                        acc[b] += K[b * M + k, i, j] * yj[b]
-                else:
-                    kij = K[k, i, j]
-                    for b in range(B):
-                        acc[b] += kij * yj[b]
+            _row_times_runs(K, k, M, i, ys, per_run, acc)
             for b in range(B):
                 xs[i, b] = xs[i, b] + acc[b]
                 X[b, k + 1, i] = xs[i, b]
