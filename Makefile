@@ -60,8 +60,13 @@ benchmarks: $(STAMP)
 dashboard: $(STAMP)
 	JUPYTER_PATH=tools/jupyter $(VENV)/bin/voila --no-browser --Voila.ip=127.0.0.1 --port=8866 --template=gspnav notebooks/dashboard.ipynb
 
+# JupyterLab on 127.0.0.1, with its token (printed in the URL at start), opened on notebooks/.
+# --allow-root always: jupyter_server refuses to start when the effective uid is 0 (containers and
+# CI machines run as root) unless it is given, and for any other uid the flag changes nothing (it
+# only skips that one check), so one command line serves both.  The protection stays what it
+# is: bound to 127.0.0.1, and every request needs the token.
 lab: $(STAMP)
-	$(VENV)/bin/jupyter lab --ip=127.0.0.1 --no-browser notebooks/
+	$(VENV)/bin/jupyter lab --ip=127.0.0.1 --no-browser --allow-root notebooks/
 
 clean:
 	rm -rf _build .pytest_cache
