@@ -45,7 +45,8 @@ sphinx:
   # numpydoc sections of the package's docstrings through sphinx.ext.napoleon (book/_ext)
   local_extensions:
     gspnav_numpydoc: book/_ext
-    # the kernel-free explorer: exported arrays, its JavaScript and uPlot into _static/gspnav
+    # the kernel-free explorer: exported arrays, its JavaScript and uPlot (vendored in
+    # book/_static/vendor/uplot: the build needs no Node.js) into _static/gspnav
     gspnav_linear: book/_ext
   config:
     # A Python cross-reference ({py:func}, :func: in a docstring, a type in a signature) that

@@ -7,29 +7,28 @@ When the HTML build has finished, it writes into ``_static/gspnav/`` of the outp
   works from ``file://``, where a page cannot fetch a local file);
 * ``gspnav-linear.js``, ``gspnav-explorer.js``, ``gspnav-explorer.css`` — the book's own
   module and page code (``book/_static``);
-* ``uPlot.iife.min.js``, ``uPlot.min.css`` — uPlot, pinned in ``tools/browser/package.json``
-  (``npm ci`` there if it is missing), vendored: no CDN.
+* ``uPlot.iife.min.js``, ``uPlot.min.css`` and its licence ``uPlot-LICENSE.txt`` — uPlot,
+  vendored in ``book/_static/vendor/uplot`` (its version and origin are there): no CDN, and the
+  build needs neither Node.js nor the network.
 """
 
 import shutil
-import subprocess
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 SOURCES = ROOT / "book" / "_static"
-NPM_DIR = ROOT / "tools" / "browser"
-UPLOT = NPM_DIR / "node_modules" / "uplot" / "dist"
+UPLOT = SOURCES / "vendor" / "uplot"
 OWN = ("gspnav-linear.js", "gspnav-explorer.js", "gspnav-explorer.css")
-VENDORED = ("uPlot.iife.min.js", "uPlot.min.css")
+#: the vendored files and their names in the output (the MIT licence travels with the copy)
+VENDORED = {"uPlot.iife.min.js": "uPlot.iife.min.js", "uPlot.min.css": "uPlot.min.css",
+            "LICENSE": "uPlot-LICENSE.txt"}
 
 
 def _uplot():
-    if not all((UPLOT / f).exists() for f in VENDORED):
-        try:
-            subprocess.run(["npm", "ci", "--no-audit", "--no-fund"], cwd=NPM_DIR, check=True)
-        except (OSError, subprocess.CalledProcessError) as exc:
-            raise RuntimeError(f"gspnav_linear: the explorer page needs uPlot from npm ({UPLOT} is missing and "
-                               f"'npm ci' in {NPM_DIR} failed: {exc}); install Node.js and run it there") from exc
+    missing = [f for f in VENDORED if not (UPLOT / f).exists()]
+    if missing:
+        raise RuntimeError(f"gspnav_linear: the explorer page needs the vendored uPlot; missing from {UPLOT}: "
+                           f"{', '.join(missing)} (a committed folder: restore it with git)")
     return UPLOT
 
 
@@ -43,8 +42,8 @@ def _write(app, exception):
     for name in OWN:
         shutil.copy2(SOURCES / name, out / name)
     src = _uplot()
-    for name in VENDORED:
-        shutil.copy2(src / name, out / name)
+    for name, target in VENDORED.items():
+        shutil.copy2(src / name, out / target)
     info = linear_export.write_script(out / "gspnav-linear-data.js")
     print(f"gspnav_linear: wrote {out / 'gspnav-linear-data.js'} ({info['bytes'] / 1e6:.2f} MB)")
 
