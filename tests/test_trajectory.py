@@ -1,6 +1,8 @@
 """Tests of gspnav.trajectory (the ascent generator): the committed reference flight against the
-generator, its checkpoints and the bit-for-bit regeneration (the reader: tests/test_flight.py)."""
+generator, its checkpoints, its conditioning (one ulp in, round-off out) and the regeneration within
+the stated tolerances (the reader: tests/test_flight.py)."""
 
+import dataclasses
 import shutil
 import subprocess
 import sys
@@ -10,6 +12,7 @@ import pytest
 
 from gspnav import earth, flight as fl, trajectory as tr
 from gspnav.io import sha256_file
+from gspnav.vehicle import REFERENCE_PROGRAMME
 
 DATA = fl.reference_files()
 
@@ -42,8 +45,48 @@ def test_site_and_initial_state(flight):
 
 
 def test_stored_wdot_is_the_generator_output(flight, gen):
-    np.testing.assert_array_equal(flight.wdot, gen.wdot)
+    """The committed ẇ is the generator's, within the regeneration tolerance (1e-9 of |ẇ|)."""
     np.testing.assert_array_equal(flight.t, gen.t)
+    bound = 1e-9 * np.linalg.norm(flight.wdot, axis=1) + 1e-12
+    assert np.all(np.abs(flight.wdot - gen.wdot).max(axis=1) <= bound)
+
+
+def _ulps(x, n):
+    for _ in range(n):
+        x = np.nextafter(x, np.inf)
+    return float(x)
+
+
+#: Inputs moved by n ulps (np.nextafter): one ulp, except where one ulp does not reach the output
+#: at all — the azimuth's one ulp is lost in its conversion to radians, and one ulp of the cut-off
+#: semi-major axis moves the cut-off by less than one ulp of its time (528 s).
+ULP_INPUTS = {"site.latitude_deg": 1, "site.azimuth_deg": 2, "programme.scale": 1,
+              "programme.rate1_deg": 1, "programme.rate2_deg": 1, "programme.cutoff_a_m": 4}
+
+
+@pytest.mark.parametrize("name", sorted(ULP_INPUTS))
+def test_one_ulp_of_an_input_moves_the_flight_by_round_off_only(gen, name):
+    """Conditioning: an input moved by an ulp or a few moves the continuous trajectory and the
+    stored r (the listing's integrator) by < 1 mm and ẇ by < 1e-9 of |ẇ| at every sample, so
+    round-off (another BLAS kernel or SIMD path) cannot move the committed flight either.
+    Before the solver was restarted at the drag and atmosphere breaks, one ulp of the latitude
+    moved the trajectory by 0.11 m and ẇ by 4.9e-7 of |ẇ| (at Mach 0.81)."""
+    where, field = name.split(".")
+    site, prog = earth.REFERENCE_SITE, REFERENCE_PROGRAMME
+    if where == "site":
+        site = dataclasses.replace(site, **{field: _ulps(getattr(site, field), ULP_INPUTS[name])})
+    else:
+        prog = dataclasses.replace(prog, **{field: _ulps(getattr(prog, field), ULP_INPUTS[name])})
+    g = tr.generate(site=site, programme=prog)
+    assert len(g.t) == len(gen.t)
+    d_true = np.abs(g.r_true - gen.r_true).max()
+    d_stored = np.abs(np.asarray(tr.to_flight(g).r) - np.asarray(tr.to_flight(gen).r)).max()
+    d_wdot = (np.abs(g.wdot - gen.wdot).max(axis=1) / np.linalg.norm(gen.wdot, axis=1)).max()
+    reached = d_true + d_stored + d_wdot + abs(g.events["third_stage_cutoff"] - gen.events["third_stage_cutoff"])
+    assert reached > 0.0, f"{name}: the perturbation did not reach the output"
+    assert d_true < 1e-3, f"{name}: continuous trajectory moved {d_true:.3g} m"
+    assert d_stored < 1e-3, f"{name}: stored r moved {d_stored:.3g} m"
+    assert d_wdot < 1e-9, f"{name}: ẇ moved {d_wdot:.3g} of |ẇ|"
 
 
 def test_stored_rv_close_to_continuous_solution(flight, gen):
@@ -121,9 +164,11 @@ def test_generator_deterministic():
 
 
 def test_regeneration_check_mode():
-    """``python -m gspnav.trajectory --check`` regenerates both files bit for bit."""
+    """``python -m gspnav.trajectory --check`` regenerates both files within their tolerances and
+    says by how much they differ."""
     p = subprocess.run([sys.executable, "-m", "gspnav.trajectory", "--check"], capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
+    assert "wdot largest difference" in p.stdout and "csv_sha256 names the committed" in p.stdout
 
 
 def test_check_mode_detects_a_difference(tmp_path):
@@ -135,6 +180,37 @@ def test_check_mode_detects_a_difference(tmp_path):
     p = subprocess.run([sys.executable, "-m", "gspnav.trajectory", "--check", "--data-dir", str(tmp_path)],
                        capture_output=True, text=True)
     assert p.returncode == 1 and "line 101" in p.stderr
+
+
+@pytest.mark.parametrize("change", ["r below tolerance", "r above tolerance", "json number", "json text",
+                                    "sha of the pair"])
+def test_check_mode_tolerance_is_the_stated_one(tmp_path, change):
+    """The check accepts a difference inside the stated tolerance and refuses one outside it."""
+    for name in (fl.CSV_NAME, fl.JSON_NAME):
+        shutil.copy(DATA / name, tmp_path / name)
+    csv, js = tmp_path / fl.CSV_NAME, tmp_path / fl.JSON_NAME
+    lines = csv.read_text().splitlines(True)
+    header = lines[0].strip().split(",")
+    if change.startswith("r "):
+        row = lines[200].strip().split(",")
+        k = header.index("r_x_m")
+        tol = dict((g[0], g) for g in tr.CSV_TOLERANCE.groups)["r"][3]
+        row[k] = repr(float(row[k]) + (0.5 if "below" in change else 2.0) * tol)
+        lines[200] = ",".join(row) + "\n"
+        csv.write_text("".join(lines))
+        text = csv.read_text()
+        import hashlib
+        js.write_text(js.read_text().replace(fl.reference().meta["csv_sha256"],
+                                             hashlib.sha256(text.encode()).hexdigest()))
+    elif change == "json number":
+        js.write_text(js.read_text().replace('"third_stage_cutoff": 527.97', '"third_stage_cutoff": 527.98', 1))
+    elif change == "json text":
+        js.write_text(js.read_text().replace("Baikonur", "Baykonur", 1))
+    else:
+        csv.write_text("".join(lines[:-1]) + lines[-1].replace("\n", "") + "\n\n")
+    p = subprocess.run([sys.executable, "-m", "gspnav.trajectory", "--check", "--data-dir", str(tmp_path)],
+                       capture_output=True, text=True)
+    assert p.returncode == (0 if change == "r below tolerance" else 1), (p.stdout, p.stderr)
 
 
 def test_generator_provenance_in_the_metadata(flight):

@@ -37,10 +37,15 @@ def test_zero_amplitude_is_the_planar_flight_bit_for_bit(planar):
 
 
 def test_to_flight_of_the_generator_is_the_stored_reference(planar):
+    """Within the regeneration tolerances (:data:`gspnav.trajectory.CSV_TOLERANCE`)."""
     f, ref = tr.to_flight(planar), fl.reference()
-    for name in ("t", "wdot", "r", "v"):
-        np.testing.assert_array_equal(getattr(f, name), getattr(ref, name), err_msg=name)
-    assert dict(f.events) == dict(ref.events)
+    np.testing.assert_array_equal(f.t, ref.t)
+    assert np.all(np.abs(f.wdot - ref.wdot).max(axis=1) <= 1e-9 * np.linalg.norm(ref.wdot, axis=1) + 1e-12)
+    assert np.abs(np.asarray(f.r) - ref.r).max() <= 1e-4
+    assert np.abs(np.asarray(f.v) - ref.v).max() <= 1e-7
+    assert set(f.events) == set(ref.events)
+    for k, t in ref.events.items():
+        assert f.events[k] == pytest.approx(t, rel=1e-7, abs=1e-9), k
 
 
 def test_batched_navigation_equals_one_by_one(batch):
@@ -52,12 +57,13 @@ def test_batched_navigation_equals_one_by_one(batch):
 
 
 def test_batch_member_agrees_with_its_single_generation(planar, batch):
-    """Shared solver steps: the batch's planar flight is the single one to the solver's accuracy."""
+    """Shared solver steps: the batch's planar flight is the single one to the solver's accuracy
+    (0.12 m before the solver was restarted at the drag and atmosphere breaks)."""
     b = batch[0]
     assert len(b.t) == len(planar.t)
-    assert np.max(np.linalg.norm(b.r_true - planar.r_true, axis=1)) < 0.3          # m (0.12 measured)
-    assert np.max(np.linalg.norm(b.v_true - planar.v_true, axis=1)) < 2e-3         # m/s
-    assert abs(b.events["third_stage_cutoff"] - planar.events["third_stage_cutoff"]) < 1e-4
+    assert np.max(np.linalg.norm(b.r_true - planar.r_true, axis=1)) < 1e-3         # m
+    assert np.max(np.linalg.norm(b.v_true - planar.v_true, axis=1)) < 1e-6         # m/s
+    assert abs(b.events["third_stage_cutoff"] - planar.events["third_stage_cutoff"]) < 1e-7
 
 
 def test_yaw_profile_is_a_raised_cosine_inside_its_window(batch):

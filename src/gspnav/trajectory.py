@@ -18,7 +18,7 @@ own truncation error against the continuous solution is reported separately
 Command line::
 
     python -m gspnav.trajectory --write     # regenerate data/reference_flight.{csv,json}
-    python -m gspnav.trajectory --check     # regenerate in memory, compare byte for byte
+    python -m gspnav.trajectory --check     # regenerate in memory, compare within CSV_TOLERANCE
 """
 
 import json
@@ -39,11 +39,14 @@ from gspnav.readonly import freeze as _freeze_constant
 from gspnav.readonly import thaw
 from gspnav.tables import markdown_table
 from gspnav.units import G0_MPS2
-from gspnav.vehicle import (EVENT_SOURCES, EVENTS_S, P0_PA, PITCH_TABLE, REFERENCE_PROGRAMME,
-                            VEHICLE_SOURCES, Programme, Vehicle, atmosphere, drag_coefficient)
+from gspnav.vehicle import (EVENT_SOURCES, EVENTS_S, LAYER_BASES_M, MACH_BREAKS, P0_PA, PITCH_TABLE,
+                            REFERENCE_PROGRAMME, VEHICLE_SOURCES, Programme, Vehicle, atmosphere,
+                            atmosphere_layer, drag_coefficient, geopotential_height, mach_regime)
 
-#: Version of the generator; bump when the model changes (stored in the JSON).
-GENERATOR_VERSION = "1.0"
+#: Version of the generator; bump when the model or its integration changes (stored in the JSON).
+#: 1.1: the solver is also restarted where the drag coefficient changes its formula (Mach 0.8,
+#: 1.068) and at the atmosphere's layer bases, which removed a 1e7-fold amplification of round-off.
+GENERATOR_VERSION = "1.1"
 #: Navigation time step, s (listing ``dt=0.06``).
 DT_S = _listing.DT_S
 
@@ -197,7 +200,14 @@ def _check_manoeuvre(manoeuvre, name="manoeuvre"):
 
 
 class _Model:
-    """Forces of the 3-DOF model (vectorized over samples)."""
+    """Forces of the 3-DOF model (vectorized over samples and over the K flights of a batch).
+
+    The model is piecewise smooth in the state: the drag coefficient changes its formula at
+    the Mach numbers :data:`~gspnav.vehicle.MACH_BREAKS` and the atmosphere its layer at
+    :data:`~gspnav.vehicle.LAYER_BASES_M`.  A *mode* ``(regime, layer)`` (two int arrays, one
+    entry per flight) names the pieces; :meth:`rhs` holds them fixed, so the right-hand side the
+    solver sees is smooth, and :meth:`guards` are the events where a flight leaves its pieces.
+    """
 
     def __init__(self, veh, prog, site, ev, yaw=None):
         self.veh, self.prog, self.site, self.ev = veh, prog, site, ev
@@ -209,9 +219,19 @@ class _Model:
         self.mdot = (_mdot(veh.rd107a_thrust_vac_n, veh.rd107a_isp_vac_s),
                      _mdot(veh.rd108a_thrust_vac_n, veh.rd108a_isp_vac_s),
                      _mdot(veh.rd0110_thrust_vac_n, veh.rd0110_isp_vac_s))
+        self._memo = (None, None, None)
 
-    def forces(self, t, r, v, m):
-        """Thrust, drag and derived quantities at times t (N,), states r, v (N, 3), m (N,)."""
+    def air(self, r, v, layer=None):
+        """Geodetic height (m), atmosphere (T, p, rho, a) and air speed (m/s) of states r, v (..., 3)."""
+        h = earth.geodetic_height(r, self.site)
+        v_air = v - np.cross(self.w, r)
+        s_air = np.sqrt(np.einsum("...i,...i->...", v_air, v_air))
+        return h, atmosphere(h, layer), v_air, s_air
+
+    def forces(self, t, r, v, m, regime=None, layer=None):
+        """Thrust, drag and derived quantities at times t (N,), states r, v (N, 3), m (N,), in the
+        pieces ``regime``, ``layer`` (N,) of the drag and atmosphere models (default: the pieces
+        that hold each state)."""
         veh, ev = self.veh, self.ev
         t = np.asarray(t, float)
         (tb, xb), (tc, xc), (t3, x3) = self.sched
@@ -220,8 +240,7 @@ class _Model:
         thr_b = np.where(boost_on, np.interp(t, tb, xb), 0.0)
         thr_c = np.where(core_on, np.interp(t, tc, xc), 0.0)
         thr_3 = np.interp(t, t3, x3, left=0.0)
-        h = earth.geodetic_height(r, self.site)
-        T_K, p, rho, a = atmosphere(h)
+        h, (T_K, p, rho, a), v_air, s_air = self.air(r, v, layer)
         loss_b = (veh.rd107a_thrust_vac_n - veh.rd107a_thrust_sl_n) * p / P0_PA
         loss_c = (veh.rd108a_thrust_vac_n - veh.rd108a_thrust_sl_n) * p / P0_PA
         thrust = (veh.n_boosters * np.maximum(thr_b * veh.rd107a_thrust_vac_n - np.where(thr_b > 0, loss_b, 0.0), 0.0)
@@ -236,12 +255,10 @@ class _Model:
             psi = _yaw_rad(t, *self.yaw)
             cp = np.cos(pitch)
             u = np.stack([cp * np.cos(psi), np.sin(pitch), cp * np.sin(psi)], axis=-1)
-        v_air = v - np.cross(self.w, r)
-        s_air = np.sqrt(np.einsum("...i,...i->...", v_air, v_air))
         mach = s_air / a
         q = 0.5 * rho * s_air**2
         area = np.where(boost_on, veh.ref_area_stage1_m2, veh.ref_area_upper_m2)
-        drag = q * area * drag_coefficient(mach)
+        drag = q * area * drag_coefficient(mach, regime)
         with np.errstate(invalid="ignore", divide="ignore"):
             d_vec = -drag[..., None] * np.where(s_air[..., None] > 0, v_air / s_air[..., None], 0.0)
         f = (thrust[..., None] * u + d_vec) / m[..., None]
@@ -249,18 +266,59 @@ class _Model:
         return dict(wdot=f, thrust_n=thrust, drag_n=drag, mdot_kgps=mdot, q_pa=q, mach=mach,
                     height_m=h, pitch_deg=np.rad2deg(pitch), yaw_deg=np.rad2deg(psi), n_x=n_x)
 
-    def rhs(self, t, y):
-        r, v, m = y[None, 0:3], y[None, 3:6], y[None, 6]
-        fo = self.forces(np.array([t]), r, v, m)
-        acc = fo["wdot"][0] + gravity(y[0:3], spin_axis=self.e)
-        return np.concatenate([y[3:6], acc, [-fo["mdot_kgps"][0]]])
+    def rhs(self, mode):
+        """Right-hand side of K flights stacked as one state ``[r, v, m]`` per flight, shape (7 K,),
+        with the pieces of the drag and atmosphere models held at ``mode``."""
+        regime, layer = mode
 
-    def rhs_batch(self, t, y):
-        """Right-hand side of K flights stacked as one state ``[r, v, m]`` per flight, shape (7 K,)."""
+        def f(t, y):
+            Y = y.reshape(-1, 7)
+            fo = self.forces(np.full(len(Y), t), Y[:, 0:3], Y[:, 3:6], Y[:, 6], regime, layer)
+            acc = fo["wdot"] + gravity(Y[:, 0:3], spin_axis=self.e)
+            return np.concatenate([Y[:, 3:6], acc, -fo["mdot_kgps"][:, None]], axis=1).reshape(-1)
+        return f
+
+    def mode(self, y):
+        """The pieces ``(regime, layer)`` that hold each flight of the stacked state y (7 K,)."""
         Y = y.reshape(-1, 7)
-        fo = self.forces(np.full(len(Y), t), Y[:, 0:3], Y[:, 3:6], Y[:, 6])
-        acc = fo["wdot"] + gravity(Y[:, 0:3], spin_axis=self.e)
-        return np.concatenate([Y[:, 3:6], acc, -fo["mdot_kgps"][:, None]], axis=1).reshape(-1)
+        h, (_, _, _, a), _, s_air = self.air(Y[:, 0:3], Y[:, 3:6])
+        return mach_regime(s_air / a), atmosphere_layer(h)
+
+    def _mach_and_height(self, y, layer):
+        """Mach number and geopotential height of each flight (the last state asked is remembered:
+        solve_ivp calls every guard at the same point in turn)."""
+        t_key, y_key, out = self._memo
+        if y_key is None or layer is not t_key or not np.array_equal(y, y_key):
+            Y = y.reshape(-1, 7)
+            h, (_, _, _, a), _, s_air = self.air(Y[:, 0:3], Y[:, 3:6], layer)
+            out = (s_air / a, geopotential_height(h))
+            self._memo = (layer, y.copy(), out)
+        return out
+
+    def guards(self, mode):
+        """Terminal events where a flight leaves the pieces of ``mode``: its Mach number crosses a
+        break of the drag coefficient or its geopotential height a layer base.  Returns the
+        events and, for each, ``(flight, new regime, new layer)``."""
+        regime, layer = mode
+        events, after = [], []
+
+        def guard(k, which, level, direction, new):
+            def g(t, y):
+                return self._mach_and_height(y, layer)[which][k] - level
+            g.terminal, g.direction, g.level = True, direction, level
+            events.append(g)
+            after.append((k, *new))
+
+        for k, (rk, lk) in enumerate(zip(regime, layer)):
+            if rk < len(MACH_BREAKS):
+                guard(k, 0, MACH_BREAKS[rk], 1.0, (rk + 1, lk))
+            if rk > 0:
+                guard(k, 0, MACH_BREAKS[rk - 1], -1.0, (rk - 1, lk))
+            if lk < len(LAYER_BASES_M) - 1:
+                guard(k, 1, LAYER_BASES_M[lk + 1], 1.0, (rk, lk + 1))
+            if lk > 0:
+                guard(k, 1, LAYER_BASES_M[lk], -1.0, (rk, lk - 1))
+        return events, after
 
 
 @dataclass(frozen=True, eq=False)
@@ -333,9 +391,17 @@ def generate(site=None, programme=None, vehicle=None, dt=DT_S, events=None, grid
     standard atmosphere, thrust along ``u = (cos pitch, sin pitch, 0)`` — or, with a yaw
     ``manoeuvre``, ``u = (cos pitch cos ψ, sin pitch, cos pitch sin ψ)`` (:class:`YawManoeuvre`).
 
-    DOP853 (rtol 1e-11) is restarted at every kink and jump of the model (throttle and
-    programme nodes, separations, the ends of a manoeuvre's window), so the 8th-order method
-    never steps across a discontinuity; its dense output gives the state on the 0.06 s grid.
+    DOP853 (rtol 1e-11) is restarted at every kink and jump of the model, so the 8th-order
+    method never steps across one: at the time nodes (throttle and programme nodes, separations,
+    the ends of a manoeuvre's window) and at the state-dependent ones — the Mach numbers where
+    the drag coefficient changes its formula (0.8: a kink; 1.068: a jump of 0.001) and the
+    geopotential heights of the atmosphere's layer bases (kinks of the temperature profile).
+    Those are terminal events located on the dense output of a right-hand side whose pieces
+    are held fixed (:class:`!_Model`), so the solver only ever sees a smooth function.  Its
+    dense output gives the state on the 0.06 s grid, each sample in the pieces that hold it.
+    Well-conditioned: a one-ulp change of an input, or another BLAS kernel or SIMD path, moves
+    the trajectory by about 1e-7 m (the solver stepping across the kinks amplified the same
+    round-off to 0.1 m; ``tests/test_trajectory.py`` bounds it).
     The cut-off is a terminal event (osculating semi-major axis = target).  Deterministic; a
     zero-amplitude manoeuvre is the planar programme, bit for bit.
 
@@ -392,6 +458,131 @@ def generate_batch(manoeuvres, site=None, programme=None, vehicle=None, dt=DT_S,
     return _generate(site, programme, vehicle, dt, events, True, ms, "manoeuvres", batch=True)
 
 
+#: End of the last integration segment, s: no ascent of this vehicle reaches its orbit later.
+_T_MAX_S = 1000.0
+#: A flight whose Mach number or height lies within this fraction of a break when another flight's
+#: crossing stops the solver changes its pieces there too (relative to the break's level).
+_GUARD_SLACK = 1e-12
+
+
+def _final_events(K, e_target, m_min):
+    """Events of the last segment: each flight's cut-off (osculating semi-major axis = target;
+    recorded, not terminal), the last of them (terminal), and each flight's third stage
+    depleted before its own cut-off (terminal)."""
+    def energy(y, k):
+        j = 7 * k
+        return 0.5 * (y[j + 3] ** 2 + y[j + 4] ** 2 + y[j + 5] ** 2) - earth.GM_M3PS2 / math.sqrt(
+            y[j] ** 2 + y[j + 1] ** 2 + y[j + 2] ** 2) - e_target
+
+    def cut(k):
+        def f(t, y):
+            return energy(y, k)
+        f.terminal, f.direction = False, 1.0
+        return f
+
+    def depleted(k):
+        def f(t, y):                     # only before the flight's own cut-off
+            return y[7 * k + 6] - m_min if energy(y, k) < 0.0 else 1.0 + abs(y[7 * k + 6] - m_min)
+        f.terminal, f.direction = True, -1.0
+        return f
+
+    def all_cut(t, y):
+        return min(energy(y, k) for k in range(K))
+    all_cut.terminal, all_cut.direction = True, 1.0
+    return energy, [all_cut, *[cut(k) for k in range(K)], *[depleted(k) for k in range(K)]]
+
+
+def _integrate(model, y0, breaks, jumps, finals, K, grid, describe):
+    """Integrate K stacked flights from lift-off to the last cut-off.
+
+    DOP853 runs on pieces where the right-hand side is smooth: it is restarted at every time
+    node of the model (``breaks``; the mass ``jumps`` applied there) and at every crossing of a
+    drag or atmosphere break (:meth:`_Model.guards`, a terminal event located on the dense
+    output, after which the flight's mode changes).
+
+    Returns
+    -------
+    segments : list of (t_a, t_b, dense output or None, mode)
+    states : dict of float to ndarray, shape (7 K,)
+        The stacked state just before each time node (before its mass jump).
+    cut : list of (t_cutoff, state (7,)), length K
+    """
+    energy, final_events = finals
+    solver = dict(SOLVER, atol=np.tile(SOLVER["atol"], K))
+    y = np.tile(y0, K)
+    mode = model.mode(y)
+    segments, states, cut = [], {}, [None] * K
+    t_start = 0.0
+    for t_end in [*breaks, _T_MAX_S]:
+        last = t_end == _T_MAX_S
+        if last:
+            over = [k for k in range(K) if energy(y, k) >= 0.0]
+            if over:
+                raise ValueError(f"{describe(over[0])}: target orbit reached before {t_start:g} s, inside the "
+                                 "programme's nodes or the manoeuvre window (end the manoeuvre earlier)")
+        while True:
+            guards, after = model.guards(mode)
+            sol = solve_ivp(model.rhs(mode), (t_start, t_end), y, dense_output=grid,
+                            events=[*guards, *(final_events if last else [])], **solver)
+            if sol.status < 0:
+                raise RuntimeError(f"generator: integration failed at t={sol.t[-1]:.3f} s: {sol.message}")
+            t_ev = sol.t_events[len(guards):]
+            y_ev = sol.y_events[len(guards):]
+            hit = [i for i in range(len(guards)) if sol.t_events[i].size]
+            if sol.status == 1 and hit:          # a flight left its pieces: new mode, go on
+                i = hit[-1]
+                t_g, y_g = float(sol.t_events[i][0]), sol.y_events[i][0].copy()
+                if not t_g > t_start:
+                    raise RuntimeError(f"generator: mode change without progress at t={t_g:.6f} s")
+                segments.append((t_start, t_g, sol.sol, mode))
+                mode = (mode[0].copy(), mode[1].copy())
+                # every flight at its break now changes too (flights of a batch that are the same
+                # up to here cross together; the solver stops at one of them)
+                for j, g in enumerate(guards):
+                    if j == i or g.direction * g(t_g, y_g) >= -_GUARD_SLACK * abs(g.level):
+                        k, rk, lk = after[j]
+                        mode[0][k], mode[1][k] = rk, lk
+                t_start, y = t_g, y_g
+            else:
+                break
+        if not last:
+            segments.append((t_start, t_end, sol.sol, mode))
+            y = sol.y[:, -1].copy()
+            states[t_end] = y.copy()
+            y[6::7] -= jumps.get(t_end, 0.0)
+            t_start = t_end
+            continue
+        for k in range(K):
+            if t_ev[1 + K + k].size:
+                raise ValueError(f"{describe(k)}: third stage depleted at {t_ev[1 + K + k][0]:.2f} s "
+                                 "before reaching the target orbit")
+            if cut[k] is None and t_ev[1 + k].size:
+                cut[k] = (float(t_ev[1 + k][0]), y_ev[1 + k][0][7 * k:7 * k + 7].copy())
+        if not t_ev[0].size:
+            k = next(k for k in range(K) if cut[k] is None)
+            raise ValueError(f"{describe(k)}: target orbit not reached by {t_end} s")
+        if sol.status == 1 and hit:
+            continue
+        cut = [c if c is not None else (float(t_ev[0][0]), y_ev[0][0][7 * k:7 * k + 7].copy())
+               for k, c in enumerate(cut)]
+        segments.append((t_start, max(c[0] for c in cut), sol.sol, mode))
+        return segments, states, cut
+
+
+def _on_grid(segments, K, k, t):
+    """Flight k's state (n, 7) and mode ``(regime, layer)`` (n,) at grid times t (n,), each
+    sample from the piece that holds it."""
+    y_grid = np.empty((len(t), 7))
+    regime, layer = np.zeros(len(t), int), np.zeros(len(t), int)
+    t_last = segments[-1][1]
+    for a, b, dense, mode in segments:
+        sel = (t >= a) & ((t < b) if b != t_last else (t <= b))
+        if np.any(sel):
+            y_grid[sel] = dense(t[sel])[7 * k:7 * k + 7].T
+            regime[sel], layer[sel] = mode[0][k], mode[1][k]
+    return y_grid, regime, layer
+
+
 def _generate(site, programme, vehicle, dt, events, grid, manoeuvres, name, batch=False):
     """:func:`generate` (one flight, ``batch=False``) and :func:`generate_batch` (K flights)."""
     site = earth.REFERENCE_SITE if site is None else site
@@ -401,15 +592,17 @@ def _generate(site, programme, vehicle, dt, events, grid, manoeuvres, name, batc
     ms = [_check_manoeuvre(m, name if not batch else f"{name}[{i}]") for i, m in enumerate(manoeuvres)]
     K = len(ms)
     active = [m for m in ms if m is not None]
-    yaw = None if not active else (np.array([0.0 if m is None else math.radians(m.amplitude_deg) for m in ms]),
-                                   np.array([0.0 if m is None else m.start_s for m in ms]),
-                                   np.array([1.0 if m is None else m.duration_s for m in ms]))
-    if yaw is not None and not batch:
-        yaw = tuple(float(a[0]) for a in yaw)
-    model = _Model(veh, prog, site, ev, yaw)
+
+    def yaw_of(flights):
+        if not any(m is not None for m in flights):
+            return None
+        return (np.array([0.0 if m is None else math.radians(m.amplitude_deg) for m in flights]),
+                np.array([0.0 if m is None else m.start_s for m in flights]),
+                np.array([1.0 if m is None else m.duration_s for m in flights]))
+
+    model = _Model(veh, prog, site, ev, yaw_of(ms))
     mass = _mass_budget(veh, ev)
     r0, v0 = earth.initial_state(site)
-
     jumps = {ev["booster_separation"]: veh.n_boosters * mass["booster_at_separation_kg"],
              ev["fairing_jettison"]: veh.fairing_kg,
              ev["core_separation"]: mass["core_at_separation_kg"],
@@ -421,98 +614,17 @@ def _generate(site, programme, vehicle, dt, events, grid, manoeuvres, name, batc
     e_target = -earth.GM_M3PS2 / (2.0 * prog.cutoff_a_m)
     m_min = veh.payload_kg + veh.adapter_kg + veh.third_dry_kg - veh.aft_skirt_kg + veh.third_residual_kg
 
-    def _energy(y, k):
-        j = 7 * k
-        return 0.5 * (y[j + 3] ** 2 + y[j + 4] ** 2 + y[j + 5] ** 2) - earth.GM_M3PS2 / math.sqrt(
-            y[j] ** 2 + y[j + 1] ** 2 + y[j + 2] ** 2) - e_target
-
-    if not batch:
-        def cutoff(t, y):
-            return 0.5 * (y[3] ** 2 + y[4] ** 2 + y[5] ** 2) - earth.GM_M3PS2 / math.sqrt(y[0] ** 2 + y[1] ** 2 + y[2] ** 2) - e_target
-        cutoff.terminal, cutoff.direction = True, 1.0
-
-        def depleted(t, y):
-            return y[6] - m_min
-        depleted.terminal, depleted.direction = True, -1.0
-        final_events, rhs = (cutoff, depleted), model.rhs
-    else:
-        def _cut(k):
-            def f(t, y):
-                return _energy(y, k)
-            f.terminal, f.direction = False, 1.0
-            return f
-
-        def _dep(k):
-            def f(t, y):                     # only before the flight's own cut-off
-                return y[7 * k + 6] - m_min if _energy(y, k) < 0.0 else 1.0 + abs(y[7 * k + 6] - m_min)
-            f.terminal, f.direction = True, -1.0
-            return f
-
-        def all_cut(t, y):
-            return min(_energy(y, k) for k in range(K))
-        all_cut.terminal, all_cut.direction = True, 1.0
-        final_events = (all_cut, *[_cut(k) for k in range(K)], *[_dep(k) for k in range(K)])
-        rhs = model.rhs_batch
-
     def describe(k):
         return f"programme {prog}" + ("" if ms[k] is None else f" with {ms[k]}")
 
-    solver = SOLVER if not batch else dict(SOLVER, atol=np.tile(SOLVER["atol"], K))
     y0 = np.concatenate([r0, v0, [mass["liftoff_kg"]]])
-    y = np.tile(y0, K)
-    at_event = {name: tv for name, tv in ev.items()}
-    event_states = {"liftoff": y.copy()}
-    segments = []
-    t_start = 0.0
-    for t_end in breaks + [1000.0]:
-        last = t_end == 1000.0
-        if last:
-            over = [k for k in range(K) if _energy(y, k) >= 0.0]
-            if over:
-                raise ValueError(f"{describe(over[0])}: target orbit reached before {t_start:g} s, inside the "
-                                 "programme's nodes or the manoeuvre window (end the manoeuvre earlier)")
-        sol = solve_ivp(rhs, (t_start, t_end), y, dense_output=grid,
-                        events=final_events if last else None, **solver)
-        if sol.status < 0:
-            raise RuntimeError(f"generator: integration failed at t={sol.t[-1]:.3f} s: {sol.message}")
-        if last:
-            if not batch:
-                if sol.t_events[1].size:
-                    raise ValueError(f"{describe(0)}: third stage depleted at {sol.t_events[1][0]:.2f} s "
-                                     "before reaching the target orbit")
-                if not sol.t_events[0].size:
-                    raise ValueError(f"{describe(0)}: target orbit not reached by {t_end} s")
-                t_cos, y_cos = [float(sol.t_events[0][0])], [sol.y_events[0][0]]
-            else:
-                for k in range(K):
-                    if sol.t_events[1 + K + k].size:
-                        raise ValueError(f"{describe(k)}: third stage depleted at "
-                                         f"{sol.t_events[1 + K + k][0]:.2f} s before reaching the target orbit")
-                if not sol.t_events[0].size:
-                    k = next(k for k in range(K) if not sol.t_events[1 + k].size)
-                    raise ValueError(f"{describe(k)}: target orbit not reached by {t_end} s")
-                t_cos, y_cos = [], []
-                for k in range(K):
-                    te, ye = sol.t_events[1 + k], sol.y_events[1 + k]
-                    if te.size:
-                        t_cos.append(float(te[0]))
-                        y_cos.append(ye[0][7 * k:7 * k + 7])
-                    else:                      # the flight whose cut-off ended the integration
-                        t_cos.append(float(sol.t_events[0][0]))
-                        y_cos.append(sol.y_events[0][0][7 * k:7 * k + 7])
-            segments.append((t_start, max(t_cos), sol.sol))
-            break
-        segments.append((t_start, t_end, sol.sol))
-        y = sol.y[:, -1].copy()
-        for name_, tv in at_event.items():
-            if tv == t_end:
-                event_states[name_] = y.copy()
-        y[6::7] -= jumps.get(t_end, 0.0)
-        t_start = t_end
-
+    segments, states, cut = _integrate(model, y0, breaks, jumps, _final_events(K, e_target, m_min), K, grid,
+                                       describe)
+    event_states = {"liftoff": np.tile(y0, K)}
+    event_states.update({nm: states[tv] for nm, tv in ev.items() if tv in states})
     out = []
     for k in range(K):
-        t_co, y_co = t_cos[k], y_cos[k]
+        t_co, y_co = cut[k]
         evk = dict(ev, third_stage_cutoff=t_co)
         stk = {nm: st[7 * k:7 * k + 7].copy() for nm, st in event_states.items()}
         stk["third_stage_cutoff"] = y_co.copy()
@@ -523,16 +635,10 @@ def _generate(site, programme, vehicle, dt, events, grid, manoeuvres, name, batc
             continue
         n = int(math.floor(t_co / dt + 1e-9)) + 1
         t = np.arange(n) * dt
-        y_grid = np.empty((n, 7))
-        for a, b, s in segments:
-            sel = (t >= a) & (t < b) if b != segments[-1][1] else (t >= a) & (t <= b)
-            if np.any(sel):
-                y_grid[sel] = s(t[sel])[7 * k:7 * k + 7].T
+        y_grid, regime, layer = _on_grid(segments, K, k, t)
         y_grid[0] = y0
-        m = ms[k]
-        mk = model if not batch else _Model(veh, prog, site, ev, None if m is None else
-                                            (math.radians(m.amplitude_deg), m.start_s, m.duration_s))
-        fo = mk.forces(t, y_grid[:, 0:3], y_grid[:, 3:6], y_grid[:, 6])
+        fo = _Model(veh, prog, site, ev, yaw_of([ms[k]])).forces(t, y_grid[:, 0:3], y_grid[:, 3:6], y_grid[:, 6],
+                                                                  regime, layer)
         out.append(GeneratedFlight(t=t, wdot=fo["wdot"], r_true=y_grid[:, 0:3], v_true=y_grid[:, 3:6],
                                    m_kg=y_grid[:, 6], thrust_n=fo["thrust_n"], drag_n=fo["drag_n"],
                                    q_pa=fo["q_pa"], mach=fo["mach"], height_m=fo["height_m"],
@@ -540,7 +646,7 @@ def _generate(site, programme, vehicle, dt, events, grid, manoeuvres, name, batc
                                    event_states=stk,
                                    cutoff_r=y_co[0:3], cutoff_v=y_co[3:6], cutoff_mass_kg=float(y_co[6]),
                                    mass=mass, site=site, programme=prog, vehicle=veh, dt=dt,
-                                   manoeuvre=m, yaw_deg=fo["yaw_deg"]))
+                                   manoeuvre=ms[k], yaw_deg=fo["yaw_deg"]))
     return out
 
 
@@ -867,7 +973,9 @@ def build_files():
                       "model": "3-DOF point mass, launch-inertial axes, PZ-90 J2 gravity, rotating ISA/GOST 4401-81 "
                                "atmosphere, zero-lift drag, thrust along the programme pitch in the launch x-y plane",
                       "solver": "scipy.integrate.solve_ivp DOP853 rtol=1e-11, atol r 1e-5 m, v 1e-8 m/s, m 1e-6 kg; "
-                                "restarted at every model discontinuity; dense output sampled on the grid",
+                                "restarted at every model discontinuity (time nodes; Mach 0.8 and 1.068; the atmosphere's "
+                                "layer bases, as terminal events with the model's pieces held fixed); dense output "
+                                "sampled on the grid",
                       "csv_float_format": "Python repr (shortest round-trip, exact)"},
         "site": {**asdict(site), "source": "SpaceBallistics GeoLocations.hpp (45°59′46″ N, 63°33′50″ E, ~104 m); "
                  "azimuth from the shooting (tune_parameters) for i = 51.6 deg with zero yaw"},
@@ -919,11 +1027,28 @@ def render():
     return {CSV_NAME: csv_text, JSON_NAME: json_text}
 
 
+#: How far a regenerated reference flight may lie from the committed one (``--check``): the
+#: generator, the listing's integrator and the JSON's figures pass through BLAS, libm and an
+#: adaptive solver, whose last bits differ between CPUs and BLAS kernels.  Measured across the
+#: OpenBLAS kernels SkylakeX / Haswell / Zen / Sandybridge and NumPy without AVX-512: r 4e-8 m,
+#: v 1.2e-10 m/s, ẇ 4.5e-12 of |ẇ| — three orders of magnitude inside these bounds, which a
+#: change of the model or of the integrator exceeds at once (CONTRIBUTING, "Reproducibility").
+CSV_TOLERANCE = io.CsvTolerance(groups=(
+    ("t_s", ("t_s",), 0.0, 1e-9),
+    ("wdot", tuple(c for c in COLUMN_NAMES if c.startswith("wdot")), 1e-9, 1e-12),
+    ("r", tuple(c for c in COLUMN_NAMES if c.startswith("r_")), 0.0, 1e-4),
+    ("v", tuple(c for c in COLUMN_NAMES if c.startswith("v_")), 0.0, 1e-7),
+))
+#: The JSON's numbers (events, orbit, truncation, checkpoints) within 1e-7 of their size.
+JSON_TOLERANCE = io.JsonTolerance(rel=1e-7, abs=1e-9, sha_of=CSV_NAME)
+
+
 def main(argv=None):
-    """Command line: ``--write`` regenerates ``data/``; ``--check`` compares byte for byte."""
+    """Command line: ``--write`` regenerates ``data/``; ``--check`` compares within the stated tolerances."""
     return io.regeneration_main("python -m gspnav.trajectory", __doc__.split("\n")[0], render,
                                 lambda: Path(str(reference_files())).resolve(), argv,
-                                what="the reference-flight files")
+                                what="the reference-flight files",
+                                tolerances={CSV_NAME: CSV_TOLERANCE, JSON_NAME: JSON_TOLERANCE})
 
 
 # the module's public constants are read-only (gspnav.readonly): nothing handed out can be changed

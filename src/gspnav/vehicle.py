@@ -182,7 +182,27 @@ _T_B, _P_B = np.array(_T_B), np.array(_P_B)
 P0_PA = 101325.0
 
 
-def atmosphere(h_m):
+#: Geopotential heights of the atmosphere's layer bases, m (ISO 2533): the temperature profile has a
+#: kink at each, so the generator restarts its integration there (:func:`atmosphere_layer`).
+LAYER_BASES_M = tuple(float(x) for x in _H_B)
+#: Mach numbers where :func:`drag_coefficient` changes its formula (a kink at 0.8, a small jump
+#: 0.558 -> 0.559 at 1.068); the generator restarts its integration there (:func:`mach_regime`).
+MACH_BREAKS = (0.8, 1.068)
+
+
+def geopotential_height(h_m):
+    """Geopotential height (ISO 2533) of geometric heights ``h_m`` (m, clipped at 0), m."""
+    h = np.maximum(np.asarray(h_m, float), 0.0)
+    return _R0_GEOPOT * h / (_R0_GEOPOT + h)
+
+
+def atmosphere_layer(h_m):
+    """Index of the atmosphere layer (0 … 7, :data:`LAYER_BASES_M`) holding geometric height ``h_m``."""
+    hg = geopotential_height(h_m)
+    return np.clip(np.searchsorted(_H_B, hg, side="right") - 1, 0, len(_H_B) - 1)
+
+
+def atmosphere(h_m, layer=None):
     """Standard atmosphere (ISO 2533:1975 = GOST 4401-81 below 85 km), vectorized.
 
     Above the 84.852 km geopotential layer base the isothermal 186.87 K layer is continued
@@ -192,15 +212,20 @@ def atmosphere(h_m):
     ----------
     h_m : array_like, shape (...)
         Geometric height, m (clipped at 0).
+    layer : int or array_like of int, shape (...), optional
+        Evaluate the formulas of this layer (0 … 7) whatever the height: each layer's profile is
+        a smooth function of height, continued past its bounds.  The generator integrates with
+        the layer held fixed between the crossings of :data:`LAYER_BASES_M`, so that its
+        right-hand side is smooth where the solver steps.  Default: the layer that holds
+        ``h_m`` (:func:`atmosphere_layer`).
 
     Returns
     -------
     T_K, p_Pa, rho_kgpm3, a_mps : ndarray, shape (...)
         Temperature, pressure, density, speed of sound.
     """
-    h = np.maximum(np.asarray(h_m, float), 0.0)
-    hg = _R0_GEOPOT * h / (_R0_GEOPOT + h)
-    i = np.clip(np.searchsorted(_H_B, hg, side="right") - 1, 0, len(_H_B) - 1)
+    hg = geopotential_height(h_m)
+    i = atmosphere_layer(h_m) if layer is None else np.asarray(layer, int)
     lb, tb, pb, dh = _L_B[i], _T_B[i], _P_B[i], hg - _H_B[i]
     T = tb + lb * dh
     iso = lb == 0.0
@@ -211,13 +236,23 @@ def atmosphere(h_m):
     return T, p, rho, np.sqrt(_GAMMA_AIR * _R_AIR * T)
 
 
-def drag_coefficient(mach):
+def mach_regime(mach):
+    """Which formula of :func:`drag_coefficient` applies: 0 (M <= 0.8), 1 (0.8 < M <= 1.068), 2 (above)."""
+    m = np.asarray(mach, float)
+    return np.where(m <= MACH_BREAKS[0], 0, np.where(m <= MACH_BREAKS[1], 1, 2))
+
+
+def drag_coefficient(mach, regime=None):
     """Axial drag coefficient c_D0(M), model M0 of SpaceBallistics ``LVAeroDyn.hpp``
     (Bartholomeyev & Kopytov, from Titan II data): 0.29 for M <= 0.8, M - 0.51 up to M = 1.068,
-    0.091 + 0.5/M above.  Zero angle of attack (no lift in this 3-DOF model)."""
+    0.091 + 0.5/M above.  Zero angle of attack (no lift in this 3-DOF model).
+
+    ``regime`` (0, 1, 2 or an array of them) evaluates that piece's formula whatever the Mach
+    number (each piece is smooth; the generator holds the regime fixed between the crossings of
+    :data:`MACH_BREAKS`); default: the piece that holds ``mach`` (:func:`mach_regime`)."""
     m = np.asarray(mach, float)
-    return np.where(m <= 0.8, 0.29,
-                    np.where(m <= 1.068, m - 0.51, 0.091 + 0.5 / np.maximum(m, 1.068)))
+    k = mach_regime(m) if regime is None else np.asarray(regime, int)
+    return np.where(k == 0, 0.29, np.where(k == 1, m - 0.51, 0.091 + 0.5 / np.maximum(m, 1e-3)))
 
 
 # the module's public constants are read-only (gspnav.readonly): nothing handed out can be changed
