@@ -14,8 +14,11 @@ import os
 import platform
 import signal
 import tempfile
+from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
+
+import numpy as np
 
 #: ``format`` field of every manifest.
 MANIFEST_FORMAT = "gspnav-output-manifest/1"
@@ -193,7 +196,173 @@ def file_differences(files):
     return out
 
 
-def regeneration_main(prog, description, render, default_dir, argv=None, *, what="the generated files"):
+@dataclass(frozen=True)
+class CsvTolerance:
+    """How a regenerated CSV may differ from the committed one: per group of columns.
+
+    A value of column group ``g`` agrees when ``|new - old| <= rel * ||row of g|| + abs`` (the
+    Euclidean norm of the group's committed values in that row), so a vector column group (ẇ,
+    r, v) is compared relative to its own size at every sample.  The header and the number of
+    rows must be equal.
+
+    Parameters
+    ----------
+    groups : tuple of (name, columns, rel, abs)
+        ``columns`` a tuple of column names; ``rel`` dimensionless; ``abs`` in the columns' unit.
+    """
+
+    groups: tuple
+
+
+@dataclass(frozen=True)
+class JsonTolerance:
+    """How a regenerated JSON may differ from the committed one.
+
+    Keys, list lengths, strings, booleans and nulls must be equal; numbers agree when
+    ``|new - old| <= rel * max(|new|, |old|) + abs``.  Keys named in ``skip`` are not compared
+    (``csv_sha256``: it names the bytes of the committed CSV beside the JSON, which differ in
+    the last digits from one machine to another); ``sha_of`` names the CSV whose committed bytes
+    the committed ``csv_sha256`` must hash to (the pair is consistent).
+    """
+
+    rel: float = 1e-7
+    abs: float = 1e-9
+    skip: tuple = ("csv_sha256",)
+    sha_of: str = None
+
+
+def _csv_rows(text):
+    lines = text.splitlines()
+    header = lines[0].split(",") if lines else []
+    return header, np.array([[float(x) for x in ln.split(",")] for ln in lines[1:]], dtype=float).reshape(
+        -1, len(header))
+
+
+def csv_differences(path, old, new, tol):
+    """Compare a committed CSV text ``old`` with a regenerated ``new`` under :class:`CsvTolerance` ``tol``.
+
+    Returns
+    -------
+    bad : list of str
+        One line per group outside its tolerance (naming the first offending line of the file),
+        or for a changed header or row count.
+    report : list of str
+        For every group: the largest difference found and its tolerance there.
+    """
+    h_old, a = _csv_rows(old)
+    h_new, b = _csv_rows(new)
+    if h_old != h_new:
+        return [f"DIFFERS {path}: header {','.join(h_new)!r} regenerated, {','.join(h_old)!r} stored"], []
+    if a.shape != b.shape:
+        return [f"DIFFERS {path}: {len(b)} rows regenerated, {len(a)} stored"], []
+    bad, report = [], []
+    for name, cols, rel, abs_ in tol.groups:
+        idx = [h_old.index(c) for c in cols]
+        norm = np.sqrt(np.sum(a[:, idx] ** 2, axis=1))
+        bound = rel * norm[:, None] + abs_
+        diff = np.abs(b[:, idx] - a[:, idx])
+        ratio = diff / bound
+        worst = np.unravel_index(int(np.argmax(ratio)), ratio.shape) if ratio.size else (0, 0)
+        bound_text = f"{abs_:g}" if rel == 0.0 else f"{rel:g} x |row| + {abs_:g}"
+        report.append(f"{name} largest difference {diff.max(initial=0.0):.3g} (tolerance {bound_text}; "
+                      f"{ratio.max(initial=0.0):.2g} of it)")
+        if ratio.size and not np.all(ratio <= 1.0):
+            r, c = worst
+            bad.append(f"DIFFERS {path}: {cols[c]} at line {r + 2}: {float(b[r, idx[c]])!r} regenerated, "
+                       f"{float(a[r, idx[c]])!r} stored (difference {diff[r, c]:.3g} > tolerance {bound[r, 0]:.3g})")
+    return bad, report
+
+
+def _json_walk(old, new, where, tol, out):
+    if isinstance(old, dict) and isinstance(new, dict):
+        if list(old) != list(new):
+            out.append((where or "top level", f"keys {list(new)} regenerated, {list(old)} stored", None))
+            return
+        for k in old:
+            if k not in tol.skip:
+                _json_walk(old[k], new[k], f"{where}.{k}" if where else k, tol, out)
+    elif isinstance(old, list) and isinstance(new, list):
+        if len(old) != len(new):
+            out.append((where, f"{len(new)} items regenerated, {len(old)} stored", None))
+            return
+        for i, (x, y) in enumerate(zip(old, new)):
+            _json_walk(x, y, f"{where}[{i}]", tol, out)
+    elif (isinstance(old, (int, float)) and isinstance(new, (int, float))
+          and not isinstance(old, bool) and not isinstance(new, bool)):
+        d = abs(float(new) - float(old))
+        bound = tol.rel * max(abs(float(new)), abs(float(old))) + tol.abs
+        out.append((where, None if d <= bound else f"{new!r} regenerated, {old!r} stored", (d, bound)))
+    elif old != new or type(old) is not type(new):
+        out.append((where, f"{new!r} regenerated, {old!r} stored", None))
+
+
+def json_differences(path, old, new, tol, files=None):
+    """Compare a committed JSON text ``old`` with a regenerated ``new`` under :class:`JsonTolerance` ``tol``.
+
+    ``files`` maps the file names of the set to their committed text (for ``tol.sha_of``).
+    Returns ``(bad, report)`` as :func:`csv_differences`.
+    """
+    o, n = json.loads(old), json.loads(new)
+    found = []
+    _json_walk(o, n, "", tol, found)
+    bad = [f"DIFFERS {path}: {where}: {msg}" for where, msg, _ in found if msg is not None]
+    numbers = [(d / b, d, b, where) for where, _, db in found if db is not None for d, b in [db]]
+    if numbers:
+        q, d, b, where = max(numbers)
+        report = [f"{len(numbers)} numbers, largest difference {d:.3g} at {where} "
+                  f"(tolerance {tol.rel:g} x |value| + {tol.abs:g}; {q:.2g} of it)"]
+    else:
+        report = ["no numbers"]
+    if tol.sha_of is not None:
+        csv = (files or {}).get(tol.sha_of)
+        if csv is None or o.get("csv_sha256") != hashlib.sha256(csv.encode("utf-8")).hexdigest():
+            bad.append(f"DIFFERS {path}: csv_sha256 does not name the bytes of the committed {tol.sha_of}")
+        else:
+            report.append(f"csv_sha256 names the committed {tol.sha_of}")
+    return bad, report
+
+
+def tolerant_differences(files, tolerances=None):
+    """What differs between generated texts and the committed files, and by how much.
+
+    Parameters
+    ----------
+    files : mapping of path to str
+        The texts a generator produces now, by the path they are committed at.
+    tolerances : mapping of file name to CsvTolerance or JsonTolerance, optional
+        Files computed through floating point (BLAS, libm, an adaptive solver) are compared by
+        number within these; every other file byte for byte (:func:`file_differences`).
+
+    Returns
+    -------
+    bad : list of str
+        As :func:`file_differences` (empty when everything agrees).
+    report : list of str
+        One ``ok`` line per agreeing file, with the largest differences of a tolerant comparison.
+    """
+    tolerances = dict(tolerances or {})
+    committed = {Path(p).name: Path(p).read_text(encoding="utf-8") for p in files if Path(p).exists()}
+    bad, report = [], []
+    for path, text in files.items():
+        path = Path(path)
+        tol = tolerances.get(path.name)
+        if tol is None or path.name not in committed:
+            b = file_differences({path: text})
+            bad += b
+            if not b:
+                report.append(f"ok {path} (byte for byte)")
+            continue
+        compare = csv_differences if isinstance(tol, CsvTolerance) else json_differences
+        args = (committed,) if isinstance(tol, JsonTolerance) else ()
+        b, rep = compare(path, committed[path.name], text, tol, *args)
+        bad += b
+        if not b:
+            report.append(f"ok {path}: " + "; ".join(rep))
+    return bad, report
+
+
+def regeneration_main(prog, description, render, default_dir, argv=None, *, what="the generated files",
+                      tolerances=None):
     """The ``--write`` / ``--check`` command line of a generator (``gspnav.derive``, ``gspnav.trajectory``).
 
     Parameters
@@ -207,11 +376,15 @@ def regeneration_main(prog, description, render, default_dir, argv=None, *, what
     argv : list of str, optional
     what : str
         Words for the help of ``--write``.
+    tolerances : mapping of file name to CsvTolerance or JsonTolerance, optional
+        Files compared by number within a stated tolerance (:func:`tolerant_differences`); the
+        others byte for byte.
 
     Returns
     -------
     int
-        0 when written or when every file agrees byte for byte; 1 (the differences on stderr) otherwise.
+        0 when written or when every file agrees; 1 (the differences on stderr) otherwise.  A
+        check prints, for every file, the largest difference it found against its tolerance.
     """
     import argparse
     import sys
@@ -219,7 +392,9 @@ def regeneration_main(prog, description, render, default_dir, argv=None, *, what
     g = ap.add_mutually_exclusive_group(required=True)
     g.add_argument("--write", action="store_true", help=f"regenerate {what}")
     g.add_argument("--check", action="store_true",
-                   help="regenerate in memory and compare byte for byte with the files (exit 1 if one differs)")
+                   help="regenerate in memory and compare with the files: by number within the stated "
+                        "tolerances where the computation passes through floating point, else byte for "
+                        "byte (exit 1 if one differs)")
     ap.add_argument("--dir", "--data-dir", dest="dir", default=None, metavar="DIR",
                     help="folder of the files (default: where the package keeps them)")
     args = ap.parse_args(argv)
@@ -231,10 +406,9 @@ def regeneration_main(prog, description, render, default_dir, argv=None, *, what
             atomic_write_text(path, text)
             print(f"wrote {path}")
         return 0
-    bad = file_differences(files)
+    bad, report = tolerant_differences(files, tolerances)
     for line in bad:
         print(line, file=sys.stderr)
-    for path in files:
-        if not any(str(path) in line for line in bad):
-            print(f"ok {path}")
+    for line in report:
+        print(line)
     return 1 if bad else 0

@@ -612,11 +612,22 @@ def load_example():
     return read_telemetry(c, j)
 
 
+#: How far a regenerated example may lie from the committed one (``--check``; see
+#: :data:`gspnav.trajectory.CSV_TOLERANCE` for why): the increments within 1e-9 of their size
+#: (measured across BLAS kernels: below 1e-11), the sidecar's numbers within 1e-7.
+EXAMPLE_TOLERANCE = io.CsvTolerance(groups=(
+    ("t_s", (TIME_COLUMN,), 0.0, 1e-9),
+    ("dW", tuple(FORMS["dW"]), 1e-9, 1e-13),
+))
+EXAMPLE_JSON_TOLERANCE = io.JsonTolerance(rel=1e-7, abs=1e-9, sha_of=EXAMPLE_CSV)
+
+
 def main(argv=None):
-    """Command line: ``--write`` regenerates the example; ``--check`` compares byte for byte."""
+    """Command line: ``--write`` regenerates the example; ``--check`` compares within the stated tolerances."""
     return io.regeneration_main("python -m gspnav.telemetry", __doc__.split("\n")[0], render,
                                 lambda: example_files()[0].parent.resolve(), argv,
-                                what="the example telemetry files")
+                                what="the example telemetry files",
+                                tolerances={EXAMPLE_CSV: EXAMPLE_TOLERANCE, EXAMPLE_JSON: EXAMPLE_JSON_TOLERANCE})
 
 
 FORMS = _freeze_constant(FORMS)
