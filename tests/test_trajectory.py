@@ -206,11 +206,17 @@ def test_check_mode_tolerance_is_the_stated_one(tmp_path, change):
         js.write_text(js.read_text().replace('"third_stage_cutoff": 527.97', '"third_stage_cutoff": 527.98', 1))
     elif change == "json text":
         js.write_text(js.read_text().replace("Baikonur", "Baykonur", 1))
-    else:
-        csv.write_text("".join(lines[:-1]) + lines[-1].replace("\n", "") + "\n\n")
+    else:                                   # the same numbers, other bytes: the JSON no longer names them
+        row = lines[200].strip().split(",")
+        row[1] = row[1] + "0" if "e" not in row[1] else row[1].replace("e", "0e", 1)
+        lines[200] = ",".join(row) + "\n"
+        csv.write_text("".join(lines))
     p = subprocess.run([sys.executable, "-m", "gspnav.trajectory", "--check", "--data-dir", str(tmp_path)],
                        capture_output=True, text=True)
     assert p.returncode == (0 if change == "r below tolerance" else 1), (p.stdout, p.stderr)
+    assert "Traceback" not in p.stderr
+    if change == "sha of the pair":
+        assert "csv_sha256 does not name the bytes" in p.stderr
 
 
 def test_generator_provenance_in_the_metadata(flight):

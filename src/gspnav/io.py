@@ -232,10 +232,20 @@ class JsonTolerance:
 
 
 def _csv_rows(text):
+    """Header and values of a CSV text of numbers; ``(header, None, line)`` at the first line that
+    is not a row of ``len(header)`` numbers."""
     lines = text.splitlines()
     header = lines[0].split(",") if lines else []
-    return header, np.array([[float(x) for x in ln.split(",")] for ln in lines[1:]], dtype=float).reshape(
-        -1, len(header))
+    rows = []
+    for i, ln in enumerate(lines[1:]):
+        cells = ln.split(",")
+        try:
+            if len(cells) != len(header):
+                raise ValueError
+            rows.append([float(x) for x in cells])
+        except ValueError:
+            return header, None, i + 2
+    return header, np.array(rows, dtype=float).reshape(-1, len(header)), None
 
 
 def csv_differences(path, old, new, tol):
@@ -249,8 +259,11 @@ def csv_differences(path, old, new, tol):
     report : list of str
         For every group: the largest difference found and its tolerance there.
     """
-    h_old, a = _csv_rows(old)
-    h_new, b = _csv_rows(new)
+    h_old, a, bad_old = _csv_rows(old)
+    h_new, b, bad_new = _csv_rows(new)
+    if bad_old or bad_new:
+        which, line = ("stored", bad_old) if bad_old else ("regenerated", bad_new)
+        return [f"DIFFERS {path}: line {line} of the {which} file is not a row of {len(h_old)} numbers"], []
     if h_old != h_new:
         return [f"DIFFERS {path}: header {','.join(h_new)!r} regenerated, {','.join(h_old)!r} stored"], []
     if a.shape != b.shape:

@@ -18,7 +18,7 @@ own truncation error against the continuous solution is reported separately
 Command line::
 
     python -m gspnav.trajectory --write     # regenerate data/reference_flight.{csv,json}
-    python -m gspnav.trajectory --check     # regenerate in memory, compare within CSV_TOLERANCE
+    python -m gspnav.trajectory --check     # regenerate in memory, compare (tolerances)
 """
 
 import json
