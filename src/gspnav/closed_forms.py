@@ -23,7 +23,11 @@ import numpy as np
 
 from gspnav import earth
 from gspnav.errors import INDEX, markdown_table
+from gspnav.tables import below
 from gspnav.units import G0_MPS2
+
+#: Relative difference under which a closed form counts as exact (the rest is round-off).
+EXACT_REL = 1e-9
 
 ROW_INDEX = MappingProxyType({"r_x": 0, "r_y": 1, "r_z": 2, "v_x": 3, "v_y": 4, "v_z": 5})
 
@@ -142,7 +146,9 @@ def compare(flight, H, H_nograv, t_marks_s, lam_per_s2=None):
 def compare_markdown(rows):
     """Markdown table of :func:`compare` (one line per example, one column group per time).
 
-    H₀ marks the examples compared with the influence functions without gravity.
+    H₀ marks the examples compared with the influence functions without gravity.  A relative
+    difference below :data:`EXACT_REL` (an exact closed form, equal to round-off) is printed as
+    that bound.
     """
     header = ["example", "column", "closed form"]
     for ts in rows[0]["t_s"]:
@@ -152,6 +158,8 @@ def compare_markdown(rows):
         H = "H₀" if r["against"] != "H" else "H"
         line = [r["key"], f"{H}: `{r['parameter']}`, {r['row']}", f"${r['formula']}$"]
         for k in range(len(r["t_s"])):
-            line += [f"{r['influence'][k]:.5g}", f"{r['closed'][k]:.5g}", f"{r['rel_diff'][k]:.2e}"]
+            d = r["rel_diff"][k]        # an exact closed form agrees to round-off: say so, not its digits
+            line += [f"{r['influence'][k]:.5g}", f"{r['closed'][k]:.5g}",
+                     below(d, EXACT_REL) if d < EXACT_REL else f"{d:.2e}"]
         body.append(line)
     return markdown_table(header, body)

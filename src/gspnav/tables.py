@@ -52,3 +52,35 @@ def markdown_table(header, rows, align=None):
              "|" + "|".join(ALIGNMENTS[a] for a in align) + "|"]
     lines += ["| " + " | ".join(cell(c) for c in r) + " |" for r in rows]
     return "\n".join(lines)
+
+
+def below(value, bound, unit="", what="value"):
+    """A round-off quantity as the bound it keeps: ``"below 1e-09 m"`` — never its digits.
+
+    The last bits of a sum depend on the CPU and the BLAS kernel, so the difference of two
+    methods that agree, or the asymmetry of a covariance, differs from one machine to another;
+    printed as a value it would make the book true only where it was made.  The bound is the
+    claim, and it is checked here: a value at or above it is an error, not a table.
+
+    Parameters
+    ----------
+    value : float
+        The quantity (finite, >= 0).
+    bound : float
+        The stated bound (> 0), chosen with a margin above the values seen on any machine.
+    unit : str
+        Appended after a space (e.g. ``"m"``, ``"relative"``).
+    what : str
+        Named in the error.
+
+    Returns
+    -------
+    str
+    """
+    v, b = float(value), f"{float(bound):g}"
+    if "e" in b:
+        mantissa, exponent = b.split("e")
+        b = f"{mantissa}e{int(exponent)}"
+    if not (v == v and abs(v) < float(bound)):
+        raise ValueError(f"{what}: {v:.3g} is not below the stated bound {b}")
+    return f"below {b}" + (f" {unit}" if unit else "")

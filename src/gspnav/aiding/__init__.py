@@ -75,7 +75,7 @@ from gspnav.aiding.model import (  # noqa: F401
     ResetInfluence, reset_influence, FilterModel, filter_model, AidingRun, simulate, AidingResult,
     run_aiding, AidingMonteCarlo, run_montecarlo)
 from gspnav.aiding.fdcheck import (  # noqa: F401
-    FD_EFFECT_FLOOR_M, finite_difference_check)
+    FD_BOUNDS, FD_EFFECT_FLOOR_M, finite_difference_check)
 from gspnav.aiding.experiments import (  # noqa: F401
     PERIODS_S, OUTAGES_S, period_label, schedule_for, period_outage_grid, grid_markdown,
     noise_montecarlo, median_interval, noise_markdown, consistency_runs, consistency_summary,

@@ -7,8 +7,9 @@ from gspnav import checks as _checks
 from gspnav import correction as _correction
 from gspnav import errors as _errors
 from gspnav.readonly import freeze as _freeze
+from gspnav.tables import below
 from gspnav.aiding._common import FILTERS
-from gspnav.aiding.fdcheck import FD_EFFECT_FLOOR_M
+from gspnav.aiding.fdcheck import FD_BOUNDS, FD_EFFECT_FLOOR_M
 from gspnav.aiding.model import filter_model, run_aiding, run_montecarlo
 from gspnav.aiding.schedules import schedule
 
@@ -179,18 +180,22 @@ def consistency_markdown(rows):
 
 
 def fd_markdown(fd):
-    """Markdown table of :func:`~gspnav.aiding.fdcheck.finite_difference_check`."""
+    """Markdown table of :func:`~gspnav.aiding.fdcheck.finite_difference_check`.
+
+    The differences are round-off and the finite-difference step's truncation, so they are given
+    as the bounds of :data:`FD_BOUNDS` (checked: :func:`gspnav.tables.below`), not as digits
+    that differ from one machine to another."""
     big = np.asarray(fd["effect_m"]) >= FD_EFFECT_FLOOR_M
-    names = np.array(_errors.PARAMETER_NAMES)
-    T_rel = np.asarray(fd["T_rel"])
-    j = int(np.flatnonzero(big)[np.argmax(T_rel[big])])
     comp = np.asarray(fd["comp_rel"])[:, big]
+    b = FD_BOUNDS
     return _errors.markdown_table(
         ["quantity", "compared with", "largest difference"],
         [["∂(telemetry − reference)/∂p after the resets", f"T_k, {int(big.sum())} columns with ≥ 1 mm of effect",
-          f"{T_rel[j]:.1e} relative (worst: {names[j]})".replace("_", r"\_")],
+          below(np.max(np.asarray(fd["T_rel"])[big]), b["T_rel"], "relative", "T_rel")],
          ["the same, the other columns", "T_k (position, for a 3σ error)",
-          f"{float(np.max(np.asarray(fd['T_err_m'])[~big])):.1e} m"],
-         ["∂/∂(compensated estimate), every reset", "−σ (T_k − C_k), then −σ C_{k+1}", f"{comp.max():.1e} relative"],
-         ["the same, two resets later", "0 (first order)", f"{float(np.max(fd['comp_leak'])):.1e} m per 3σ"],
-         ["∂/∂(reset error)", "Φ(t, t_k)", f"{float(np.max(fd['Phi_rel'])):.1e} relative"]])
+          below(np.max(np.asarray(fd["T_err_m"])[~big]), b["T_err_m"], "m", "T_err_m")],
+         ["∂/∂(compensated estimate), every reset", "−σ (T_k − C_k), then −σ C_{k+1}",
+          below(comp.max(), b["comp_rel"], "relative", "comp_rel")],
+         ["the same, two resets later", "0 (first order)",
+          below(np.max(fd["comp_leak"]), b["comp_leak"], "m per 3σ", "comp_leak")],
+         ["∂/∂(reset error)", "Φ(t, t_k)", below(np.max(fd["Phi_rel"]), b["Phi_rel"], "relative", "Phi_rel")]])

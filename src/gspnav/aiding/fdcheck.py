@@ -1,6 +1,8 @@
 """The finite-difference check of the after-reset influence functions against the nonlinear injection."""
 
 
+from types import MappingProxyType
+
 import numpy as np
 
 from gspnav import checks as _checks
@@ -13,6 +15,11 @@ from gspnav.aiding.model import reset_influence, simulate
 #: Columns whose largest position effect after the first reset, per 3σ, is below this (m) act
 #: only through the cross-range acceleration of this planar flight: compared in absolute terms.
 FD_EFFECT_FLOOR_M = 1e-3
+#: The bounds the finite-difference check keeps (the chapter prints these, not the differences,
+#: which are round-off and the step's truncation: 3e-10 relative and 3e-11 m measured here, on
+#: several BLAS kernels; the bounds keep a margin of about 30 over them).
+FD_BOUNDS = MappingProxyType({"T_rel": 1e-8, "T_err_m": 1e-9, "comp_rel": 1e-8, "comp_leak": 1e-6,
+                              "Phi_rel": 1e-8})
 
 
 def _rel(fd, ref, sigma3):
