@@ -58,10 +58,11 @@ def _ulps(x, n):
 
 
 #: Inputs moved by n ulps (np.nextafter): one ulp, except where one ulp does not reach the output
-#: at all — the azimuth's one ulp is lost in its conversion to radians, and one ulp of the cut-off
-#: semi-major axis moves the cut-off by less than one ulp of its time (528 s).
+#: at all — the azimuth's one ulp is lost in its conversion to radians, and a few ulps of the
+#: cut-off semi-major axis move the cut-off by less than the root finder's resolution of its time
+#: (528 s; 4 ulps reach it with one BLAS kernel and not with another, 64 move it by ~1e-12 s).
 ULP_INPUTS = {"site.latitude_deg": 1, "site.azimuth_deg": 2, "programme.scale": 1,
-              "programme.rate1_deg": 1, "programme.rate2_deg": 1, "programme.cutoff_a_m": 4}
+              "programme.rate1_deg": 1, "programme.rate2_deg": 1, "programme.cutoff_a_m": 64}
 
 
 @pytest.mark.parametrize("name", sorted(ULP_INPUTS))
@@ -82,7 +83,8 @@ def test_one_ulp_of_an_input_moves_the_flight_by_round_off_only(gen, name):
     d_true = np.abs(g.r_true - gen.r_true).max()
     d_stored = np.abs(np.asarray(tr.to_flight(g).r) - np.asarray(tr.to_flight(gen).r)).max()
     d_wdot = (np.abs(g.wdot - gen.wdot).max(axis=1) / np.linalg.norm(gen.wdot, axis=1)).max()
-    reached = d_true + d_stored + d_wdot + abs(g.events["third_stage_cutoff"] - gen.events["third_stage_cutoff"])
+    reached = (d_true + d_stored + d_wdot + abs(g.events["third_stage_cutoff"] - gen.events["third_stage_cutoff"])
+               + np.abs(g.cutoff_r - gen.cutoff_r).max() + np.abs(g.cutoff_v - gen.cutoff_v).max())
     assert reached > 0.0, f"{name}: the perturbation did not reach the output"
     assert d_true < 1e-3, f"{name}: continuous trajectory moved {d_true:.3g} m"
     assert d_stored < 1e-3, f"{name}: stored r moved {d_stored:.3g} m"
@@ -95,7 +97,7 @@ def test_stored_rv_close_to_continuous_solution(flight, gen):
     dv = np.linalg.norm(flight.v - gen.v_true, axis=1)
     assert dr.max() < 50.0 and dv.max() < 0.2
     meta = flight.meta["integrator_truncation"]
-    assert meta["max_position_m"] == pytest.approx(dr.max(), rel=1e-12)
+    assert meta["max_position_m"] == pytest.approx(dr.max(), rel=tr.JSON_TOLERANCE.rel)
 
 
 def test_events_in_order(flight):

@@ -277,7 +277,8 @@ def main(argv):
         names[names.index("unit")] = "unit+nbval"
     beside = {main: [n for n in names if n in side] for main, side in BESIDE.items() if main in names}
     aside = {n for side in beside.values() for n in side}
-    done = {}
+    done, took = {}, {}
+    t_start = time.monotonic()
 
     def run(n):
         t0 = time.monotonic()
@@ -287,7 +288,8 @@ def main(argv):
             traceback.print_exc()
             _count("failed")
             passed = False
-        print(f"== step {n}: {'ok' if passed else 'FAILED'} ({time.monotonic() - t0:.1f} s)", flush=True)
+        took[n] = time.monotonic() - t0
+        print(f"== step {n}: {'ok' if passed else 'FAILED'} ({took[n]:.1f} s)", flush=True)
         done[n] = passed
 
     for n in names:
@@ -301,6 +303,11 @@ def main(argv):
         else:
             run(n)
     ok = all(done.get(n, False) for n in names)
+    print("steps (wall time; " + ", ".join(f"{b} beside {m}" for m, side in beside.items() for b in side)
+          + "):" if aside else "steps (wall time):")
+    for n in names:
+        print(f"  {n:<12} {'ok' if done.get(n) else 'FAILED':<7} {took.get(n, 0.0):7.1f} s")
+    print(f"  {'total':<12} {'':<7} {time.monotonic() - t_start:7.1f} s", flush=True)
     print(f"summary: {counts['passed']} passed, {counts['failed']} failed", flush=True)
     return 0 if ok else 1
 
