@@ -9,12 +9,15 @@ from gspnav import gravity, navigation
 
 
 def test_reproduces_stored_reference(flight):
-    """Integrating the stored wdot from the stored initial state gives the stored r, v."""
+    """Integrating the stored wdot from the stored initial state gives the stored r, v — exactly on
+    the machine that wrote them (the compiled step has a fixed order of operations and no BLAS);
+    here within the regeneration tolerance, since the committed file may come from another CPU."""
     r, v = navigation.integrate(flight, flight.wdot)
-    assert np.max(np.abs(r - flight.r)) <= 0.01       # cm or better (it is in fact exact)
-    assert np.max(np.abs(v - flight.v)) <= 1e-4
-    np.testing.assert_array_equal(r, flight.r)
-    np.testing.assert_array_equal(v, flight.v)
+    assert np.max(np.abs(r - flight.r)) <= 1e-4
+    assert np.max(np.abs(v - flight.v)) <= 1e-7
+    r2, v2 = navigation.integrate(flight, flight.wdot)       # and the same twice on one machine
+    np.testing.assert_array_equal(r, r2)
+    np.testing.assert_array_equal(v, v2)
 
 
 def test_closed_form_constant_wdot_without_gravity(flight, monkeypatch):

@@ -46,7 +46,9 @@ def test_round_trip_reproduces_r_v(flight, tmp_path, form):
 def test_wdot_form_round_trip_is_exact(flight, tmp_path):
     c, j = _write(tmp_path, flight, "wdot")
     back = telemetry.read_telemetry(c, j)
-    assert np.array_equal(back.wdot, flight.wdot) and np.array_equal(back.r, flight.r)
+    assert np.array_equal(back.wdot, flight.wdot)           # repr floats: exact
+    # r is integrated again here, the committed r on the machine that wrote it: round-off apart
+    assert np.abs(back.r - flight.r).max() < 1e-6
 
 
 def test_increments_are_wdot_integrated_over_the_step(head):
@@ -89,7 +91,7 @@ def test_site_from_argument(head, tmp_path):
     f = telemetry.read_telemetry(c, site=head.site)
     r0, v0 = earth.initial_state(head.site)
     assert np.array_equal(f.r[0], r0) and np.array_equal(f.v[0], v0)
-    assert np.array_equal(f.r, head.r)
+    assert np.abs(f.r - head.r).max() < 1e-6                 # committed r: another machine's round-off
 
 
 def test_the_example_reads_and_regenerates_from_its_files():

@@ -40,8 +40,9 @@ def test_site_and_initial_state(flight):
     assert s.height_m == 104.0
     assert 60.0 < s.azimuth_deg < 64.0
     r0, v0 = earth.initial_state(s)
-    np.testing.assert_array_equal(flight.r[0], r0)
-    np.testing.assert_array_equal(flight.v[0], v0)
+    # the committed first sample is the initial state on the machine that wrote it: round-off apart
+    np.testing.assert_allclose(flight.r[0], r0, rtol=0, atol=1e-6)
+    np.testing.assert_allclose(flight.v[0], v0, rtol=0, atol=1e-9)
 
 
 def test_stored_wdot_is_the_generator_output(flight, gen):
