@@ -4,16 +4,16 @@ Usage: python benchmarks/bench_all.py [--repeat 20] [--quick] [--skip-derive]
 
 Rows (goals of the workbook next to each):
 
-(a) influence functions, all 30 on the full flight — ``gspnav.influence.influence_functions``
+(a) influence functions, all 30 on the full flight — ``gspnav.model.influence.influence_functions``
     vs :func:`listing_loop.influence_functions_loop` (goal ≤ 10 ms);
-(b) one scenario "all"/"consistent" — ``gspnav.scenarios.run_scenario`` on the flight's
+(b) one scenario "all"/"consistent" — ``gspnav.experiments.scenarios.run_scenario`` on the flight's
     prepared data (``scenarios.prepare``: influence functions and gain sequence, made once, as a
     caller holding it does) with a fresh correction time every call (a second row changes the
     errors too) vs :func:`listing_loop.run_scenario_loop` (goal ≤ 20 ms);
-(c) one dashboard slider update — ``gspnav.widgets.render`` on a ``widgets.Workbench`` (what the
+(c) one dashboard slider update — ``gspnav.display.widgets.render`` on a ``widgets.Workbench`` (what the
     dashboard holds) with the estimates panel closed (the dashboard's default), fresh correction time, vs the loop scenario + the same drawing
     (the same persistent three-curve figure, PNG encoding, table) (goal ≤ 150 ms);
-(d) Monte Carlo throughput — ``gspnav.montecarlo.run_montecarlo(flight, "all", "consistent",
+(d) Monte Carlo throughput — ``gspnav.experiments.montecarlo.run_montecarlo(flight, "all", "consistent",
     n_runs=1000, seed=0)`` (nonlinear injection) vs repeated loop runs with seeded random
     errors, timed for a few runs and extrapolated (goal: 1000 runs ≤ 1.5 s on 2 cores); in this
     process (1 worker) and on a dask ``LocalCluster`` of 2 workers on 127.0.0.1, warm (started
@@ -21,12 +21,12 @@ Rows (goals of the workbook next to each):
     runs/s and the 1 → 2 worker scaling (goal ≥ 1.7×), the in-process and warm runs alternating
     (three pairs, medians, the scaling as the median of the pairwise ratios), then one pair of
     5000 runs;
-(i) memory of a 10⁵-run campaign streamed to Parquet (``gspnav.campaign.run_campaign``, chunks of
+(i) memory of a 10⁵-run campaign streamed to Parquet (``gspnav.experiments.campaign.run_campaign``, chunks of
     1000 runs, 2 workers): peak traced allocation (tracemalloc) and peak RSS of this process, peak
     RSS of the workers — bounded by the chunk size, not by the run count (goal: this process
     < 200 MB traced); ``--campaign-chunks K`` stops after K chunks (the memory per chunk is the
     same; a full 10⁵-run campaign takes minutes);
-(e) derivation + emission ``gspnav.derive.render()`` (goal ≤ 30 s); the listing has no
+(e) derivation + emission ``gspnav.regen.derive.render()`` (goal ≤ 30 s); the listing has no
     counterpart (its influence functions are hand-derived closed forms typed into the code),
     so the ratio is "n/a";
 (h) the book's kernel-free explorer in headless Chromium (``tools/check_linear_explorer.py
@@ -105,7 +105,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=20, help="repeats of the package timings (default 20)")
     ap.add_argument("--quick", action="store_true", help="fewer repeats and fewer loop runs")
-    ap.add_argument("--skip-derive", action="store_true", help="do not time gspnav.derive.render()")
+    ap.add_argument("--skip-derive", action="store_true", help="do not time gspnav.regen.derive.render()")
     ap.add_argument("--skip-browser", action="store_true",
                     help="no headless-Chromium rows (the live slider latency f, the explorer h)")
     ap.add_argument("--only-browser", action="store_true", help="time the explorer in Chromium only")
@@ -123,8 +123,10 @@ def main(argv=None):
     t0 = time.perf_counter()
     import matplotlib
     matplotlib.use("Agg")
-    from gspnav import influence, plots, scenarios, widgets
-    from gspnav.flight import load_reference
+    from gspnav.model import influence
+    from gspnav.display import plots, widgets
+    from gspnav.experiments import scenarios
+    from gspnav.model.flight import load_reference
     print(f"import gspnav (influence, scenarios, widgets): {(time.perf_counter() - t0) * 1e3:.0f} ms")
     flight = load_reference()
     print(f"flight: data/reference_flight, N = {flight.n} samples, dt = {flight.dt} s; "
@@ -185,7 +187,7 @@ def main(argv=None):
     loop_rate = 1.0 / loop_s
     print(f"(d) Monte Carlo, loop: {loop_mc_runs} runs timed, {loop_s:.2f} s per run -> "
           f"{loop_rate:.2f} runs/s (extrapolated: 1000 runs in {1000 * loop_s / 60:.1f} min, one process)")
-    from gspnav import montecarlo
+    from gspnav.experiments import montecarlo
     t0 = time.perf_counter()
     montecarlo.run_montecarlo(prep, "all", "consistent", n_runs=20, seed=0)        # warm-up (kernels)
     print(f"    package warm-up (20 runs): {time.perf_counter() - t0:.2f} s")
@@ -201,7 +203,7 @@ def main(argv=None):
     if args.skip_derive:
         print("(e) derivation + emission: skipped (--skip-derive)")
     else:
-        from gspnav import derive
+        from gspnav.regen import derive
         t0 = time.perf_counter()
         derive.render()
         s = time.perf_counter() - t0
@@ -268,7 +270,7 @@ def _montecarlo_rows(prep, loop_rate, pairs=3, large=5000):
     runs far apart would read as scaling.  Then one pair of ``large`` runs, where the cluster's
     fixed cost per call (the set-up sent to every worker, the first tasks' round trips) weighs less.
     """
-    from gspnav import montecarlo
+    from gspnav.experiments import montecarlo
     mc_args = (prep, "all", "consistent")
     workers = max(2, montecarlo.default_workers())
     t0 = time.perf_counter()
@@ -314,7 +316,7 @@ def _campaign_memory(prep, workers, max_chunks):
     import resource
     import tempfile
     import tracemalloc
-    from gspnav import campaign
+    from gspnav.experiments import campaign
     n_runs, chunk = 100_000, 1000
     with tempfile.TemporaryDirectory(prefix="gspnav-campaign-") as tmp:
         tracemalloc.start()

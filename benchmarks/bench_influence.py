@@ -22,10 +22,10 @@ def main(argv=None):
     args = ap.parse_args(argv)
 
     t0 = time.perf_counter()
-    from gspnav import influence
-    from gspnav.generated import navigation_step as ns
-    print(f"import gspnav.influence: {(time.perf_counter() - t0) * 1e3:.1f} ms")
-    from gspnav.flight import load_reference
+    from gspnav.model import influence
+    from gspnav.model.generated import navigation_step as ns
+    print(f"import gspnav.model.influence: {(time.perf_counter() - t0) * 1e3:.1f} ms")
+    from gspnav.model.flight import load_reference
     flight, src = load_reference(), "data/reference_flight"
     n = flight.n
     print(f"flight: {src}, N = {n} samples, dt = {flight.dt} s")
@@ -55,7 +55,7 @@ def main(argv=None):
         print(f"{label:48s} {b:8.2f} ms (best) {m:8.2f} ms (median)")
 
     if not args.skip_derive:
-        from gspnav import derive
+        from gspnav.regen import derive
         t0 = time.perf_counter()
         derive.render()
         print(f"derivation + emission (derive.render): {time.perf_counter() - t0:.1f} s")

@@ -1,4 +1,4 @@
-"""Timings of gspnav.injection on the reference flight (prints; not a test).
+"""Timings of gspnav.model.injection on the reference flight (prints; not a test).
 
 Run: ``python benchmarks/bench_injection.py``.
 """
@@ -17,8 +17,8 @@ def best_ms(fn, number=1, repeat=7):
 
 def main():
     t0 = time.perf_counter()
-    from gspnav import errors, injection as inj, navigation
-    from gspnav.flight import load_reference
+    from gspnav.model import errors, injection as inj, navigation
+    from gspnav.model.flight import load_reference
     flight = load_reference()
     print(f"import + load_reference: {(time.perf_counter() - t0) * 1e3:.1f} ms, N = {flight.n}")
 

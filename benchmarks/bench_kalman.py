@@ -1,4 +1,4 @@
-"""Timings of gspnav.kalman on the thesis's filter problem (prints; not a test).
+"""Timings of gspnav.estimation.kalman on the thesis's filter problem (prints; not a test).
 
 307 updates (one per 16 cycles up to Tkor = 295.5 s), m = 6, n = 30, H = the 3σ-normalized
 influence functions of the reference flight.
@@ -9,7 +9,7 @@ import timeit
 
 import numpy as np
 
-from gspnav import kalman as kf
+from gspnav.estimation import kalman as kf
 
 
 def best_ms(fn, repeat=7):
@@ -19,8 +19,8 @@ def best_ms(fn, repeat=7):
 
 def thesis_problem():
     """The thesis's filter on the reference flight: 307 updates, 3σ-normalized H, all errors at +3σ."""
-    from gspnav import errors, influence, injection
-    from gspnav.flight import load_reference
+    from gspnav.model import errors, influence, injection
+    from gspnav.model.flight import load_reference
     f = load_reference()
     idx = 16 * np.arange(1, 400)
     idx = idx[f.t[idx] <= 295.5]

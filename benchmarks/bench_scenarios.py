@@ -19,8 +19,8 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=30)
     args = ap.parse_args(argv)
-    from gspnav import scenarios
-    from gspnav.flight import load_reference
+    from gspnav.experiments import scenarios
+    from gspnav.model.flight import load_reference
 
     flight = load_reference()
     scenarios.run_scenario(flight, "all")                                   # warm-up (kernels)

@@ -8,8 +8,8 @@ Browser side
     in Debian's headless Chromium: ``--moves`` arrow-key moves of the correction-time slider and of
     the magnitude slider, each timed from the key release to the new figure decoded in the page.
 Kernel side
-    The same sequences of states through :func:`gspnav.widgets.render` on one
-    :class:`gspnav.widgets.Workbench` (what the dashboard holds), with the phases timed by the
+    The same sequences of states through :func:`gspnav.display.widgets.render` on one
+    :class:`gspnav.display.widgets.Workbench` (what the dashboard holds), with the phases timed by the
     ``timings`` argument of ``render``: compute (validation + scenario), limits (the fixed axis
     limits of a new experiment or magnitude), draw (matplotlib), encode (PNG), table.  Between two
     moves, untimed, what the dashboard's kernel does while idle: ``Workbench.draw_ahead`` (the axes
@@ -40,7 +40,7 @@ ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "_build" / "bench-slider"
 sys.path.insert(0, str(ROOT / "tools"))
 
-#: Step of the correction-time and magnitude sliders (gspnav.widgets.dashboard).
+#: Step of the correction-time and magnitude sliders (gspnav.display.widgets.dashboard).
 T_STEP_S, K_STEP = 0.5, 0.25
 
 
@@ -53,7 +53,7 @@ def _pct(values):
 #: (what each callback calls) is logged, one JSON line per call, with the wall clock at its start and
 #: end (s since the epoch: the page's clock is the same machine's) and its phases (``timings``).
 KERNEL_LOG_CELL = """import json as _json, time as _time
-import gspnav.widgets as _w
+import gspnav.display.widgets as _w
 _render = _w.render
 def _logged_render(*args, **kwargs):
     timings, t0 = {}, _time.time()
@@ -200,7 +200,7 @@ def split_of(trace, kernel_log=(), time_origin_ms=None):
 
 def state_sequences(moves=20):
     """The states the browser benchmark walks through, per slider (same keys as bench_slider.mjs)."""
-    from gspnav import widgets
+    from gspnav.display import widgets
     base = widgets.State()
     ts = [base.t_correction_s - T_STEP_S * (i + 1) for i in range(moves)]
     ks, k = [], base.sigma_multiplier
@@ -212,7 +212,7 @@ def state_sequences(moves=20):
 
 
 def kernel_split(moves=20, flight=None, ahead=True):
-    """Time :func:`gspnav.widgets.render` phase by phase along :func:`state_sequences`.
+    """Time :func:`gspnav.display.widgets.render` phase by phase along :func:`state_sequences`.
 
     Between two moves, untimed, what the dashboard's kernel does while idle: with ``ahead`` the
     frames of the neighbouring steps rendered (``Workbench.render_ahead``), then the backgrounds
@@ -224,7 +224,7 @@ def kernel_split(moves=20, flight=None, ahead=True):
         slider -> phase -> list of seconds (phases ``compute``, ``draw``, ``encode``, ``table``,
         ``total``).
     """
-    from gspnav import widgets
+    from gspnav.display import widgets
     bench = widgets.Workbench(flight)
     widgets.render(widgets.State(), bench, estimates=False)      # the dashboard's first figure
     render = widgets.render if hasattr(widgets, "png_bytes") else _render_before
@@ -256,7 +256,8 @@ def _render_before(state, bench, estimates=False, timings=None):
     minus that draw."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-    from gspnav import scenarios, widgets
+    from gspnav.experiments import scenarios
+    from gspnav.display import widgets
     clock = time.perf_counter
     t0 = clock()
     s = widgets.validate(state, bench.flight)

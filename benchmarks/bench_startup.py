@@ -3,9 +3,9 @@
 Usage: python benchmarks/bench_startup.py [--runs 5]
 
 Each run is a new ``python`` process (this interpreter, this ``PYTHONPATH``) that times
-``import gspnav`` with ``gspnav.widgets`` (which brings in influence and scenarios), then the first
-dashboard figure: a :class:`gspnav.widgets.Workbench` on the reference flight and one
-:func:`gspnav.widgets.render` of the default state with the estimates panel closed, as the
+``import gspnav`` with ``gspnav.display.widgets`` (which brings in influence and scenarios), then the first
+dashboard figure: a :class:`gspnav.display.widgets.Workbench` on the reference flight and one
+:func:`gspnav.display.widgets.render` of the default state with the estimates panel closed, as the
 dashboard's first cell does.  Printed: the total and its phases (the libraries' imports one by one,
 the package's own modules, the Workbench, matplotlib's import and the first render's phases).  The numba kernels come from their on-disk cache (``cache=True``): the
 first run after a change of a kernel compiles it and is not representative, so one untimed run goes
@@ -42,7 +42,7 @@ lib["scipy.linalg"] = mark()
 import ipywidgets
 lib["ipywidgets"] = mark()
 import gspnav
-from gspnav import widgets
+from gspnav.display import widgets
 lib["gspnav"] = mark()
 bench = widgets.Workbench()
 workbench = mark()

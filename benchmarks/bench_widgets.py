@@ -3,7 +3,7 @@
 Usage: python benchmarks/bench_widgets.py [--repeat 10]
 
 Target (issue 6): one update of the dashboard — what a control callback does,
-:func:`gspnav.widgets.render`: run the scenario, draw the three-curve figure (and, while its
+:func:`gspnav.display.widgets.render`: run the scenario, draw the three-curve figure (and, while its
 panel is open, the estimates figure), encode as PNG, format the table — <= 150 ms on this
 machine.  Every timed update uses a new correction time, so the scenario cache never answers.
 Scenario "all" (30 errors; the estimates figure then has 30 panels).  The parts are timed
@@ -19,7 +19,7 @@ import numpy as np
 
 
 def _flight():
-    from gspnav.flight import load_reference
+    from gspnav.model.flight import load_reference
     return load_reference(), "data/reference_flight"
 
 
@@ -38,8 +38,9 @@ def main(argv=None):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     t0 = time.perf_counter()
-    from gspnav import plots, scenarios, static_widgets, widgets
-    print(f"import gspnav.widgets: {(time.perf_counter() - t0) * 1e3:.1f} ms")
+    from gspnav.display import plots, static_widgets, widgets
+    from gspnav.experiments import scenarios
+    print(f"import gspnav.display.widgets: {(time.perf_counter() - t0) * 1e3:.1f} ms")
     print("load average (1, 5, 15 min): %.2f %.2f %.2f on %d CPUs" % (*os.getloadavg(), os.cpu_count()))
     flight, src = _flight()
     print(f"flight: {src}, N = {flight.n} samples; figures at {widgets.DPI} dpi")

@@ -9,7 +9,7 @@ vectorized package functions and gives the same numbers to rounding (the tests i
 
 What is transcribed
 -------------------
-:func:`influence_functions_loop` — the quantity of :func:`gspnav.influence.influence_functions`
+:func:`influence_functions_loop` — the quantity of :func:`gspnav.model.influence.influence_functions`
 (listing timing, gravity on):
 
 * per step ``n`` the running drift-angle integrals ∫1, ∫Ẇx, ∫Ẇy, ∫Ẇz, ∫ẆxẆy, ∫ẆyẆz with the
@@ -24,19 +24,19 @@ What is transcribed
 * the trapezoid ``δΔW_n = (J_{n−1} + J_n) Δt/2`` (listing ``Wp``) and the linearized
   navigation step ``(δR_n, δV_n) = M_n (δR_{n−1}, δV_{n−1}) + [Δt/2 E; E] δΔW_n`` with
   ``M_n = [[E + Δt²G/2, ΔtE], [ΔtG, E]]`` and the J2 gradient ``G`` at the reference
-  ``R_{n−1}``, from :func:`gspnav.gravity.gravity_gradient` called **per step on a single
-  position** (the analytic formula of :mod:`gspnav.gravity`; the package uses the emitted
+  ``R_{n−1}``, from :func:`gspnav.model.gravity.gravity_gradient` called **per step on a single
+  position** (the analytic formula of :mod:`gspnav.model.gravity`; the package uses the emitted
   SymPy code of the same formula — they agree to ~1e-15 relative).
 
 :func:`run_scenario_loop` — the listing's block Г.3 per step, the work of
-:func:`gspnav.scenarios.run_scenario` (no GNSS noise, as in the thesis):
+:func:`gspnav.experiments.scenarios.run_scenario` (no GNSS noise, as in the thesis):
 
 * ``dDWp_ = Ẇ(1+ρ)+τ``; the drift increments ``om_x``, ``om_y``, ``om_z`` from ``dDWp_``;
   ``Al_tn = I + [om]×``; ``Al_t = Al_t·Al_tn`` (``Al_t`` starts as ``Al0``, so
   ``Al_t(1) = Al0·Al_tn(1)``); ``dDWp = Al_t·Del·dDWp_`` — the sequential 3×3 product;
 * the navigation step ``V_n = V_{n−1} + (dDWp_{n−1}+dDWp_n)Δt/2 + g(R_{n−1})Δt``,
   ``R_n = R_{n−1} + (V_n+V_{n−1})Δt/2`` in *absolute* coordinates (the listing's ``Rp``,
-  ``Vp``), with ``g`` = :func:`gspnav.gravity.gravity` on one position per step, from
+  ``Vp``), with ``g`` = :func:`gspnav.model.gravity.gravity` on one position per step, from
   ``R_0 = RV(1)``, ``V_0 = RV(1) velocity + dV0``; the curves are ``RV − RVp``;
 * the static Kalman filter every 16 cycles at the samples 16, 32, … before the correction
   sample (listing ``N = N+16``), ``z = RV − RVp`` of the uncorrected solution,
@@ -47,7 +47,7 @@ What is transcribed
 * at the first sample with ``t ≥ t_correction``: the reset of ``Rp``, ``Vp`` to ``RV``
   (curves 2 and 3) and, for curve 3, the compensation of the listing
   (``Xp = X_oc·3σ``, ``Al_t + skew(dABG)``, ``Del + [0,0,−Xp(4); Xp(5),0,Xp(6); 0,0,0]``,
-  drifts, ρ, τ ``+ Xp``) or of the ``"consistent"`` rules of :mod:`gspnav.correction`
+  drifts, ρ, τ ``+ Xp``) or of the ``"consistent"`` rules of :mod:`gspnav.estimation.correction`
   (the δ₁ sign fixed, and ``Al_t ← Al_t − (Â − I)`` with ``Â`` the platform matrix of the
   negated estimate at the correction sample, obtained by a second sequential product loop
   up to that sample).  The sample ``n_c`` itself keeps the measurement made before the
@@ -64,7 +64,7 @@ either obvious slips of the printed code or rounding-only):
   15 samples before the end of the data);
 * the apparent-velocity increment ``(dDWp(n−1)+dDWp(n))Δt/2`` is used directly instead of
   ``Wp(n) − Wp(n−1)`` of the accumulated ``Wp``, and the step is the constant ``Δt`` instead of
-  ``Wp(n,1) − Wp(n−1,1)``, as in :mod:`gspnav.navigation` (rounding only);
+  ``Wp(n,1) − Wp(n−1,1)``, as in :mod:`gspnav.model.navigation` (rounding only);
 * ``K`` by ``numpy.linalg.solve`` instead of MATLAB's explicit ``^(-1)`` (rounding only).
 
 Differences from the package, all rounding-level (documented tolerances in the tests)
@@ -91,10 +91,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gspnav import correction as _correction
-from gspnav import earth as _earth
-from gspnav import errors as _errors
-from gspnav import gravity as _gravity
+from gspnav.estimation import correction as _correction
+from gspnav.model import earth as _earth
+from gspnav.model import errors as _errors
+from gspnav.model import gravity as _gravity
 
 #: The listing's filter constants (Г.3): updates every 16 cycles, ``RP = 1e-4·I``, ``P0 = I``.
 UPDATE_EVERY = 16
@@ -133,7 +133,7 @@ def jacobian_column(j, wx, wy, wz, ints):
     Parameters
     ----------
     j : int
-        Parameter index (:data:`gspnav.errors.PARAMETER_NAMES` order).
+        Parameter index (:data:`gspnav.model.errors.PARAMETER_NAMES` order).
     wx, wy, wz : float
         True apparent acceleration Ẇ at the sample, m/s².
     ints : sequence of 6 floats
@@ -162,12 +162,12 @@ def jacobian_column(j, wx, wy, wz, ints):
 def influence_functions_loop(flight):
     """H = ∂(on-board r, v)/∂p by a loop over time and, inside, over the 30 parameters.
 
-    Same quantity as ``gspnav.influence.influence_functions(flight)`` (listing timing,
+    Same quantity as ``gspnav.model.influence.influence_functions(flight)`` (listing timing,
     gravity on).
 
     Parameters
     ----------
-    flight : gspnav.flight.Flight
+    flight : gspnav.model.flight.Flight
 
     Returns
     -------
@@ -336,12 +336,12 @@ def run_scenario_loop(flight, p, variant="consistent", t_correction=_correction.
 
     Parameters
     ----------
-    flight : gspnav.flight.Flight
+    flight : gspnav.model.flight.Flight
         Reference flight (``RV``); its r, v are the GNSS truth.
     p : array_like, shape (30,)
-        Injected errors, SI (e.g. ``gspnav.scenarios.scenario_errors("all")[1]``).
+        Injected errors, SI (e.g. ``gspnav.experiments.scenarios.scenario_errors("all")[1]``).
     variant : {"listing", "consistent"}
-        The filter and compensation rules of :data:`gspnav.correction.VARIANT_RULES`.
+        The filter and compensation rules of :data:`gspnav.estimation.correction.VARIANT_RULES`.
     t_correction : float
         Correction time, s (listing ``Tkor``).
     H : ndarray (N, 6, 30), optional

@@ -9,13 +9,13 @@ few seconds: ``-m "not slow"`` leaves them out.
 import numpy as np
 import pytest
 
-from gspnav import influence
-from gspnav.flight import load_reference
+from gspnav.model import influence
+from gspnav.model.flight import load_reference
 
 
 @pytest.fixture(scope="session")
 def flight():
-    """The committed reference flight (:func:`gspnav.flight.load_reference`)."""
+    """The committed reference flight (:func:`gspnav.model.flight.load_reference`)."""
     try:
         return load_reference()
     except (OSError, ValueError) as exc:          # data/ not generated yet

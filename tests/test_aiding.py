@@ -1,10 +1,11 @@
-"""Repeated GNSS aiding (gspnav.aiding): the special case, the after-reset model, consistency, outages, bad input."""
+"""Repeated GNSS aiding (gspnav.experiments.aiding): the special case, the after-reset model, consistency, outages, bad input."""
 
 import numpy as np
 import pytest
 
-from gspnav import aiding, kalman, montecarlo, scenarios
-from gspnav.flight import load_reference
+from gspnav.experiments import aiding, montecarlo, scenarios
+from gspnav.estimation import kalman
+from gspnav.model.flight import load_reference
 
 
 @pytest.fixture(scope="module")

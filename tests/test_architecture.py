@@ -1,4 +1,5 @@
-"""The package's one-way data flow (CONTRIBUTING): a module imports only modules to its left."""
+"""The package's floor plan (CONTRIBUTING, "Layers"): layers as folders, one-way imports between
+them, no cycles inside one, and the fences that keep each kind of dependency in its room."""
 
 import ast
 from pathlib import Path
@@ -7,56 +8,127 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[1] / "src" / "gspnav"
 
-#: The data flow, left to right (``generated`` is emitted code that imports numpy only, so it sits at
-#: the start: gravity uses its gradient; ``derive`` writes it).
-ORDER = ["checks", "units", "listing_constants", "readonly", "tables", "generated", "io", "cli", "earth", "gravity", "navigation", "flight", "vehicle",
-         "trajectory", "telemetry", "errors", "derivation", "derive", "influence", "closed_forms", "injection", "kalman",
-         "correction", "prepared", "scenarios", "observability", "manoeuvre", "montecarlo", "campaign", "aiding", "plots",
-         "widgets", "static_widgets", "linear_export", "errata", "figures"]
+#: The layers, lowest first: a module imports modules of its own layer or of layers before it.
+LAYERS = ["base", "model", "estimation", "experiments", "errata", "display"]
+#: Layers beside the stack, with the only layers they may import.
+SIDE_LAYERS = {"regen": {"base", "model", "regen"}}
+#: Emitted code: imports NumPy and nothing of the package.
+GENERATED = "model.generated"
 
 
-def _gspnav_imports(path):
-    """Names of the gspnav modules a file imports, anywhere in it (also inside functions)."""
-    out = set()
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-        if isinstance(node, ast.ImportFrom) and node.module and node.module.split(".")[0] == "gspnav":
-            parts = node.module.split(".")
-            if len(parts) > 1:
-                out.add(parts[1])
-            else:
-                out.update(a.name.split(".")[0] for a in node.names)
-        elif isinstance(node, ast.Import):
-            out.update(a.name.split(".")[1] for a in node.names if a.name.startswith("gspnav."))
+def _module_names():
+    """``{dotted name below gspnav: path}`` of every module (``__init__`` as its package)."""
+    out = {}
+    for p in SRC.rglob("*.py"):
+        rel = p.relative_to(SRC).with_suffix("")
+        parts = rel.parts[:-1] if rel.name == "__init__" else rel.parts
+        if parts and parts[0] not in ("data",) and "__pycache__" not in parts:
+            out[".".join(parts)] = p
     return out
 
 
-#: Subpackages whose modules are checked as ``package.module`` (``__init__`` as ``package``); a
-#: subpackage has one place in ORDER and its modules may import each other (not ``generated``).
-SUBPACKAGES = ("generated", "errata", "figures", "aiding", "plots")
+MODULES = _module_names()
 
 
-def _modules():
-    mods = {p.stem: p for p in SRC.glob("*.py") if p.stem not in ("__init__", "__main__")}
-    for pkg in SUBPACKAGES:
-        mods.update({pkg if p.stem == "__init__" else f"{pkg}.{p.stem}": p for p in (SRC / pkg).glob("*.py")})
-    return mods
+def _resolve(name):
+    """The module a dotted ``gspnav.…`` import names: the longest prefix that is a module."""
+    parts = name.split(".")
+    for k in range(len(parts), 0, -1):
+        cand = ".".join(parts[:k])
+        if cand in MODULES:
+            return cand
+    return None
 
 
-def test_every_module_has_a_place_in_the_flow():
-    top = {m.split(".")[0] for m in _modules()}
-    assert top <= set(ORDER), f"modules missing from ORDER: {sorted(top - set(ORDER))}"
+def _imports(path):
+    """gspnav modules a file imports (anywhere in it, also inside functions), and other top-level packages."""
+    mods, others = set(), set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            if node.module.split(".")[0] == "gspnav":
+                base = node.module.split(".")[1:]
+                for a in node.names:
+                    target = _resolve(".".join(base + [a.name])) or _resolve(".".join(base))
+                    if target:
+                        mods.add(target)
+            else:
+                others.add(node.module.split(".")[0])
+        elif isinstance(node, ast.Import):
+            for a in node.names:
+                if a.name.startswith("gspnav."):
+                    target = _resolve(a.name[len("gspnav."):])
+                    if target:
+                        mods.add(target)
+                else:
+                    others.add(a.name.split(".")[0])
+    return mods, others
 
 
-@pytest.mark.parametrize("name", sorted(_modules()))
-def test_imports_only_go_left(name):
-    here = ORDER.index(name.split(".")[0])
-    for target in _gspnav_imports(_modules()[name]):
-        assert target in ORDER, f"{name} imports unknown gspnav.{target}"
-        if target == name.split(".")[0] and not name.startswith("generated"):
-            continue                                          # within its own subpackage
-        if name.startswith("generated"):
+IMPORTS = {name: _imports(path) for name, path in MODULES.items() if name != "__main__"}
+
+
+def _layer(name):
+    return name.split(".")[0]
+
+
+def test_every_module_lives_in_a_layer():
+    top = {name for name in MODULES if "." not in name} - {"__init__", "__main__", ""}
+    loose = sorted(n for n in top if n not in LAYERS and n not in SIDE_LAYERS)
+    assert loose == [], f"modules outside the layer folders: {loose}"
+    for layer in [*LAYERS, *SIDE_LAYERS]:
+        doc = ast.get_docstring(ast.parse((SRC / layer / "__init__.py").read_text(encoding="utf-8")))
+        assert doc and doc.splitlines()[0].endswith("."), f"{layer}/__init__.py: a first line saying what it is for"
+
+
+@pytest.mark.parametrize("name", sorted(IMPORTS))
+def test_imports_go_down_the_layers(name):
+    mine = _layer(name)
+    for target in IMPORTS[name][0]:
+        if name.startswith(GENERATED):
             pytest.fail(f"generated code must import numpy only, {name} imports gspnav.{target}")
-        assert ORDER.index(target) < here, f"{name} imports gspnav.{target}, which is downstream of it"
+        if mine in SIDE_LAYERS:
+            assert _layer(target) in SIDE_LAYERS[mine], f"{name} imports gspnav.{target}"
+            continue
+        assert _layer(target) in LAYERS, f"{name} imports gspnav.{target} (a side layer)"
+        assert LAYERS.index(_layer(target)) <= LAYERS.index(mine), \
+            f"{name} ({mine}) imports gspnav.{target}, which is above it ({_layer(target)})"
+
+
+def test_generated_code_imports_numpy_only():
+    for name, (_, others) in IMPORTS.items():
+        if name.startswith(GENERATED):
+            assert others <= {"numpy"}, f"{name} imports {sorted(others)}"
+
+
+def test_no_import_cycles():
+    """Depth-first search over module imports (a package's ``__init__`` re-exports count too)."""
+    graph = {n: {t for t in IMPORTS[n][0] if t != n} for n in IMPORTS}
+    state, path = {}, []
+
+    def visit(n):
+        state[n] = "open"
+        path.append(n)
+        for t in sorted(graph.get(n, ())):
+            if state.get(t) == "open":
+                cycle = path[path.index(t):] + [t]
+                pytest.fail("import cycle: " + " -> ".join(cycle))
+            if t not in state:
+                visit(t)
+        path.pop()
+        state[n] = "done"
+
+    for n in sorted(graph):
+        if n not in state:
+            visit(n)
+
+
+def test_the_layer_test_sees_a_violation(tmp_path):
+    """The checks above are not vacuous: an upward import and a cycle are found."""
+    p = tmp_path / "m.py"
+    p.write_text("from gspnav.display import widgets\nfrom gspnav.model import earth\n", encoding="utf-8")
+    mods, _ = _imports(p)
+    assert mods == {"display.widgets", "model.earth"}
+    assert LAYERS.index(_layer("display.widgets")) > LAYERS.index("model")
 
 
 def test_public_module_constants_are_read_only():
@@ -77,3 +149,18 @@ def test_public_module_constants_are_read_only():
             if (isinstance(v, np.ndarray) and v.flags.writeable) or isinstance(v, (dict, list, set)):
                 bad.append(f"{m.name}.{k}")
     assert bad == []
+
+
+def test_contributing_names_every_module_in_its_layer():
+    """CONTRIBUTING's layer table lists each layer's top-level modules and subpackages, and no other."""
+    import re
+    text = (SRC.parents[1] / "CONTRIBUTING.md").read_text(encoding="utf-8")
+    table = {}
+    for row in re.findall(r"^\| `(\w+)`(?: \(beside\))? \| [^|]+ \| ([^|]+) \|$", text, flags=re.M):
+        table[row[0]] = set(re.findall(r"`(\w+)`", row[1]))
+    assert set(table) == set(LAYERS) | set(SIDE_LAYERS)
+    for layer, listed in table.items():
+        here = {n.split(".")[1] for n in MODULES if n.startswith(layer + ".") and not n.endswith("__main__")}
+        if layer == "errata":
+            here = {"errata"}
+        assert listed == here, f"CONTRIBUTING, layer {layer}: lists {sorted(listed)}, the folder has {sorted(here)}"

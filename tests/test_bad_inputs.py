@@ -13,8 +13,11 @@ import json
 import numpy as np
 import pytest
 
-from gspnav import checks, correction, earth, errors, influence, kalman, navigation, scenarios
-from gspnav.flight import CSV_NAME, JSON_NAME, Flight, FlightFileError, read_flight, reference, reference_files
+from gspnav.base import checks
+from gspnav.estimation import correction, kalman
+from gspnav.model import earth, errors, influence, navigation
+from gspnav.experiments import scenarios
+from gspnav.model.flight import CSV_NAME, JSON_NAME, Flight, FlightFileError, read_flight, reference, reference_files
 
 NAN, INF = float("nan"), float("inf")
 
@@ -40,7 +43,7 @@ def _raises(match, fn, exc=ValueError):
 
 
 # =============================================================================================
-# gspnav.checks
+# gspnav.base.checks
 # =============================================================================================
 CHECKS = {
     "integer 2.5": (lambda: checks.integer(2.5, "update_every", lo=1), r"^update_every: must be an integer >= 1, got 2\.5"),
@@ -113,7 +116,7 @@ FLIGHT = {
     "t off the grid": (_with("t", lambda a: a + 0.01), r"^Flight\.t: must start on the grid n·dt, n >= 0 .* got 0\.01"),
     "t before lift-off": (_with("t", lambda a: a - 0.06), r"^Flight\.t: must start on the grid n·dt, n >= 0 .* got -0\.06"),
     "t non-uniform": (_with("t", lambda a: _set_item(a, 10, a[10] + 1e-3)), r"^Flight\.t: must be uniform .* t\[10\] - t\[9\]"),
-    "site not a Site": (_with("site", lambda s: "Baikonur"), r"^Flight\.site: must be a gspnav\.earth\.Site, got str"),
+    "site not a Site": (_with("site", lambda s: "Baikonur"), r"^Flight\.site: must be a gspnav\.model\.earth\.Site, got str"),
     "events not a mapping": (lambda kw: {**kw, "events": [("liftoff", 0.0)]}, r"^Flight\.events: must be a mapping"),
     "event time nan": (lambda kw: {**kw, "events": {"liftoff": NAN}}, r"^Flight\.events\['liftoff'\]: must be a finite real number"),
     "event time str": (lambda kw: {**kw, "events": {"liftoff": "0"}}, r"^Flight\.events\['liftoff'\]: .*got '0' \(str\)"),
@@ -269,13 +272,13 @@ MISC = {
     "Site azimuth 360": (lambda f: earth.Site("x", 45.0, 63.0, 100.0, 360.0), r"^Site\.azimuth_deg: must be a finite real number in \[0, 360\), got 360"),
     "Site height nan": (lambda f: earth.Site("x", 45.0, 63.0, NAN, 60.0), r"^Site\.height_m: must be a finite real number"),
     "initial_state dv0 shape": (lambda f: earth.initial_state(f.site, dv0_mps=(1.0, 2.0)), r"^dv0_mps: expected shape \(3,\), got \(2,\)"),
-    "initial_state site": (lambda f: earth.initial_state("Baikonur"), r"^site: must be a gspnav\.earth\.Site, got str"),
+    "initial_state site": (lambda f: earth.initial_state("Baikonur"), r"^site: must be a gspnav\.model\.earth\.Site, got str"),
     "geodetic_height nan": (lambda f: earth.geodetic_height([NAN, 0.0, 6.4e6], f.site), r"^r_m: values must be finite"),
     "geodetic_height shape": (lambda f: earth.geodetic_height([1.0, 2.0], f.site), r"^r_m: expected shape \(\.\.\., 3\), got \(2,\)"),
     "integrate r0 nan": (lambda f: navigation.integrate(f, f.wdot, r0=[NAN, 0.0, 0.0]), r"^r0: values must be finite"),
     "integrate wdot shape": (lambda f: navigation.integrate(f, f.wdot[:10]), r"^wdot must have shape \(\.\.\., 1701, 3\)"),
     "integrate wdot nan": (lambda f: navigation.integrate(f, np.full(f.wdot.shape, NAN)), r"^wdot contains non-finite"),
-    "influence not a Flight": (lambda f: influence.influence_functions({"t": f.t}), r"^flight: must be a gspnav\.flight\.Flight"),
+    "influence not a Flight": (lambda f: influence.influence_functions({"t": f.t}), r"^flight: must be a gspnav\.model\.flight\.Flight"),
     "influence timing": (lambda f: influence.influence_functions(f, timing="late"), r"^timing: must be one of"),
     "influence gravity str": (lambda f: influence.influence_functions(f, gravity="yes"), r"^gravity: must be one of \[True, False\], got 'yes'"),
     "propagate du shape": (lambda f: influence.propagate(f, None, du=np.zeros((5, 3, 1))), r"^du: must have shape \(1700, 3, K\)"),
@@ -422,7 +425,8 @@ def test_filter_setup_inputs(short, kw, match):
 # The yaw manoeuvre of the generator and the manoeuvre sweep (issue 16): all fail before any
 # integration
 # =============================================================================================
-from gspnav import manoeuvre, trajectory  # noqa: E402
+from gspnav.experiments import manoeuvre  # noqa: E402
+from gspnav.model import trajectory  # noqa: E402
 
 YAW = {
     "amplitude 30": (lambda: trajectory.YawManoeuvre(30.0, 150.0, 40.0),
@@ -439,12 +443,12 @@ YAW = {
     "window past 500 s": (lambda: trajectory.YawManoeuvre(5.0, 450.0, 100.0),
                           r"^YawManoeuvre\.duration_s: the window must end by 500 s \(start_s \+ duration_s <= 500\), got 450 \+ 100"),
     "generate manoeuvre dict": (lambda: trajectory.generate(manoeuvre={"amplitude_deg": 5.0}),
-                                r"^manoeuvre: must be a gspnav\.trajectory\.YawManoeuvre or None, got dict"),
+                                r"^manoeuvre: must be a gspnav\.model\.trajectory\.YawManoeuvre or None, got dict"),
     "generate_batch empty": (lambda: trajectory.generate_batch([]), r"^manoeuvres: must be a non-empty sequence"),
     "generate_batch one manoeuvre": (lambda: trajectory.generate_batch(trajectory.YawManoeuvre(1.0)),
                                      r"^manoeuvres: must be a non-empty sequence"),
     "generate_batch item": (lambda: trajectory.generate_batch([None, 3.0]),
-                            r"^manoeuvres\[1\]: must be a gspnav\.trajectory\.YawManoeuvre or None, got float"),
+                            r"^manoeuvres\[1\]: must be a gspnav\.model\.trajectory\.YawManoeuvre or None, got float"),
     "to_flights empty": (lambda: trajectory.to_flights([]), r"^gens: must be a non-empty sequence"),
     "sweep amplitudes decreasing": (lambda: manoeuvre.sweep(amplitudes_deg=(0.0, 3.0, 1.0)),
                                     r"^amplitudes_deg: must be a non-empty, strictly increasing sequence"),

@@ -1,4 +1,4 @@
-"""Monte Carlo on dask.distributed and campaigns streamed to Parquet (gspnav.montecarlo, gspnav.campaign).
+"""Monte Carlo on dask.distributed and campaigns streamed to Parquet (gspnav.experiments.montecarlo, gspnav.experiments.campaign).
 
 Properties: the seeds of the blocks are SeedSequence children; a run's numbers do not depend on
 the chunk it is in, the number of workers or whether a LocalCluster (2 workers, 127.0.0.1) runs
@@ -12,7 +12,7 @@ import json
 import numpy as np
 import pytest
 
-from gspnav import campaign, montecarlo as mc, scenarios
+from gspnav.experiments import campaign, montecarlo as mc, scenarios
 
 ARRAYS = ("p", "end_dr_m", "end_dv_mps", "x_hat", "truth", "nees", "nis")
 
@@ -67,7 +67,7 @@ def test_first_block_is_the_one_generator_errors_then_noise(monkeypatch):
     sig = np.arange(1.0, 7.0)
     p, noise = mc.draw("attitude", 9, 5, n_updates=3, gnss_sigma=sig)
     rng = np.random.default_rng(5)
-    from gspnav import errors
+    from gspnav.model import errors
     p0 = errors.sample(errors.preset("listing"), rng, size=9) * mc._included("attitude")
     n0 = rng.standard_normal((9, 4, 6)) * sig
     assert p.tobytes() == p0.tobytes() and noise.tobytes() == n0.tobytes()

@@ -16,7 +16,7 @@ import time
 
 import pytest
 
-from gspnav import io
+from gspnav.base import io
 
 TIMEOUT_S = 300
 
@@ -297,8 +297,8 @@ def test_sweep_is_one_campaign_per_value_with_a_table(tmp_path):
     rows = (out / "sweep.csv").read_text().splitlines()
     head = rows[0].split(",")
     assert head[:3] == ["point", "t-correction", "runs"] and len(rows) == 3
-    from gspnav import campaign
-    from gspnav.flight import load_reference
+    from gspnav.experiments import campaign
+    from gspnav.model.flight import load_reference
     flight = load_reference()
     for row, t in zip(rows[1:], ("250", "320.5")):
         single = tmp_path / f"single-{t}"                    # the campaign of --t-correction t, in Python
@@ -389,7 +389,7 @@ def test_signal_while_writing_leaves_no_temp_file_and_no_manifest(tmp_path, sig,
     assert not list(tmp_path.glob("*.manifest.json")), "an incomplete set has no manifest"
 
 
-# ----------------------------------------------------------------------------- gspnav.io in process
+# ----------------------------------------------------------------------------- gspnav.base.io in process
 @pytest.mark.parametrize("exc", [KeyboardInterrupt, OSError, RuntimeError])
 def test_atomic_write_removes_its_temp_file_on_any_exception(tmp_path, monkeypatch, exc):
     target = tmp_path / "f.bin"

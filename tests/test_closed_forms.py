@@ -1,9 +1,9 @@
-"""Tests of gspnav.closed_forms: the worked examples' closed forms solve their equations and match H."""
+"""Tests of gspnav.model.closed_forms: the worked examples' closed forms solve their equations and match H."""
 
 import numpy as np
 import pytest
 
-from gspnav import closed_forms, influence
+from gspnav.model import closed_forms, influence
 
 
 @pytest.fixture(scope="module")
@@ -49,7 +49,7 @@ def test_gravity_forms_beat_the_gravity_free_ones(flight, H, H0):
     k = int(np.abs(flight.t - 295.5).argmin())
     for key, param, row in (("bias, horizontal", "tau_x", 0), ("Schuler, position", "dv0_z", 2),
                             ("vertical channel, position", "dv0_y", 1)):
-        from gspnav.errors import INDEX
+        from gspnav.model.errors import INDEX
         err_closed = abs(rows[key]["closed"][0] - rows[key]["influence"][0])
         err_free = abs(H0[k, row, INDEX[param]] - H[k, row, INDEX[param]])
         assert err_closed < 0.2 * err_free, key

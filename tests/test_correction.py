@@ -1,9 +1,11 @@
-"""Tests of gspnav.correction: reset, compensation rules, the listing's slips."""
+"""Tests of gspnav.estimation.correction: reset, compensation rules, the listing's slips."""
 
 import numpy as np
 import pytest
 
-from gspnav import correction, errors, injection, scenarios
+from gspnav.estimation import correction
+from gspnav.model import errors, injection
+from gspnav.experiments import scenarios
 
 
 def test_correction_index_is_the_listing_sample(flight):

@@ -1,11 +1,11 @@
-"""Tests of gspnav.derivation: every claimed identity holds (the text comparisons: tests/test_errata.py)."""
+"""Tests of gspnav.model.derivation: every claimed identity holds (the text comparisons: tests/test_errata.py)."""
 
 import numpy as np
 import pytest
 import sympy as sp
 
-from gspnav import derivation as D
-from gspnav.errors import PARAMETER_NAMES
+from gspnav.model import derivation as D
+from gspnav.model.errors import PARAMETER_NAMES
 
 IDS = D.all_identities()
 

@@ -1,9 +1,9 @@
-"""Tests of gspnav.earth: PZ-90 constants, the launch frame (listing Cij) and the initial state."""
+"""Tests of gspnav.model.earth: PZ-90 constants, the launch frame (listing Cij) and the initial state."""
 
 import numpy as np
 import pytest
 
-from gspnav import earth
+from gspnav.model import earth
 
 
 def test_pz90_constants_match_listing():

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from gspnav import errata, errors
+from gspnav import errata
+from gspnav.model import errors
 
 
 def test_register_complete_and_numbered():
@@ -245,8 +246,8 @@ def test_injection_matches_influence_and_residual_drift(flight):
 def _dv0_full_gradient(flight):
     """Unit initial-velocity responses (N, 6, 3) of δr'' = G(r(t)) δr, integrated here by RK4 with
     the exact J2 gradient along the flight (linear in t between samples) - independent of
-    gspnav.influence."""
-    from gspnav import earth, gravity
+    gspnav.model.influence."""
+    from gspnav.model import earth, gravity
     e = earth.spin_axis(flight.site)
     G = np.array([gravity.gravity_gradient(r, spin_axis=e) for r in np.asarray(flight.r)])
     dt = float(flight.dt)
@@ -274,7 +275,7 @@ def test_gradient_and_g0_method(flight):
     assert ga[0]["max_dev"] < 0.01 and ga[-1]["max_dev"] > 0.1
     gm = errata.g0_method_difference(flight)
     assert gm["thesis"]["position"] < gm["printed"]["position"]
-    # Independent of gspnav.influence: for the initial-velocity columns (no instrument term) the
+    # Independent of gspnav.model.influence: for the initial-velocity columns (no instrument term) the
     # thesis's method is (2.3.7) r = E t + G0 t³/6, v = E + G0 t²/2 with G0 built here, and the
     # full-gradient reference is the RK4 solution above.  Their relative differences up to Tkor
     # must be the ones g0_method_difference reports for those columns (to 2 %: the two integrators
@@ -388,7 +389,7 @@ def test_gain_criterion_item_75(flight):
     # the decay against the own peak separates them
     assert max(g[n]["decay_r"] for n in obs) < 0.02 < 0.1 < min(g[n]["decay_r"] for n in unobs)
     # the gains are the listing filter's: the same as those of a scenario run (any scenario)
-    from gspnav import scenarios
+    from gspnav.experiments import scenarios
     res = scenarios.run_scenario(flight, "attitude", variant="listing")
     i = errors.INDEX["alpha0"]
     assert np.isclose(np.abs(res.gains[:, i, :3]).max(), g["alpha0"]["peak_r"], rtol=1e-12)

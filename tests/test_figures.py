@@ -1,4 +1,4 @@
-"""The registry of the book's figures and tables (gspnav.figures): coverage, write, command line."""
+"""The registry of the book's figures and tables (gspnav.display.figures): coverage, write, command line."""
 
 import html
 import json
@@ -9,7 +9,9 @@ import matplotlib
 import pytest
 from matplotlib.figure import Figure
 
-from gspnav import figures, io, scenarios
+from gspnav.display import figures
+from gspnav.base import io
+from gspnav.experiments import scenarios
 
 ROOT = Path(__file__).resolve().parents[1]
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
@@ -44,7 +46,7 @@ RUN_COUNT_DEPENDENT = {"montecarlo.summary", "montecarlo.consistency"}
 
 @pytest.fixture(scope="module")
 def built(flight):
-    """Every entry built once, all from one :class:`gspnav.figures.Context` (small Monte Carlo)."""
+    """Every entry built once, all from one :class:`gspnav.display.figures.Context` (small Monte Carlo)."""
     out = {}
     ctx = figures.Context(flight, mc_runs=MC_RUNS_SMALL, workers=1)
     with matplotlib.rc_context({"figure.max_open_warning": 0}):
@@ -116,7 +118,7 @@ def test_write_subset_atomic_valid_and_deterministic(tmp_path, flight, monkeypat
     assert [p.name for p in a] == [f"{n}.png" if figures.FIGURES[n].kind == "figure" else f"{n}.md"
                                    for n in SUBSET] + ["index.md", "manifest.json"]
     assert [p.name for p in a] == [p.name for p in b]
-    assert set(written) == set(a) | set(b), "every file goes through gspnav.io.atomic_write_bytes"
+    assert set(written) == set(a) | set(b), "every file goes through gspnav.base.io.atomic_write_bytes"
     assert [s[:3] for s in seen] == [(k, len(SUBSET), n) for k, n in enumerate(SUBSET, 1)]
     for pa, pb in zip(a, b):
         assert pa.read_bytes() == pb.read_bytes(), f"{pa.name} differs between two runs"

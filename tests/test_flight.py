@@ -1,4 +1,4 @@
-"""Tests of gspnav.flight: the reference flight as package data, the Flight record deeply
+"""Tests of gspnav.model.flight: the reference flight as package data, the Flight record deeply
 read-only and shareable, and a good copy of the files loading identically (the bad-input cases
 of Flight and read_flight are in tests/test_bad_inputs.py)."""
 
@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gspnav import flight as fl
-from gspnav.flight import Flight, FrozenDict, load_reference, read_flight, reference
+from gspnav.model import flight as fl
+from gspnav.model.flight import Flight, FrozenDict, load_reference, read_flight, reference
 
 ROOT = Path(__file__).resolve().parents[1]
 

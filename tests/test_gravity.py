@@ -1,10 +1,10 @@
-"""Tests of gspnav.gravity: J2 gravitation (listing grav311) and its analytic gradient."""
+"""Tests of gspnav.model.gravity: J2 gravitation (listing grav311) and its analytic gradient."""
 
 import numpy as np
 import pytest
 
-from gspnav import earth
-from gspnav.gravity import SPIN_AXIS_REF, gravity, gravity_gradient, gravity_point
+from gspnav.model import earth
+from gspnav.model.gravity import SPIN_AXIS_REF, gravity, gravity_gradient, gravity_point
 
 RNG = np.random.default_rng(20261212)
 

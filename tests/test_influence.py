@@ -1,12 +1,12 @@
-"""Tests of gspnav.influence: closed forms, independent methods, finite differences of the injection."""
+"""Tests of gspnav.model.influence: closed forms, independent methods, finite differences of the injection."""
 
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
-from gspnav import earth, errors, gravity, influence, injection
-from gspnav.flight import Flight
+from gspnav.model import earth, errors, gravity, influence, injection
+from gspnav.model.flight import Flight
 
 
 def _short(flight, n=1500):

@@ -1,7 +1,7 @@
-"""Influence functions (gspnav.influence) against finite differences of the nonlinear injection.
+"""Influence functions (gspnav.model.influence) against finite differences of the nonlinear injection.
 
 Every column of ``H = ∂(r, v)_telemetry/∂p`` (N, 6, 30) is compared with the central
-difference ``[f(+h_j e_j) − f(−h_j e_j)] / (2 h_j)`` of :func:`gspnav.injection.simulate_telemetry`
+difference ``[f(+h_j e_j) − f(−h_j e_j)] / (2 h_j)`` of :func:`gspnav.model.injection.simulate_telemetry`
 (the listing's nonlinear platform/accelerometer model and the navigation integrator with the
 full J2 gravity), ``h_j = 1e-2 · 3σ_j`` (listing preset), and also at ``1e-3 · 3σ_j``.
 Relative error of a column: the largest deviation over the flight and the three position
@@ -20,7 +20,7 @@ largest: worst ω_εx, 4.4e-4 with ``h = 1e-3·3σ``, 4.4e-5 with ``1e-2·3σ``,
 import numpy as np
 import pytest
 
-from gspnav import errors, influence, injection as inj
+from gspnav.model import errors, influence, injection as inj
 
 TOL = 1e-3
 STEP = 1e-2

@@ -1,12 +1,12 @@
-"""Tests of gspnav.injection: the listing's nonlinear error-injection model and its navigation."""
+"""Tests of gspnav.model.injection: the listing's nonlinear error-injection model and its navigation."""
 
 import math
 
 import numpy as np
 import pytest
 
-from gspnav import errors, injection as inj, navigation
-from gspnav.flight import Flight
+from gspnav.model import errors, injection as inj, navigation
+from gspnav.model.flight import Flight
 
 P3 = errors.LISTING_3SIGMA_VECTOR
 #: bound of the gravity-gradient norm near the Earth (2 mu / r^3 at the surface), 1/s^2
@@ -314,7 +314,7 @@ def test_skew_step_equals_the_general_step():
 
 def test_deviation_samples_equal_the_array_path(flight):
     """One compiled pass = measured_wdot + propagate_deviation (+ reset_tail), bit for bit."""
-    from gspnav import correction
+    from gspnav.estimation import correction
     p = _draws(5, 1)
     n, n_c = len(flight.t), len(flight.t) // 2
     idx = np.array([0, 7, 100, n_c - 1, n_c, n - 1])

@@ -1,10 +1,10 @@
-"""Tests of gspnav.kalman: properties, closed forms, independent methods, consistency."""
+"""Tests of gspnav.estimation.kalman: properties, closed forms, independent methods, consistency."""
 
 import numpy as np
 import pytest
 from scipy import stats
 
-from gspnav import kalman as kf
+from gspnav.estimation import kalman as kf
 
 M, m, n = 120, 6, 30
 
@@ -286,8 +286,8 @@ def test_thesis_configuration_recursive_equals_batch():
     307 updates every 16 cycles up to Tkor = 295.5 s, R = 1e-4·I, P0 = I, z = reference −
     telemetry for all 30 errors at +3σ.  H columns span six orders of magnitude and are
     nearly collinear (cond(J) ≈ 4e10, ≈ 3e9 even after column equilibration)."""
-    from gspnav import errors, influence, injection
-    from gspnav.flight import load_reference
+    from gspnav.model import errors, influence, injection
+    from gspnav.model.flight import load_reference
 
     f = load_reference()
     idx = 16 * np.arange(1, 400)
@@ -324,7 +324,7 @@ def test_listing_form_batch_equals_loop(problem):
 
 
 def test_predict_is_F_P_Ft_plus_Q_and_checks_shapes():
-    """The time update (gspnav.aiding): x ← F x, P ← F P Fᵀ + Q, exactly symmetric; F may be rectangular."""
+    """The time update (gspnav.experiments.aiding): x ← F x, P ← F P Fᵀ + Q, exactly symmetric; F may be rectangular."""
     rng = np.random.default_rng(4)
     A = rng.standard_normal((4, 4))
     P = A @ A.T

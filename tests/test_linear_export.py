@@ -1,4 +1,4 @@
-"""The linear chain of gspnav.linear_export: the reference the book's explorer is checked against,
+"""The linear chain of gspnav.display.linear_export: the reference the book's explorer is checked against,
 and the arrays it exports (the browser side: tools/check_linear_explorer.py)."""
 
 import base64
@@ -7,7 +7,10 @@ import json
 import numpy as np
 import pytest
 
-from gspnav import correction, errors, influence, linear_export, observability, scenarios
+from gspnav.estimation import correction
+from gspnav.model import errors, influence
+from gspnav.display import linear_export
+from gspnav.experiments import observability, scenarios
 
 
 @pytest.fixture(scope="module")

@@ -20,8 +20,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gspnav import influence, scenarios
-from gspnav.flight import load_reference
+from gspnav.model import influence
+from gspnav.experiments import scenarios
+from gspnav.model.flight import load_reference
 
 _PATH = Path(__file__).resolve().parents[1] / "benchmarks" / "listing_loop.py"
 

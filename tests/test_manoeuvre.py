@@ -1,10 +1,11 @@
-"""Tests of gspnav.manoeuvre: σ ratios at t_c against a yaw manoeuvre (information form), the
+"""Tests of gspnav.experiments.manoeuvre: σ ratios at t_c against a yaw manoeuvre (information form), the
 sweep's structure and read-only results, the smallest manoeuvre per parameter, the experiments."""
 
 import numpy as np
 import pytest
 
-from gspnav import errors, flight as fl, manoeuvre as mn, observability as ob, scenarios
+from gspnav.model import errors, flight as fl
+from gspnav.experiments import manoeuvre as mn, observability as ob, scenarios
 
 AMPS = (0.0, 1.0, 10.0)
 STARTS = (120.0, 320.0)                     # before and after the correction (295.5 s)

@@ -1,4 +1,4 @@
-"""Tests of gspnav.montecarlo (its command line: tests/test_cli.py)."""
+"""Tests of gspnav.experiments.montecarlo (its command line: tests/test_cli.py)."""
 
 import json
 
@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from gspnav import errors, montecarlo as mc, scenarios
+from gspnav.model import errors
+from gspnav.experiments import montecarlo as mc, scenarios
 
 
 @pytest.fixture(scope="module")

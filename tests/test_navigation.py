@@ -1,11 +1,11 @@
-"""Tests of gspnav.navigation.integrate (the listing's navigation integrator)."""
+"""Tests of gspnav.model.navigation.integrate (the listing's navigation integrator)."""
 
 from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from gspnav import gravity, navigation
+from gspnav.model import gravity, navigation
 
 
 def test_reproduces_stored_reference(flight):

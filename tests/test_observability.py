@@ -1,9 +1,11 @@
-"""Tests of gspnav.observability: the information form against the filter, directions, linear theory."""
+"""Tests of gspnav.experiments.observability: the information form against the filter, directions, linear theory."""
 
 import numpy as np
 import pytest
 
-from gspnav import errors, kalman, observability as ob, scenarios
+from gspnav.model import errors
+from gspnav.estimation import kalman
+from gspnav.experiments import observability as ob, scenarios
 
 
 @pytest.fixture(scope="module")

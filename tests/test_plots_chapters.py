@@ -7,7 +7,8 @@ and titles and labels must be words and symbols, not the package's internal name
 import matplotlib
 import pytest
 
-from gspnav import figures, plots, scenarios
+from gspnav.display import figures, plots
+from gspnav.experiments import scenarios
 
 #: The book's content width, pixels, and the dpi at which the notebooks store their figures.
 CONTENT_WIDTH_PX = 800
@@ -45,7 +46,7 @@ def test_scenario_figure_titles_are_words(result):
 
 
 def test_static_frames_keep_ticks_readable():
-    from gspnav import static_widgets
+    from gspnav.display import static_widgets
     fig = plots.ScenarioCurves("dr").figure
     # a frame is shown at its natural size (max-width 100 %)
     assert _tick_px(fig, static_widgets.STATIC_DPI) >= MIN_TICK_PX
@@ -59,7 +60,7 @@ def test_reference_flight_figures_keep_ticks_readable(flight, name):
 
 
 def test_correction_factors_norm_row_is_the_table_ratio(result):
-    from gspnav.figures.injection_correction import correction_factors
+    from gspnav.display.figures.injection_correction import correction_factors
     rows = {(r["quantity"], r["axis"]): r for r in correction_factors(result)}
     assert len(rows) == 8
     table = {r["curve"]: r for r in result.table}
@@ -70,7 +71,7 @@ def test_correction_factors_norm_row_is_the_table_ratio(result):
 
 
 def test_reduction_markdown_is_a_table_with_one_row_per_input_row(result):
-    from gspnav.scenarios import reduction_markdown
+    from gspnav.experiments.scenarios import reduction_markdown
     rows = [dict(r, scenario=result.scenario, variant=result.variant) for r in result.table]
     md = reduction_markdown(rows).splitlines()
     assert len(md) == 2 + len(rows)

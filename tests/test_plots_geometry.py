@@ -1,9 +1,9 @@
-"""The geometry drawings of the page "The thesis's figures" (gspnav.plots, thesis Figs. 2.1.1, 2.1.2)."""
+"""The geometry drawings of the page "The thesis's figures" (gspnav.display.plots, thesis Figs. 2.1.1, 2.1.2)."""
 
 import numpy as np
 from matplotlib.figure import Figure
 
-from gspnav import plots
+from gspnav.display import plots
 
 
 def test_misaligned_axes_are_unit_vectors_and_linearize_to_2_1_8():

@@ -1,10 +1,12 @@
-"""Tests of gspnav.scenarios: the four experiments, the done-when properties, bad input."""
+"""Tests of gspnav.experiments.scenarios: the four experiments, the done-when properties, bad input."""
 
 import numpy as np
 import pytest
 
-from gspnav import correction, errors, scenarios
-from gspnav.flight import load_reference
+from gspnav.estimation import correction
+from gspnav.model import errors
+from gspnav.experiments import scenarios
+from gspnav.model.flight import load_reference
 
 
 @pytest.fixture(scope="module")
@@ -195,7 +197,7 @@ def test_no_module_keeps_derived_arrays_after_a_batch(flight):
     import pkgutil
 
     import gspnav
-    from gspnav import montecarlo
+    from gspnav.experiments import montecarlo
     montecarlo.run_montecarlo(flight, "all", n_runs=200, seed=1)
     gc.collect()
     held = []
@@ -213,7 +215,8 @@ def test_no_module_keeps_derived_arrays_after_a_batch(flight):
 
 def _batch_by_arrays(setup, p, noise):
     """The experiment on whole arrays (measured_wdot, propagate_deviation, reset_tail): the reference."""
-    from gspnav import injection, kalman
+    from gspnav.model import injection
+    from gspnav.estimation import kalman
     flight, rules, n_c, idx = setup.flight, setup.rules, setup.n_c, setup.idx
     N = len(flight.t)
     dw1 = injection.measured_wdot(flight, p) - flight.wdot
@@ -235,7 +238,7 @@ def _batch_by_arrays(setup, p, noise):
 @pytest.mark.parametrize("variant", ["listing", "consistent"])
 def test_batch_and_ends_equal_the_array_path_bit_for_bit(flight, variant):
     """The compiled passes give the whole-array experiment's numbers exactly: curves, filter, compensation."""
-    from gspnav import montecarlo
+    from gspnav.experiments import montecarlo
     setup = scenarios.filter_setup(flight, variant, gnss_sigma_r_m=5.0, gnss_sigma_v_mps=0.05)
     p, noise = montecarlo.draw_range("all", 6, 3, 0, 6, n_updates=len(setup.idx), gnss_sigma=setup.gnss_sigma)
     assert np.all(np.abs(noise) > 0)                 # the GNSS noise reaches every path

@@ -17,19 +17,19 @@ def _modules_after(code):
 
 
 def test_import_loads_no_heavy_module():
-    loaded = _modules_after("import gspnav, gspnav.influence, gspnav.scenarios, gspnav.widgets, gspnav.plots")
-    assert "gspnav.widgets" in loaded
+    loaded = _modules_after("import gspnav, gspnav.model.influence, gspnav.experiments.scenarios, gspnav.display.widgets, gspnav.display.plots")
+    assert "gspnav.display.widgets" in loaded
     assert sorted(set(HEAVY) & loaded) == []
 
 
 def test_import_defers_matplotlib_until_a_figure_is_drawn():
-    loaded = _modules_after("import gspnav, gspnav.widgets, gspnav.plots, gspnav.static_widgets")
-    assert "gspnav.static_widgets" in loaded
+    loaded = _modules_after("import gspnav, gspnav.display.widgets, gspnav.display.plots, gspnav.display.static_widgets")
+    assert "gspnav.display.static_widgets" in loaded
     assert sorted(m for m in loaded if m == "matplotlib" or m.startswith("matplotlib.")) == []
 
 
 def test_first_dashboard_figure_loads_no_heavy_module():
-    loaded = _modules_after("from gspnav import widgets\n"
+    loaded = _modules_after("from gspnav.display import widgets\n"
                             "png = widgets.render(widgets.State(groups=('bias',)), estimates=False).figure_png\n"
                             "assert png.startswith(b'\\x89PNG')")
     assert {"matplotlib.figure", "matplotlib.backends.backend_agg"} <= loaded

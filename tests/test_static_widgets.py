@@ -1,4 +1,4 @@
-"""Tests of gspnav.static_widgets: the kernel-free sliders embedded in the static book."""
+"""Tests of gspnav.display.static_widgets: the kernel-free sliders embedded in the static book."""
 
 import base64
 import json
@@ -7,7 +7,7 @@ import re
 import matplotlib.pyplot as plt
 import pytest
 
-from gspnav import static_widgets, widgets
+from gspnav.display import static_widgets, widgets
 
 T_GRID = (200.0, 295.5)
 K_GRID = (0.5, 1.0, 2.0)
@@ -116,7 +116,7 @@ def test_left_out_under_voila(flight, monkeypatch):
 
 
 def test_two_slider_html_is_the_mechanism_for_any_two_parameters():
-    """Any chapter's frames (gspnav.aiding: period × outage) go through the same HTML and script."""
+    """Any chapter's frames (gspnav.experiments.aiding: period × outage) go through the same HTML and script."""
     html = static_widgets.two_slider_html([b"a", b"b", b"c", b"d", b"e", b"f"], list("uvwxyz"), ["p1", "p2", "p3"],
                                           ["o1", "o2"], title="T", fixed="F", a_index=1, b_index=1,
                                           a_name="aiding", b_name="GNSS outage")

@@ -1,10 +1,10 @@
-"""gspnav.tables: Markdown cells, and round-off quantities printed as the bound they keep."""
+"""gspnav.base.tables: Markdown cells, and round-off quantities printed as the bound they keep."""
 
 import math
 
 import pytest
 
-from gspnav.tables import below, markdown_table
+from gspnav.base.tables import below, markdown_table
 
 
 def test_below_prints_the_bound_not_the_value():

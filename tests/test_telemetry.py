@@ -1,4 +1,4 @@
-"""The telemetry reader and writer (gspnav.telemetry, issue 16 item 1): round trips, the increments
+"""The telemetry reader and writer (gspnav.model.telemetry, issue 16 item 1): round trips, the increments
 and every bad input of the schema, each one error naming the file, the row and the column."""
 
 import json
@@ -7,8 +7,10 @@ import re
 import numpy as np
 import pytest
 
-from gspnav import earth, navigation, telemetry
-from gspnav.flight import Flight, FlightFileError
+from gspnav.model import earth, navigation, telemetry
+from gspnav.model.flight import Flight, FlightFileError
+from gspnav.regen import example_flight
+from gspnav.regen.__main__ import main as regen_main
 
 N_HEAD = 300
 
@@ -105,13 +107,13 @@ def test_the_example_reads_and_regenerates_from_its_files():
 
 @pytest.mark.slow
 def test_example_regeneration_check_passes():
-    assert telemetry.main(["--check"]) == 0
+    assert regen_main(["--check", "--only", "example_flight"]) == 0
 
 
 def test_regeneration_check_names_a_differing_file(tmp_path, capsys, monkeypatch):
     (tmp_path / telemetry.EXAMPLE_CSV).write_text("t_s,dW_x_mps\n", encoding="utf-8")
-    monkeypatch.setattr(telemetry, "render", lambda: {telemetry.EXAMPLE_CSV: "t_s\n0.0\n", telemetry.EXAMPLE_JSON: "{}\n"})
-    assert telemetry.main(["--check", "--dir", str(tmp_path)]) == 1
+    monkeypatch.setattr(example_flight, "render", lambda: {telemetry.EXAMPLE_CSV: "t_s\n0.0\n", telemetry.EXAMPLE_JSON: "{}\n"})
+    assert regen_main(["--check", "--only", "example_flight", "--dir", str(tmp_path)]) == 1
     err = capsys.readouterr().err
     assert f"DIFFERS {tmp_path / telemetry.EXAMPLE_CSV}" in err and f"MISSING {tmp_path / telemetry.EXAMPLE_JSON}" in err
 
@@ -263,7 +265,7 @@ def test_bad_json_syntax_names_the_line(head, tmp_path):
 
 @pytest.mark.parametrize("kw, match", [
     ({}, r"^site: no sidecar JSON and no site argument"),
-    ({"site": (51.9, 128.3, 278.0, 347.0)}, r"^site: must be a gspnav\.earth\.Site, got tuple"),
+    ({"site": (51.9, 128.3, 278.0, 347.0)}, r"^site: must be a gspnav\.model\.earth\.Site, got tuple"),
 ])
 def test_site_argument(head, tmp_path, kw, match):
     c = tmp_path / "bare.csv"
@@ -281,7 +283,7 @@ def test_site_given_twice(head, tmp_path):
 def test_writer_inputs(head):
     with pytest.raises(ValueError, match=r"^form: must be one of \['wdot', 'dW'\], got 'dw'"):
         telemetry.csv_text(head, "dw")
-    with pytest.raises(ValueError, match=r"^flight: must be a gspnav\.flight\.Flight"):
+    with pytest.raises(ValueError, match=r"^flight: must be a gspnav\.model\.flight\.Flight"):
         telemetry.csv_text({"t": head.t}, "dW")
 
 

@@ -1,4 +1,4 @@
-"""Tests of gspnav.trajectory (the ascent generator): the committed reference flight against the
+"""Tests of gspnav.model.trajectory (the ascent generator): the committed reference flight against the
 generator, its checkpoints, its conditioning (one ulp in, round-off out) and the regeneration within
 the stated tolerances (the reader: tests/test_flight.py)."""
 
@@ -10,9 +10,12 @@ import sys
 import numpy as np
 import pytest
 
-from gspnav import earth, flight as fl, trajectory as tr
-from gspnav.io import sha256_file
-from gspnav.vehicle import REFERENCE_PROGRAMME
+from gspnav.model import earth, flight as fl, trajectory as tr
+from gspnav.base.io import sha256_file
+from gspnav.model.vehicle import REFERENCE_PROGRAMME
+from gspnav.display.figures.reference_flight import checkpoint_markdown
+from gspnav.regen import reference_flight as rf
+from gspnav.regen.__main__ import main as regen_main
 
 DATA = fl.reference_files()
 
@@ -98,7 +101,7 @@ def test_stored_rv_close_to_continuous_solution(flight, gen):
     dv = np.linalg.norm(flight.v - gen.v_true, axis=1)
     assert dr.max() < 50.0 and dv.max() < 0.2
     meta = flight.meta["integrator_truncation"]
-    assert meta["max_position_m"] == pytest.approx(dr.max(), rel=tr.JSON_TOLERANCE.rel)
+    assert meta["max_position_m"] == pytest.approx(dr.max(), rel=rf.JSON_TOLERANCE.rel)
 
 
 def test_events_in_order(flight):
@@ -134,7 +137,7 @@ def test_published_checkpoints(gen, name):
 def test_all_ranged_checkpoints_pass_and_markdown(gen):
     rows = tr.checkpoints(gen)
     assert all(r["ok"] for r in rows if r["ok"] is not None), [r for r in rows if r["ok"] is False]
-    md = tr.checkpoint_markdown(rows)
+    md = checkpoint_markdown(rows)
     assert md.count("\n") == len(rows) + 1 and "✗" not in md
 
 
@@ -167,9 +170,9 @@ def test_generator_deterministic():
 
 
 def test_regeneration_check_mode():
-    """``python -m gspnav.trajectory --check`` regenerates both files within their tolerances and
+    """``python -m gspnav.regen --check`` regenerates both files within their tolerances and
     says by how much they differ."""
-    p = subprocess.run([sys.executable, "-m", "gspnav.trajectory", "--check"], capture_output=True, text=True)
+    p = subprocess.run([sys.executable, "-m", "gspnav.regen", "--check", "--only", "reference_flight"], capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
     assert "wdot largest difference" in p.stdout and "csv_sha256 names the committed" in p.stdout
 
@@ -180,7 +183,7 @@ def test_check_mode_detects_a_difference(tmp_path):
     lines = (tmp_path / fl.CSV_NAME).read_text().splitlines(True)
     lines[100] = lines[100].replace(",", ",1", 1)
     (tmp_path / fl.CSV_NAME).write_text("".join(lines))
-    p = subprocess.run([sys.executable, "-m", "gspnav.trajectory", "--check", "--data-dir", str(tmp_path)],
+    p = subprocess.run([sys.executable, "-m", "gspnav.regen", "--check", "--only", "reference_flight", "--dir", str(tmp_path)],
                        capture_output=True, text=True)
     assert p.returncode == 1 and "line 101" in p.stderr
 
@@ -197,7 +200,7 @@ def test_check_mode_tolerance_is_the_stated_one(tmp_path, change):
     if change.startswith("r "):
         row = lines[200].strip().split(",")
         k = header.index("r_x_m")
-        tol = dict((g[0], g) for g in tr.CSV_TOLERANCE.groups)["r"][3]
+        tol = dict((g[0], g) for g in rf.CSV_TOLERANCE.groups)["r"][3]
         row[k] = repr(float(row[k]) + (0.5 if "below" in change else 2.0) * tol)
         lines[200] = ",".join(row) + "\n"
         csv.write_text("".join(lines))
@@ -214,7 +217,7 @@ def test_check_mode_tolerance_is_the_stated_one(tmp_path, change):
         row[1] = row[1] + "0" if "e" not in row[1] else row[1].replace("e", "0e", 1)
         lines[200] = ",".join(row) + "\n"
         csv.write_text("".join(lines))
-    p = subprocess.run([sys.executable, "-m", "gspnav.trajectory", "--check", "--data-dir", str(tmp_path)],
+    p = subprocess.run([sys.executable, "-m", "gspnav.regen", "--check", "--only", "reference_flight", "--dir", str(tmp_path)],
                        capture_output=True, text=True)
     assert p.returncode == (0 if change == "r below tolerance" else 1), (p.stdout, p.stderr)
     assert "Traceback" not in p.stderr
@@ -223,8 +226,8 @@ def test_check_mode_tolerance_is_the_stated_one(tmp_path, change):
 
 
 def test_generator_provenance_in_the_metadata(flight):
-    """The JSON names this module and its command: the data regenerate from ``gspnav.trajectory``."""
+    """The JSON names the generator and the command: the data regenerate with ``python -m gspnav.regen``."""
     g = flight.meta["generator"]
-    assert g["module"] == tr.__name__ == "gspnav.trajectory"
-    assert g["command"] == "python -m gspnav.trajectory --write"
-    assert callable(tr.tune_parameters) and callable(tr.main)
+    assert g["module"] == tr.__name__ == "gspnav.model.trajectory"
+    assert g["command"] == "python -m gspnav.regen --write"
+    assert callable(rf.tune_parameters) and callable(regen_main)

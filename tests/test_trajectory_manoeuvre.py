@@ -1,4 +1,4 @@
-"""Tests of the yaw (dog-leg) manoeuvre of gspnav.trajectory: the zero manoeuvre is the planar
+"""Tests of the yaw (dog-leg) manoeuvre of gspnav.model.trajectory: the zero manoeuvre is the planar
 flight bit for bit, the out-of-plane velocity is odd and linear in the amplitude for small
 amplitudes, the in-plane components change to second order, the batch generator agrees with the
 single one, and the cost against the planar flight."""
@@ -6,8 +6,8 @@ single one, and the cost against the planar flight."""
 import numpy as np
 import pytest
 
-from gspnav import flight as fl
-from gspnav import trajectory as tr
+from gspnav.model import flight as fl
+from gspnav.model import trajectory as tr
 
 Y = tr.YawManoeuvre
 A_SMALL = 0.1                                   # deg
@@ -37,7 +37,7 @@ def test_zero_amplitude_is_the_planar_flight_bit_for_bit(planar):
 
 
 def test_to_flight_of_the_generator_is_the_stored_reference(planar):
-    """Within the regeneration tolerances (:data:`gspnav.trajectory.CSV_TOLERANCE`)."""
+    """Within the regeneration tolerances (:data:`gspnav.regen.reference_flight.CSV_TOLERANCE`)."""
     f, ref = tr.to_flight(planar), fl.reference()
     np.testing.assert_array_equal(f.t, ref.t)
     assert np.all(np.abs(f.wdot - ref.wdot).max(axis=1) <= 1e-9 * np.linalg.norm(ref.wdot, axis=1) + 1e-12)

@@ -1,4 +1,4 @@
-"""Tests of gspnav.widgets: the dashboard's update function, its validation and its wiring."""
+"""Tests of gspnav.display.widgets: the dashboard's update function, its validation and its wiring."""
 
 import struct
 from dataclasses import replace
@@ -8,8 +8,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from gspnav import errors, scenarios, widgets
-from gspnav.flight import load_reference
+from gspnav.model import errors
+from gspnav.experiments import scenarios
+from gspnav.display import widgets
+from gspnav.model.flight import load_reference
 
 
 #: Two groups keep the figures small (the estimates figure has a panel per injected parameter).
@@ -258,7 +260,7 @@ def _full_redraw(bench, state, dpi=widgets.DPI):
     """The dashboard's figure of ``state`` drawn from scratch: a new figure, every artist drawn by savefig."""
     import io
 
-    from gspnav import plots
+    from gspnav.display import plots
     s = widgets.validate(state, bench.flight)
     fig = plots.ScenarioCurves(s.quantity, stride=widgets.CURVE_STRIDE, dpi=dpi, fixed_layout=True)
     fig.update(bench.compute(s), envelope=bench.envelope(s))
@@ -418,7 +420,7 @@ def test_magnitude_from_the_browser_is_the_one_drawn_ahead(flight):
 
 
 def test_fixed_layout_draws_only_the_curves_marks_and_time_over_the_background():
-    from gspnav import plots
+    from gspnav.display import plots
     fig = plots.ScenarioCurves("dr", blit=True, fixed_layout=True)
     moving = fig._moving()
     assert {type(a).__name__ for a in moving} == {"Line2D", "Text"}
@@ -428,7 +430,7 @@ def test_fixed_layout_draws_only_the_curves_marks_and_time_over_the_background()
 
 
 def test_fixed_title_keeps_the_words_of_the_book_title(flight):
-    from gspnav import plots
+    from gspnav.display import plots
     bench = widgets.Workbench(flight)
     s = widgets.validate(S(t_correction_s=123.5, variant="listing"), flight)
     result = bench.compute(s)

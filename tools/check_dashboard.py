@@ -50,14 +50,14 @@ VOILA_TEMPLATE = "gspnav"
 STATIC_PAGE = ROOT / "_build" / "html" / "notebooks" / "dashboard.html"
 OUT = ROOT / "_build" / "dashboard-check"
 #: The self-test's faults: a cell appended to a copy of the dashboard notebook.  The dashboard's
-#: callbacks call ``gspnav.widgets.refresh`` by name, so replacing it after the first render
+#: callbacks call ``gspnav.display.widgets.refresh`` by name, so replacing it after the first render
 #: breaks every later update and nothing else.
 FAULT_CELLS = {
-    "callback": ("import gspnav.widgets as _w\n"
+    "callback": ("import gspnav.display.widgets as _w\n"
                  "def _broken(*args, **kwargs):\n"
                  "    raise RuntimeError('dashboard self-test: callback broken on purpose')\n"
                  "_w.refresh = _broken"),
-    "kernel": ("import os\nimport gspnav.widgets as _w\n"
+    "kernel": ("import os\nimport gspnav.display.widgets as _w\n"
                "_w.refresh = lambda *args, **kwargs: os._exit(17)   # the kernel dies on the first update"),
 }
 SELF_TEST_FAULTS = tuple(FAULT_CELLS)

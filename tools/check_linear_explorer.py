@@ -4,9 +4,9 @@
     Draws :data:`N_CASES` random settings of the explorer (seeded: every error slider, group
     boxes, correction time, R and P0 multipliers, variant, view, estimated parameter), computes
     for each the package's linear chain of both variants
-    (:func:`gspnav.linear_export.linear_chain`: :func:`gspnav.kalman.run_filter` and the tails
+    (:func:`gspnav.display.linear_export.linear_chain`: :func:`gspnav.estimation.kalman.run_filter` and the tails
     propagated from the correction sample; its end values are those of
-    :func:`gspnav.observability.linear_prediction`, tests/test_linear_export.py) and runs
+    :func:`gspnav.experiments.observability.linear_prediction`, tests/test_linear_export.py) and runs
     ``tools/browser/linear-explorer-check.mjs`` on the built page from ``file://``: moving each
     kind of control must change its figure, and the page's curves, figure data and table must
     equal the package's to 1e-9 relative (largest difference over the largest value of each
@@ -59,10 +59,11 @@ FAULT = ("AP[a * 30 + b] = P[a * 30 + b] - row[b];", "AP[a * 30 + b] = P[a * 30 
 def _own_rounding(prep, p, t_c):
     """The package's own rounding error of the final estimate and √P at these settings.
 
-    :func:`gspnav.kalman.run_filter` (the recursion the page reproduces) against the QR batch
-    solution :func:`gspnav.kalman.batch_least_squares`, relative to the largest entry.
+    :func:`gspnav.estimation.kalman.run_filter` (the recursion the page reproduces) against the QR batch
+    solution :func:`gspnav.estimation.kalman.batch_least_squares`, relative to the largest entry.
     """
-    from gspnav import kalman, scenarios
+    from gspnav.estimation import kalman
+    from gspnav.experiments import scenarios
 
     st = scenarios.filter_setup(prep, None, t_c)
     z = -(prep.H_si[st.idx] @ p)
@@ -75,7 +76,9 @@ def _own_rounding(prep, p, t_c):
 
 
 def _cases(n, seed):
-    from gspnav import errors, flight, linear_export, scenarios
+    from gspnav.model import errors, flight
+    from gspnav.display import linear_export
+    from gspnav.experiments import scenarios
 
     f = flight.reference()
     base = scenarios.prepare(f, "consistent")

@@ -10,7 +10,7 @@ Live widgets: the saved widget state is dropped and every cell that displays a w
 the tag ``remove-output``.  A saved state would make the static book load the widget manager
 (require.js, @jupyter-widgets/html-manager) and show sliders that move without changing anything
 (there is no kernel); instead, each interactive chapter shows a precomputed, kernel-free version
-(:mod:`gspnav.static_widgets`) and says how to get the live one.
+(:mod:`gspnav.display.static_widgets`) and says how to get the live one.
 """
 
 import os
@@ -22,7 +22,7 @@ from nbclient import NotebookClient
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
-from gspnav.io import atomic_write_text  # noqa: E402
+from gspnav.base.io import atomic_write_text  # noqa: E402
 
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 

@@ -4,7 +4,8 @@ Steps
 -----
 unit    pytest on tests/ (the package's unit and property tests)
 nbval   pytest --nbval on every chapter notebook (strict: stored outputs must match a fresh run)
-regen   regeneration checks: generated code and generated data are byte-identical to a rerun
+regen   regeneration checks (python -m gspnav.regen --check): generated code byte for byte,
+        generated data within the tolerances their modules state
 book    strict Jupyter Book build (-W --keep-going) into _build/html
 render  every page of the built book renders offline in headless Chromium: MathJax
         typesets, every image loads, no request leaves 127.0.0.1; the rendering faults of each
@@ -14,7 +15,7 @@ render  every page of the built book renders offline in headless Chromium: MathJ
 explorer the book's kernel-free explorer (book/explorer.md): its module's algebra under Node's test
         runner, then the page in headless Chromium from file://:
         for 10 random settings its curves, estimates, figures and table equal the package's linear
-        chain (gspnav.linear_export.linear_chain) to 1e-9 relative (the estimates and √P to 1e-9 or
+        chain (gspnav.display.linear_export.linear_chain) to 1e-9 relative (the estimates and √P to 1e-9 or
         ten times the package's own rounding error there, if larger), each kind of control changes
         its figure, nothing leaves the machine (and, in the self-test, the check fails with one
         sign of the module's covariance update flipped)
@@ -50,11 +51,10 @@ ROOT = Path(__file__).resolve().parents[1]
 PY = sys.executable
 REPORTS = ROOT / "_build" / "test-reports"
 
-#: Regeneration checks: each command exits non-zero and names the file when a rerun differs.
+#: Regeneration checks: the command exits non-zero and names the file when a rerun differs (the
+#: emitted code byte for byte, the flights within their stated tolerances).
 REGEN_CHECKS = [
-    [PY, "-m", "gspnav.trajectory", "--check"],
-    [PY, "-m", "gspnav.derive", "--check"],
-    [PY, "-m", "gspnav.telemetry", "--check"],
+    [PY, "-m", "gspnav.regen", "--check"],
 ]
 
 counts = {"passed": 0, "failed": 0}
@@ -162,7 +162,8 @@ def step_regen():
 WHEEL_SMOKE = """
 import sys, pathlib
 import gspnav
-from gspnav import flight, scenarios
+from gspnav.model import flight
+from gspnav.experiments import scenarios
 here = pathlib.Path(gspnav.__file__).resolve()
 assert pathlib.Path(sys.prefix).resolve() in here.parents, f"gspnav imported from {here}, not the wheel"
 f = flight.reference()

@@ -3,7 +3,7 @@
 When the HTML build has finished, it writes into ``_static/gspnav/`` of the output:
 
 * ``gspnav-linear-data.js`` — the arrays of the reference flight's linear chain
-  (:func:`gspnav.linear_export.write_script`; a script that assigns a global, so the page also
+  (:func:`gspnav.display.linear_export.write_script`; a script that assigns a global, so the page also
   works from ``file://``, where a page cannot fetch a local file);
 * ``gspnav-linear.js``, ``gspnav-explorer.js``, ``gspnav-explorer.css`` — the book's own
   module and page code (``book/_static``);
@@ -35,7 +35,7 @@ def _uplot():
 def _write(app, exception):
     if exception is not None or app.builder.format != "html":
         return
-    from gspnav import linear_export
+    from gspnav.display import linear_export
 
     out = Path(app.outdir) / "_static" / "gspnav"
     out.mkdir(parents=True, exist_ok=True)

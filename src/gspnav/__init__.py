@@ -10,7 +10,7 @@ The command line ``python -m gspnav {figures,montecarlo}`` is in :mod:`gspnav.__
 
 All quantities inside the package are SI (m, s, rad, m/s, m/s^2).  Engineering
 units (arcsec, deg/h, ppm, micro-g) appear only at the edges, through
-:mod:`gspnav.units`.
+:mod:`gspnav.base.units`.
 
 Importing the package fixes NumPy's print options once (see
 :func:`set_print_options`) so that printed numbers in the executed notebooks

@@ -2,13 +2,13 @@
 
 ``figures``
     Regenerate every figure (PNG) and table (Markdown) of the book into a folder
-    (:mod:`gspnav.figures`).
+    (:mod:`gspnav.display.figures`).
 ``montecarlo``
-    Run seeded Monte Carlo experiments (:mod:`gspnav.montecarlo`) and write per-run CSV, a JSON
+    Run seeded Monte Carlo experiments (:mod:`gspnav.experiments.montecarlo`) and write per-run CSV, a JSON
     summary and the chapter's figures.
 ``own-flight``
-    Read a telemetry file (:mod:`gspnav.telemetry`) and print the chain of the chapter "Use your
-    own flight" on it (:func:`gspnav.figures.own_flight.report`).
+    Read a telemetry file (:mod:`gspnav.model.telemetry`) and print the chain of the chapter "Use your
+    own flight" on it (:func:`gspnav.display.figures.own_flight.report`).
 """
 
 import argparse
@@ -16,7 +16,7 @@ import math
 import sys
 import time
 
-from gspnav import cli
+from gspnav.base import cli
 
 _MC_DESCRIPTION = """\
 Monte Carlo runs of one of the thesis's experiments: every run draws the scenario's errors
@@ -71,7 +71,8 @@ def _montecarlo_parser(sub, with_choices):
     """The ``montecarlo`` parser; the names of scenarios, variants … (and the defaults that live in the
     package) are imported only for ``--help`` (``with_choices``), so that a bad option fails fast."""
     if with_choices:
-        from gspnav import correction, montecarlo, scenarios
+        from gspnav.estimation import correction
+        from gspnav.experiments import montecarlo, scenarios
         names = {"--scenario": list(scenarios.THESIS_SCENARIOS), "--variant": list(correction.VARIANTS),
                  "--injection": list(montecarlo.INJECTIONS)}
         tc = f"default {correction.T_CORRECTION_S}"
@@ -125,8 +126,9 @@ def _montecarlo_parser(sub, with_choices):
 def _check_montecarlo(args):
     """Every check of the options, the output folder last (created): all before the simulation."""
     cli.check_out_dir(args.out, "--out", create=False)            # cheap, before the imports
-    from gspnav import correction, montecarlo, scenarios
-    from gspnav.flight import load_reference
+    from gspnav.estimation import correction
+    from gspnav.experiments import montecarlo, scenarios
+    from gspnav.model.flight import load_reference
     sweeping = args.sweep[0] if args.sweep else None
     for name, default in (("scenario", "all"), ("variant", "consistent"), ("t-correction", None)):
         if sweeping == name and getattr(args, name.replace("-", "_")) is not None:
@@ -220,7 +222,8 @@ def _is_real(text):
 
 
 def _sweep(args, flight, out):
-    from gspnav import campaign, io, montecarlo
+    from gspnav.experiments import campaign, montecarlo
+    from gspnav.base import io
     name, vals = args.sweep
     where = f"scheduler {args.scheduler}" if args.scheduler else f"{args.workers} workers"
     chunk = args.chunk or campaign.CHUNK_RUNS
@@ -266,7 +269,7 @@ def _connect(address):
     """A client of the dask scheduler at ``address``, or one line naming --scheduler."""
     import logging
     import distributed
-    from gspnav import montecarlo
+    from gspnav.experiments import montecarlo
     try:
         return distributed.Client(address, timeout=montecarlo.SCHEDULER_TIMEOUT_S)
     except (OSError, TimeoutError, ValueError) as exc:
@@ -276,7 +279,7 @@ def _connect(address):
 
 
 def _campaign(args, flight, out):
-    from gspnav import campaign, montecarlo
+    from gspnav.experiments import campaign, montecarlo
     label = f"{args.scenario} / {args.variant} / {args.injection}"
     where = f"scheduler {args.scheduler}" if args.scheduler else f"{args.workers} workers"
     chunk = args.chunk or campaign.CHUNK_RUNS
@@ -332,8 +335,9 @@ def _montecarlo(args):
 
 
 def _in_memory(args, flight, out):
-    from gspnav import montecarlo, plots
-    from gspnav.widgets import figure_png
+    from gspnav.experiments import montecarlo
+    from gspnav.display import plots
+    from gspnav.display.widgets import figure_png
     label = f"{args.scenario} / {args.variant} / {args.injection}"
     where = f"scheduler {args.scheduler}" if args.scheduler else f"{args.workers} workers"
     print(f"montecarlo: {args.runs} runs of {label} (seed {args.seed}, {where}) -> {out}",
@@ -367,7 +371,7 @@ def _in_memory(args, flight, out):
 
 
 def main(argv=None):
-    """``python -m gspnav {figures,montecarlo} ...``; returns the exit code (see :mod:`gspnav.cli`)."""
+    """``python -m gspnav {figures,montecarlo} ...``; returns the exit code (see :mod:`gspnav.base.cli`)."""
     argv = sys.argv[1:] if argv is None else list(argv)
     wants_help = any(a in ("-h", "--help") for a in argv)
     if argv and argv[0] == "figures":
@@ -380,10 +384,10 @@ def main(argv=None):
             code = cli.run("python -m gspnav figures", precheck)
             if code:
                 return code
-        from gspnav import figures
+        from gspnav.display import figures
         return figures.main(argv[1:])
-    if argv and argv[0] == "own-flight":        # the chain on a telemetry file (gspnav.figures.own_flight)
-        from gspnav.figures import own_flight
+    if argv and argv[0] == "own-flight":        # the chain on a telemetry file (gspnav.display.figures.own_flight)
+        from gspnav.display.figures import own_flight
         return own_flight.main(argv[1:])
     prog = "python -m gspnav" + (" montecarlo" if argv and argv[0] == "montecarlo" else "")
 

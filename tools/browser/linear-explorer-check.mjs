@@ -9,7 +9,7 @@
 //   1. each kind of control is moved as a reader does (keyboard on sliders, clicks, selections)
 //      and the figure it drives must change (its canvas pixels and its data);
 //   2. for every case of <cases.json> (settings and the package's reference, computed by
-//      gspnav.linear_export.linear_chain) the controls are set through their input/change events and
+//      gspnav.display.linear_export.linear_chain) the controls are set through their input/change events and
 //      the page's curves (both variants), estimates and √P, the figures' data and the end-of-flight
 //      table must equal the reference to REL_TOL, relative to the largest absolute value of each
 //      array (the table's printed digits to their rounding);

@@ -4,7 +4,7 @@
 //
 // Serves <html-root> on 127.0.0.1 (the same tiny static server as render-check.mjs), opens
 // <page> in Debian's headless Chromium with every host other than 127.0.0.1 unresolvable and,
-// for every block of precomputed frames (.gspnav-static, from gspnav.static_widgets), moves
+// for every block of precomputed frames (.gspnav-static, from gspnav.display.static_widgets), moves
 // each of its two range sliders with the keyboard (focus + ArrowLeft/ArrowRight, which fires
 // the slider's `input` event as a reader's drag does) and requires that
 //   * the slider's value changed,

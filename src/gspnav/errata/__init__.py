@@ -1,9 +1,9 @@
 """The errata: the thesis's printed numbers as data, and the small checks specific to the errata.
 
-Everything general — the measurement model and its Jacobian (:mod:`gspnav.derivation`), the
-gravity gradient (:mod:`gspnav.gravity`), the influence functions (:mod:`gspnav.influence`),
-the injection (:mod:`gspnav.injection`), the filter (:mod:`gspnav.kalman`,
-:mod:`gspnav.scenarios`) — lives in its own module and is *called* from here.  This subpackage
+Everything general — the measurement model and its Jacobian (:mod:`gspnav.model.derivation`), the
+gravity gradient (:mod:`gspnav.model.gravity`), the influence functions (:mod:`gspnav.model.influence`),
+the injection (:mod:`gspnav.model.injection`), the filter (:mod:`gspnav.estimation.kalman`,
+:mod:`gspnav.experiments.scenarios`) — lives in its own module and is *called* from here.  This subpackage
 holds only
 
 * what the thesis prints, as data: :mod:`~gspnav.errata.printed` (the matrices of §2.1 and §2.3,

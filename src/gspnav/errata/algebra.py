@@ -2,17 +2,17 @@
 
 §2.1 item 1 (the scale-factor algebra), item 2 (misalignment, (2.1.8)-(2.1.12) and the listing's
 ``Del``), item 3 (the product (α)(β)(γ)), the text's M matrices against the derived Jacobian
-(:func:`text_comparisons`, formerly in :mod:`gspnav.derivation`), §2.3's kernels and the
-dimension of ``r + g``.  The derivation itself is :mod:`gspnav.derivation`; here it is called.
+(:func:`text_comparisons`, formerly in :mod:`gspnav.model.derivation`), §2.3's kernels and the
+dimension of ``r + g``.  The derivation itself is :mod:`gspnav.model.derivation`; here it is called.
 """
 
 import numpy as np
 import sympy as sp
 
-from gspnav import derivation
-from gspnav.derivation import AXES, B2, W, WDOT, p, t
-from gspnav.errors import PARAMETER_NAMES
-from gspnav.tables import markdown_table
+from gspnav.model import derivation
+from gspnav.model.derivation import AXES, B2, W, WDOT, p, t
+from gspnav.model.errors import PARAMETER_NAMES
+from gspnav.base.tables import markdown_table
 from gspnav.errata._data import COMPARISON_NOTES, fill
 from gspnav.errata.printed import (D1, D2, D3, DD1, DD2, DD3, D_RHO, D_TAU, DT_OP, DW_F, RHO_F, RHO_P,
                                    TAU_F, TAU_P, TEXT_DM_2_1_10, TEXT_M_2_1_9, W_INT)
@@ -265,7 +265,7 @@ def comparisons_markdown(comparisons=None):
 def phi_kernels():
     """(2.3.6)/(2.3.7) kernels against the blocks of Φ(t, τ) = exp(A(t−τ)) to first order in G0.
 
-    Uses :func:`gspnav.derivation.g0_approximation` for Φ.  Returns dict of SymPy matrices:
+    Uses :func:`gspnav.model.derivation.g0_approximation` for Φ.  Returns dict of SymPy matrices:
     ``Phi12``, ``Phi22`` (derived, u = t − τ), ``V_W_printed`` = E + ½u³G0 of (2.3.7),
     ``r_kernel_printed`` = E(t−τ) + ⅙(t−t0)³G0 of (2.3.6), their differences, and the scalar
     factors ``V_W_factor``, ``r_kernel_factor`` with difference = factor·G0.

@@ -1,5 +1,5 @@
 """Checks of the errata on a flight (the reference flight in the book): they call
-:mod:`gspnav.influence`, :mod:`gspnav.injection`, :mod:`gspnav.kalman`, :mod:`gspnav.scenarios`.
+:mod:`gspnav.model.influence`, :mod:`gspnav.model.injection`, :mod:`gspnav.estimation.kalman`, :mod:`gspnav.experiments.scenarios`.
 
 The listing's filter (:func:`normalization_experiment`, :func:`del_experiment`), the literal
 drift units on the flight, the residual drift angle, the injection against H·p, the constant-G0
@@ -8,19 +8,20 @@ method against the full gradient, the observability of the misalignments.
 
 import numpy as np
 
-from gspnav import earth, errors, units
+from gspnav.model import earth, errors
+from gspnav.base import units
 from gspnav.errata.numbers import g0_versus_exact, table_drift_vectors
 from gspnav.errata.printed import LISTING_RP, LISTING_TKOR_S, TEXT_LAMBDA_PER_S2
 from gspnav.errata.algebra import del_compensation
 
 def _index(flight, t_s):
-    from gspnav import correction
+    from gspnav.estimation import correction
     return correction.correction_index(np.asarray(flight.t), t_s)
 
 
 def _listing_update_indices(flight, tkor=LISTING_TKOR_S):
     """0-based samples of the listing's filter updates (16, 32, …, t ≤ Tkor)."""
-    from gspnav import scenarios
+    from gspnav.experiments import scenarios
     return scenarios.update_indices(len(flight.t), _index(flight, tkor))
 
 
@@ -60,7 +61,7 @@ def normalized_h(flight, t_s):
 
     ``influence_functions(flight) · DP_3S·p2br`` (listing ``dRX_Th_3S`` …).  Returns (t, H).
     """
-    from gspnav import influence
+    from gspnav.model import influence
     H = influence.influence_functions(flight)
     idx = _listing_update_indices(flight)
     k = idx[np.searchsorted(np.asarray(flight.t)[idx], t_s + 1e-9) - 1]
@@ -70,12 +71,12 @@ def normalized_h(flight, t_s):
 def literal_drift_errors(flight, t_s=LISTING_TKOR_S):
     """Navigation error at ``t_s`` from Table 1.5.1's drifts read literally (deg/s) and as decided.
 
-    Nonlinear injection with proper rotations (:func:`gspnav.injection.simulate_telemetry`,
+    Nonlinear injection with proper rotations (:func:`gspnav.model.injection.simulate_telemetry`,
     ``model="exact"``) and the linear H·p.  Returns dict per reading ``literal``/``decided``:
     ``dr_m``, ``dv_mps`` (norms, nonlinear), ``dr_lin_m``, ``dv_lin_mps`` (linear), and the
     platform angle ``angle_deg`` (rotation angle of the misorientation matrix at t_s).
     """
-    from gspnav import influence, injection
+    from gspnav.model import influence, injection
     n = _index(flight, t_s)
     H = influence.influence_functions(flight)[n]
     lit, dec = table_drift_vectors()
@@ -95,11 +96,12 @@ def literal_drift_errors(flight, t_s=LISTING_TKOR_S):
 def _listing_filter(flight, names, normalizer, sign=1.0):
     """The listing's filter on z = sign·(ETM − TMS) for errors ``names`` injected at +3σ.
 
-    Returns (p (30,), FilterResult) — :func:`gspnav.injection.simulate_telemetry`,
-    :func:`gspnav.influence.influence_functions`, :func:`gspnav.kalman.run_filter` with
+    Returns (p (30,), FilterResult) — :func:`gspnav.model.injection.simulate_telemetry`,
+    :func:`gspnav.model.influence.influence_functions`, :func:`gspnav.estimation.kalman.run_filter` with
     H = influence functions × normalizer, P0 = E, R = 1e-4·E, the listing's ``P − KHP``.
     """
-    from gspnav import influence, injection, kalman
+    from gspnav.model import influence, injection
+    from gspnav.estimation import kalman
     idx = _listing_update_indices(flight)
     p = np.zeros(errors.N_PARAMETERS)
     for nm in names:
@@ -161,7 +163,7 @@ def residual_drift_angle(flight, t_s=LISTING_TKOR_S):
     Returns dict: ``tau_only`` (ω_τ alone, (β, γ, α)-ordered rotation about x, y, z, arcsec),
     ``all_drifts`` (all five drift kinds), ``alpha0_listing`` (10″ for comparison).
     """
-    from gspnav import injection
+    from gspnav.model import injection
     n = _index(flight, t_s)
     out = dict(t=float(flight.t[n]), alpha0_listing=errors.LISTING_3SIGMA["alpha0"] / units.ARCSEC)
     drift_groups = ("drift_eps", "drift_h", "drift_nu", "drift_rho", "drift_tau")
@@ -179,7 +181,7 @@ def injection_vs_linear(flight, t_s=LISTING_TKOR_S):
     Returns dict: ``dr_m``, ``dv_mps`` (reference − telemetry, nonlinear), ``Hp_r``, ``Hp_v``
     (−H·p), and the relative differences of the norms.
     """
-    from gspnav import influence, injection
+    from gspnav.model import influence, injection
     n = _index(flight, t_s)
     p = errors.LISTING_3SIGMA_VECTOR
     r, v = injection.simulate_telemetry(flight, p)
@@ -194,8 +196,8 @@ def injection_vs_linear(flight, t_s=LISTING_TKOR_S):
 def g0_method_difference(flight, t_s=LISTING_TKOR_S):
     """Item 45: the thesis's constant-G0 influence functions against the full-gradient ones.
 
-    Calls :func:`gspnav.influence.influence_functions_g0` (derived G0 and printed G0) and
-    :func:`gspnav.influence.relative_difference` up to ``t_s`` (``None``: the whole flight).
+    Calls :func:`gspnav.model.influence.influence_functions_g0` (derived G0 and printed G0) and
+    :func:`gspnav.model.influence.relative_difference` up to ``t_s`` (``None``: the whole flight).
 
     Returns
     -------
@@ -203,7 +205,7 @@ def g0_method_difference(flight, t_s=LISTING_TKOR_S):
     columns of the relative differences), ``worst`` (the column of the largest position
     difference), ``position_by_column``, ``velocity_by_column`` (30,).
     """
-    from gspnav import influence
+    from gspnav.model import influence
     H = influence.influence_functions(flight)
     out = {}
     for kind in ("thesis", "printed"):
@@ -225,10 +227,10 @@ def misalignment_observability(flight, t_s=LISTING_TKOR_S):
 
     Returns dict: name -> (max |H| position rows (m), max |H| velocity rows (m/s)) for the
     3σ-normalized columns δ1, δ2, δ3, ``W_max`` (max |W| per axis, m/s) from
-    :func:`gspnav.influence.running_integrals`, and ``posterior_sigma`` (σ of the normalized
-    δ after the listing's updates, prior 1; :func:`gspnav.kalman.covariance_sequence`).
+    :func:`gspnav.model.influence.running_integrals`, and ``posterior_sigma`` (σ of the normalized
+    δ after the listing's updates, prior 1; :func:`gspnav.estimation.kalman.covariance_sequence`).
     """
-    from gspnav import influence
+    from gspnav.model import influence
     n = _index(flight, t_s)
     Hn = influence.influence_functions(flight)[: n + 1] * errors.LISTING_NORMALIZER_SI
     out = {}
@@ -237,7 +239,7 @@ def misalignment_observability(flight, t_s=LISTING_TKOR_S):
         out[nm] = (float(np.abs(Hn[:, :3, j]).max()), float(np.abs(Hn[:, 3:, j]).max()))
     out["W_max"] = np.abs(influence.running_integrals(flight)["W"][: n + 1]).max(axis=0)
     # posterior σ of the normalized state after the listing's 307 updates (all 30 estimated)
-    from gspnav import kalman
+    from gspnav.estimation import kalman
     idx = _listing_update_indices(flight, t_s)
     cov = kalman.covariance_sequence(Hn[idx], LISTING_RP * np.eye(6), np.eye(errors.N_PARAMETERS),
                                      form="listing")
@@ -261,7 +263,7 @@ def gain_criterion(flight, t_s=LISTING_TKOR_S):
 
     Parameters
     ----------
-    flight : gspnav.flight.Flight or gspnav.prepared.Prepared
+    flight : gspnav.model.flight.Flight or gspnav.estimation.prepared.Prepared
     t_s : float
         Correction time, s.
 
@@ -274,7 +276,7 @@ def gain_criterion(flight, t_s=LISTING_TKOR_S):
         of ``peak_r``), ``decay_r`` = ``end_r / peak_r`` and ``sigma_end`` (posterior σ of the
         normalized parameter, prior 1).
     """
-    from gspnav import scenarios
+    from gspnav.experiments import scenarios
     setup = scenarios.filter_setup(flight, "listing", t_s)
     K = np.abs(setup.covariance.K)                       # (M, 30, 6)
     t_up = np.asarray(setup.prepared.flight.t)[setup.idx]

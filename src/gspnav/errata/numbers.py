@@ -2,7 +2,7 @@
 λ and G0, the printed H, the percentages, the counts, the citations.
 
 Also the consequences of Table 1.5.1's drift unit read literally (formerly in
-:mod:`gspnav.errors`, which keeps only the decided reading, :data:`gspnav.errors.TABLE_3SIGMA`);
+:mod:`gspnav.model.errors`, which keeps only the decided reading, :data:`gspnav.model.errors.TABLE_3SIGMA`);
 the reasoning behind that decision is text of the register (:func:`~gspnav.errata.register.drift_unit_decision`).
 """
 
@@ -10,7 +10,8 @@ from types import MappingProxyType
 
 import numpy as np
 
-from gspnav import earth, errors, gravity, units
+from gspnav.model import earth, errors, gravity
+from gspnav.base import units
 from gspnav.errata.printed import (BIBLIOGRAPHY_ENTRIES, CONCLUSION_PERCENT, GNSS_SIGMA_R_M, GNSS_SIGMA_V_MPS,
                                    HIGHEST_CITATION, LISTING_RP, LISTING_TKOR_S, MISMATCHED_CITATIONS,
                                    PRINTED_COLUMNS, PRINTED_HALF_ULP, SECTION_3_1_PERCENT, TABLE_1_5_1_PRINTED,
@@ -62,13 +63,13 @@ def g_constants():
 # Table 1.5.1 versus the listing
 # =============================================================================================
 def table_vs_listing():
-    """Rows comparing Table 1.5.1 (literal, as decided in :mod:`gspnav.errors`) with ``Xzad``.
+    """Rows comparing Table 1.5.1 (literal, as decided in :mod:`gspnav.model.errors`) with ``Xzad``.
 
     Returns
     -------
     list of dict: ``rows``, ``group`` (first parameter), ``printed`` (value and unit as
-    printed), ``table_si`` (the decided reading, :data:`gspnav.errors.TABLE_3SIGMA`),
-    ``listing_si`` (:data:`gspnav.errors.LISTING_3SIGMA`), ``unit_si``, ``ratio``
+    printed), ``table_si`` (the decided reading, :data:`gspnav.model.errors.TABLE_3SIGMA`),
+    ``listing_si`` (:data:`gspnav.model.errors.LISTING_3SIGMA`), ``unit_si``, ``ratio``
     table/listing, ``literal_si`` (the drift units read literally, deg/s) or None.
     """
     lit = TABLE_LITERAL_DRIFT_RADPS
@@ -189,7 +190,7 @@ def g0_versus_exact(r_m=None, site=None, lam=None):
     ----------
     r_m : array_like, shape (3,), optional
         Geocentric position in launch axes, m; default the reference launch point.
-    site : gspnav.earth.Site, optional
+    site : gspnav.model.earth.Site, optional
         Defines the spin axis; default the reference site.
     lam : float, optional
         The λ the matrices are divided by; default GM/|r|³.

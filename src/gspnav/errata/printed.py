@@ -10,9 +10,9 @@ from types import MappingProxyType
 import numpy as np
 import sympy as sp
 
-from gspnav import listing_constants as _listing
-from gspnav.readonly import freeze_array
-from gspnav.readonly import freeze as _freeze_constant
+from gspnav.base import listing_constants as _listing
+from gspnav.base.readonly import freeze_array
+from gspnav.base.readonly import freeze as _freeze_constant
 
 # =============================================================================================
 # Constants of the listing and of the text (as printed)
@@ -117,7 +117,7 @@ TEXT_M_2_1_9 = sp.Matrix([[1, 0, 0], [D2, 1, -D3], [-D3, 0, 1]])
 TEXT_DM_2_1_10 = sp.Matrix([[1, 0, 0], [DD2, 1, -DD3], [-DD3, 0, 1]])
 
 
-# the module's public constants are read-only (gspnav.readonly): nothing handed out can be changed
+# the module's public constants are read-only (gspnav.base.readonly): nothing handed out can be changed
 TEXT_A_PRINTED = _freeze_constant(TEXT_A_PRINTED)
 TEXT_H_PRINTED = _freeze_constant(TEXT_H_PRINTED)
 TEXT_F_PRINTED = _freeze_constant(TEXT_F_PRINTED)

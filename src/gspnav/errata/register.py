@@ -10,7 +10,7 @@ import html
 import re
 from types import MappingProxyType
 
-from gspnav import tables as _tables
+from gspnav.base import tables as _tables
 from gspnav.errata._data import COMPARISON_NOTES, MARK, REGISTER as _DATA, fill, placeholders
 from gspnav.errata.values import register_values
 
@@ -100,7 +100,7 @@ def category_counts():
 
 
 def drift_unit_decision(values=None, flight=None):
-    """The reasoning behind the drift units of :data:`gspnav.errors.TABLE_3SIGMA` (printed by the book)."""
+    """The reasoning behind the drift units of :data:`gspnav.model.errors.TABLE_3SIGMA` (printed by the book)."""
     t = TEXTS["drift_unit_decision"]
     return fill(t, register_values(flight, placeholders(t)) if values is None else values)
 

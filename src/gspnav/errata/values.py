@@ -13,7 +13,8 @@ from typing import Callable, NamedTuple
 
 import numpy as np
 
-from gspnav import errors, units
+from gspnav.model import errors
+from gspnav.base import units
 from gspnav.errata import flight_checks as fc
 from gspnav.errata import listing as lst
 from gspnav.errata import numbers as num
@@ -174,7 +175,7 @@ def _g0_method(flight):
 
 
 def _attitude_experiment(flight):
-    from gspnav import scenarios
+    from gspnav.experiments import scenarios
     rows = scenarios.reduction_table(flight, scenarios=["attitude"])
     kept = min(r["reduction_r_pct"] for r in rows if r["curve"] == "compensated")
     return dict(item52_removed_pct=_f(kept, ".2f"))
@@ -261,9 +262,9 @@ def register_values(flight=None, names=None):
 
     Parameters
     ----------
-    flight : gspnav.flight.Flight, optional
+    flight : gspnav.model.flight.Flight, optional
         The flight of the checks on a flight; default the reference flight
-        (:func:`gspnav.flight.load_reference`), loaded only if a requested source needs it.
+        (:func:`gspnav.model.flight.load_reference`), loaded only if a requested source needs it.
     names : iterable of str, optional
         The placeholders wanted (default all of :data:`~gspnav.errata.values.SOURCE_OF`); only their sources run.
 
@@ -278,7 +279,7 @@ def register_values(flight=None, names=None):
         raise ValueError(f"names: unknown placeholders {unknown}; known are those of gspnav.errata.values.SOURCES")
     sources = [s for s in SOURCES if set(s.names) & set(wanted)]
     if flight is None and any(s.needs_flight for s in sources):
-        from gspnav.flight import reference
+        from gspnav.model.flight import reference
         flight = reference()
     out = {}
     for s in sources:

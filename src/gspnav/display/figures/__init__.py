@@ -1,0 +1,366 @@
+"""Every figure and table of the book, by name, reproducible from the shell.
+
+The chapters of the book (``notebooks/*.ipynb``) show figures and tables; this package names each
+of them (:data:`FIGURES`, ``chapter.short_name`` → :class:`Entry`) and gives each a *builder*,
+a function of the flight that returns what the book shows: a :class:`matplotlib.figure.Figure`,
+or a table as a string (Markdown, or the plain text the book prints).  The builders only call
+the package (:mod:`gspnav.display.plots`, :mod:`gspnav.experiments.scenarios`, :mod:`gspnav.model.influence`,
+:mod:`gspnav.errata`, …); the notebook cells that show these figures and tables call the same
+builders (passing what the chapter has already computed by keyword, so that nothing is computed
+twice), so the book and the shell cannot drift apart.
+
+:func:`write` builds a selection and writes it to a folder — figures as ``<name>.png``
+(byte-deterministic, :func:`gspnav.display.widgets.figure_png`), tables as ``<name>.md`` — atomically,
+with an ``index.md``; :func:`main` is the ``figures`` command line (``python -m gspnav figures``).
+
+For the pages with precomputed (kernel-free) sliders the registry holds the figure and the table
+of the slider's default state (correction at 295.5 s, every parameter at 1 × 3σ), not every frame.
+The book's slider frames share their y-limits over the whole grid; the registry's figure is the
+same state drawn on its own (:func:`gspnav.display.widgets.curves`), so its y-limits are its own.
+
+One module per chapter (``gspnav.display.figures.<chapter>``) defines that chapter's builders and lists its
+entries explicitly (``ENTRIES``); :data:`FIGURES` is assembled from those lists here, and nothing
+is registered as a side effect of an import.  The builders are re-exported here, so a chapter
+calls ``figures.<builder>``.  Builders share derived data through a :class:`Context` the caller
+holds (:func:`write` and :func:`build` make one).
+
+This package is the last of the package's one-way data flow: it imports any module, and only
+notebooks import it.
+"""
+
+import sys
+import time
+from pathlib import Path
+from types import MappingProxyType
+
+import numpy as np
+
+from gspnav.base import cli, io
+from gspnav.display import widgets
+from gspnav.base.tables import markdown_table
+from gspnav.display.figures import (aiding, dashboard, derivation, errata, error_model, injection_correction,
+                            kalman_estimation, manoeuvre_observability, montecarlo, observability,
+                            own_flight, reference_flight, thesis_figures)
+from gspnav.display.figures._base import (CHAPTERS, KINDS, MC_RUNS, MC_SEED, NOISE_R_M, NOISE_V_MPS, WORKERS,  # noqa: F401
+                                  Context, Entry, _ctx, _flight, slider_default)
+from gspnav.display.figures.reference_flight import (  # noqa: F401
+    G_LOAD_LIMIT, reference_flight_apparent_acceleration, reference_flight_checkpoints,
+    reference_flight_g_load, reference_flight_integrator_residual, reference_flight_profile)
+from gspnav.display.figures.error_model import (  # noqa: F401
+    error_model_bias, error_model_groups, error_model_misprint, error_model_presets)
+from gspnav.display.figures.derivation import (  # noqa: F401
+    G0_COLUMNS, derivation_closed_form_table, derivation_closed_forms, derivation_g0_error, derivation_g0_relative_difference)
+from gspnav.display.figures.injection_correction import (  # noqa: F401
+    YAW_DEG, injection_correction_factors, injection_correction_injected, injection_correction_listing_fixes,
+    injection_correction_reduction, injection_correction_scenario,
+    injection_correction_thesis_comparison, injection_correction_yawed)
+from gspnav.display.figures.kalman_estimation import (  # noqa: F401
+    GNSS_NOISE_LEVELS, GNSS_SEED, kalman_estimation_all_estimates,
+    kalman_estimation_attitude_estimates, kalman_estimation_attitude_gains,
+    kalman_estimation_attitude_gains_beta_gamma, kalman_estimation_estimates_table, kalman_estimation_gain_criterion,
+    kalman_estimation_misalignment_estimates, kalman_estimation_misalignment_gains,
+    kalman_estimation_misalignment_gains_delta1_delta3, kalman_estimation_nis, kalman_estimation_poor_directions, kalman_estimation_noisy_estimates)
+from gspnav.display.figures.observability import (  # noqa: F401
+    observability_analysis, observability_degree, observability_directions, observability_families,
+    observability_groups, observability_spectrum_table,
+    observability_information, observability_prediction, observability_predictions,
+    observability_similarity, observability_spectrum)
+from gspnav.display.figures.manoeuvre_observability import (  # noqa: F401
+    manoeuvre_observability_bars, manoeuvre_observability_cost, manoeuvre_observability_count,
+    manoeuvre_observability_experiment_rows, manoeuvre_observability_experiments, manoeuvre_observability_frame,
+    manoeuvre_observability_ratio, manoeuvre_observability_ratios, manoeuvre_observability_smallest,
+    manoeuvre_observability_wdot_z, manoeuvre_sweep)
+from gspnav.display.figures.montecarlo import (  # noqa: F401
+    montecarlo_consistency, montecarlo_consistency_runs, montecarlo_end_dr,
+    montecarlo_end_dr_listing, montecarlo_experiments, montecarlo_nees, montecarlo_nis,
+    montecarlo_reduction, montecarlo_summary)
+from gspnav.display.figures.aiding import (  # noqa: F401
+    aiding_consistency, aiding_consistency_runs, aiding_curves, aiding_fd, aiding_fd_check, aiding_grid,
+    aiding_nees, aiding_noise, aiding_noise_runs, aiding_period, aiding_period_outage_grid)
+from gspnav.display.figures.thesis_figures import thesis_figures_misalignment, thesis_figures_rotations  # noqa: F401
+from gspnav.display.figures.own_flight import (  # noqa: F401
+    own_flight_acceleration, own_flight_comparison, own_flight_experiment, own_flight_flights, own_flight_influence,
+    own_flight_observability, own_flight_observability_figure, own_flight_observability_table, own_flight_prepared,
+    own_flight_reduction, own_flight_rows, own_flight_schema_columns, own_flight_schema_sidecar)
+from gspnav.display.figures.errata import (  # noqa: F401
+    DRIFT_FORMULAS, GRADIENT_TIMES_S, NORMALIZATION_LABELS, errata_categories,
+    errata_drift_formulas, errata_gradient, errata_gradient_table, errata_normalization,
+    errata_normalization_estimates, errata_printed_h, errata_summary, errata_table_vs_listing)
+
+#: The chapter modules, in the order of the book.
+CHAPTER_MODULES = MappingProxyType({
+    "reference_flight": reference_flight, "error_model": error_model, "derivation": derivation,
+    "injection_correction": injection_correction, "kalman_estimation": kalman_estimation,
+    "dashboard": dashboard, "observability": observability, "manoeuvre_observability": manoeuvre_observability,
+    "montecarlo": montecarlo, "aiding": aiding, "own_flight": own_flight, "errata": errata,
+    "thesis_figures": thesis_figures})
+
+
+def _assemble():
+    out = {}
+    for chapter in CHAPTERS:
+        for e in CHAPTER_MODULES[chapter].ENTRIES:
+            if e.chapter != chapter or e.name in out:
+                raise ValueError(f"registry entry {e.name!r}: listed by chapter {chapter!r} or twice")
+            out[e.name] = e
+    return MappingProxyType(out)
+
+
+#: The registry: name -> :class:`Entry`, in the order of the book (read-only).
+FIGURES = _assemble()
+
+
+# ============================================================================= selection, build, write
+def select(names=None):
+    """The entries named (registry names or chapter names), in registry order.
+
+    Parameters
+    ----------
+    names : iterable of str, optional
+        Entry names (``chapter.short_name``) or chapter names (all entries of the chapter);
+        default: every entry.
+
+    Returns
+    -------
+    list of Entry
+
+    Raises
+    ------
+    ValueError
+        Naming every unknown name and listing the allowed ones.
+    """
+    if names is None:
+        return list(FIGURES.values())
+    if isinstance(names, str):
+        names = [names]
+    names = list(names)
+    bad = [n for n in names if n not in FIGURES and n not in CHAPTERS]
+    if bad:
+        raise ValueError(f"names: unknown {bad}; allowed: the chapters {list(CHAPTERS)} or the entries "
+                         f"{list(FIGURES)}")
+    chosen = set(names)
+    return [e for e in FIGURES.values() if e.name in chosen or e.chapter in chosen]
+
+
+def build(name, flight=None):
+    """Build one entry: a figure (open; close it when done) or a table string.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`FIGURES`.
+    flight : gspnav.model.flight.Flight, optional
+        Default: the reference flight.
+
+    Returns
+    -------
+    matplotlib.figure.Figure or str
+    """
+    if name not in FIGURES:
+        raise ValueError(f"name: unknown {name!r}; allowed: {list(FIGURES)}")
+    ctx = _ctx(flight)
+    try:
+        return FIGURES[name].builder(ctx)
+    finally:
+        if ctx is not flight:
+            ctx.close()
+
+
+def _table_file(entry, text):
+    if entry.kind == "markdown":
+        return text.rstrip("\n") + "\n"
+    # plain text as the book prints it: monospace, in a fenced block
+    return "```text\n" + text.rstrip("\n") + "\n```\n"
+
+
+def index_markdown(entries):
+    """The ``index.md`` of :func:`write`: one row per entry (name, chapter, kind, description, file)."""
+    table = markdown_table(("name", "chapter", "kind", "description", "file"),
+                           [(f"`{e.name}`", e.chapter, e.kind, e.description, f"[{e.filename}]({e.filename})")
+                            for e in entries])
+    return "\n".join(["# Figures and tables of the book", "",
+                      "Written by `python -m gspnav figures` (`gspnav.display.figures.write`).", "", table]) + "\n"
+
+
+#: Allowed resolution of the PNGs, dots per inch (inclusive).
+DPI_RANGE = cli.DPI_RANGE
+
+#: The manifest :func:`write` writes last (see :func:`gspnav.base.io.write_manifest`).
+MANIFEST = "manifest.json"
+
+
+def _check_dpi(dpi, name="dpi"):
+    lo, hi = DPI_RANGE
+    try:
+        value = float(dpi)
+    except (TypeError, ValueError):
+        value = np.nan
+    if isinstance(dpi, bool) or not (np.isfinite(value) and lo <= value <= hi):
+        raise ValueError(f"{name}: must be a finite number in [{lo:g}, {hi:g}], got {dpi!r}")
+    return value
+
+
+def _flight_sha256(flight):
+    """sha256 of the flight's arrays, step and site (what the builders read)."""
+    import hashlib
+    h = hashlib.sha256(repr((float(flight.dt), flight.site)).encode())
+    for a in (flight.t, flight.wdot, flight.r, flight.v):
+        h.update(np.ascontiguousarray(a, dtype="<f8").tobytes())
+    return h.hexdigest()
+
+
+def write_settings(flight=None, dpi=100):
+    """The settings that determine the content of the files :func:`write` writes (its manifest's ``settings``)."""
+    return {"dpi": _check_dpi(dpi), "flight_sha256": _flight_sha256(_flight(flight))}
+
+
+def check_out_dir(out_dir, settings, name="out_dir"):
+    """Refuse to write into a folder whose manifest records other settings (the sets would mix).
+
+    Raises
+    ------
+    ValueError
+        ``out_dir/manifest.json`` exists with other :func:`write_settings` (or cannot be read).
+    """
+    import json
+    path = Path(out_dir) / MANIFEST
+    if not path.is_file():
+        return
+    try:
+        old = json.loads(path.read_text(encoding="utf-8"))["settings"]
+    except (OSError, ValueError, KeyError, TypeError):
+        raise ValueError(f"{name}: {str(path)!r} is not a readable manifest; remove it or choose another folder") \
+            from None
+    if old != settings:
+        diff = ", ".join(f"{k} {old.get(k)!r}" for k in sorted(set(old) | set(settings)) if old.get(k) != settings.get(k))
+        raise ValueError(f"{name}: {str(out_dir)!r} holds figures written with other settings ({diff}, "
+                         f"see {MANIFEST}); choose another folder or remove it")
+
+
+def write(out_dir, names=None, *, flight=None, dpi=100, progress=None):
+    """Build entries and write them, atomically, to ``out_dir`` (created if missing), the manifest last.
+
+    Figures go to ``<name>.png`` (byte-deterministic: :func:`gspnav.display.widgets.figure_png`, no
+    software/date metadata; each figure is closed), Markdown tables to ``<name>.md``, plain-text
+    tables to ``<name>.md`` inside a fenced ``text`` block, ``index.md`` lists what was written,
+    and ``manifest.json`` (:func:`gspnav.base.io.write_manifest`) — removed first, written last —
+    holds the settings (:func:`write_settings`), the versions and the sha256 of each file of
+    this call.  A folder without ``manifest.json`` holds an incomplete set; a folder whose
+    manifest records other settings (another ``dpi`` or flight) is refused, so sets never mix.
+
+    Parameters
+    ----------
+    out_dir : str or os.PathLike
+    names : iterable of str, optional
+        Entry or chapter names (:func:`select`); default: all.
+    flight : gspnav.model.flight.Flight, optional
+        Default: the reference flight.
+    dpi : float
+        Resolution of the PNGs, in :data:`DPI_RANGE`.
+    progress : callable, optional
+        Called as ``progress(done, total, entry, path, seconds)`` after each entry is written.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written, in registry order, then ``index.md`` and ``manifest.json``.
+
+    Raises
+    ------
+    ValueError
+        Unknown names (all of them named, the allowed ones listed), ``dpi`` outside
+        :data:`DPI_RANGE`, or an ``out_dir`` that holds a set of other settings.
+    """
+    entries = select(names)
+    settings = write_settings(_flight(flight), dpi)
+    dpi = settings["dpi"]
+    ctx = _ctx(flight)
+    out = Path(out_dir)
+    check_out_dir(out, settings)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / MANIFEST).unlink(missing_ok=True)        # the set is incomplete from here until the end
+    paths = []
+    try:
+        for k, e in enumerate(entries, 1):
+            t0 = time.perf_counter()
+            obj = e.builder(ctx)
+            path = out / e.filename
+            if e.kind == "figure":
+                io.atomic_write_bytes(path, widgets.figure_png(obj, dpi, close=True))
+            else:
+                io.atomic_write_text(path, _table_file(e, obj))
+            paths.append(path)
+            if progress is not None:
+                progress(k, len(entries), e, path, time.perf_counter() - t0)
+    finally:
+        if ctx is not flight:
+            ctx.close()
+    index = out / "index.md"
+    io.atomic_write_text(index, index_markdown(entries))
+    paths.append(index)
+    paths.append(io.write_manifest(out / MANIFEST, "figures", settings, paths))
+    return paths
+
+
+# ============================================================================= command line
+def registry_text(entries=None):
+    """The registry as plain text: one line per entry (name, kind, description)."""
+    entries = list(FIGURES.values()) if entries is None else entries
+    w = max(len(e.name) for e in entries)
+    return "\n".join(f"{e.name:<{w}}  {e.kind:<8}  {e.description}" for e in entries)
+
+
+def _parser():
+    return cli.figures_parser(len(FIGURES))
+
+
+def main(argv=None):
+    """The ``figures`` command line (``python -m gspnav figures --help``).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Arguments (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        Exit status 0; a bad option is one line on stderr and status 2 (argparse's own errors
+        raise :class:`SystemExit` with status 2); 130 on Ctrl-C, 143 on SIGTERM
+        (:func:`gspnav.base.cli.run`).
+    """
+    p = _parser()
+
+    def command():
+        args = p.parse_args(argv)
+        if args.list:
+            try:
+                entries = select(args.only) if args.only else None
+            except ValueError as exc:
+                p.error("--only: " + str(exc).split(": ", 1)[-1])
+            print(registry_text(entries))
+            return 0
+        if args.out is None:
+            p.error("--out DIR is required (or use --list)")
+        try:
+            select(args.only)
+            out = cli.check_out_dir(args.out, "--out", create=False)
+            check_out_dir(out, write_settings(None, args.dpi), "--out")
+            out = cli.check_out_dir(args.out, "--out")
+        except ValueError as exc:
+            msg = str(exc)
+            p.error("--only: " + msg.split(": ", 1)[1] if msg.startswith("names: ") else msg)
+        import matplotlib
+        matplotlib.use("Agg")   # the command line never needs a display; notebooks keep their backend
+        t0 = time.perf_counter()
+
+        def report(k, n, entry, path, seconds):
+            if not args.quiet:
+                print(f"[{k:{len(str(n))}d}/{n}] {path} ({seconds:.2f} s)", flush=True)
+
+        paths = write(out, args.only, dpi=args.dpi, progress=report)
+        print(f"wrote {len(paths) - 2} files, {paths[-2]} and {paths[-1]} in {time.perf_counter() - t0:.1f} s",
+              file=sys.stderr)
+        return 0
+
+    return cli.run(p.prog, command)

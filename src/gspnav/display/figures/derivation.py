@@ -1,0 +1,122 @@
+"""Figures and tables of the chapter on the derivation (``notebooks/derivation.ipynb``)."""
+
+
+from gspnav.model import closed_forms, errors, influence
+from gspnav.estimation import correction
+from gspnav.display import plots
+from gspnav.display.figures._base import _flight, entry
+
+
+#: Columns of the G0-approximation figure.
+G0_COLUMNS = ("alpha0", "omega_tau_x", "tau_y", "dv0_z")
+
+
+def derivation_closed_forms(flight=None, *, H=None, H0=None, examples=None):
+    """The worked examples' closed forms (dashed) against the influence functions (solid).
+
+    Parameters
+    ----------
+    flight : gspnav.model.flight.Flight, optional
+    H, H0 : ndarray, shape (N, 6, 30), optional
+        :func:`gspnav.model.influence.influence_functions` of the flight with and without gravity.
+    examples : list of dict, optional
+        :func:`gspnav.model.closed_forms.examples` of the flight.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    flight = _flight(flight)
+    H = influence.influence_functions(flight) if H is None else H
+    H0 = influence.influence_functions(flight, gravity=False) if H0 is None else H0
+    ex = {e["key"]: e for e in (closed_forms.examples(flight) if examples is None else examples)}
+    j = errors.INDEX
+    panels = [
+        ("constant bias τx: position down-range", "δr_x per m/s², km",
+         [("H", H[:, 0, j["tau_x"]] / 1e3, False), ("H without gravity", H0[:, 0, j["tau_x"]] / 1e3, False),
+          ("(1 − cos √λ t)/λ", ex["bias, horizontal"]["values"] / 1e3, True)]),
+        ("initial velocity error across the plane: Schuler", "δr_z per m/s, m",
+         [("H", H[:, 2, j["dv0_z"]], False), ("t (no gravity)", flight.t, True),
+          ("sin(√λ t)/√λ", ex["Schuler, position"]["values"], True)]),
+        ("initial vertical velocity error: vertical channel", "δv_y per m/s",
+         [("H", H[:, 4, j["dv0_y"]], False), ("cosh √(2λ) t", ex["vertical channel, velocity"]["values"], True)]),
+    ]
+    return plots.plot_closed_form_examples(flight.t, panels, t_mark_s=correction.T_CORRECTION_S)
+
+
+def derivation_closed_form_table(flight=None, *, rows=None):
+    """The worked examples' closed forms against H at t_c and at the end (:func:`gspnav.model.closed_forms.compare`).
+
+    Parameters
+    ----------
+    flight : gspnav.model.flight.Flight, optional
+    rows : list of dict, optional
+        :func:`gspnav.model.closed_forms.compare` at (t_c, end of flight) (default: computed here).
+
+    Returns
+    -------
+    str
+        Markdown table.
+    """
+    flight = _flight(flight)
+    if rows is None:
+        rows = closed_forms.compare(flight, influence.influence_functions(flight),
+                                    influence.influence_functions(flight, gravity=False),
+                                    (correction.T_CORRECTION_S, flight.t[-1]))
+    return closed_forms.compare_markdown(rows)
+
+
+def _g0_summary(flight, summary):
+    if summary is None:
+        return influence.g0_error_summary(_flight(flight), g0="thesis", t_marks_s=(correction.T_CORRECTION_S,))
+    return summary
+
+
+def derivation_g0_relative_difference(flight=None, *, summary=None):
+    """Relative difference of the thesis's G₀ approximation and of G = 0 from the full H.
+
+    Parameters
+    ----------
+    flight : gspnav.model.flight.Flight, optional
+    summary : dict, optional
+        :func:`gspnav.model.influence.g0_error_summary` with ``g0="thesis"`` (default: computed here).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    flight = _flight(flight)
+    s = _g0_summary(flight, summary)
+    return plots.plot_relative_difference(flight.t, s["H"], {"G0 (thesis)": s["H_g0"], "G = 0": s["H_nograv"]},
+                                          [errors.INDEX[n] for n in G0_COLUMNS], errors.PARAMETER_NAMES,
+                                          t_mark_s=correction.T_CORRECTION_S)
+
+
+def derivation_g0_error(flight=None, *, summary=None):
+    """:func:`gspnav.model.influence.g0_error_markdown` (flight and up to 295.5 s).
+
+    Parameters
+    ----------
+    flight : gspnav.model.flight.Flight, optional
+    summary : dict, optional
+        See :func:`derivation_g0_relative_difference`.
+
+    Returns
+    -------
+    str
+        Markdown table.
+    """
+    return influence.g0_error_markdown(_g0_summary(flight, summary))
+
+
+#: The chapter's entries, in the order of the chapter.
+ENTRIES = (
+    entry('derivation.closed_form_table', 'markdown', 'worked examples: closed forms against H at t_c and at the end',
+          derivation_closed_form_table),
+    entry('derivation.closed_forms', 'figure', 'worked examples: closed forms against the influence functions',
+          derivation_closed_forms),
+    entry('derivation.g0_relative_difference', 'figure', 'relative error of the constant-G₀ and the no-gravity influence functions',
+          derivation_g0_relative_difference),
+    entry('derivation.g0_error', 'markdown', 'error of the G₀ and G = 0 approximations per parameter',
+          derivation_g0_error),
+)

@@ -1,0 +1,40 @@
+"""Figures and tables of the chapter on the error model (``notebooks/error_model.ipynb``)."""
+
+
+from gspnav.estimation import correction
+from gspnav import errata
+from gspnav.model import errors
+from gspnav.display.figures._base import entry
+
+
+def error_model_groups(flight=None):
+    """:func:`gspnav.model.errors.groups_markdown` (the flight is not used)."""
+    return errors.groups_markdown()
+
+
+def error_model_presets(flight=None):
+    """:func:`gspnav.model.errors.presets_markdown` (the flight is not used)."""
+    return errors.presets_markdown()
+
+
+def error_model_misprint(flight=None):
+    """:func:`gspnav.errata.misprint_markdown` at 295.5 s and 4 g (the flight is not used)."""
+    return errata.misprint_markdown(t_s=correction.T_CORRECTION_S, load_g=4.0)
+
+
+def error_model_bias(flight=None):
+    """:func:`gspnav.errata.bias_markdown` (the flight is not used)."""
+    return errata.bias_markdown()
+
+
+#: The chapter's entries, in the order of the chapter.
+ENTRIES = (
+    entry('error_model.groups', 'markdown', 'the ten parameter groups, their thesis meaning and units',
+          error_model_groups),
+    entry('error_model.presets', 'markdown', 'the two 3σ presets: listing Xzad and Table 1.5.1',
+          error_model_presets),
+    entry('error_model.misprint', 'markdown', "Table 1.5.1's drift unit: literal vs decided reading after 295.5 s",
+          error_model_misprint),
+    entry('error_model.bias', 'markdown', "the listing's bias: dtau, DP_3S, DP_3S_zad and the comment",
+          error_model_bias),
+)

@@ -1,0 +1,202 @@
+"""Figures and tables of the chapter on Kalman estimation (``notebooks/kalman_estimation.ipynb``)."""
+
+import numpy as np
+
+from gspnav.estimation import correction
+from gspnav.model import errors
+from gspnav.display import plots
+from gspnav.experiments import scenarios
+from gspnav.display.figures._base import _run, _source, entry, slider_entries
+
+
+def kalman_estimation_attitude_estimates(flight=None, *, result=None):
+    """Normalized estimates of the attitude errors with ±√P bands.
+
+    Parameters
+    ----------
+    flight : gspnav.model.flight.Flight, optional
+    result : gspnav.experiments.scenarios.ScenarioResult, optional
+        The run of scenario ``attitude``, variant ``listing`` (default: run here).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    return plots.estimates_figure(_run(flight, result, "attitude", "listing"), names=["alpha0", "beta0", "gamma0"])
+
+
+def kalman_estimation_attitude_gains(flight=None, *, result=None):
+    """Gains of α₀ on the six measurements; ``result`` as in :func:`kalman_estimation_attitude_estimates`."""
+    return plots.gains_figure(_run(flight, result, "attitude", "listing"), "alpha0")
+
+
+def kalman_estimation_attitude_gains_beta_gamma(flight=None, *, result=None):
+    """Gains of β₀ and γ₀ (thesis Figs. 3.17, 3.18, 3.20, 3.21); ``result`` as in :func:`kalman_estimation_attitude_estimates`."""
+    return plots.gains_figure(_run(flight, result, "attitude", "listing"), ["beta0", "gamma0"])
+
+
+def kalman_estimation_misalignment_estimates(flight=None, *, result=None):
+    """Normalized misalignment estimates; ``result``: scenario ``attitude+misalignment``, variant ``listing``."""
+    return plots.estimates_figure(_run(flight, result, "attitude+misalignment", "listing"),
+                                  names=["delta1", "delta2", "delta3"])
+
+
+def kalman_estimation_misalignment_gains(flight=None, *, result=None):
+    """Gains of δ₂ (thesis Figs. 3.26, 3.27); ``result`` as in :func:`kalman_estimation_misalignment_estimates`."""
+    return plots.gains_figure(_run(flight, result, "attitude+misalignment", "listing"), "delta2")
+
+
+def kalman_estimation_misalignment_gains_delta1_delta3(flight=None, *, result=None):
+    """Gains of δ₁ and δ₃ (thesis Figs. 3.23, 3.24, 3.29, 3.30); ``result`` as in :func:`kalman_estimation_misalignment_estimates`."""
+    return plots.gains_figure(_run(flight, result, "attitude+misalignment", "listing"), ["delta1", "delta3"])
+
+
+def kalman_estimation_gain_criterion(flight=None, *, gains=None):
+    """§3.2's gain test: peak and final gains, their ratio and the posterior σ of α₀, δ₂, δ₁, δ₃.
+
+    Parameters
+    ----------
+    flight : gspnav.model.flight.Flight, optional
+    gains : dict, optional
+        :func:`gspnav.errata.gain_criterion` of the flight (default: computed here).
+
+    Returns
+    -------
+    str
+        Markdown table.
+    """
+    from gspnav import errata
+    g = errata.gain_criterion(_source(flight)) if gains is None else gains
+    rows = []
+    for kind, names in (("observable", errata.GAIN_TEST_OBSERVABLE), ("unobservable", errata.GAIN_TEST_UNOBSERVABLE)):
+        for n in names:
+            d = g[n]
+            rows.append((f"${errors.PARAMETER_LATEX[n]}$ ({kind})", f"{d['peak_r']:.3g} at {d['t_peak_s']:.0f} s",
+                         f"{d['end_r']:.3g}", f"{100 * d['decay_r']:.1f}", f"{d['peak_v']:.3g}", f"{d['end_v']:.3g}",
+                         f"{d['sigma_end']:.3f}"))
+    return errors.markdown_table(("parameter", "peak position gain, 1/m", "at the correction, 1/m",
+                                  "at the correction / peak, %", "peak velocity gain, s/m",
+                                  "at the correction, s/m", "posterior σ / prior σ"), rows)
+
+
+def kalman_estimation_all_estimates(flight=None, *, result=None):
+    """The 30 normalized estimates; ``result``: scenario ``all``, variant ``consistent``."""
+    return plots.estimates_figure(_run(flight, result, "all", "consistent"))
+
+
+def kalman_estimation_estimates_table(flight=None, *, result=None):
+    """The chapter's table of the estimates at the correction (scenario ``all``, ``consistent``).
+
+    Returns
+    -------
+    str
+        Markdown table: parameter, estimate, truth, √P and √P₀/√P (normalized state).
+    """
+    res = _run(flight, result, "all", "consistent")
+    rows = []
+    for i, n in enumerate(errors.PARAMETER_NAMES):
+        s = res.sigma_history[-1, i]
+        rows.append((f"${errors.PARAMETER_LATEX[n]}$", f"{res.estimate[i]:.3f}", f"{res.truth[i]:.3f}", f"{s:.4f}",
+                     f"{1 / s:.1f}"))
+    return errors.markdown_table(("parameter", "estimate", "truth", "√P", "√P₀ / √P"), rows)
+
+
+def kalman_estimation_poor_directions(flight=None, *, prediction=None):
+    """The poorly observed directions (variance > 0.5) of the normalized P of scenario ``all`` at the correction
+    and their share of the compensated end-of-flight ‖δr‖ (:func:`gspnav.experiments.observability.linear_prediction`).
+
+    Parameters
+    ----------
+    flight : gspnav.model.flight.Flight, optional
+    prediction : dict, optional
+        The linear prediction for scenario ``all`` (default: computed here).
+
+    Returns
+    -------
+    str
+        Markdown table.
+    """
+    from gspnav.experiments import observability
+    from gspnav.display.figures.observability import observability_analysis
+    if prediction is None:
+        _, p_all = scenarios.scenario_errors("all")
+        prediction = observability.linear_prediction(_source(flight), p_all, observability_analysis(flight))
+    poor = sorted((d for d in prediction["contributions"] if d["ratio"] ** 2 > 0.5), key=lambda d: -d["ratio"])
+    return errors.markdown_table(("variance", "share of ‖δr‖ at the end, m", "direction (normalized parameters)"),
+                                 [(f"{d['ratio'] ** 2:.5f}", f"{d['end_m']:.3f}", d["combination"].replace("_", "\\_"))
+                                  for d in poor])
+
+
+#: GNSS noise levels of the chapter, (σ_r m, σ_v m/s) per axis, and the seed of the noise.
+GNSS_NOISE_LEVELS = ((0.0, 0.0), (2.5, 0.1), (5.0, 0.2))
+GNSS_SEED = 1
+
+
+def kalman_estimation_nis(flight=None):
+    """Mean NIS and % reduction (correction, compensated) for :data:`~gspnav.display.figures.kalman_estimation.GNSS_NOISE_LEVELS`, all errors.
+
+    Returns
+    -------
+    str
+        Markdown table.
+    """
+    src = _source(flight)
+    rows = []
+    for sr, sv in GNSS_NOISE_LEVELS:
+        for v in correction.VARIANTS:
+            res = scenarios.run_scenario(src, "all", variant=v, gnss_sigma_r_m=sr, gnss_sigma_v_mps=sv,
+                                         gnss_seed=GNSS_SEED)
+            r = {row["curve"]: row for row in res.table}
+            rows.append((f"{sr:.1f} m, {sv:.2f} m/s", v, f"{np.mean(res.nis):.2f}",
+                         f"{r['correction']['reduction_r_pct']:.2f}", f"{r['compensated']['reduction_r_pct']:.2f}"))
+    return errors.markdown_table(("GNSS noise σ per axis", "variant", "mean NIS", "reduction of ‖δr‖ at the end, "
+                                  "correction only, %", "the same, compensated, %"), rows)
+
+
+def kalman_estimation_noisy_estimates(flight=None, *, result=None):
+    """Estimates of α₀, γ₀, δ₂, ρ_x, ρ_y, dv0_x under the largest GNSS noise of :data:`~gspnav.display.figures.kalman_estimation.GNSS_NOISE_LEVELS`.
+
+    Parameters
+    ----------
+    flight : gspnav.model.flight.Flight, optional
+    result : gspnav.experiments.scenarios.ScenarioResult, optional
+        The run of scenario ``all`` (consistent) with that noise and ``GNSS_SEED``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    sr, sv = GNSS_NOISE_LEVELS[-1]
+    res = _run(flight, result, "all", "consistent", gnss_sigma_r_m=sr, gnss_sigma_v_mps=sv, gnss_seed=GNSS_SEED)
+    return plots.estimates_figure(res, names=["alpha0", "gamma0", "delta2", "rho_x", "rho_y", "dv0_x"])
+
+
+#: The chapter's entries, in the order of the chapter.
+ENTRIES = (
+    entry('kalman_estimation.attitude_estimates', 'figure', 'estimates of α₀, β₀, γ₀ (listing variant, Figs. 3.13–3.21)',
+          kalman_estimation_attitude_estimates),
+    entry('kalman_estimation.attitude_gains', 'figure', 'Kalman gains of α₀ (Figs. 3.14, 3.15)',
+          kalman_estimation_attitude_gains),
+    entry('kalman_estimation.attitude_gains_beta_gamma', 'figure', 'Kalman gains of β₀ and γ₀ (Figs. 3.17, 3.18, 3.20, 3.21)',
+          kalman_estimation_attitude_gains_beta_gamma),
+    entry('kalman_estimation.misalignment_estimates', 'figure', 'estimates of δ₁, δ₂, δ₃ (listing variant, Figs. 3.22–3.30)',
+          kalman_estimation_misalignment_estimates),
+    entry('kalman_estimation.misalignment_gains', 'figure', 'Kalman gains of δ₂ (Figs. 3.26, 3.27)',
+          kalman_estimation_misalignment_gains),
+    entry('kalman_estimation.misalignment_gains_delta1_delta3', 'figure',
+          'Kalman gains of δ₁ and δ₃ (Figs. 3.23, 3.24, 3.29, 3.30)', kalman_estimation_misalignment_gains_delta1_delta3),
+    entry('kalman_estimation.gain_criterion', 'markdown', "§3.2's gain test: peak and final gains of α₀, δ₂, δ₁, δ₃",
+          kalman_estimation_gain_criterion),
+    entry('kalman_estimation.all_estimates', 'figure', 'estimates of all 30 parameters (consistent variant)',
+          kalman_estimation_all_estimates),
+    entry('kalman_estimation.estimates_table', 'markdown', 'estimate, truth, √P and √P₀/√P of the 30 parameters',
+          kalman_estimation_estimates_table),
+    entry('kalman_estimation.poor_directions', 'markdown',
+          "poorly observed directions of scenario 'all' and their share of the compensated error",
+          kalman_estimation_poor_directions),
+    entry('kalman_estimation.nis', 'markdown', 'mean NIS and reductions under GNSS noise, both variants',
+          kalman_estimation_nis),
+    entry('kalman_estimation.noisy_estimates', 'figure', 'six estimates with 5 m / 0.2 m/s GNSS noise',
+          kalman_estimation_noisy_estimates),
+    *slider_entries("kalman_estimation", "all", "all 30 errors"),
+)

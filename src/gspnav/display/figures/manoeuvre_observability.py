@@ -1,0 +1,207 @@
+"""Figures and tables of the chapter on observability against a yaw manoeuvre
+(``notebooks/manoeuvre_observability.ipynb``).
+
+The builders share one :func:`gspnav.experiments.manoeuvre.sweep` through the :class:`~gspnav.display.figures._base.Context`
+(or take it by keyword, as the chapter passes what it has computed).
+"""
+
+import numpy as np
+
+from gspnav.model import errors
+from gspnav.experiments import manoeuvre, observability
+from gspnav.display.figures._base import _ctx, entry
+
+#: The manoeuvre of the chapter's experiments and of the slider's default frame: peak yaw, deg, and start, s.
+EXPERIMENT_AMPLITUDE_DEG, EXPERIMENT_START_S = 10.0, 180.0
+#: Parameters drawn beside the seven never-learnt ones: the two that the manoeuvre makes worse.
+ALSO_DRAWN = ("tau_x", "tau_y")
+
+
+def manoeuvre_sweep(flight=None):
+    """:func:`gspnav.experiments.manoeuvre.sweep` with its defaults, computed once per :class:`~gspnav.display.figures._base.Context`."""
+    return _ctx(flight)._get("manoeuvre_sweep", manoeuvre.sweep)
+
+
+def _sym(name):
+    return f"${errors.PARAMETER_LATEX[name]}$"
+
+
+def _amp_axis(ax, amps):
+    """Amplitude axis: log scale, the planar flight (0°) drawn at a third of the smallest amplitude."""
+    pos = np.asarray(amps, float).copy()
+    small = pos[pos > 0].min()
+    pos[pos == 0] = small / 3
+    ax.set_xscale("log")
+    ax.set_xticks(pos)
+    ax.set_xticklabels(["0 (planar)" if a == 0 else f"{a:g}" for a in amps])
+    ax.minorticks_off()
+    ax.set_xlabel("peak yaw angle A, deg")
+    return pos
+
+
+def manoeuvre_observability_ratio(flight=None, *, sweep=None):
+    """σ ratio at t_c against the amplitude for the never-learnt parameters, one panel per start before t_c."""
+    import matplotlib.pyplot as plt
+    sw = manoeuvre_sweep(flight) if sweep is None else sweep
+    starts = [s for s in sw.starts_s if s + sw.duration_s <= sw.t_correction]
+    fig, axes = plt.subplots(len(starts), 1, figsize=(8, 3.4 * len(starts)), sharex=True, squeeze=False)
+    for ax, s in zip(axes[:, 0], starts):
+        i, _ = sw.index(sw.amplitudes_deg[0], s)
+        pos = None
+        for n in manoeuvre.NEVER_LEARNT + ALSO_DRAWN:
+            pos = _amp_axis(ax, sw.amplitudes_deg)
+            ax.plot(pos, sw.ratio[i, :, errors.INDEX[n]], "o-" if n in manoeuvre.NEVER_LEARNT else "s--",
+                    ms=4, label=_sym(n))
+        ax.axhline(observability.POOR_RATIO, color="k", lw=0.8, ls=":")
+        ax.set_ylim(0, 1.05)
+        ax.set_ylabel("posterior σ / prior σ at $t_c$")
+        ax.set_title(f"yaw window {s:g}–{s + sw.duration_s:g} s")
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(ncol=3, fontsize=9, loc="center left")
+    for ax in axes[:-1, 0]:
+        ax.set_xlabel("")
+    fig.tight_layout()
+    plt.close(fig)   # returned, not shown twice by the inline backend
+    return fig
+
+
+def manoeuvre_observability_count(flight=None, *, sweep=None):
+    """Number of the 30 parameters observable (σ ratio < 0.5) against amplitude, one line per start time."""
+    import matplotlib.pyplot as plt
+    sw = manoeuvre_sweep(flight) if sweep is None else sweep
+    fig, ax = plt.subplots(figsize=(8, 3.6))
+    for i, s in enumerate(sw.starts_s):
+        pos = _amp_axis(ax, sw.amplitudes_deg)
+        after = s >= sw.t_correction
+        ax.plot(pos, sw.n_observable[i], "o-" if not after else "x--", ms=5,
+                label=f"window {s:g}–{s + sw.duration_s:g} s" + (" (after $t_c$)" if after else ""))
+    ax.set_ylabel("parameters with σ ratio < 0.5")
+    ax.set_ylim(int(sw.n_observable.min()) - 1, 30)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=9)
+    fig.tight_layout()
+    plt.close(fig)   # returned, not shown twice by the inline backend
+    return fig
+
+
+def manoeuvre_observability_wdot_z(flight=None, *, sweep=None, start_s=EXPERIMENT_START_S):
+    """Out-of-plane apparent acceleration Ẇ_z of the planar flight and of the manoeuvres of one start time."""
+    import matplotlib.pyplot as plt
+    sw = manoeuvre_sweep(flight) if sweep is None else sweep
+    i, _ = sw.index(sw.amplitudes_deg[0], start_s)
+    fig, ax = plt.subplots(figsize=(8, 3.6))
+    for j, a in enumerate(sw.amplitudes_deg):
+        if a in (0.0, 1.0, 3.0, 10.0):
+            f = sw.flights[i][j]
+            ax.plot(f.t, f.wdot[:, 2], lw=1, label="planar" if a == 0 else f"A = {a:g}°")
+    ax.axvline(sw.t_correction, color="k", lw=0.8, ls=":")
+    ax.text(sw.t_correction, ax.get_ylim()[1], " $t_c$", va="top", fontsize=9)
+    ax.set_xlabel("t, s")
+    ax.set_ylabel(r"$\dot W_z$, m/s²")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=9)
+    fig.tight_layout()
+    plt.close(fig)   # returned, not shown twice by the inline backend
+    return fig
+
+
+def manoeuvre_observability_frame(sweep, amplitude_deg, start_s):
+    """One frame of the chapter's sliders: σ ratio of every parameter at t_c for one manoeuvre.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    text : str
+        The count of observable parameters, the gained and lost ones and the manoeuvre's cost.
+    """
+    import matplotlib.pyplot as plt
+    sw = sweep
+    i, j = sw.index(amplitude_deg, start_s)
+    r = sw.ratio[i, j]
+    fig, ax = plt.subplots(figsize=(8, 3.4))
+    x = np.arange(len(sw.names))
+    ax.bar(x - 0.2, sw.planar_ratio, 0.4, color="0.7", label="planar")
+    ax.bar(x + 0.2, r, 0.4, color="C0", label=f"A = {amplitude_deg:g}°, window {start_s:g}–{start_s + sw.duration_s:g} s")
+    ax.axhline(observability.POOR_RATIO, color="k", lw=0.8, ls=":")
+    ax.set_xticks(x)
+    ax.set_xticklabels([_sym(n) for n in sw.names], rotation=90, fontsize=9)
+    ax.set_ylim(0, 1.05)
+    ax.set_ylabel("σ ratio at $t_c$")
+    ax.legend(fontsize=9, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=2, frameon=False)
+    ax.set_xlim(-0.7, len(x) - 0.3)
+    fig.subplots_adjust(left=0.08, right=0.99, bottom=0.2, top=0.88)     # fixed: no layout pass per frame
+    plt.close(fig)
+    return fig, frame_text(sw, amplitude_deg, start_s)
+
+
+def frame_text(sweep, amplitude_deg, start_s):
+    """The text under a slider frame (plain text): count, gained, lost, cost."""
+    sw = sweep
+    i, j = sw.index(amplitude_deg, start_s)
+    r, r0 = sw.ratio[i, j], sw.planar_ratio
+    th = observability.POOR_RATIO
+    gained = [n for n, a, b in zip(sw.names, r, r0) if a < th <= b]
+    lost = [n for n, a, b in zip(sw.names, r, r0) if b < th <= a]
+    c = {k: float(v[i, j]) for k, v in sw.cost.items()}
+    return (f"observable (σ ratio < {th:g}): {int(sw.n_observable[i, j])} of 30 (planar {int(np.sum(r0 < th))})\n"
+            f"gained: {', '.join(gained) or 'none'}; lost: {', '.join(lost) or 'none'}\n"
+            f"cost: {c['delta_v_mps']:+.2f} m/s ({c['propellant_kg']:+.1f} kg of Blok I propellant), "
+            f"Δi {c['inclination_change_deg']:+.3f} deg, δv_z at cut-off {c['out_of_plane_velocity_mps']:+.1f} m/s")
+
+
+def manoeuvre_observability_bars(flight=None, *, sweep=None):
+    """The slider's default frame (10°, window from 180 s) as a figure."""
+    sw = manoeuvre_sweep(flight) if sweep is None else sweep
+    return manoeuvre_observability_frame(sw, EXPERIMENT_AMPLITUDE_DEG, EXPERIMENT_START_S)[0]
+
+
+def manoeuvre_observability_ratios(flight=None, *, sweep=None, start_s=EXPERIMENT_START_S):
+    sw = manoeuvre_sweep(flight) if sweep is None else sweep
+    return manoeuvre.ratio_markdown(sw, start_s, manoeuvre.NEVER_LEARNT + ALSO_DRAWN)
+
+
+def manoeuvre_observability_cost(flight=None, *, sweep=None, start_s=EXPERIMENT_START_S):
+    sw = manoeuvre_sweep(flight) if sweep is None else sweep
+    return manoeuvre.cost_markdown(sw, start_s)
+
+
+def manoeuvre_observability_smallest(flight=None, *, sweep=None):
+    sw = manoeuvre_sweep(flight) if sweep is None else sweep
+    return manoeuvre.smallest_markdown(manoeuvre.smallest_observable(sw))
+
+
+def manoeuvre_observability_experiment_rows(flight=None, *, sweep=None):
+    """:func:`gspnav.experiments.manoeuvre.experiments` on the batch's planar flight and the chapter's manoeuvre."""
+    ctx = _ctx(flight)
+    sw = manoeuvre_sweep(ctx) if sweep is None else sweep
+
+    def make():
+        i, j = sw.index(EXPERIMENT_AMPLITUDE_DEG, EXPERIMENT_START_S)
+        return manoeuvre.experiments(sw.planar, sw.flights[i][j])
+    return ctx._get("manoeuvre_experiments", make) if sweep is None else make()
+
+
+def manoeuvre_observability_experiments(flight=None, *, sweep=None, rows=None):
+    rows = manoeuvre_observability_experiment_rows(flight, sweep=sweep) if rows is None else rows
+    return manoeuvre.experiments_markdown(rows)
+
+
+#: The chapter's entries, in the order of the chapter.
+ENTRIES = (
+    entry("manoeuvre_observability.wdot_z", "figure", "out-of-plane apparent acceleration of the planar and manoeuvring flights",
+          manoeuvre_observability_wdot_z),
+    entry("manoeuvre_observability.cost", "markdown", "the manoeuvre's cost and the orbit reached, per amplitude",
+          manoeuvre_observability_cost),
+    entry("manoeuvre_observability.ratio", "figure", "σ ratio at the correction of the never-learnt parameters against the yaw amplitude",
+          manoeuvre_observability_ratio),
+    entry("manoeuvre_observability.ratios", "markdown", "σ ratio at the correction per parameter and amplitude (window from 180 s)",
+          manoeuvre_observability_ratios),
+    entry("manoeuvre_observability.count", "figure", "number of observable parameters against amplitude and timing",
+          manoeuvre_observability_count),
+    entry("manoeuvre_observability.smallest", "markdown", "the smallest manoeuvre of the grid that makes each never-learnt parameter observable",
+          manoeuvre_observability_smallest),
+    entry("manoeuvre_observability.bars", "figure", "σ ratio of every parameter, planar against 10° (the sliders' default frame)",
+          manoeuvre_observability_bars),
+    entry("manoeuvre_observability.experiments", "markdown", "the four experiments' end-of-flight reductions, planar against manoeuvring",
+          manoeuvre_observability_experiments),
+)

@@ -1,0 +1,371 @@
+"""Figures and tables of the chapter "Use your own flight" (``notebooks/own_flight.ipynb``), and its command line.
+
+The chapter runs the whole chain on a flight read from telemetry (:mod:`gspnav.model.telemetry`): by
+default the committed example (a sun-synchronous ascent from Vostochny), compared with the
+reference flight.  Each builder takes ``flight`` — the *reference* flight (or a
+:class:`~gspnav.display.figures._base.Context` of it) the own flight is compared with — and ``own``, the
+flight read from telemetry (default: the example).  :func:`report` is the same chain as a
+Markdown text, for ``python -m gspnav own-flight FILE.csv``.
+"""
+
+import numpy as np
+
+from gspnav.estimation import correction
+from gspnav.model import errors, influence, telemetry, trajectory
+from gspnav.experiments import observability, scenarios
+from gspnav.display.figures._base import _ctx, entry
+
+#: σ ratio below which a parameter counts as observable (issue 16).
+OBSERVABLE_RATIO = 0.5
+#: Labels of the two flights in figures and tables.
+OWN_LABEL, REFERENCE_LABEL = "own flight", "reference flight"
+
+
+# ============================================================================ shared data
+def _own(ctx, own):
+    if own is not None:
+        return own
+    return ctx._get("own_flight.example", telemetry.load_example)
+
+
+def own_flight_prepared(flight=None, *, own=None):
+    """:func:`gspnav.experiments.scenarios.prepare` of the own flight (kept by a :class:`~gspnav.display.figures._base.Context`)."""
+    ctx = _ctx(flight)
+    if own is not None:
+        return scenarios.prepare(own)
+    return ctx._get("own_flight.prepared", lambda: scenarios.prepare(_own(ctx, None)))
+
+
+def own_flight_observability(flight=None, *, own=None, prepared=None):
+    """:func:`gspnav.experiments.observability.analyze` of the own flight (consistent set-up, as the observability chapter)."""
+    ctx = _ctx(flight)
+    if own is None and prepared is None:
+        return ctx._get("own_flight.observability",
+                        lambda: observability.analyze(own_flight_prepared(ctx), "consistent"))
+    prep = own_flight_prepared(ctx, own=own) if prepared is None else prepared
+    return observability.analyze(prep, "consistent")
+
+
+def own_flight_rows(flight=None, *, own=None, prepared=None):
+    """:func:`gspnav.experiments.scenarios.reduction_table` of the own flight (the four experiments × two variants)."""
+    ctx = _ctx(flight)
+    if own is None and prepared is None:
+        return ctx._get("own_flight.rows", lambda: scenarios.reduction_table(own_flight_prepared(ctx)))
+    return scenarios.reduction_table(own_flight_prepared(ctx, own=own) if prepared is None else prepared)
+
+
+def _reference_rows(ctx):
+    return ctx._get("own_flight.reference_rows", lambda: scenarios.reduction_table(ctx.prepared))
+
+
+# ============================================================================ the schema
+def own_flight_schema_columns(flight=None):
+    """The CSV columns of the schema (Markdown table)."""
+    axis = {"x": "x (downrange, along the launch azimuth)", "y": "y (up, geodetic normal at the pad)",
+            "z": "z = x × y (across the launch plane)"}
+    rows = [(f"`{telemetry.TIME_COLUMN}`", "s", "—", "time from lift-off: 0 in the first row, then a uniform step Δt")]
+    for form, words in (("wdot", "apparent acceleration (specific force) at `t_s`"),
+                        ("dW", "apparent-velocity increment over the cycle (`t_s` − Δt, `t_s`]; 0 in the first row")):
+        for c, a in zip(telemetry.FORMS[form], "xyz"):
+            rows.append((f"`{c}`", telemetry.UNITS[c], axis[a], words))
+    return errors.markdown_table(("column", "unit", "launch-inertial axis", "meaning"), rows)
+
+
+def own_flight_schema_sidecar(flight=None):
+    """The keys of the sidecar JSON (Markdown table)."""
+    rows = [
+        ("`site`", "required¹", "object: `name`, `latitude_deg` (geodetic), `longitude_deg` (east), `height_m` "
+         "(above the PZ-90 ellipsoid), `azimuth_deg` (of x, clockwise from north); optional `source` (text)"),
+        ("`format`", "optional", f"`\"{telemetry.FORMAT}\"`"),
+        ("`title`", "optional", "text"),
+        ("`events_s`", "optional", "object: event name → time from lift-off, s, inside the flight"),
+        ("`csv_sha256`", "optional", "sha256 of the CSV file; checked if given"),
+        ("`provenance`", "optional", "object, free form: where the data come from"),
+    ]
+    return errors.markdown_table(("key", "", "value"), rows) + (
+        "\n¹ or passed to `read_telemetry(..., site=gspnav.model.earth.Site(...))` instead (not both).\n")
+
+
+# ============================================================================ the two flights
+def flight_summary(f):
+    """Numbers that describe a flight: site, grid, the state at its last sample and its orbit.
+
+    Returns
+    -------
+    dict
+        ``site`` (:class:`gspnav.model.earth.Site`), ``n``, ``dt_s``, ``t_end_s``, ``height_end_km``,
+        ``speed_end_mps``, ``perigee_km``, ``apogee_km``, ``inclination_deg`` (osculating orbit at
+        the last sample, :func:`gspnav.model.trajectory.orbit_elements`), ``max_wdot_mps2``,
+        ``max_wdot_z_mps2`` (largest out-of-plane apparent acceleration).
+    """
+    from gspnav.model import earth
+    o = trajectory.orbit_elements(f.r[-1], f.v[-1], f.site)
+    w = np.asarray(f.wdot)
+    return {"site": f.site, "n": f.n, "dt_s": f.dt, "t_end_s": float(f.t[-1]),
+            "height_end_km": float(earth.geodetic_height(f.r[-1], f.site)) / 1e3,
+            "speed_end_mps": float(np.linalg.norm(f.v[-1])),
+            "perigee_km": o["perigee_m"] / 1e3, "apogee_km": o["apogee_m"] / 1e3,
+            "inclination_deg": o["inclination_deg"], "max_wdot_mps2": float(np.linalg.norm(w, axis=1).max()),
+            "max_wdot_z_mps2": float(np.abs(w[:, 2]).max())}
+
+
+def own_flight_flights(flight=None, *, own=None):
+    """The own flight beside the reference flight (Markdown table)."""
+    ctx = _ctx(flight)
+    a, b = flight_summary(_own(ctx, own)), flight_summary(ctx.flight)
+    rows = [
+        ("launch site", a["site"].name, b["site"].name),
+        ("latitude, longitude", f"{a['site'].latitude_deg:.4f}° N, {a['site'].longitude_deg:.4f}° E",
+         f"{b['site'].latitude_deg:.4f}° N, {b['site'].longitude_deg:.4f}° E"),
+        ("launch azimuth", f"{a['site'].azimuth_deg:.3f}°", f"{b['site'].azimuth_deg:.3f}°"),
+        ("samples × step", f"{a['n']} × {a['dt_s']:g} s", f"{b['n']} × {b['dt_s']:g} s"),
+        ("last sample", f"{a['t_end_s']:.2f} s", f"{b['t_end_s']:.2f} s"),
+        ("height, inertial speed at the last sample", f"{a['height_end_km']:.1f} km, {a['speed_end_mps']:.1f} m/s",
+         f"{b['height_end_km']:.1f} km, {b['speed_end_mps']:.1f} m/s"),
+        ("orbit at the last sample (perigee × apogee)", f"{a['perigee_km']:.1f} × {a['apogee_km']:.1f} km",
+         f"{b['perigee_km']:.1f} × {b['apogee_km']:.1f} km"),
+        ("inclination", f"{a['inclination_deg']:.3f}°", f"{b['inclination_deg']:.3f}°"),
+        ("largest apparent acceleration", f"{a['max_wdot_mps2']:.2f} m/s²", f"{b['max_wdot_mps2']:.2f} m/s²"),
+        ("largest out-of-plane apparent acceleration", f"{a['max_wdot_z_mps2']:.2e} m/s²",
+         f"{b['max_wdot_z_mps2']:.2e} m/s²"),
+    ]
+    return errors.markdown_table(("", OWN_LABEL, REFERENCE_LABEL), rows, align="lrr")
+
+
+def own_flight_acceleration(flight=None, *, own=None):
+    """|Ẇ| and the out-of-plane Ẇ_z of both flights against time (two panels)."""
+    import matplotlib.pyplot as plt
+
+    from gspnav.model.flight import EVENT_SHORT_LABELS
+    from gspnav.display.plots import mark_events
+    ctx = _ctx(flight)
+    mine, ref = _own(ctx, own), ctx.flight
+    fig, axes = plt.subplots(2, 1, figsize=(8.0, 6.0), sharex=True)
+    for f, label, style in ((mine, OWN_LABEL, dict(color="C0")), (ref, REFERENCE_LABEL, dict(color="C1", ls="--"))):
+        w = np.asarray(f.wdot)
+        axes[0].plot(f.t, np.linalg.norm(w, axis=1), lw=1.0, label=label, **style)
+        axes[1].plot(f.t, w[:, 2] * 1e3, lw=1.0, label=label, **style)
+    axes[0].set_ylabel(r"$|\dot{\mathbf{W}}|$, m/s²")
+    axes[1].set_ylabel(r"$\dot W_z$, mm/s²")
+    axes[1].set_xlabel("time from lift-off, s")
+    axes[0].set_title("Apparent acceleration: magnitude (top) and out-of-plane component (bottom)", fontsize=10)
+    for k, ax in enumerate(axes):
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper left", fontsize=9)
+        mark_events(ax, dict(mine.events), EVENT_SHORT_LABELS, annotate=(k == 0))
+    fig.tight_layout()
+    plt.close(fig)
+    return fig
+
+
+def influence_at(f, t_s=None, H=None):
+    """Norms of the position and velocity influence of each parameter at 3σ of the listing's preset.
+
+    Parameters
+    ----------
+    f : gspnav.model.flight.Flight
+    t_s : float, optional
+        Time, s (default: the last sample).
+    H : ndarray, shape (N, 6, 30), optional
+        The flight's influence functions (default: computed).
+
+    Returns
+    -------
+    dr_m, dv_mps : ndarray, shape (30,)
+        ``|H_r(t) p_i|``, ``|H_v(t) p_i|`` for ``p_i`` = the 3σ value of parameter i alone.
+    """
+    H = influence.influence_functions(f) if H is None else np.asarray(H)
+    k = len(f.t) - 1 if t_s is None else int(np.searchsorted(f.t, float(t_s) - 1e-9))
+    cols = H[k] * errors.preset("listing")[None, :]
+    return np.linalg.norm(cols[:3], axis=0), np.linalg.norm(cols[3:], axis=0)
+
+
+def _parameter_axis(ax):
+    ax.set_xticks(range(len(errors.PARAMETER_NAMES)))
+    ax.set_xticklabels([f"${errors.PARAMETER_LATEX[n]}$" for n in errors.PARAMETER_NAMES], rotation=90, fontsize=10)
+    ax.set_xlim(-0.7, len(errors.PARAMETER_NAMES) - 0.3)
+
+
+def own_flight_influence(flight=None, *, own=None, H_own=None, H_ref=None):
+    """End-of-flight position and velocity error caused by each parameter alone at 3σ, both flights (bars, log scale)."""
+    import matplotlib.pyplot as plt
+    ctx = _ctx(flight)
+    mine, ref = _own(ctx, own), ctx.flight
+    a = influence_at(mine, H=scenarios.influence_of(own_flight_prepared(ctx, own=own)) if H_own is None else H_own)
+    b = influence_at(ref, H=scenarios.influence_of(ctx.prepared) if H_ref is None else H_ref)
+    x = np.arange(len(errors.PARAMETER_NAMES))
+    fig, axes = plt.subplots(2, 1, figsize=(8.0, 6.4), sharex=True)
+    for ax, i, unit in ((axes[0], 0, r"$|\delta\mathbf{r}|$ at the end, m"), (axes[1], 1, r"$|\delta\mathbf{v}|$ at the end, m/s")):
+        ax.bar(x - 0.2, np.maximum(a[i], 1e-12), 0.4, label=OWN_LABEL, color="C0")
+        ax.bar(x + 0.2, np.maximum(b[i], 1e-12), 0.4, label=REFERENCE_LABEL, color="C1")
+        ax.set_yscale("log")
+        lo, hi = ax.get_ylim()
+        ax.set_ylim(lo, hi * 30.0)            # room for the legend above the bars
+        ax.set_ylabel(unit)
+        ax.grid(alpha=0.3, axis="y")
+        ax.legend(fontsize=9, loc="upper right", ncol=2)
+    _parameter_axis(axes[1])
+    axes[0].set_title("Influence of each error alone at 3σ (listing preset), inertial navigation, end of flight",
+                      fontsize=10)
+    fig.tight_layout()
+    plt.close(fig)
+    return fig
+
+
+# ============================================================================ the four experiments
+def own_flight_reduction(flight=None, *, own=None, rows=None):
+    """End-of-flight table of the four experiments × two variants on the own flight (Markdown)."""
+    rows = own_flight_rows(flight, own=own) if rows is None else rows
+    return scenarios.reduction_markdown(rows)
+
+
+def own_flight_experiment(flight=None, *, own=None, results=None, scenario="all"):
+    """Three curves of the experiment ``scenario`` on the own flight (consistent variant; listing dashed)."""
+    from gspnav.display import plots
+    ctx = _ctx(flight)
+    if results is None:
+        prep = own_flight_prepared(ctx, own=own)
+        results = {(scenario, v): scenarios.run_scenario(prep, scenario, variant=v) for v in correction.VARIANTS}
+    return plots.scenario_figure(results[scenario, "consistent"], "dr", compare=results[scenario, "listing"])
+
+
+def _by(rows):
+    return {(r["scenario"], r["variant"], r["curve"]): r for r in rows}
+
+
+def own_flight_comparison(flight=None, *, own=None, rows=None, reference_rows=None):
+    """δr reduction at the end of flight (correction only; compensated, both variants) on both flights (Markdown)."""
+    ctx = _ctx(flight)
+    a = _by(own_flight_rows(ctx, own=own) if rows is None else rows)
+    b = _by(_reference_rows(ctx) if reference_rows is None else reference_rows)
+    out = []
+    for s in scenarios.THESIS_SCENARIOS:
+        cells = [f"`{s}`"]
+        for variant, curve in (("consistent", "correction"), ("listing", "compensated"), ("consistent", "compensated")):
+            cells.append(f"{a[s, variant, curve]['reduction_r_pct']:.2f} % / {b[s, variant, curve]['reduction_r_pct']:.2f} %")
+        cells.append(f"{a[s, 'consistent', 'compensated']['end_dr_m']:.3f} / {b[s, 'consistent', 'compensated']['end_dr_m']:.3f}")
+        out.append(cells)
+    return errors.markdown_table(("experiment", "correction only", "compensated, listing", "compensated, consistent",
+                                  "compensated \\|δr\\| end, m (consistent)"), out, align="lrrrr") + (
+        f"\nEach cell: {OWN_LABEL} / {REFERENCE_LABEL}; reductions of the end-of-flight \\|δr\\| against the "
+        "inertial curve.\n")
+
+
+# ============================================================================ observability
+def own_flight_observability_figure(flight=None, *, own=None, obs=None, reference_obs=None):
+    """σ ratio at the correction of every parameter on both flights (markers), the 0.5 line dashed."""
+    import matplotlib.pyplot as plt
+    ctx = _ctx(flight)
+    a = (own_flight_observability(ctx, own=own) if obs is None else obs).ratio[-1]
+    b = (ctx.observability() if reference_obs is None else reference_obs).ratio[-1]
+    x = np.arange(len(errors.PARAMETER_NAMES))
+    fig, ax = plt.subplots(figsize=(8.0, 4.0))
+    ax.plot(x, a, "o", color="C0", label=OWN_LABEL)
+    ax.plot(x, b, "x", color="C1", ms=8, label=REFERENCE_LABEL)
+    ax.axhline(OBSERVABLE_RATIO, color="0.4", ls="--", lw=0.8)
+    ax.set_ylim(-0.03, 1.05)
+    ax.set_ylabel(r"$\sigma_i / \sigma_{0,i}$ at $t_c$")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=9, loc="center left")
+    _parameter_axis(ax)
+    ax.set_title("Posterior over prior σ of each parameter at the correction (consistent set-up)", fontsize=10)
+    fig.tight_layout()
+    plt.close(fig)
+    return fig
+
+
+def observability_counts(obs):
+    """Counts of parameters by σ ratio at the correction: ``observable`` (< 0.5), ``well`` (< 0.1), ``never`` (> 0.999) and the names of the never-learnt ones."""
+    r = dict(zip(errors.PARAMETER_NAMES, obs.ratio[-1]))
+    return {"observable": sum(v < OBSERVABLE_RATIO for v in r.values()), "well": sum(v < 0.1 for v in r.values()),
+            "never": [n for n, v in r.items() if v > 0.999], "ratio": r}
+
+
+def own_flight_observability_table(flight=None, *, own=None, obs=None, reference_obs=None):
+    """How many of the 30 parameters each flight reveals by the correction (Markdown)."""
+    ctx = _ctx(flight)
+    a = observability_counts(own_flight_observability(ctx, own=own) if obs is None else obs)
+    b = observability_counts(ctx.observability() if reference_obs is None else reference_obs)
+    names = lambda c: ", ".join(f"${errors.PARAMETER_LATEX[n]}$" for n in c["never"]) or "none"  # noqa: E731
+    rows = [("observable (σ ratio < 0.5)", a["observable"], b["observable"]),
+            ("known to 10 % of the prior (σ ratio < 0.1)", a["well"], b["well"]),
+            ("not learnt at all (σ ratio > 0.999)", len(a["never"]), len(b["never"])),
+            ("the parameters not learnt", names(a), names(b))]
+    return errors.markdown_table(("of the 30 parameters", OWN_LABEL, REFERENCE_LABEL), rows, align="lrr")
+
+
+# ============================================================================ the chain as text (command line)
+def report(own, reference=None):
+    """The chapter's chain on a flight, as Markdown text: the flight, the four experiments, observability.
+
+    Parameters
+    ----------
+    own : gspnav.model.flight.Flight
+        E.g. from :func:`gspnav.model.telemetry.read_telemetry`; it must extend past the correction
+        time (295.5 s).
+    reference : gspnav.model.flight.Flight, optional
+        The flight it is compared with (default: the reference flight).
+
+    Returns
+    -------
+    str
+    """
+    ctx = _ctx(reference)
+    prep = scenarios.prepare(own)
+    rows = scenarios.reduction_table(prep)
+    obs = observability.analyze(prep, "consistent")
+    title = own.meta.get("telemetry", {}).get("title") or own.site.name
+    return "\n".join([
+        f"# {title}", "", own_flight_flights(ctx, own=own), "",
+        "## The four experiments (end of flight)", "", own_flight_reduction(ctx, rows=rows), "",
+        own_flight_comparison(ctx, rows=rows), "",
+        "## Observability at the correction", "", own_flight_observability_table(ctx, obs=obs), ""])
+
+
+def main(argv=None):
+    """``python -m gspnav own-flight FILE.csv [--json FILE.json]``: print :func:`report` of a telemetry file."""
+    import argparse
+
+    from gspnav.base import cli
+    p = cli.Parser(prog="python -m gspnav own-flight",
+                   description="Read a telemetry file (schema gspnav-telemetry/1: t_s and wdot_{x,y,z}_mps2 or "
+                               "dW_{x,y,z}_mps, see gspnav.model.telemetry) and print, as Markdown, the flight beside the "
+                               "reference flight, the end-of-flight table of the four experiments and the "
+                               "observability summary.",
+                   formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("csv", metavar="FILE.csv", help="the telemetry CSV")
+    p.add_argument("--json", metavar="FILE.json", default=None,
+                   help="the sidecar with the site (default: FILE.json beside the CSV, if it exists)")
+
+    def command():
+        from pathlib import Path
+        args = p.parse_args(argv)
+        js = args.json
+        if js is None and Path(args.csv).with_suffix(".json").is_file():
+            js = str(Path(args.csv).with_suffix(".json"))
+        own = telemetry.read_telemetry(args.csv, js)
+        print(report(own))
+        return 0
+
+    return cli.run(p.prog, command)
+
+
+ENTRIES = (
+    entry("own_flight.schema_columns", "markdown", "the CSV columns of the telemetry schema", own_flight_schema_columns),
+    entry("own_flight.schema_sidecar", "markdown", "the keys of the telemetry sidecar JSON", own_flight_schema_sidecar),
+    entry("own_flight.flights", "markdown", "the example telemetry flight beside the reference flight", own_flight_flights),
+    entry("own_flight.acceleration", "figure", "apparent acceleration |Ẇ| and Ẇ_z of the example and the reference flight",
+          own_flight_acceleration),
+    entry("own_flight.influence", "figure", "end-of-flight error of each parameter alone at 3σ, both flights",
+          own_flight_influence),
+    entry("own_flight.reduction", "markdown", "end-of-flight table of the four experiments on the example flight",
+          own_flight_reduction),
+    entry("own_flight.experiment", "figure", "three curves of the experiment with all 30 errors on the example flight",
+          own_flight_experiment),
+    entry("own_flight.comparison", "markdown", "δr reductions of the four experiments: example against reference flight",
+          own_flight_comparison),
+    entry("own_flight.observability", "figure", "σ ratio at the correction of every parameter, both flights",
+          own_flight_observability_figure),
+    entry("own_flight.observability_table", "markdown", "observable parameters at the correction, both flights",
+          own_flight_observability_table),
+)

@@ -1,0 +1,327 @@
+"""Prepared data: what every experiment on one flight with one set of filter settings shares.
+
+:func:`prepare` computes, once, the influence functions of a flight
+(:func:`gspnav.model.influence.influence_functions`) and the gains and covariances of the static
+Kalman filter over every update of the flight (:func:`gspnav.estimation.kalman.covariance_sequence`); the
+caller holds the :class:`Prepared` object and passes it to :func:`gspnav.experiments.scenarios.run_scenario`,
+:func:`gspnav.experiments.montecarlo.run_montecarlo`, :func:`gspnav.experiments.observability.analyze`, the widgets and
+the figures.  There is no module cache: the same inputs give the same outputs whatever was
+called before, and everything handed out is read-only (:mod:`gspnav.base.readonly`).
+
+:func:`filter_setup` slices the prepared gain sequence for one correction time (the gains do
+not depend on the measurements, and those of an earlier correction time are a prefix of those
+of a later one).
+
+Filter set-up (thesis §2.4 c), listing Г.3): the 30 parameters normalized by their 3σ values;
+``x0 = 0``, ``P0 = P0_scale·I``; updates every ``update_every`` = 16 navigation cycles
+(0.96 s) strictly before the correction sample; ``R = 1e-4·I`` (listing ``RP``) without GNSS
+noise, otherwise ``diag(σ_r², σ_r², σ_r², σ_v², σ_v², σ_v²)``, both times ``R_scale``.
+"""
+
+from dataclasses import dataclass
+from types import MappingProxyType
+
+import numpy as np
+
+from gspnav.base import checks as _checks
+from gspnav.estimation import correction as _correction
+from gspnav.model import errors as _errors
+from gspnav.model import influence as _influence
+from gspnav.estimation import kalman as _kalman
+from gspnav.base import listing_constants as _listing
+from gspnav.base.readonly import freeze as _freeze
+
+#: Listing defaults.
+UPDATE_EVERY = _listing.FILTER_STRIDE
+R_LISTING = _listing.RP
+
+#: Allowed ranges of the inputs (beyond them the filter's arithmetic leaves float64's range or
+#: the injected errors are no longer small; inside them every result is finite, tested).
+GNSS_SIGMA_R_MAX_M = 1e4
+GNSS_SIGMA_V_MAX_MPS = 1e2
+SCALE_MAX = 1e8
+
+
+def update_indices(n_samples, n_c, update_every=UPDATE_EVERY):
+    """Filter update samples: ``update_every·m`` (m ≥ 1) strictly before the correction sample.
+
+    The listing updates at ``N = 1 + 16m`` (1-based) while ``Wp(n,1) <= Tkor`` and the
+    correction uses ``X_oc(:,j-1)``, the last update made before it.
+    """
+    ue = _checks.integer(update_every, "update_every", 1, 10**6)
+    idx = np.arange(ue, min(n_c, n_samples), ue)
+    if idx.size == 0:
+        raise ValueError(f"t_correction: leaves no filter update before it (first update at sample {ue})")
+    return idx
+
+
+def measurement_noise(gnss_sigma_r_m=0.0, gnss_sigma_v_mps=0.0, R_scale=1.0):
+    """Filter ``R`` (6, 6): ``1e-4·I`` (listing ``RP``) without GNSS noise, else its variances, × ``R_scale``."""
+    sr = _checks.real(gnss_sigma_r_m, "gnss_sigma_r_m", lo=0.0, hi=GNSS_SIGMA_R_MAX_M)
+    sv = _checks.real(gnss_sigma_v_mps, "gnss_sigma_v_mps", lo=0.0, hi=GNSS_SIGMA_V_MAX_MPS)
+    rs = _checks.real(R_scale, "R_scale", lo=0.0, lo_open=True, hi=SCALE_MAX)
+    if sr == 0 and sv == 0:
+        return R_LISTING * rs * np.eye(6)
+    if sr == 0 or sv == 0:
+        raise ValueError("gnss_sigma_r_m, gnss_sigma_v_mps: give both noise levels or neither "
+                         "(a zero variance next to a non-zero one makes R singular)")
+    return rs * np.diag([sr**2] * 3 + [sv**2] * 3)
+
+
+def _check_R(R):
+    """``R`` as a (6, 6) symmetric positive-definite float array, or one ValueError naming it."""
+    R = np.array(R, dtype=float)
+    if R.shape != (6, 6) or not np.all(np.isfinite(R)):
+        raise ValueError(f"R: must be a finite (6, 6) matrix, got shape {R.shape}")
+    if not np.allclose(R, R.T, rtol=1e-12, atol=0):
+        raise ValueError("R: must be symmetric")
+    try:
+        np.linalg.cholesky(R)
+    except np.linalg.LinAlgError:
+        raise ValueError("R: must be positive definite") from None
+    return R
+
+
+# ----------------------------------------------------------------------------- prepared data
+#: The filter settings a :class:`Prepared` is made for, with their defaults (listing Г.3).
+FILTER_DEFAULTS = MappingProxyType(dict(variant="consistent", update_every=UPDATE_EVERY, preset="listing",
+                                        R_scale=1.0, P0_scale=1.0, R=None, gnss_sigma_r_m=0.0,
+                                        gnss_sigma_v_mps=0.0))
+
+
+@dataclass(frozen=True, eq=False)
+class Prepared:
+    """Everything about one flight and one set of filter settings that no run changes.
+
+    Made by :func:`prepare` and held by the caller (there is no module cache): the influence
+    functions of the flight, and the gains and covariances of the filter over every update of
+    the flight (the gains do not depend on the measurements, and those of an earlier correction
+    time are a prefix of those of a later one, so a new correction time is a slice, not a new
+    filter run).  Every array is read-only.
+
+    Attributes
+    ----------
+    flight : gspnav.model.flight.Flight
+    H_si : ndarray, shape (N, 6, 30)
+        Influence functions ``∂(r, v)/∂p`` of the flight in SI
+        (:func:`gspnav.model.influence.influence_functions`).
+    rules : gspnav.estimation.correction.Variant
+        Filter and compensation rules.
+    settings : mapping
+        The filter settings (keys of :data:`FILTER_DEFAULTS`), as validated; ``variant`` is
+        the :class:`gspnav.estimation.correction.Variant` and ``R`` the matrix used.
+    normalizer : ndarray, shape (30,)
+        3σ values (SI) of the state normalization.
+    idx_all : ndarray, shape (M_all,)
+        Every update sample of the flight (``update_every``, ``2·update_every``, …).
+    H : ndarray, shape (M_all, 6, 30)
+        ``h_sign`` × normalized influence functions at :attr:`idx_all`.
+    R : ndarray, shape (6, 6)
+    P0 : ndarray, shape (30, 30)
+    covariance : gspnav.estimation.kalman.CovarianceSequence
+        Gains and covariances over the M_all updates.
+    gnss_sigma : ndarray, shape (6,)
+        GNSS noise σ per component (m, m/s) that runs draw.
+    """
+
+    flight: object
+    H_si: np.ndarray
+    rules: "_correction.Variant"
+    settings: MappingProxyType
+    normalizer: np.ndarray
+    idx_all: np.ndarray
+    H: np.ndarray
+    R: np.ndarray
+    P0: np.ndarray
+    covariance: "_kalman.CovarianceSequence"
+    gnss_sigma: np.ndarray
+
+    @property
+    def nbytes(self):
+        """Bytes held by the arrays of this object (the flight not counted)."""
+        cov = self.covariance
+        return int(sum(a.nbytes for a in (self.H_si, self.H, cov.P, cov.K, cov.S, cov.L)))
+
+
+def _settings(source, variant, given):
+    """The validated filter settings for ``source`` (a flight or a :class:`Prepared`)."""
+    base = dict(source.settings) if isinstance(source, Prepared) else dict(FILTER_DEFAULTS)
+    if variant is not None:
+        base["variant"] = variant
+    for k, v in given.items():
+        if v is not None:
+            base[k] = v
+    if isinstance(source, Prepared) and given.get("R") is None and any(
+            given.get(k) is not None for k in ("R_scale", "gnss_sigma_r_m", "gnss_sigma_v_mps")):
+        base["R"] = None                     # R follows the noise settings again
+    rules = _correction.variant_rules(base["variant"])
+    base["variant"] = rules
+    base["update_every"] = _checks.integer(base["update_every"], "update_every", 1, 10**6)
+    _errors.preset(base["preset"])
+    base["P0_scale"] = _checks.real(base["P0_scale"], "P0_scale", lo=0.0, lo_open=True, hi=SCALE_MAX)
+    base["R_scale"] = _checks.real(base["R_scale"], "R_scale", lo=0.0, lo_open=True, hi=SCALE_MAX)
+    base["gnss_sigma_r_m"] = _checks.real(base["gnss_sigma_r_m"], "gnss_sigma_r_m", lo=0.0, hi=GNSS_SIGMA_R_MAX_M)
+    base["gnss_sigma_v_mps"] = _checks.real(base["gnss_sigma_v_mps"], "gnss_sigma_v_mps", lo=0.0,
+                                            hi=GNSS_SIGMA_V_MAX_MPS)
+    if base["R"] is None:
+        R = measurement_noise(base["gnss_sigma_r_m"], base["gnss_sigma_v_mps"], base["R_scale"])
+    else:
+        R = _check_R(base["R"])
+    base["R"] = R
+    return rules, base
+
+
+def _same_settings(a, b):
+    return all(np.array_equal(a[k], b[k]) if k == "R" else a[k] == b[k] for k in FILTER_DEFAULTS)
+
+
+def prepare(source, variant=None, *, update_every=None, preset=None, R_scale=None, P0_scale=None, R=None,
+            gnss_sigma_r_m=None, gnss_sigma_v_mps=None):
+    """The per-flight data every experiment on a flight with these filter settings needs.
+
+    Parameters
+    ----------
+    source : gspnav.model.flight.Flight or Prepared
+        A flight, or a :class:`Prepared` whose flight and influence functions are reused (only
+        the filter part is recomputed, and only if a setting changes).
+    variant : {"listing", "consistent"} or gspnav.estimation.correction.Variant, optional
+    update_every : int, optional
+        Navigation cycles between filter updates (default 16 ≈ 0.96 s).
+    preset : {"listing", "table"}, optional
+        3σ preset of the ``consistent`` normalization (default ``"listing"``).
+    R_scale, P0_scale : float, optional
+        Multipliers (> 0) of the filter's R and of P0 = I (default 1).
+    R : array_like (6, 6), optional
+        Overrides R (symmetric positive definite).
+    gnss_sigma_r_m, gnss_sigma_v_mps : float, optional
+        White GNSS noise σ per axis (≥ 0; default 0, the thesis); they set R unless ``R`` is given.
+
+    Settings left out (``None``) are the defaults of :data:`FILTER_DEFAULTS` for a flight and the
+    source's own for a :class:`Prepared`.
+
+    Returns
+    -------
+    Prepared
+        ``source`` itself when it is a :class:`Prepared` with the same settings.
+
+    Notes
+    -----
+    Cost on the reference flight: about 5 ms for the influence functions and 40–60 ms for the
+    549-update covariance sequence; memory about 13 MB (H) plus 7 MB (P over all updates).
+    """
+    given = dict(update_every=update_every, preset=preset, R_scale=R_scale, P0_scale=P0_scale, R=R,
+                 gnss_sigma_r_m=gnss_sigma_r_m, gnss_sigma_v_mps=gnss_sigma_v_mps)
+    rules, settings = _settings(source, variant, given)
+    if isinstance(source, Prepared):
+        if _same_settings(settings, source.settings):
+            return source
+        flight, H_si = source.flight, source.H_si
+    else:
+        flight = _check_flight(source)
+        H_si = _freeze(_influence.influence_functions(flight))
+    N = len(flight.t)
+    idx_all = _freeze(update_indices(N, N, settings["update_every"]))
+    normalizer = _freeze(np.array(_errors.LISTING_NORMALIZER_SI if rules.normalizer == "DP_3S"
+                                  else _errors.preset(settings["preset"]), dtype=float))
+    H = _freeze(rules.h_sign * H_si[idx_all] * normalizer)               # (M_all, 6, 30)
+    R_ = _freeze(np.array(settings["R"], dtype=float))
+    P0 = _freeze(settings["P0_scale"] * np.eye(_errors.N_PARAMETERS))
+    cov = _kalman.covariance_sequence(H, R_, P0, form=rules.covariance_form)
+    cov = _kalman.CovarianceSequence(P=_freeze(cov.P), K=_freeze(cov.K), S=_freeze(cov.S), L=_freeze(cov.L),
+                                     form=cov.form)
+    sig = _freeze(np.array([settings["gnss_sigma_r_m"]] * 3 + [settings["gnss_sigma_v_mps"]] * 3, float))
+    settings["R"] = R_
+    return Prepared(flight=flight, H_si=H_si, rules=rules, settings=MappingProxyType(settings),
+                    normalizer=normalizer, idx_all=idx_all, H=H, R=R_, P0=P0, covariance=cov, gnss_sigma=sig)
+
+
+def _check_flight(flight):
+    if not all(hasattr(flight, a) for a in ("t", "wdot", "r", "v", "dt", "site")):
+        raise ValueError(f"flight: must be a gspnav.model.flight.Flight or a scenarios.Prepared, "
+                         f"got {type(flight).__name__}")
+    return flight
+
+
+def influence_of(source):
+    """The influence functions (N, 6, 30), SI, of a flight or a :class:`Prepared` (read-only)."""
+    if isinstance(source, Prepared):
+        return source.H_si
+    return _freeze(_influence.influence_functions(_check_flight(source)))
+
+
+def flight_of(source):
+    """The flight of a flight or of a :class:`Prepared`."""
+    return source.flight if isinstance(source, Prepared) else _check_flight(source)
+
+
+@dataclass(frozen=True)
+class FilterSetup:
+    """The measurement-independent part of an experiment (shared by every run with these settings).
+
+    The settings that do not depend on the correction time (``rules``, ``normalizer``, ``R``,
+    ``P0``, ``gnss_sigma``, ``flight``) are those of :attr:`prepared`, read through.
+
+    Attributes
+    ----------
+    prepared : Prepared
+        The per-flight data it is a slice of.
+    t_correction : float
+        Correction time, s.
+    n_c : int
+        Correction sample.
+    idx : ndarray, shape (M,)
+        Filter update samples (strictly before ``n_c``).
+    H : ndarray, shape (M, 6, 30)
+        ``h_sign`` × normalized influence functions at the updates.
+    covariance : gspnav.estimation.kalman.CovarianceSequence
+        Gains and covariances of the M updates.
+    """
+
+    prepared: Prepared
+    t_correction: float
+    n_c: int
+    idx: np.ndarray
+    H: np.ndarray
+    covariance: "_kalman.CovarianceSequence"
+
+    flight = property(lambda self: self.prepared.flight, doc="The flight of :attr:`prepared`.")
+    rules = property(lambda self: self.prepared.rules, doc="Filter and compensation rules (:attr:`Prepared.rules`).")
+    normalizer = property(lambda self: self.prepared.normalizer,
+                          doc="3σ values (SI) of the state normalization, shape (30,).")
+    R = property(lambda self: self.prepared.R, doc="Measurement-noise covariance, shape (6, 6).")
+    P0 = property(lambda self: self.prepared.P0, doc="Prior covariance, shape (30, 30).")
+    gnss_sigma = property(lambda self: self.prepared.gnss_sigma,
+                          doc="GNSS noise σ per component (m, m/s) that the runs draw, shape (6,).")
+
+
+def filter_setup(source, variant=None, t_correction=_correction.T_CORRECTION_S, **filter_settings):
+    """The filter of one experiment: H, R, P0 and the gains up to the correction time.
+
+    Parameters
+    ----------
+    source : gspnav.model.flight.Flight or Prepared
+    variant : optional
+        As in :func:`prepare`.
+    t_correction : float
+        Correction time, s, inside the flight.
+    **filter_settings
+        As in :func:`prepare`.
+
+    Returns
+    -------
+    FilterSetup
+        A slice of the prepared gain sequence (nothing is refiltered for a new correction time).
+    """
+    prep = prepare(source, variant, **filter_settings)
+    t = prep.flight.t
+    n_c = _correction.correction_index(t, t_correction)
+    M = int(np.searchsorted(prep.idx_all, n_c))          # updates strictly before n_c
+    idx = prep.idx_all[:M]
+    if M == 0:
+        raise ValueError(f"t_correction: leaves no filter update before it (first update at sample "
+                         f"{prep.settings['update_every']}, t = {float(t[prep.settings['update_every']]):g} s); "
+                         f"got {t_correction!r}")
+    full = prep.covariance
+    cov = _kalman.CovarianceSequence(P=full.P[:M + 1], K=full.K[:M], S=full.S[:M], L=full.L[:M], form=full.form)
+    return FilterSetup(prepared=prep, t_correction=float(t_correction), n_c=n_c, idx=idx, H=prep.H[:M],
+                       covariance=cov)

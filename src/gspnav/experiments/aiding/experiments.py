@@ -1,0 +1,201 @@
+"""The chapter's experiments: aiding period against outage, GNSS noise, the filters under correlated noise."""
+
+
+import numpy as np
+
+from gspnav.base import checks as _checks
+from gspnav.estimation import correction as _correction
+from gspnav.model import errors as _errors
+from gspnav.base.readonly import freeze as _freeze
+from gspnav.base.tables import below
+from gspnav.experiments.aiding._common import FILTERS
+from gspnav.experiments.aiding.fdcheck import FD_BOUNDS, FD_EFFECT_FLOOR_M
+from gspnav.experiments.aiding.model import filter_model, run_aiding, run_montecarlo
+from gspnav.experiments.aiding.schedules import schedule
+
+
+# ----------------------------------------------------------------------------- the chapter's experiments
+#: Aiding periods of the chapter, s (``None``: the thesis's single correction; 0.96 s: every update).
+PERIODS_S = (None, 60.0, 30.0, 10.0, 0.96)
+#: Outage lengths before the end of the flight, s.
+OUTAGES_S = (0.0, 20.0, 40.0, 60.0)
+
+
+def period_label(period_s):
+    """``"single (295.5 s)"``, ``"60 s"``, …, ``"continuous (0.96 s)"``."""
+    if period_s is None:
+        return f"single ({_correction.T_CORRECTION_S:g} s)"
+    return "continuous (0.96 s)" if period_s < 1.0 else f"every {period_s:g} s"
+
+
+def schedule_for(source, period_s=None, outage_s=0.0, start_s=_correction.T_CORRECTION_S):
+    """The chapter's schedules: one correction or a period from ``start_s``, and an outage before the end.
+
+    Parameters
+    ----------
+    source : gspnav.experiments.scenarios.Prepared
+    period_s : float or None
+        ``None``: the single correction at ``start_s``.
+    outage_s : float
+        Length of a GNSS outage that ends with the flight, s (0: none).
+    start_s : float
+        First correction, s.
+
+    Returns
+    -------
+    Schedule
+    """
+    t_end = float(source.flight.t[-1])
+    L = _checks.real(outage_s, "outage_s", lo=0.0, hi=t_end - start_s, hi_open=True)
+    out = [(t_end - L, t_end)] if L > 0 else []
+    if period_s is None:
+        return schedule(source, [start_s], outages_s=out)
+    return schedule(source, period_s=period_s, start_s=start_s, outages_s=out)
+
+
+def period_outage_grid(source, scenario="all", periods_s=PERIODS_S, outages_s=OUTAGES_S, **options):
+    """One :func:`~gspnav.experiments.aiding.model.run_aiding` per aiding period × outage length.
+
+    Parameters
+    ----------
+    source : gspnav.experiments.scenarios.Prepared
+    scenario
+        As :func:`~gspnav.experiments.aiding.model.run_aiding` (default: every error at +3σ).
+    periods_s, outages_s : sequence
+        See :data:`~gspnav.experiments.aiding.experiments.PERIODS_S`, :data:`~gspnav.experiments.aiding.experiments.OUTAGES_S`.
+    **options
+        Of :func:`~gspnav.experiments.aiding.model.run_aiding`.
+
+    Returns
+    -------
+    mapping
+        ``(period_s, outage_s)`` → :class:`~gspnav.experiments.aiding.model.AidingResult` (read-only).
+    """
+    return _freeze({(per, L): run_aiding(source, scenario, schedule_for(source, per, L), **options)
+                    for per in periods_s for L in outages_s})
+
+
+def grid_markdown(grid, what="end_dr_m"):
+    """Markdown table of a :func:`period_outage_grid`: end-of-flight |δr| (m) or |δv| (m/s) of the aided curve."""
+    _checks.option(what, "what", ("end_dr_m", "end_dv_mps"))
+    periods = list(dict.fromkeys(k[0] for k in grid))
+    outages = list(dict.fromkeys(k[1] for k in grid))
+    fmt = "{:.3g}" if what == "end_dr_m" else "{:.3g}"
+    first = grid[(periods[0], outages[0])]
+    head = ["aiding"] + [("no outage" if L == 0 else f"last {L:g} s without GNSS") for L in outages]
+    rows = [[period_label(per)] + [fmt.format(float(getattr(grid[(per, L)], what)[1])) for L in outages]
+            for per in periods]
+    rows.append(["no aiding (inertial)"] + [fmt.format(float(getattr(first, what)[0]))] * len(outages))
+    return _errors.markdown_table(head, rows)
+
+
+def noise_montecarlo(source, scenario="all", periods_s=PERIODS_S, outage_s=0.0, n_runs=20, seed=1, workers=1):
+    """Monte Carlo of the aiding periods with the prepared (white) GNSS noise.
+
+    Returns
+    -------
+    mapping
+        ``period_s`` → :class:`~gspnav.experiments.aiding.model.AidingMonteCarlo`.
+    """
+    return _freeze({per: run_montecarlo(source, scenario, schedule_for(source, per, outage_s), n_runs, seed,
+                                        workers=workers) for per in periods_s})
+
+
+def median_interval(values, prob=0.95):
+    """Distribution-free interval of the median from order statistics: (lo, hi, coverage).
+
+    For ``n`` values the interval ``[x_(j), x_(n−j+1)]`` covers the median with probability
+    ``1 − 2·P(Bin(n, ½) < j)``; ``j`` is the largest rank that keeps the coverage ≥ ``prob``.
+    """
+    from scipy import stats
+    x = np.sort(np.asarray(values, float))
+    n = x.size
+    j = 1
+    while j + 1 <= n // 2 and 1 - 2 * stats.binom.cdf(j, n, 0.5) >= prob:
+        j += 1
+    cover = 1 - 2 * stats.binom.cdf(j - 1, n, 0.5)
+    return float(x[j - 1]), float(x[n - j]), float(cover)
+
+
+def noise_markdown(runs):
+    """Markdown table: median end-of-flight |δr| per aiding period, with its order-statistics interval."""
+    rows = []
+    any_mc = next(iter(runs.values()))
+    cover = None
+    for per, mc in list(runs.items()) + [("inertial", any_mc)]:
+        e = np.asarray(mc.end_dr_m)[:, 0 if per == "inertial" else 1]
+        lo, hi, cover = median_interval(e)
+        rows.append(["no aiding (inertial)" if per == "inertial" else period_label(per), f"{np.median(e):.3g}",
+                     f"{lo:.3g} … {hi:.3g}"])
+    return _errors.markdown_table(["aiding", f"median end \\|δr\\|, m ({any_mc.n_runs} runs)",
+                                   f"{cover:.1%} interval of the median, m"], rows)
+
+
+def consistency_runs(source, gm, sched, n_runs=100, seed=1, workers=1, kinds=FILTERS):
+    """The three filter choices under Gauss–Markov GNSS errors, the same draws for each.
+
+    Returns
+    -------
+    mapping
+        kind → :class:`~gspnav.experiments.aiding.model.AidingMonteCarlo`.
+    """
+    return _freeze({k: run_montecarlo(source, "all", sched, n_runs, seed, model=filter_model(source, k, gm), gm=gm,
+                                      workers=workers) for k in kinds})
+
+
+def consistency_summary(runs, prob=0.95):
+    """Per filter: average NEES (30 states) at the last update and over the updates, its band, NIS, end errors.
+
+    Returns
+    -------
+    list of dict
+        ``kind``, ``anees_end``, ``anees_mean``, ``band`` (lo, hi), ``inside`` (fraction of the
+        updates whose average NEES lies in the band), ``anis`` (mean NIS, 6 under the model),
+        ``median_end_dr_m`` (aided), ``reduction_pct`` (median per-run reduction against inertial).
+    """
+    out = []
+    for kind, mc in runs.items():
+        a = mc.anees()
+        lo, hi = mc.band(prob)
+        e = np.asarray(mc.end_dr_m)
+        out.append(dict(kind=kind, anees_end=float(a[-1]), anees_mean=float(a[1:].mean()), band=(lo, hi),
+                        inside=float(np.mean((a[1:] >= lo) & (a[1:] <= hi))), anis=float(np.mean(mc.nis)),
+                        median_end_dr_m=float(np.median(e[:, 1])),
+                        reduction_pct=float(np.median(100 * (1 - e[:, 1] / e[:, 0])))))
+    return out
+
+
+_KIND_TEXT = {"white": "white R (σ² of the GNSS error)", "inflated": "R inflated by (1 + a)/(1 − a)",
+              "augmented": "Gauss–Markov states (augmented)"}
+
+
+def consistency_markdown(rows):
+    """Markdown table of :func:`consistency_summary`."""
+    return _errors.markdown_table(
+        ["filter", "average NEES, last update", "average NEES, mean over updates", "95 % band",
+         "updates inside", "mean NIS (6 expected)", "median end \\|δr\\|, m", "median reduction"],
+        [[_KIND_TEXT[r["kind"]], f"{r['anees_end']:.1f}", f"{r['anees_mean']:.1f}",
+          f"{r['band'][0]:.2f} … {r['band'][1]:.2f}", f"{r['inside']:.0%}", f"{r['anis']:.2f}",
+          f"{r['median_end_dr_m']:.1f}", f"{r['reduction_pct']:.1f} %"] for r in rows])
+
+
+def fd_markdown(fd):
+    """Markdown table of :func:`~gspnav.experiments.aiding.fdcheck.finite_difference_check`.
+
+    The differences are round-off and the finite-difference step's truncation, so they are given
+    as the bounds of :data:`~gspnav.experiments.aiding.fdcheck.FD_BOUNDS` (checked: :func:`gspnav.base.tables.below`), not as digits
+    that differ from one machine to another."""
+    big = np.asarray(fd["effect_m"]) >= FD_EFFECT_FLOOR_M
+    comp = np.asarray(fd["comp_rel"])[:, big]
+    b = FD_BOUNDS
+    return _errors.markdown_table(
+        ["quantity", "compared with", "largest difference"],
+        [["∂(telemetry − reference)/∂p after the resets", f"T_k, {int(big.sum())} columns with ≥ 1 mm of effect",
+          below(np.max(np.asarray(fd["T_rel"])[big]), b["T_rel"], "relative", "T_rel")],
+         ["the same, the other columns", "T_k (position, for a 3σ error)",
+          below(np.max(np.asarray(fd["T_err_m"])[~big]), b["T_err_m"], "m", "T_err_m")],
+         ["∂/∂(compensated estimate), every reset", "−σ (T_k − C_k), then −σ C_{k+1}",
+          below(comp.max(), b["comp_rel"], "relative", "comp_rel")],
+         ["the same, two resets later", "0 (first order)",
+          below(np.max(fd["comp_leak"]), b["comp_leak"], "m per 3σ", "comp_leak")],
+         ["∂/∂(reset error)", "Φ(t, t_k)", below(np.max(fd["Phi_rel"]), b["Phi_rel"], "relative", "Phi_rel")]])

@@ -1,0 +1,380 @@
+"""Large Monte Carlo campaigns: 10⁵–10⁶ runs streamed chunk by chunk to Parquet, resumable.
+
+A campaign is :func:`gspnav.experiments.montecarlo.run_montecarlo` whose runs are not held in memory:
+the runs are cut into chunks (``chunk`` runs each), the chunks run on the Monte Carlo workers
+(:func:`gspnav.experiments.montecarlo.map_tasks`: in this process, a ``LocalCluster`` or an existing dask
+cluster), and each finished chunk is written by this process as one Parquet file
+``chunks/chunk-NNNNNN.parquet`` of the output folder — atomically, under a temp name then
+renamed, so a chunk file that exists is complete.  The folder's ``campaign.json`` records the
+settings (written before the first chunk); run again with the same settings, the campaign
+goes on with the chunks that are missing (after an interrupt, a crash, or ``max_chunks``);
+with other settings it is refused.
+
+A chunk file holds one row per run (:data:`COLUMNS`: the drawn errors, the end-of-flight
+errors of the three curves, the run's time-mean NIS and final NEES) and, in its Parquet
+metadata, the chunk's per-update sums of NEES and NIS (float64 bytes): the summary
+(:func:`campaign_summary`, written as ``summary.json``) is computed from the stored chunks
+only.  The runs and their numbers are those of :func:`gspnav.experiments.montecarlo.run_montecarlo`
+with the same settings (the same seeds per block of runs, :func:`gspnav.experiments.montecarlo.draw_range`),
+whatever the chunk size, the workers or the interruptions; the averaged NEES/NIS curves are
+sums of per-chunk sums, so they agree across chunk sizes to rounding (1e-15 relative) and are
+identical for the same chunk size.
+
+dask and pyarrow are imported only when a campaign runs or is read.
+"""
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from gspnav.base import checks as _checks
+from gspnav.estimation import correction as _correction
+from gspnav.model import errors as _errors
+from gspnav.base import io as _io
+from gspnav.experiments import montecarlo as _mc
+
+#: Format of the campaign folder (``campaign.json`` ``format``).
+FORMAT = 1
+#: Default runs per chunk file.
+CHUNK_RUNS = 1000
+#: Largest chunk.
+MAX_CHUNK = 10**5
+#: The settings file, the folder of the chunk files, the summary.
+SETTINGS_FILE, CHUNK_DIR, SUMMARY_FILE = "campaign.json", "chunks", "summary.json"
+
+#: Per-run columns of a chunk file (the ``end_*`` ones only for the nonlinear injection).
+COLUMNS = (("run",) + tuple(f"p_{n}_si" for n in _errors.PARAMETER_NAMES)
+           + tuple(f"end_dr_{c}_m" for c in _correction.CURVES)
+           + tuple(f"end_dv_{c}_mps" for c in _correction.CURVES) + ("nis_mean", "nees_final"))
+
+
+def chunk_name(i):
+    """File name of chunk ``i``: ``chunk-000042.parquet``."""
+    return f"chunk-{i:06d}.parquet"
+
+
+def _chunk_task(shared, spec, start, stop):
+    """One chunk on a worker: the runs (:func:`gspnav.experiments.montecarlo.simulate_runs`) reduced to its file's content."""
+    r = _mc.simulate_runs(shared, spec, start, stop)
+    cols = {"run": np.arange(start, stop, dtype=np.int64)}
+    for j, name in enumerate(_errors.PARAMETER_NAMES):
+        cols[f"p_{name}_si"] = r["p"][:, j]
+    if r["end_dr_m"] is not None:
+        for j, c in enumerate(_correction.CURVES):
+            cols[f"end_dr_{c}_m"] = r["end_dr_m"][:, j]
+        for j, c in enumerate(_correction.CURVES):
+            cols[f"end_dv_{c}_mps"] = r["end_dv_mps"][:, j]
+    cols["nis_mean"] = r["nis"].mean(axis=1)
+    cols["nees_final"] = r["nees"][:, -1]
+    return dict(columns={k: np.ascontiguousarray(v) for k, v in cols.items()},
+                nees_sum=r["nees"].sum(axis=0), nis_sum=r["nis"].sum(axis=0))
+
+
+def _record(settings, chunk, seed_block):
+    return dict(kind="gspnav-campaign", format=FORMAT, settings=settings, chunk=chunk, seed_block=seed_block,
+                n_chunks=-(-settings["n_runs"] // chunk))
+
+
+def _differences(old, new, prefix=""):
+    out = []
+    for k in sorted(set(old) | set(new)):
+        a, b = old.get(k), new.get(k)
+        if isinstance(a, dict) and isinstance(b, dict):
+            out += _differences(a, b, f"{prefix}{k}.")
+        elif a != b:
+            out.append(f"{prefix}{k} {a!r} (asked {b!r})")
+    return out
+
+
+def _open_folder(out_dir, record, name="out_dir"):
+    """Create the folder or check that it holds this campaign; ``campaign.json`` written first."""
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"{name}: {str(out_dir)!r} is an existing file, not a folder")
+    settings_path = out / SETTINGS_FILE
+    if settings_path.exists():
+        try:
+            old = json.loads(settings_path.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            raise ValueError(f"{name}: {str(settings_path)!r} is not a campaign's settings file ({exc})") from None
+        if not isinstance(old, dict) or old.get("kind") != "gspnav-campaign":
+            raise ValueError(f"{name}: {str(settings_path)!r} is not a campaign's settings file")
+        diff = _differences(old, json.loads(_io.canonical_json(record)))
+        if diff:
+            raise ValueError(f"{name}: {str(out_dir)!r} holds a campaign with other settings: "
+                             + "; ".join(diff) + " — resume with its settings or use another folder")
+    elif out.exists() and any(out.iterdir()):
+        raise ValueError(f"{name}: {str(out_dir)!r} is not empty and holds no {SETTINGS_FILE} (not a campaign folder)")
+    (out / CHUNK_DIR).mkdir(parents=True, exist_ok=True)
+    if not settings_path.exists():
+        _io.atomic_write_text(settings_path, json.dumps(record, indent=2, sort_keys=True, allow_nan=False) + "\n")
+    for tmp in (out / CHUNK_DIR).glob(".*.tmp"):                      # a write killed half-way
+        tmp.unlink(missing_ok=True)
+    return out
+
+
+def _write_chunk(path, res, settings_hash):
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+    table = pa.table(res["columns"])
+    meta = {b"gspnav.settings_hash": settings_hash.encode("ascii"),
+            b"gspnav.nees_sum": np.asarray(res["nees_sum"], "<f8").tobytes(),
+            b"gspnav.nis_sum": np.asarray(res["nis_sum"], "<f8").tobytes()}
+    table = table.replace_schema_metadata(meta)
+    sink = pa.BufferOutputStream()
+    pq.write_table(table, sink, compression="zstd")
+    _io.atomic_write_bytes(path, sink.getvalue().to_pybytes())
+
+
+def run_campaign(source, out_dir, scenario="all", variant="consistent", n_runs=100_000, seed=0, *,
+                 chunk=CHUNK_RUNS, workers=1, scheduler=None, progress=False, max_chunks=None, **settings):
+    """Run (or resume) a campaign into ``out_dir``; the summary once every chunk is stored.
+
+    Parameters
+    ----------
+    source : gspnav.model.flight.Flight or gspnav.experiments.scenarios.Prepared
+    out_dir : str or os.PathLike
+        The campaign folder: created if missing; an existing one must hold this campaign
+        (same settings and chunk size: it is resumed) or be empty.
+    scenario, variant, n_runs, seed
+        As in :func:`gspnav.experiments.montecarlo.run_montecarlo` (``n_runs`` 1 … 10⁶).
+    chunk : int
+        Runs per chunk file, 1 … :data:`MAX_CHUNK` (memory of this process and of each worker
+        ≈ a few MB plus 0.1 MB per run of a batch of :data:`gspnav.experiments.montecarlo.CHUNK`; the file
+        ≈ 0.3 kB per run).
+    workers : int
+        Worker processes of a ``LocalCluster`` on 127.0.0.1 (1: this process).
+    scheduler : None, str or distributed.Client
+        An existing dask cluster (:func:`gspnav.experiments.montecarlo.map_tasks`); ``workers`` must be 1.
+    progress : bool
+        tqdm progress bar (on stderr) over the runs still to do.
+    max_chunks : int, optional
+        Compute at most this many missing chunks, then stop (the campaign is resumed by the
+        next call).
+    **settings
+        ``injection``, ``preset``, ``t_correction``, ``gnss_sigma_r_m``, ``gnss_sigma_v_mps``,
+        ``R_scale``, ``P0_scale``, ``update_every`` of :func:`gspnav.experiments.montecarlo.run_montecarlo`.
+
+    Returns
+    -------
+    dict
+        ``complete`` (bool), ``chunks_done``, ``n_chunks``, ``computed`` (chunks computed by
+        this call) and ``summary`` (:func:`campaign_summary`, also written to
+        ``summary.json``; ``None`` while chunks are missing).
+
+    Raises
+    ------
+    ValueError
+        Naming the argument: bad settings, ``out_dir`` a file / a non-campaign folder / a
+        campaign with other settings, ``scheduler`` unreachable.
+    """
+    allowed = {"injection", "preset", "t_correction", "gnss_sigma_r_m", "gnss_sigma_v_mps", "R_scale", "P0_scale",
+               "update_every"}
+    unknown = sorted(set(settings) - allowed)
+    if unknown:
+        raise ValueError(f"{unknown[0]}: not a campaign setting; allowed: {sorted(allowed)}")
+    chunk = _checks.integer(chunk, "chunk", 1, MAX_CHUNK)
+    workers = _checks.integer(workers, "workers", 1, 64)
+    scheduler = _mc.check_scheduler(scheduler)
+    if max_chunks is not None:
+        max_chunks = _checks.integer(max_chunks, "max_chunks", 0, 10**6)
+    if out_dir is None or not str(out_dir).strip():
+        raise ValueError(f"out_dir: must name a folder, got {out_dir!r}")
+    exp, shared, spec = _mc.experiment(source, scenario, variant, n_runs, seed, **settings)
+    record = _record(exp, chunk, spec["seed_block"])
+    out = _open_folder(out_dir, record)
+    n, n_chunks = exp["n_runs"], record["n_chunks"]
+    folder = out / CHUNK_DIR
+    todo = [i for i in range(n_chunks) if not (folder / chunk_name(i)).exists()]
+    if max_chunks is not None:
+        todo = todo[:max_chunks]
+    jobs = [(spec, i * chunk, min((i + 1) * chunk, n)) for i in todo]
+    h = _io.settings_hash(exp)
+
+    def store(j, res):
+        _write_chunk(folder / chunk_name(todo[j]), res, h)
+
+    if jobs:
+        _mc.map_tasks(_chunk_task, shared, jobs, workers=workers, scheduler=scheduler,
+                      sizes=[b - a for _, a, b in jobs], progress=progress,
+                      desc=f"{scenario}/{exp['variant']}/{exp['injection']}", on_result=store)
+    done = sum((folder / chunk_name(i)).exists() for i in range(n_chunks))
+    summ = None
+    if done == n_chunks:
+        summ = campaign_summary(out)
+        _io.atomic_write_text(out / SUMMARY_FILE, json.dumps(summ, indent=2, sort_keys=True) + "\n")
+    return dict(complete=done == n_chunks, chunks_done=done, n_chunks=n_chunks, computed=len(jobs), summary=summ)
+
+
+def run_sweep(source, out_dir, sweep, *, n_runs=100_000, seed=0, chunk=CHUNK_RUNS, workers=1, scheduler=None,
+              progress=False, max_chunks=None, **common):
+    """Several campaigns in one folder: one sub-folder per point of the sweep, each resumable.
+
+    Parameters
+    ----------
+    source : gspnav.model.flight.Flight or gspnav.experiments.scenarios.Prepared
+    out_dir : str or os.PathLike
+        The sweep's folder; point ``label`` goes to ``out_dir/label``.
+    sweep : dict of str to dict
+        ``label -> settings`` of the point (any of :func:`run_campaign`'s ``scenario``,
+        ``variant`` and ``**settings``, e.g. ``{"tc250": {"t_correction": 250.0}}``); a label is
+        a folder name (letters, digits, ``._-``).
+    n_runs, seed, chunk, workers, scheduler, progress, max_chunks
+        As in :func:`run_campaign`, the same for every point (``max_chunks`` per point).
+    **common
+        Settings shared by every point (overridden by the point's own).
+
+    Returns
+    -------
+    dict of str to dict
+        ``label -> run_campaign(...)``'s status, in the order of ``sweep``.
+
+    Raises
+    ------
+    ValueError
+        ``sweep`` empty or not a mapping of labels to dicts, a label that is not a plain folder
+        name, or any error of :func:`run_campaign` (naming the point's folder).
+    """
+    import re
+    if not isinstance(sweep, dict) or not sweep:
+        raise ValueError(f"sweep: must be a non-empty dict of label -> settings, got {sweep!r}")
+    for label, point in sweep.items():
+        if not isinstance(label, str) or not re.fullmatch(r"[A-Za-z0-9._-]+", label) or label in (".", ".."):
+            raise ValueError(f"sweep: label {label!r} is not a plain folder name (letters, digits, '._-')")
+        if not isinstance(point, dict):
+            raise ValueError(f"sweep: point {label!r} must be a dict of settings, got {point!r}")
+    out = {}
+    for label, point in sweep.items():
+        kw = dict(common) | point
+        out[label] = run_campaign(source, Path(out_dir) / label, kw.pop("scenario", "all"),
+                                  kw.pop("variant", "consistent"), n_runs, seed, chunk=chunk, workers=workers,
+                                  scheduler=scheduler, progress=progress, max_chunks=max_chunks, **kw)
+    return out
+
+
+def read_record(out_dir):
+    """The ``campaign.json`` of a campaign folder (settings, chunk, n_chunks).
+
+    Raises
+    ------
+    ValueError
+        ``out_dir`` holds no campaign.
+    """
+    path = Path(out_dir) / SETTINGS_FILE
+    try:
+        rec = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        raise ValueError(f"out_dir: {str(out_dir)!r} holds no campaign ({SETTINGS_FILE} missing or unreadable)") from None
+    if not isinstance(rec, dict) or rec.get("kind") != "gspnav-campaign":
+        raise ValueError(f"out_dir: {str(path)!r} is not a campaign's settings file")
+    return rec
+
+
+def read_chunks(out_dir, columns=None):
+    """The stored runs of a complete campaign, column by column (in run order).
+
+    Parameters
+    ----------
+    out_dir : str or os.PathLike
+    columns : sequence of str, optional
+        Names of :data:`COLUMNS` (default all that are stored).
+
+    Returns
+    -------
+    runs : dict of str to ndarray
+        Each of shape (n_runs,).
+    nees_sum, nis_sum : ndarray, shape (M + 1,), (M,)
+        Sums over the runs of NEES and NIS at every update.
+
+    Raises
+    ------
+    ValueError
+        A chunk is missing or belongs to other settings.
+    """
+    import pyarrow.parquet as pq
+    rec = read_record(out_dir)
+    h = _io.settings_hash(rec["settings"])
+    folder = Path(out_dir) / CHUNK_DIR
+    parts, nees_sum, nis_sum = {}, None, None
+    for i in range(rec["n_chunks"]):
+        path = folder / chunk_name(i)
+        if not path.exists():
+            raise ValueError(f"out_dir: chunk {path.name} of {rec['n_chunks']} is missing: resume the campaign")
+        f = pq.ParquetFile(path)
+        meta = f.schema_arrow.metadata or {}
+        if meta.get(b"gspnav.settings_hash") != h.encode("ascii"):
+            raise ValueError(f"out_dir: {path.name} belongs to other settings than {SETTINGS_FILE}")
+        t = f.read(columns=None if columns is None else list(columns))
+        for name in t.column_names:
+            parts.setdefault(name, []).append(t.column(name).to_numpy())
+        ne = np.frombuffer(meta[b"gspnav.nees_sum"], "<f8")
+        ni = np.frombuffer(meta[b"gspnav.nis_sum"], "<f8")
+        nees_sum = ne.copy() if nees_sum is None else nees_sum + ne
+        nis_sum = ni.copy() if nis_sum is None else nis_sum + ni
+    return {k: np.concatenate(v) for k, v in parts.items()}, nees_sum, nis_sum
+
+
+class _Settings:
+    def __init__(self, settings):
+        self.settings = settings
+
+
+def campaign_summary(out_dir, prob=0.95):
+    """The summary of a complete campaign, from its stored chunks only.
+
+    The keys of :func:`gspnav.experiments.montecarlo.summary` (percentiles and means of the end errors and
+    reductions of the three curves; the consistency figures: average NEES/NIS against their
+    χ² bands) plus ``worse_than_correction``: the runs whose compensated ‖δr‖ is larger than
+    with the correction alone, with the 95 % Wilson interval
+    (:func:`gspnav.experiments.montecarlo.wilson_interval`).  It reads the end-error columns and the
+    per-update sums, never the whole table.
+
+    Parameters
+    ----------
+    out_dir : str or os.PathLike
+    prob : float
+        Probability of the χ² bands.
+
+    Returns
+    -------
+    dict
+        JSON-ready.
+    """
+    rec = read_record(out_dir)
+    s = rec["settings"]
+    n = s["n_runs"]
+    names = ["nis_mean"]
+    nonlinear = s["injection"] == "nonlinear"
+    if nonlinear:
+        names += [f"end_dr_{c}_m" for c in _correction.CURVES] + [f"end_dv_{c}_mps" for c in _correction.CURVES]
+    runs, nees_sum, nis_sum = read_chunks(out_dir, names)
+    out = dict(settings=s, n_runs=n, chunk=rec["chunk"])
+    q = list(_mc.PERCENTILES)
+    if nonlinear:
+        end_dr = np.stack([runs[f"end_dr_{c}_m"] for c in _correction.CURVES], axis=1)
+        end_dv = np.stack([runs[f"end_dv_{c}_mps"] for c in _correction.CURVES], axis=1)
+        red_r = 100.0 * (1.0 - end_dr / end_dr[:, :1])
+        red_v = 100.0 * (1.0 - end_dv / end_dv[:, :1])
+        for key, arr in (("end_dr_m", end_dr), ("end_dv_mps", end_dv), ("reduction_r_pct", red_r),
+                         ("reduction_v_pct", red_v)):
+            pct = np.percentile(arr, q, axis=0)
+            out[key] = {curve: {f"p{k}": float(pct[i, c]) for i, k in enumerate(q)}
+                        | {"mean": float(arr[:, c].mean())}
+                        for c, curve in enumerate(_correction.CURVES)}
+        k = int(np.sum(red_r[:, 2] < red_r[:, 1]))
+        lo, hi = _mc.wilson_interval(k, n, 0.95)
+        out["worse_than_correction"] = dict(k=k, n=n, fraction=k / n, wilson_95=[lo, hi])
+    anees, anis = nees_sum / n, nis_sum / n
+    M = anis.shape[0]
+    nees_band, nis_band = _mc.chi2_band(len(_errors.PARAMETER_NAMES), n, prob), _mc.chi2_band(6, n, prob)
+    run_band = _mc.chi2_band(6, M, prob)
+    inside = lambda a, b: float(np.mean((a >= b[0]) & (a <= b[1])))  # noqa: E731
+    m = _mc.model_match(_Settings(s))
+    out["consistency"] = dict(
+        model_matched=m["matched"], mismatches=m["mismatches"], notes=m["notes"], prob=prob,
+        anees_final=float(anees[-1]), anees_mean=float(anees[1:].mean()), nees_band=nees_band,
+        nees_inside_fraction=inside(anees[1:], nees_band), anis_mean=float(anis.mean()), nis_band=nis_band,
+        nis_inside_fraction=inside(anis, nis_band), nis_per_run_band=run_band,
+        nis_per_run_inside_fraction=inside(runs["nis_mean"], run_band))
+    return out

@@ -1,0 +1,1055 @@
+"""Monte Carlo: many error sets drawn from a 3σ preset, run through a whole experiment.
+
+Each run draws the scenario's parameters from the preset, σ = 3σ-value/3 (the listing's
+``normrnd(0, x/3)``, :func:`gspnav.model.errors.sample`), the other parameters are zero, and GNSS
+noise if asked; then it does what :func:`gspnav.experiments.scenarios.run_scenario` does — inject, filter,
+reset, compensate — for a batch of runs at once, keeping only what the statistics need: the
+filter's estimates and the three curves at the end (:func:`gspnav.experiments.scenarios.simulate_ends`, the
+numbers of :func:`gspnav.experiments.scenarios.simulate_batch` bit for bit, one compiled pass per run).
+Seeding: the runs are drawn in blocks of :data:`SEED_BLOCK` runs; block 0 from
+``numpy.random.default_rng(seed)`` (the root ``numpy.random.SeedSequence(seed)``), block
+``b ≥ 1`` from the ``b − 1``-th child of ``numpy.random.SeedSequence(seed).spawn`` (:func:`block_seed`);
+within a block the errors of its runs first, then their GNSS noise.  Any chunk of runs draws its
+own inputs (:func:`draw_range`), so a result depends on ``seed`` and ``n_runs`` only, not on the
+chunk size, the number of workers or where they run; up to :data:`SEED_BLOCK` runs it is the
+draw of one generator (errors, then noise) that this module always made.
+
+Parallel runs use ``dask.distributed`` (imported only when used, :func:`map_tasks`): a
+``LocalCluster`` of worker processes on 127.0.0.1, or an existing cluster given by its scheduler
+address; one worker (the default) runs in this process.  The set-up every run shares (the gains)
+is sent to each worker once.
+
+Two injections:
+
+``"nonlinear"``
+    The listing's truth model (:mod:`gspnav.model.injection`), with the end-of-flight errors of the
+    three curves (inertial, correction only, compensated).
+``"linear"``
+    ``z = −H p + noise`` exactly the filter's own measurement model (influence functions
+    :func:`gspnav.model.influence.influence_functions`): the reference case in which a correctly
+    tuned filter must be consistent.  Only the filter statistics are produced (the
+    compensation and the curves need the nonlinear model).
+
+Filter consistency (Bar-Shalom, Li & Kirubarajan 2001, §5.4): with the estimation error
+``e_k = x̂_k − x`` and the filter's ``P_k``, NEES ``ε_k = e_kᵀ P_k⁻¹ e_k`` is χ²(30) and NIS
+``ν_kᵀ S_k⁻¹ ν_k`` is χ²(6) if the filter's model is right; averaged over ``n`` runs,
+``n·ε̄_k`` is χ²(30 n), which gives the two-sided 95 % band of :func:`chi2_band`.  A filter
+is consistent only if its prior and noise model match the truth: the listing's ``P0 = I`` on
+3σ-normalized states is nine times the variance of its own ``normrnd(0, x/3)`` draws, and
+``R = 1e-4·I`` without GNSS noise describes no noise that is there — hence the keyword
+``P0_scale`` (1/9 makes the prior match the draws) and the GNSS-noise keywords.
+"""
+
+from dataclasses import dataclass
+from types import MappingProxyType
+import os
+
+import numpy as np
+
+from gspnav.base import checks as _checks
+from gspnav.estimation import correction as _correction
+from gspnav.model import errors as _errors
+from gspnav.estimation import kalman as _kalman
+from gspnav.experiments import scenarios as _scenarios
+from gspnav.base.readonly import freeze as _freeze
+from gspnav.base.readonly import thaw as _thaw
+
+#: The two injections.
+INJECTIONS = ("nonlinear", "linear")
+#: Percentiles reported in the summaries.
+PERCENTILES = (5, 50, 95, 99)
+#: Runs simulated together in one batch (≈ 0.1 MB per run: the filter's estimates at every update).
+CHUNK = 100
+#: Default runs per task of :func:`run_montecarlo` (its ``chunk``): the unit of work sent to a worker.
+TASK_RUNS = 100
+#: Runs drawn from one generator (:func:`block_seed`).
+SEED_BLOCK = 1000
+#: Largest number of runs of one experiment.
+MAX_RUNS = 10**6
+#: The prior that matches the draws: σ = 3σ/3 on 3σ-normalized states.
+P0_SCALE_MATCHED = 1.0 / 9.0
+
+
+@dataclass(frozen=True)
+class MonteCarloResult:
+    """Everything a Monte Carlo run keeps (per run: end values and filter statistics, no curves).
+
+    Attributes
+    ----------
+    settings : mapping
+        The arguments of :func:`run_montecarlo` as validated (read-only; :func:`summary` gives
+        a JSON-serializable copy).
+    p : ndarray, shape (n, 30)
+        Drawn errors, SI.
+    end_dr_m, end_dv_mps : ndarray, shape (n, 3) or None
+        ``|reference − telemetry|`` at the last sample for the curves
+        ``CURVES`` (``None`` for the linear injection).
+    x_hat : ndarray, shape (n, 30)
+        Final normalized estimates (the ones the compensation uses).
+    truth : ndarray, shape (n, 30)
+        What the normalized estimate should converge to.
+    nees : ndarray, shape (n, M + 1)
+        NEES at the prior and after every update.
+    nis : ndarray, shape (n, M)
+        NIS at every update.
+    t_updates_s : ndarray, shape (M,)
+        Update times, s.
+    sigma : ndarray, shape (M + 1, 30)
+        The filter's σ of the normalized state (same for every run).
+    """
+
+    settings: object
+    p: np.ndarray
+    end_dr_m: np.ndarray
+    end_dv_mps: np.ndarray
+    x_hat: np.ndarray
+    truth: np.ndarray
+    nees: np.ndarray
+    nis: np.ndarray
+    t_updates_s: np.ndarray
+    sigma: np.ndarray
+
+    @property
+    def n_runs(self):
+        return self.p.shape[0]
+
+    def reduction_pct(self, quantity="r"):
+        """Per-run % reduction of the end-of-flight error against the inertial curve, (n, 3)."""
+        end = self._end(quantity)
+        return 100.0 * (1.0 - end / end[:, :1])
+
+    def _end(self, quantity):
+        if quantity not in ("r", "v"):
+            raise ValueError(f"quantity: must be 'r' or 'v', got {quantity!r}")
+        end = self.end_dr_m if quantity == "r" else self.end_dv_mps
+        if end is None:
+            raise ValueError("end-of-flight errors: not computed for the linear injection")
+        return end
+
+
+# ----------------------------------------------------------------------------- draws
+def _included(scenario):
+    if scenario not in _scenarios.THESIS_SCENARIOS:
+        raise ValueError(f"scenario: unknown name {scenario!r}; allowed: {list(_scenarios.THESIS_SCENARIOS)}")
+    return _errors.name_mask(_scenarios.THESIS_SCENARIOS[scenario])
+
+
+def block_seed(seed, block):
+    """The seed sequence of block ``block`` of runs (runs ``block·SEED_BLOCK …``).
+
+    Parameters
+    ----------
+    seed : int
+        The experiment's seed, 0 … 2⁶³ − 1.
+    block : int
+        Block index, ≥ 0.
+
+    Returns
+    -------
+    numpy.random.SeedSequence
+        Block 0: ``SeedSequence(seed)`` itself (what ``numpy.random.default_rng(seed)`` uses);
+        block ``b ≥ 1``: ``SeedSequence(seed).spawn(b)[b − 1]``, made directly.
+    """
+    seed = _checks.integer(seed, "seed", 0, 2**63 - 1)
+    block = _checks.integer(block, "block", 0, MAX_RUNS)
+    if block == 0:
+        return np.random.SeedSequence(seed)
+    return np.random.SeedSequence(seed, spawn_key=(block - 1,))
+
+
+def _noise_sigma(gnss_sigma):
+    return np.zeros(6) if gnss_sigma is None else np.asarray(gnss_sigma, float)
+
+
+def draw_range(scenario, n_runs, seed, start, stop, *, preset="listing", n_updates=0, gnss_sigma=None,
+               seed_block=None):
+    """The random inputs of runs ``start … stop − 1`` of an experiment of ``n_runs`` runs.
+
+    Each block of :data:`SEED_BLOCK` runs is drawn from its own generator
+    (:func:`block_seed`): the errors of all the block's runs, then their GNSS noise.  Only the
+    blocks that hold the runs asked for are drawn (the noise of a block's earlier runs is drawn
+    and dropped in pieces of at most 100 runs), so any split of the runs into chunks gives the
+    same numbers.  Without GNSS noise (``gnss_sigma`` zero or ``None``) the noise is exactly 0
+    and not drawn.
+
+    Parameters
+    ----------
+    scenario : str
+        A :data:`gspnav.experiments.scenarios.THESIS_SCENARIOS` name; parameters outside it are zero.
+    n_runs : int
+        Runs of the whole experiment, 1 … :data:`MAX_RUNS` (the last block may be shorter).
+    seed : int
+    start, stop : int
+        ``0 <= start < stop <= n_runs``.
+    preset : {"listing", "table"}
+        The 3σ preset the errors are drawn from (:func:`gspnav.model.errors.sample`).
+    n_updates : int
+        Filter updates ``M``.
+    gnss_sigma : array_like, shape (6,), optional
+        σ of the GNSS position (m) and velocity (m/s) noise per axis.
+    seed_block : int, optional
+        Runs per generator; default :data:`SEED_BLOCK`.
+
+    Returns
+    -------
+    p : ndarray, shape (stop − start, 30)
+        Errors, SI.
+    noise : ndarray, shape (stop − start, M + 1, 6)
+        GNSS − reference at the updates and (last row) at the reset.
+    """
+    n = _checks.integer(n_runs, "n_runs", 1, MAX_RUNS)
+    seed = _checks.integer(seed, "seed", 0, 2**63 - 1)
+    start = _checks.integer(start, "start", 0, n - 1)
+    stop = _checks.integer(stop, "stop", start + 1, n)
+    B = SEED_BLOCK if seed_block is None else _checks.integer(seed_block, "seed_block", 1, MAX_RUNS)
+    mask = _included(scenario)
+    sigma3 = _errors.preset(preset)
+    sig = _noise_sigma(gnss_sigma)
+    shape = (int(n_updates) + 1, 6)
+    ps, noises = [], []
+    for b in range(start // B, (stop - 1) // B + 1):
+        b0 = b * B
+        size = min(B, n - b0)
+        lo, hi = max(start, b0) - b0, min(stop, b0 + size) - b0
+        rng = np.random.default_rng(block_seed(seed, b))
+        ps.append((_errors.sample(sigma3, rng, size=size) * mask)[lo:hi])
+        if np.any(sig != 0):
+            for i in range(0, lo, 100):                                # the earlier runs' noise
+                rng.standard_normal((min(100, lo - i),) + shape)
+            noises.append(rng.standard_normal((hi - lo,) + shape) * sig)
+        else:
+            noises.append(np.zeros((hi - lo,) + shape))
+    return np.concatenate(ps), np.concatenate(noises)
+
+
+def draw(scenario, n_runs, seed, *, preset="listing", n_updates=0, gnss_sigma=None):
+    """The random inputs of all ``n_runs`` runs: :func:`draw_range` of ``0 … n_runs − 1``.
+
+    Up to :data:`SEED_BLOCK` runs: errors first, then noise, from
+    ``numpy.random.default_rng(seed)``; parameters outside the scenario are zero.
+
+    Returns
+    -------
+    p : ndarray, shape (n_runs, 30)
+    noise : ndarray, shape (n_runs, M + 1, 6)
+    """
+    n = _checks.integer(n_runs, "n_runs", 1, MAX_RUNS)
+    return draw_range(scenario, n, seed, 0, n, preset=preset, n_updates=n_updates, gnss_sigma=gnss_sigma)
+
+
+# ----------------------------------------------------------------------------- statistics
+def chi2_band(dof, n_runs, prob=0.95):
+    """Two-sided ``prob`` band of the average of ``n_runs`` χ²(``dof``) variables.
+
+    Returns
+    -------
+    lo, hi : float
+        ``χ²⁻¹((1 ∓ prob)/2; dof·n_runs) / n_runs``.
+    """
+    a = (1.0 - prob) / 2.0
+    k = dof * n_runs
+    from scipy import stats             # here: scipy.stats costs ~1 s to import, and only these two use it
+    return float(stats.chi2.ppf(a, k) / n_runs), float(stats.chi2.ppf(1.0 - a, k) / n_runs)
+
+
+def wilson_interval(k, n, confidence=0.95):
+    """Wilson score interval of a proportion: ``k`` successes in ``n`` runs.
+
+    Parameters
+    ----------
+    k : int
+        Successes, ``0 <= k <= n``.
+    n : int
+        Runs, ``n >= 1``.
+    confidence : float
+        Confidence level, ``0 < confidence < 1``.
+
+    Returns
+    -------
+    lo, hi : float
+        The interval of ``scipy.stats.binomtest(k, n).proportion_ci(confidence, "wilson")``,
+        as fractions (not per cent).
+
+    Raises
+    ------
+    ValueError
+        ``n`` not an integer >= 1, ``k`` not an integer in [0, n], or ``confidence`` not in (0, 1).
+    """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"n: must be an integer >= 1, got {n!r}")
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not 0 <= k <= n:
+        raise ValueError(f"k: must be an integer in [0, n] = [0, {n}], got {k!r}")
+    if not (isinstance(confidence, (int, float)) and 0.0 < confidence < 1.0):
+        raise ValueError(f"confidence: must be in (0, 1), got {confidence!r}")
+    from scipy import stats
+    ci = stats.binomtest(int(k), int(n)).proportion_ci(confidence_level=float(confidence), method="wilson")
+    return float(ci.low), float(ci.high)
+
+
+def proportion_text(k, n, confidence=0.95):
+    """``"12.7 % [10.8, 14.9]"``: a proportion in per cent with its Wilson interval (:func:`wilson_interval`)."""
+    lo, hi = wilson_interval(k, n, confidence)
+    return f"{100 * k / n:.1f} % [{100 * lo:.1f}, {100 * hi:.1f}]"
+
+
+def worse_than_correction(result):
+    """Runs whose compensated end-of-flight ‖δr‖ is larger than with the correction alone.
+
+    Parameters
+    ----------
+    result : MonteCarloResult
+        With end-of-flight errors (nonlinear or linear injection).
+
+    Returns
+    -------
+    k, n : int
+        Those runs and all runs.
+    """
+    red = result.reduction_pct("r")
+    return int(np.sum(red[:, 2] < red[:, 1])), int(red.shape[0])
+
+
+def nees(x_hat, truth, P):
+    """NEES ``(x̂ − x)ᵀ P⁻¹ (x̂ − x)``.
+
+    Parameters
+    ----------
+    x_hat, truth : ndarray, shape (n, K, d)
+    P : ndarray, shape (K, d, d)
+        Positive definite; its symmetric part is used (a Cholesky factorization, no inverse),
+        so a slightly asymmetric ``P − KHP`` is not read from one triangle only.
+
+    Returns
+    -------
+    ndarray, shape (n, K)
+    """
+    P = np.asarray(P, float)
+    L = np.linalg.cholesky(0.5 * (P + np.swapaxes(P, -1, -2)))       # both triangles count
+    w = _kalman.solve_lower(L, x_hat - truth)                          # L⁻¹ e, (n, K, d)
+    return np.einsum("nkd,nkd->nk", w, w)
+
+
+def consistency(result, prob=0.95):
+    """Average NEES and NIS over the runs against their χ² bands.
+
+    Returns
+    -------
+    dict
+        ``anees`` (M+1,), ``anis`` (M,), their bands, the fraction of updates whose average
+        lies inside its band, and the time-averaged NIS per run with its band.
+    """
+    n, M = result.nis.shape
+    anees, anis = result.nees.mean(axis=0), result.nis.mean(axis=0)
+    d = result.truth.shape[1]
+    nees_band, nis_band = chi2_band(d, n, prob), chi2_band(6, n, prob)
+    inside = lambda a, b: float(np.mean((a >= b[0]) & (a <= b[1])))  # noqa: E731
+    nis_run = result.nis.mean(axis=1)
+    run_band = chi2_band(6, M, prob)
+    return dict(anees=anees, anis=anis, nees_band=nees_band, nis_band=nis_band,
+                nees_inside=inside(anees[1:], nees_band), nis_inside=inside(anis, nis_band),
+                nis_per_run=nis_run, nis_per_run_band=run_band,
+                nis_per_run_inside=inside(nis_run, run_band), prob=prob)
+
+
+def model_match(result):
+    """Does the filter's model match the simulation, so that NEES ~ χ²(30) and NIS ~ χ²(6)?
+
+    The χ² bands of :func:`consistency` are the test of a filter whose prior and noise model
+    are those of the simulation.  This lists what differs in a run's settings: errors drawn
+    for only some of the 30 states (the others are exactly zero while ``P0`` gives them
+    variance), a prior that is not the draws' covariance (``P0_scale`` ≠
+    :data:`P0_SCALE_MATCHED`), an ``R`` that is not the simulated GNSS noise.  The nonlinear
+    injection is reported as a note: there the filter's linear model is an approximation.
+
+    Returns
+    -------
+    dict
+        ``matched`` (bool), ``mismatches`` (list of str), ``notes`` (list of str).
+    """
+    s = result.settings
+    mismatches, notes = [], []
+    k = int(np.sum(_included(s["scenario"])))
+    if k < len(_errors.PARAMETER_NAMES):
+        mismatches.append(f"errors drawn for {k} of {len(_errors.PARAMETER_NAMES)} states, the others are 0")
+    if not np.isclose(s["P0_scale"], P0_SCALE_MATCHED, rtol=1e-9):
+        mismatches.append(f"P0 is {s['P0_scale'] / P0_SCALE_MATCHED:.3g}× the covariance of the draws")
+    if s["gnss_sigma_r_m"] == 0.0 and s["gnss_sigma_v_mps"] == 0.0:
+        mismatches.append("R describes GNSS noise that is not simulated")
+    elif not np.isclose(s["R_scale"], 1.0, rtol=1e-9):
+        mismatches.append(f"R is {s['R_scale']:.3g}× the simulated noise covariance")
+    if s["injection"] == "nonlinear":
+        notes.append("nonlinear injection: the filter's model is its linearization")
+    return dict(matched=not mismatches, mismatches=mismatches, notes=notes)
+
+
+def summary(result, prob=0.95):
+    """JSON-ready summary: percentiles of the end errors and reductions, consistency figures.
+
+    The consistency figures are a test of the filter only where ``consistency.model_matched``
+    is true (:func:`model_match`); otherwise ``consistency.mismatches`` says why not.
+    """
+    out = dict(settings=_thaw(result.settings), n_runs=result.n_runs)
+    q = list(PERCENTILES)
+    if result.end_dr_m is not None:
+        for key, arr in (("end_dr_m", result.end_dr_m), ("end_dv_mps", result.end_dv_mps),
+                         ("reduction_r_pct", result.reduction_pct("r")),
+                         ("reduction_v_pct", result.reduction_pct("v"))):
+            pct = np.percentile(arr, q, axis=0)
+            out[key] = {curve: {f"p{k}": float(pct[i, c]) for i, k in enumerate(q)}
+                        | {"mean": float(arr[:, c].mean())}
+                        for c, curve in enumerate(_correction.CURVES)}
+    c = consistency(result, prob)
+    m = model_match(result)
+    out["consistency"] = dict(
+        model_matched=m["matched"], mismatches=m["mismatches"], notes=m["notes"],
+        prob=prob, anees_final=float(c["anees"][-1]), anees_mean=float(c["anees"][1:].mean()),
+        nees_band=c["nees_band"], nees_inside_fraction=c["nees_inside"],
+        anis_mean=float(c["anis"].mean()), nis_band=c["nis_band"], nis_inside_fraction=c["nis_inside"],
+        nis_per_run_band=c["nis_per_run_band"], nis_per_run_inside_fraction=c["nis_per_run_inside"])
+    return out
+
+
+def linearization_residual(source, p, n_max=None):
+    """How far the nonlinear injection is from ``H p``: max |Δ| of position (m) and velocity (m/s).
+
+    Parameters
+    ----------
+    source : gspnav.model.flight.Flight or gspnav.experiments.scenarios.Prepared
+    p : ndarray, shape ([B,] 30)
+    n_max : int, optional
+        Only samples before this one (e.g. the correction); default all.
+
+    Returns
+    -------
+    dr_m, dv_mps : ndarray, shape ([B])
+    """
+    from gspnav.model import injection
+    p = np.asarray(p, float)
+    flight = _scenarios.flight_of(source)
+    H = _scenarios.influence_of(source)[:n_max]
+    r, v = injection.simulate_telemetry(flight, p)
+    lin = np.einsum("nij,...j->...ni", H, p)
+    dr = np.abs(r[..., :H.shape[0], :] - flight.r[:H.shape[0]] - lin[..., :3]).max(axis=(-1, -2))
+    dv = np.abs(v[..., :H.shape[0], :] - flight.v[:H.shape[0]] - lin[..., 3:]).max(axis=(-1, -2))
+    return dr, dv
+
+
+# ----------------------------------------------------------------------------- the runs
+def _chunk_nonlinear(setup, p, noise):
+    run = _scenarios.simulate_ends(setup, p, noise)
+    fr = run.filter
+    end_dr = np.linalg.norm(run.dr[:, :, -1], axis=-1).T                # (b, 3)
+    end_dv = np.linalg.norm(run.dv[:, :, -1], axis=-1).T
+    return end_dr, end_dv, fr.x, run.truth, fr.nis
+
+
+def _chunk_linear(setup, p, noise):
+    H = setup.H_si                                                     # (M, 6, 30) SI
+    z = -np.einsum("mij,bj->bmi", H, p) + noise[:, :-1]                # GNSS − on-board, linear
+    fr = _kalman.run_filter(z, setup.H, setup.R, np.zeros(30), setup.P0, form=setup.rules.covariance_form,
+                            covariance=setup.covariance)
+    truth = -setup.rules.h_sign * p / setup.normalizer
+    return None, None, fr.x, truth, fr.nis
+
+
+_CHUNKS = {"nonlinear": _chunk_nonlinear, "linear": _chunk_linear}
+
+
+def _nees_factored(x_hat, truth, L):
+    """:func:`nees` with the Cholesky factor of the symmetric part of P made once (the same numbers)."""
+    w = _kalman.solve_lower(L, x_hat - truth)                          # (n, K, d)
+    return np.einsum("nkd,nkd->nk", w, w)
+
+
+def _cholesky(P):
+    P = np.asarray(P, float)
+    return np.linalg.cholesky(0.5 * (P + np.swapaxes(P, -1, -2)))
+
+
+@dataclass(frozen=True)
+class _RunSetup:
+    """What a run reads of a :class:`gspnav.experiments.scenarios.FilterSetup` (sent to every worker).
+
+    The same attributes, without :attr:`~gspnav.experiments.scenarios.FilterSetup.prepared` (whose
+    influence functions at every sample are most of its 19 MB); ``H_si`` is the SI influence
+    functions at the updates, for the linear injection only (``None`` otherwise).
+    """
+
+    flight: object
+    rules: object
+    t_correction: float
+    n_c: int
+    idx: np.ndarray
+    H: np.ndarray
+    H_si: np.ndarray
+    covariance: object
+    normalizer: np.ndarray
+    R: np.ndarray
+    P0: np.ndarray
+    gnss_sigma: np.ndarray
+
+    @classmethod
+    def of(cls, setup, injection="nonlinear"):
+        return cls(flight=setup.flight, rules=setup.rules, t_correction=setup.t_correction, n_c=setup.n_c,
+                   idx=setup.idx, H=setup.H,
+                   H_si=_freeze(setup.prepared.H_si[setup.idx]) if injection == "linear" else None,
+                   covariance=setup.covariance, normalizer=setup.normalizer, R=setup.R, P0=setup.P0,
+                   gnss_sigma=setup.gnss_sigma)
+
+
+def simulate_runs(shared, spec, start, stop):
+    """Runs ``start … stop − 1`` of an experiment: draw their inputs, simulate, keep the end values.
+
+    The task every worker runs (:func:`map_tasks`); its inputs come from :func:`draw_range`, so
+    the numbers of a run do not depend on the chunk it belongs to.  The runs are simulated in
+    batches of :data:`CHUNK`; every sum of a run runs in its own order in compiled code (no BLAS
+    blocking), so a run gives the same numbers whatever the batch's size (tests).
+
+    Parameters
+    ----------
+    shared : tuple
+        ``(setup, L)`` of :func:`experiment`: what the runs need of the
+        :class:`gspnav.experiments.scenarios.FilterSetup`, and the Cholesky factors of its covariance
+        sequence, shape (M + 1, 30, 30).
+    spec : dict
+        ``scenario``, ``n_runs``, ``seed``, ``preset``, ``injection``, ``seed_block``.
+    start, stop : int
+        The runs, ``0 <= start < stop <= n_runs``.
+
+    Returns
+    -------
+    dict
+        ``p`` (b, 30), ``end_dr_m``, ``end_dv_mps`` (b, 3) or ``None`` (linear injection),
+        ``x_hat`` (b, 30), ``nees`` (b, M + 1), ``nis`` (b, M), with ``b = stop − start``.
+    """
+    setup, L = shared
+    p, noise = draw_range(spec["scenario"], spec["n_runs"], spec["seed"], start, stop, preset=spec["preset"],
+                          n_updates=len(setup.idx), gnss_sigma=setup.gnss_sigma, seed_block=spec["seed_block"])
+    fn = _CHUNKS[spec["injection"]]
+    parts = [fn(setup, p[i:i + CHUNK], noise[i:i + CHUNK]) for i in range(0, p.shape[0], CHUNK)]
+    cat = lambda i: None if parts[0][i] is None else np.concatenate([q[i] for q in parts])  # noqa: E731
+    x, truth = cat(2), cat(3)
+    nees_all = _nees_factored(x, np.broadcast_to(truth[:, None], x.shape), L)   # one solve for the chunk
+    return dict(p=p, end_dr_m=cat(0), end_dv_mps=cat(1), x_hat=np.ascontiguousarray(x[:, -1]), nees=nees_all,
+                nis=cat(4))
+
+
+# ----------------------------------------------------------------------------- parallel: dask.distributed
+#: Runs below which ``workers > 1`` still runs in this process (starting worker processes costs more).
+SYNC_MAX_RUNS = 200
+#: Seconds to wait for an existing scheduler (``scheduler=ADDRESS``).
+SCHEDULER_TIMEOUT_S = 10
+
+
+def _mappingproxy(d):
+    import types
+    return types.MappingProxyType(d)
+
+
+def _dumps(obj):
+    """Pickle ``obj``; the package's read-only mappings (``types.MappingProxyType``) as dicts."""
+    import copyreg
+    import io as _io
+    import pickle
+    import types
+    buf = _io.BytesIO()
+    pk = pickle.Pickler(buf, protocol=5)
+    pk.dispatch_table = copyreg.dispatch_table.copy()
+    pk.dispatch_table[types.MappingProxyType] = lambda m: (_mappingproxy, (dict(m),))
+    pk.dump(obj)
+    return buf.getvalue()
+
+
+def _loads(payload):
+    import pickle
+    return pickle.loads(payload)
+
+
+class _Shared:
+    """Wraps what every task shares; a worker unpickles it into the object itself, once."""
+
+    def __init__(self, obj):
+        self.obj = obj
+
+    def __reduce__(self):
+        return (_loads, (_dumps(self.obj),))
+
+
+def _call(fn, shared, job):
+    return fn(shared, *job)
+
+
+def check_scheduler(scheduler, name="scheduler"):
+    """``scheduler`` if it is ``None``, a ``distributed.Client`` or a scheduler address.
+
+    Parameters
+    ----------
+    scheduler : None, str or distributed.Client
+        An address is ``[tcp://]host:port`` (``tcp://10.0.0.5:8786``, as ``dask scheduler``
+        prints it) or ``tls://…``, ``inproc://…``; a bare ``host:port`` gets ``tcp://``.
+    name : str
+        Its name in the error message.
+
+    Returns
+    -------
+    None, str or distributed.Client
+
+    Raises
+    ------
+    ValueError
+        Naming ``name``: not a string, empty, no port or a port outside 1 … 65535.
+    """
+    if scheduler is None or type(scheduler).__name__ == "Client":
+        return scheduler
+    if not isinstance(scheduler, str) or not scheduler.strip():
+        raise ValueError(f"{name}: must be a scheduler address such as tcp://10.0.0.5:8786, got {scheduler!r}")
+    addr = scheduler.strip()
+    if "://" not in addr:
+        addr = "tcp://" + addr
+    proto, _, rest = addr.partition("://")
+    if proto not in ("tcp", "tls", "inproc", "ucx", "ws", "wss"):
+        raise ValueError(f"{name}: unknown protocol {proto!r} in {scheduler!r} (tcp://host:port)")
+    if proto != "inproc":
+        host, _, port = rest.rpartition(":")
+        if not host or not port.isdigit() or not 1 <= int(port) <= 65535:
+            raise ValueError(f"{name}: must be host:port with a port in 1 … 65535 (tcp://10.0.0.5:8786), "
+                             f"got {scheduler!r}")
+    return addr
+
+
+def _n_workers(client):
+    return max(1, len(client.scheduler_info().get("workers", {})))
+
+
+#: dask settings of the LocalCluster this module starts (diagnostics polled less often: the
+#: event-loop health tick, the system monitor and the memory monitor; no statistical profiler).
+CLUSTER_CONFIG = MappingProxyType({
+    "distributed.admin.tick.interval": "1000ms",
+    "distributed.admin.system-monitor.interval": "5000ms",
+    "distributed.worker.memory.monitor-interval": "1000ms",
+    "distributed.worker.profile.enabled": False,
+})
+
+
+class Cluster:
+    """A ``distributed.Client`` for one or several calls: an existing one, a connection to an address, or a LocalCluster.
+
+    As a context manager it gives the client and closes what it opened; :meth:`start` and
+    :meth:`close` do the same for a caller that keeps it across several calls (a chapter's
+    :class:`gspnav.display.figures.Context`), so that the worker processes start once.
+
+    Parameters
+    ----------
+    workers : int
+        Worker processes of the LocalCluster (on 127.0.0.1, one thread each) when ``scheduler``
+        is ``None``.
+    scheduler : None, str or distributed.Client
+        See :func:`check_scheduler`.
+    """
+
+    def __init__(self, workers, scheduler=None):
+        self.workers, self.scheduler = workers, scheduler
+        self.client = self.cluster = None
+
+    def start(self):
+        """The client (the LocalCluster's workers start now); see :meth:`close`."""
+        return self.__enter__()
+
+    def close(self):
+        """Close the client and the cluster this object opened (nothing that was passed in)."""
+        self.__exit__(None, None, None)
+
+    def __enter__(self):
+        import logging
+        import distributed
+        if isinstance(self.scheduler, distributed.Client):
+            return self.scheduler
+        if self.scheduler is not None:
+            try:
+                self.client = distributed.Client(self.scheduler, timeout=SCHEDULER_TIMEOUT_S)
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise ValueError(f"scheduler: cannot connect to {self.scheduler!r} within "
+                                 f"{SCHEDULER_TIMEOUT_S} s ({type(exc).__name__}: {exc})") from None
+            return self.client
+        import dask
+        # dask's nannies give their workers MALLOC_TRIM_THRESHOLD_=65536, which turns off glibc's
+        # dynamic mmap threshold: every numpy temporary above 128 kB is then a fresh mmap (page
+        # faults), and a run costs twice as long as in this process; one BLAS thread per worker.
+        # The cluster's own bookkeeping polls less often (CLUSTER_CONFIG): with dask's defaults an
+        # idle LocalCluster of 2 workers took ~0.2 s of CPU per second here (mostly the 20 ms
+        # event-loop health tick of every server, and the workers' 10 ms statistical profiler),
+        # 0.025 s with these.
+        with dask.config.set({"distributed.nanny.pre-spawn-environ": {
+                "OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THREADS": 1}, **CLUSTER_CONFIG}):
+            self.cluster = distributed.LocalCluster(
+                n_workers=self.workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
+        self.client = distributed.Client(self.cluster)
+        return self.client
+
+    def __exit__(self, *exc):
+        if self.client is not None:
+            self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+        self.client = self.cluster = None
+        return False
+
+
+
+def map_tasks(fn, shared, jobs, *, workers=1, scheduler=None, sizes=None, progress=False, desc=None,
+              on_result=None):
+    """``fn(shared, *job)`` for every job: in this process, or on ``dask.distributed`` workers.
+
+    The one parallel mechanism of the package's Monte Carlo runs (also :mod:`gspnav.experiments.aiding`).
+    ``shared`` goes to every worker once (``Client.scatter(..., broadcast=True)``); at most
+    two jobs per worker are in flight, so results do not pile up.  dask is imported here, only
+    when a cluster is used.
+
+    Parameters
+    ----------
+    fn : callable
+        A module-level function (workers import it by name).
+    shared : object
+        What every job shares (may hold the package's read-only mappings).
+    jobs : sequence of tuple
+        The further arguments of each call; small (they are sent with each task).
+    workers : int
+        Worker processes of a ``LocalCluster`` on 127.0.0.1, 1 … 64; 1 (and ``scheduler``
+        ``None``) runs everything in this process.
+    scheduler : None, str or distributed.Client
+        An existing cluster: its scheduler's address (:func:`check_scheduler`) or a client;
+        then ``workers`` must be 1 (the cluster's workers run the jobs).
+    sizes : sequence of int, optional
+        Runs per job, for the progress bar (default 1 each).
+    progress : bool
+        Show a tqdm progress bar (on stderr), labelled ``desc``.
+    on_result : callable, optional
+        ``on_result(i, result)`` as each job finishes (in any order); the results are then not
+        kept.
+
+    Returns
+    -------
+    list or None
+        ``fn``'s results in job order; ``None`` with ``on_result``.
+    """
+    workers = _checks.integer(workers, "workers", 1, 64)
+    scheduler = check_scheduler(scheduler)
+    if scheduler is not None and workers != 1:
+        raise ValueError(f"workers: must be 1 with a scheduler (its workers run the jobs), got {workers}")
+    jobs = list(jobs)
+    sizes = [1] * len(jobs) if sizes is None else list(sizes)
+    results = None if on_result is not None else [None] * len(jobs)
+
+    def done(i, res):
+        if on_result is not None:
+            on_result(i, res)
+        else:
+            results[i] = res
+        bar.update(sizes[i])
+
+    from tqdm.auto import tqdm
+    bar = tqdm(total=sum(sizes), disable=not progress, desc=desc, unit="run")
+    try:
+        if scheduler is None and workers == 1:
+            for i, job in enumerate(jobs):
+                done(i, fn(shared, *job))
+        else:
+            with Cluster(workers, scheduler) as client:
+                _map_on(client, fn, shared, jobs, done)
+    finally:
+        bar.close()
+    return results
+
+
+def _map_on(client, fn, shared, jobs, done):
+    import distributed
+    [shared_f] = client.scatter([_Shared(shared)], broadcast=True, hash=False)
+    window = 2 * _n_workers(client)
+    queue = iter(enumerate(jobs))
+    pending = {}
+    ac = distributed.as_completed()
+
+    def submit():
+        for i, job in queue:
+            fut = client.submit(_call, fn, shared_f, job, pure=False)
+            pending[fut.key] = (i, fut)
+            ac.add(fut)
+            return True
+        return False
+
+    try:
+        for _ in range(window):
+            if not submit():
+                break
+        for fut in ac:
+            res = fut.result()
+            i, _ = pending.pop(fut.key)
+            fut.release()
+            done(i, res)
+            submit()
+    finally:
+        if pending:
+            client.cancel([f for _, f in pending.values()])
+        shared_f.release()
+
+
+def map_chunks(fn, setup, p, noise, *, chunk=CHUNK, workers=1, scheduler=None, progress=False, desc=None):
+    """``fn(setup, p_chunk, noise_chunk)`` over chunks of given per-run inputs (:func:`map_tasks`).
+
+    Parameters
+    ----------
+    fn : callable
+        A module-level function ``fn(setup, p, noise)`` of one chunk.
+    setup : object
+        What every chunk shares (sent to each worker once).
+    p : ndarray, shape (B, ...)
+    noise : ndarray, shape (B, ...)
+        Per-run inputs, split along the first axis.
+    chunk : int
+        Runs per chunk, 1 … 10⁴.
+    workers : int
+        Worker processes (1: this process; so are runs of at most :data:`SYNC_MAX_RUNS` runs).
+    scheduler : None, str or distributed.Client
+        An existing cluster (see :func:`map_tasks`).
+    progress : bool
+        Show a tqdm progress bar (on stderr), labelled ``desc``.
+
+    Returns
+    -------
+    list
+        ``fn``'s results, one per chunk, in order.
+    """
+    chunk = _checks.integer(chunk, "chunk", 1, 10**4)
+    workers = _checks.integer(workers, "workers", 1, 64)
+    scheduler = check_scheduler(scheduler)
+    jobs = [(p[i:i + chunk], noise[i:i + chunk]) for i in range(0, p.shape[0], chunk)]
+    return map_tasks(fn, setup, jobs, workers=_effective_workers(workers, scheduler, p.shape[0]), scheduler=scheduler,
+                     sizes=[len(j[0]) for j in jobs], progress=progress, desc=desc)
+
+
+def _effective_workers(workers, scheduler, n_runs):
+    """1 for small runs on this machine (starting worker processes would cost more than it saves)."""
+    return 1 if scheduler is None and n_runs <= SYNC_MAX_RUNS else workers
+
+
+def experiment(source, scenario, variant="consistent", n_runs=1000, seed=0, *, injection="nonlinear",
+               preset="listing", t_correction=_correction.T_CORRECTION_S, gnss_sigma_r_m=0.0, gnss_sigma_v_mps=0.0,
+               R_scale=1.0, P0_scale=1.0, update_every=_scenarios.UPDATE_EVERY):
+    """The validated settings, set-up and task description of a Monte Carlo experiment.
+
+    What :func:`run_montecarlo` and :func:`gspnav.experiments.campaign.run_campaign` share; the arguments are
+    those of :func:`run_montecarlo`.
+
+    Returns
+    -------
+    settings : dict
+        JSON-ready: every setting that changes the results.
+    shared : tuple
+        ``(setup, L)`` for :func:`simulate_runs`: what the runs need of the
+        :class:`gspnav.experiments.scenarios.FilterSetup` (its arrays, without the prepared data of every
+        sample: 6 MB to send to each worker instead of 25) and the Cholesky factors of its
+        covariance sequence.
+    spec : dict
+        The task description for :func:`simulate_runs`.
+    """
+    _checks.option(injection, "injection", INJECTIONS)
+    n = _checks.integer(n_runs, "n_runs", 1, MAX_RUNS)
+    seed = _checks.integer(seed, "seed", 0, 2**63 - 1)
+    _included(scenario)
+    setup = _scenarios.filter_setup(source, variant, t_correction, update_every=update_every,
+                                    R_scale=R_scale, P0_scale=P0_scale, preset=preset,
+                                    gnss_sigma_r_m=gnss_sigma_r_m, gnss_sigma_v_mps=gnss_sigma_v_mps)
+    chosen = setup.prepared.settings
+    settings = dict(scenario=scenario, variant=setup.rules.name, n_runs=n, seed=seed,
+                    injection=injection, preset=chosen["preset"], t_correction_s=float(setup.t_correction),
+                    **{k: chosen[k] for k in ("gnss_sigma_r_m", "gnss_sigma_v_mps", "R_scale", "P0_scale",
+                                              "update_every")})
+    spec = dict(scenario=scenario, n_runs=n, seed=seed, preset=chosen["preset"], injection=injection,
+                seed_block=SEED_BLOCK)
+    return settings, (_RunSetup.of(setup, injection), _cholesky(setup.covariance.P)), spec
+
+
+def run_montecarlo(source, scenario, variant="consistent", n_runs=1000, seed=0, *, injection="nonlinear",
+                   preset="listing", t_correction=_correction.T_CORRECTION_S, gnss_sigma_r_m=0.0,
+                   gnss_sigma_v_mps=0.0, R_scale=1.0, P0_scale=1.0, update_every=_scenarios.UPDATE_EVERY,
+                   chunk=TASK_RUNS, workers=1, scheduler=None, progress=False):
+    """Run ``n_runs`` seeded experiments of one scenario and variant.
+
+    Parameters
+    ----------
+    source : gspnav.model.flight.Flight or gspnav.experiments.scenarios.Prepared
+        The flight, or its prepared data (:func:`gspnav.experiments.scenarios.prepare`; reused when its
+        settings are those asked for).
+    scenario : str
+        A :data:`gspnav.experiments.scenarios.THESIS_SCENARIOS` name: its parameters are drawn, the
+        others are zero.
+    variant : {"listing", "consistent"}
+    n_runs : int
+        Number of runs, 1 … 10⁶ (kept in memory: for large runs see
+        :func:`gspnav.experiments.campaign.run_campaign`).
+    seed : int
+        Seed of the draws (:func:`draw_range`).
+    injection : {"nonlinear", "linear"}
+        See the module docstring.
+    preset : {"listing", "table"}
+        The 3σ preset drawn from.
+    t_correction, gnss_sigma_r_m, gnss_sigma_v_mps, R_scale, P0_scale, update_every
+        As in :func:`gspnav.experiments.scenarios.run_scenario`; ``P0_scale =``
+        :data:`P0_SCALE_MATCHED` makes the prior match the draws.
+    chunk : int
+        Runs per task sent to a worker, 1 … 10⁴ (simulated in batches of :data:`CHUNK`).
+    workers : int
+        Worker processes of a ``LocalCluster`` on 127.0.0.1 (:func:`map_tasks`); 1 runs in
+        this process, and so does any run of at most :data:`SYNC_MAX_RUNS` runs.
+    scheduler : None, str or distributed.Client
+        Run on an existing dask cluster (its scheduler's address, or a client); ``workers``
+        must then be 1.
+    progress : bool
+        Show a tqdm progress bar (on stderr).
+
+    Returns
+    -------
+    MonteCarloResult
+        The same numbers for any ``chunk``, ``workers`` and ``scheduler``.
+    """
+    chunk = _checks.integer(chunk, "chunk", 1, 10**4)
+    workers = _checks.integer(workers, "workers", 1, 64)
+    scheduler = check_scheduler(scheduler)
+    settings, shared, spec = experiment(
+        source, scenario, variant, n_runs, seed, injection=injection, preset=preset, t_correction=t_correction,
+        gnss_sigma_r_m=gnss_sigma_r_m, gnss_sigma_v_mps=gnss_sigma_v_mps, R_scale=R_scale, P0_scale=P0_scale,
+        update_every=update_every)
+    setup = shared[0]
+    n = settings["n_runs"]
+    jobs = [(spec, i, min(i + chunk, n)) for i in range(0, n, chunk)]
+    results = map_tasks(simulate_runs, shared, jobs, workers=_effective_workers(workers, scheduler, n),
+                        scheduler=scheduler, sizes=[j[2] - j[1] for j in jobs], progress=progress,
+                        desc=f"{scenario}/{setup.rules.name}/{injection}")
+    cat = lambda k: None if results[0][k] is None else np.concatenate([r[k] for r in results])  # noqa: E731
+    p = cat("p")
+    sigma = np.sqrt(np.maximum(np.diagonal(setup.covariance.P, axis1=-2, axis2=-1), 0.0))
+    truth = -setup.rules.h_sign * p / setup.normalizer
+    return MonteCarloResult(settings=_freeze(settings), p=_freeze(p), end_dr_m=_freeze(cat("end_dr_m")),
+                            end_dv_mps=_freeze(cat("end_dv_mps")), x_hat=_freeze(cat("x_hat")),
+                            truth=_freeze(truth), nees=_freeze(cat("nees")), nis=_freeze(cat("nis")),
+                            t_updates_s=_freeze(setup.flight.t[setup.idx]), sigma=_freeze(sigma))
+
+
+def default_workers():
+    """Worker processes for the command line: the machine's CPUs (at most 8)."""
+    return max(1, min(8, os.cpu_count() or 1))
+
+
+# ----------------------------------------------------------------------------- tables and files
+def summary_markdown(results):
+    """Markdown table of the end-of-flight position errors and reductions, one row per result.
+
+    ``results``: label → :class:`MonteCarloResult` (nonlinear injection).
+    """
+    rows = []
+    for label, res in results.items():
+        end, red = res.end_dr_m, res.reduction_pct("r")
+        med = np.median(end, axis=0)
+        p95 = np.percentile(end, 95, axis=0)
+        rows.append([label, res.n_runs, f"{med[0]:.1f} / {p95[0]:.1f}", f"{med[1]:.1f} / {p95[1]:.1f}",
+                     f"{med[2]:.2f} / {p95[2]:.2f}", f"{np.median(red[:, 1]):.1f}",
+                     f"{np.median(red[:, 2]):.2f}", f"{np.percentile(red[:, 2], 5):.1f}",
+                     proportion_text(*worse_than_correction(res))])
+    return _errors.markdown_table(
+        ["scenario / variant", "runs", "inertial ‖δr‖, m: median / 95 %", "correction only",
+         "compensated", "reduction, correction only, % (median)", "reduction, compensated, % (median)",
+         "compensated, 5th percentile, %",
+         "runs where compensation is worse than correction only, % [95 % Wilson interval]"], rows)
+
+
+def consistency_markdown(results, prob=0.95):
+    """Markdown table of average NEES and NIS against their χ² bands, one row per result."""
+    rows = []
+    for label, res in results.items():
+        c = consistency(res, prob)
+        m = model_match(res)
+        rows.append([label, res.n_runs, f"{c['anees'][-1]:.2f}",
+                     f"[{c['nees_band'][0]:.2f}, {c['nees_band'][1]:.2f}]", f"{c['nees_inside']:.0%}",
+                     f"{c['anis'].mean():.3g}", f"[{c['nis_band'][0]:.2f}, {c['nis_band'][1]:.2f}]",
+                     f"{c['nis_inside']:.0%}", "yes" if m["matched"] else "no: " + "; ".join(m["mismatches"])])
+    return _errors.markdown_table(
+        ["set-up", "runs", "average NEES at the correction", "95 % band", "updates inside",
+         "average NIS (mean over updates)", "95 % band", "updates inside", "filter model = simulation"], rows)
+
+
+def results_csv(result):
+    """Per-run CSV text: drawn errors (SI), end-of-flight errors, reductions, NIS, NEES."""
+    head = ["run"] + [f"{n}_si" for n in _errors.PARAMETER_NAMES]
+    cols = [np.arange(result.n_runs)[:, None], result.p]
+    if result.end_dr_m is not None:
+        head += [f"end_dr_{c}_m" for c in _correction.CURVES] + [f"end_dv_{c}_mps" for c in _correction.CURVES]
+        head += [f"reduction_r_{c}_pct" for c in _correction.CURVES[1:]]
+        cols += [result.end_dr_m, result.end_dv_mps, result.reduction_pct("r")[:, 1:]]
+    head += ["nis_mean", "nees_final"]
+    cols += [result.nis.mean(axis=1)[:, None], result.nees[:, -1:]]
+    data = np.concatenate([np.asarray(c, float) for c in cols], axis=1)
+    lines = [",".join(head)]
+    for row in data:
+        lines.append(",".join([str(int(row[0]))] + [f"{x:.10g}" for x in row[1:]]))
+    return "\n".join(lines) + "\n"
+
+
+def result_stem(result):
+    """The default file stem of a result's output set (:func:`write_results`).
+
+    ``montecarlo_<scenario>_<variant>_<injection>_n<runs>_seed<seed>_<hash>``: ``<hash>`` is the
+    first 8 hex digits of the sha256 of the canonical JSON of ``result.settings`` — every setting
+    that changes the results (also ``t_correction_s``, the GNSS noise, ``P0_scale`` …), so that two
+    runs that differ in any of them never write the same names.
+    """
+    from gspnav.base.io import settings_hash
+    s = result.settings
+    return (f"montecarlo_{s['scenario']}_{s['variant']}_{s['injection']}_n{s['n_runs']}_seed{s['seed']}_"
+            f"{settings_hash(_thaw(s))}")
+
+
+def write_results(result, out_dir, stem=None, *, figures=None, manifest=True):
+    """Write a result's output set atomically, its manifest last.
+
+    Files, in this order: ``<stem>.csv`` (:func:`results_csv`, one row per run), ``<stem>.json``
+    (:func:`summary`), ``<stem>_<name>.png`` for each of ``figures``, and
+    ``<stem>.manifest.json`` (:func:`gspnav.base.io.write_manifest`: the settings, the versions, the
+    sha256 of each file).  A set without its manifest is incomplete: an existing manifest of the
+    same stem is removed before anything is written, and the new one is written only after the
+    last file.
+
+    Parameters
+    ----------
+    result : MonteCarloResult
+    out_dir : str or os.PathLike
+        Created if missing.
+    stem : str, optional
+        Default: :func:`result_stem` (encodes every setting that changes the results).
+    figures : dict of str to bytes, optional
+        ``name -> PNG bytes`` written as ``<stem>_<name>.png``.
+    manifest : bool
+        Write the manifest (default ``True``).
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written, in order (the manifest last).
+    """
+    import json
+    from pathlib import Path
+    from gspnav.base import io
+    stem = stem or result_stem(result)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    manifest_path = out / f"{stem}.manifest.json"
+    manifest_path.unlink(missing_ok=True)           # the set is incomplete from here until the end
+    paths = [out / f"{stem}.csv", out / f"{stem}.json"]
+    io.atomic_write_text(paths[0], results_csv(result))
+    io.atomic_write_text(paths[1], json.dumps(summary(result), indent=2, sort_keys=True) + "\n")
+    for name, png in (figures or {}).items():
+        paths.append(out / f"{stem}_{name}.png")
+        io.atomic_write_bytes(paths[-1], png)
+    if manifest:
+        paths.append(io.write_manifest(manifest_path, "montecarlo", _thaw(result.settings), paths))
+    return paths

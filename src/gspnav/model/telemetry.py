@@ -1,0 +1,507 @@
+"""Bring your own flight: read telemetry (time and apparent acceleration or its increments) into a :class:`~gspnav.model.flight.Flight`.
+
+Real telemetry gives time and the accelerometers' output — the apparent acceleration (specific
+force) or the apparent-velocity increments per navigation cycle — not positions.  This module
+reads such a file, checks it, and builds the :class:`~gspnav.model.flight.Flight` the rest of the
+package works on by the listing's own navigation integrator
+(:func:`gspnav.model.navigation.integrate_arrays`) from the pad's initial state
+(:func:`gspnav.model.earth.initial_state`), exactly as :func:`gspnav.regen.reference_flight.build_files` makes the
+reference flight; so ``gspnav.model.navigation.integrate(flight, flight.wdot)`` reproduces
+``flight.r``, ``flight.v`` and an error-free injection gives ETM − TMS = 0 on any flight read here.
+
+The schema (``gspnav-telemetry/1``)
+-----------------------------------
+A CSV file (UTF-8, comma-separated, one header line, one row per navigation cycle) with
+
+=====================================================  ========  ====================================
+column                                                 unit      meaning
+=====================================================  ========  ====================================
+``t_s``                                                s         time from lift-off; ``0`` in the
+                                                                 first row, uniform step ``dt``
+``wdot_x_mps2``, ``wdot_y_mps2``, ``wdot_z_mps2``      m/s^2     apparent acceleration at ``t_s``
+*or* ``dW_x_mps``, ``dW_y_mps``, ``dW_z_mps``          m/s       apparent-velocity increment over
+                                                                 the cycle ``(t_s - dt, t_s]``; ``0``
+                                                                 in the first row
+=====================================================  ========  ====================================
+
+in the launch-inertial axes of :mod:`gspnav.model.earth` (``x`` horizontal along the launch azimuth,
+``y`` up along the geodetic normal, ``z = x × y``, frozen at lift-off).  The units are part of
+the column names (``_s``, ``_mps2``, ``_mps``); exactly one of the two sets of three columns is
+given.  The launch site comes from a JSON *sidecar* or from the ``site`` argument:
+
+=================  ====================================================================
+key                meaning
+=================  ====================================================================
+``site``           required (unless passed as an argument): ``name``, ``latitude_deg``
+                   (geodetic), ``longitude_deg`` (east), ``height_m`` (above the PZ-90
+                   ellipsoid), ``azimuth_deg`` (launch azimuth of ``x``, clockwise from
+                   north); the ranges of :class:`gspnav.model.earth.Site`
+``format``         optional, ``"gspnav-telemetry/1"``
+``title``          optional text
+``events_s``       optional ``{event: time from lift-off, s}`` inside the flight
+``csv_sha256``     optional; if given, the CSV's sha256 must match
+``provenance``     optional object: where the data come from (free form)
+=================  ====================================================================
+
+From increments to acceleration
+-------------------------------
+The listing's integrator uses the trapezoidal increment ``dW_n = (wdot_{n-1} + wdot_n) dt / 2``
+(:mod:`gspnav.model.navigation`).  Given the increments, the accelerations solve
+``wdot_n = 2 dW_n / dt - wdot_{n-1}``: determined up to one alternating term ``(-1)^n c``
+(``c`` is the unknown ``wdot_0``).  :func:`read_telemetry` removes the alternating term
+(:func:`wdot_from_increments`: the median of the alternating second differences, which ignores
+the few samples of a jump); every choice reproduces the increments, so ``r`` and ``v`` do not
+depend on it (they equal the increments' integration to round-off).
+
+The example ``data/flights/vostochny_sso_telemetry.{csv,json}`` is written and checked by
+:mod:`gspnav.regen.example_flight` (``python -m gspnav.regen --write|--check``).
+"""
+
+import csv
+import hashlib
+import io as _io
+import json
+import os
+from collections.abc import Mapping
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+
+from gspnav.base import checks, io
+from gspnav.model import earth, navigation
+from gspnav.model.flight import TIME_TOL, Flight, reference_files
+# the file checks read_flight makes, shared (one error per bad file, naming it as the caller wrote it)
+from gspnav.model.flight import _fail, _is_real, _numeric_rows, _read_json_object, _read_text
+from gspnav.base.readonly import freeze as _freeze_constant
+
+#: Name and version of the schema (the sidecar's optional ``format``).
+FORMAT = "gspnav-telemetry/1"
+#: The time column.
+TIME_COLUMN = "t_s"
+#: The two forms of the accelerometer columns: ``form -> (x, y, z column names)``.
+FORMS = {"wdot": ("wdot_x_mps2", "wdot_y_mps2", "wdot_z_mps2"),
+         "dW": ("dW_x_mps", "dW_y_mps", "dW_z_mps")}
+#: Unit of every column (by its name's suffix).
+UNITS = {TIME_COLUMN: "s", **{c: "m/s^2" for c in FORMS["wdot"]}, **{c: "m/s" for c in FORMS["dW"]}}
+#: Every column the schema allows.
+ALLOWED_COLUMNS = (TIME_COLUMN,) + FORMS["wdot"] + FORMS["dW"]
+#: Keys of the sidecar's ``site`` object (the fields of :class:`gspnav.model.earth.Site`; ``source`` may be added).
+SITE_KEYS = ("name", "latitude_deg", "longitude_deg", "height_m", "azimuth_deg")
+#: Keys of the sidecar JSON (``site`` is required unless passed as an argument; the others are optional).
+SIDECAR_KEYS = ("format", "title", "site", "events_s", "csv_sha256", "provenance")
+#: The suffixes of the schema's units, for the message on a wrong one.
+_SUFFIX = {"wdot": "mps2", "dW": "mps"}
+
+
+# ============================================================================================
+# The sidecar
+# ============================================================================================
+def _site_from(obj, shown, key="site"):
+    """A :class:`gspnav.model.earth.Site` from the sidecar's ``site`` object, or one error naming the key."""
+    if not isinstance(obj, dict):
+        _fail(shown, "-", key, f"must be an object with {list(SITE_KEYS)}, got {type(obj).__name__}")
+    for k in SITE_KEYS:
+        if k not in obj:
+            _fail(shown, "-", f"{key}.{k}", "required field missing")
+    for k in obj:
+        if k not in SITE_KEYS + ("source",):
+            _fail(shown, "-", f"{key}.{k}", f"unknown field (allowed: {list(SITE_KEYS) + ['source']})")
+    if not isinstance(obj["name"], str):
+        _fail(shown, "-", f"{key}.name", f"must be a string, got {obj['name']!r:.60}")
+    if "source" in obj and not isinstance(obj["source"], str):
+        _fail(shown, "-", f"{key}.source", f"must be a string, got {obj['source']!r:.60}")
+    for k in SITE_KEYS[1:]:
+        if not _is_real(obj[k]):
+            _fail(shown, "-", f"{key}.{k}", f"must be a finite number, got {obj[k]!r:.60}")
+    try:
+        return earth.Site(*(obj[k] for k in SITE_KEYS))
+    except ValueError as exc:
+        field = str(exc).split(":", 1)[0].replace("Site.", f"{key}.")
+        _fail(shown, "-", field, str(exc).split(": ", 1)[-1])
+    return None  # unreachable
+
+
+def read_sidecar(json_path):
+    """The validated sidecar of a telemetry file (a dict; see the module's schema).
+
+    Parameters
+    ----------
+    json_path : str or os.PathLike
+
+    Returns
+    -------
+    dict
+        The JSON object, with ``site`` replaced by a :class:`gspnav.model.earth.Site` (its source text,
+        if any, under ``site_source``).
+
+    Raises
+    ------
+    FlightFileError
+        (a ``ValueError``) naming the file, the line (JSON syntax) or ``-``, and the dotted key.
+    """
+    shown = os.fspath(json_path)
+    meta = _read_json_object(json_path, shown)
+    for k in meta:
+        if k not in SIDECAR_KEYS:
+            _fail(shown, "-", k, f"unknown field (allowed: {list(SIDECAR_KEYS)})")
+    out = dict(meta)
+    if "format" in meta and meta["format"] != FORMAT:
+        _fail(shown, "-", "format", f"must be {FORMAT!r}, got {meta['format']!r:.60}")
+    for k in ("title", "csv_sha256"):
+        if k in meta and not isinstance(meta[k], str):
+            _fail(shown, "-", k, f"must be a string, got {meta[k]!r:.60}")
+    if "provenance" in meta and not isinstance(meta["provenance"], dict):
+        _fail(shown, "-", "provenance", f"must be an object, got {meta['provenance']!r:.60}")
+    if "events_s" in meta:
+        ev = meta["events_s"]
+        if not isinstance(ev, dict):
+            _fail(shown, "-", "events_s", f"must be an object of event name -> time (s), got {ev!r:.60}")
+        for k, v in ev.items():
+            if not _is_real(v):
+                _fail(shown, "-", f"events_s.{k}", f"must be a finite number of seconds, got {v!r:.60}")
+    if "site" in meta:
+        out["site"] = _site_from(meta["site"], shown)
+        if "source" in meta["site"]:
+            out["site_source"] = meta["site"]["source"]
+    return out
+
+
+# ============================================================================================
+# The CSV
+# ============================================================================================
+def _column_problem(name):
+    """Why a header name is not one of :data:`ALLOWED_COLUMNS` (the message of the error)."""
+    low = name.lower()
+    for form, cols in FORMS.items():
+        stem = form.lower() + "_"
+        if low.startswith(stem) and len(low) > len(stem) and low[len(stem)] in "xyz":
+            axis = low[len(stem)]
+            want = f"{form}_{axis}_{_SUFFIX[form]}"
+            suffix = name[len(stem) + 1:].lstrip("_")
+            if name[:len(form)] == form and suffix != _SUFFIX[form]:
+                return (f"units suffix {'_' + suffix if suffix else '(none)'!r} is not the schema's: the column "
+                        f"is {want!r} in {UNITS[want]} (units are part of the name; convert the values)")
+            return f"not a column of the schema; did you mean {want!r}?"
+    if low == "t" or (low.startswith("t_") and low != "t_s") or low in ("time", "time_s"):
+        return f"the time column is {TIME_COLUMN!r} in seconds (units are part of the name)"
+    return f"unexpected column (allowed: {list(ALLOWED_COLUMNS)})"
+
+
+def _header(header, shown):
+    """The form and the column indices of a header line, or one error naming the column."""
+    seen = set()
+    for name in header:
+        if name in seen:
+            _fail(shown, 1, name, "duplicated column")
+        seen.add(name)
+        if name not in ALLOWED_COLUMNS:
+            _fail(shown, 1, name, _column_problem(name))
+    if TIME_COLUMN not in header:
+        _fail(shown, 1, TIME_COLUMN, f"required time column missing (header: {header})")
+    present = {form: [c for c in cols if c in header] for form, cols in FORMS.items()}
+    if present["wdot"] and present["dW"]:
+        second = max(present["wdot"][0], present["dW"][0], key=header.index)
+        _fail(shown, 1, second, "both apparent-acceleration (wdot_*_mps2) and increment (dW_*_mps) columns: "
+              "give one set of three")
+    if not present["wdot"] and not present["dW"]:
+        _fail(shown, 1, "-", f"no accelerometer columns: give {list(FORMS['wdot'])} or {list(FORMS['dW'])} "
+              f"(header: {header})")
+    form = "wdot" if present["wdot"] else "dW"
+    for c in FORMS[form]:
+        if c not in header:
+            _fail(shown, 1, c, f"required column missing (the {form} form needs {list(FORMS[form])}; header: {header})")
+    return form, [header.index(c) for c in (TIME_COLUMN,) + FORMS[form]]
+
+
+def _parse(text, shown):
+    rows = list(csv.reader(_io.StringIO(text, newline="")))
+    if not rows:
+        _fail(shown, 1, "-", "empty file (no header)")
+    header = rows[0]
+    form, idx = _header(header, shown)
+    names = (TIME_COLUMN,) + FORMS[form]
+    if len(rows) < 3:
+        _fail(shown, len(rows) + 1, "-", f"{len(rows) - 1} data rows: a flight needs at least 2")
+    return form, _numeric_rows(rows, idx, names, shown)
+
+
+def _time_step(t, shown):
+    """The uniform step of the time column, or one error naming the row (the first step off the median)."""
+    steps = np.diff(t)
+    bad = np.flatnonzero(steps <= 0.0)
+    if bad.size:
+        k = int(bad[0]) + 1
+        what = "duplicated time" if steps[k - 1] == 0 else "time going back"
+        _fail(shown, k + 2, TIME_COLUMN, f"time not increasing ({what}): {float(t[k])!r} after {float(t[k - 1])!r}")
+    dt = float(np.median(steps))
+    bad = np.flatnonzero(np.abs(steps - dt) > TIME_TOL * dt)
+    if bad.size:
+        k = int(bad[0]) + 1
+        _fail(shown, k + 2, TIME_COLUMN, f"non-uniform step {float(steps[k - 1])!r} s, the file's step is "
+              f"{dt!r} s (allowed: within {TIME_TOL:g} relative)")
+    if abs(t[0]) > TIME_TOL * dt:
+        _fail(shown, 2, TIME_COLUMN, f"time must start at lift-off t_s = 0, got {float(t[0])!r}")
+    # the step of the grid: the span over the steps (the median above only finds the odd row),
+    # written with the fewest decimal digits that agree with it to 1e-12 (0.06, not 0.05999999999999999)
+    span = float((t[-1] - t[0]) / (len(t) - 1))
+    for digits in range(1, 18):
+        short = float(f"{span:.{digits}g}")
+        if abs(short - span) <= 1e-12 * span:
+            return short
+    return span
+
+
+def wdot_from_increments(dW, dt):
+    """Apparent acceleration whose trapezoidal increments are ``dW`` (the smoothest such sequence).
+
+    Parameters
+    ----------
+    dW : ndarray, shape (N, 3)
+        Apparent-velocity increments, m/s; ``dW[n]`` over ``(t_{n-1}, t_n]``, ``dW[0]`` unused.
+    dt : float
+        Step, s.
+
+    Returns
+    -------
+    ndarray, shape (N, 3)
+        ``wdot`` with ``(wdot[n-1] + wdot[n]) dt / 2 = dW[n]`` for n >= 1 (to round-off), m/s^2;
+        of the one-parameter family ``wdot_p + (-1)^n c`` the member without an alternating term:
+        ``c`` from the median of the alternating second differences (robust to the jumps of
+        staging and jettisons; exact for a linear ``wdot``).
+    """
+    dW = np.asarray(dW, dtype=float)
+    n = dW.shape[0]
+    w = np.empty_like(dW)
+    w[0] = 2.0 * dW[1] / dt if n > 1 else 0.0        # any start: the alternating term is removed below
+    rate = dW * (2.0 / dt)
+    for k in range(1, n):
+        w[k] = rate[k] - w[k - 1]
+    if n < 3:
+        return w
+    # w = wdot + (-1)^n c: its second differences are those of wdot minus 4 (-1)^n c, and the
+    # alternating second differences of a smooth wdot are small with both signs; the median
+    # ignores the few samples of a jump (staging, jettisons)
+    s = np.where(np.arange(n) % 2 == 0, 1.0, -1.0)[:, None]
+    d2 = w[2:] - 2.0 * w[1:-1] + w[:-2]
+    c = -np.median(s[1:-1] * d2, axis=0) / 4.0
+    return w - s * c
+
+
+def read_telemetry(csv_path, json_path=None, *, site=None):
+    """Read a telemetry file of the schema ``gspnav-telemetry/1`` into a :class:`~gspnav.model.flight.Flight`.
+
+    Every check passes before anything is built: a bad file gives one error and no flight.
+
+    Parameters
+    ----------
+    csv_path : str or os.PathLike
+        The CSV (``t_s`` and ``wdot_{x,y,z}_mps2`` or ``dW_{x,y,z}_mps``; see the module).
+    json_path : str or os.PathLike, optional
+        The sidecar (site, events, provenance).  Without it, ``site`` is required.
+    site : gspnav.model.earth.Site, optional
+        The launch site and azimuth, if the sidecar does not give them (not both).
+
+    Returns
+    -------
+    Flight
+        ``t`` (N,) from the file, ``wdot`` (N, 3) (from the increments for the ``dW`` form:
+        :func:`wdot_from_increments`), ``r``, ``v`` (N, 3) by the listing's integrator from
+        :func:`gspnav.model.earth.initial_state` of the site, ``dt`` (the file's step), ``site``,
+        ``events`` (the sidecar's, else ``{}``), ``meta`` (``{"telemetry": {...}}``: the files as
+        given, the form, the CSV's sha256, the sidecar's title and provenance).
+
+    Raises
+    ------
+    FlightFileError
+        (a ``ValueError``) One error naming the file as given, the row (1 = the header line,
+        data from 2; ``-`` for the whole file or a JSON key) and the column or dotted JSON key,
+        for: a file that cannot be read or is not UTF-8; an empty file or fewer than 2 data
+        rows; a duplicated, unknown or missing column, a column with another units suffix, both
+        sets of accelerometer columns or neither; a row with the wrong number of fields; a
+        non-numeric, NaN or infinite value; a time that does not increase (also a duplicated
+        time), a non-uniform step, a first time other than 0; a first-row increment other than
+        0; bad JSON or a bad sidecar field (unknown key, wrong type, a site outside the ranges
+        of :class:`gspnav.model.earth.Site`, an event outside ``[0, t_end + dt)``, a sha256 that does
+        not match the CSV).
+    ValueError
+        ``site`` given twice (argument and sidecar) or not at all, or not a :class:`gspnav.model.earth.Site`.
+    """
+    shown_csv = os.fspath(csv_path)
+    shown_json = None if json_path is None else os.fspath(json_path)
+    if site is not None and not isinstance(site, earth.Site):
+        raise ValueError(f"site: must be a gspnav.model.earth.Site, got {type(site).__name__}")
+    text = _read_text(csv_path, shown_csv)
+    form, data = _parse(text, shown_csv)
+    meta = {} if json_path is None else read_sidecar(json_path)
+    if site is not None and "site" in meta:
+        raise ValueError(f"site: given both as the argument and in {shown_json}; give one")
+    if site is None:
+        if "site" not in meta:
+            where = f"{shown_json} has no 'site' and " if json_path is not None else "no sidecar JSON and "
+            raise ValueError(f"site: {where}no site argument; give the launch site and azimuth in one of them")
+        site = meta["site"]
+    t = data[:, 0]
+    dt = _time_step(t, shown_csv)
+    acc = data[:, 1:4]
+    if form == "dW":
+        bad = np.flatnonzero(acc[0] != 0.0)
+        if bad.size:
+            _fail(shown_csv, 2, FORMS["dW"][int(bad[0])], f"the first row (t_s = 0) has no preceding cycle: its "
+                  f"increment must be 0, got {float(acc[0, bad[0]])!r}")
+    sha = hashlib.sha256(text.encode("utf-8")).hexdigest()
+    if "csv_sha256" in meta and meta["csv_sha256"] != sha:
+        _fail(shown_json, "-", "csv_sha256", f"{meta['csv_sha256']!r} does not match the sha256 {sha} of {shown_csv}")
+    t_end = float(t[-1])
+    for name, te in meta.get("events_s", {}).items():
+        if not 0.0 <= te < t_end + dt:
+            _fail(shown_json, "-", f"events_s.{name}", f"event at {te!r} s lies outside the flight "
+                  f"[0, {t_end + dt:g}) s of {shown_csv}")
+    wdot = acc if form == "wdot" else wdot_from_increments(acc, dt)
+    r0, v0 = earth.initial_state(site)
+    r, v = navigation.integrate_arrays(dt, wdot, r0, v0, earth.spin_axis(site))
+    info = {"csv": shown_csv, "json": shown_json, "form": form, "csv_sha256": sha,
+            "title": meta.get("title", ""), "provenance": meta.get("provenance", {})}
+    return Flight(t=t, wdot=wdot, r=r, v=v, dt=dt, site=site, events=meta.get("events_s", {}),
+                  meta={"telemetry": info})
+
+
+# ============================================================================================
+# Writing the schema
+# ============================================================================================
+def increments(flight):
+    """The apparent-velocity increments of the listing's integrator, ``dW[n] = (wdot[n-1] + wdot[n]) dt / 2``.
+
+    Parameters
+    ----------
+    flight : gspnav.model.flight.Flight
+
+    Returns
+    -------
+    ndarray, shape (N, 3)
+        m/s; ``dW[0] = 0``.  The same floating-point operations as
+        :func:`gspnav.model.navigation.integrate_arrays`.
+    """
+    w = np.asarray(flight.wdot, dtype=float)
+    out = np.zeros_like(w)
+    out[1:] = (w[:-1] + w[1:]) * (0.5 * float(flight.dt))
+    return out
+
+
+def csv_text(flight, form="dW"):
+    """The CSV text of a flight in the schema (Python ``repr`` floats: exact round trip).
+
+    Parameters
+    ----------
+    flight : gspnav.model.flight.Flight
+        Must start at lift-off (``t[0] = 0``).
+    form : {"dW", "wdot"}
+        Increments per cycle (what a telemetry system records) or the apparent acceleration.
+
+    Returns
+    -------
+    str
+    """
+    checks.option(form, "form", tuple(FORMS))
+    if not isinstance(flight, Flight):
+        raise ValueError(f"flight: must be a gspnav.model.flight.Flight, got {type(flight).__name__}")
+    if float(flight.t[0]) != 0.0:
+        raise ValueError(f"flight: must start at lift-off t = 0, got t[0] = {float(flight.t[0])!r}")
+    acc = increments(flight) if form == "dW" else np.asarray(flight.wdot, dtype=float)
+    lines = [",".join((TIME_COLUMN,) + FORMS[form])]
+    for row in np.column_stack([flight.t, acc]).tolist():
+        lines.append(",".join(repr(x) for x in row))
+    return "\n".join(lines) + "\n"
+
+
+def sidecar_text(site, csv, *, title=None, events=None, provenance=None, site_source=None):
+    """The sidecar JSON text for a CSV text (deterministic: fixed key order, ``indent=1``).
+
+    Parameters
+    ----------
+    site : gspnav.model.earth.Site
+    csv : str
+        The CSV text (its sha256 is stored).
+    title : str, optional
+    events : mapping of str to float, optional
+    provenance : mapping, optional
+    site_source : str, optional
+        Where the site's coordinates come from (stored as ``site.source``).
+    """
+    if not isinstance(site, earth.Site):
+        raise ValueError(f"site: must be a gspnav.model.earth.Site, got {type(site).__name__}")
+    s = asdict(site)
+    if site_source is not None:
+        s["source"] = str(site_source)
+    meta = {"format": FORMAT}
+    if title is not None:
+        meta["title"] = str(title)
+    meta["site"] = s
+    if events:
+        meta["events_s"] = {str(k): float(v) for k, v in events.items()}
+    meta["csv_sha256"] = hashlib.sha256(csv.encode("utf-8")).hexdigest()
+    if provenance is not None:
+        meta["provenance"] = _plain(provenance)
+    return json.dumps(meta, indent=1, ensure_ascii=False, allow_nan=False) + "\n"
+
+
+def _plain(obj):
+    if isinstance(obj, Mapping):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    if isinstance(obj, np.generic):
+        return obj.item()
+    return obj
+
+
+def write_telemetry(csv_path, flight, form="dW", json_path=None, **sidecar):
+    """Write a flight in the schema: the CSV and (if ``json_path``) its sidecar, atomically.
+
+    Parameters
+    ----------
+    csv_path : str or os.PathLike
+    flight : gspnav.model.flight.Flight
+    form : {"dW", "wdot"}
+    json_path : str or os.PathLike, optional
+    **sidecar
+        ``title``, ``events`` (default the flight's), ``provenance``, ``site_source`` of
+        :func:`sidecar_text`.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
+    """
+    text = csv_text(flight, form)
+    io.atomic_write_text(csv_path, text)
+    out = [Path(csv_path)]
+    if json_path is not None:
+        sidecar.setdefault("events", dict(flight.events))
+        io.atomic_write_text(json_path, sidecar_text(flight.site, text, **sidecar))
+        out.append(Path(json_path))
+    return out
+
+
+# ============================================================================================
+# The example flight (written by gspnav.regen.example_flight): where it lives, how to read it
+# ============================================================================================
+#: Folder of the example flights inside the package data (``data/flights`` of the checkout).
+EXAMPLE_DIR = "flights"
+EXAMPLE_STEM = "vostochny_sso_telemetry"
+EXAMPLE_CSV, EXAMPLE_JSON = EXAMPLE_STEM + ".csv", EXAMPLE_STEM + ".json"
+
+def example_files():
+    """Paths of the committed example (``csv``, ``json``), inside the package data."""
+    d = Path(str(reference_files())) / EXAMPLE_DIR
+    return d / EXAMPLE_CSV, d / EXAMPLE_JSON
+
+
+def load_example():
+    """The example flight read from its committed files (:func:`read_telemetry`)."""
+    c, j = example_files()
+    return read_telemetry(c, j)
+
+
+FORMS = _freeze_constant(FORMS)
+UNITS = _freeze_constant(UNITS)

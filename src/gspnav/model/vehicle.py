@@ -1,0 +1,261 @@
+"""Vehicle, programme and environment of the ascent generator (:mod:`gspnav.model.trajectory`).
+
+The Soyuz-2.1a-class vehicle data with the source of every number, the commanded event times,
+the pitch programme and its tuned parameters, the standard atmosphere and the drag law.  Only
+regenerating the reference flight needs this module; every user of the flight needs
+:mod:`gspnav.model.flight` only.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from gspnav.base.readonly import freeze as _freeze_constant
+from gspnav.base.units import G0_MPS2
+
+@dataclass(frozen=True)
+class Vehicle:
+    """Soyuz-2.1a-class vehicle (RD-0110 Blok I, ISS-type mission), SI units.
+
+    Every number has its source in :data:`VEHICLE_SOURCES` (stored in the JSON).
+
+    * Engine mass flow is ``thrust_vac / (isp_vac g0)`` (the published Isp covering the whole
+      flow, H2O2 counted as propellant: the Orbitlab reading of the CSG mass table, which fits
+      the CSG acceleration trace); thrust at ambient pressure ``p`` is
+      ``throttle * thrust_vac - (thrust_vac - thrust_sl) * p / p0`` (exit-area loss).
+    * Each of the boosters and the core burns ``pad_burn_s`` seconds of full flow before
+      lift-off; what its gross mass holds beyond that and the in-flight consumption separates
+      with it (burn-out mass + reserve).
+    * The Blok I burns until the guidance cut-off; it must keep ``third_residual_kg``.
+    * Engine starts, throttle steps and shut-downs are linear ramps of ``ramp_s``.
+    """
+
+    n_boosters: int = 4
+    booster_gross_kg: float = 44413.0
+    booster_burnout_kg: float = 3784.0 + 257.0 + 215.0 + 451.0 + 125.0
+    rd107a_thrust_sl_n: float = 839.5e3
+    rd107a_thrust_vac_n: float = 1019.9e3
+    rd107a_isp_vac_s: float = 320.2
+    booster_throttle: float = 0.81
+    core_gross_kg: float = 99765.0
+    core_burnout_kg: float = 6545.0 + 520.0 + 272.0 + 678.0 + 263.0
+    rd108a_thrust_sl_n: float = 792.4e3
+    rd108a_thrust_vac_n: float = 990.2e3
+    rd108a_isp_vac_s: float = 320.6
+    third_gross_kg: float = 2410.0 + 22900.0
+    third_dry_kg: float = 2410.0
+    third_residual_kg: float = 271.0
+    aft_skirt_kg: float = 430.0
+    rd0110_thrust_vac_n: float = 297.9e3
+    rd0110_isp_vac_s: float = 326.0
+    payload_kg: float = 7000.0
+    adapter_kg: float = 450.0
+    fairing_kg: float = 1700.0
+    pad_burn_s: float = 3.5
+    ramp_s: float = 0.3
+    ref_area_stage1_m2: float = math.pi / 4 * (2.95**2 + 4 * 2.68**2)
+    ref_area_upper_m2: float = math.pi / 4 * 3.0**2
+
+
+#: Source of every vehicle number (stored in the JSON).  See ../shared/reference/soyuz-facts.md.
+VEHICLE_SOURCES = {
+    "n_boosters": "Soyuz-2: four strap-on boosters (Blok B, V, G, D)",
+    "booster_gross_kg": "CSG User's Manual Fig 1.5.1a via Orbitlab FLIGHT-PROFILE-METHOD/SIXDOF-VEHICLE-DATA",
+    "booster_burnout_kg": "dry 3784 (CSG/StarSem) + N2 257 (CSG) + unusable residuals 215 fuel + "
+                          "451 LOX + 125 H2O2 (SpaceBallistics Stage1_Booster.h)",
+    "rd107a_thrust_sl_n": "RD-107A 839.5 kN (85.6 tf), Energomash via SpaceBallistics/Orbitlab",
+    "rd107a_thrust_vac_n": "RD-107A 1019.9 kN (104.0 tf); published 1019.9-1021 kN",
+    "rd107a_isp_vac_s": "RD-107A 320.2 s (Energomash, Wikipedia); conflicts: 320.0 LPRE.DE, 319 StarSem",
+    "booster_throttle": "strap-on thrust step to 81 % at 112.0 s (Orbitlab vehicles.ts, cyclograms)",
+    "core_gross_kg": "CSG Fig 1.5.1a via Orbitlab (99765 kg)",
+    "core_burnout_kg": "dry 6545 (CSG) + N2 520 (CSG) + residuals 272 + 678 + 263 H2O2 (SpaceBallistics Stage2.h)",
+    "rd108a_thrust_sl_n": "RD-108A 792.4 kN (80.8 tf)",
+    "rd108a_thrust_vac_n": "RD-108A 990.2 kN (101 tf: LPRE.DE, StarSem/CSG 2018); CONFLICT 921.9 kN "
+                           "(94 tf: Kravchenko, Energomash, Wikipedia) rejected: inconsistent with "
+                           "Isp 320.6 s (implies 985.9 kN) and leaves the core 2.4 % slow (Orbitlab VALIDATION)",
+    "rd108a_isp_vac_s": "RD-108A 320.6 s (Energomash); 320.4 LPRE.DE, 319 StarSem",
+    "third_gross_kg": "Blok I (RD-0110, Soyuz-2.1a): dry 2410 (StarSem, incl. aft skirt) + "
+                      "22900 propellant (Orbitlab parts.ts, uncited)",
+    "third_dry_kg": "StarSem 2410 kg incl. aft skirt (via Orbitlab)",
+    "third_residual_kg": "unusable residuals 104 + 167 kg of the RD-0124 Blok I (SpaceBallistics "
+                         "Stage3.h), used as the RD-0110 stage's minimum remaining propellant",
+    "aft_skirt_kg": "430 kg (Orbitlab estimate: StarSem 2410 dry - Braeunig 1976); SpaceBallistics 441",
+    "rd0110_thrust_vac_n": "RD-0110 297.9 kN (30.38 tf), KBKhA via Orbitlab SIXDOF-VEHICLE-DATA; "
+                           "vacuum only (ignites above 140 km, ambient-pressure loss neglected)",
+    "rd0110_isp_vac_s": "RD-0110 326 s (KBKhA via Orbitlab)",
+    "payload_kg": "ISS-type payload: 7000 kg, i.e. 200 kg below Soyuz MS ~7200 kg (jarautaspace MS-09; "
+                  "Progress MS ~7300 kg).  CHOICE: this 3-DOF model with its simple programme underperforms "
+                  "the real vehicle (rated 7430 kg to 200 x 240 km, 51.6 deg, RKTs via russianspaceweb) by "
+                  "~0.3 t; with 7200 kg the Blok I would cut off with less than its unusable residual",
+    "adapter_kg": "payload adapter / interstage (large) 450 kg (SpaceBallistics Head.h; Arianespace 400)",
+    "fairing_kg": "1700 kg, Arianespace/StarSem ST-fairing mass (SpaceBallistics 1550 estimate); the "
+                  "mass of the 3.0 m ISS fairing was not found - assumption",
+    "pad_burn_s": "ASSUMPTION: propellant burnt before lift-off (ignition at T-15 s, preliminary and "
+                  "intermediate thrust levels) as seconds of full flow of each engine; the rest of the gross "
+                  "masses beyond the flight consumption separates with the stages as reserve.  2.05 s would "
+                  "reproduce CSG Fig 3.2.1a's 3.981 g at 111.99 s, but that figure is for the heavier "
+                  "Soyuz-2.1b/Fregat stack from Kourou; 3.5 s gives lift-off mass 306.2 t (Orbitlab 306.8 t) "
+                  "and 4.06 g at 111.99 s",
+    "ramp_s": "ASSUMPTION: every engine start, throttle step and shut-down is a linear 0.3 s "
+              "transient (real transients not public); keeps wdot continuous on the 0.06 s grid",
+    "ref_area_stage1_m2": "ASSUMPTION: cross-sections of the core (2.95 m, SpaceBallistics) and four "
+                          "boosters (2.68 m, common figure, not in the research notes)",
+    "ref_area_upper_m2": "ASSUMPTION: 3.0 m ISS payload fairing (Orbitlab vehicles.ts)",
+}
+
+#: Event times, s from lift-off (commanded; the cut-off comes from the guidance).
+EVENTS_S = {
+    "liftoff": 0.0,
+    "booster_throttle": 112.0,
+    "booster_cutoff": 117.45,
+    "booster_separation": 117.85,
+    "fairing_jettison": 183.2,
+    "third_stage_ignition": 286.159,
+    "core_cutoff": 286.399,
+    "core_separation": 287.419,
+    "aft_skirt_jettison": 296.779,
+}
+EVENT_SOURCES = {
+    "booster_throttle": "112.0 s, Soyuz-2.1a crewed and cargo (Orbitlab vehicles.ts)",
+    "booster_cutoff": "117.45 s, Soyuz-2.1a (Orbitlab vehicles.ts / VALIDATION, MS-25)",
+    "booster_separation": "117.8-117.85 s crewed, ~118 s cargo (Orbitlab); NASA 'L+1:58'",
+    "fairing_jettison": "183.2 s, Progress MS-15...MS-34 (Orbitlab vehicles.ts); crewed 153.3 s",
+    "third_stage_ignition": "286.159 s, Progress MS-19 cyclogram (Orbitlab)",
+    "core_cutoff": "286.399 s, Progress MS-19 cyclogram (Orbitlab)",
+    "core_separation": "287.419 s, Progress MS-19 (Orbitlab)",
+    "aft_skirt_jettison": "296.779 s, Progress MS (Orbitlab vehicles.ts)",
+    "third_stage_cutoff": "computed: guidance cut-off when the osculating semi-major axis reaches "
+                          "the target; published 525.9 s (MS-25), ~525 s (Progress MS, PMS1)",
+}
+
+#: Pitch-programme shape of stages I-II, (t s, pitch deg): Orbitlab's fit for Soyuz-2.1a crewed
+#: flights (shape from Starsem manual Fig 2-4; not published data).  Here the pitch is taken in
+#: the launch-inertial frame (the angle of the thrust axis above the x axis, in the x-y plane).
+PITCH_TABLE = (
+    (0.0, 90.0), (5.0, 90.0), (11.0, 88.89), (16.0, 87.12), (21.0, 85.13), (26.0, 82.57),
+    (31.0, 79.86), (41.0, 73.22), (51.0, 65.63), (61.0, 58.45), (71.0, 51.6), (81.0, 45.89),
+    (91.0, 40.85), (96.0, 38.73), (118.0, 33.73), (128.0, 26.73), (210.0, 17.28),
+    (285.0, 11.28), (287.7, 11.28),
+)
+
+
+@dataclass(frozen=True)
+class Programme:
+    """Guidance of the generator (found once by :func:`~gspnav.regen.reference_flight.tune_parameters`, stored here).
+
+    Stages I-II fly ``pitch(t) = 90 - scale * (90 - PITCH_TABLE(t))`` (deg); after core
+    separation ``t_cs`` the third stage flies ``pitch = pitch(t_cs) + rate1 tau + rate2 tau^2``,
+    ``tau = (t - t_cs)/100 s``, and is cut off when the osculating semi-major axis reaches
+    ``cutoff_a_m``.  Yaw is zero: the thrust stays in the launch x-y plane.
+    """
+
+    scale: float = 1.0
+    rate1_deg: float = -5.0
+    rate2_deg: float = 0.0
+    cutoff_a_m: float = 6586000.0
+
+
+#: The tuned programme of the reference flight: output of :func:`~gspnav.regen.reference_flight.tune_parameters` (residuals
+#: 0.4 m in perigee, 0.2 m in apogee, 5e-8 deg in inclination, 3e-6 deg in flight-path angle).
+REFERENCE_PROGRAMME = Programme(scale=1.0355395443141477, rate1_deg=27.06211112406325,
+                                rate2_deg=-18.98345408636109, cutoff_a_m=6585211.871560625)
+
+
+# --- atmosphere: ISO 2533 / GOST 4401-81 (identical to ISA below 85 km) -----------------------
+_R_AIR = 287.05287          # J/(kg K)
+_GAMMA_AIR = 1.4
+_R0_GEOPOT = 6356766.0      # m, radius for geopotential height (ISO 2533)
+_H_B = np.array([0.0, 11000.0, 20000.0, 32000.0, 47000.0, 51000.0, 71000.0, 84852.0])
+_L_B = np.array([-6.5e-3, 0.0, 1.0e-3, 2.8e-3, 0.0, -2.8e-3, -2.0e-3, 0.0])
+_T_B = [288.15]
+_P_B = [101325.0]
+for _i in range(len(_H_B) - 1):
+    _dh = _H_B[_i + 1] - _H_B[_i]
+    _T1 = _T_B[_i] + _L_B[_i] * _dh
+    if _L_B[_i] == 0.0:
+        _P_B.append(_P_B[_i] * math.exp(-G0_MPS2 * _dh / (_R_AIR * _T_B[_i])))
+    else:
+        _P_B.append(_P_B[_i] * (_T1 / _T_B[_i]) ** (-G0_MPS2 / (_R_AIR * _L_B[_i])))
+    _T_B.append(_T1)
+_T_B, _P_B = np.array(_T_B), np.array(_P_B)
+P0_PA = 101325.0
+
+
+#: Geopotential heights of the atmosphere's layer bases, m (ISO 2533): the temperature profile has a
+#: kink at each, so the generator restarts its integration there (:func:`atmosphere_layer`).
+LAYER_BASES_M = tuple(float(x) for x in _H_B)
+#: Mach numbers where :func:`drag_coefficient` changes its formula (a kink at 0.8, a small jump
+#: 0.558 -> 0.559 at 1.068); the generator restarts its integration there (:func:`mach_regime`).
+MACH_BREAKS = (0.8, 1.068)
+
+
+def geopotential_height(h_m):
+    """Geopotential height (ISO 2533) of geometric heights ``h_m`` (m, clipped at 0), m."""
+    h = np.maximum(np.asarray(h_m, float), 0.0)
+    return _R0_GEOPOT * h / (_R0_GEOPOT + h)
+
+
+def atmosphere_layer(h_m):
+    """Index of the atmosphere layer (0 … 7, :data:`LAYER_BASES_M`) holding geometric height ``h_m``."""
+    hg = geopotential_height(h_m)
+    return np.clip(np.searchsorted(_H_B, hg, side="right") - 1, 0, len(_H_B) - 1)
+
+
+def atmosphere(h_m, layer=None):
+    """Standard atmosphere (ISO 2533:1975 = GOST 4401-81 below 85 km), vectorized.
+
+    Above the 84.852 km geopotential layer base the isothermal 186.87 K layer is continued
+    (drag there is negligible for this flight).
+
+    Parameters
+    ----------
+    h_m : array_like, shape (...)
+        Geometric height, m (clipped at 0).
+    layer : int or array_like of int, shape (...), optional
+        Evaluate the formulas of this layer (0 … 7) whatever the height: each layer's profile is
+        a smooth function of height, continued past its bounds.  The generator integrates with
+        the layer held fixed between the crossings of :data:`LAYER_BASES_M`, so that its
+        right-hand side is smooth where the solver steps.  Default: the layer that holds
+        ``h_m`` (:func:`atmosphere_layer`).
+
+    Returns
+    -------
+    T_K, p_Pa, rho_kgpm3, a_mps : ndarray, shape (...)
+        Temperature, pressure, density, speed of sound.
+    """
+    hg = geopotential_height(h_m)
+    i = atmosphere_layer(h_m) if layer is None else np.asarray(layer, int)
+    lb, tb, pb, dh = _L_B[i], _T_B[i], _P_B[i], hg - _H_B[i]
+    T = tb + lb * dh
+    iso = lb == 0.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        p = np.where(iso, pb * np.exp(-G0_MPS2 * dh / (_R_AIR * tb)),
+                     pb * (T / tb) ** (-G0_MPS2 / (_R_AIR * np.where(iso, 1.0, lb))))
+    rho = p / (_R_AIR * T)
+    return T, p, rho, np.sqrt(_GAMMA_AIR * _R_AIR * T)
+
+
+def mach_regime(mach):
+    """Which formula of :func:`drag_coefficient` applies: 0 (M <= 0.8), 1 (0.8 < M <= 1.068), 2 (above)."""
+    m = np.asarray(mach, float)
+    return np.where(m <= MACH_BREAKS[0], 0, np.where(m <= MACH_BREAKS[1], 1, 2))
+
+
+def drag_coefficient(mach, regime=None):
+    """Axial drag coefficient c_D0(M), model M0 of SpaceBallistics ``LVAeroDyn.hpp``
+    (Bartholomeyev & Kopytov, from Titan II data): 0.29 for M <= 0.8, M - 0.51 up to M = 1.068,
+    0.091 + 0.5/M above.  Zero angle of attack (no lift in this 3-DOF model).
+
+    ``regime`` (0, 1, 2 or an array of them) evaluates that piece's formula whatever the Mach
+    number (each piece is smooth; the generator holds the regime fixed between the crossings of
+    :data:`MACH_BREAKS`); default: the piece that holds ``mach`` (:func:`mach_regime`)."""
+    m = np.asarray(mach, float)
+    k = mach_regime(m) if regime is None else np.asarray(regime, int)
+    return np.where(k == 0, 0.29, np.where(k == 1, m - 0.51, 0.091 + 0.5 / np.maximum(m, 1e-3)))
+
+
+# the module's public constants are read-only (gspnav.base.readonly): nothing handed out can be changed
+VEHICLE_SOURCES = _freeze_constant(VEHICLE_SOURCES)
+EVENTS_S = _freeze_constant(EVENTS_S)
+EVENT_SOURCES = _freeze_constant(EVENT_SOURCES)

@@ -1,0 +1,1 @@
+"""Regeneration of every committed artefact (emitted code, flights); imports base and model only."""
