@@ -164,3 +164,24 @@ def test_contributing_names_every_module_in_its_layer():
         if layer == "errata":
             here = {"errata"}
         assert listed == here, f"CONTRIBUTING, layer {layer}: lists {sorted(listed)}, the folder has {sorted(here)}"
+
+
+def test_importing_the_package_changes_nothing_outside_it():
+    """Every module imported in a fresh interpreter: NumPy's print options and error state and the
+    warning filters are what they were (the libraries the package uses are imported first, so
+    that their own import-time filters are not counted; a chapter sets its print options itself,
+    from :data:`gspnav.display.PRINT_OPTIONS`)."""
+    import subprocess
+    import sys
+    code = (
+        "import warnings, numpy as np, scipy.integrate, scipy.linalg, scipy.stats, sympy, numba\n"
+        "import matplotlib, matplotlib.pyplot, ipywidgets, dask, distributed, pyarrow\n"
+        "before = (np.get_printoptions(), np.geterr(), list(warnings.filters))\n"
+        "import gspnav, importlib, pkgutil\n"
+        "for m in pkgutil.walk_packages(gspnav.__path__, 'gspnav.'):\n"
+        "    if not m.name.endswith('__main__') and '.data' not in m.name:\n"
+        "        importlib.import_module(m.name)\n"
+        "after = (np.get_printoptions(), np.geterr(), list(warnings.filters))\n"
+        "assert after == before, (before, after)\n")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]

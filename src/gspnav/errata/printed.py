@@ -39,31 +39,31 @@ TEXT_X_LIMIT_M = 631e3
 TEXT_G0_FACTOR = freeze_array(np.array(_listing.G0_FACTOR_PRINTED))
 #: §2.4: the numerical A "at the last step of operation", as printed (transcribed on its own,
 #: so that comparing its block with (2.3.3) is a check).
-TEXT_A_PRINTED = np.array([[0.0, 0, 0, 1, 0, 0], [0, 0, 0, 0, 1, 0], [0, 0, 0, 0, 0, 1],
-                           [-1, 0, 0, 0, 0, 0], [0, 2, 0, 0, 0, 0], [2, 2, -1, 0, 0, 0]])
+TEXT_A_PRINTED = _freeze_constant(np.array([[0.0, 0, 0, 1, 0, 0], [0, 0, 0, 0, 1, 0], [0, 0, 0, 0, 0, 1],
+                           [-1, 0, 0, 0, 0, 0], [0, 2, 0, 0, 0, 0], [2, 2, -1, 0, 0, 0]]))
 #: (1.4.1): ``Δk_j = Σ_{i=1}^{35} H_ji x_i`` - the upper limit as printed.
 TEXT_SUM_1_4_1 = 35
 #: Columns of the 6 x 30 matrices of §2.4 that the extraction prints (first, second, last).
 PRINTED_COLUMNS = ("alpha0", "beta0", "dv0_z")
 #: §2.4: H "at the moment of the last estimation step", printed columns 1, 2, 30;
 #: rows Δx, Δy, Δz, ΔVx, ΔVy, ΔVz (3σ-normalized, listing ``H(:,:,j)``).
-TEXT_H_PRINTED = np.array([
+TEXT_H_PRINTED = _freeze_constant(np.array([
     [-26.0574, 0.0002, -0.0000],
     [14.8572, 0.6816, 0.0002],
     [0.0000, 26.0624, 5.7659],
     [-0.1514, 0.0000, -0.0000],
     [0.1466, 0.0068, 0.0000],
     [-0.0000, 0.1516, 0.0187],
-])
+]))
 #: §2.4: F, printed columns 1, 2, 30 (its meaning is not explained anywhere).
-TEXT_F_PRINTED = np.array([
+TEXT_F_PRINTED = _freeze_constant(np.array([
     [78.5348, 52.4772, 52.4775],
     [-104.4983, -90.3227, -89.6414],
     [121.2331, 95.1708, 115.4673],
     [0.5434, 0.3919, 0.3919],
     [-0.9947, -0.8549, -0.8481],
     [1.4857, 1.3341, 1.4670],
-])
+]))
 #: Rounding of the printed H and F (4 decimals).
 PRINTED_HALF_ULP = 0.5e-4
 
@@ -115,9 +115,3 @@ DD1, DD2, DD3 = sp.symbols(r"\Delta\delta_{1} \Delta\delta_{2} \Delta\delta_{3}"
 TEXT_M_2_1_9 = sp.Matrix([[1, 0, 0], [D2, 1, -D3], [-D3, 0, 1]])
 #: (2.1.10) ΔM as printed.
 TEXT_DM_2_1_10 = sp.Matrix([[1, 0, 0], [DD2, 1, -DD3], [-DD3, 0, 1]])
-
-
-# the module's public constants are read-only (gspnav.base.readonly): nothing handed out can be changed
-TEXT_A_PRINTED = _freeze_constant(TEXT_A_PRINTED)
-TEXT_H_PRINTED = _freeze_constant(TEXT_H_PRINTED)
-TEXT_F_PRINTED = _freeze_constant(TEXT_F_PRINTED)

@@ -31,6 +31,7 @@ with the sign they enter); gyro data from a real platform would have to be negat
 
 from dataclasses import dataclass, field
 from functools import lru_cache
+from types import MappingProxyType
 
 import sympy as sp
 
@@ -42,7 +43,7 @@ AXES = ("x", "y", "z")
 t, s = sp.symbols("t s", real=True, nonnegative=True)
 #: the 30 parameters as SymPy symbols, listing order
 P = sp.Matrix(sp.symbols(PARAMETER_NAMES, real=True))
-p = {n: P[i] for i, n in enumerate(PARAMETER_NAMES)}
+p = _freeze_constant({n: P[i] for i, n in enumerate(PARAMETER_NAMES)})
 
 
 def _vec_functions(prefix, arg=t):
@@ -61,27 +62,28 @@ def _f(name):
 
 #: Running integrals of the listing (Г.1), as functions of t with their defining
 #: derivative (all vanish at t = 0).  Listing columns are 1-based: ``B1(:,1)`` is ``B1_1``.
-RUNNING_INTEGRALS = {}
+_RUNNING_INTEGRALS = {}
+RUNNING_INTEGRALS = MappingProxyType(_RUNNING_INTEGRALS)      # read-only view, filled by _def below
 
 
 def _def(name, integrand, comment):
-    RUNNING_INTEGRALS[name] = (_f(name), integrand, comment)
-    return RUNNING_INTEGRALS[name][0]
+    _RUNNING_INTEGRALS[name] = (_f(name), integrand, comment)
+    return _RUNNING_INTEGRALS[name][0]
 
 
 S = sp.Matrix([_def(f"S_{a}", W[i], f"∫W{a}") for i, a in enumerate(AXES)])
 S1 = sp.Matrix([_def(f"S1_{a}", S[i], f"∫∫W{a}") for i, a in enumerate(AXES)])
-B1 = [_def("B1_1", W[1] * WDOT[2], "∫Wy dWz"), _def("B1_2", W[0] * WDOT[2], "∫Wx dWz"),
-      _def("B1_3", W[0] * WDOT[1], "∫Wx dWy")]
-B2 = [_def("B2_1", WDOT[0] * WDOT[1], "∫dWx dWy"), _def("B2_2", WDOT[1] * WDOT[2], "∫dWy dWz")]
-B3 = [_def("B3_1", WDOT[0] * B2[0], "∫dWx B2_1"), _def("B3_2", WDOT[1] * B2[0], "∫dWy B2_1"),
+B1 = _freeze_constant([_def("B1_1", W[1] * WDOT[2], "∫Wy dWz"), _def("B1_2", W[0] * WDOT[2], "∫Wx dWz"),
+      _def("B1_3", W[0] * WDOT[1], "∫Wx dWy")])
+B2 = _freeze_constant([_def("B2_1", WDOT[0] * WDOT[1], "∫dWx dWy"), _def("B2_2", WDOT[1] * WDOT[2], "∫dWy dWz")])
+B3 = _freeze_constant([_def("B3_1", WDOT[0] * B2[0], "∫dWx B2_1"), _def("B3_2", WDOT[1] * B2[0], "∫dWy B2_1"),
       _def("B3_3", WDOT[2] * B2[0], "∫dWz B2_1"), _def("B3_4", WDOT[0] * B2[1], "∫dWx B2_2"),
-      _def("B3_5", WDOT[1] * B2[1], "∫dWy B2_2")]
-L1 = [_def(f"L1_{k + 1}", B1[k], f"∫B1_{k + 1}") for k in range(3)]
-L2 = [_def("L2_1", W[0] * W[2], "∫Wx Wz"), _def("L2_2", W[1] * W[2], "∫Wy Wz"),
-      _def("L2_3", W[0] * W[1], "∫Wx Wy")]
-L3 = [_def(f"L3_{k + 1}", W[k] ** 2, f"∫W{AXES[k]}^2") for k in range(3)]
-L11 = [_def(f"L11_{k + 1}", B3[k], f"∫B3_{k + 1}") for k in range(5)]
+      _def("B3_5", WDOT[1] * B2[1], "∫dWy B2_2")])
+L1 = _freeze_constant([_def(f"L1_{k + 1}", B1[k], f"∫B1_{k + 1}") for k in range(3)])
+L2 = _freeze_constant([_def("L2_1", W[0] * W[2], "∫Wx Wz"), _def("L2_2", W[1] * W[2], "∫Wy Wz"),
+      _def("L2_3", W[0] * W[1], "∫Wx Wy")])
+L3 = _freeze_constant([_def(f"L3_{k + 1}", W[k] ** 2, f"∫W{AXES[k]}^2") for k in range(3)])
+L11 = _freeze_constant([_def(f"L11_{k + 1}", B3[k], f"∫B3_{k + 1}") for k in range(5)])
 
 
 def _derivative_rules():
@@ -519,15 +521,3 @@ __all__ = [
     "variational_equations", "navigation_step_jacobian", "g0_approximation", "all_identities",
     "skew", "ddt", "GROUPS", "display_substitutions", "to_latex", "columns_latex",
 ]
-
-
-# the module's public constants are read-only (gspnav.base.readonly): nothing handed out can be changed
-p = _freeze_constant(p)
-RUNNING_INTEGRALS = _freeze_constant(RUNNING_INTEGRALS)
-B1 = _freeze_constant(B1)
-B2 = _freeze_constant(B2)
-B3 = _freeze_constant(B3)
-L1 = _freeze_constant(L1)
-L2 = _freeze_constant(L2)
-L3 = _freeze_constant(L3)
-L11 = _freeze_constant(L11)

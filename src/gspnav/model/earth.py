@@ -53,13 +53,13 @@ J2 = 1.08262575e-3
 OMEGA_RADPS = 7.292115e-5
 
 #: Source of every constant above (stored with the reference flight's metadata).
-CONSTANT_SOURCES = {
+CONSTANT_SOURCES = _freeze_constant({
     "GM_M3PS2": "PZ-90: EPSG:7054 remarks; gnss-sdr GLONASS_L1_L2_CA.h (3986004.418e8)",
     "A_M": "PZ-90: listing Г.3 az=6378136; EPSG:7054",
     "FLATTENING": "PZ-90: listing Г.3 alpha=1/298.257839303; EPSG:7054",
     "J2": "PZ-90: gnss-sdr GLONASS_J2 = 1082625.75e-9 (RTKLIB rounds to 1.0826257e-3)",
     "OMEGA_RADPS": "PZ-90: listing Г.3 Om_z=7.292115e-05; EPSG:7054",
-}
+})
 
 
 @dataclass(frozen=True)
@@ -279,7 +279,3 @@ def _vectors(a, name):
     if a.ndim < 1 or a.shape[-1] != 3:
         raise ValueError(f"{name}: expected shape (..., 3), got {a.shape}")
     return a
-
-
-# the module's public constants are read-only (gspnav.base.readonly): nothing handed out can be changed
-CONSTANT_SOURCES = _freeze_constant(CONSTANT_SOURCES)

@@ -317,17 +317,16 @@ def _listing_units_to_si(values):
 
 
 #: The listing's ``DP_3S`` (3-sigma normalizers in the listing's units, Appendix Г.3).
-LISTING_DP_3S = np.array([10, 10, 102, 10, 10, 10,
+LISTING_DP_3S = _freeze_constant(np.array([10, 10, 102, 10, 10, 10,
                           0.03, 0.03, 0.03, 0.05, 0.05, 0.05,
                           0.03, 0.03, 0.03, 0.05, 0.05, 0.05, 0.055, 0.055, 0.055,
-                          0.003, 0.003, 0.003, 0.000304, 0.000304, 0.000304, 0.02, 0.02, 0.02])
+                          0.003, 0.003, 0.003, 0.000304, 0.000304, 0.000304, 0.02, 0.02, 0.02]))
 #: The listing's check array ``DP_3S_zad`` (differs from ``DP_3S`` only in τ: 0.000306).
-LISTING_DP_3S_ZAD = LISTING_DP_3S.copy()
-LISTING_DP_3S_ZAD[24:27] = 0.000306
+LISTING_DP_3S_ZAD = _freeze_constant(np.where(np.arange(30) // 3 == 8, 0.000306, LISTING_DP_3S))
 #: The listing's ``p2br`` (listing units -> SI).
-LISTING_P2BR = units_vector("listing")
+LISTING_P2BR = _freeze_constant(units_vector("listing"))
 #: The listing's 3-sigma normalizer in SI, ``DP_3S .* p2br`` (what the filter's H is scaled by).
-LISTING_NORMALIZER_SI = LISTING_DP_3S * LISTING_P2BR
+LISTING_NORMALIZER_SI = _freeze_constant(LISTING_DP_3S * LISTING_P2BR)
 
 #: Appendix Г's ``Xzad`` in SI: the errors the listing injects (its "limiting 3σ").
 #: τ: the listing adds ``dtau = 3e-5`` directly to the apparent acceleration in m/s^2
@@ -429,10 +428,3 @@ def groups_markdown():
     rows = [(f"`{k}`", ", ".join(f"`{n}`" for n in g["names"]), g["thesis"],
              SI_UNITS_BY_KIND[g["kind"]], ENGINEERING_UNITS_BY_KIND[g["kind"]]) for k, g in GROUPS.items()]
     return markdown_table(("group", "parameters", "thesis", "SI unit", "engineering unit"), rows)
-
-
-# the module's public constants are read-only (gspnav.base.readonly): nothing handed out can be changed
-LISTING_DP_3S = _freeze_constant(LISTING_DP_3S)
-LISTING_DP_3S_ZAD = _freeze_constant(LISTING_DP_3S_ZAD)
-LISTING_P2BR = _freeze_constant(LISTING_P2BR)
-LISTING_NORMALIZER_SI = _freeze_constant(LISTING_NORMALIZER_SI)

@@ -67,7 +67,7 @@ COLUMN_NAMES = tuple(c for c, _ in COLUMNS)
 TIME_TOL = 1e-9
 
 #: Human-readable labels of the flight events (keys of ``Flight.events``).
-EVENT_LABELS = {
+EVENT_LABELS = _freeze_constant({
     "liftoff": "lift-off",
     "booster_throttle": "strap-on throttle step (81 %)",
     "booster_cutoff": "strap-on cut-off",
@@ -78,15 +78,15 @@ EVENT_LABELS = {
     "core_separation": "core separation",
     "aft_skirt_jettison": "Blok I aft-skirt jettison",
     "third_stage_cutoff": "third-stage cut-off",
-}
+})
 
 #: Short labels for figures (same keys as :data:`EVENT_LABELS`).
-EVENT_SHORT_LABELS = {
+EVENT_SHORT_LABELS = _freeze_constant({
     "liftoff": "lift-off", "booster_throttle": "81 %", "booster_cutoff": "BECO",
     "booster_separation": "sep I", "fairing_jettison": "fairing", "third_stage_ignition": "ign III",
     "core_cutoff": "core CO", "core_separation": "sep II", "aft_skirt_jettison": "skirt",
     "third_stage_cutoff": "cut-off III",
-}
+})
 
 
 # =============================================================================================
@@ -318,13 +318,13 @@ def _type_name(v):
 #: fields (required keys), or ("mapping", kind) for an object of arbitrary keys with values of one kind.
 _SITE_FIELDS = {"name": "str", "latitude_deg": "real", "longitude_deg": "real", "height_m": "real",
                 "azimuth_deg": "real"}
-JSON_REQUIRED = {"dt_s": "real", "n_samples": "int", "columns": ("mapping", "str"), "csv_sha256": "str",
-                 "site": _SITE_FIELDS, "events_s": ("mapping", "real")}
-JSON_OPTIONAL = {"title": "str", "generator": "object", "frame": "str", "stored_rv": "str",
+JSON_REQUIRED = _freeze_constant({"dt_s": "real", "n_samples": "int", "columns": ("mapping", "str"), "csv_sha256": "str",
+                 "site": _SITE_FIELDS, "events_s": ("mapping", "real")})
+JSON_OPTIONAL = _freeze_constant({"title": "str", "generator": "object", "frame": "str", "stored_rv": "str",
                  "integrator_truncation": "object", "earth": "object", "vehicle": "object",
                  "mass_budget_kg": ("mapping", "real"), "event_sources": ("mapping", "str"),
                  "programme": "object", "orbit_at_cutoff": ("mapping", "real"), "checkpoints": "list",
-                 "conflicts": "list"}
+                 "conflicts": "list"})
 
 
 def _check_kind(path, key, value, kind):
@@ -558,10 +558,3 @@ def flight_profile(flight):
                    ground_speed_mps=_norm(vg),
                    fpa_deg=np.degrees(np.arcsin(np.einsum("ij,ij->i", r, v) / (rn * _norm(v)))),
                    ground_fpa_deg=fpa_g, g_load=_norm(flight.wdot) / G0_MPS2)
-
-
-# the module's public constants are read-only (gspnav.base.readonly): nothing handed out can be changed
-EVENT_LABELS = _freeze_constant(EVENT_LABELS)
-EVENT_SHORT_LABELS = _freeze_constant(EVENT_SHORT_LABELS)
-JSON_REQUIRED = _freeze_constant(JSON_REQUIRED)
-JSON_OPTIONAL = _freeze_constant(JSON_OPTIONAL)

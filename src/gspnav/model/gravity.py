@@ -48,7 +48,7 @@ from gspnav.model.generated import gravity_gradient as _generated
 from gspnav.base.readonly import freeze as _freeze_constant
 
 #: Earth's spin axis in the launch axes of the reference site (listing ``C2``), shape (3,).
-SPIN_AXIS_REF = earth.spin_axis(earth.REFERENCE_SITE)
+SPIN_AXIS_REF = _freeze_constant(earth.spin_axis(earth.REFERENCE_SITE))
 
 
 def _axis(spin_axis):
@@ -154,7 +154,3 @@ def gravity_point(x, y, w, e, j2, gm_m3ps2, a_m):  # pragma: no cover - compiled
 def _gravity_kernel(r, e, j2, gm_m3ps2, a_m, out):  # pragma: no cover - compiled; tested through gravity()
     for i in range(r.shape[0]):
         out[i, 0], out[i, 1], out[i, 2] = gravity_point(r[i, 0], r[i, 1], r[i, 2], e, j2, gm_m3ps2, a_m)
-
-
-# the module's public constants are read-only (gspnav.base.readonly): nothing handed out can be changed
-SPIN_AXIS_REF = _freeze_constant(SPIN_AXIS_REF)

@@ -80,10 +80,10 @@ FORMAT = "gspnav-telemetry/1"
 #: The time column.
 TIME_COLUMN = "t_s"
 #: The two forms of the accelerometer columns: ``form -> (x, y, z column names)``.
-FORMS = {"wdot": ("wdot_x_mps2", "wdot_y_mps2", "wdot_z_mps2"),
-         "dW": ("dW_x_mps", "dW_y_mps", "dW_z_mps")}
+FORMS = _freeze_constant({"wdot": ("wdot_x_mps2", "wdot_y_mps2", "wdot_z_mps2"),
+         "dW": ("dW_x_mps", "dW_y_mps", "dW_z_mps")})
 #: Unit of every column (by its name's suffix).
-UNITS = {TIME_COLUMN: "s", **{c: "m/s^2" for c in FORMS["wdot"]}, **{c: "m/s" for c in FORMS["dW"]}}
+UNITS = _freeze_constant({TIME_COLUMN: "s", **{c: "m/s^2" for c in FORMS["wdot"]}, **{c: "m/s" for c in FORMS["dW"]}})
 #: Every column the schema allows.
 ALLOWED_COLUMNS = (TIME_COLUMN,) + FORMS["wdot"] + FORMS["dW"]
 #: Keys of the sidecar's ``site`` object (the fields of :class:`gspnav.model.earth.Site`; ``source`` may be added).
@@ -501,7 +501,3 @@ def load_example():
     """The example flight read from its committed files (:func:`read_telemetry`)."""
     c, j = example_files()
     return read_telemetry(c, j)
-
-
-FORMS = _freeze_constant(FORMS)
-UNITS = _freeze_constant(UNITS)

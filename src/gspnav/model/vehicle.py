@@ -59,7 +59,7 @@ class Vehicle:
 
 
 #: Source of every vehicle number (stored in the JSON).  See ../shared/reference/soyuz-facts.md.
-VEHICLE_SOURCES = {
+VEHICLE_SOURCES = _freeze_constant({
     "n_boosters": "Soyuz-2: four strap-on boosters (Blok B, V, G, D)",
     "booster_gross_kg": "CSG User's Manual Fig 1.5.1a via Orbitlab FLIGHT-PROFILE-METHOD/SIXDOF-VEHICLE-DATA",
     "booster_burnout_kg": "dry 3784 (CSG/StarSem) + N2 257 (CSG) + unusable residuals 215 fuel + "
@@ -102,10 +102,10 @@ VEHICLE_SOURCES = {
     "ref_area_stage1_m2": "ASSUMPTION: cross-sections of the core (2.95 m, SpaceBallistics) and four "
                           "boosters (2.68 m, common figure, not in the research notes)",
     "ref_area_upper_m2": "ASSUMPTION: 3.0 m ISS payload fairing (Orbitlab vehicles.ts)",
-}
+})
 
 #: Event times, s from lift-off (commanded; the cut-off comes from the guidance).
-EVENTS_S = {
+EVENTS_S = _freeze_constant({
     "liftoff": 0.0,
     "booster_throttle": 112.0,
     "booster_cutoff": 117.45,
@@ -115,8 +115,8 @@ EVENTS_S = {
     "core_cutoff": 286.399,
     "core_separation": 287.419,
     "aft_skirt_jettison": 296.779,
-}
-EVENT_SOURCES = {
+})
+EVENT_SOURCES = _freeze_constant({
     "booster_throttle": "112.0 s, Soyuz-2.1a crewed and cargo (Orbitlab vehicles.ts)",
     "booster_cutoff": "117.45 s, Soyuz-2.1a (Orbitlab vehicles.ts / VALIDATION, MS-25)",
     "booster_separation": "117.8-117.85 s crewed, ~118 s cargo (Orbitlab); NASA 'L+1:58'",
@@ -127,7 +127,7 @@ EVENT_SOURCES = {
     "aft_skirt_jettison": "296.779 s, Progress MS (Orbitlab vehicles.ts)",
     "third_stage_cutoff": "computed: guidance cut-off when the osculating semi-major axis reaches "
                           "the target; published 525.9 s (MS-25), ~525 s (Progress MS, PMS1)",
-}
+})
 
 #: Pitch-programme shape of stages I-II, (t s, pitch deg): Orbitlab's fit for Soyuz-2.1a crewed
 #: flights (shape from Starsem manual Fig 2-4; not published data).  Here the pitch is taken in
@@ -253,9 +253,3 @@ def drag_coefficient(mach, regime=None):
     m = np.asarray(mach, float)
     k = mach_regime(m) if regime is None else np.asarray(regime, int)
     return np.where(k == 0, 0.29, np.where(k == 1, m - 0.51, 0.091 + 0.5 / np.maximum(m, 1e-3)))
-
-
-# the module's public constants are read-only (gspnav.base.readonly): nothing handed out can be changed
-VEHICLE_SOURCES = _freeze_constant(VEHICLE_SOURCES)
-EVENTS_S = _freeze_constant(EVENTS_S)
-EVENT_SOURCES = _freeze_constant(EVENT_SOURCES)

@@ -58,8 +58,8 @@ def errata_normalization(flight=None, *, experiment=None):
 
 
 #: Legend labels of the four normalization/sign runs.
-NORMALIZATION_LABELS = {("3σ", "ETM − TMS"): "3σ, ETM − TMS (listing)", ("3σ", "TMS − ETM"): "3σ, TMS − ETM ((1.3.3))",
-                        ("1σ", "ETM − TMS"): "1σ ((1.3.10)), ETM − TMS", ("1σ", "TMS − ETM"): "1σ, TMS − ETM"}
+NORMALIZATION_LABELS = _freeze_constant({("3σ", "ETM − TMS"): "3σ, ETM − TMS (listing)", ("3σ", "TMS − ETM"): "3σ, TMS − ETM ((1.3.3))",
+                        ("1σ", "ETM − TMS"): "1σ ((1.3.10)), ETM − TMS", ("1σ", "TMS − ETM"): "1σ, TMS − ETM"})
 
 
 def errata_normalization_estimates(flight=None, *, experiment=None):
@@ -152,7 +152,7 @@ def errata_gradient_table(flight=None, *, rows=None):
 
 
 #: Times of the gradient figure, s (every 2 s up to the listing's Tkor).
-GRADIENT_TIMES_S = np.arange(0.0, 296.0, 2.0)
+GRADIENT_TIMES_S = _freeze_constant(np.arange(0.0, 296.0, 2.0))
 
 
 def errata_gradient(flight=None):
@@ -202,8 +202,3 @@ ENTRIES = (
     entry('errata.summary', 'markdown', 'every item: group, verdict category, kind of evidence',
           errata_summary, convert=_markdown),
 )
-
-
-# the module's public constants are read-only (gspnav.base.readonly): nothing handed out can be changed
-NORMALIZATION_LABELS = _freeze_constant(NORMALIZATION_LABELS)
-GRADIENT_TIMES_S = _freeze_constant(GRADIENT_TIMES_S)
