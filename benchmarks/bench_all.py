@@ -64,6 +64,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from timing import best_and_median  # noqa: E402
 
+# the per-step loop transcription of the listing lives with the tests that check it (an oracle)
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "oracles"))
 import listing_loop  # noqa: E402
 
 GOALS = dict(influence=10.0, scenario=20.0, slider=150.0, mc_1000_s=1.5, derive_s=30.0, speedup=100.0,

@@ -1,4 +1,4 @@
-"""The loop transcription of the listing (benchmarks/listing_loop.py) does the package's work.
+"""The loop transcription of the listing (tests/oracles/listing_loop.py) does the package's work.
 
 The benchmark ``benchmarks/bench_all.py`` times the vectorized package against a plain
 per-step loop transcription of the thesis's MATLAB listing; these tests prove that the two
@@ -24,7 +24,7 @@ from gspnav.model import influence
 from gspnav.experiments import scenarios
 from gspnav.model.flight import load_reference
 
-_PATH = Path(__file__).resolve().parents[1] / "benchmarks" / "listing_loop.py"
+_PATH = Path(__file__).resolve().parent / "oracles" / "listing_loop.py"
 
 
 def _load():
