@@ -1,11 +1,12 @@
-"""Tests of gspnav.model.injection: the listing's nonlinear error-injection model and its navigation."""
-
-import math
+"""Tests of gspnav.model.injection: the listing's nonlinear error-injection model and its navigation
+(the platform's own tests are in test_platform.py)."""
 
 import numpy as np
 import pytest
 
-from gspnav.model import errors, injection as inj, navigation
+from gspnav.model import errors, navigation
+from gspnav.model import injection as inj
+from gspnav.model import platform as plat
 from gspnav.model.flight import Flight
 
 P3 = errors.LISTING_3SIGMA_VECTOR
@@ -40,7 +41,7 @@ def test_zero_errors_reproduce_reference(flight, integrator):
         r, v = inj.simulate_telemetry(flight, e, integrator=integrator)
         np.testing.assert_allclose(r, np.broadcast_to(flight.r, r.shape), rtol=0, atol=1e-9)
         np.testing.assert_allclose(v, np.broadcast_to(flight.v, v.shape), rtol=0, atol=1e-12)
-    np.testing.assert_array_equal(inj.measured_wdot(flight, {}), flight.wdot)
+    np.testing.assert_array_equal(plat.measured_wdot(flight, {}), flight.wdot)
 
 
 def test_reference_satisfies_the_recursion(flight):
@@ -70,7 +71,7 @@ def test_deviation_kernel_equals_sequential_integrator(flight):
 def test_propagate_deviation_from_a_later_start(flight):
     """Restart at sample s with zero deviation (what the correction does) == integrate from s."""
     s = 3000
-    dw = inj.measured_wdot(flight, P3) - flight.wdot
+    dw = plat.measured_wdot(flight, P3) - flight.wdot
     dr, dv = inj.propagate_deviation(flight, dw, start=s)
     assert np.all(dr[:s] == 0) and np.all(dv[:s] == 0)
     sub = sub_flight(flight, s)
@@ -79,111 +80,13 @@ def test_propagate_deviation_from_a_later_start(flight):
     np.testing.assert_allclose(dv[s:], v - flight.v[s:], rtol=0, atol=1e-9)
 
 
-# ----------------------------------------------------------------------------- the product
-@pytest.mark.parametrize("model", inj.MODELS)
-@pytest.mark.parametrize("scale", [1.0, 30.0])
-def test_series_equals_sequential_product(flight, model, scale):
-    """The cumulative-sum (series) evaluation equals the listing's sequential matrix product."""
-    p = scale * P3
-    wc = flight.wdot * (1 + p[21:24]) + p[24:27]
-    om = inj.drift_increments(wc, p, flight.dt)
-    seq = inj.ordered_product_sequential(om, model=model)
-    ser = inj.ordered_product(om, model=model, minus_identity=False)
-    assert np.abs(seq - np.eye(3)).max() > 1e-4 * scale                      # not trivial
-    np.testing.assert_allclose(ser, seq, rtol=0, atol=1e-13)
-    # the batch axis: two sets at once
-    both = inj.ordered_product(np.stack([om, -om]), model=model, minus_identity=False)
-    np.testing.assert_allclose(both[0], ser, rtol=0, atol=1e-15)
-    np.testing.assert_allclose(both[1], inj.ordered_product_sequential(-om, model=model), atol=1e-13)
-
-
-def test_exact_model_is_orthonormal_listing_is_not(flight):
-    A_exact = inj.platform_matrix(flight, P3, model="exact")
-    A_list = inj.platform_matrix(flight, P3, model="listing")
-    AtA = np.einsum("nji,njk->nik", A_exact, A_exact)
-    np.testing.assert_allclose(AtA, np.broadcast_to(np.eye(3), AtA.shape), atol=1e-14)
-    np.testing.assert_allclose(np.linalg.det(A_exact), 1.0, atol=1e-14)
-    # listing: Al0 = I + [θ0]× stretches by ~|θ0|²/2; the products add Σ|om|²
-    th0 = P3[[1, 2, 0]]
-    det_list = np.linalg.det(A_list)
-    np.testing.assert_allclose(det_list[0], 1 + th0 @ th0, rtol=0, atol=1e-12)
-    # to first order both are the same rotation
-    np.testing.assert_allclose(A_list, A_exact, rtol=0, atol=2 * (th0 @ th0) + 1e-8)
-
-
-def test_listing_timing_one_sample_lead(flight):
-    """Constant ω_τ: listing angle at t_i is ω (t_i + dt); trapezoid gives ω t_i.
-
-    (The product of n equal factors (I + ω dt [e_x]×) has sin-like entry nωdt − C(n,3)(ωdt)³,
-    i.e. θ(1 − θ²/6): relative tolerance θ_max²/6 ≈ 3.3e-9.)
-    """
-    w = 0.055 * math.pi / 180 / 3600
-    e = {"omega_tau_x": w}
-    A_l = inj.platform_matrix(flight, e)
-    A_t = inj.platform_matrix(flight, e, timing="trapezoid")
-    i = np.arange(flight.n)
-    th = w * flight.t[-1]
-    np.testing.assert_allclose(A_l[:, 2, 1], w * (i + 1) * flight.dt, rtol=th**2 / 5, atol=1e-22)
-    np.testing.assert_allclose(A_t[:, 2, 1], w * i * flight.dt, rtol=th**2 / 5, atol=1e-22)
-    np.testing.assert_array_equal(A_t[0], np.eye(3))
-
-
-@pytest.mark.parametrize("model", inj.MODELS)
-def test_restart_from_attitude_continues_the_product(flight, model):
-    """start/attitude0 (the listing's state after its compensation at Tkor) continue Al_t."""
-    s = 4000
-    full = inj.measured_wdot(flight, P3, model=model)
-    A = inj.platform_attitude(flight, P3, model=model)
-    np.testing.assert_array_equal(inj.measured_wdot(flight, P3, model=model, start=s), full[s:])
-    cont = inj.measured_wdot(flight, P3, model=model, start=s, attitude0=A[s])
-    np.testing.assert_allclose(cont, full[s:], rtol=0, atol=1e-13)
-    A_cont = inj.platform_matrix(flight, P3, model=model, start=s, attitude0=A[s])
-    np.testing.assert_allclose(A_cont, A[s:], rtol=0, atol=1e-14)
-    # a compensated state: new parameters and attitude from s on
-    A_new = np.eye(3) + inj.skew([1e-6, -2e-6, 3e-6])
-    p_new = 0.1 * P3
-    w = inj.measured_wdot(flight, p_new, model=model, start=s, attitude0=A_new)
-    wc = flight.wdot[s:] * (1 + p_new[21:24]) + p_new[24:27]
-    om = inj.drift_increments(wc, p_new, flight.dt)
-    om[0] = 0.0
-    Pm = inj.ordered_product_sequential(om, model=model)
-    expect = np.einsum("ij,njk,kl,nl->ni", A_new, Pm, inj._del(p_new), wc)
-    np.testing.assert_allclose(w, expect, rtol=1e-12, atol=1e-13)   # sequential product rounding ~N·eps
-    with pytest.raises(ValueError, match="attitude0"):
-        inj.measured_wdot(flight, P3, start=s, attitude0=np.eye(2))
-
-
-def test_attitude_axes_match_listing_al0(flight):
-    """Al0 = [1 -α γ; α 1 -β; -γ β 1] and Del = [1 0 δ1; δ2 1 δ3; 0 0 1], as printed."""
-    a, b, g, d1, d2, d3 = 1e-5, 2e-5, 3e-5, 4e-5, 5e-5, 6e-5
-    e = dict(alpha0=a, beta0=b, gamma0=g, delta1=d1, delta2=d2, delta3=d3)
-    Al0 = np.array([[1, -a, g], [a, 1, -b], [-g, b, 1]])
-    Del = np.array([[1, 0, d1], [d2, 1, d3], [0, 0, 1]])
-    np.testing.assert_allclose(inj.measured_wdot(flight, e), flight.wdot @ (Al0 @ Del).T, rtol=1e-15, atol=1e-14)
-
-
-def test_drift_coupling_as_listing(flight):
-    """om_x/om_y/om_z couple the drift kinds with the components as in the listing."""
-    rng = np.random.default_rng(7)
-    p = rng.normal(size=30) * 1e-8
-    w = flight.wdot[:50]
-    om = inj.drift_increments(w, p, 0.06)
-    I = errors.INDEX
-    x, y, z = w[:, 0], w[:, 1], w[:, 2]
-    c = lambda n: p[I[n]]  # noqa: E731
-    ox = c("omega_rho_x") * x + c("omega_eps_x") * z + c("omega_h_x") * y + c("omega_nu_x") * x * y + c("omega_tau_x")
-    oy = c("omega_rho_y") * y + c("omega_eps_y") * z + c("omega_h_y") * x + c("omega_nu_y") * x * y + c("omega_tau_y")
-    oz = c("omega_rho_z") * z + c("omega_eps_z") * x + c("omega_h_z") * y + c("omega_nu_z") * y * z + c("omega_tau_z")
-    np.testing.assert_allclose(om, 0.06 * np.stack([ox, oy, oz], axis=-1), rtol=1e-13)
-
-
 # ----------------------------------------------------------------------------- closed forms
 def test_bias_gives_half_tau_t_squared(short_flight):
     """Bias τ only: δẇ = τ exactly; dv = τ t, dr = τ t²/2 up to the gravity gradient (G t²/6, /12)."""
     f = short_flight
     tau = np.array([3e-5, -2e-5, 1e-5])
     e = dict(tau_x=tau[0], tau_y=tau[1], tau_z=tau[2])
-    np.testing.assert_allclose(inj.measured_wdot(f, e) - f.wdot, np.broadcast_to(tau, f.wdot.shape),
+    np.testing.assert_allclose(plat.measured_wdot(f, e) - f.wdot, np.broadcast_to(tau, f.wdot.shape),
                                rtol=0, atol=1e-15)
     r, v = inj.simulate_telemetry(f, e)
     t = f.t[1:, None]
@@ -197,7 +100,7 @@ def test_scale_factor_gives_rho_W(short_flight):
     f = short_flight
     rho = np.array([3e-5, -3e-5, 2e-5])
     e = dict(rho_x=rho[0], rho_y=rho[1], rho_z=rho[2])
-    dw = inj.measured_wdot(f, e) - f.wdot
+    dw = plat.measured_wdot(f, e) - f.wdot
     W = np.concatenate([np.zeros((1, 3)), np.cumsum(0.5 * (f.wdot[1:] + f.wdot[:-1]) * f.dt, axis=0)])
     dW = np.concatenate([np.zeros((1, 3)), np.cumsum(0.5 * (dw[1:] + dw[:-1]) * f.dt, axis=0)])
     np.testing.assert_allclose(dW, rho * W, rtol=1e-12, atol=1e-15)
@@ -249,7 +152,7 @@ def test_batch_equals_loop(flight):
         rb, vb = inj.simulate_telemetry(flight, batch[b], integrator="deviation")
         np.testing.assert_allclose(r[b], rb, rtol=0, atol=1e-9)
         np.testing.assert_allclose(v[b], vb, rtol=0, atol=1e-12)
-        np.testing.assert_allclose(inj.measured_wdot(flight, batch)[b], inj.measured_wdot(flight, batch[b]),
+        np.testing.assert_allclose(plat.measured_wdot(flight, batch)[b], plat.measured_wdot(flight, batch[b]),
                                    rtol=1e-14, atol=1e-15)                # ulp-level (batch series bound)
     rs, vs = inj.simulate_telemetry(flight, batch[:2], integrator="sequential")    # sequential, batched
     for b in range(2):
@@ -260,7 +163,7 @@ def test_batch_equals_loop(flight):
         np.testing.assert_allclose(rs[b], r[b], rtol=0, atol=SOLVER_ATOL_R_M)
         np.testing.assert_allclose(vs[b], v[b], rtol=0, atol=SOLVER_ATOL_V_MPS)
     m = errors.as_mapping(batch[0])
-    np.testing.assert_array_equal(inj.measured_wdot(flight, m), inj.measured_wdot(flight, batch[0]))
+    np.testing.assert_array_equal(plat.measured_wdot(flight, m), plat.measured_wdot(flight, batch[0]))
 
 
 @pytest.mark.parametrize(
@@ -303,15 +206,6 @@ def _draws(n, seed):
     return np.random.default_rng(seed).normal(size=(n, 30)) * P3 / 3.0
 
 
-def test_skew_step_equals_the_general_step():
-    """The listing's step without its zero terms gives the general step's numbers exactly."""
-    rng = np.random.default_rng(5)
-    for scale_s, scale_om in ((1e-3, 1e-8), (1.0, 1.0), (0.0, 1e-6), (1e-3, 0.0)):
-        S = tuple(rng.normal(size=9) * scale_s)
-        x, y, z = rng.normal(size=3) * scale_om
-        np.testing.assert_array_equal(inj._skew_step(S, x, y, z), inj._product_step(S, x, y, z, 1.0, 0.0))
-
-
 def test_deviation_samples_equal_the_array_path(flight):
     """One compiled pass = measured_wdot + propagate_deviation (+ reset_tail), bit for bit."""
     from gspnav.estimation import correction
@@ -320,7 +214,7 @@ def test_deviation_samples_equal_the_array_path(flight):
     idx = np.array([0, 7, 100, n_c - 1, n_c, n - 1])
     rng = np.random.default_rng(2)
     dr_c, dv_c = rng.normal(size=(5, 3)), rng.normal(size=(5, 3)) * 0.1
-    dw = inj.measured_wdot(flight, p) - flight.wdot
+    dw = plat.measured_wdot(flight, p) - flight.wdot
     dr, dv = inj.propagate_deviation(flight, dw, dv0=p[:, 27:30])
     got = inj.deviation_samples(flight, p, idx, dv0=p[:, 27:30], reset=(n_c, dr_c, dv_c))
     np.testing.assert_array_equal(got.dr, dr[:, idx])
@@ -329,11 +223,11 @@ def test_deviation_samples_equal_the_array_path(flight):
     np.testing.assert_array_equal(got.reset_dr, tr[:, idx])          # 0 before the reset, as reset_tail
     np.testing.assert_array_equal(got.reset_dv, tv[:, idx])
     np.testing.assert_array_equal(got.dwdot_reset, dw[:, n_c])
-    np.testing.assert_array_equal(got.attitude_reset, inj.platform_attitude(flight, p)[:, n_c])
+    np.testing.assert_array_equal(got.attitude_reset, plat.platform_attitude(flight, p)[:, n_c])
     # a pass from a given attitude, with the first sample's δẇ given (the compensated tail)
     A = got.attitude_reset + 1e-4
     q = 0.3 * p
-    dw3 = inj.measured_wdot(flight, q, start=n_c, attitude0=A) - flight.wdot[n_c:]
+    dw3 = plat.measured_wdot(flight, q, start=n_c, attitude0=A) - flight.wdot[n_c:]
     dw3[:, 0] = dw[:, n_c]
     r3, v3 = correction.reset_tail(flight, dw3, n_c, dr_c, dv_c)
     tail = inj.deviation_samples(flight, q, [n_c, n - 1], start=n_c, attitude0=A, dwdot_start=dw[:, n_c],
@@ -344,16 +238,6 @@ def test_deviation_samples_equal_the_array_path(flight):
     # one error set (no batch axis) = the first of the batch
     one = inj.deviation_samples(flight, p[0], idx, dv0=p[0, 27:30])
     np.testing.assert_array_equal(one.dr, got.dr[0])
-
-
-def test_platform_matrix_last_only_equals_the_full_product(flight):
-    p = _draws(3, 4)
-    full = inj.platform_matrix(flight, p)
-    np.testing.assert_array_equal(inj.platform_matrix(flight, p, last_only=True), full[:, -1])
-    s = len(flight.t) // 3
-    A = full[:, s] + 1e-5
-    np.testing.assert_array_equal(inj.platform_matrix(flight, p, start=s, attitude0=A, last_only=True),
-                                  inj.platform_matrix(flight, p, start=s, attitude0=A)[:, -1])
 
 
 @pytest.mark.parametrize("kw, match", [
@@ -368,18 +252,3 @@ def test_platform_matrix_last_only_equals_the_full_product(flight):
 def test_deviation_samples_bad_input(short_flight, kw, match):
     with pytest.raises(ValueError, match=match):
         inj.deviation_samples(short_flight, np.zeros(30), **kw)
-
-
-def test_platform_matrix_stop_uses_the_samples_before_it_only(flight):
-    """``stop`` = the product over samples [start, stop) only: the full result's rows, and the later samples ignored."""
-    p = _draws(2, 6)
-    n = len(flight.t)
-    s = n // 3
-    full = inj.platform_matrix(flight, p)
-    np.testing.assert_array_equal(inj.platform_matrix(flight, p, stop=s + 1, last_only=True), full[:, s])
-    np.testing.assert_array_equal(inj.platform_matrix(flight, p, stop=s + 1), full[:, :s + 1])
-    np.testing.assert_array_equal(inj.platform_matrix(flight, p, stop=s + 1, model="exact", last_only=True),
-                                  inj.platform_matrix(flight, p, model="exact")[:, s])
-    for bad in (0, n + 1, 2.5):
-        with pytest.raises(ValueError, match="stop must be an integer sample index"):
-            inj.platform_matrix(flight, p, stop=bad)

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from gspnav.estimation import correction
-from gspnav.model import errors
 from gspnav.experiments import scenarios
+from gspnav.model import errors
 from gspnav.model.flight import load_reference
 
 
@@ -215,17 +215,17 @@ def test_no_module_keeps_derived_arrays_after_a_batch(flight):
 
 def _batch_by_arrays(setup, p, noise):
     """The experiment on whole arrays (measured_wdot, propagate_deviation, reset_tail): the reference."""
-    from gspnav.model import injection
     from gspnav.estimation import kalman
+    from gspnav.model import injection, platform
     flight, rules, n_c, idx = setup.flight, setup.rules, setup.n_c, setup.idx
     N = len(flight.t)
-    dw1 = injection.measured_wdot(flight, p) - flight.wdot
+    dw1 = platform.measured_wdot(flight, p) - flight.wdot
     dev_r, dev_v = injection.propagate_deviation(flight, dw1, dv0=p[:, 27:30])
     z = -np.concatenate([dev_r[:, idx], dev_v[:, idx]], axis=-1) + noise[:, :-1]
     fr = kalman.run_filter(z, setup.H, setup.R, np.zeros(30), setup.P0, form=rules.covariance_form,
                            covariance=setup.covariance)
     comp = correction.compensation(flight, p, fr.x[:, -1], setup.normalizer, n_c, rules)
-    dw3 = injection.measured_wdot(flight, comp.p_after, start=n_c, attitude0=comp.attitude_after) - flight.wdot[n_c:]
+    dw3 = platform.measured_wdot(flight, comp.p_after, start=n_c, attitude0=comp.attitude_after) - flight.wdot[n_c:]
     dw3[:, 0] = dw1[:, n_c]
     r23, v23 = correction.reset_tail(flight, np.stack([dw1[:, n_c:], dw3]), n_c, noise[:, -1, :3], noise[:, -1, 3:])
     dr = -np.concatenate([dev_r[None], r23])

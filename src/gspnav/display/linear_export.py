@@ -28,7 +28,7 @@ What the compensation leaves (``a = h_sign·x̂·3σ``, the SI increments applie
     ``C(t_c)·a_drift``, stays, so ``q_att = p_att + a_att − C(t_c)·a_drift``.
 
 ``C(t)`` (3, 15) is the platform misorientation (α, β, γ) per unit drift rate at sample ``t``
-(linearization of :func:`gspnav.model.injection.platform_matrix` by central differences);
+(linearization of :func:`gspnav.model.platform.platform_matrix` by central differences);
 the initial-velocity entries of ``q`` are zero (the reset removes them).
 
 The plotting grid is lift-off, every sample ``update_every·k + offset`` (k ≥ 1) and the last
@@ -50,7 +50,7 @@ from gspnav.estimation import correction as _correction
 from gspnav.model import errors as _errors
 from gspnav.model import flight as _flight
 from gspnav.model import influence as _influence
-from gspnav.model import injection as _injection
+from gspnav.model import platform as _platform
 from gspnav.estimation import kalman as _kalman
 from gspnav.experiments import scenarios as _scenarios
 
@@ -128,7 +128,7 @@ def step_transitions(flight, samples):
 def drift_attitude(flight, samples, sigma3=None):
     """Linearized platform misorientation (α, β, γ) per unit drift rate, at the given samples.
 
-    Central differences of :func:`gspnav.model.injection.platform_matrix` (the listing's model)
+    Central differences of :func:`gspnav.model.platform.platform_matrix` (the listing's model)
     with steps of :data:`FD_STEP` × the 3σ value; the angle is read off the antisymmetric part
     as the listing writes it, ``[0, −α, γ; α, 0, −β; −γ, β, 0]``.
 
@@ -152,7 +152,7 @@ def drift_attitude(flight, samples, sigma3=None):
     p[len(cols) + np.arange(len(cols)), cols] = -h
     samples = np.asarray(samples, dtype=np.int64)
     head = _segment(flight, 0, int(samples.max()))
-    A = _injection.platform_attitude(head, p)[:, samples]              # (2c, G, 3, 3)
+    A = _platform.platform_attitude(head, p)[:, samples]              # (2c, G, 3, 3)
     D = (A[:len(cols)] - A[len(cols):]) / (2 * h[:, None, None, None])  # (c, G, 3, 3)
     D = 0.5 * (D - np.swapaxes(D, -1, -2))
     ang = np.stack([D[..., 1, 0], D[..., 2, 1], D[..., 0, 2]], axis=-1)  # (c, G, 3): α, β, γ

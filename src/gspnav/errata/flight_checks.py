@@ -1,5 +1,6 @@
 """Checks of the errata on a flight (the reference flight in the book): they call
-:mod:`gspnav.model.influence`, :mod:`gspnav.model.injection`, :mod:`gspnav.estimation.kalman`, :mod:`gspnav.experiments.scenarios`.
+:mod:`gspnav.model.influence`, :mod:`gspnav.model.platform`, :mod:`gspnav.model.injection`,
+:mod:`gspnav.estimation.kalman`, :mod:`gspnav.experiments.scenarios`.
 
 The listing's filter (:func:`normalization_experiment`, :func:`del_experiment`), the literal
 drift units on the flight, the residual drift angle, the injection against H·p, the constant-G0
@@ -8,11 +9,12 @@ method against the full gradient, the observability of the misalignments.
 
 import numpy as np
 
-from gspnav.model import earth, errors
 from gspnav.base import units
+from gspnav.errata.algebra import del_compensation
 from gspnav.errata.numbers import g0_versus_exact, table_drift_vectors
 from gspnav.errata.printed import LISTING_RP, LISTING_TKOR_S, TEXT_LAMBDA_PER_S2
-from gspnav.errata.algebra import del_compensation
+from gspnav.model import earth, errors
+
 
 def _index(flight, t_s):
     from gspnav.estimation import correction
@@ -76,14 +78,14 @@ def literal_drift_errors(flight, t_s=LISTING_TKOR_S):
     ``dr_m``, ``dv_mps`` (norms, nonlinear), ``dr_lin_m``, ``dv_lin_mps`` (linear), and the
     platform angle ``angle_deg`` (rotation angle of the misorientation matrix at t_s).
     """
-    from gspnav.model import influence, injection
+    from gspnav.model import influence, injection, platform
     n = _index(flight, t_s)
     H = influence.influence_functions(flight)[n]
     lit, dec = table_drift_vectors()
     out = dict(t=float(flight.t[n]))
     for name, p in (("literal", lit), ("decided", dec)):
         r, v = injection.simulate_telemetry(flight, p, model="exact")
-        A = injection.platform_matrix(flight, p, model="exact")[n]
+        A = platform.platform_matrix(flight, p, model="exact")[n]
         ang = float(np.degrees(np.arccos(np.clip((np.trace(A) - 1) / 2, -1, 1))))
         lin = H @ p
         out[name] = dict(dr_m=float(np.linalg.norm(r[n] - flight.r[n])),
@@ -100,8 +102,8 @@ def _listing_filter(flight, names, normalizer, sign=1.0):
     :func:`gspnav.model.influence.influence_functions`, :func:`gspnav.estimation.kalman.run_filter` with
     H = influence functions × normalizer, P0 = E, R = 1e-4·E, the listing's ``P − KHP``.
     """
-    from gspnav.model import influence, injection
     from gspnav.estimation import kalman
+    from gspnav.model import influence, injection
     idx = _listing_update_indices(flight)
     p = np.zeros(errors.N_PARAMETERS)
     for nm in names:
@@ -163,13 +165,13 @@ def residual_drift_angle(flight, t_s=LISTING_TKOR_S):
     Returns dict: ``tau_only`` (ω_τ alone, (β, γ, α)-ordered rotation about x, y, z, arcsec),
     ``all_drifts`` (all five drift kinds), ``alpha0_listing`` (10″ for comparison).
     """
-    from gspnav.model import injection
+    from gspnav.model import platform
     n = _index(flight, t_s)
     out = dict(t=float(flight.t[n]), alpha0_listing=errors.LISTING_3SIGMA["alpha0"] / units.ARCSEC)
     drift_groups = ("drift_eps", "drift_h", "drift_nu", "drift_rho", "drift_tau")
     for name, groups in (("tau_only", ("drift_tau",)), ("all_drifts", drift_groups)):
         p = errors.LISTING_3SIGMA_VECTOR * errors.group_mask(*groups)
-        A = injection.platform_matrix(flight, p)[n]
+        A = platform.platform_matrix(flight, p)[n]
         th = np.array([A[2, 1] - A[1, 2], A[0, 2] - A[2, 0], A[1, 0] - A[0, 1]]) / 2.0
         out[name] = th / units.ARCSEC
     return out

@@ -59,9 +59,10 @@ from types import MappingProxyType
 import numpy as np
 
 from gspnav.base import checks
-from gspnav.model import errors as _errors
 from gspnav.base import listing_constants as _listing
+from gspnav.model import errors as _errors
 from gspnav.model import injection as _injection
+from gspnav.model import platform as _platform
 from gspnav.model.flight import Flight
 
 #: Names of the three curves, in the thesis's order (its legends 1, 2, 3).
@@ -179,7 +180,7 @@ def correction_index(t, t_correction):
 def skew_attitude(theta):
     """The listing's small-angle matrix part ``[0,-α,γ; α,0,-β; -γ,β,0]``: ``[(β, γ, α)]×``.
 
-    The cross-product matrix of :func:`gspnav.model.injection.skew` (the package's one ``skew``) of the
+    The cross-product matrix of :func:`gspnav.model.platform.skew` (the package's one ``skew``) of the
     rotation vector about x, y, z.
 
     Parameters
@@ -192,7 +193,7 @@ def skew_attitude(theta):
     ndarray, shape (..., 3, 3)
     """
     th = np.asarray(theta, dtype=float)
-    return _injection.skew(th[..., [1, 2, 0]])     # (β, γ, α): the rotation vector about x, y, z
+    return _platform.skew(th[..., [1, 2, 0]])     # (β, γ, α): the rotation vector about x, y, z
 
 
 @dataclass(frozen=True)
@@ -259,7 +260,7 @@ def compensation(flight, p, x_hat, normalizer, n_c, variant, *, attitude_before=
     applied = rules.h_sign * x_hat * normalizer     # ≈ −p; listing ``Xp``
     head = dict(stop=n_c + 1, last_only=True)       # the products need samples 0..n_c only
     if attitude_before is None:
-        A = _injection.platform_attitude(flight, p, **head)
+        A = _platform.platform_attitude(flight, p, **head)
     else:
         A = checks.array(attitude_before, "attitude_before", shape=p.shape[:-1] + (3, 3))
     p_after = np.zeros(p.shape)
@@ -270,7 +271,7 @@ def compensation(flight, p, x_hat, normalizer, n_c, variant, *, attitude_before=
         p_after[..., 3] = p[..., 3] - applied[..., 3]
     if rules.drift_angle:
         # the whole estimated misorientation at t_c: initial attitude + accumulated drift
-        A_hat = _injection.platform_attitude(flight, -applied, **head)
+        A_hat = _platform.platform_attitude(flight, -applied, **head)
         A_after = A - (A_hat - np.eye(3))
     else:
         A_after = A + skew_attitude(applied[..., _ATT])

@@ -284,7 +284,7 @@ def simulate_batch(setup, p, noise):
     Notes
     -----
     Each inertial pass is one compiled pass per run (:func:`gspnav.model.injection.deviation_samples`,
-    the numbers of :func:`gspnav.model.injection.measured_wdot` and
+    the numbers of :func:`gspnav.model.platform.measured_wdot` and
     :func:`gspnav.model.injection.propagate_deviation` bit for bit); the correction-only reset rides
     along the first pass.
     """

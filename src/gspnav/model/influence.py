@@ -65,7 +65,8 @@ def cumtrapz(f, dt, axis=0):
 
 def _flight_arrays(flight):
     if not isinstance(flight, Flight):
-        raise ValueError(f"flight: must be a gspnav.model.flight.Flight (validated, read-only), got {type(flight).__name__}")
+        raise ValueError(f"flight: must be a gspnav.model.flight.Flight (validated, read-only), "
+                         f"got {type(flight).__name__}")
     t = np.asarray(flight.t, dtype=float)
     wdot = np.asarray(flight.wdot, dtype=float)
     dt = float(flight.dt)
@@ -82,7 +83,7 @@ def drift_angle_integrals(flight, timing="listing"):
     flight : gspnav.model.flight.Flight
     timing : {"listing", "trapezoid"}
         ``"listing"``: ``Σ_{k=0..n} f(t_k) Δt`` (the listing's product includes the sample's
-        own increment and starts at t_0, see :mod:`gspnav.model.injection`); ``"trapezoid"``:
+        own increment and starts at t_0, see :mod:`gspnav.model.platform`); ``"trapezoid"``:
         cumulative trapezoid from 0.
 
     Returns
@@ -262,9 +263,9 @@ def running_integrals(flight):
 def listing_closed_forms(flight):
     """The listing's gravity-free influence functions: (``DW`` (N, 3, 30), ``DR`` (N, 3, 30)), per SI unit."""
     t, _, _ = _flight_arrays(flight)
-    I = running_integrals(flight)
-    dw = _ii.velocity_closed_form(t, I["W"], I["S"], I["B1"], I["B3"])
-    dr = _ii.position_closed_form(t, I["S"], I["S1"], I["L1"], I["L2"], I["L3"], I["L11"])
+    ri = running_integrals(flight)
+    dw = _ii.velocity_closed_form(t, ri["W"], ri["S"], ri["B1"], ri["B3"])
+    dr = _ii.position_closed_form(t, ri["S"], ri["S1"], ri["L1"], ri["L2"], ri["L3"], ri["L11"])
     return dw, dr
 
 

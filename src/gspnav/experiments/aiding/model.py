@@ -5,16 +5,17 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from gspnav.base import checks as _checks
+from gspnav.base.readonly import freeze as _freeze
 from gspnav.estimation import correction as _correction
-from gspnav.model import errors as _errors
-from gspnav.model import influence as _influence
-from gspnav.model import injection as _injection
 from gspnav.estimation import kalman as _kalman
 from gspnav.experiments import montecarlo as _montecarlo
 from gspnav.experiments import scenarios as _scenarios
-from gspnav.base.readonly import freeze as _freeze
-from gspnav.experiments.aiding._common import FILTERS, _INSTR
+from gspnav.experiments.aiding._common import _INSTR, FILTERS
 from gspnav.experiments.aiding.schedules import GaussMarkov, Schedule, _gnss_samples, draw_gnss
+from gspnav.model import errors as _errors
+from gspnav.model import influence as _influence
+from gspnav.model import injection as _injection
+from gspnav.model import platform as _platform
 
 
 # ----------------------------------------------------------------------------- linear model after resets
@@ -204,7 +205,7 @@ def _recompensate(flight, p_after, A_before, applied, n_c):
     """The consistent rule at a later reset: instruments ``+= applied``, attitude minus the estimated one."""
     head = replace(flight, t=flight.t[:n_c + 1], wdot=flight.wdot[:n_c + 1], r=flight.r[:n_c + 1],
                    v=flight.v[:n_c + 1])
-    A_hat = _injection.platform_attitude(head, -applied)[..., n_c, :, :]
+    A_hat = _platform.platform_attitude(head, -applied)[..., n_c, :, :]
     out = p_after.copy()
     out[..., _INSTR] += applied[..., _INSTR]
     return out, A_before - (A_hat - np.eye(3))
@@ -245,7 +246,7 @@ def simulate(source, sched, p, at_updates, at_resets, model=None, *, estimates=N
     aug = model.kind == "augmented"
 
     # segment 0: the inertial solution (exactly as scenarios.simulate_batch)
-    dw1 = _injection.measured_wdot(flight, p) - wdot_true
+    dw1 = _platform.measured_wdot(flight, p) - wdot_true
     dev_r, dev_v = _injection.propagate_deviation(flight, dw1, dv0=p[:, 27:30])
     aid_r, aid_v = dev_r.copy(), dev_v.copy()
 
@@ -328,9 +329,9 @@ def simulate(source, sched, p, at_updates, at_resets, model=None, *, estimates=N
         stop = int(nc[k + 1]) if k + 1 < K else N - 1
         seg = flight if k + 1 == K else replace(flight, t=flight.t[:stop + 1], wdot=flight.wdot[:stop + 1],
                                                   r=flight.r[:stop + 1], v=flight.v[:stop + 1])
-        dw = _injection.measured_wdot(seg, p_after, start=n_k, attitude0=A_after) - wdot_true[n_k:stop + 1]
+        dw = _platform.measured_wdot(seg, p_after, start=n_k, attitude0=A_after) - wdot_true[n_k:stop + 1]
         if k + 1 < K:
-            A_before = _injection.platform_attitude(seg, p_after, start=n_k, attitude0=A_after)[:, -1]
+            A_before = _platform.platform_attitude(seg, p_after, start=n_k, attitude0=A_after)[:, -1]
             dw_prev_last = dw[:, -1].copy()
         # the listing compensates after sample n_k was measured: its trapezoid still uses it
         dw[:, 0] = dw_first
@@ -431,8 +432,8 @@ def run_aiding(source, scenario, sched, *, model=None, gm=None, sigma_multiplier
     run = simulate(source, sched, p[None], up, rs, model)
     er = np.linalg.norm(run.dr[:, 0, -1], axis=-1)
     ev = np.linalg.norm(run.dv[:, 0, -1], axis=-1)
-    return AidingResult(schedule=sched, model=model, t=_freeze(source.flight.t), p=_freeze(p), dr=run.dr[:, 0], dv=run.dv[:, 0],
-                        x_hat=run.x_hat[0], P=run.P, nis=run.nis[0], compensated=run.compensated[0],
+    return AidingResult(schedule=sched, model=model, t=_freeze(source.flight.t), p=_freeze(p), dr=run.dr[:, 0],
+                        dv=run.dv[:, 0], x_hat=run.x_hat[0], P=run.P, nis=run.nis[0], compensated=run.compensated[0],
                         t_updates_s=run.t_updates_s, end_dr_m=_freeze(er), end_dv_mps=_freeze(ev))
 
 
