@@ -211,6 +211,143 @@ def _recompensate(flight, p_after, A_before, applied, n_c):
     return out, A_before - (A_hat - np.eye(3))
 
 
+@dataclass(frozen=True)
+class _Setting:
+    """What every step of one :func:`simulate` call reads (local to the call)."""
+
+    source: object                  # gspnav.experiments.scenarios.Prepared
+    sched: Schedule
+    model: FilterModel
+    lin: ResetInfluence
+    up: np.ndarray                  # (B, M, 6) GNSS − reference at the updates
+
+    @property
+    def aug(self):
+        return self.model.kind == "augmented"
+
+
+@dataclass
+class _Track:
+    """The filter along one :func:`simulate` call: its state, the compensated estimates, its records (mutable)."""
+
+    x: np.ndarray                   # (B, n): x (30), g (6) if augmented, d (6) after the first reset
+    P: np.ndarray                   # (n, n), shared by the runs
+    t_last: float                   # time of the last Gauss–Markov prediction, s
+    X_hist: np.ndarray              # (B, M + 1, 30)
+    P_hist: np.ndarray              # (M + 1, n_max, n_max)
+    nis: np.ndarray                 # (B, M)
+    x_comp: np.ndarray              # (B, 30) the normalized estimates compensated so far
+    dx_comp: np.ndarray             # (B, 30) the last compensation's increment of them
+
+
+def _start_track(st, B):
+    """The filter's prior: state [x (30), g (6) if augmented, d (6) after the first reset]."""
+    source, aug, M = st.source, st.aug, len(st.sched.idx_updates)
+    n_g = 6 if aug else 0
+    n_max = 30 + n_g + 6
+    P = np.array(source.P0) if not aug else np.diag(np.concatenate([np.diag(source.P0), st.model.gm.sigma ** 2]))
+    X_hist = np.empty((B, M + 1, 30))
+    P_hist = np.zeros((M + 1, n_max, n_max))
+    X_hist[:, 0] = 0.0
+    P_hist[0, :P.shape[0], :P.shape[0]] = P
+    s_all, _, _ = _gnss_samples(st.sched)
+    t_last = 0.0 if not aug else float(source.flight.t[s_all[0]])   # GM prior is stationary at the first fix
+    return _Track(x=np.zeros((B, 30 + n_g)), P=P, t_last=t_last, X_hist=X_hist, P_hist=P_hist, nis=np.empty((B, M)),
+                  x_comp=np.zeros((B, 30)), dx_comp=np.zeros((B, 30)))
+
+
+def _prepared_updates(st, tr, sel, dev_r, dev_v):
+    """The updates ``sel`` of segment 0 by the filter of run_scenario (white or inflated filter).
+
+    The prepared gain sequence (a prefix of it when there is no outage before the first
+    correction), the same batched state recursion.
+    """
+    source, model, idx = st.source, st.model, st.sched.idx_updates
+    Hx = source.H[np.searchsorted(source.idx_all, idx[sel])]
+    z = -np.concatenate([dev_r[:, idx[sel]], dev_v[:, idx[sel]]], axis=-1) + st.up[:, sel]
+    prefix = np.array_equal(idx[sel], source.idx_all[:sel.size]) and np.array_equal(model.R, source.R)
+    cov = None
+    if prefix:
+        full = source.covariance
+        cov = _kalman.CovarianceSequence(P=full.P[:sel.size + 1], K=full.K[:sel.size],
+                                         S=full.S[:sel.size], L=full.L[:sel.size], form=full.form)
+    fr = _kalman.run_filter(z, Hx, model.R, np.zeros(30), source.P0, form="joseph", covariance=cov)
+    tr.x, tr.P = fr.x[:, -1], fr.P[0, -1]                                # P is shared by the runs
+    tr.X_hist[:, 1:sel.size + 1] = fr.x[:, 1:]
+    tr.P_hist[1:sel.size + 1, :30, :30] = fr.P[0, 1:]
+    tr.nis[:, sel] = fr.nis
+
+
+def _predict_to(st, tr, t_s):
+    """The augmented filter's Gauss–Markov states predicted from the last prediction to ``t_s``."""
+    F, Q = _predict_gm(st.model.gm, t_s - tr.t_last, tr.x.shape[1], 30)
+    tr.x, tr.P = _kalman.predict(tr.x, tr.P, F, Q)
+    tr.t_last = t_s
+
+
+def _sequential_updates(st, tr, sel, k, cur_r, cur_v):
+    """The updates ``sel`` of segment ``k`` one after the other, the known compensation as an input."""
+    source, lin, model, idx, t = st.source, st.lin, st.model, st.sched.idx_updates, st.source.flight.t
+    h, sig = source.rules.h_sign, source.normalizer
+    for i in sel:
+        n_i = idx[i]
+        n_state = tr.x.shape[1]
+        if st.aug:
+            _predict_to(st, tr, float(t[n_i]))
+        Hrow = np.zeros((6, n_state))
+        Hrow[:, :30] = h * lin.T[n_i] * sig
+        if st.aug:
+            Hrow[:, 30:36] = np.eye(6)
+        if k > 0:
+            Hrow[:, n_state - 6:] = -lin.Phi[n_i]
+        z = -np.concatenate([cur_r[:, n_i], cur_v[:, n_i]], axis=-1) + st.up[:, i]
+        # the known compensation (and the lag of its first trapezoid) as an input
+        z = z + tr.x_comp @ Hrow[:, :30].T + (tr.dx_comp * sig) @ lin.kick[n_i].T
+        cov = _kalman.covariance_sequence(Hrow[None], model.R, tr.P, form="joseph")
+        fr = _kalman.run_filter(z[:, None], Hrow[None], model.R, tr.x, tr.P, form="joseph", covariance=cov)
+        tr.x, tr.P = fr.x[:, -1], fr.P[0, -1]
+        tr.X_hist[:, i + 1] = tr.x[:, :30]
+        tr.P_hist[i + 1, :n_state, :n_state] = tr.P
+        tr.nis[:, i] = fr.nis[:, 0]
+
+
+def _filter_at_reset(st, tr, k, t_s):
+    """The filter at reset ``k`` (time ``t_s``): d, the GNSS error of the fix, enters the state or replaces the last."""
+    if st.aug:
+        _predict_to(st, tr, t_s)
+        if k == 0:
+            F, Q = _embed(36, 42, range(30, 36)), np.zeros((42, 42))
+        else:
+            F, Q = np.eye(42), np.zeros((42, 42))
+            F[36:, 36:] = 0.0
+            F[36:, 30:36] = np.eye(6)
+    else:
+        F = _embed(30, 36, ()) if k == 0 else np.diag([1.0] * 30 + [0.0] * 6)
+        Q = np.zeros((36, 36))
+        Q[30:, 30:] = st.model.R_reset
+    tr.x, tr.P = _kalman.predict(tr.x, tr.P, F, Q)
+
+
+def _navigation_after_reset(flight, p_after, A_after, n_k, stop, last_segment, dw_first, reset_error):
+    """The aided solution from reset sample ``n_k`` to ``stop``: compensated instruments, reset to GNSS at ``n_k``.
+
+    Returns ``(r, v, A_before, dw_last)``: the reset tail (:func:`gspnav.estimation.correction.reset_tail`)
+    and, unless ``last_segment`` (the segment ends the flight), the platform matrix and the δẇ at ``stop``.
+    """
+    seg = flight if last_segment else replace(flight, t=flight.t[:stop + 1], wdot=flight.wdot[:stop + 1],
+                                              r=flight.r[:stop + 1], v=flight.v[:stop + 1])
+    wdot_true = np.asarray(flight.wdot, float)
+    dw = _platform.measured_wdot(seg, p_after, start=n_k, attitude0=A_after) - wdot_true[n_k:stop + 1]
+    A_before = dw_last = None
+    if not last_segment:
+        A_before = _platform.platform_attitude(seg, p_after, start=n_k, attitude0=A_after)[:, -1]
+        dw_last = dw[:, -1].copy()
+    # the listing compensates after sample n_k was measured: its trapezoid still uses it
+    dw[:, 0] = dw_first
+    r_k, v_k = _correction.reset_tail(seg, dw, n_k, reset_error[:, :3], reset_error[:, 3:])
+    return r_k, v_k, A_before, dw_last
+
+
 def simulate(source, sched, p, at_updates, at_resets, model=None, *, estimates=None):
     """Inject, filter, reset and compensate on a schedule, B runs at once (nonlinear truth model).
 
@@ -240,127 +377,50 @@ def simulate(source, sched, p, at_updates, at_resets, model=None, *, estimates=N
     flight, sig, h = source.flight, source.normalizer, source.rules.h_sign
     B, N = p.shape[0], len(flight.t)
     nc, idx = sched.n_corrections, sched.idx_updates
-    K, M = len(nc), len(idx)
-    wdot_true = np.asarray(flight.wdot, float)
-    lin = reset_influence(source, sched)
-    aug = model.kind == "augmented"
+    K = len(nc)
+    st = _Setting(source=source, sched=sched, model=model, lin=reset_influence(source, sched), up=up)
 
     # segment 0: the inertial solution (exactly as scenarios.simulate_batch)
-    dw1 = _platform.measured_wdot(flight, p) - wdot_true
+    dw1 = _platform.measured_wdot(flight, p) - np.asarray(flight.wdot, float)
     dev_r, dev_v = _injection.propagate_deviation(flight, dw1, dv0=p[:, 27:30])
     aid_r, aid_v = dev_r.copy(), dev_v.copy()
 
-    # the filter: state [x (30), g (6) if augmented, d (6) after the first reset]
-    n_g = 6 if aug else 0
-    n_max = 30 + n_g + 6
-    x = np.zeros((B, 30 + n_g))
-    P = np.array(source.P0) if not aug else np.diag(np.concatenate([np.diag(source.P0), model.gm.sigma ** 2]))
-    X_hist = np.empty((B, M + 1, 30))
-    P_hist = np.zeros((M + 1, n_max, n_max))
-    nis = np.empty((B, M))
-    X_hist[:, 0] = 0.0
-    P_hist[0, :P.shape[0], :P.shape[0]] = P
+    tr = _start_track(st, B)
     comp_hist = np.zeros((B, K, 30))
-    x_comp = np.zeros((B, 30))
-    dx_comp = np.zeros((B, 30))
-    t = flight.t
-    s_all, _, _ = _gnss_samples(sched)
-    t_last = 0.0 if not aug else float(t[s_all[0]])                    # GM prior is stationary at the first fix
     p_after = A_after = A_before = dw_prev_last = None          # carried from one segment to the next
     for k in range(K + 1):
-        # --- the filter's updates in segment k (before reset k)
-        sel = np.flatnonzero(sched.segment == k)
-        if sel.size:
-            if k == 0 and not aug:
-                # the filter of run_scenario: the prepared gain sequence (a prefix of it when there is
-                # no outage before the first correction), the same batched state recursion
-                Hx = source.H[np.searchsorted(source.idx_all, idx[sel])]
-                z = -np.concatenate([dev_r[:, idx[sel]], dev_v[:, idx[sel]]], axis=-1) + up[:, sel]
-                prefix = np.array_equal(idx[sel], source.idx_all[:sel.size]) and np.array_equal(model.R, source.R)
-                cov = None
-                if prefix:
-                    full = source.covariance
-                    cov = _kalman.CovarianceSequence(P=full.P[:sel.size + 1], K=full.K[:sel.size],
-                                                     S=full.S[:sel.size], L=full.L[:sel.size], form=full.form)
-                fr = _kalman.run_filter(z, Hx, model.R, np.zeros(30), source.P0, form="joseph", covariance=cov)
-                x, P = fr.x[:, -1], fr.P[0, -1]                         # P is shared by the runs
-                X_hist[:, 1:sel.size + 1] = fr.x[:, 1:]
-                P_hist[1:sel.size + 1, :30, :30] = fr.P[0, 1:]
-                nis[:, sel] = fr.nis
-            else:
-                cur_r, cur_v = aid_r, aid_v
-                for i in sel:
-                    n_i = idx[i]
-                    n_state = x.shape[1]
-                    if aug:
-                        F, Q = _predict_gm(model.gm, float(t[n_i]) - t_last, n_state, 30)
-                        x, P = _kalman.predict(x, P, F, Q)
-                        t_last = float(t[n_i])
-                    Hrow = np.zeros((6, n_state))
-                    Hrow[:, :30] = h * lin.T[n_i] * sig
-                    if aug:
-                        Hrow[:, 30:36] = np.eye(6)
-                    if k > 0:
-                        Hrow[:, n_state - 6:] = -lin.Phi[n_i]
-                    z = -np.concatenate([cur_r[:, n_i], cur_v[:, n_i]], axis=-1) + up[:, i]
-                    # the known compensation (and the lag of its first trapezoid) as an input
-                    z = z + x_comp @ Hrow[:, :30].T + (dx_comp * sig) @ lin.kick[n_i].T
-                    cov = _kalman.covariance_sequence(Hrow[None], model.R, P, form="joseph")
-                    fr = _kalman.run_filter(z[:, None], Hrow[None], model.R, x, P, form="joseph", covariance=cov)
-                    x, P = fr.x[:, -1], fr.P[0, -1]
-                    X_hist[:, i + 1] = x[:, :30]
-                    P_hist[i + 1, :n_state, :n_state] = P
-                    nis[:, i] = fr.nis[:, 0]
+        sel = np.flatnonzero(sched.segment == k)                # the filter's updates in segment k (before reset k)
+        if sel.size and k == 0 and not st.aug:
+            _prepared_updates(st, tr, sel, dev_r, dev_v)
+        elif sel.size:
+            _sequential_updates(st, tr, sel, k, aid_r, aid_v)
         if k == K:
             break
         # --- reset k at sample n_k: compensate the estimates, reset the navigation to GNSS
         n_k = int(nc[k])
-        x_new = np.array(x[:, :30]) if estimates is None else estimates[:, k]
+        x_new = np.array(tr.x[:, :30]) if estimates is None else estimates[:, k]
         comp_hist[:, k] = x_new
         if k == 0:
             c = _correction.compensation(flight, p, x_new, sig, n_k, source.rules)
             p_after, A_after = c.p_after, c.attitude_after
             dw_first = dw1[:, n_k]
         else:
-            applied = h * (x_new - x_comp) * sig
+            applied = h * (x_new - tr.x_comp) * sig
             p_after, A_after = _recompensate(flight, p_after, A_before, applied, n_k)
             dw_first = dw_prev_last
-        dx_comp, x_comp = x_new - x_comp, x_new
+        tr.dx_comp, tr.x_comp = x_new - tr.x_comp, x_new
         stop = int(nc[k + 1]) if k + 1 < K else N - 1
-        seg = flight if k + 1 == K else replace(flight, t=flight.t[:stop + 1], wdot=flight.wdot[:stop + 1],
-                                                  r=flight.r[:stop + 1], v=flight.v[:stop + 1])
-        dw = _platform.measured_wdot(seg, p_after, start=n_k, attitude0=A_after) - wdot_true[n_k:stop + 1]
-        if k + 1 < K:
-            A_before = _platform.platform_attitude(seg, p_after, start=n_k, attitude0=A_after)[:, -1]
-            dw_prev_last = dw[:, -1].copy()
-        # the listing compensates after sample n_k was measured: its trapezoid still uses it
-        dw[:, 0] = dw_first
-        r_k, v_k = _correction.reset_tail(seg, dw, n_k, rs[:, k, :3], rs[:, k, 3:])
+        r_k, v_k, A_before, dw_prev_last = _navigation_after_reset(flight, p_after, A_after, n_k, stop, k + 1 == K,
+                                                                   dw_first, rs[:, k])
         last = stop if k + 1 < K else N
         aid_r[:, n_k:last], aid_v[:, n_k:last] = r_k[:, n_k:last], v_k[:, n_k:last]
-        # --- the filter at the reset: d is the GNSS error of the fix
-        n_state = x.shape[1]
-        if aug:
-            F, Q = _predict_gm(model.gm, float(t[n_k]) - t_last, n_state, 30)
-            x, P = _kalman.predict(x, P, F, Q)
-            t_last = float(t[n_k])
-            if k == 0:
-                F, Q = _embed(36, 42, range(30, 36)), np.zeros((42, 42))
-            else:
-                F, Q = np.eye(42), np.zeros((42, 42))
-                F[36:, 36:] = 0.0
-                F[36:, 30:36] = np.eye(6)
-        else:
-            F = _embed(30, 36, ()) if k == 0 else np.diag([1.0] * 30 + [0.0] * 6)
-            Q = np.zeros((36, 36))
-            Q[30:, 30:] = model.R_reset
-        x, P = _kalman.predict(x, P, F, Q)
+        _filter_at_reset(st, tr, k, float(flight.t[n_k]))
     dr = np.stack([-dev_r, -aid_r])
     dv = np.stack([-dev_v, -aid_v])
     truth = -h * p / sig
-    return AidingRun(dr=_freeze(dr), dv=_freeze(dv), x_hat=_freeze(X_hist), P=_freeze(P_hist[:, :30, :30]),
-                     t_updates_s=_freeze(t[idx]), nis=_freeze(nis), truth=_freeze(truth),
-                     compensated=_freeze(comp_hist), P_full=_freeze(P_hist))
+    return AidingRun(dr=_freeze(dr), dv=_freeze(dv), x_hat=_freeze(tr.X_hist), P=_freeze(tr.P_hist[:, :30, :30]),
+                     t_updates_s=_freeze(flight.t[idx]), nis=_freeze(tr.nis), truth=_freeze(truth),
+                     compensated=_freeze(comp_hist), P_full=_freeze(tr.P_hist))
 
 
 # ----------------------------------------------------------------------------- one experiment
