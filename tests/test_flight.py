@@ -10,8 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from gspnav.base.readonly import FrozenDict
 from gspnav.model import flight as fl
-from gspnav.model.flight import Flight, FrozenDict, load_reference, read_flight, reference
+from gspnav.model.flight import Flight, load_reference, read_flight, reference
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -6,10 +6,10 @@ inside a cell is escaped and a line break becomes a space, so that a cell such a
 cannot split the row or turn the table into a paragraph of raw text.
 """
 
-from types import MappingProxyType
+from gspnav.base.readonly import freeze as _freeze
 
 #: Column alignments accepted by :func:`markdown_table`: left, right, centre.
-ALIGNMENTS = MappingProxyType({"l": "---", "r": "---:", "c": ":---:"})
+ALIGNMENTS = _freeze({"l": "---", "r": "---:", "c": ":---:"})
 
 
 def cell(value):

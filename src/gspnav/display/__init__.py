@@ -5,8 +5,8 @@ applies them (``np.set_printoptions(**PRINT_OPTIONS)``), so that its printed arr
 same on every run and nbval can compare them; importing the package never changes them.
 """
 
-from types import MappingProxyType
+from gspnav.base.readonly import freeze as _freeze
 
 #: NumPy print options of the chapters (six significant decimals, no scientific notation for
 #: small entries, 100 columns).
-PRINT_OPTIONS = MappingProxyType(dict(precision=6, suppress=True, linewidth=100, floatmode="maxprec"))
+PRINT_OPTIONS = _freeze(dict(precision=6, suppress=True, linewidth=100, floatmode="maxprec"))

@@ -54,12 +54,12 @@ Sign convention: ``dr``, ``dv`` are **reference − telemetry** (listing ``dRV =
 """
 
 from dataclasses import dataclass, replace
-from types import MappingProxyType
 
 import numpy as np
 
 from gspnav.base import checks
 from gspnav.base import listing_constants as _listing
+from gspnav.base.readonly import freeze as _freeze
 from gspnav.model import errors as _errors
 from gspnav.model import injection as _injection
 from gspnav.model import platform as _platform
@@ -119,7 +119,7 @@ class Variant:
 
 
 #: The two compensation variants of the book.
-VARIANT_RULES = MappingProxyType({
+VARIANT_RULES = _freeze({
     "listing": Variant("listing", covariance_form="listing", h_sign=+1, delta1_slip=True,
                        drift_angle=False, normalizer="DP_3S"),
     "consistent": Variant("consistent", covariance_form="joseph", h_sign=-1, delta1_slip=False,

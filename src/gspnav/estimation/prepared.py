@@ -18,18 +18,18 @@ Filter set-up (thesis §2.4 c), listing Г.3): the 30 parameters normalized by t
 noise, otherwise ``diag(σ_r², σ_r², σ_r², σ_v², σ_v², σ_v²)``, both times ``R_scale``.
 """
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from types import MappingProxyType
 
 import numpy as np
 
 from gspnav.base import checks as _checks
-from gspnav.estimation import correction as _correction
-from gspnav.model import errors as _errors
-from gspnav.model import influence as _influence
-from gspnav.estimation import kalman as _kalman
 from gspnav.base import listing_constants as _listing
 from gspnav.base.readonly import freeze as _freeze
+from gspnav.estimation import correction as _correction
+from gspnav.estimation import kalman as _kalman
+from gspnav.model import errors as _errors
+from gspnav.model import influence as _influence
 
 #: Listing defaults.
 UPDATE_EVERY = _listing.FILTER_STRIDE
@@ -84,9 +84,9 @@ def _check_R(R):
 
 # ----------------------------------------------------------------------------- prepared data
 #: The filter settings a :class:`Prepared` is made for, with their defaults (listing Г.3).
-FILTER_DEFAULTS = MappingProxyType(dict(variant="consistent", update_every=UPDATE_EVERY, preset="listing",
-                                        R_scale=1.0, P0_scale=1.0, R=None, gnss_sigma_r_m=0.0,
-                                        gnss_sigma_v_mps=0.0))
+FILTER_DEFAULTS = _freeze(dict(variant="consistent", update_every=UPDATE_EVERY, preset="listing",
+                               R_scale=1.0, P0_scale=1.0, R=None, gnss_sigma_r_m=0.0,
+                               gnss_sigma_v_mps=0.0))
 
 
 @dataclass(frozen=True, eq=False)
@@ -127,7 +127,7 @@ class Prepared:
     flight: object
     H_si: np.ndarray
     rules: "_correction.Variant"
-    settings: MappingProxyType
+    settings: Mapping
     normalizer: np.ndarray
     idx_all: np.ndarray
     H: np.ndarray
@@ -231,7 +231,7 @@ def prepare(source, variant=None, *, update_every=None, preset=None, R_scale=Non
                                      form=cov.form)
     sig = _freeze(np.array([settings["gnss_sigma_r_m"]] * 3 + [settings["gnss_sigma_v_mps"]] * 3, float))
     settings["R"] = R_
-    return Prepared(flight=flight, H_si=H_si, rules=rules, settings=MappingProxyType(settings),
+    return Prepared(flight=flight, H_si=H_si, rules=rules, settings=_freeze(settings),
                     normalizer=normalizer, idx_all=idx_all, H=H, R=R_, P0=P0, covariance=cov, gnss_sigma=sig)
 
 

@@ -17,19 +17,19 @@ is λ·diag(−1, 2, −1) in launch axes, thesis (2.3.3) as derived).  All valu
 parameter, as the columns of H.
 """
 
-from types import MappingProxyType
 
 import numpy as np
 
-from gspnav.model import earth
-from gspnav.model.errors import INDEX, markdown_table
+from gspnav.base.readonly import freeze as _freeze
 from gspnav.base.tables import below
 from gspnav.base.units import G0_MPS2
+from gspnav.model import earth
+from gspnav.model.errors import INDEX, markdown_table
 
 #: Relative difference under which a closed form counts as exact (the rest is round-off).
 EXACT_REL = 1e-9
 
-ROW_INDEX = MappingProxyType({"r_x": 0, "r_y": 1, "r_z": 2, "v_x": 3, "v_y": 4, "v_z": 5})
+ROW_INDEX = _freeze({"r_x": 0, "r_y": 1, "r_z": 2, "v_x": 3, "v_y": 4, "v_z": 5})
 
 
 def launch_lambda(flight):

@@ -16,13 +16,11 @@ m/s.  Engineering units at the edges (:data:`ENGINEERING_UNITS`, :data:`LISTING_
 through :func:`convert`, :func:`to_units`, :func:`from_units`.
 """
 
-from types import MappingProxyType
 
 import numpy as np
 
-from gspnav.base import tables as _tables
-
 from gspnav.base import checks, units
+from gspnav.base import tables as _tables
 from gspnav.base.readonly import freeze as _freeze_constant
 
 #: The 30 parameter names in the listing's order (``Xzad``).
@@ -40,17 +38,17 @@ PARAMETER_NAMES = (
 )
 N_PARAMETERS = len(PARAMETER_NAMES)
 #: name -> column index
-INDEX = MappingProxyType({n: i for i, n in enumerate(PARAMETER_NAMES)})
+INDEX = _freeze_constant({n: i for i, n in enumerate(PARAMETER_NAMES)})
 
 
 def _group(key, title, thesis, names, kind):
-    return key, MappingProxyType(dict(title=title, thesis=thesis, names=tuple(names), kind=kind))
+    return key, _freeze_constant(dict(title=title, thesis=thesis, names=tuple(names), kind=kind))
 
 
 #: Groups in the listing's order.  ``title``: short English name; ``thesis``: the thesis's
 #: heading (§2.1 items 1-8, Table 1.5.1); ``kind``: the physical dimension (see
 #: :data:`SI_UNITS_BY_KIND`).
-GROUPS = MappingProxyType(dict([
+GROUPS = _freeze_constant(dict([
     _group("initial_attitude", "initial attitude",
            "Errors in determining the initial angular orientation of the GSP (§2.1 item 3; "
            "alpha0, beta0 - levelling, gamma0 - azimuth, Table 1.5.1 rows 10-12)",
@@ -93,7 +91,7 @@ GROUPS = MappingProxyType(dict([
 ]))
 
 #: name -> group key
-GROUP_OF = MappingProxyType({n: k for k, g in GROUPS.items() for n in g["names"]})
+GROUP_OF = _freeze_constant({n: k for k, g in GROUPS.items() for n in g["names"]})
 
 
 def _group_slice(group):
@@ -104,37 +102,37 @@ def _group_slice(group):
 
 
 #: Named slices of the 30-vector, one per group (``p[..., SLICES["bias"]]`` is τ_x, τ_y, τ_z).
-SLICES = MappingProxyType({g: _group_slice(g) for g in GROUPS})
+SLICES = _freeze_constant({g: _group_slice(g) for g in GROUPS})
 #: The instrument errors proper: drifts, scale factors and biases (entries 6–26), which a
 #: compensation adds to the passport values (the initial attitude and velocity are initial
 #: conditions, the misalignment a geometry).
 INSTRUMENTS = slice(SLICES["drift_eps"].start, SLICES["bias"].stop)
 
 #: SI unit string of each physical kind.
-SI_UNITS_BY_KIND = MappingProxyType(dict(
+SI_UNITS_BY_KIND = _freeze_constant(dict(
     angle="rad", drift="rad/s", drift_g="rad/s/(m/s^2)", drift_g2="rad/s/(m/s^2)^2",
     dimensionless="1", acceleration="m/s^2", velocity="m/s"))
 
 #: Engineering unit of each kind used in the book's tables.
-ENGINEERING_UNITS_BY_KIND = MappingProxyType(dict(
+ENGINEERING_UNITS_BY_KIND = _freeze_constant(dict(
     angle="arcsec", drift="deg/h", drift_g="deg/h/g", drift_g2="deg/h/g^2",
     dimensionless="ppm", acceleration="ug", velocity="m/s"))
 
 #: The listing's own units (``DP_3S`` holds 3-sigma values in these; ``p2br`` converts).
-LISTING_UNITS_BY_KIND = MappingProxyType(dict(
+LISTING_UNITS_BY_KIND = _freeze_constant(dict(
     angle="arcsec", drift="arcsec/s", drift_g="arcsec/s/g", drift_g2="arcsec/s/g^2",
     dimensionless="%", acceleration="%g", velocity="m/s"))
 
-KIND = MappingProxyType({n: GROUPS[GROUP_OF[n]]["kind"] for n in PARAMETER_NAMES})
+KIND = _freeze_constant({n: GROUPS[GROUP_OF[n]]["kind"] for n in PARAMETER_NAMES})
 #: name -> SI unit string
-SI_UNITS = MappingProxyType({n: SI_UNITS_BY_KIND[KIND[n]] for n in PARAMETER_NAMES})
+SI_UNITS = _freeze_constant({n: SI_UNITS_BY_KIND[KIND[n]] for n in PARAMETER_NAMES})
 #: name -> engineering unit string
-ENGINEERING_UNITS = MappingProxyType({n: ENGINEERING_UNITS_BY_KIND[KIND[n]] for n in PARAMETER_NAMES})
+ENGINEERING_UNITS = _freeze_constant({n: ENGINEERING_UNITS_BY_KIND[KIND[n]] for n in PARAMETER_NAMES})
 #: name -> listing unit string
-LISTING_UNITS = MappingProxyType({n: LISTING_UNITS_BY_KIND[KIND[n]] for n in PARAMETER_NAMES})
+LISTING_UNITS = _freeze_constant({n: LISTING_UNITS_BY_KIND[KIND[n]] for n in PARAMETER_NAMES})
 
 #: LaTeX symbol of each parameter (the thesis's notation; nu for the listing's OMnu).
-PARAMETER_LATEX = MappingProxyType({
+PARAMETER_LATEX = _freeze_constant({
     "alpha0": r"\alpha_0", "beta0": r"\beta_0", "gamma0": r"\gamma_0",
     "delta1": r"\delta_1", "delta2": r"\delta_2", "delta3": r"\delta_3",
     **{f"omega_{k}_{a}": rf"\omega_{{{s}{a}}}"
@@ -149,7 +147,7 @@ PARAMETER_LATEX = MappingProxyType({
 # --------------------------------------------------------------------------- units
 #: unit string -> (kind, SI value of one unit).  "per g" uses the listing's g
 #: (units.G_LISTING_MPS2); micro-g and milli-g use standard gravity (units.G0_MPS2).
-UNIT_FACTORS = MappingProxyType({
+UNIT_FACTORS = _freeze_constant({
     "rad": ("angle", 1.0), "mrad": ("angle", 1e-3), "urad": ("angle", 1e-6),
     "deg": ("angle", units.DEG), "arcmin": ("angle", units.ARCMIN), "arcsec": ("angle", units.ARCSEC),
     "rad/s": ("drift", 1.0), "deg/s": ("drift", units.DEG_PER_S), "deg/h": ("drift", units.DEG_PER_H),
@@ -350,7 +348,7 @@ LISTING_3SIGMA_VECTOR = np.concatenate([
 ])
 LISTING_3SIGMA_VECTOR.setflags(write=False)
 #: ``Xzad`` as a read-only mapping name -> SI value.
-LISTING_3SIGMA = MappingProxyType(as_mapping(LISTING_3SIGMA_VECTOR))
+LISTING_3SIGMA = _freeze_constant(as_mapping(LISTING_3SIGMA_VECTOR))
 
 #: Table 1.5.1 in SI.  Drift unit: the table's "°/сек" is read as arcsec/s (≡ deg/h
 #: numerically), with "per g" for rows 16-24 and "per g^2" for rows 25-27 - see
@@ -370,7 +368,7 @@ TABLE_3SIGMA_VECTOR = np.concatenate([
 ])
 TABLE_3SIGMA_VECTOR.setflags(write=False)
 #: Table 1.5.1 as a read-only mapping name -> SI value.
-TABLE_3SIGMA = MappingProxyType(as_mapping(TABLE_3SIGMA_VECTOR))
+TABLE_3SIGMA = _freeze_constant(as_mapping(TABLE_3SIGMA_VECTOR))
 
 def preset(name):
     """A 3-sigma preset as an SI vector (30,): ``"listing"`` (``Xzad``) or ``"table"`` (Table 1.5.1)."""

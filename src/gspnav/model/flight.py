@@ -31,6 +31,7 @@ every caller.
 """
 
 import csv
+import dataclasses
 import functools
 import hashlib
 import importlib.resources
@@ -38,16 +39,15 @@ import io as _io
 import json
 import math
 from collections.abc import Mapping
-import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from gspnav.base import checks
-from gspnav.model import earth
+from gspnav.base.readonly import FrozenDict, freeze, frozen_array
 from gspnav.base.units import G0_MPS2
-from gspnav.base.readonly import freeze as _freeze_constant
+from gspnav.model import earth
 
 CSV_NAME = "reference_flight.csv"
 JSON_NAME = "reference_flight.json"
@@ -67,7 +67,7 @@ COLUMN_NAMES = tuple(c for c, _ in COLUMNS)
 TIME_TOL = 1e-9
 
 #: Human-readable labels of the flight events (keys of ``Flight.events``).
-EVENT_LABELS = _freeze_constant({
+EVENT_LABELS = freeze({
     "liftoff": "lift-off",
     "booster_throttle": "strap-on throttle step (81 %)",
     "booster_cutoff": "strap-on cut-off",
@@ -81,69 +81,12 @@ EVENT_LABELS = _freeze_constant({
 })
 
 #: Short labels for figures (same keys as :data:`EVENT_LABELS`).
-EVENT_SHORT_LABELS = _freeze_constant({
+EVENT_SHORT_LABELS = freeze({
     "liftoff": "lift-off", "booster_throttle": "81 %", "booster_cutoff": "BECO",
     "booster_separation": "sep I", "fairing_jettison": "fairing", "third_stage_ignition": "ign III",
     "core_cutoff": "core CO", "core_separation": "sep II", "aft_skirt_jettison": "skirt",
     "third_stage_cutoff": "cut-off III",
 })
-
-
-# =============================================================================================
-# Frozen containers
-# =============================================================================================
-class FrozenDict(Mapping):
-    """A read-only mapping (no item assignment, no ``pop``/``update``); compares equal to a dict
-    with the same items, pickles, and is what :class:`Flight` stores for ``events`` and ``meta``."""
-
-    __slots__ = ("_data",)
-
-    def __init__(self, data=()):
-        object.__setattr__(self, "_data", dict(data))
-
-    def __getitem__(self, key):
-        return self._data[key]
-
-    def __iter__(self):
-        return iter(self._data)
-
-    def __len__(self):
-        return len(self._data)
-
-    def __repr__(self):
-        return f"FrozenDict({self._data!r})"
-
-    def __setattr__(self, name, value):
-        raise AttributeError("FrozenDict is read-only")
-
-    def __reduce__(self):
-        return (FrozenDict, (self._data,))
-
-
-def frozen_array(a):
-    """A read-only float copy of ``a`` whose WRITEABLE flag cannot be set again.
-
-    The data live in an immutable ``bytes`` buffer, so ``setflags(write=True)`` raises
-    ``ValueError`` (a plain copy with ``writeable=False`` could be made writeable again).
-    """
-    a = np.asarray(a, dtype=float)
-    return np.frombuffer(np.ascontiguousarray(a).tobytes(), dtype=float).reshape(a.shape)
-
-
-def freeze(obj):
-    """A deeply read-only copy: mappings -> :class:`FrozenDict`, lists/tuples -> tuples, arrays ->
-    read-only copies; other values (str, numbers, None, frozen dataclasses) as they are."""
-    if isinstance(obj, Mapping):
-        return FrozenDict({k: freeze(v) for k, v in obj.items()})
-    if isinstance(obj, (list, tuple)):
-        return tuple(freeze(v) for v in obj)
-    if isinstance(obj, np.ndarray):
-        if obj.dtype.kind != "O":
-            return np.frombuffer(np.ascontiguousarray(obj).tobytes(), dtype=obj.dtype).reshape(obj.shape)
-        a = np.array(obj)
-        a.setflags(write=False)
-        return a
-    return obj
 
 
 # =============================================================================================
@@ -180,8 +123,8 @@ class Flight:
     ValueError
         On construction, naming the field (``Flight.dt: must be a finite real number > 0, got
         nan``): non-finite or wrongly shaped arrays, N < 2, a bad ``dt``, a time column that is
-        not uniform with step ``dt`` on the grid ``n dt`` (n >= 0), a ``site`` that is not a :class:`gspnav.model.earth.Site`, event times that are
-        not finite numbers.
+        not uniform with step ``dt`` on the grid ``n dt`` (n >= 0), a ``site`` that is not a
+        :class:`gspnav.model.earth.Site`, event times that are not finite numbers.
 
     Notes
     -----
@@ -268,7 +211,7 @@ def _fail(path, row, fld, message):
 
 
 def _read_text(path, shown=None):
-    """The text of a UTF-8 file, or one error naming the file (as ``shown``, default ``path``) and the line of a bad byte."""
+    """The text of a UTF-8 file, or one error naming the file (as ``shown``, default ``path``) and a bad byte's line."""
     shown = path if shown is None else shown
     try:
         raw = Path(path).read_bytes()
@@ -318,9 +261,9 @@ def _type_name(v):
 #: fields (required keys), or ("mapping", kind) for an object of arbitrary keys with values of one kind.
 _SITE_FIELDS = {"name": "str", "latitude_deg": "real", "longitude_deg": "real", "height_m": "real",
                 "azimuth_deg": "real"}
-JSON_REQUIRED = _freeze_constant({"dt_s": "real", "n_samples": "int", "columns": ("mapping", "str"), "csv_sha256": "str",
+JSON_REQUIRED = freeze({"dt_s": "real", "n_samples": "int", "columns": ("mapping", "str"), "csv_sha256": "str",
                  "site": _SITE_FIELDS, "events_s": ("mapping", "real")})
-JSON_OPTIONAL = _freeze_constant({"title": "str", "generator": "object", "frame": "str", "stored_rv": "str",
+JSON_OPTIONAL = freeze({"title": "str", "generator": "object", "frame": "str", "stored_rv": "str",
                  "integrator_truncation": "object", "earth": "object", "vehicle": "object",
                  "mass_budget_kg": ("mapping", "real"), "event_sources": ("mapping", "str"),
                  "programme": "object", "orbit_at_cutoff": ("mapping", "real"), "checkpoints": "list",

@@ -1,15 +1,11 @@
 """The finite-difference check of the after-reset influence functions against the nonlinear injection."""
 
-
-from types import MappingProxyType
-
 import numpy as np
 
 from gspnav.base import checks as _checks
-from gspnav.model import errors as _errors
 from gspnav.base.readonly import freeze as _freeze
 from gspnav.experiments.aiding.model import reset_influence, simulate
-
+from gspnav.model import errors as _errors
 
 # ----------------------------------------------------------------------------- the finite-difference check
 #: Columns whose largest position effect after the first reset, per 3σ, is below this (m) act
@@ -18,7 +14,7 @@ FD_EFFECT_FLOOR_M = 1e-3
 #: The bounds the finite-difference check keeps (the chapter prints these, not the differences,
 #: which are round-off and the step's truncation: 3e-10 relative and 3e-11 m measured here, on
 #: several BLAS kernels; the bounds keep a margin of about 30 over them).
-FD_BOUNDS = MappingProxyType({"T_rel": 1e-8, "T_err_m": 1e-9, "comp_rel": 1e-8, "comp_leak": 1e-6,
+FD_BOUNDS = _freeze({"T_rel": 1e-8, "T_err_m": 1e-9, "comp_rel": 1e-8, "comp_leak": 1e-6,
                               "Phi_rel": 1e-8})
 
 
@@ -35,10 +31,11 @@ def _rel(fd, ref, sigma3):
 
 
 def finite_difference_check(source, sched, step=1e-2):
-    """:func:`~gspnav.experiments.aiding.model.reset_influence` and the compensation rule against central differences of the nonlinear injection.
+    """:func:`~gspnav.experiments.aiding.model.reset_influence` and the compensation rule against central differences.
 
-    Around the linearization point (no errors, nothing compensated), through :func:`~gspnav.experiments.aiding.model.simulate`
-    (the listing's nonlinear platform and accelerometer model, navigation with full J2
+    Central differences of the nonlinear injection around the linearization point (no errors,
+    nothing compensated), through :func:`~gspnav.experiments.aiding.model.simulate` (the
+    listing's nonlinear platform and accelerometer model, navigation with full J2
     gravity) with the compensated estimates held as inputs:
 
     * ``∂(telemetry − reference)/∂p_j = T_k[:, :, j]`` after the k-th reset (errors acting
