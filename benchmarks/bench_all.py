@@ -125,9 +125,9 @@ def main(argv=None):
     t0 = time.perf_counter()
     import matplotlib
     matplotlib.use("Agg")
-    from gspnav.model import influence
     from gspnav.display import plots, widgets
     from gspnav.experiments import scenarios
+    from gspnav.model import influence
     from gspnav.model.flight import load_reference
     print(f"import gspnav (influence, scenarios, widgets): {(time.perf_counter() - t0) * 1e3:.0f} ms")
     flight = load_reference()
@@ -272,13 +272,14 @@ def _montecarlo_rows(prep, loop_rate, pairs=3, large=5000):
     runs far apart would read as scaling.  Then one pair of ``large`` runs, where the cluster's
     fixed cost per call (the set-up sent to every worker, the first tasks' round trips) weighs less.
     """
+    from gspnav.base import parallel
     from gspnav.experiments import montecarlo
     mc_args = (prep, "all", "consistent")
-    workers = max(2, montecarlo.default_workers())
+    workers = max(2, parallel.default_workers())
     t0 = time.perf_counter()
     montecarlo.run_montecarlo(*mc_args, n_runs=1000, seed=0, workers=workers)
     cold = time.perf_counter() - t0
-    cluster = montecarlo.Cluster(workers, None)
+    cluster = parallel.Cluster(workers, None)
     client = cluster.__enter__()
 
     def timed(n, **kw):
@@ -301,8 +302,9 @@ def _montecarlo_rows(prep, loop_rate, pairs=3, large=5000):
           f"(median of {pairs}: {', '.join(f'{a:.2f}' for a, _ in runs)} s) | speed-up {rate1 / loop_rate:.0f}x over "
           f"the loop | >= {GOALS['speedup']:g}x: {'met' if rate1 / loop_rate >= GOALS['speedup'] else 'NOT met'}")
     print(f"    [{montecarlo.TASK_RUNS} runs per task; the cold row includes starting and closing the workers]")
-    print(f"(d) Monte Carlo 1000 nonlinear runs, {workers} workers, warm LocalCluster: {warm:.2f} s = {1000 / warm:.0f} "
-          f"runs/s (median of {pairs}: {', '.join(f'{b:.2f}' for _, b in runs)} s) | goal <= {GOALS['mc_1000_s']:g} s: "
+    print(f"(d) Monte Carlo 1000 nonlinear runs, {workers} workers, warm LocalCluster: {warm:.2f} s = "
+          f"{1000 / warm:.0f} runs/s (median of {pairs}: {', '.join(f'{b:.2f}' for _, b in runs)} s) "
+          f"| goal <= {GOALS['mc_1000_s']:g} s: "
           f"{_verdict(warm, GOALS['mc_1000_s'])}")
     print(f"    scaling over this process, median of the {pairs} pairs run back to back: {scaling:.2f}x "
           f"({', '.join(f'{a / b:.2f}' for a, b in runs)}) | goal >= {GOALS['mc_scaling']:g}x: "
@@ -318,6 +320,7 @@ def _campaign_memory(prep, workers, max_chunks):
     import resource
     import tempfile
     import tracemalloc
+
     from gspnav.experiments import campaign
     n_runs, chunk = 100_000, 1000
     with tempfile.TemporaryDirectory(prefix="gspnav-campaign-") as tmp:

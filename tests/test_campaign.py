@@ -1,4 +1,4 @@
-"""Monte Carlo on dask.distributed and campaigns streamed to Parquet (gspnav.experiments.montecarlo, gspnav.experiments.campaign).
+"""Monte Carlo on dask.distributed (gspnav.base.parallel) and campaigns streamed to Parquet (experiments.campaign).
 
 Properties: the seeds of the blocks are SeedSequence children; a run's numbers do not depend on
 the chunk it is in, the number of workers or whether a LocalCluster (2 workers, 127.0.0.1) runs
@@ -12,7 +12,10 @@ import json
 import numpy as np
 import pytest
 
-from gspnav.experiments import campaign, montecarlo as mc, scenarios
+from gspnav.base import parallel
+from gspnav.experiments import campaign, scenarios
+from gspnav.experiments import montecarlo as mc
+from gspnav.experiments import montecarlo_io as mcio
 
 ARRAYS = ("p", "end_dr_m", "end_dv_mps", "x_hat", "truth", "nees", "nis")
 
@@ -26,7 +29,7 @@ def prep(flight):
 def cluster():
     """The package's own LocalCluster (``workers=2``): 2 worker processes on 127.0.0.1, one for the module."""
     pytest.importorskip("distributed")
-    local = mc.Cluster(2, None)
+    local = parallel.Cluster(2, None)
     client = local.__enter__()
     yield client
     local.__exit__(None, None, None)
@@ -121,7 +124,7 @@ def test_campaign_stores_the_runs_of_run_montecarlo(prep, reference, tmp_path):
     assert np.array_equal(runs["nees_final"], reference.nees[:, -1])
     np.testing.assert_allclose(nees_sum, reference.nees.sum(axis=0), rtol=1e-13)
     # the summary from the stored chunks is the in-memory one
-    mem, disk = mc.summary(reference), st["summary"]
+    mem, disk = mcio.summary(reference), st["summary"]
     for key in ("end_dr_m", "end_dv_mps", "reduction_r_pct", "reduction_v_pct"):
         assert disk[key] == mem[key], key
     for key, value in mem["consistency"].items():
@@ -208,7 +211,8 @@ def test_resume_with_other_settings_is_one_error(prep, tmp_path):
     for kw, word in ((dict(seed=2), "seed 1 (asked 2)"), (dict(chunk=3), "chunk 2 (asked 3)"),
                      (dict(n_runs=5), "n_runs 4 (asked 5)"), (dict(t_correction=250.0), "t_correction_s")):
         args = dict(scenario="attitude", variant="consistent", n_runs=4, seed=1, chunk=2) | kw
-        with pytest.raises(ValueError, match=r"^out_dir: .* other settings: .*" + word.replace("(", r"\(").replace(")", r"\)")):
+        pattern = r"^out_dir: .* other settings: .*" + word.replace("(", r"\(").replace(")", r"\)")
+        with pytest.raises(ValueError, match=pattern):
             campaign.run_campaign(prep, tmp_path / "c", **args)
     assert len(list((tmp_path / "c" / "chunks").iterdir())) == 1
 
@@ -240,6 +244,6 @@ def test_out_dir_that_is_no_campaign_is_refused(prep, tmp_path):
 
 
 def test_unreachable_scheduler_is_named(prep, monkeypatch):
-    monkeypatch.setattr(mc, "SCHEDULER_TIMEOUT_S", 1)
+    monkeypatch.setattr(parallel, "SCHEDULER_TIMEOUT_S", 1)
     with pytest.raises(ValueError, match=r"^scheduler: cannot connect to 'tcp://127\.0\.0\.1:1'"):
         mc.run_montecarlo(prep, "attitude", n_runs=2, scheduler="127.0.0.1:1")

@@ -1,4 +1,4 @@
-"""Tests of gspnav.experiments.montecarlo (its command line: tests/test_cli.py)."""
+"""Tests of gspnav.experiments.montecarlo and of its files (montecarlo_io); its command line: tests/test_cli.py."""
 
 import json
 
@@ -6,8 +6,10 @@ import numpy as np
 import pytest
 from scipy import stats
 
+from gspnav.experiments import montecarlo as mc
+from gspnav.experiments import montecarlo_io as mcio
+from gspnav.experiments import scenarios
 from gspnav.model import errors
-from gspnav.experiments import montecarlo as mc, scenarios
 
 
 @pytest.fixture(scope="module")
@@ -62,7 +64,7 @@ def test_linear_injection_with_a_matched_filter_is_consistent(flight):
     assert c["nis_band"][0] < c["anis"].mean() < c["nis_band"][1]
     assert c["nis_inside"] > 0.8
     assert mc.model_match(res) == dict(matched=True, mismatches=[], notes=[])
-    assert mc.summary(res)["consistency"]["model_matched"] is True
+    assert mcio.summary(res)["consistency"]["model_matched"] is True
     assert res.end_dr_m is None
     with pytest.raises(ValueError, match="linear"):
         res.reduction_pct()
@@ -83,7 +85,7 @@ def test_model_match_names_every_difference(small):
     assert not m["matched"] and len(m["mismatches"]) == 3
     assert m["mismatches"][0].startswith(f"errors drawn for {int(np.sum(small.p[0] != 0))} of 30 states")
     assert "not simulated" in m["mismatches"][2] and "linearization" in m["notes"][0]
-    assert mc.summary(small)["consistency"]["mismatches"] == m["mismatches"]
+    assert mcio.summary(small)["consistency"]["mismatches"] == m["mismatches"]
 
 
 def test_nees_uses_the_symmetric_part_of_P():
@@ -107,12 +109,13 @@ def test_bad_input_is_named(flight, kw, match):
 
 
 def test_csv_and_json(tmp_path, small):
-    paths = mc.write_results(small, tmp_path)
+    paths = mcio.write_results(small, tmp_path)
     lines = paths[0].read_text().splitlines()
     assert len(lines) == 1 + small.n_runs
     head = lines[0].split(",")
     assert head[0] == "run" and "end_dr_compensated_m" in head and len(lines[1].split(",")) == len(head)
-    assert float(lines[1].split(",")[head.index("end_dr_compensated_m")]) == pytest.approx(small.end_dr_m[0, 2], rel=1e-9)
+    first = float(lines[1].split(",")[head.index("end_dr_compensated_m")])
+    assert first == pytest.approx(small.end_dr_m[0, 2], rel=1e-9)
     summary = json.loads(paths[1].read_text())
     assert summary["n_runs"] == 6 and summary["settings"]["scenario"] == "five_groups"
     assert set(summary["end_dr_m"]) == {"inertial", "correction", "compensated"}

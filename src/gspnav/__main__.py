@@ -43,8 +43,9 @@ refused.  --scheduler ADDRESS runs the chunks on an existing dask cluster (dask 
 dask worker ADDRESS); without it, --workers processes on this machine.
 
 Sweeps (--sweep NAME=V1,V2,...): one campaign per value, in --out/<NAME>-<value>/ (other
-characters than letters, digits and ._- written _), each resumable, with the other options common to all; NAME is t-correction (s), scenario, variant or
-gnss-sigma (values R:V, m and m/s).  At the end --out/sweep.csv has one row per value (end
+characters than letters, digits and ._- written _), each resumable, with the other options
+common to all; NAME is t-correction (s), scenario, variant or gnss-sigma (values R:V, m and m/s).
+At the end --out/sweep.csv has one row per value (end
 error quantiles, the share of runs where compensation is worse than correction alone with its
 95 % Wilson interval, NEES at the correction against its band).
 Every option is checked before the simulation starts; an error is one line on stderr and exit
@@ -126,6 +127,7 @@ def _montecarlo_parser(sub, with_choices):
 def _check_montecarlo(args):
     """Every check of the options, the output folder last (created): all before the simulation."""
     cli.check_out_dir(args.out, "--out", create=False)            # cheap, before the imports
+    from gspnav.base import parallel
     from gspnav.estimation import correction
     from gspnav.experiments import montecarlo, scenarios
     from gspnav.model.flight import load_reference
@@ -159,13 +161,13 @@ def _check_montecarlo(args):
             raise cli.UsageError(f"--workers: not with --scheduler (the cluster's workers run the chunks), "
                                  f"got --workers {args.workers}")
         try:
-            args.scheduler = montecarlo.check_scheduler(args.scheduler, "--scheduler")
+            args.scheduler = parallel.check_scheduler(args.scheduler, "--scheduler")
         except ValueError as exc:
             raise cli.UsageError(str(exc)) from None
         args.client = _connect(args.scheduler)
         args.workers = 1
     if args.workers is None:
-        args.workers = montecarlo.default_workers()
+        args.workers = parallel.default_workers()
     args.campaign = args.campaign or args.runs > IN_MEMORY_MAX_RUNS or args.sweep is not None
     if args.max_chunks is not None and not args.campaign:
         raise cli.UsageError(f"--max-chunks: only for a campaign (--campaign), got --max-chunks {args.max_chunks}")
@@ -222,8 +224,8 @@ def _is_real(text):
 
 
 def _sweep(args, flight, out):
-    from gspnav.experiments import campaign, montecarlo
     from gspnav.base import io
+    from gspnav.experiments import campaign, montecarlo
     name, vals = args.sweep
     where = f"scheduler {args.scheduler}" if args.scheduler else f"{args.workers} workers"
     chunk = args.chunk or campaign.CHUNK_RUNS
@@ -266,16 +268,12 @@ def _sweep(args, flight, out):
 
 
 def _connect(address):
-    """A client of the dask scheduler at ``address``, or one line naming --scheduler."""
-    import logging
-    import distributed
-    from gspnav.experiments import montecarlo
+    """A client of the scheduler at ``address`` (:func:`gspnav.base.parallel.connect`), or one line naming it."""
+    from gspnav.base import parallel
     try:
-        return distributed.Client(address, timeout=montecarlo.SCHEDULER_TIMEOUT_S)
-    except (OSError, TimeoutError, ValueError) as exc:
-        logging.getLogger("distributed").setLevel(logging.CRITICAL)
-        raise cli.UsageError(f"--scheduler: cannot connect to {address!r} within "
-                             f"{montecarlo.SCHEDULER_TIMEOUT_S} s ({type(exc).__name__})") from None
+        return parallel.connect(address, name="--scheduler", quiet=True)
+    except ValueError as exc:
+        raise cli.UsageError(str(exc)) from None
 
 
 def _campaign(args, flight, out):
@@ -335,9 +333,9 @@ def _montecarlo(args):
 
 
 def _in_memory(args, flight, out):
-    from gspnav.experiments import montecarlo
     from gspnav.display import plots
     from gspnav.display.widgets import figure_png
+    from gspnav.experiments import montecarlo, montecarlo_io
     label = f"{args.scenario} / {args.variant} / {args.injection}"
     where = f"scheduler {args.scheduler}" if args.scheduler else f"{args.workers} workers"
     print(f"montecarlo: {args.runs} runs of {label} (seed {args.seed}, {where}) -> {out}",
@@ -360,7 +358,7 @@ def _in_memory(args, flight, out):
             figs["end_dr"] = plots.plot_end_error_histograms({label: res})
             figs["reduction"] = plots.plot_reduction_histograms({label: res})
         pngs = {name: figure_png(fig, close=True) for name, fig in figs.items()}
-    paths = montecarlo.write_results(res, out, figures=pngs)
+    paths = montecarlo_io.write_results(res, out, figures=pngs)
     print(f"{res.n_runs} runs in {elapsed:.2f} s ({res.n_runs / elapsed:.0f} runs/s, {where})")
     if res.end_dr_m is not None:
         print(montecarlo.summary_markdown({label: res}))

@@ -1,1 +1,1 @@
-"""Foundations every layer uses: argument checks, read-only results, units, files, tables, the command-line frame."""
+"""Foundations every layer uses: checks, read-only results, units, files, tables, the CLI, the parallel map."""

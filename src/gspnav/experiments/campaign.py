@@ -2,7 +2,7 @@
 
 A campaign is :func:`gspnav.experiments.montecarlo.run_montecarlo` whose runs are not held in memory:
 the runs are cut into chunks (``chunk`` runs each), the chunks run on the Monte Carlo workers
-(:func:`gspnav.experiments.montecarlo.map_tasks`: in this process, a ``LocalCluster`` or an existing dask
+(:func:`gspnav.base.parallel.map_tasks`: in this process, a ``LocalCluster`` or an existing dask
 cluster), and each finished chunk is written by this process as one Parquet file
 ``chunks/chunk-NNNNNN.parquet`` of the output folder — atomically, under a temp name then
 renamed, so a chunk file that exists is complete.  The folder's ``campaign.json`` records the
@@ -29,10 +29,12 @@ from pathlib import Path
 import numpy as np
 
 from gspnav.base import checks as _checks
-from gspnav.estimation import correction as _correction
-from gspnav.model import errors as _errors
 from gspnav.base import io as _io
+from gspnav.base import parallel as _parallel
+from gspnav.estimation import correction as _correction
 from gspnav.experiments import montecarlo as _mc
+from gspnav.experiments import montecarlo_io as _mcio
+from gspnav.model import errors as _errors
 
 #: Format of the campaign folder (``campaign.json`` ``format``).
 FORMAT = 1
@@ -55,7 +57,7 @@ def chunk_name(i):
 
 
 def _chunk_task(shared, spec, start, stop):
-    """One chunk on a worker: the runs (:func:`gspnav.experiments.montecarlo.simulate_runs`) reduced to its file's content."""
+    """One chunk on a worker: the runs (:func:`gspnav.experiments.montecarlo.simulate_runs`) reduced to its file."""
     r = _mc.simulate_runs(shared, spec, start, stop)
     cols = {"run": np.arange(start, stop, dtype=np.int64)}
     for j, name in enumerate(_errors.PARAMETER_NAMES):
@@ -146,7 +148,7 @@ def run_campaign(source, out_dir, scenario="all", variant="consistent", n_runs=1
     workers : int
         Worker processes of a ``LocalCluster`` on 127.0.0.1 (1: this process).
     scheduler : None, str or distributed.Client
-        An existing dask cluster (:func:`gspnav.experiments.montecarlo.map_tasks`); ``workers`` must be 1.
+        An existing dask cluster (:func:`gspnav.base.parallel.map_tasks`); ``workers`` must be 1.
     progress : bool
         tqdm progress bar (on stderr) over the runs still to do.
     max_chunks : int, optional
@@ -175,8 +177,8 @@ def run_campaign(source, out_dir, scenario="all", variant="consistent", n_runs=1
     if unknown:
         raise ValueError(f"{unknown[0]}: not a campaign setting; allowed: {sorted(allowed)}")
     chunk = _checks.integer(chunk, "chunk", 1, MAX_CHUNK)
-    workers = _checks.integer(workers, "workers", 1, 64)
-    scheduler = _mc.check_scheduler(scheduler)
+    workers = _parallel.check_workers(workers)
+    scheduler = _parallel.check_scheduler(scheduler)
     if max_chunks is not None:
         max_chunks = _checks.integer(max_chunks, "max_chunks", 0, 10**6)
     if out_dir is None or not str(out_dir).strip():
@@ -196,9 +198,9 @@ def run_campaign(source, out_dir, scenario="all", variant="consistent", n_runs=1
         _write_chunk(folder / chunk_name(todo[j]), res, h)
 
     if jobs:
-        _mc.map_tasks(_chunk_task, shared, jobs, workers=workers, scheduler=scheduler,
-                      sizes=[b - a for _, a, b in jobs], progress=progress,
-                      desc=f"{scenario}/{exp['variant']}/{exp['injection']}", on_result=store)
+        _parallel.map_tasks(_chunk_task, shared, jobs, workers=workers, scheduler=scheduler,
+                            sizes=[b - a for _, a, b in jobs], progress=progress,
+                            desc=f"{scenario}/{exp['variant']}/{exp['injection']}", on_result=store)
     done = sum((folder / chunk_name(i)).exists() for i in range(n_chunks))
     summ = None
     if done == n_chunks:
@@ -265,7 +267,8 @@ def read_record(out_dir):
     try:
         rec = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
-        raise ValueError(f"out_dir: {str(out_dir)!r} holds no campaign ({SETTINGS_FILE} missing or unreadable)") from None
+        raise ValueError(f"out_dir: {str(out_dir)!r} holds no campaign ({SETTINGS_FILE} missing or "
+                         "unreadable)") from None
     if not isinstance(rec, dict) or rec.get("kind") != "gspnav-campaign":
         raise ValueError(f"out_dir: {str(path)!r} is not a campaign's settings file")
     return rec
@@ -323,7 +326,7 @@ class _Settings:
 def campaign_summary(out_dir, prob=0.95):
     """The summary of a complete campaign, from its stored chunks only.
 
-    The keys of :func:`gspnav.experiments.montecarlo.summary` (percentiles and means of the end errors and
+    The keys of :func:`gspnav.experiments.montecarlo_io.summary` (percentiles and means of the end errors and
     reductions of the three curves; the consistency figures: average NEES/NIS against their
     χ² bands) plus ``worse_than_correction``: the runs whose compensated ‖δr‖ is larger than
     with the correction alone, with the 95 % Wilson interval
@@ -350,7 +353,7 @@ def campaign_summary(out_dir, prob=0.95):
         names += [f"end_dr_{c}_m" for c in _correction.CURVES] + [f"end_dv_{c}_mps" for c in _correction.CURVES]
     runs, nees_sum, nis_sum = read_chunks(out_dir, names)
     out = dict(settings=s, n_runs=n, chunk=rec["chunk"])
-    q = list(_mc.PERCENTILES)
+    q = list(_mcio.PERCENTILES)
     if nonlinear:
         end_dr = np.stack([runs[f"end_dr_{c}_m"] for c in _correction.CURVES], axis=1)
         end_dv = np.stack([runs[f"end_dv_{c}_mps"] for c in _correction.CURVES], axis=1)

@@ -14,10 +14,11 @@ own inputs (:func:`draw_range`), so a result depends on ``seed`` and ``n_runs`` 
 chunk size, the number of workers or where they run; up to :data:`SEED_BLOCK` runs it is the
 draw of one generator (errors, then noise) that this module always made.
 
-Parallel runs use ``dask.distributed`` (imported only when used, :func:`map_tasks`): a
+Parallel runs go through :mod:`gspnav.base.parallel` (:func:`gspnav.base.parallel.map_tasks`): a
 ``LocalCluster`` of worker processes on 127.0.0.1, or an existing cluster given by its scheduler
 address; one worker (the default) runs in this process.  The set-up every run shares (the gains)
-is sent to each worker once.
+is sent to each worker once.  A result's files (JSON summary, per-run CSV, manifest) are written
+by :mod:`gspnav.experiments.montecarlo_io`.
 
 Two injections:
 
@@ -41,23 +42,19 @@ is consistent only if its prior and noise model match the truth: the listing's `
 """
 
 from dataclasses import dataclass
-from types import MappingProxyType
-import os
 
 import numpy as np
 
 from gspnav.base import checks as _checks
+from gspnav.base import parallel as _parallel
+from gspnav.base.readonly import freeze as _freeze
 from gspnav.estimation import correction as _correction
-from gspnav.model import errors as _errors
 from gspnav.estimation import kalman as _kalman
 from gspnav.experiments import scenarios as _scenarios
-from gspnav.base.readonly import freeze as _freeze
-from gspnav.base.readonly import thaw as _thaw
+from gspnav.model import errors as _errors
 
 #: The two injections.
 INJECTIONS = ("nonlinear", "linear")
-#: Percentiles reported in the summaries.
-PERCENTILES = (5, 50, 95, 99)
 #: Runs simulated together in one batch (≈ 0.1 MB per run: the filter's estimates at every update).
 CHUNK = 100
 #: Default runs per task of :func:`run_montecarlo` (its ``chunk``): the unit of work sent to a worker.
@@ -77,8 +74,8 @@ class MonteCarloResult:
     Attributes
     ----------
     settings : mapping
-        The arguments of :func:`run_montecarlo` as validated (read-only; :func:`summary` gives
-        a JSON-serializable copy).
+        The arguments of :func:`run_montecarlo` as validated (read-only;
+        :func:`gspnav.experiments.montecarlo_io.summary` gives a JSON-serializable copy).
     p : ndarray, shape (n, 30)
         Drawn errors, SI.
     end_dr_m, end_dv_mps : ndarray, shape (n, 3) or None
@@ -248,7 +245,7 @@ def chi2_band(dof, n_runs, prob=0.95):
     """
     a = (1.0 - prob) / 2.0
     k = dof * n_runs
-    from scipy import stats             # here: scipy.stats costs ~1 s to import, and only these two use it
+    from scipy import stats  # here: scipy.stats costs ~1 s to import, and only these two use it
     return float(stats.chi2.ppf(a, k) / n_runs), float(stats.chi2.ppf(1.0 - a, k) / n_runs)
 
 
@@ -382,33 +379,6 @@ def model_match(result):
     return dict(matched=not mismatches, mismatches=mismatches, notes=notes)
 
 
-def summary(result, prob=0.95):
-    """JSON-ready summary: percentiles of the end errors and reductions, consistency figures.
-
-    The consistency figures are a test of the filter only where ``consistency.model_matched``
-    is true (:func:`model_match`); otherwise ``consistency.mismatches`` says why not.
-    """
-    out = dict(settings=_thaw(result.settings), n_runs=result.n_runs)
-    q = list(PERCENTILES)
-    if result.end_dr_m is not None:
-        for key, arr in (("end_dr_m", result.end_dr_m), ("end_dv_mps", result.end_dv_mps),
-                         ("reduction_r_pct", result.reduction_pct("r")),
-                         ("reduction_v_pct", result.reduction_pct("v"))):
-            pct = np.percentile(arr, q, axis=0)
-            out[key] = {curve: {f"p{k}": float(pct[i, c]) for i, k in enumerate(q)}
-                        | {"mean": float(arr[:, c].mean())}
-                        for c, curve in enumerate(_correction.CURVES)}
-    c = consistency(result, prob)
-    m = model_match(result)
-    out["consistency"] = dict(
-        model_matched=m["matched"], mismatches=m["mismatches"], notes=m["notes"],
-        prob=prob, anees_final=float(c["anees"][-1]), anees_mean=float(c["anees"][1:].mean()),
-        nees_band=c["nees_band"], nees_inside_fraction=c["nees_inside"],
-        anis_mean=float(c["anis"].mean()), nis_band=c["nis_band"], nis_inside_fraction=c["nis_inside"],
-        nis_per_run_band=c["nis_per_run_band"], nis_per_run_inside_fraction=c["nis_per_run_inside"])
-    return out
-
-
 def linearization_residual(source, p, n_max=None):
     """How far the nonlinear injection is from ``H p``: max |Δ| of position (m) and velocity (m/s).
 
@@ -500,10 +470,11 @@ class _RunSetup:
 def simulate_runs(shared, spec, start, stop):
     """Runs ``start … stop − 1`` of an experiment: draw their inputs, simulate, keep the end values.
 
-    The task every worker runs (:func:`map_tasks`); its inputs come from :func:`draw_range`, so
-    the numbers of a run do not depend on the chunk it belongs to.  The runs are simulated in
-    batches of :data:`CHUNK`; every sum of a run runs in its own order in compiled code (no BLAS
-    blocking), so a run gives the same numbers whatever the batch's size (tests).
+    The task every worker runs (:func:`gspnav.base.parallel.map_tasks`); its inputs come from
+    :func:`draw_range`, so the numbers of a run do not depend on the chunk it belongs to.  The runs
+    are simulated in batches of :data:`CHUNK`; every sum of a run runs in its own order in
+    compiled code (no BLAS blocking), so a run gives the same numbers whatever the batch's size
+    (tests).
 
     Parameters
     ----------
@@ -534,268 +505,13 @@ def simulate_runs(shared, spec, start, stop):
                 nis=cat(4))
 
 
-# ----------------------------------------------------------------------------- parallel: dask.distributed
+# ----------------------------------------------------------------------------- parallel (gspnav.base.parallel)
 #: Runs below which ``workers > 1`` still runs in this process (starting worker processes costs more).
 SYNC_MAX_RUNS = 200
-#: Seconds to wait for an existing scheduler (``scheduler=ADDRESS``).
-SCHEDULER_TIMEOUT_S = 10
-
-
-def _mappingproxy(d):
-    import types
-    return types.MappingProxyType(d)
-
-
-def _dumps(obj):
-    """Pickle ``obj``; the package's read-only mappings (``types.MappingProxyType``) as dicts."""
-    import copyreg
-    import io as _io
-    import pickle
-    import types
-    buf = _io.BytesIO()
-    pk = pickle.Pickler(buf, protocol=5)
-    pk.dispatch_table = copyreg.dispatch_table.copy()
-    pk.dispatch_table[types.MappingProxyType] = lambda m: (_mappingproxy, (dict(m),))
-    pk.dump(obj)
-    return buf.getvalue()
-
-
-def _loads(payload):
-    import pickle
-    return pickle.loads(payload)
-
-
-class _Shared:
-    """Wraps what every task shares; a worker unpickles it into the object itself, once."""
-
-    def __init__(self, obj):
-        self.obj = obj
-
-    def __reduce__(self):
-        return (_loads, (_dumps(self.obj),))
-
-
-def _call(fn, shared, job):
-    return fn(shared, *job)
-
-
-def check_scheduler(scheduler, name="scheduler"):
-    """``scheduler`` if it is ``None``, a ``distributed.Client`` or a scheduler address.
-
-    Parameters
-    ----------
-    scheduler : None, str or distributed.Client
-        An address is ``[tcp://]host:port`` (``tcp://10.0.0.5:8786``, as ``dask scheduler``
-        prints it) or ``tls://…``, ``inproc://…``; a bare ``host:port`` gets ``tcp://``.
-    name : str
-        Its name in the error message.
-
-    Returns
-    -------
-    None, str or distributed.Client
-
-    Raises
-    ------
-    ValueError
-        Naming ``name``: not a string, empty, no port or a port outside 1 … 65535.
-    """
-    if scheduler is None or type(scheduler).__name__ == "Client":
-        return scheduler
-    if not isinstance(scheduler, str) or not scheduler.strip():
-        raise ValueError(f"{name}: must be a scheduler address such as tcp://10.0.0.5:8786, got {scheduler!r}")
-    addr = scheduler.strip()
-    if "://" not in addr:
-        addr = "tcp://" + addr
-    proto, _, rest = addr.partition("://")
-    if proto not in ("tcp", "tls", "inproc", "ucx", "ws", "wss"):
-        raise ValueError(f"{name}: unknown protocol {proto!r} in {scheduler!r} (tcp://host:port)")
-    if proto != "inproc":
-        host, _, port = rest.rpartition(":")
-        if not host or not port.isdigit() or not 1 <= int(port) <= 65535:
-            raise ValueError(f"{name}: must be host:port with a port in 1 … 65535 (tcp://10.0.0.5:8786), "
-                             f"got {scheduler!r}")
-    return addr
-
-
-def _n_workers(client):
-    return max(1, len(client.scheduler_info().get("workers", {})))
-
-
-#: dask settings of the LocalCluster this module starts (diagnostics polled less often: the
-#: event-loop health tick, the system monitor and the memory monitor; no statistical profiler).
-CLUSTER_CONFIG = MappingProxyType({
-    "distributed.admin.tick.interval": "1000ms",
-    "distributed.admin.system-monitor.interval": "5000ms",
-    "distributed.worker.memory.monitor-interval": "1000ms",
-    "distributed.worker.profile.enabled": False,
-})
-
-
-class Cluster:
-    """A ``distributed.Client`` for one or several calls: an existing one, a connection to an address, or a LocalCluster.
-
-    As a context manager it gives the client and closes what it opened; :meth:`start` and
-    :meth:`close` do the same for a caller that keeps it across several calls (a chapter's
-    :class:`gspnav.display.figures.Context`), so that the worker processes start once.
-
-    Parameters
-    ----------
-    workers : int
-        Worker processes of the LocalCluster (on 127.0.0.1, one thread each) when ``scheduler``
-        is ``None``.
-    scheduler : None, str or distributed.Client
-        See :func:`check_scheduler`.
-    """
-
-    def __init__(self, workers, scheduler=None):
-        self.workers, self.scheduler = workers, scheduler
-        self.client = self.cluster = None
-
-    def start(self):
-        """The client (the LocalCluster's workers start now); see :meth:`close`."""
-        return self.__enter__()
-
-    def close(self):
-        """Close the client and the cluster this object opened (nothing that was passed in)."""
-        self.__exit__(None, None, None)
-
-    def __enter__(self):
-        import logging
-        import distributed
-        if isinstance(self.scheduler, distributed.Client):
-            return self.scheduler
-        if self.scheduler is not None:
-            try:
-                self.client = distributed.Client(self.scheduler, timeout=SCHEDULER_TIMEOUT_S)
-            except (OSError, TimeoutError, ValueError) as exc:
-                raise ValueError(f"scheduler: cannot connect to {self.scheduler!r} within "
-                                 f"{SCHEDULER_TIMEOUT_S} s ({type(exc).__name__}: {exc})") from None
-            return self.client
-        import dask
-        # dask's nannies give their workers MALLOC_TRIM_THRESHOLD_=65536, which turns off glibc's
-        # dynamic mmap threshold: every numpy temporary above 128 kB is then a fresh mmap (page
-        # faults), and a run costs twice as long as in this process; one BLAS thread per worker.
-        # The cluster's own bookkeeping polls less often (CLUSTER_CONFIG): with dask's defaults an
-        # idle LocalCluster of 2 workers took ~0.2 s of CPU per second here (mostly the 20 ms
-        # event-loop health tick of every server, and the workers' 10 ms statistical profiler),
-        # 0.025 s with these.
-        with dask.config.set({"distributed.nanny.pre-spawn-environ": {
-                "OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THREADS": 1}, **CLUSTER_CONFIG}):
-            self.cluster = distributed.LocalCluster(
-                n_workers=self.workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
-        self.client = distributed.Client(self.cluster)
-        return self.client
-
-    def __exit__(self, *exc):
-        if self.client is not None:
-            self.client.close()
-        if self.cluster is not None:
-            self.cluster.close()
-        self.client = self.cluster = None
-        return False
-
-
-
-def map_tasks(fn, shared, jobs, *, workers=1, scheduler=None, sizes=None, progress=False, desc=None,
-              on_result=None):
-    """``fn(shared, *job)`` for every job: in this process, or on ``dask.distributed`` workers.
-
-    The one parallel mechanism of the package's Monte Carlo runs (also :mod:`gspnav.experiments.aiding`).
-    ``shared`` goes to every worker once (``Client.scatter(..., broadcast=True)``); at most
-    two jobs per worker are in flight, so results do not pile up.  dask is imported here, only
-    when a cluster is used.
-
-    Parameters
-    ----------
-    fn : callable
-        A module-level function (workers import it by name).
-    shared : object
-        What every job shares (may hold the package's read-only mappings).
-    jobs : sequence of tuple
-        The further arguments of each call; small (they are sent with each task).
-    workers : int
-        Worker processes of a ``LocalCluster`` on 127.0.0.1, 1 … 64; 1 (and ``scheduler``
-        ``None``) runs everything in this process.
-    scheduler : None, str or distributed.Client
-        An existing cluster: its scheduler's address (:func:`check_scheduler`) or a client;
-        then ``workers`` must be 1 (the cluster's workers run the jobs).
-    sizes : sequence of int, optional
-        Runs per job, for the progress bar (default 1 each).
-    progress : bool
-        Show a tqdm progress bar (on stderr), labelled ``desc``.
-    on_result : callable, optional
-        ``on_result(i, result)`` as each job finishes (in any order); the results are then not
-        kept.
-
-    Returns
-    -------
-    list or None
-        ``fn``'s results in job order; ``None`` with ``on_result``.
-    """
-    workers = _checks.integer(workers, "workers", 1, 64)
-    scheduler = check_scheduler(scheduler)
-    if scheduler is not None and workers != 1:
-        raise ValueError(f"workers: must be 1 with a scheduler (its workers run the jobs), got {workers}")
-    jobs = list(jobs)
-    sizes = [1] * len(jobs) if sizes is None else list(sizes)
-    results = None if on_result is not None else [None] * len(jobs)
-
-    def done(i, res):
-        if on_result is not None:
-            on_result(i, res)
-        else:
-            results[i] = res
-        bar.update(sizes[i])
-
-    from tqdm.auto import tqdm
-    bar = tqdm(total=sum(sizes), disable=not progress, desc=desc, unit="run")
-    try:
-        if scheduler is None and workers == 1:
-            for i, job in enumerate(jobs):
-                done(i, fn(shared, *job))
-        else:
-            with Cluster(workers, scheduler) as client:
-                _map_on(client, fn, shared, jobs, done)
-    finally:
-        bar.close()
-    return results
-
-
-def _map_on(client, fn, shared, jobs, done):
-    import distributed
-    [shared_f] = client.scatter([_Shared(shared)], broadcast=True, hash=False)
-    window = 2 * _n_workers(client)
-    queue = iter(enumerate(jobs))
-    pending = {}
-    ac = distributed.as_completed()
-
-    def submit():
-        for i, job in queue:
-            fut = client.submit(_call, fn, shared_f, job, pure=False)
-            pending[fut.key] = (i, fut)
-            ac.add(fut)
-            return True
-        return False
-
-    try:
-        for _ in range(window):
-            if not submit():
-                break
-        for fut in ac:
-            res = fut.result()
-            i, _ = pending.pop(fut.key)
-            fut.release()
-            done(i, res)
-            submit()
-    finally:
-        if pending:
-            client.cancel([f for _, f in pending.values()])
-        shared_f.release()
 
 
 def map_chunks(fn, setup, p, noise, *, chunk=CHUNK, workers=1, scheduler=None, progress=False, desc=None):
-    """``fn(setup, p_chunk, noise_chunk)`` over chunks of given per-run inputs (:func:`map_tasks`).
+    """``fn(setup, p_chunk, noise_chunk)`` over chunks of per-run inputs (:func:`gspnav.base.parallel.map_chunks`).
 
     Parameters
     ----------
@@ -811,7 +527,7 @@ def map_chunks(fn, setup, p, noise, *, chunk=CHUNK, workers=1, scheduler=None, p
     workers : int
         Worker processes (1: this process; so are runs of at most :data:`SYNC_MAX_RUNS` runs).
     scheduler : None, str or distributed.Client
-        An existing cluster (see :func:`map_tasks`).
+        An existing cluster (:func:`gspnav.base.parallel.map_tasks`).
     progress : bool
         Show a tqdm progress bar (on stderr), labelled ``desc``.
 
@@ -821,11 +537,10 @@ def map_chunks(fn, setup, p, noise, *, chunk=CHUNK, workers=1, scheduler=None, p
         ``fn``'s results, one per chunk, in order.
     """
     chunk = _checks.integer(chunk, "chunk", 1, 10**4)
-    workers = _checks.integer(workers, "workers", 1, 64)
-    scheduler = check_scheduler(scheduler)
-    jobs = [(p[i:i + chunk], noise[i:i + chunk]) for i in range(0, p.shape[0], chunk)]
-    return map_tasks(fn, setup, jobs, workers=_effective_workers(workers, scheduler, p.shape[0]), scheduler=scheduler,
-                     sizes=[len(j[0]) for j in jobs], progress=progress, desc=desc)
+    workers = _parallel.check_workers(workers)
+    scheduler = _parallel.check_scheduler(scheduler)
+    return _parallel.map_chunks(fn, setup, (p, noise), chunk, scheduler=scheduler, progress=progress, desc=desc,
+                                workers=_effective_workers(workers, scheduler, p.shape[0]))
 
 
 def _effective_workers(workers, scheduler, n_runs):
@@ -900,8 +615,8 @@ def run_montecarlo(source, scenario, variant="consistent", n_runs=1000, seed=0, 
     chunk : int
         Runs per task sent to a worker, 1 … 10⁴ (simulated in batches of :data:`CHUNK`).
     workers : int
-        Worker processes of a ``LocalCluster`` on 127.0.0.1 (:func:`map_tasks`); 1 runs in
-        this process, and so does any run of at most :data:`SYNC_MAX_RUNS` runs.
+        Worker processes of a ``LocalCluster`` on 127.0.0.1 (:func:`gspnav.base.parallel.map_tasks`);
+        1 runs in this process, and so does any run of at most :data:`SYNC_MAX_RUNS` runs.
     scheduler : None, str or distributed.Client
         Run on an existing dask cluster (its scheduler's address, or a client); ``workers``
         must then be 1.
@@ -914,18 +629,19 @@ def run_montecarlo(source, scenario, variant="consistent", n_runs=1000, seed=0, 
         The same numbers for any ``chunk``, ``workers`` and ``scheduler``.
     """
     chunk = _checks.integer(chunk, "chunk", 1, 10**4)
-    workers = _checks.integer(workers, "workers", 1, 64)
-    scheduler = check_scheduler(scheduler)
+    workers = _parallel.check_workers(workers)
+    scheduler = _parallel.check_scheduler(scheduler)
     settings, shared, spec = experiment(
         source, scenario, variant, n_runs, seed, injection=injection, preset=preset, t_correction=t_correction,
         gnss_sigma_r_m=gnss_sigma_r_m, gnss_sigma_v_mps=gnss_sigma_v_mps, R_scale=R_scale, P0_scale=P0_scale,
         update_every=update_every)
     setup = shared[0]
     n = settings["n_runs"]
-    jobs = [(spec, i, min(i + chunk, n)) for i in range(0, n, chunk)]
-    results = map_tasks(simulate_runs, shared, jobs, workers=_effective_workers(workers, scheduler, n),
-                        scheduler=scheduler, sizes=[j[2] - j[1] for j in jobs], progress=progress,
-                        desc=f"{scenario}/{setup.rules.name}/{injection}")
+    ranges = _parallel.chunk_ranges(n, chunk)
+    results = _parallel.map_tasks(simulate_runs, shared, [(spec, a, b) for a, b in ranges],
+                                  workers=_effective_workers(workers, scheduler, n), scheduler=scheduler,
+                                  sizes=[b - a for a, b in ranges], progress=progress,
+                                  desc=f"{scenario}/{setup.rules.name}/{injection}")
     cat = lambda k: None if results[0][k] is None else np.concatenate([r[k] for r in results])  # noqa: E731
     p = cat("p")
     sigma = np.sqrt(np.maximum(np.diagonal(setup.covariance.P, axis1=-2, axis2=-1), 0.0))
@@ -936,12 +652,7 @@ def run_montecarlo(source, scenario, variant="consistent", n_runs=1000, seed=0, 
                             t_updates_s=_freeze(setup.flight.t[setup.idx]), sigma=_freeze(sigma))
 
 
-def default_workers():
-    """Worker processes for the command line: the machine's CPUs (at most 8)."""
-    return max(1, min(8, os.cpu_count() or 1))
-
-
-# ----------------------------------------------------------------------------- tables and files
+# ----------------------------------------------------------------------------- tables
 def summary_markdown(results):
     """Markdown table of the end-of-flight position errors and reductions, one row per result.
 
@@ -976,80 +687,3 @@ def consistency_markdown(results, prob=0.95):
     return _errors.markdown_table(
         ["set-up", "runs", "average NEES at the correction", "95 % band", "updates inside",
          "average NIS (mean over updates)", "95 % band", "updates inside", "filter model = simulation"], rows)
-
-
-def results_csv(result):
-    """Per-run CSV text: drawn errors (SI), end-of-flight errors, reductions, NIS, NEES."""
-    head = ["run"] + [f"{n}_si" for n in _errors.PARAMETER_NAMES]
-    cols = [np.arange(result.n_runs)[:, None], result.p]
-    if result.end_dr_m is not None:
-        head += [f"end_dr_{c}_m" for c in _correction.CURVES] + [f"end_dv_{c}_mps" for c in _correction.CURVES]
-        head += [f"reduction_r_{c}_pct" for c in _correction.CURVES[1:]]
-        cols += [result.end_dr_m, result.end_dv_mps, result.reduction_pct("r")[:, 1:]]
-    head += ["nis_mean", "nees_final"]
-    cols += [result.nis.mean(axis=1)[:, None], result.nees[:, -1:]]
-    data = np.concatenate([np.asarray(c, float) for c in cols], axis=1)
-    lines = [",".join(head)]
-    for row in data:
-        lines.append(",".join([str(int(row[0]))] + [f"{x:.10g}" for x in row[1:]]))
-    return "\n".join(lines) + "\n"
-
-
-def result_stem(result):
-    """The default file stem of a result's output set (:func:`write_results`).
-
-    ``montecarlo_<scenario>_<variant>_<injection>_n<runs>_seed<seed>_<hash>``: ``<hash>`` is the
-    first 8 hex digits of the sha256 of the canonical JSON of ``result.settings`` — every setting
-    that changes the results (also ``t_correction_s``, the GNSS noise, ``P0_scale`` …), so that two
-    runs that differ in any of them never write the same names.
-    """
-    from gspnav.base.io import settings_hash
-    s = result.settings
-    return (f"montecarlo_{s['scenario']}_{s['variant']}_{s['injection']}_n{s['n_runs']}_seed{s['seed']}_"
-            f"{settings_hash(_thaw(s))}")
-
-
-def write_results(result, out_dir, stem=None, *, figures=None, manifest=True):
-    """Write a result's output set atomically, its manifest last.
-
-    Files, in this order: ``<stem>.csv`` (:func:`results_csv`, one row per run), ``<stem>.json``
-    (:func:`summary`), ``<stem>_<name>.png`` for each of ``figures``, and
-    ``<stem>.manifest.json`` (:func:`gspnav.base.io.write_manifest`: the settings, the versions, the
-    sha256 of each file).  A set without its manifest is incomplete: an existing manifest of the
-    same stem is removed before anything is written, and the new one is written only after the
-    last file.
-
-    Parameters
-    ----------
-    result : MonteCarloResult
-    out_dir : str or os.PathLike
-        Created if missing.
-    stem : str, optional
-        Default: :func:`result_stem` (encodes every setting that changes the results).
-    figures : dict of str to bytes, optional
-        ``name -> PNG bytes`` written as ``<stem>_<name>.png``.
-    manifest : bool
-        Write the manifest (default ``True``).
-
-    Returns
-    -------
-    list of pathlib.Path
-        The files written, in order (the manifest last).
-    """
-    import json
-    from pathlib import Path
-    from gspnav.base import io
-    stem = stem or result_stem(result)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    manifest_path = out / f"{stem}.manifest.json"
-    manifest_path.unlink(missing_ok=True)           # the set is incomplete from here until the end
-    paths = [out / f"{stem}.csv", out / f"{stem}.json"]
-    io.atomic_write_text(paths[0], results_csv(result))
-    io.atomic_write_text(paths[1], json.dumps(summary(result), indent=2, sort_keys=True) + "\n")
-    for name, png in (figures or {}).items():
-        paths.append(out / f"{stem}_{name}.png")
-        io.atomic_write_bytes(paths[-1], png)
-    if manifest:
-        paths.append(io.write_manifest(manifest_path, "montecarlo", _thaw(result.settings), paths))
-    return paths

@@ -8,10 +8,11 @@ effect of an import.
 import functools
 from dataclasses import dataclass
 
+from gspnav.base import parallel as _parallel
+from gspnav.display import widgets
 from gspnav.estimation import correction
 from gspnav.experiments import montecarlo, observability, scenarios
 from gspnav.model import trajectory
-from gspnav.display import widgets
 from gspnav.model.flight import reference as _reference
 
 #: The chapters, in the order of the book (``_toc.yml``).
@@ -49,7 +50,7 @@ class Entry:
 
     @property
     def filename(self):
-        """The file :func:`~gspnav.display.figures.write` writes: ``<name>.png`` for a figure, ``<name>.md`` for a table."""
+        """The file :func:`~gspnav.display.figures.write` writes: ``<name>.png`` (figure), ``<name>.md`` (table)."""
         return f"{self.name}.png" if self.kind == "figure" else f"{self.name}.md"
 
 
@@ -91,9 +92,9 @@ def _markdown(table):
 class Context:
     """The derived data several builders share, computed on first use and held by the caller.
 
-    :func:`~gspnav.display.figures.write` and :func:`~gspnav.display.figures.build` make one per call and pass it to every builder, so a whole
-    build computes each analysis once; a builder called with a plain flight (or nothing) makes
-    its own.  Nothing is kept between calls at module level.
+    :func:`~gspnav.display.figures.write` and :func:`~gspnav.display.figures.build` make one per
+    call and pass it to every builder, so a whole build computes each analysis once; a builder
+    called with a plain flight (or nothing) makes its own.  Nothing is kept between calls at module level.
 
     Parameters
     ----------
@@ -125,13 +126,16 @@ class Context:
         if self.workers <= 1:
             return None
         if self._cluster is None:
-            cluster = montecarlo.Cluster(self.workers)
+            cluster = _parallel.Cluster(self.workers)
             cluster.start()
             self._cluster = cluster
         return self._cluster.client
 
     def parallel(self, n_runs):
-        """Keywords of :func:`gspnav.experiments.montecarlo.run_montecarlo` for ``n_runs`` runs: the shared :attr:`scheduler`, or this process for a small run."""
+        """Keywords of :func:`gspnav.experiments.montecarlo.run_montecarlo` for ``n_runs`` runs.
+
+        The shared :attr:`scheduler`, or this process for a small run.
+        """
         if n_runs <= montecarlo.SYNC_MAX_RUNS or self.workers <= 1:
             return {"workers": 1}
         return {"scheduler": self.scheduler}

@@ -1,0 +1,390 @@
+"""Parallel map: one function over many jobs, in this process or on Dask worker processes.
+
+The one module of the package that imports ``dask`` and ``distributed``, and only when a cluster
+is used (:class:`Cluster`): importing it imports neither.  It knows nothing of what the jobs
+compute; the Monte Carlo runs (:mod:`gspnav.experiments.montecarlo`), the campaigns
+(:mod:`gspnav.experiments.campaign`) and the repeated-aiding runs use it with their own task
+functions and chunk sizes.
+
+Three ways to run, chosen by ``workers`` and ``scheduler``:
+
+* ``workers=1`` and no scheduler: every job runs in this process, in order (no dask);
+* ``workers=N > 1``: a ``LocalCluster`` of ``N`` worker processes on 127.0.0.1, one thread and
+  one BLAS thread each (:data:`WORKER_ENVIRON`, :data:`CLUSTER_CONFIG`), started for the call
+  and closed after it — or held across calls by a :class:`Cluster` whose client is passed as
+  ``scheduler``;
+* ``scheduler``: an existing cluster, by its scheduler's address (``tcp://10.0.0.5:8786``,
+  :func:`check_scheduler`, :func:`connect`) or a ``distributed.Client``.
+
+What every job shares (``shared``) is sent to each worker once and unpickled there once; the
+jobs themselves should be small (they travel with each task).  Everything sent is pickled
+with the standard :mod:`pickle`: the package's read-only containers
+(:class:`gspnav.base.readonly.FrozenDict`, read-only arrays) pickle as they are.  A job's result
+does not depend on where it runs: the caller makes each job draw its own inputs.
+"""
+
+import os
+
+from gspnav.base import checks as _checks
+from gspnav.base.readonly import freeze as _freeze
+
+#: Largest number of worker processes of a LocalCluster (and of ``workers`` anywhere).
+MAX_WORKERS = 64
+#: Seconds to wait for an existing scheduler (:func:`connect`).
+SCHEDULER_TIMEOUT_S = 10
+#: Environment of the LocalCluster's worker processes: one BLAS / OpenMP thread each (the
+#: parallelism is the processes).
+WORKER_ENVIRON = _freeze({"OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THREADS": 1})
+#: dask settings of the LocalCluster this module starts (diagnostics polled less often: the
+#: event-loop health tick, the system monitor and the memory monitor; no statistical profiler).
+CLUSTER_CONFIG = _freeze({
+    "distributed.admin.tick.interval": "1000ms",
+    "distributed.admin.system-monitor.interval": "5000ms",
+    "distributed.worker.memory.monitor-interval": "1000ms",
+    "distributed.worker.profile.enabled": False,
+})
+#: Protocols of a scheduler address.
+PROTOCOLS = ("tcp", "tls", "inproc", "ucx", "ws", "wss")
+
+
+def default_workers(at_most=8):
+    """Worker processes for the command line: the machine's CPUs, at most ``at_most``.
+
+    Parameters
+    ----------
+    at_most : int
+        Upper bound, 1 … :data:`MAX_WORKERS`.
+
+    Returns
+    -------
+    int
+        ``max(1, min(at_most, os.cpu_count()))``.
+    """
+    at_most = _checks.integer(at_most, "at_most", 1, MAX_WORKERS)
+    return max(1, min(at_most, os.cpu_count() or 1))
+
+
+def check_workers(workers, name="workers"):
+    """``workers`` as an int in 1 … :data:`MAX_WORKERS`, or one ``ValueError`` naming ``name``."""
+    return _checks.integer(workers, name, 1, MAX_WORKERS)
+
+
+def _is_client(obj):
+    return type(obj).__name__ == "Client"             # without importing distributed
+
+
+def check_scheduler(scheduler, name="scheduler"):
+    """``scheduler`` if it is ``None``, a ``distributed.Client`` or a scheduler address.
+
+    Parameters
+    ----------
+    scheduler : None, str or distributed.Client
+        An address is ``[tcp://]host:port`` (``tcp://10.0.0.5:8786``, as ``dask scheduler``
+        prints it) or ``tls://…``, ``inproc://…`` (:data:`PROTOCOLS`); a bare ``host:port``
+        gets ``tcp://``.
+    name : str
+        Its name in the error message.
+
+    Returns
+    -------
+    None, str or distributed.Client
+        The address with its protocol, or ``scheduler`` itself.
+
+    Raises
+    ------
+    ValueError
+        Naming ``name``: not a string, empty, an unknown protocol, no port or a port outside
+        1 … 65535.
+    """
+    if scheduler is None or _is_client(scheduler):
+        return scheduler
+    if not isinstance(scheduler, str) or not scheduler.strip():
+        raise ValueError(f"{name}: must be a scheduler address such as tcp://10.0.0.5:8786, got {scheduler!r}")
+    addr = scheduler.strip()
+    if "://" not in addr:
+        addr = "tcp://" + addr
+    proto, _, rest = addr.partition("://")
+    if proto not in PROTOCOLS:
+        raise ValueError(f"{name}: unknown protocol {proto!r} in {scheduler!r} (tcp://host:port)")
+    if proto != "inproc":
+        host, _, port = rest.rpartition(":")
+        if not host or not port.isdigit() or not 1 <= int(port) <= 65535:
+            raise ValueError(f"{name}: must be host:port with a port in 1 … 65535 (tcp://10.0.0.5:8786), "
+                             f"got {scheduler!r}")
+    return addr
+
+
+def connect(address, *, timeout=None, name="scheduler", quiet=False):
+    """A ``distributed.Client`` of the scheduler at ``address``.
+
+    Parameters
+    ----------
+    address : str
+        A scheduler address (:func:`check_scheduler`).
+    timeout : float, optional
+        Seconds to wait; default :data:`SCHEDULER_TIMEOUT_S` (read at the call).
+    name : str
+        The argument's name in the error message (``"--scheduler"`` on the command line).
+    quiet : bool
+        After a failure, silence the ``distributed`` logger (its retries and shutdown would
+        print after the one-line error of the command line).
+
+    Returns
+    -------
+    distributed.Client
+
+    Raises
+    ------
+    ValueError
+        ``"<name>: cannot connect to '<address>' within <timeout> s (<error>)"`` when the
+        scheduler does not answer in time or the address is refused; a bad address as
+        :func:`check_scheduler`.
+    """
+    import logging
+
+    import distributed
+    address = check_scheduler(address, name)
+    timeout = SCHEDULER_TIMEOUT_S if timeout is None else timeout
+    try:
+        return distributed.Client(address, timeout=timeout)
+    except (OSError, TimeoutError, ValueError) as exc:
+        if quiet:
+            logging.getLogger("distributed").setLevel(logging.CRITICAL)
+        detail = str(exc).splitlines()[0] if str(exc) else ""
+        raise ValueError(f"{name}: cannot connect to {address!r} within {timeout:g} s "
+                         f"({type(exc).__name__}{': ' + detail if detail else ''})") from None
+
+
+class Cluster:
+    """A ``distributed.Client`` for one or several calls: a given one, a connection, or a LocalCluster.
+
+    As a context manager it gives the client and closes what it opened; :meth:`start` and
+    :meth:`close` do the same for a caller that keeps it across several calls (a chapter's
+    :class:`gspnav.display.figures.Context`), so that the worker processes start once.
+
+    Parameters
+    ----------
+    workers : int
+        Worker processes of the LocalCluster (on 127.0.0.1, one thread each) when ``scheduler``
+        is ``None``, 1 … :data:`MAX_WORKERS`.
+    scheduler : None, str or distributed.Client
+        See :func:`check_scheduler`; a client is used as it is (and not closed).
+
+    Attributes
+    ----------
+    client : distributed.Client or None
+        The client this object opened (``None`` before :meth:`start` and after :meth:`close`).
+    """
+
+    def __init__(self, workers, scheduler=None):
+        self.workers, self.scheduler = check_workers(workers), check_scheduler(scheduler)
+        self.client = self.cluster = None
+
+    def start(self):
+        """The client (the LocalCluster's workers start now); see :meth:`close`."""
+        return self.__enter__()
+
+    def close(self):
+        """Close the client and the cluster this object opened (nothing that was passed in)."""
+        self.__exit__(None, None, None)
+
+    def __enter__(self):
+        if _is_client(self.scheduler):
+            return self.scheduler
+        if self.scheduler is not None:
+            self.client = connect(self.scheduler)
+            return self.client
+        import logging
+
+        import dask
+        import distributed
+        # dask's nannies give their workers MALLOC_TRIM_THRESHOLD_=65536, which turns off glibc's
+        # dynamic mmap threshold: every numpy temporary above 128 kB is then a fresh mmap (page
+        # faults), and a run costs twice as long as in this process; one BLAS thread per worker.
+        # The cluster's own bookkeeping polls less often (CLUSTER_CONFIG): with dask's defaults an
+        # idle LocalCluster of 2 workers took ~0.2 s of CPU per second here (mostly the 20 ms
+        # event-loop health tick of every server, and the workers' 10 ms statistical profiler),
+        # 0.025 s with these.
+        with dask.config.set({"distributed.nanny.pre-spawn-environ": dict(WORKER_ENVIRON), **CLUSTER_CONFIG}):
+            self.cluster = distributed.LocalCluster(
+                n_workers=self.workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
+        self.client = distributed.Client(self.cluster)
+        return self.client
+
+    def __exit__(self, *exc):
+        if self.client is not None:
+            self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+        self.client = self.cluster = None
+        return False
+
+
+def chunk_ranges(n, chunk):
+    """The ranges ``(start, stop)`` that cut ``0 … n − 1`` into pieces of ``chunk`` (the last may be shorter).
+
+    Parameters
+    ----------
+    n : int
+        Items, ≥ 0.
+    chunk : int
+        Items per piece, ≥ 1.
+
+    Returns
+    -------
+    tuple of (int, int)
+        ``((0, chunk), (chunk, 2·chunk), …, (…, n))``; empty for ``n = 0``.
+    """
+    n = _checks.integer(n, "n", 0)
+    chunk = _checks.integer(chunk, "chunk", 1)
+    return tuple((i, min(i + chunk, n)) for i in range(0, n, chunk))
+
+
+def _call(fn, shared, job):
+    return fn(shared, *job)
+
+
+def _n_workers(client):
+    return max(1, len(client.scheduler_info().get("workers", {})))
+
+
+def map_tasks(fn, shared, jobs, *, workers=1, scheduler=None, sizes=None, progress=False, desc=None,
+              on_result=None, unit="run"):
+    """``fn(shared, *job)`` for every job: in this process, or on Dask worker processes.
+
+    ``shared`` goes to every worker once (``Client.scatter(..., broadcast=True)``); at most two
+    jobs per worker are in flight, so results do not pile up in the workers.
+
+    Interruption: an exception raised by a job, or in this process while it waits
+    (``KeyboardInterrupt``, the command line's SIGTERM, :func:`gspnav.base.cli.sigterm_as_exception`),
+    cancels the jobs in flight, releases ``shared`` on the cluster, closes a LocalCluster
+    started for the call, and propagates; results already handed to ``on_result`` stay handed.
+
+    Parameters
+    ----------
+    fn : callable
+        A module-level function (workers import it by name), ``fn(shared, *job)``.
+    shared : object
+        What every job shares; picklable with :mod:`pickle`.
+    jobs : iterable of tuple
+        The further arguments of each call; small (they are sent with each task).
+    workers : int
+        Worker processes of a LocalCluster on 127.0.0.1, 1 … :data:`MAX_WORKERS`; 1 (and
+        ``scheduler`` ``None``) runs everything in this process, in job order.
+    scheduler : None, str or distributed.Client
+        An existing cluster: its scheduler's address (:func:`check_scheduler`) or a client
+        (e.g. of a :class:`Cluster` held across calls); then ``workers`` must be 1.
+    sizes : sequence of int, optional
+        Items per job, for the progress bar (default 1 each).
+    progress : bool
+        Show a tqdm progress bar (on stderr), labelled ``desc``, counting ``unit``.
+    desc, unit : str, optional
+        The progress bar's label and unit.
+    on_result : callable, optional
+        ``on_result(i, result)`` as each job ``i`` finishes (in any order on a cluster); the
+        results are then not kept.
+
+    Returns
+    -------
+    list or None
+        ``fn``'s results in job order; ``None`` with ``on_result``.
+
+    Raises
+    ------
+    ValueError
+        ``workers`` out of range, a bad ``scheduler``, ``workers`` > 1 with a scheduler, an
+        unreachable scheduler (:func:`connect`).
+    """
+    workers = check_workers(workers)
+    scheduler = check_scheduler(scheduler)
+    if scheduler is not None and workers != 1:
+        raise ValueError(f"workers: must be 1 with a scheduler (its workers run the jobs), got {workers}")
+    jobs = list(jobs)
+    sizes = [1] * len(jobs) if sizes is None else list(sizes)
+    results = None if on_result is not None else [None] * len(jobs)
+
+    def done(i, res):
+        if on_result is not None:
+            on_result(i, res)
+        else:
+            results[i] = res
+        bar.update(sizes[i])
+
+    from tqdm.auto import tqdm
+    bar = tqdm(total=sum(sizes), disable=not progress, desc=desc, unit=unit)
+    try:
+        if scheduler is None and workers == 1:
+            for i, job in enumerate(jobs):
+                done(i, fn(shared, *job))
+        else:
+            with Cluster(workers, scheduler) as client:
+                _map_on(client, fn, shared, jobs, done)
+    finally:
+        bar.close()
+    return results
+
+
+def _map_on(client, fn, shared, jobs, done):
+    """The jobs on ``client``'s workers, a window of two per worker; ``done(i, result)`` as each finishes."""
+    import distributed
+    [shared_f] = client.scatter([shared], broadcast=True, hash=False)
+    window = 2 * _n_workers(client)
+    queue = iter(enumerate(jobs))
+    pending = {}
+    ac = distributed.as_completed()
+
+    def submit():
+        for i, job in queue:
+            fut = client.submit(_call, fn, shared_f, job, pure=False)
+            pending[fut.key] = (i, fut)
+            ac.add(fut)
+            return True
+        return False
+
+    try:
+        for _ in range(window):
+            if not submit():
+                break
+        for fut in ac:
+            res = fut.result()
+            i, _ = pending.pop(fut.key)
+            fut.release()
+            done(i, res)
+            submit()
+    finally:
+        if pending:
+            client.cancel([f for _, f in pending.values()])
+        shared_f.release()
+
+
+def map_chunks(fn, shared, arrays, chunk, *, workers=1, scheduler=None, progress=False, desc=None):
+    """``fn(shared, *pieces)`` over chunks of per-item arrays, cut along their first axis (:func:`map_tasks`).
+
+    Parameters
+    ----------
+    fn : callable
+        A module-level function ``fn(shared, a0[i:j], a1[i:j], …)`` of one chunk.
+    shared : object
+        What every chunk shares (sent to each worker once).
+    arrays : sequence of ndarray, each of shape (B, ...)
+        Per-item inputs with the same first dimension ``B``; the chunks are their slices
+        (:func:`chunk_ranges`), sent with each task.
+    chunk : int
+        Items per chunk, ≥ 1.
+    workers, scheduler, progress, desc
+        As in :func:`map_tasks` (the bar counts items).
+
+    Returns
+    -------
+    list
+        ``fn``'s results, one per chunk, in order.
+    """
+    arrays = tuple(arrays)
+    n = arrays[0].shape[0] if arrays else 0
+    if any(a.shape[0] != n for a in arrays):
+        raise ValueError(f"arrays: must share their first dimension, got {[a.shape for a in arrays]}")
+    ranges = chunk_ranges(n, chunk)
+    jobs = [tuple(a[i:j] for a in arrays) for i, j in ranges]
+    return map_tasks(fn, shared, jobs, workers=workers, scheduler=scheduler, sizes=[j - i for i, j in ranges],
+                     progress=progress, desc=desc)
