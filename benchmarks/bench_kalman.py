@@ -10,6 +10,7 @@ import timeit
 import numpy as np
 
 from gspnav.estimation import kalman as kf
+from gspnav.estimation import least_squares as lsq
 
 
 def best_ms(fn, repeat=7):
@@ -46,11 +47,11 @@ def main():
         ("run_filter with cached covariance (1 run)", lambda: kf.run_filter(z, H, R, x0, P0, covariance=cov)),
         ("run_filter, 30 runs, shared H", lambda: kf.run_filter(zb, H, R, x0, P0)),
         ("run_filter, 30 runs, per-run H", lambda: kf.run_filter(zb, Hb, R, x0, P0)),
-        ("batch_least_squares (1 run)", lambda: kf.batch_least_squares(z, H, R, x0, P0)),
+        ("batch_least_squares (1 run)", lambda: lsq.batch_least_squares(z, H, R, x0, P0)),
     ]
     for name, fn in rows:
         print(f"{name:45s} {best_ms(fn, repeat=3 if 'per-run' in name else 7):9.2f} ms")
-    ls = kf.batch_least_squares(z, H, R, x0, P0)
+    ls = lsq.batch_least_squares(z, H, R, x0, P0)
     for form in ("joseph", "listing"):
         res = kf.run_filter(z, H, R, x0, P0, form=form)
         print(f"recursive ({form}) vs batch QR: |dx|/|x| = "

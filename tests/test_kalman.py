@@ -5,6 +5,7 @@ import pytest
 from scipy import stats
 
 from gspnav.estimation import kalman as kf
+from gspnav.estimation import least_squares as lsq
 
 M, m, n = 120, 6, 30
 
@@ -113,7 +114,7 @@ def test_P_symmetric_positive_definite_after_every_step(problem):
 def test_recursive_equals_batch_least_squares(problem, form):
     p = problem
     res = kf.run_filter(p["z"], p["H"], p["R"], p["x0"], p["P0"], form=form)
-    ls = kf.batch_least_squares(p["z"], p["H"], p["R"], p["x0"], p["P0"])
+    ls = lsq.batch_least_squares(p["z"], p["H"], p["R"], p["x0"], p["P0"])
     assert ls.cond_information > 1e8          # the case is genuinely ill-conditioned
     assert ls.cond_equilibrated < ls.cond_information
     rel_x = np.linalg.norm(res.x[-1] - ls.x) / np.linalg.norm(ls.x)
@@ -130,7 +131,7 @@ def test_batch_least_squares_equals_normal_equations_and_prefixes(problem):
     for k in (1, 5, 30):
         J = np.linalg.inv(p["P0"]) + np.einsum("kji,jl,klm->im", p["H"][:k], Rinv, p["H"][:k])
         b = np.linalg.inv(p["P0"]) @ p["x0"] + np.einsum("kji,jl,kl->i", p["H"][:k], Rinv, p["z"][:k])
-        ls = kf.batch_least_squares(p["z"][:k], p["H"][:k], p["R"], p["x0"], p["P0"])
+        ls = lsq.batch_least_squares(p["z"][:k], p["H"][:k], p["R"], p["x0"], p["P0"])
         np.testing.assert_allclose(ls.P, np.linalg.inv(J), rtol=1e-7, atol=1e-12 * np.abs(ls.P).max())
         np.testing.assert_allclose(J @ ls.x, b, rtol=1e-6, atol=1e-9 * np.abs(b).max())
         assert np.linalg.norm(res.x[k] - ls.x) / np.linalg.norm(ls.x) < 1e-9
@@ -209,7 +210,7 @@ def test_batch_axis_equals_loop_shared_and_per_run_H(problem):
     assert res.x.shape == (B, M + 1, n) and res.P.shape == (B, M + 1, n, n)
     Hb = p["H"][None] * (1.0 + 0.1 * rng.normal(size=(B, 1, 1, n)))
     res_b = kf.run_filter(z, Hb, p["R"], x0, p["P0"])
-    ls = kf.batch_least_squares(z, Hb, p["R"], x0, p["P0"])
+    ls = lsq.batch_least_squares(z, Hb, p["R"], x0, p["P0"])
     for b in range(B):
         one = kf.run_filter(z[b], p["H"], p["R"], x0[b], p["P0"])
         for field in ("x", "P", "K", "y_std", "nis", "S"):
@@ -220,7 +221,7 @@ def test_batch_axis_equals_loop_shared_and_per_run_H(problem):
         for field in ("x", "P", "K", "y_std", "nis"):
             a, c = getattr(res_b, field)[b], getattr(one, field)
             assert np.linalg.norm(a - c) <= 1e-9 * np.linalg.norm(c), field
-        one_ls = kf.batch_least_squares(z[b], Hb[b], p["R"], x0[b], p["P0"])
+        one_ls = lsq.batch_least_squares(z[b], Hb[b], p["R"], x0[b], p["P0"])
         np.testing.assert_allclose(ls.x[b], one_ls.x, rtol=1e-10)
         np.testing.assert_allclose(ls.P[b], one_ls.P, rtol=1e-10, atol=1e-15)
 
@@ -232,7 +233,7 @@ def test_time_varying_R_and_precomputed_covariance(problem):
     a = kf.run_filter(p["z"], p["H"], Rk, p["x0"], p["P0"])
     b = kf.run_filter(p["z"], p["H"], Rk, p["x0"], p["P0"], covariance=cov)
     np.testing.assert_array_equal(a.x, b.x)
-    ls = kf.batch_least_squares(p["z"], p["H"], Rk, p["x0"], p["P0"])
+    ls = lsq.batch_least_squares(p["z"], p["H"], Rk, p["x0"], p["P0"])
     assert np.linalg.norm(a.x[-1] - ls.x) / np.linalg.norm(ls.x) < 1e-9
 
 
@@ -255,7 +256,7 @@ def test_time_varying_R_and_precomputed_covariance(problem):
 def test_bad_input_raises_value_error_naming_it(problem, change, name):
     args = dict(z=problem["z"], H=problem["H"], R=problem["R"], x0=problem["x0"], P0=problem["P0"])
     args.update(change)
-    for fn in (kf.run_filter, kf.batch_least_squares):
+    for fn in (kf.run_filter, lsq.batch_least_squares):
         with pytest.raises(ValueError, match=name):
             fn(args["z"], args["H"], args["R"], args["x0"], args["P0"])
 
@@ -297,7 +298,7 @@ def test_thesis_configuration_recursive_equals_batch():
     r, v = injection.simulate_telemetry(f, errors.LISTING_3SIGMA_VECTOR)
     z = np.concatenate([f.r - r, f.v - v], axis=-1)[idx]
     R, P0, x0 = 1e-4 * np.eye(6), np.eye(30), np.zeros(30)
-    ls = kf.batch_least_squares(z, H, R, x0, P0)
+    ls = lsq.batch_least_squares(z, H, R, x0, P0)
     assert ls.cond_information > 1e9 and ls.cond_equilibrated > 1e8
     for form in ("joseph", "listing"):
         res = kf.run_filter(z, H, R, x0, P0, form=form)

@@ -30,17 +30,14 @@ unless ``CI`` is set.  Cases and logs go to ``_build/explorer-check/``.
 import argparse
 import json
 import os
-import subprocess
 import sys
 import time
-from pathlib import Path
 
 # one BLAS thread: the references are small matrices, and on a shared machine OpenBLAS's threads
 # make a (1872, 30) QR a hundred times slower
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
-
 from browser_env import BROWSER_DIR, ROOT, find_node, run_once_more_if_chromium_failed  # noqa: E402
 
 HTML = ROOT / "_build" / "html"
@@ -60,25 +57,25 @@ def _own_rounding(prep, p, t_c):
     """The package's own rounding error of the final estimate and √P at these settings.
 
     :func:`gspnav.estimation.kalman.run_filter` (the recursion the page reproduces) against the QR batch
-    solution :func:`gspnav.estimation.kalman.batch_least_squares`, relative to the largest entry.
+    solution :func:`gspnav.estimation.least_squares.batch_least_squares`, relative to the largest entry.
     """
-    from gspnav.estimation import kalman
+    from gspnav.estimation import kalman, least_squares
     from gspnav.experiments import scenarios
 
     st = scenarios.filter_setup(prep, None, t_c)
     z = -(prep.H_si[st.idx] @ p)
     fr = kalman.run_filter(z, st.H, st.R, np.zeros(30), st.P0, form=st.rules.covariance_form,
                            covariance=st.covariance)
-    ls = kalman.batch_least_squares(z, st.H, st.R, np.zeros(30), st.P0)
+    ls = least_squares.batch_least_squares(z, st.H, st.R, np.zeros(30), st.P0)
     s_f, s_l = np.sqrt(np.diag(fr.P[-1])), np.sqrt(np.diag(ls.P))
     return max(np.max(np.abs(fr.x[-1] - ls.x)) / np.max(np.abs(ls.x)),
                np.max(np.abs(s_f - s_l)) / np.max(s_l))
 
 
 def _cases(n, seed):
-    from gspnav.model import errors, flight
     from gspnav.display import linear_export
     from gspnav.experiments import scenarios
+    from gspnav.model import errors, flight
 
     f = flight.reference()
     base = scenarios.prepare(f, "consistent")
@@ -170,7 +167,8 @@ def main(argv=None):
     n = min(a.cases, 2) if a.self_test else a.cases
     t0 = time.monotonic()
     cases_file.write_text(json.dumps(dict(cases=_cases(n, SEED))), encoding="utf-8")
-    print(f"explorer check: {n} cases and their references from the package in {time.monotonic() - t0:.1f} s", flush=True)
+    print(f"explorer check: {n} cases and their references from the package in {time.monotonic() - t0:.1f} s",
+          flush=True)
     if not a.self_test:
         return _run(node, "check", [], cases_file).returncode
     source = (HTML / MODULE).read_text(encoding="utf-8")
@@ -182,8 +180,8 @@ def main(argv=None):
     run = _run(node, "self-test", ["--http", "--cases-only", "--override", f"{MODULE}={broken}"], cases_file)
     failed_for_agreement = run.returncode == 1 and any(
         line.startswith("FAIL case") for line in run.stdout.splitlines())
-    print(f"explorer self-test: {'ok — the check fails' if failed_for_agreement else 'FAILED — the check did not fail'} "
-          f"with the covariance update broken (exit code {run.returncode})", flush=True)
+    verdict = "ok — the check fails" if failed_for_agreement else "FAILED — the check did not fail"
+    print(f"explorer self-test: {verdict} with the covariance update broken (exit code {run.returncode})", flush=True)
     return 0 if failed_for_agreement else 1
 
 

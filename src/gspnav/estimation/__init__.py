@@ -1,1 +1,1 @@
-"""Estimation from GNSS differences: the Kalman filter, the correction and the prepared filter set-up."""
+"""Estimation from GNSS differences: the Kalman filter and its batch check, the correction, the prepared set-up."""
