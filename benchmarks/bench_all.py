@@ -10,9 +10,10 @@ Rows (goals of the workbook next to each):
     prepared data (``scenarios.prepare``: influence functions and gain sequence, made once, as a
     caller holding it does) with a fresh correction time every call (a second row changes the
     errors too) vs :func:`listing_loop.run_scenario_loop` (goal ≤ 20 ms);
-(c) one dashboard slider update — ``gspnav.display.widgets.render`` on a ``widgets.Workbench`` (what the
-    dashboard holds) with the estimates panel closed (the dashboard's default), fresh correction time, vs the loop scenario + the same drawing
-    (the same persistent three-curve figure, PNG encoding, table) (goal ≤ 150 ms);
+(c) one dashboard slider update — ``gspnav.display.workbench.render`` on a ``workbench.Workbench``
+    (what the dashboard holds) with the estimates panel closed (the dashboard's default), fresh
+    correction time, vs the loop scenario + the same drawing (the same persistent three-curve
+    figure, PNG encoding, table) (goal ≤ 150 ms);
 (d) Monte Carlo throughput — ``gspnav.experiments.montecarlo.run_montecarlo(flight, "all", "consistent",
     n_runs=1000, seed=0)`` (nonlinear injection) vs repeated loop runs with seeded random
     errors, timed for a few runs and extrapolated (goal: 1000 runs ≤ 1.5 s on 2 cores); in this
@@ -33,16 +34,17 @@ Rows (goals of the workbook next to each):
     --bench``, needs the built book): median time from an input event to the redrawn figure for
     a parameter slider (goal ≤ 16 ms, one frame at 60 Hz) and for an R or P0 change (goal ≤ 50 ms),
     and the page weight of the exported arrays; no loop counterpart.  ``--skip-browser`` leaves it out.
-(f) live slider latency (``bench_slider.py``): kernel side, ``widgets.render`` phase by phase
-    (compute, limits, draw, encode) along 20 moves of the correction-time and of the magnitude
-    slider; browser side, the Voilà dashboard in headless Chromium, key release to the new figure
-    decoded, median and 90th percentile (goal: median ≤ 50 ms; ``--skip-browser`` leaves it out),
+(f) live slider latency (``bench_slider.py``): kernel side, what ``workbench.render`` does, its
+    phase functions called in sequence and timed one by one (``bench_slider.render_phases``: the
+    kept frame looked up, compute, limits, draw, encode, table) along 20 moves of the correction-time
+    and of the magnitude slider; browser side, the Voilà dashboard in headless Chromium, key release
+    to the new figure decoded, median and 90th percentile (goal: median ≤ 50 ms; ``--skip-browser`` leaves it out),
     with where the time went (to the kernel, render inside the Voilà kernel and its phases, to
     the page, to the image's src, decode) and the figure message's size; twice: one step after
     the kernel was idle (the dashboard has rendered the neighbouring steps' frames ahead, so the
     move only sends one) and with nothing rendered ahead (every move computes and draws: a jump,
     or a drag faster than the kernel renders ahead);
-(g) start-up (``bench_startup.py``): ``import gspnav`` with the widgets and the first dashboard
+(g) start-up (``bench_startup.py``): ``import gspnav`` with the dashboard and the first dashboard
     figure in a fresh process, median of 5 (goal ≤ 1.5 s), with its phases (numpy, numba,
     scipy.linalg, ipywidgets, the package's modules, Workbench, matplotlib, the first render),
     and the floor under it: those libraries, numba's first cached kernel and a first labelled
@@ -125,11 +127,11 @@ def main(argv=None):
     t0 = time.perf_counter()
     import matplotlib
     matplotlib.use("Agg")
-    from gspnav.display import plots, widgets
+    from gspnav.display import dashboard, plots, workbench  # noqa: F401 (timed: the dashboard's import)
     from gspnav.experiments import scenarios
     from gspnav.model import influence
     from gspnav.model.flight import load_reference
-    print(f"import gspnav (influence, scenarios, widgets): {(time.perf_counter() - t0) * 1e3:.0f} ms")
+    print(f"import gspnav (influence, scenarios, workbench, dashboard): {(time.perf_counter() - t0) * 1e3:.0f} ms")
     flight = load_reference()
     print(f"flight: data/reference_flight, N = {flight.n} samples, dt = {flight.dt} s; "
           f"package repeats {repeat}, loop repeats {loop_repeat}, loop Monte Carlo runs {loop_mc_runs}")
@@ -167,15 +169,15 @@ def main(argv=None):
     _row("    same, fresh t_correction and errors", pkg2, loop, GOALS["scenario"], "  [prepared data only]")
 
     # (c) slider update -----------------------------------------------------------------------
-    bench = widgets.Workbench(flight)
-    widgets.render(widgets.State(), bench, estimates=False)                   # warm-up (figure built)
-    pkg, _ = _timed_calls(lambda tc: widgets.render(widgets.State(t_correction_s=tc), bench, estimates=False),
+    bench = workbench.Workbench(flight)
+    workbench.render(workbench.State(), bench, estimates=False)               # warm-up (figure built)
+    pkg, _ = _timed_calls(lambda tc: workbench.render(workbench.State(t_correction_s=tc), bench, estimates=False),
                           _fresh_times(151.0, repeat))
-    curves_fig = plots.ScenarioCurves("dr", stride=widgets.CURVE_STRIDE)
+    curves_fig = plots.ScenarioCurves("dr", stride=workbench.CURVE_STRIDE)
 
     def loop_update(tc):
         res = listing_loop.run_scenario_loop(flight, p_all, "consistent", tc, H=H_loop, scenario="all")
-        png = widgets.figure_png(curves_fig.update(res), widgets.DPI, close=False)
+        png = workbench.figure_png(curves_fig.update(res), workbench.DPI, close=False)
         return png, scenarios.format_table(res)
 
     loop_update(160.0)                                                        # warm-up of the drawing
@@ -214,8 +216,8 @@ def main(argv=None):
               f"{GOALS['derive_s']:g} s: {_verdict(s, GOALS['derive_s'])}")
     # (f) live slider latency --------------------------------------------------------------------
     import bench_slider
-    print("(f) live slider, 20 moves per slider (kernel: widgets.render on one Workbench; browser: Voilà + "
-          "headless Chromium, key release -> figure decoded):")
+    print("(f) live slider, 20 moves per slider (kernel: workbench.render's phases in sequence on one Workbench; "
+          "browser: Voilà + headless Chromium, key release -> figure decoded):")
     for ahead in (True, False):
         print(bench_slider.AHEAD_LABELS[ahead] + ":")
         bench_slider.print_kernel(bench_slider.kernel_split(20, flight, ahead=ahead))
@@ -261,7 +263,8 @@ def explorer_row(repeat):
     print(f"(h) explorer, input event -> redrawn figure (median of {b['n']}), headless Chromium: "
           f"parameter slider {b['parameter_ms']:.1f} ms | goal <= {GOALS['explorer_slider']:g} ms: "
           f"{_verdict(b['parameter_ms'], GOALS['explorer_slider'])}; R change {b['R_ms']:.1f} ms, P0 change "
-          f"{b['P0_ms']:.1f} ms ({b['updates']} updates of the shown variant's filter; the other variant's table row follows) | goal <= {GOALS['explorer_filter']:g} ms: "
+          f"{b['P0_ms']:.1f} ms ({b['updates']} updates of the shown variant's filter; the other variant's "
+          f"table row follows) | goal <= {GOALS['explorer_filter']:g} ms: "
           f"{_verdict(max(b['R_ms'], b['P0_ms']), GOALS['explorer_filter'])}; exported arrays {weight:.2f} MB "
           f"(one script, loaded by the explorer page only)")
 def _montecarlo_rows(prep, loop_rate, pairs=3, large=5000):

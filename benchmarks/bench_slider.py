@@ -8,17 +8,21 @@ Browser side
     in Debian's headless Chromium: ``--moves`` arrow-key moves of the correction-time slider and of
     the magnitude slider, each timed from the key release to the new figure decoded in the page.
 Kernel side
-    The same sequences of states through :func:`gspnav.display.widgets.render` on one
-    :class:`gspnav.display.widgets.Workbench` (what the dashboard holds), with the phases timed by the
-    ``timings`` argument of ``render``: compute (validation + scenario), limits (the fixed axis
-    limits of a new experiment or magnitude), draw (matplotlib), encode (PNG), table.  Between two
-    moves, untimed, what the dashboard's kernel does while idle: ``Workbench.draw_ahead`` (the axes
-    of the neighbouring magnitudes).  Run on the code before issue 15 (no ``widgets.png_bytes``),
-    the phases are those of the old full redraw.
+    The same sequences of states through what :func:`gspnav.display.workbench.render` does, on one
+    :class:`gspnav.display.workbench.Workbench` (what the dashboard holds), its phases called here one
+    after the other and timed (:func:`render_phases`): kept (the frame rendered before or ahead, looked
+    up first as ``render`` does; when there is one, nothing else runs), compute
+    (:func:`gspnav.display.workbench.compute`: validation + scenario), limits
+    (``Workbench.envelope``: the fixed axis limits of a new experiment or magnitude), draw
+    (:func:`gspnav.display.workbench.draw`, matplotlib), encode (:func:`gspnav.display.workbench.encode`,
+    PNG), table.  Between two moves, untimed, what the dashboard's kernel does while idle:
+    ``Workbench.render_ahead`` (the frames of the neighbouring steps) and ``Workbench.draw_ahead``
+    (the axes of the neighbouring magnitudes).
 Where the browser's time goes
     The page logs every kernel message it sends or receives (page clock, and the kernel's own
     ``header.date``), and the Voilà kernel serves a copy of the notebook whose last cell logs each
-    ``render`` (wall clock and phases; :data:`KERNEL_LOG_CELL`): per move, :func:`split_of` cuts the
+    ``render`` (wall clock, and the time of each phase function it calls; :data:`KERNEL_LOG_CELL`):
+    per move, :func:`split_of` cuts the
     latency into to kernel, kernel before render, render, kernel after render, to page, to img src
     and decode, printed as medians with the render's phases inside the Voilà kernel.
 
@@ -40,7 +44,7 @@ ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "_build" / "bench-slider"
 sys.path.insert(0, str(ROOT / "tools"))
 
-#: Step of the correction-time and magnitude sliders (gspnav.display.widgets.dashboard).
+#: Step of the correction-time and magnitude sliders (gspnav.display.dashboard.dashboard).
 T_STEP_S, K_STEP = 0.5, 0.25
 
 
@@ -51,15 +55,29 @@ def _pct(values):
 
 #: Appended to a copy of the dashboard notebook that Voilà serves: every ``render`` of the kernel
 #: (what each callback calls) is logged, one JSON line per call, with the wall clock at its start and
-#: end (s since the epoch: the page's clock is the same machine's) and its phases (``timings``).
+#: end (s since the epoch: the page's clock is the same machine's) and the time of each phase
+#: function it called (``render`` calls them by their module's names, so the wrappers are seen).
 KERNEL_LOG_CELL = """import json as _json, time as _time
-import gspnav.display.widgets as _w
+import gspnav.display.workbench as _w
+_phases = {}
+def _timed(name, fn):
+    def timed(*args, **kwargs):
+        t0 = _time.perf_counter()
+        try:
+            return fn(*args, **kwargs)
+        finally:
+            _phases[name] = _phases.get(name, 0.0) + _time.perf_counter() - t0
+    return timed
+for _name in ("compute", "draw", "encode"):
+    setattr(_w, _name, _timed(_name, getattr(_w, _name)))
 _render = _w.render
 def _logged_render(*args, **kwargs):
-    timings, t0 = {}, _time.time()
-    out = _render(*args, **{**kwargs, "timings": timings})
+    _phases.clear()
+    t0 = _time.time()
+    out = _render(*args, **kwargs)
+    phases = {k: _phases.get(k, 0.0) for k in ("compute", "draw", "encode")}
     with open(%r, "a", encoding="utf-8") as f:
-        f.write(_json.dumps({"start": t0, "end": _time.time(), **timings,
+        f.write(_json.dumps({"start": t0, "end": _time.time(), **phases,
                              "reused": bool(getattr(out, "reused", False))}) + "\\n")
     return out
 _w.render = _logged_render
@@ -84,8 +102,8 @@ def _logged_notebook(log, ahead=True):
     from check_dashboard import NOTEBOOK
     nb = json.loads((ROOT / NOTEBOOK).read_text(encoding="utf-8"))
     source = KERNEL_LOG_CELL % (str(log), str(log)) + ("" if ahead else NO_RENDER_AHEAD_CELL)
-    nb["cells"].append({"cell_type": "code", "id": "bench-kernel-log", "execution_count": None, "metadata": {}, "outputs": [],
-                        "source": source})
+    nb["cells"].append({"cell_type": "code", "id": "bench-kernel-log", "execution_count": None, "metadata": {},
+                        "outputs": [], "source": source})
     path = OUT / "dashboard-logged.ipynb"
     path.write_text(json.dumps(nb), encoding="utf-8")
     return path
@@ -110,7 +128,7 @@ def browser_latency(moves=20, src=ROOT / "src", ahead=True):
     ``None`` (with a message) when Chromium, Node.js or Voilà is missing or the run failed.
     """
     from browser_env import BROWSER_DIR, find_node
-    from check_dashboard import NOTEBOOK, VOILA_TEMPLATE, VOILA_TEMPLATES, _free_port, _stop, _wait_port
+    from check_dashboard import VOILA_TEMPLATE, VOILA_TEMPLATES, _free_port, _stop, _wait_port
     node = find_node("slider benchmark")
     voila = Path(sys.executable).with_name("voila")
     if node is None or not voila.exists():
@@ -200,77 +218,102 @@ def split_of(trace, kernel_log=(), time_origin_ms=None):
 
 def state_sequences(moves=20):
     """The states the browser benchmark walks through, per slider (same keys as bench_slider.mjs)."""
-    from gspnav.display import widgets
-    base = widgets.State()
+    from gspnav.display import workbench
+    base = workbench.State()
     ts = [base.t_correction_s - T_STEP_S * (i + 1) for i in range(moves)]
     ks, k = [], base.sigma_multiplier
     for i in range(moves):
         k = min(3.0, k + K_STEP) if i < 8 else max(-3.0, k - K_STEP)
         ks.append(k)
-    return {"t_correction": [widgets.State(t_correction_s=t) for t in ts],
-            "magnitude": [widgets.State(sigma_multiplier=k) for k in ks]}
+    return {"t_correction": [workbench.State(t_correction_s=t) for t in ts],
+            "magnitude": [workbench.State(sigma_multiplier=k) for k in ks]}
+
+
+#: The phases :func:`render_phases` times, in order (s each).
+PHASES = ("kept", "compute", "limits", "draw", "encode", "table")
+
+
+def render_phases(state, bench):
+    """What :func:`gspnav.display.workbench.render` does without the estimates, phase by phase.
+
+    The frame kept for the state (``Workbench.frame``: rendered before, or ahead while the kernel
+    was idle) is looked up first and, when there is one, handed out; otherwise the phase functions
+    run one after the other — :func:`~gspnav.display.workbench.compute`, the fixed axis limits
+    (``Workbench.envelope``, which :func:`~gspnav.display.workbench.draw` then finds),
+    :func:`~gspnav.display.workbench.draw`, :func:`~gspnav.display.workbench.encode` and the
+    table — and the frame is kept, as ``render`` keeps it.
+
+    Returns
+    -------
+    png : bytes
+        The figure (the bytes ``render`` gives for this state).
+    timings : dict
+        Phase (:data:`PHASES`) -> s; 0 for the phases that did not run.
+    """
+    from gspnav.display import workbench
+    from gspnav.experiments import scenarios
+    clock = time.perf_counter
+    timings = dict.fromkeys(PHASES, 0.0)
+    t0 = clock()
+    s = workbench.validate(state, bench.flight)
+    kept = bench.frame(s)
+    timings["kept"] = clock() - t0
+    if kept is not None:
+        return kept.figure_png, timings
+    t0 = clock()
+    result = workbench.compute(s, bench)
+    t1 = clock()
+    bench.envelope(s)
+    t2 = clock()
+    rgba = workbench.draw(s, result, bench)
+    t3 = clock()
+    png = workbench.encode(rgba)
+    t4 = clock()
+    table = scenarios.format_table(result)
+    t5 = clock()
+    timings.update(compute=t1 - t0, limits=t2 - t1, draw=t3 - t2, encode=t4 - t3, table=t5 - t4)
+    bench.keep_frame(s, workbench.DPI, workbench.Rendered(png, None, table, reused=True))
+    return png, timings
 
 
 def kernel_split(moves=20, flight=None, ahead=True):
-    """Time :func:`gspnav.display.widgets.render` phase by phase along :func:`state_sequences`.
+    """Time what :func:`gspnav.display.workbench.render` does, phase by phase (:func:`render_phases`),
+    along :func:`state_sequences`.
 
     Between two moves, untimed, what the dashboard's kernel does while idle: with ``ahead`` the
     frames of the neighbouring steps rendered (``Workbench.render_ahead``), then the backgrounds
-    drawn (``Workbench.draw_ahead``); without it, the backgrounds only.
+    drawn (``Workbench.draw_ahead``); without it, the backgrounds only.  The first move's figure is
+    also rendered by ``render`` on a fresh workbench: ``"same_as_render"`` says whether the bytes
+    are the same.
 
     Returns
     -------
     dict
-        slider -> phase -> list of seconds (phases ``compute``, ``draw``, ``encode``, ``table``,
-        ``total``).
+        slider -> phase -> list of seconds (:data:`PHASES` and ``total``), and
+        ``"same_as_render"`` -> bool.
     """
-    from gspnav.display import widgets
-    bench = widgets.Workbench(flight)
-    widgets.render(widgets.State(), bench, estimates=False)      # the dashboard's first figure
-    render = widgets.render if hasattr(widgets, "png_bytes") else _render_before
-    pieces = [getattr(bench, m) for m in ("render_ahead", "draw_ahead")[0 if ahead else 1:] if hasattr(bench, m)]
+    from gspnav.display import workbench
+    bench = workbench.Workbench(flight)
+    workbench.render(workbench.State(), bench, estimates=False)      # the dashboard's first figure
+    pieces = [bench.render_ahead, bench.draw_ahead][0 if ahead else 1:]
     out = {}
     for name, states in state_sequences(moves).items():
-        rows = {k: [] for k in ("compute", "limits", "draw", "encode", "table", "total")}
+        rows = {k: [] for k in (*PHASES, "total")}
         for s in states:
-            timings = {}
             t0 = time.perf_counter()
-            render(s, bench, estimates=False, timings=timings)
-            total = time.perf_counter() - t0
-            if render is _render_before:          # it draws twice (to time the draw alone): sum the phases
-                total = sum(timings.values())
-            rows["total"].append(total)
-            for k in ("compute", "limits", "draw", "encode", "table"):
-                rows[k].append(timings.get(k, 0.0))
-            v = widgets.validate(s, bench.flight)    # what the dashboard's kernel does while idle (untimed)
+            png, timings = render_phases(s, bench)
+            rows["total"].append(time.perf_counter() - t0)
+            for k in PHASES:
+                rows[k].append(timings[k])
+            if "same_as_render" not in out:
+                fresh = workbench.render(s, workbench.Workbench(bench.flight), estimates=False)
+                out["same_as_render"] = png == fresh.figure_png
+            v = workbench.validate(s, bench.flight)    # what the dashboard's kernel does while idle (untimed)
             for piece in pieces:
                 while piece(v):
                     pass
         out[name] = rows
     return out
-
-
-def _render_before(state, bench, estimates=False, timings=None):
-    """What ``widgets.render`` did before issue 15 (autoscaled figure redrawn whole, ``savefig``),
-    phase by phase: draw = set the data + a full Agg draw; encode = ``savefig`` (which draws again)
-    minus that draw."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-
-    from gspnav.experiments import scenarios
-    from gspnav.display import widgets
-    clock = time.perf_counter
-    t0 = clock()
-    s = widgets.validate(state, bench.flight)
-    result = bench.compute(s)
-    t1 = clock()
-    fig = bench.curves_figure(s.quantity).update(result)
-    FigureCanvasAgg(fig).draw()
-    t2 = clock()
-    widgets.figure_png(fig, widgets.DPI, close=False)
-    t3 = clock()
-    scenarios.format_table(result)
-    t4 = clock()
-    timings.update(compute=t1 - t0, draw=t2 - t1, encode=max(0.0, (t3 - t2) - (t2 - t1)), table=t4 - t3)
 
 
 #: What the two runs measure (``ahead`` True / False).
@@ -307,7 +350,12 @@ def print_browser(lat, goal_ms=50.0):
 
 
 def print_kernel(split):
+    same = split.get("same_as_render")
+    if same is not None:
+        print(f"    kernel: the phases in sequence give render's bytes: {'yes' if same else 'NO'}")
     for name, rows in split.items():
+        if name == "same_as_render":
+            continue
         parts = ", ".join(f"{k} {np.median(v) * 1e3:.1f}" for k, v in rows.items() if k != "total")
         print(f"    kernel,  {name:12s} slider, {len(rows['total'])} moves: render median "
               f"{np.median(rows['total']) * 1e3:6.1f} ms, p90 {np.percentile(rows['total'], 90) * 1e3:6.1f} ms "

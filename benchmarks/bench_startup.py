@@ -3,11 +3,14 @@
 Usage: python benchmarks/bench_startup.py [--runs 5]
 
 Each run is a new ``python`` process (this interpreter, this ``PYTHONPATH``) that times
-``import gspnav`` with ``gspnav.display.widgets`` (which brings in influence and scenarios), then the first
-dashboard figure: a :class:`gspnav.display.widgets.Workbench` on the reference flight and one
-:func:`gspnav.display.widgets.render` of the default state with the estimates panel closed, as the
-dashboard's first cell does.  Printed: the total and its phases (the libraries' imports one by one,
-the package's own modules, the Workbench, matplotlib's import and the first render's phases).  The numba kernels come from their on-disk cache (``cache=True``): the
+``import gspnav`` with ``gspnav.display.dashboard`` and ``gspnav.display.workbench`` (which bring in
+ipywidgets, influence and scenarios), then the first dashboard figure: a
+:class:`gspnav.display.workbench.Workbench` on the reference flight and what
+:func:`gspnav.display.workbench.render` does for the default state with the estimates panel closed,
+as the dashboard's first cell does — its phases called one after the other and timed (compute,
+limits, draw, encode, table).  Printed: the total and its phases (the libraries' imports one by one,
+the package's own modules, the Workbench, matplotlib's import and the first render's phases).
+The numba kernels come from their on-disk cache (``cache=True``): the
 first run after a change of a kernel compiles it and is not representative, so one untimed run goes
 first.  Goal (issue 15): median <= 1.5 s.  Then the floor under it (:func:`floor`): the same
 libraries' imports, numba's first cached kernel and a first labelled matplotlib draw, without the
@@ -42,15 +45,26 @@ lib["scipy.linalg"] = mark()
 import ipywidgets
 lib["ipywidgets"] = mark()
 import gspnav
-from gspnav.display import widgets
+from gspnav.display import dashboard, workbench as wb
 lib["gspnav"] = mark()
-bench = widgets.Workbench()
+bench = wb.Workbench()
 workbench = mark()
 import matplotlib.figure, matplotlib.backends.backend_agg
 mpl = mark()
 timings = {}
-widgets.render(widgets.State(), bench, estimates=False, timings=timings)
-figure = mark()
+s = wb.validate(wb.State(), bench.flight)             # the phases of wb.render, one by one
+result = wb.compute(s, bench)
+timings["compute"] = mark()
+bench.envelope(s)
+timings["limits"] = mark()
+rgba = wb.draw(s, result, bench)
+timings["draw"] = mark()
+wb.encode(rgba)
+timings["encode"] = mark()
+from gspnav.experiments import scenarios
+scenarios.format_table(result)
+timings["table"] = mark()
+figure = sum(timings.values())
 import json, sys
 heavy = [m for m in ("matplotlib.pyplot", "sympy", "scipy.integrate", "tqdm") if m in sys.modules]
 print(json.dumps({"import": sum(lib.values()), "libraries": lib, "workbench": workbench, "matplotlib": mpl,
@@ -129,7 +143,7 @@ def print_startup(rows, goal_s=1.5):
     med = {k: float(np.median([r[k] for r in rows])) for k in ("import", "workbench", "figure", "total")}
     each = ", ".join(f"{r['total']:.2f}" for r in rows)
     heavy = sorted(set(sum((r["heavy"] for r in rows), [])))
-    print(f"start-up, fresh process, median of {len(rows)}: {med['total']:.2f} s (import gspnav + widgets "
+    print(f"start-up, fresh process, median of {len(rows)}: {med['total']:.2f} s (import gspnav + dashboard "
           f"{med['import']:.2f} s, Workbench {med['workbench']:.2f} s, first figure {med['figure']:.2f} s; "
           f"runs {each} s; heavy modules loaded: {heavy}) | goal <= {goal_s:g} s: "
           f"{'met' if med['total'] <= goal_s else 'NOT met'}")
@@ -139,8 +153,9 @@ def print_startup(rows, goal_s=1.5):
                            for k in ("compute", "limits", "draw", "encode"))
         print(f"    import, median s: {libs} (gspnav: its own modules, on top of the libraries; numba imported "
               f"coverage: {rows[0]['coverage_loaded']})")
+        render = np.median([r["render"] for r in rows])
         print(f"    first figure, median: import matplotlib.figure + backend_agg "
-              f"{np.median([r['matplotlib'] for r in rows]):.2f} s, render {np.median([r['render'] for r in rows]):.2f} s "
+              f"{np.median([r['matplotlib'] for r in rows]):.2f} s, render {render:.2f} s "
               f"({phases}; limits = the envelope's 7 scenarios, draw = the first full draw)")
 
 

@@ -3,7 +3,7 @@
 Usage: python benchmarks/bench_widgets.py [--repeat 10]
 
 Target (issue 6): one update of the dashboard — what a control callback does,
-:func:`gspnav.display.widgets.render`: run the scenario, draw the three-curve figure (and, while its
+:func:`gspnav.display.workbench.render`: run the scenario, draw the three-curve figure (and, while its
 panel is open, the estimates figure), encode as PNG, format the table — <= 150 ms on this
 machine.  Every timed update uses a new correction time, so the scenario cache never answers.
 Scenario "all" (30 errors; the estimates figure then has 30 panels).  The parts are timed
@@ -38,41 +38,41 @@ def main(argv=None):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     t0 = time.perf_counter()
-    from gspnav.display import plots, static_widgets, widgets
+    from gspnav.display import plots, static_widgets, workbench
     from gspnav.experiments import scenarios
-    print(f"import gspnav.display.widgets: {(time.perf_counter() - t0) * 1e3:.1f} ms")
+    print(f"import gspnav.display.workbench: {(time.perf_counter() - t0) * 1e3:.1f} ms")
     print("load average (1, 5, 15 min): %.2f %.2f %.2f on %d CPUs" % (*os.getloadavg(), os.cpu_count()))
     flight, src = _flight()
-    print(f"flight: {src}, N = {flight.n} samples; figures at {widgets.DPI} dpi")
+    print(f"flight: {src}, N = {flight.n} samples; figures at {workbench.DPI} dpi")
 
-    flight = widgets.Workbench(flight)                               # what the dashboard holds
-    widgets.render(widgets.State(), flight)                          # warm-up (figure built)
+    flight = workbench.Workbench(flight)                               # what the dashboard holds
+    workbench.render(workbench.State(), flight)                          # warm-up (figure built)
     # what a dashboard callback does with the estimates panel closed (the default)
     quick = []
     for t in np.linspace(151.0, 401.0, args.repeat):
         t0 = time.perf_counter()
-        widgets.render(widgets.State(t_correction_s=float(t)), flight, estimates=False)
+        workbench.render(workbench.State(t_correction_s=float(t)), flight, estimates=False)
         quick.append(time.perf_counter() - t0)
     print(f"{'dashboard update, estimates panel closed (default)':52s} {_stats(quick)}")
     times = {k: [] for k in ("render", "compute", "curves", "estimates", "png", "table")}
     t_values = np.linspace(150.0, 400.0, 2 * args.repeat + 1)
     for i in range(args.repeat):
-        state = widgets.State(t_correction_s=float(t_values[2 * i]))
+        state = workbench.State(t_correction_s=float(t_values[2 * i]))
         t0 = time.perf_counter()
-        widgets.render(state, flight)
+        workbench.render(state, flight)
         times["render"].append(time.perf_counter() - t0)
 
         # the same work in parts, at another correction time (not cached)
-        state = widgets.State(t_correction_s=float(t_values[2 * i + 1]))
+        state = workbench.State(t_correction_s=float(t_values[2 * i + 1]))
         t0 = time.perf_counter()
-        result = widgets.compute(state, flight)
+        result = workbench.compute(state, flight)
         t1 = time.perf_counter()
         fig = plots.scenario_figure(result, quantity=state.quantity)
         t2 = time.perf_counter()
         fig_est = plots.estimates_figure(result)
         t3 = time.perf_counter()
-        widgets.figure_png(fig)
-        widgets.figure_png(fig_est)
+        workbench.figure_png(fig)
+        workbench.figure_png(fig_est)
         t4 = time.perf_counter()
         scenarios.format_table(result)
         t5 = time.perf_counter()

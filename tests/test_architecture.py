@@ -125,10 +125,20 @@ def test_no_import_cycles():
 def test_the_layer_test_sees_a_violation(tmp_path):
     """The checks above are not vacuous: an upward import and a cycle are found."""
     p = tmp_path / "m.py"
-    p.write_text("from gspnav.display import widgets\nfrom gspnav.model import earth\n", encoding="utf-8")
+    p.write_text("from gspnav.display import workbench\nfrom gspnav.model import earth\n", encoding="utf-8")
     mods, _ = _imports(p)
-    assert mods == {"display.widgets", "model.earth"}
-    assert LAYERS.index(_layer("display.widgets")) > LAYERS.index("model")
+    assert mods == {"display.workbench", "model.earth"}
+    assert LAYERS.index(_layer("display.workbench")) > LAYERS.index("model")
+
+
+#: Third-party packages each allowed in one module only: the front end stays in its room.
+FENCED = {"ipywidgets": {"display.dashboard"}}
+
+
+@pytest.mark.parametrize("package", sorted(FENCED))
+def test_fenced_packages_are_imported_in_their_module_only(package):
+    users = {name for name, (_, others) in IMPORTS.items() if package in others}
+    assert users == FENCED[package], f"{package} imported by {sorted(users)}, allowed in {sorted(FENCED[package])}"
 
 
 def test_public_module_constants_are_read_only():

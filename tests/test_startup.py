@@ -17,20 +17,29 @@ def _modules_after(code):
 
 
 def test_import_loads_no_heavy_module():
-    loaded = _modules_after("import gspnav, gspnav.model.influence, gspnav.experiments.scenarios, gspnav.display.widgets, gspnav.display.plots")
-    assert "gspnav.display.widgets" in loaded
+    loaded = _modules_after("import gspnav, gspnav.model.influence, gspnav.experiments.scenarios, "
+                            "gspnav.display.dashboard, gspnav.display.plots")
+    assert {"gspnav.display.dashboard", "gspnav.display.workbench", "ipywidgets"} <= loaded
     assert sorted(set(HEAVY) & loaded) == []
 
 
 def test_import_defers_matplotlib_until_a_figure_is_drawn():
-    loaded = _modules_after("import gspnav, gspnav.display.widgets, gspnav.display.plots, gspnav.display.static_widgets")
+    loaded = _modules_after("import gspnav, gspnav.display.dashboard, gspnav.display.plots, "
+                            "gspnav.display.static_widgets")
     assert "gspnav.display.static_widgets" in loaded
     assert sorted(m for m in loaded if m == "matplotlib" or m.startswith("matplotlib.")) == []
 
 
 def test_first_dashboard_figure_loads_no_heavy_module():
-    loaded = _modules_after("from gspnav.display import widgets\n"
-                            "png = widgets.render(widgets.State(groups=('bias',)), estimates=False).figure_png\n"
+    loaded = _modules_after("from gspnav.display import workbench\n"
+                            "png = workbench.render(workbench.State(groups=('bias',)), estimates=False).figure_png\n"
                             "assert png.startswith(b'\\x89PNG')")
     assert {"matplotlib.figure", "matplotlib.backends.backend_agg"} <= loaded
     assert sorted(set(HEAVY) & loaded) == []
+    assert "ipywidgets" not in loaded                   # the computing side needs no front end
+
+
+def test_only_the_dashboard_loads_ipywidgets():
+    loaded = _modules_after("import gspnav.display.workbench, gspnav.display.static_widgets, gspnav.display.figures")
+    assert "gspnav.display.workbench" in loaded and "gspnav.display.figures" in loaded
+    assert sorted(m for m in loaded if m == "ipywidgets" or m.startswith("ipywidgets.")) == []

@@ -7,7 +7,7 @@ import re
 import matplotlib.pyplot as plt
 import pytest
 
-from gspnav.display import static_widgets, widgets
+from gspnav.display import static_widgets, workbench
 
 T_GRID = (200.0, 295.5)
 K_GRID = (0.5, 1.0, 2.0)
@@ -62,8 +62,8 @@ def test_initial_frame_is_the_thesis_case(grid):
 def test_frames_are_ordered_time_major(flight, grid):
     for i, t in enumerate(T_GRID):
         for j, k in enumerate(K_GRID):
-            fig, table = widgets.curves(widgets.State(groups=("initial_attitude",), t_correction_s=t,
-                                                      sigma_multiplier=k), flight)
+            fig, table = workbench.curves(workbench.State(groups=("initial_attitude",), t_correction_s=t,
+                                                          sigma_multiplier=k), flight)
             plt.close(fig)
             assert grid.tables[i * len(K_GRID) + j] == table
 

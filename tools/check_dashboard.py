@@ -43,6 +43,7 @@ import time
 from pathlib import Path
 
 from browser_env import BROWSER_DIR, CHROMIUM_FAILED, ROOT, find_node, run_once_more_if_chromium_failed
+
 NOTEBOOK = "notebooks/dashboard.ipynb"
 #: Voilà's lab template without its CDN stylesheets (tools/jupyter/voila/templates/gspnav)
 VOILA_TEMPLATES = ROOT / "tools" / "jupyter"
@@ -50,15 +51,15 @@ VOILA_TEMPLATE = "gspnav"
 STATIC_PAGE = ROOT / "_build" / "html" / "notebooks" / "dashboard.html"
 OUT = ROOT / "_build" / "dashboard-check"
 #: The self-test's faults: a cell appended to a copy of the dashboard notebook.  The dashboard's
-#: callbacks call ``gspnav.display.widgets.refresh`` by name, so replacing it after the first render
+#: callbacks call ``gspnav.display.dashboard.refresh`` by name, so replacing it after the first render
 #: breaks every later update and nothing else.
 FAULT_CELLS = {
-    "callback": ("import gspnav.display.widgets as _w\n"
+    "callback": ("import gspnav.display.dashboard as _d\n"
                  "def _broken(*args, **kwargs):\n"
                  "    raise RuntimeError('dashboard self-test: callback broken on purpose')\n"
-                 "_w.refresh = _broken"),
-    "kernel": ("import os\nimport gspnav.display.widgets as _w\n"
-               "_w.refresh = lambda *args, **kwargs: os._exit(17)   # the kernel dies on the first update"),
+                 "_d.refresh = _broken"),
+    "kernel": ("import os\nimport gspnav.display.dashboard as _d\n"
+               "_d.refresh = lambda *args, **kwargs: os._exit(17)   # the kernel dies on the first update"),
 }
 SELF_TEST_FAULTS = tuple(FAULT_CELLS)
 #: exit code of dashboard-test.mjs when the page loaded and the slider moved but nothing changed

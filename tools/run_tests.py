@@ -112,9 +112,9 @@ NBVAL = ["--nbval", "--nbval-sanitize-with", "tools/nbval_sanitize.cfg", "--nbva
 #: The files that take longest (seconds of one worker in a clean-clone run), handed out first so
 #: that the two workers end together; the rest follow in name order.  Only the order depends on it.
 SLOW_FIRST = ["tests/test_figures.py", "tests/test_cli.py", "notebooks/montecarlo.ipynb",
-              "notebooks/derivation.ipynb", "tests/test_widgets.py", "notebooks/aiding.ipynb",
+              "notebooks/derivation.ipynb", "tests/test_workbench.py", "notebooks/aiding.ipynb",
               "notebooks/dashboard.ipynb", "notebooks/errata.ipynb", "notebooks/kalman_estimation.ipynb",
-              "tests/test_derive.py", "tests/test_listing_loop.py"]
+              "tests/test_dashboard.py", "tests/test_derive.py", "tests/test_listing_loop.py"]
 
 
 def _slow_first(paths):

@@ -334,7 +334,7 @@ def _montecarlo(args):
 
 def _in_memory(args, flight, out):
     from gspnav.display import plots
-    from gspnav.display.widgets import figure_png
+    from gspnav.display.workbench import figure_png
     from gspnav.experiments import montecarlo, montecarlo_io
     label = f"{args.scenario} / {args.variant} / {args.injection}"
     where = f"scheduler {args.scheduler}" if args.scheduler else f"{args.workers} workers"

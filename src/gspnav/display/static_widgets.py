@@ -2,7 +2,8 @@
 
 The static HTML book has no kernel, so an ipywidgets slider there cannot recompute
 anything.  This module precomputes the dashboard's three-curve figure and reduction table
-(:func:`gspnav.display.widgets.curves`, the drawing half of the live dashboard's :func:`gspnav.display.widgets.update`) over a grid of
+(:func:`gspnav.display.workbench.curves`, the drawing half of the live dashboard's
+:func:`gspnav.display.workbench.update`) over a grid of
 two parameters — the correction time and the error magnitude — and embeds them as base64
 PNGs with two ``<input type="range">`` sliders and a few lines of vanilla JavaScript that
 swap the image and the table.  No external asset, no network request.
@@ -24,7 +25,8 @@ from dataclasses import dataclass, replace
 
 from IPython.display import HTML
 
-from gspnav.display import widgets as _widgets
+from gspnav.display import workbench as _workbench
+from gspnav.model import errors as _errors
 
 #: Default grid of correction times, s (the thesis's 295.5 s included).
 T_CORRECTIONS_S = (100.0, 150.0, 200.0, 250.0, 295.5, 350.0, 400.0, 450.0)
@@ -49,7 +51,7 @@ class FrameGrid:
     pngs : tuple of bytes, length A·B
         Frame ``i·B + j`` is correction time ``i`` and magnitude ``j``.
     tables : tuple of str, length A·B
-    state : gspnav.display.widgets.State
+    state : gspnav.display.workbench.State
         The other controls (fixed for every frame).
     """
 
@@ -88,15 +90,15 @@ def frames(flight=None, *, scenario="all", t_corrections_s=T_CORRECTIONS_S,
 
     Parameters
     ----------
-    flight : gspnav.model.flight.Flight, gspnav.experiments.scenarios.Prepared or gspnav.display.widgets.Workbench, optional
-        Default: the reference flight.
+    flight : gspnav.model.flight.Flight, gspnav.experiments.scenarios.Prepared or Workbench, optional
+        Default: the reference flight; a :class:`gspnav.display.workbench.Workbench` is used as it is.
     scenario : str or iterable of str
-        Error groups (as in :func:`gspnav.display.widgets.dashboard`); ignored when ``state`` is given.
+        Error groups (:func:`gspnav.display.workbench.groups_of`); ignored when ``state`` is given.
     t_corrections_s : sequence of float, length A
-        Correction times, s, increasing, inside the flight (:func:`gspnav.display.widgets.limits`).
+        Correction times, s, increasing, inside the flight (:func:`gspnav.display.workbench.limits`).
     sigma_multipliers : sequence of float, length B
         Error magnitudes, × 3σ, increasing.
-    state : gspnav.display.widgets.State, optional
+    state : gspnav.display.workbench.State, optional
         The other controls; its correction time and magnitude are replaced by the grid's.
     dpi : float
         Resolution of the frames.
@@ -112,12 +114,12 @@ def frames(flight=None, *, scenario="all", t_corrections_s=T_CORRECTIONS_S,
     """
     import matplotlib
     import matplotlib.pyplot as plt
-    bench = flight if isinstance(flight, _widgets.Workbench) else _widgets.Workbench(flight)
+    bench = flight if isinstance(flight, _workbench.Workbench) else _workbench.Workbench(flight)
     flight = bench.flight
-    base = state if state is not None else _widgets.State(groups=_widgets.groups_of(scenario))
-    lo, hi = _widgets.limits(flight)
+    base = state if state is not None else _workbench.State(groups=_workbench.groups_of(scenario))
+    lo, hi = _workbench.limits(flight)
     ts = _check_grid("t_corrections_s", t_corrections_s, lo, hi)
-    _, slo, shi, _ = _widgets.RANGES["sigma_multiplier"]
+    _, slo, shi, _ = _workbench.RANGES["sigma_multiplier"]
     ks = _check_grid("sigma_multipliers", sigma_multipliers, slo, shi)
     if len(ts) * len(ks) > MAX_FRAMES:
         raise ValueError(f"t_corrections_s × sigma_multipliers: {len(ts) * len(ks)} frames, "
@@ -128,16 +130,15 @@ def frames(flight=None, *, scenario="all", t_corrections_s=T_CORRECTIONS_S,
         try:
             for t in ts:
                 for k in ks:
-                    fig, table = _widgets.curves(replace(base, t_correction_s=t, sigma_multiplier=k),
-                                                 bench)
+                    fig, table = _workbench.curves(replace(base, t_correction_s=t, sigma_multiplier=k), bench)
                     figs.append(fig)
                     tables.append(table)
             _share_ylim(figs)
-            pngs = tuple(_widgets.figure_png(f, dpi) for f in figs)
+            pngs = tuple(_workbench.figure_png(f, dpi) for f in figs)
         finally:
             for f in figs:
                 plt.close(f)
-    return FrameGrid(ts, ks, pngs, tuple(tables), _widgets.validate(base, flight))
+    return FrameGrid(ts, ks, pngs, tuple(tables), _workbench.validate(base, flight))
 
 
 def _share_ylim(figs):
@@ -210,9 +211,10 @@ def slider_html(grid, *, title="Precomputed frames", t_index=None, k_index=None,
     if k_index is None:
         k_index = min(range(kb), key=lambda j: abs(grid.sigma_multipliers[j] - 1.0))
     s = grid.state
-    groups = ("all 30 parameters" if len(s.groups) == len(_widgets._errors.GROUPS)
-              else ", ".join(_widgets._errors.GROUPS[g]["title"] for g in s.groups))
-    fixed = (f"errors: {groups}; {'seeded random draw (seed ' + str(s.seed) + ')' if s.random_draw else 'every parameter at +k × 3σ'}; "
+    groups = ("all 30 parameters" if len(s.groups) == len(_errors.GROUPS)
+              else ", ".join(_errors.GROUPS[g]["title"] for g in s.groups))
+    draw = f"seeded random draw (seed {s.seed})" if s.random_draw else "every parameter at +k × 3σ"
+    fixed = (f"errors: {groups}; {draw}; "
              f"GNSS σ_r = {s.gnss_sigma_r_m:g} m, σ_v = {s.gnss_sigma_v_mps:g} m/s; "
              f"R × {s.R_scale:g}, P₀ × {s.P0_scale:g}; {s.variant} compensation")
     return two_slider_html(grid.pngs, grid.tables, [f"{t:g} s" for t in grid.t_corrections_s],
@@ -273,10 +275,18 @@ def two_slider_html(pngs, tables, a_labels, b_labels, *, title, fixed, a_index=0
     if caption:
         figure = (f'<figure class="gspnav-static-frame" style="margin: 4px 0">\n{figure}\n'
                   f'<figcaption style="font-size: 90%">{html.escape(caption)}</figcaption>\n</figure>')
+
+    def slider(cls, name, top, index, value):
+        return (f'<div><label><span {label}>{html.escape(name)}</span> <input type="range" class="{cls}" '
+                f'min="0" max="{top}" step="1" value="{index}" aria-label="{html.escape(name)}"></label> '
+                f'<span class="{cls}-value">{html.escape(value)}</span></div>')
+
+    head = (f'<p style="margin: 0 0 4px 0"><b>{html.escape(title)}</b> — {len(pngs)} precomputed frames, '
+            f'no kernel needed ({html.escape(fixed)}).</p>')
     out = f"""<div class="gspnav-static" id="{uid}" data-frames="{len(pngs)}" data-frame="{n0}">
-<p style="margin: 0 0 4px 0"><b>{html.escape(title)}</b> — {len(pngs)} precomputed frames, no kernel needed ({html.escape(fixed)}).</p>
-<div><label><span {label}>{html.escape(a_name)}</span> <input type="range" class="gspnav-static-t" min="0" max="{ta - 1}" step="1" value="{a_index}" aria-label="{html.escape(a_name)}"></label> <span class="gspnav-static-t-value">{html.escape(payload['t_labels'][a_index])}</span></div>
-<div><label><span {label}>{html.escape(b_name)}</span> <input type="range" class="gspnav-static-k" min="0" max="{kb - 1}" step="1" value="{b_index}" aria-label="{html.escape(b_name)}"></label> <span class="gspnav-static-k-value">{html.escape(payload['k_labels'][b_index])}</span></div>
+{head}
+{slider("gspnav-static-t", a_name, ta - 1, a_index, payload['t_labels'][a_index])}
+{slider("gspnav-static-k", b_name, kb - 1, b_index, payload['k_labels'][b_index])}
 {figure}
 <pre class="gspnav-static-table" style="font-size: 12px">{html.escape(tables[n0])}</pre>
 <script type="application/json" id="{uid}-data">{data}</script>
@@ -326,7 +336,7 @@ def frames_html(frame, a_values, b_values, *, a_labels, b_labels, a_name, b_name
                     figs.append(fig)
                     tables.append(table)
             _share_ylim(figs)
-            pngs = tuple(_widgets.figure_png(f, dpi) for f in figs)
+            pngs = tuple(_workbench.figure_png(f, dpi) for f in figs)
         finally:
             for f in figs:
                 plt.close(f)

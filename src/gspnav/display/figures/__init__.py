@@ -10,13 +10,13 @@ builders (passing what the chapter has already computed by keyword, so that noth
 twice), so the book and the shell cannot drift apart.
 
 :func:`write` builds a selection and writes it to a folder — figures as ``<name>.png``
-(byte-deterministic, :func:`gspnav.display.widgets.figure_png`), tables as ``<name>.md`` — atomically,
+(byte-deterministic, :func:`gspnav.display.workbench.figure_png`), tables as ``<name>.md`` — atomically,
 with an ``index.md``; :func:`main` is the ``figures`` command line (``python -m gspnav figures``).
 
 For the pages with precomputed (kernel-free) sliders the registry holds the figure and the table
 of the slider's default state (correction at 295.5 s, every parameter at 1 × 3σ), not every frame.
 The book's slider frames share their y-limits over the whole grid; the registry's figure is the
-same state drawn on its own (:func:`gspnav.display.widgets.curves`), so its y-limits are its own.
+same state drawn on its own (:func:`gspnav.display.workbench.curves`), so its y-limits are its own.
 
 One module per chapter (``gspnav.display.figures.<chapter>``) defines that chapter's builders and lists its
 entries explicitly (``ENTRIES``); :data:`FIGURES` is assembled from those lists here, and nothing
@@ -36,7 +36,7 @@ from types import MappingProxyType
 import numpy as np
 
 from gspnav.base import cli, io
-from gspnav.display import widgets
+from gspnav.display import workbench
 from gspnav.base.tables import markdown_table
 from gspnav.display.figures import (aiding, dashboard, derivation, errata, error_model, injection_correction,
                             kalman_estimation, manoeuvre_observability, montecarlo, observability,
@@ -232,7 +232,8 @@ def check_out_dir(out_dir, settings, name="out_dir"):
         raise ValueError(f"{name}: {str(path)!r} is not a readable manifest; remove it or choose another folder") \
             from None
     if old != settings:
-        diff = ", ".join(f"{k} {old.get(k)!r}" for k in sorted(set(old) | set(settings)) if old.get(k) != settings.get(k))
+        diff = ", ".join(f"{k} {old.get(k)!r}" for k in sorted(set(old) | set(settings))
+                         if old.get(k) != settings.get(k))
         raise ValueError(f"{name}: {str(out_dir)!r} holds figures written with other settings ({diff}, "
                          f"see {MANIFEST}); choose another folder or remove it")
 
@@ -240,7 +241,7 @@ def check_out_dir(out_dir, settings, name="out_dir"):
 def write(out_dir, names=None, *, flight=None, dpi=100, progress=None):
     """Build entries and write them, atomically, to ``out_dir`` (created if missing), the manifest last.
 
-    Figures go to ``<name>.png`` (byte-deterministic: :func:`gspnav.display.widgets.figure_png`, no
+    Figures go to ``<name>.png`` (byte-deterministic: :func:`gspnav.display.workbench.figure_png`, no
     software/date metadata; each figure is closed), Markdown tables to ``<name>.md``, plain-text
     tables to ``<name>.md`` inside a fenced ``text`` block, ``index.md`` lists what was written,
     and ``manifest.json`` (:func:`gspnav.base.io.write_manifest`) — removed first, written last —
@@ -286,7 +287,7 @@ def write(out_dir, names=None, *, flight=None, dpi=100, progress=None):
             obj = e.builder(ctx)
             path = out / e.filename
             if e.kind == "figure":
-                io.atomic_write_bytes(path, widgets.figure_png(obj, dpi, close=True))
+                io.atomic_write_bytes(path, workbench.figure_png(obj, dpi, close=True))
             else:
                 io.atomic_write_text(path, _table_file(e, obj))
             paths.append(path)

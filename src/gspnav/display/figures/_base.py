@@ -9,7 +9,7 @@ import functools
 from dataclasses import dataclass
 
 from gspnav.base import parallel as _parallel
-from gspnav.display import widgets
+from gspnav.display import workbench
 from gspnav.estimation import correction
 from gspnav.experiments import montecarlo, observability, scenarios
 from gspnav.model import trajectory
@@ -228,14 +228,14 @@ def slider_default(flight=None, scenario="all"):
     """The three-curve figure and the table of the kernel-free sliders' default frame.
 
     Correction at 295.5 s, every parameter of ``scenario`` at 1 × 3σ, thesis settings for the
-    rest (:class:`gspnav.display.widgets.State` defaults; :func:`gspnav.display.static_widgets.frames`).
+    rest (:class:`gspnav.display.workbench.State` defaults; :func:`gspnav.display.static_widgets.frames`).
 
     Returns
     -------
     fig : matplotlib.figure.Figure
     table : str
     """
-    return widgets.curves(widgets.State(groups=widgets.groups_of(scenario)), _flight(flight))
+    return workbench.curves(workbench.State(groups=workbench.groups_of(scenario)), _flight(flight))
 
 
 def _slider_figure(flight=None, *, scenario):

@@ -7,90 +7,12 @@ import numpy as np
 
 from gspnav.display.plots._common import _finish, _finish_titled
 
-
 # --- chapters "Injection and correction", "Kalman estimation", dashboard ----------------------
 _CURVE_STYLE = {
     "inertial": dict(color="tab:red", lw=1.4, label="1 inertial"),
     "correction": dict(color="tab:blue", lw=1.4, label="2 correction only"),
     "compensated": dict(color="tab:green", lw=1.6, label="3 correction + compensation"),
 }
-
-class _RecordingFont:
-    """An FT2Font seen by ``RendererAgg._draw_text_glyphs_and_boxes``: the bitmaps it renders are
-    appended to ``record`` (in drawing order)."""
-
-    __slots__ = ("_font", "_record")
-
-    def __init__(self, font, record):
-        self._font, self._record = font, record
-
-    def set_size(self, size, dpi):
-        self._font.set_size(size, dpi)
-
-    def _set_transform(self, matrix, delta):
-        self._font._set_transform(matrix, delta)
-
-    def _render_glyph(self, glyph_index, flags, mode):
-        bitmap = self._font._render_glyph(glyph_index, flags, mode)
-        self._record.append(bitmap)
-        return bitmap
-
-
-def _text_caching_canvas(figure, max_texts=2000):
-    """An Agg canvas for ``figure`` whose renderer keeps the glyph bitmaps of every line of text.
-
-    A line of plain text drawn again with the same string, font, angle and position (the
-    dashboard's legend and the unchanged line of its title, at every update) is composited from
-    the kept bitmaps, skipping the layout and FreeType's rendering; the pixels are the same
-    (tested).  Relies on the private glyph loop of matplotlib's Agg renderer
-    (``RendererAgg._draw_text_glyphs_and_boxes``, matplotlib >= 3.10); without it the canvas is a
-    plain one.
-    """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg
-
-    if not hasattr(RendererAgg, "_draw_text_glyphs_and_boxes"):
-        return FigureCanvasAgg(figure)
-
-    class Renderer(RendererAgg):
-        def __init__(self, *args, **kwargs):
-            super().__init__(*args, **kwargs)
-            self._texts, self._record = {}, None
-
-        def _draw_text_glyphs_and_boxes(self, gc, x, y, angle, glyphs, boxes):
-            if self._record is not None:
-                glyphs = ((_RecordingFont(font, self._record), *rest) for font, *rest in glyphs)
-            return super()._draw_text_glyphs_and_boxes(gc, x, y, angle, glyphs, boxes)
-
-        def draw_text(self, gc, x, y, s, prop, angle, ismath=False, mtext=None):
-            if ismath:
-                return super().draw_text(gc, x, y, s, prop, angle, ismath, mtext)
-            key = (s, prop, prop.get_size_in_points(), self.dpi, self.height, angle, x, y, gc.get_antialiased(),
-                   mtext and tuple(mtext.get_fontfeatures() or ()), mtext and mtext.get_language())
-            bitmaps = self._texts.get(key)
-            if bitmaps is None:
-                self._record = bitmaps = []
-                try:
-                    super().draw_text(gc, x, y, s, prop, angle, ismath, mtext)
-                finally:
-                    self._record = None
-                if len(self._texts) >= max_texts:
-                    self._texts.clear()
-                self._texts[key] = bitmaps
-                return
-            height = int(self.height)
-            for b in bitmaps:          # what the glyph loop does with each rendered bitmap
-                self._renderer.draw_text_image(b.buffer, b.left, height - b.top + b.buffer.shape[0], 0, gc)
-
-    class Canvas(FigureCanvasAgg):
-        def get_renderer(self):
-            w, h = self.get_width_height(physical=True)
-            key = w, h, self.figure.dpi
-            if self._lastKey != key:
-                self.renderer = Renderer(w, h, self.figure.dpi)
-                self._lastKey = key
-            return self.renderer
-
-    return Canvas(figure)
 
 
 class ScenarioCurves:
@@ -197,7 +119,8 @@ class ScenarioCurves:
         self._view_of = [{} for _ in self.axes]    # per axes: data limits -> view limits autoscaled
         self._backgrounds = {}          # axis limits -> saved pixels of the non-animated artists
         if self.blit:
-            _text_caching_canvas(fig)
+            from matplotlib.backends.backend_agg import FigureCanvasAgg
+            FigureCanvasAgg(fig)                    # copy_from_bbox, restore_region, buffer_rgba
             for a in self._moving(legend=False):
                 a.set_animated(True)
 
@@ -278,7 +201,7 @@ class ScenarioCurves:
         """Draw ahead, and keep, the background :meth:`draw_rgba` uses with another ``envelope``.
 
         The dashboard calls it while the kernel is idle, for the magnitudes next to the one
-        shown (:meth:`gspnav.display.widgets.Workbench.draw_ahead`), so that a move of the magnitude
+        shown (:meth:`gspnav.display.workbench.Workbench.draw_ahead`), so that a move of the magnitude
         slider finds its axes drawn.  The axis limits are those :meth:`update` gives with ``envelope`` for curves that
         lie inside it (the data limits: the shown times by ``envelope``); the title is that of the
         last update.  What is shown (curves, limits) is left as it was.
@@ -318,33 +241,6 @@ class ScenarioCurves:
                 ax.set_xlim(xlim, auto=None)
                 ax.set_ylim(ylim, auto=None)
 
-    def draw_time_ahead(self, t_correction_s):
-        """Lay out and keep the title's correction time ``t_correction_s`` (fixed layout), so that
-        a later :meth:`draw_rgba` with it composites kept glyphs (the dashboard's idle time, for
-        the correction times next to the one shown).  Draws onto the canvas only, whose pixels the
-        next :meth:`draw_rgba` replaces; what is shown is unchanged.
-
-        Returns
-        -------
-        bool
-            True if the text was new (drawn), False if it was kept already or there is no
-            canvas with kept texts (not ``blit`` and ``fixed_layout``).
-        """
-        if not (self.blit and self.fixed_layout) or not self._title_prefix.get_text():
-            return False
-        renderer = self.figure.canvas.get_renderer()
-        texts = getattr(renderer, "_texts", None)
-        if texts is None:
-            return False
-        shown = self._time_text.get_text()
-        n = len(texts)
-        try:
-            self._time_text.set_text(" " + f"{float(t_correction_s):g} s")
-            self._time_text.draw(renderer)
-        finally:
-            self._time_text.set_text(shown)
-        return len(texts) != n
-
     def update(self, result, compare=None, envelope=None):
         """Show ``result`` (and the compensated curve of ``compare``); returns the figure.
 
@@ -354,7 +250,7 @@ class ScenarioCurves:
         compare : gspnav.experiments.scenarios.ScenarioResult, optional
         envelope : array_like, shape (3, 2), optional
             Per launch axis, a range ``(low, high)`` of ``quantity`` that the y-axis shows in any
-            case (the dashboard's fixed limits: :meth:`gspnav.display.widgets.Workbench.envelope`); the
+            case (the dashboard's fixed limits: :meth:`gspnav.display.workbench.Workbench.envelope`); the
             limits are matplotlib's autoscaling of the curves and this range together.  Default:
             the curves alone.
         """
@@ -520,6 +416,7 @@ def estimates_figure(result, names=None, *, ncols=3, title=None):
     matplotlib.figure.Figure
     """
     import matplotlib.pyplot as plt
+
     from gspnav.model.errors import INDEX, PARAMETER_LATEX, PARAMETER_NAMES
     if names is None:
         names = [n for n, v in zip(PARAMETER_NAMES, result.p) if v != 0] or list(PARAMETER_NAMES)
@@ -562,6 +459,7 @@ def gains_figure(result, names):
     matplotlib.figure.Figure
     """
     import matplotlib.pyplot as plt
+
     from gspnav.model.errors import INDEX, PARAMETER_LATEX
     names = [names] if isinstance(names, str) else list(names)
     fig, axs = plt.subplots(len(names), 2, figsize=(8.0, 2.5 * len(names) + 0.2), sharex=True, squeeze=False)
