@@ -11,7 +11,7 @@ STAMP  := $(VENV)/.installed
 # time (45 s against 220 s for a fresh .venv here); bytecode compiled at install, as pip does.
 UV     := uv==0.13.8
 
-.PHONY: book test unit nbval regen wheel strict-book render-check explorer e2e notebooks dashboard benchmarks lab clean env
+.PHONY: book test unit nbval lint regen wheel strict-book render-check explorer e2e notebooks dashboard benchmarks lab clean env
 
 env: $(STAMP)
 
@@ -36,6 +36,8 @@ unit: $(STAMP)
 	$(PY) tools/run_tests.py unit
 nbval: $(STAMP)
 	$(PY) tools/run_tests.py nbval
+lint: $(STAMP)
+	$(PY) tools/run_tests.py lint
 regen: $(STAMP)
 	$(PY) tools/run_tests.py regen
 wheel: $(STAMP)

@@ -4,6 +4,7 @@ Steps
 -----
 unit    pytest on tests/ (the package's unit and property tests)
 nbval   pytest --nbval on every chapter notebook (strict: stored outputs must match a fresh run)
+lint    ruff check (pyflakes, pycodestyle errors, import order; pyproject.toml [tool.ruff])
 regen   regeneration checks (python -m gspnav.regen --check): generated code byte for byte,
         generated data within the tolerances their modules state
 book    strict Jupyter Book build (-W --keep-going) into _build/html
@@ -59,11 +60,11 @@ REGEN_CHECKS = [
 
 counts = {"passed": 0, "failed": 0}
 _counts_lock = threading.Lock()
-#: Steps that run in a thread beside another one: ``regen`` and ``wheel`` beside the book's build
+#: Steps that run in a thread beside another one: ``lint``, ``regen`` and ``wheel`` beside the book's build
 #: (none needs the book, and the build is one process: the two cores are otherwise half idle;
 #: measured here 81 s for the three against 146 s in a row).  ``explorer`` beside ``render`` gained
 #: nothing (155 s against 158 s: both drive Chromium), so they stay in a row.
-BESIDE = {"book": ("regen", "wheel")}
+BESIDE = {"book": ("lint", "regen", "wheel")}
 
 
 def _count(key, n=1):
@@ -152,6 +153,10 @@ def step_unit_nbval():
     notebooks = _notebooks()
     return bool(notebooks) and _pytest("unit+nbval", [*NBVAL, "-q", *DIST,
                                                       *_slow_first(_unit_files() + notebooks)])
+
+
+def step_lint():
+    return _check([str(Path(PY).with_name("ruff")), "check", "--no-cache", "."])
 
 
 def step_regen():
@@ -257,7 +262,7 @@ def step_e2e():
     return _side_by_side([[PY, "tools/check_dashboard.py"], [PY, "tools/check_dashboard.py", "--self-test"]])
 
 
-STEPS = {"unit": step_unit, "nbval": step_nbval, "regen": step_regen, "wheel": step_wheel,
+STEPS = {"unit": step_unit, "nbval": step_nbval, "lint": step_lint, "regen": step_regen, "wheel": step_wheel,
          "book": step_book, "render": step_render, "explorer": step_explorer, "e2e": step_e2e}
 
 
