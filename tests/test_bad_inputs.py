@@ -15,8 +15,8 @@ import pytest
 
 from gspnav.base import checks
 from gspnav.estimation import correction, kalman
-from gspnav.model import earth, errors, influence, navigation
 from gspnav.experiments import scenarios
+from gspnav.model import earth, errors, influence, navigation
 from gspnav.model.flight import CSV_NAME, JSON_NAME, Flight, FlightFileError, read_flight, reference, reference_files
 
 NAN, INF = float("nan"), float("inf")
@@ -426,30 +426,34 @@ def test_filter_setup_inputs(short, kw, match):
 # integration
 # =============================================================================================
 from gspnav.experiments import manoeuvre  # noqa: E402
-from gspnav.model import trajectory  # noqa: E402
+from gspnav.model import (
+    ascent,
+    trajectory,  # noqa: E402
+    vehicle,
+)
 
 YAW = {
-    "amplitude 30": (lambda: trajectory.YawManoeuvre(30.0, 150.0, 40.0),
+    "amplitude 30": (lambda: vehicle.YawManoeuvre(30.0, 150.0, 40.0),
                      r"^YawManoeuvre\.amplitude_deg: must be a finite real number in \[-20, 20\], got 30"),
-    "amplitude nan": (lambda: trajectory.YawManoeuvre(NAN, 150.0, 40.0),
+    "amplitude nan": (lambda: vehicle.YawManoeuvre(NAN, 150.0, 40.0),
                       r"^YawManoeuvre\.amplitude_deg: must be a finite real number in \[-20, 20\], got nan"),
-    "amplitude str": (lambda: trajectory.YawManoeuvre("5", 150.0, 40.0), r"^YawManoeuvre\.amplitude_deg: .*got '5' \(str\)"),
-    "start negative": (lambda: trajectory.YawManoeuvre(5.0, -1.0, 40.0),
+    "amplitude str": (lambda: vehicle.YawManoeuvre("5", 150.0, 40.0), r"^YawManoeuvre\.amplitude_deg: .*got '5' \(str\)"),
+    "start negative": (lambda: vehicle.YawManoeuvre(5.0, -1.0, 40.0),
                        r"^YawManoeuvre\.start_s: must be a finite real number in \[0, 480\], got -1"),
-    "start None": (lambda: trajectory.YawManoeuvre(5.0, None, 40.0), r"^YawManoeuvre\.start_s: .*got None"),
-    "duration zero": (lambda: trajectory.YawManoeuvre(5.0, 150.0, 0.0),
+    "start None": (lambda: vehicle.YawManoeuvre(5.0, None, 40.0), r"^YawManoeuvre\.start_s: .*got None"),
+    "duration zero": (lambda: vehicle.YawManoeuvre(5.0, 150.0, 0.0),
                       r"^YawManoeuvre\.duration_s: must be a finite real number in \[1, 300\], got 0"),
-    "duration bool": (lambda: trajectory.YawManoeuvre(5.0, 150.0, True), r"^YawManoeuvre\.duration_s: .*got True \(bool\)"),
-    "window past 500 s": (lambda: trajectory.YawManoeuvre(5.0, 450.0, 100.0),
+    "duration bool": (lambda: vehicle.YawManoeuvre(5.0, 150.0, True), r"^YawManoeuvre\.duration_s: .*got True \(bool\)"),
+    "window past 500 s": (lambda: vehicle.YawManoeuvre(5.0, 450.0, 100.0),
                           r"^YawManoeuvre\.duration_s: the window must end by 500 s \(start_s \+ duration_s <= 500\), got 450 \+ 100"),
     "generate manoeuvre dict": (lambda: trajectory.generate(manoeuvre={"amplitude_deg": 5.0}),
-                                r"^manoeuvre: must be a gspnav\.model\.trajectory\.YawManoeuvre or None, got dict"),
+                                r"^manoeuvre: must be a gspnav\.model\.vehicle\.YawManoeuvre or None, got dict"),
     "generate_batch empty": (lambda: trajectory.generate_batch([]), r"^manoeuvres: must be a non-empty sequence"),
-    "generate_batch one manoeuvre": (lambda: trajectory.generate_batch(trajectory.YawManoeuvre(1.0)),
+    "generate_batch one manoeuvre": (lambda: trajectory.generate_batch(vehicle.YawManoeuvre(1.0)),
                                      r"^manoeuvres: must be a non-empty sequence"),
     "generate_batch item": (lambda: trajectory.generate_batch([None, 3.0]),
-                            r"^manoeuvres\[1\]: must be a gspnav\.model\.trajectory\.YawManoeuvre or None, got float"),
-    "to_flights empty": (lambda: trajectory.to_flights([]), r"^gens: must be a non-empty sequence"),
+                            r"^manoeuvres\[1\]: must be a gspnav\.model\.vehicle\.YawManoeuvre or None, got float"),
+    "to_flights empty": (lambda: ascent.to_flights([]), r"^gens: must be a non-empty sequence"),
     "sweep amplitudes decreasing": (lambda: manoeuvre.sweep(amplitudes_deg=(0.0, 3.0, 1.0)),
                                     r"^amplitudes_deg: must be a non-empty, strictly increasing sequence"),
     "sweep amplitude 25": (lambda: manoeuvre.sweep(amplitudes_deg=(0.0, 25.0)),

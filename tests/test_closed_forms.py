@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from gspnav.display import tables
 from gspnav.model import closed_forms, influence
 
 
@@ -62,5 +63,5 @@ def test_bad_times_rejected(flight, H, H0):
 
 def test_markdown_has_one_line_per_example(flight, H, H0):
     rows = closed_forms.compare(flight, H, H0, (295.5, flight.t[-1]))
-    md = closed_forms.compare_markdown(rows)
+    md = tables.closed_forms_markdown(rows)
     assert len(md.splitlines()) == 2 + len(rows) and "H₀" in md

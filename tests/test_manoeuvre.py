@@ -4,8 +4,12 @@ sweep's structure and read-only results, the smallest manoeuvre per parameter, t
 import numpy as np
 import pytest
 
-from gspnav.model import errors, flight as fl
-from gspnav.experiments import manoeuvre as mn, observability as ob, scenarios
+from gspnav.display import tables
+from gspnav.experiments import manoeuvre as mn
+from gspnav.experiments import observability as ob
+from gspnav.experiments import scenarios
+from gspnav.model import errors
+from gspnav.model import flight as fl
 
 AMPS = (0.0, 1.0, 10.0)
 STARTS = (120.0, 320.0)                     # before and after the correction (295.5 s)
@@ -94,7 +98,7 @@ def test_smallest_observable_is_the_first_amplitude_below_the_threshold(sw):
         assert np.all(sw.ratio[:, smaller, p] >= ob.POOR_RATIO)
         assert r["delta_v_mps"] == sw.cost["delta_v_mps"][i, j]
     assert rows[-1]["amplitude_deg"] == 10.0                   # rho_z
-    assert "none on the grid" in mn.smallest_markdown(rows)
+    assert "none on the grid" in tables.smallest_manoeuvre_markdown(rows)
 
 
 def test_experiments_pair_the_two_reduction_tables(sw, ref):
@@ -105,4 +109,4 @@ def test_experiments_pair_the_two_reduction_tables(sw, ref):
     assert len(rows) == len(a) == 3
     for r, x, y in zip(rows, a, b):
         assert r["curve"] == x["curve"] and r["planar_end_dr_m"] == x["end_dr_m"] and r["manoeuvre_end_dr_m"] == y["end_dr_m"]
-    assert "manoeuvre" in mn.experiments_markdown(rows)
+    assert "manoeuvre" in tables.manoeuvre_experiments_markdown(rows)

@@ -71,7 +71,7 @@ def test_correction_factors_norm_row_is_the_table_ratio(result):
 
 
 def test_reduction_markdown_is_a_table_with_one_row_per_input_row(result):
-    from gspnav.experiments.scenarios import reduction_markdown
+    from gspnav.display.tables import reduction_markdown
     rows = [dict(r, scenario=result.scenario, variant=result.variant) for r in result.table]
     md = reduction_markdown(rows).splitlines()
     assert len(md) == 2 + len(rows)

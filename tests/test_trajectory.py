@@ -10,10 +10,12 @@ import sys
 import numpy as np
 import pytest
 
-from gspnav.model import earth, flight as fl, trajectory as tr
 from gspnav.base.io import sha256_file
-from gspnav.model.vehicle import REFERENCE_PROGRAMME
 from gspnav.display.figures.reference_flight import checkpoint_markdown
+from gspnav.model import ascent, earth
+from gspnav.model import flight as fl
+from gspnav.model import trajectory as tr
+from gspnav.model.vehicle import REFERENCE_PROGRAMME
 from gspnav.regen import reference_flight as rf
 from gspnav.regen.__main__ import main as regen_main
 
@@ -85,7 +87,7 @@ def test_one_ulp_of_an_input_moves_the_flight_by_round_off_only(gen, name):
     g = tr.generate(site=site, programme=prog)
     assert len(g.t) == len(gen.t)
     d_true = np.abs(g.r_true - gen.r_true).max()
-    d_stored = np.abs(np.asarray(tr.to_flight(g).r) - np.asarray(tr.to_flight(gen).r)).max()
+    d_stored = np.abs(np.asarray(ascent.to_flight(g).r) - np.asarray(ascent.to_flight(gen).r)).max()
     d_wdot = (np.abs(g.wdot - gen.wdot).max(axis=1) / np.linalg.norm(gen.wdot, axis=1)).max()
     reached = (d_true + d_stored + d_wdot + abs(g.events["third_stage_cutoff"] - gen.events["third_stage_cutoff"])
                + np.abs(g.cutoff_r - gen.cutoff_r).max() + np.abs(g.cutoff_v - gen.cutoff_v).max())
@@ -129,13 +131,13 @@ CHECKS = {
 
 @pytest.mark.parametrize("name", sorted(CHECKS))
 def test_published_checkpoints(gen, name):
-    rows = {r["name"]: r for r in tr.checkpoints(gen)}
+    rows = {r["name"]: r for r in ascent.checkpoints(gen)}
     lo, hi = CHECKS[name]
     assert lo <= rows[name]["value"] <= hi, rows[name]
 
 
 def test_all_ranged_checkpoints_pass_and_markdown(gen):
-    rows = tr.checkpoints(gen)
+    rows = ascent.checkpoints(gen)
     assert all(r["ok"] for r in rows if r["ok"] is not None), [r for r in rows if r["ok"] is False]
     md = checkpoint_markdown(rows)
     assert md.count("\n") == len(rows) + 1 and "✗" not in md

@@ -6,10 +6,11 @@ single one, and the cost against the planar flight."""
 import numpy as np
 import pytest
 
+from gspnav.model import ascent, vehicle
 from gspnav.model import flight as fl
 from gspnav.model import trajectory as tr
 
-Y = tr.YawManoeuvre
+Y = vehicle.YawManoeuvre
 A_SMALL = 0.1                                   # deg
 WINDOW = (150.0, 40.0)                          # start, duration, s
 
@@ -38,7 +39,7 @@ def test_zero_amplitude_is_the_planar_flight_bit_for_bit(planar):
 
 def test_to_flight_of_the_generator_is_the_stored_reference(planar):
     """Within the regeneration tolerances (:data:`gspnav.regen.reference_flight.CSV_TOLERANCE`)."""
-    f, ref = tr.to_flight(planar), fl.reference()
+    f, ref = ascent.to_flight(planar), fl.reference()
     np.testing.assert_array_equal(f.t, ref.t)
     assert np.all(np.abs(f.wdot - ref.wdot).max(axis=1) <= 1e-9 * np.linalg.norm(ref.wdot, axis=1) + 1e-12)
     assert np.abs(np.asarray(f.r) - ref.r).max() <= 1e-4
@@ -49,9 +50,9 @@ def test_to_flight_of_the_generator_is_the_stored_reference(planar):
 
 
 def test_batched_navigation_equals_one_by_one(batch):
-    together = tr.to_flights(batch[:3])
+    together = ascent.to_flights(batch[:3])
     for g, f in zip(batch[:3], together):
-        alone = tr.to_flight(g)
+        alone = ascent.to_flight(g)
         np.testing.assert_array_equal(f.r, alone.r)
         np.testing.assert_array_equal(f.v, alone.v)
 
@@ -105,9 +106,9 @@ def test_in_plane_components_change_to_second_order(batch):
 
 
 def test_cost_against_the_planar_flight(batch):
-    c0 = tr.manoeuvre_cost(batch[0], batch[0])
+    c0 = ascent.manoeuvre_cost(batch[0], batch[0])
     assert all(v == 0.0 for v in c0.values())
-    c = tr.manoeuvre_cost(batch[4], batch[0])                  # 1 deg
+    c = ascent.manoeuvre_cost(batch[4], batch[0])                  # 1 deg
     assert c["out_of_plane_velocity_mps"] > 0 and c["inclination_change_deg"] != 0.0
     assert c["plane_change_dv_mps"] == pytest.approx(
         2 * np.linalg.norm(batch[4].cutoff_v) * np.sin(np.radians(abs(c["inclination_change_deg"])) / 2))

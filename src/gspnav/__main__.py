@@ -333,7 +333,7 @@ def _montecarlo(args):
 
 
 def _in_memory(args, flight, out):
-    from gspnav.display import plots
+    from gspnav.display import plots, tables
     from gspnav.display.workbench import figure_png
     from gspnav.experiments import montecarlo, montecarlo_io
     label = f"{args.scenario} / {args.variant} / {args.injection}"
@@ -361,8 +361,8 @@ def _in_memory(args, flight, out):
     paths = montecarlo_io.write_results(res, out, figures=pngs)
     print(f"{res.n_runs} runs in {elapsed:.2f} s ({res.n_runs / elapsed:.0f} runs/s, {where})")
     if res.end_dr_m is not None:
-        print(montecarlo.summary_markdown({label: res}))
-    print(montecarlo.consistency_markdown({label: res}))
+        print(tables.montecarlo_summary_markdown({label: res}))
+    print(tables.montecarlo_consistency_markdown({label: res}))
     for p in paths:
         print(f"wrote {p}")
     return 0

@@ -47,12 +47,12 @@ import numpy as np
 
 import gspnav as _gspnav
 from gspnav.estimation import correction as _correction
+from gspnav.estimation import kalman as _kalman
+from gspnav.experiments import scenarios as _scenarios
 from gspnav.model import errors as _errors
 from gspnav.model import flight as _flight
 from gspnav.model import influence as _influence
 from gspnav.model import platform as _platform
-from gspnav.estimation import kalman as _kalman
-from gspnav.experiments import scenarios as _scenarios
 
 __all__ = ["DRIFTS", "plot_samples", "step_transitions", "drift_attitude", "residual_after_compensation",
            "linear_chain", "export", "encode", "write_script"]

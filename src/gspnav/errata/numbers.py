@@ -10,13 +10,30 @@ from types import MappingProxyType
 
 import numpy as np
 
-from gspnav.model import earth, errors, gravity
 from gspnav.base import units
-from gspnav.errata.printed import (BIBLIOGRAPHY_ENTRIES, CONCLUSION_PERCENT, GNSS_SIGMA_R_M, GNSS_SIGMA_V_MPS,
-                                   HIGHEST_CITATION, LISTING_RP, LISTING_TKOR_S, MISMATCHED_CITATIONS,
-                                   PRINTED_COLUMNS, PRINTED_HALF_ULP, SECTION_3_1_PERCENT, TABLE_1_5_1_PRINTED,
-                                   TEXT_A_RAD, TEXT_G0_FACTOR, TEXT_G_MPS2, TEXT_H_PRINTED, TEXT_LAMBDA_PER_S2,
-                                   TEXT_SUM_1_4_1, TEXT_X_LIMIT_M)
+from gspnav.base.tables import markdown_table
+from gspnav.errata.printed import (
+    BIBLIOGRAPHY_ENTRIES,
+    CONCLUSION_PERCENT,
+    GNSS_SIGMA_R_M,
+    GNSS_SIGMA_V_MPS,
+    HIGHEST_CITATION,
+    LISTING_RP,
+    LISTING_TKOR_S,
+    MISMATCHED_CITATIONS,
+    PRINTED_COLUMNS,
+    PRINTED_HALF_ULP,
+    SECTION_3_1_PERCENT,
+    TABLE_1_5_1_PRINTED,
+    TEXT_A_RAD,
+    TEXT_G0_FACTOR,
+    TEXT_G_MPS2,
+    TEXT_H_PRINTED,
+    TEXT_LAMBDA_PER_S2,
+    TEXT_SUM_1_4_1,
+    TEXT_X_LIMIT_M,
+)
+from gspnav.model import earth, errors, gravity
 
 #: Literal reading of Table 1.5.1's drift unit (deg/s), kept to quantify the misprint.
 TABLE_LITERAL_DRIFT_RADPS = MappingProxyType(dict(
@@ -368,7 +385,7 @@ def misprint_markdown(t_s=295.5, load_g=4.0):
              f"{c['decided_arcsec']['omega_g']:.4g} arcsec"),
             ("listing Xzad", f"{c['listing_arcsec']['omega_tau']:.4g} arcsec",
              f"{c['listing_arcsec']['omega_g']:.4g} arcsec")]
-    return errors.markdown_table(("reading", f"ω_τ angle after {t_s:g} s",
+    return markdown_table(("reading", f"ω_τ angle after {t_s:g} s",
                            f"one g-dependent drift (ω_ρ) at {load_g:g} g after {t_s:g} s"), rows)
 
 
@@ -380,4 +397,4 @@ def bias_markdown():
                   comment_0_003_percent_of_g="comment '0,003 % of g'")
     rows = [(labels[k], f"{v['mps2']:.6g}", f"{v['ug']:.4g}", f"{v['ratio_to_injected']:.5f}")
             for k, v in bias_discrepancy().items()]
-    return errors.markdown_table(("listing value", "m/s²", "µg", "ratio to injected"), rows)
+    return markdown_table(("listing value", "m/s²", "µg", "ratio to injected"), rows)

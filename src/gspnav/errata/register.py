@@ -105,10 +105,6 @@ def drift_unit_decision(values=None, flight=None):
     return fill(t, register_values(flight, placeholders(t)) if values is None else values)
 
 
-# ---------------------------------------------------------------------------- tables
-markdown_table = _tables.markdown_table
-
-
 def _html_table(headers, rows):
     esc = lambda c: html.escape(str(c)).replace("\n", " ")  # noqa: E731
     head = "".join(f"<th>{esc(h)}</th>" for h in headers)
@@ -136,7 +132,7 @@ class Table:
         return _html_table(self.headers, self.rows)
 
     def _repr_markdown_(self):
-        return markdown_table(self.headers, self.rows)
+        return _tables.markdown_table(self.headers, self.rows)
 
     def __repr__(self):
         return "\n".join(" | ".join(r) for r in [self.headers] + self.rows)

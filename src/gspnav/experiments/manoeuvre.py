@@ -3,7 +3,7 @@
 On the planar reference flight seven parameters are never learnt — δ₁, δ₃, ω_εx, ω_εy, ω_νz,
 ω_ρz, ρ_z (:data:`NEVER_LEARNT`): their influence is driven by the out-of-plane apparent
 acceleration Ẇ_z, which the planar ascent keeps near zero.  A yaw manoeuvre
-(:class:`gspnav.model.trajectory.YawManoeuvre`, a raised-cosine yaw angle flown by the 3-DOF
+(:class:`gspnav.model.vehicle.YawManoeuvre`, a raised-cosine yaw angle flown by the 3-DOF
 generator) puts thrust out of the launch plane.  :func:`sweep` generates the flights of a grid
 of amplitudes × start times in one stacked integration (:func:`gspnav.model.trajectory.generate_batch`,
 in-process), and for each computes
@@ -14,7 +14,7 @@ in-process), and for each computes
   :func:`gspnav.experiments.scenarios.filter_setup`, equal to :func:`gspnav.experiments.observability.analyze` at
   ``t_c`` (tested);
 * the number of the 30 parameters observable (σ ratio < :data:`gspnav.experiments.observability.POOR_RATIO`);
-* the cost of the manoeuvre (:func:`gspnav.model.trajectory.manoeuvre_cost`).
+* the cost of the manoeuvre (:func:`gspnav.model.ascent.manoeuvre_cost`).
 
 :func:`smallest_observable` reads the smallest manoeuvre of the grid that makes each of the
 seven observable; :func:`experiments` runs the thesis's four experiments
@@ -29,12 +29,14 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from gspnav.base import checks as _checks
+from gspnav.base.readonly import freeze as _freeze
 from gspnav.estimation import correction as _correction
-from gspnav.model import errors as _errors
 from gspnav.experiments import observability as _observability
 from gspnav.experiments import scenarios as _scenarios
+from gspnav.model import ascent as _ascent
+from gspnav.model import errors as _errors
 from gspnav.model import trajectory as _trajectory
-from gspnav.base.readonly import freeze as _freeze
+from gspnav.model import vehicle as _vehicle
 
 #: The parameters the planar reference flight never learns (observability chapter).
 NEVER_LEARNT = ("delta1", "delta3", "omega_eps_x", "omega_eps_y", "omega_nu_z", "omega_rho_z", "rho_z")
@@ -48,7 +50,7 @@ STARTS_S = (120.0, 180.0, 320.0)
 DURATION_S = 100.0
 #: Rows of whitened measurements per QR step of :func:`ratio_at_correction` (40 updates).
 QR_BLOCK_ROWS = 240
-#: The costs recorded per flight (keys of :func:`gspnav.model.trajectory.manoeuvre_cost`).
+#: The costs recorded per flight (keys of :func:`gspnav.model.ascent.manoeuvre_cost`).
 COST_KEYS = ("propellant_kg", "delta_v_mps", "cutoff_delay_s", "out_of_plane_velocity_mps",
              "inclination_change_deg", "perigee_change_m", "apogee_change_m", "plane_change_dv_mps")
 
@@ -78,7 +80,7 @@ class Sweep:
     n_observable : ndarray of int, shape (S, A)
         Parameters with σ ratio < :data:`gspnav.experiments.observability.POOR_RATIO`.
     cost : mapping of str to ndarray, shape (S, A)
-        :data:`COST_KEYS` of :func:`gspnav.model.trajectory.manoeuvre_cost` against the planar flight
+        :data:`COST_KEYS` of :func:`gspnav.model.ascent.manoeuvre_cost` against the planar flight
         (zeros at amplitude 0).
     max_wdot_z_mps2 : ndarray, shape (S, A)
         Largest \\|Ẇ_z\\| before ``t_c``, m/s².
@@ -188,16 +190,16 @@ def sweep(amplitudes_deg=AMPLITUDES_DEG, starts_s=STARTS_S, duration_s=DURATION_
     stacked integration by :func:`gspnav.model.trajectory.generate_batch` (in-process; on the
     default grid 19 flights in about 10 s on a shared 2-core machine, against 4–5 s for one
     :func:`gspnav.model.trajectory.generate`), turned into flights by
-    :func:`gspnav.model.trajectory.to_flight` and analysed by :func:`ratio_at_correction`.
+    :func:`gspnav.model.ascent.to_flight` and analysed by :func:`ratio_at_correction`.
 
     Parameters
     ----------
     amplitudes_deg : sequence of float, length A
         Peak yaw angles, deg, strictly increasing, each in [−20, 20]
-        (:data:`gspnav.model.trajectory.YAW_AMPLITUDE_MAX_DEG`); 0 is the planar flight.
+        (:data:`gspnav.model.vehicle.YAW_AMPLITUDE_MAX_DEG`); 0 is the planar flight.
     starts_s : sequence of float, length S
         Start times of the window, s, strictly increasing (each a valid
-        :class:`gspnav.model.trajectory.YawManoeuvre` start with ``duration_s``).
+        :class:`gspnav.model.vehicle.YawManoeuvre` start with ``duration_s``).
     duration_s : float
         Duration of the window, s.
     t_correction : float
@@ -212,17 +214,17 @@ def sweep(amplitudes_deg=AMPLITUDES_DEG, starts_s=STARTS_S, duration_s=DURATION_
     Sweep
         Read-only.
     """
-    A = _grid(amplitudes_deg, "amplitudes_deg", -_trajectory.YAW_AMPLITUDE_MAX_DEG, _trajectory.YAW_AMPLITUDE_MAX_DEG)
-    S = _grid(starts_s, "starts_s", 0.0, _trajectory.YAW_START_MAX_S)
-    D = _checks.real(duration_s, "duration_s", *_trajectory.YAW_DURATION_RANGE_S)
+    A = _grid(amplitudes_deg, "amplitudes_deg", -_vehicle.YAW_AMPLITUDE_MAX_DEG, _vehicle.YAW_AMPLITUDE_MAX_DEG)
+    S = _grid(starts_s, "starts_s", 0.0, _vehicle.YAW_START_MAX_S)
+    D = _checks.real(duration_s, "duration_s", *_vehicle.YAW_DURATION_RANGE_S)
     tc = _checks.real(t_correction, "t_correction", lo=0.0, lo_open=True)
     for s in S:
-        _trajectory.YawManoeuvre(float(A[-1]), float(s), D)          # the window's own checks
+        _vehicle.YawManoeuvre(float(A[-1]), float(s), D)          # the window's own checks
     keys = [(i, j) for i in range(len(S)) for j in range(len(A)) if A[j] != 0.0]
-    ms = [None] + [_trajectory.YawManoeuvre(float(A[j]), float(S[i]), D) for i, j in keys]
+    ms = [None] + [_vehicle.YawManoeuvre(float(A[j]), float(S[i]), D) for i, j in keys]
     gens = _trajectory.generate_batch(ms)
     planar_gen = gens[0]
-    fls = _trajectory.to_flights(gens)
+    fls = _ascent.to_flights(gens)
     planar = fls[0]
     n_c = _correction.correction_index(planar.t, tc)
 
@@ -242,7 +244,7 @@ def sweep(amplitudes_deg=AMPLITUDES_DEG, starts_s=STARTS_S, duration_s=DURATION_
         flights[i][j] = f
         ratio[i, j] = ratio_of(f)
         wz[i, j] = wz_max(f)
-        c = _trajectory.manoeuvre_cost(g, planar_gen)
+        c = _ascent.manoeuvre_cost(g, planar_gen)
         for k in COST_KEYS:
             cost[k][i, j] = c[k]
     n_obs = np.sum(ratio < _observability.POOR_RATIO, axis=-1)
@@ -334,59 +336,3 @@ def experiments(planar, manoeuvring, **options):
     return _freeze(rows)
 
 
-# ----------------------------------------------------------------------------- tables
-def _symbol(name):
-    return f"${_errors.PARAMETER_LATEX[name]}$"
-
-
-def smallest_markdown(rows):
-    """Markdown table of :func:`smallest_observable` rows."""
-    out = []
-    for r in rows:
-        if r["amplitude_deg"] is None:
-            out.append([_symbol(r["name"]), f"{r['planar_ratio']:.3f}", "none on the grid", "–", "–", "–", "–", "–"])
-            continue
-        below = "–" if r["below_amplitude_deg"] is None else f"{r['below_amplitude_deg']:g}°"
-        out.append([_symbol(r["name"]), f"{r['planar_ratio']:.3f}", f"{r['amplitude_deg']:g}° (not at {below})",
-                    f"{r['start_s']:g}", f"{r['ratio']:.4f}", f"{r['delta_v_mps']:+.2f}",
-                    f"{r['inclination_change_deg']:+.4f}", f"{r['plane_change_dv_mps']:.2f}"])
-    return _errors.markdown_table(
-        ["parameter", "σ ratio, planar", "smallest amplitude", "start, s", "σ ratio", "velocity cost, m/s",
-         "Δi, deg", "undo Δi in orbit, m/s"], out, align="lrllrrrr")
-
-
-def ratio_markdown(result, start_s, names=NEVER_LEARNT):
-    """Markdown table: σ ratio at ``t_c`` per parameter (rows) and amplitude (columns) at one start time."""
-    i, _ = result.index(result.amplitudes_deg[0], start_s)
-    out = [[_symbol(n)] + [f"{result.ratio[i, j, _errors.INDEX[n]]:.3f}" for j in range(len(result.amplitudes_deg))]
-           for n in names]
-    out.append(["observable of 30"] + [f"{int(result.n_observable[i, j])}" for j in range(len(result.amplitudes_deg))])
-    return _errors.markdown_table(["parameter"] + [f"{a:g}°" for a in result.amplitudes_deg], out,
-                                  align="l" + "r" * len(result.amplitudes_deg))
-
-
-def cost_markdown(result, start_s):
-    """Markdown table of the manoeuvre's cost per amplitude at one start time."""
-    i, _ = result.index(result.amplitudes_deg[0], start_s)
-    c = result.cost
-    out = [[f"{a:g}°", f"{c['propellant_kg'][i, j]:+.2f}", f"{c['delta_v_mps'][i, j]:+.2f}",
-            f"{c['out_of_plane_velocity_mps'][i, j]:+.2f}", f"{c['inclination_change_deg'][i, j]:+.4f}",
-            f"{c['perigee_change_m'][i, j] / 1e3:+.3f}", f"{c['apogee_change_m'][i, j] / 1e3:+.3f}",
-            f"{c['plane_change_dv_mps'][i, j]:.2f}", f"{result.max_wdot_z_mps2[i, j]:.3g}"]
-           for j, a in enumerate(result.amplitudes_deg)]
-    return _errors.markdown_table(
-        ["amplitude", "extra propellant, kg", "velocity cost, m/s", "δv_z at cut-off, m/s", "Δi, deg",
-         "Δ perigee, km", "Δ apogee, km", "undo Δi in orbit, m/s", "max abs(Ẇ_z) before t_c, m/s²"],
-        out, align="l" + "r" * 8)
-
-
-def experiments_markdown(rows, curves=("correction", "compensated")):
-    """Markdown table of :func:`experiments` rows: reductions, planar against manoeuvring."""
-    out = [(f"`{r['scenario']}`", r["variant"], r["curve"],
-            f"{r['planar_end_dr_m']:.3f}", f"{r['manoeuvre_end_dr_m']:.3f}",
-            f"{r['planar_reduction_r_pct']:.2f} %", f"{r['manoeuvre_reduction_r_pct']:.2f} %",
-            f"{r['planar_reduction_v_pct']:.2f} %", f"{r['manoeuvre_reduction_v_pct']:.2f} %")
-           for r in rows if r["curve"] in curves]
-    return _errors.markdown_table(
-        ("scenario", "variant", "curve", "\\|δr\\| end, m: planar", "manoeuvre",
-         "δr reduction: planar", "manoeuvre", "δv reduction: planar", "manoeuvre"), out, align="lllrrrrrr")

@@ -652,38 +652,3 @@ def run_montecarlo(source, scenario, variant="consistent", n_runs=1000, seed=0, 
                             t_updates_s=_freeze(setup.flight.t[setup.idx]), sigma=_freeze(sigma))
 
 
-# ----------------------------------------------------------------------------- tables
-def summary_markdown(results):
-    """Markdown table of the end-of-flight position errors and reductions, one row per result.
-
-    ``results``: label → :class:`MonteCarloResult` (nonlinear injection).
-    """
-    rows = []
-    for label, res in results.items():
-        end, red = res.end_dr_m, res.reduction_pct("r")
-        med = np.median(end, axis=0)
-        p95 = np.percentile(end, 95, axis=0)
-        rows.append([label, res.n_runs, f"{med[0]:.1f} / {p95[0]:.1f}", f"{med[1]:.1f} / {p95[1]:.1f}",
-                     f"{med[2]:.2f} / {p95[2]:.2f}", f"{np.median(red[:, 1]):.1f}",
-                     f"{np.median(red[:, 2]):.2f}", f"{np.percentile(red[:, 2], 5):.1f}",
-                     proportion_text(*worse_than_correction(res))])
-    return _errors.markdown_table(
-        ["scenario / variant", "runs", "inertial ‖δr‖, m: median / 95 %", "correction only",
-         "compensated", "reduction, correction only, % (median)", "reduction, compensated, % (median)",
-         "compensated, 5th percentile, %",
-         "runs where compensation is worse than correction only, % [95 % Wilson interval]"], rows)
-
-
-def consistency_markdown(results, prob=0.95):
-    """Markdown table of average NEES and NIS against their χ² bands, one row per result."""
-    rows = []
-    for label, res in results.items():
-        c = consistency(res, prob)
-        m = model_match(res)
-        rows.append([label, res.n_runs, f"{c['anees'][-1]:.2f}",
-                     f"[{c['nees_band'][0]:.2f}, {c['nees_band'][1]:.2f}]", f"{c['nees_inside']:.0%}",
-                     f"{c['anis'].mean():.3g}", f"[{c['nis_band'][0]:.2f}, {c['nis_band'][1]:.2f}]",
-                     f"{c['nis_inside']:.0%}", "yes" if m["matched"] else "no: " + "; ".join(m["mismatches"])])
-    return _errors.markdown_table(
-        ["set-up", "runs", "average NEES at the correction", "95 % band", "updates inside",
-         "average NIS (mean over updates)", "95 % band", "updates inside", "filter model = simulation"], rows)

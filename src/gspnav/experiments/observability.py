@@ -31,11 +31,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from gspnav.base.readonly import freeze as _freeze
 from gspnav.estimation import correction as _correction
+from gspnav.experiments import scenarios as _scenarios
 from gspnav.model import errors as _errors
 from gspnav.model import influence as _influence
-from gspnav.experiments import scenarios as _scenarios
-from gspnav.base.readonly import freeze as _freeze
 
 #: Directions whose posterior/prior σ ratio exceeds this are called poorly observable.
 POOR_RATIO = 0.5
@@ -447,50 +447,3 @@ def family_similarity(setup, names=_errors.PARAMETER_NAMES):
                 median_in=float(np.median(pairs(inp))), max_between=float(np.max(C[np.ix_(out, inp)])))
 
 
-# ----------------------------------------------------------------------------- tables
-def groups_markdown(rows):
-    """Markdown table of :func:`group_observability`."""
-    return _errors.markdown_table(
-        ["group", "RMS σ ratio", "best direction", "worst direction"],
-        [[r["title"], f"{r['rms_ratio']:.3f}", f"{r['best_ratio']:.3f}", f"{r['worst_ratio']:.3f}"]
-         for r in rows])
-
-
-def directions_markdown(directions, setup):
-    """Markdown table of :func:`poor_directions`, their :func:`direction_information` and
-    :func:`column_cancellation`."""
-    return _errors.markdown_table(
-        ["σ ratio", "direction (normalized parameters)", "groups", "information vᵀYv", "‖W v‖ / Σⱼ abs(vⱼ) ‖Wⱼ‖"],
-        [[f"{d['ratio']:.3f}", d["combination"].replace("_", r"\_"), ", ".join(d["groups"]).replace("_", r"\_"),
-          f"{direction_information(setup, d['vector']):.1e}", f"{column_cancellation(setup, d['vector']):.1e}"]
-         for d in directions])
-
-
-def information_markdown(rows, ratio):
-    """Markdown table of :func:`parameter_information` rows beside the filter's σ ``ratio`` (30,)."""
-    out = []
-    for r in rows:
-        out.append([r["name"].replace("_", r"\_"), f"{r['information']:.3g}", f"{r['ratio_alone']:.3f}",
-                    f"{ratio[_errors.INDEX[r['name']]]:.3f}", f"{r['ratio_free']:.3f}", f"{r['exclusive']:.1e}",
-                    f"{r['most_similar']} ({r['cos']:.4f})".replace("_", r"\_")])
-    return _errors.markdown_table(
-        ["parameter", "information $Y_{ii}$ (prior = 1)", "σ ratio, others known", "σ ratio, filter",
-         "σ ratio, others free", "exclusive information", "closest column (abs cos)"], out)
-
-
-def prediction_markdown(rows):
-    """Markdown table: linear prediction against the nonlinear experiment, per scenario.
-
-    ``rows``: dicts with ``scenario``, ``prediction`` (:func:`linear_prediction`), ``nonlinear``
-    (the three end-of-flight |δr| of :func:`gspnav.experiments.scenarios.run_scenario`, m).
-    """
-    out = []
-    for r in rows:
-        lp, nl = r["prediction"], r["nonlinear"]
-        top = lp["contributions"][0]
-        out.append([r["scenario"], f"{np.linalg.norm(lp['residual']):.3f}",
-                    f"{lp['correction_m']:.1f} / {nl[1]:.1f}", f"{lp['compensated_m']:.3f} / {nl[2]:.3f}",
-                    f"{top['combination']} (σ ratio {top['ratio']:.2f}): {top['end_m']:.3f} m".replace("_", r"\_")])
-    return _errors.markdown_table(
-        ["scenario", "‖x̂ − x‖ (normalized)", "correction only, m: linear / nonlinear",
-         "compensated, m: linear / nonlinear", "largest contribution to the compensated error"], out)

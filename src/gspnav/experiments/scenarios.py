@@ -19,14 +19,27 @@ from types import MappingProxyType
 import numpy as np
 
 from gspnav.base import checks as _checks
+from gspnav.base.readonly import freeze as _freeze
 from gspnav.estimation import correction as _correction
+from gspnav.estimation import kalman as _kalman
+from gspnav.estimation.prepared import (  # noqa: F401
+    FILTER_DEFAULTS,
+    GNSS_SIGMA_R_MAX_M,
+    GNSS_SIGMA_V_MAX_MPS,
+    R_LISTING,
+    SCALE_MAX,
+    UPDATE_EVERY,
+    FilterSetup,
+    Prepared,
+    filter_setup,
+    flight_of,
+    influence_of,
+    measurement_noise,
+    prepare,
+    update_indices,
+)
 from gspnav.model import errors as _errors
 from gspnav.model import injection as _injection
-from gspnav.estimation import kalman as _kalman
-from gspnav.estimation.prepared import (FILTER_DEFAULTS, GNSS_SIGMA_R_MAX_M, GNSS_SIGMA_V_MAX_MPS, R_LISTING,  # noqa: F401
-                             SCALE_MAX, UPDATE_EVERY, FilterSetup, Prepared, filter_setup, flight_of,
-                             influence_of, measurement_noise, prepare, update_indices)
-from gspnav.base.readonly import freeze as _freeze
 
 #: The thesis's four experiments (§3.1 items 1–4): name → parameter names injected at +3σ.
 THESIS_SCENARIOS = MappingProxyType({
@@ -410,58 +423,6 @@ def reduction_table(source, scenarios=tuple(THESIS_SCENARIOS), variants=_correct
             results[i, j] = run_scenario(prep, s, **options)
     return [dict(scenario=s, variant=results[i, j].variant, **row)
             for i, s in enumerate(scenarios) for j in range(len(variants)) for row in results[i, j].table]
-
-
-def reduction_markdown(rows, curves=None):
-    """The end-of-flight table of :func:`reduction_table` rows, as Markdown.
-
-    Parameters
-    ----------
-    rows : list of dict
-        :func:`reduction_table` rows.
-    curves : sequence of str, optional
-        Only these curves (default all).
-
-    Returns
-    -------
-    str
-        One row per scenario × variant × curve: end-of-flight norms |δr|, m and |δv|, m/s, and
-        their reduction against the inertial curve, %.
-    """
-    out = [(f"`{r['scenario']}`", r["variant"], r["curve"], f"{r['end_dr_m']:.3f}", f"{r['end_dv_mps']:.4f}",
-            f"{r['reduction_r_pct']:.2f} %", f"{r['reduction_v_pct']:.2f} %")
-           for r in rows if curves is None or r["curve"] in curves]
-    return _errors.markdown_table(("scenario", "variant", "curve", "\\|δr\\| end, m", "\\|δv\\| end, m/s",
-                                  "δr reduction", "δv reduction"), out)
-
-
-def comparison_markdown(rows):
-    """The reductions of :func:`reduction_table` rows beside the thesis's claims, one row per scenario (Markdown).
-
-    Parameters
-    ----------
-    rows : list of dict
-        :func:`reduction_table` rows (both variants).
-
-    Returns
-    -------
-    str
-        The thesis's claim, the reduction by the correction alone and by each compensation
-        (position / velocity, % of the inertial end-of-flight error).
-    """
-    out = []
-    for s, claim in THESIS_CLAIMS.items():
-        sel = {(r["variant"], r["curve"]): r for r in rows if r["scenario"] == s}
-        if not sel:
-            continue
-        corr = sel.get(("listing", "correction")) or sel.get(("consistent", "correction"))
-        cells = [f"`{s}`", claim, f"{corr['reduction_r_pct']:.2f} / {corr['reduction_v_pct']:.2f}"]
-        for v in ("listing", "consistent"):
-            r = sel.get((v, "compensated"))
-            cells.append(f"{r['reduction_r_pct']:.2f} / {r['reduction_v_pct']:.2f}" if r else "–")
-        out.append(cells)
-    return _errors.markdown_table(("scenario", "thesis", "correction alone, % (δr / δv)",
-                                  "with estimates, listing, %", "with estimates, consistent, %"), out)
 
 
 def yawed_flight(flight, yaw_deg):

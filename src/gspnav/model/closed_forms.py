@@ -21,10 +21,9 @@ parameter, as the columns of H.
 import numpy as np
 
 from gspnav.base.readonly import freeze as _freeze
-from gspnav.base.tables import below
 from gspnav.base.units import G0_MPS2
 from gspnav.model import earth
-from gspnav.model.errors import INDEX, markdown_table
+from gspnav.model.errors import INDEX
 
 #: Relative difference under which a closed form counts as exact (the rest is round-off).
 EXACT_REL = 1e-9
@@ -143,23 +142,3 @@ def compare(flight, H, H_nograv, t_marks_s, lam_per_s2=None):
     return out
 
 
-def compare_markdown(rows):
-    """Markdown table of :func:`compare` (one line per example, one column group per time).
-
-    H₀ marks the examples compared with the influence functions without gravity.  A relative
-    difference below :data:`EXACT_REL` (an exact closed form, equal to round-off) is printed as
-    that bound.
-    """
-    header = ["example", "column", "closed form"]
-    for ts in rows[0]["t_s"]:
-        header += [f"H at {ts:.1f} s", "closed form", "rel. diff."]
-    body = []
-    for r in rows:
-        H = "H₀" if r["against"] != "H" else "H"
-        line = [r["key"], f"{H}: `{r['parameter']}`, {r['row']}", f"${r['formula']}$"]
-        for k in range(len(r["t_s"])):
-            d = r["rel_diff"][k]        # an exact closed form agrees to round-off: say so, not its digits
-            line += [f"{r['influence'][k]:.5g}", f"{r['closed'][k]:.5g}",
-                     below(d, EXACT_REL) if d < EXACT_REL else f"{d:.2e}"]
-        body.append(line)
-    return markdown_table(header, body)

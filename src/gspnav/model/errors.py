@@ -20,7 +20,6 @@ through :func:`convert`, :func:`to_units`, :func:`from_units`.
 import numpy as np
 
 from gspnav.base import checks, units
-from gspnav.base import tables as _tables
 from gspnav.base.readonly import freeze as _freeze_constant
 
 #: The 30 parameter names in the listing's order (``Xzad``).
@@ -395,34 +394,3 @@ def name_mask(names):
     mask = np.zeros(N_PARAMETERS, bool)
     mask[[INDEX[n] for n in names]] = True
     return mask
-
-
-
-# --------------------------------------------------------------------------- display helpers
-#: The package's one table helper (:func:`gspnav.base.tables.markdown_table`), at hand here for the chapters.
-markdown_table = _tables.markdown_table
-
-
-def _fmt(x):
-    return f"{x:.6g}"
-
-
-def presets_markdown():
-    """Both 3σ presets side by side: listing units, engineering units, SI (Markdown table)."""
-    lst_l = to_units(LISTING_3SIGMA_VECTOR, "listing")
-    lst_e = to_units(LISTING_3SIGMA_VECTOR, "engineering")
-    tab_e = to_units(TABLE_3SIGMA_VECTOR, "engineering")
-    rows = []
-    for i, n in enumerate(PARAMETER_NAMES):
-        rows.append((f"`{n}`", f"${PARAMETER_LATEX[n]}$", f"{_fmt(lst_l[i])} {LISTING_UNITS[n]}",
-                     f"{_fmt(lst_e[i])} {ENGINEERING_UNITS[n]}", f"{_fmt(tab_e[i])} {ENGINEERING_UNITS[n]}",
-                     f"{_fmt(LISTING_3SIGMA_VECTOR[i])} / {_fmt(TABLE_3SIGMA_VECTOR[i])} {SI_UNITS[n]}"))
-    return markdown_table(("name", "symbol", "listing Xzad (listing units)", "listing (engineering)",
-                           "Table 1.5.1 (engineering)", "SI: listing / table"), rows)
-
-
-def groups_markdown():
-    """The ten groups: key, parameters, thesis heading, SI and engineering unit (Markdown)."""
-    rows = [(f"`{k}`", ", ".join(f"`{n}`" for n in g["names"]), g["thesis"],
-             SI_UNITS_BY_KIND[g["kind"]], ENGINEERING_UNITS_BY_KIND[g["kind"]]) for k, g in GROUPS.items()]
-    return markdown_table(("group", "parameters", "thesis", "SI unit", "engineering unit"), rows)

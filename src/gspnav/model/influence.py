@@ -32,8 +32,8 @@ import numba
 import numpy as np
 
 from gspnav.base import checks
-from gspnav.model import earth
 from gspnav.base import listing_constants as _listing
+from gspnav.model import earth
 from gspnav.model.errors import INDEX, N_PARAMETERS
 from gspnav.model.flight import Flight
 from gspnav.model.generated import gravity_gradient as _gg
@@ -371,19 +371,3 @@ def g0_error_summary(flight, g0="thesis", t_marks_s=(295.5,), timing="listing"):
     return out
 
 
-def g0_error_markdown(summary, names=None):
-    """Markdown table of :func:`g0_error_summary`: max relative error of G0 and of G = 0 per column."""
-    from gspnav.model.errors import PARAMETER_NAMES, markdown_table
-    hz = summary["horizons"]
-    header = ["parameter"]
-    for label in hz:
-        header += [f"G0: r ({label})", f"G0: v ({label})", f"G=0: r ({label})"]
-    rows = []
-    for j, n in enumerate(PARAMETER_NAMES if names is None else names):
-        jj = PARAMETER_NAMES.index(n)
-        row = [f"`{n}`"]
-        for label, d in hz.items():
-            row += [f"{d['g0']['position'][jj]:.2e}", f"{d['g0']['velocity'][jj]:.2e}",
-                    f"{d['no_gravity']['position'][jj]:.2e}"]
-        rows.append(row)
-    return markdown_table(header, rows)

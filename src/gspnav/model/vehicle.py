@@ -11,8 +11,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gspnav.base import checks
 from gspnav.base.readonly import freeze as _freeze_constant
 from gspnav.base.units import G0_MPS2
+
 
 @dataclass(frozen=True)
 class Vehicle:
@@ -253,3 +255,100 @@ def drag_coefficient(mach, regime=None):
     m = np.asarray(mach, float)
     k = mach_regime(m) if regime is None else np.asarray(regime, int)
     return np.where(k == 0, 0.29, np.where(k == 1, m - 0.51, 0.091 + 0.5 / np.maximum(m, 1e-3)))
+
+
+# =============================================================================================
+# Out-of-plane (yaw) manoeuvre
+# =============================================================================================
+#: Allowed ranges of a :class:`YawManoeuvre` (see its docstring for why).
+YAW_AMPLITUDE_MAX_DEG = 20.0
+YAW_START_MAX_S = 480.0
+YAW_DURATION_RANGE_S = (1.0, 300.0)
+YAW_END_MAX_S = 500.0
+
+
+@dataclass(frozen=True)
+class YawManoeuvre:
+    """A yaw (dog-leg) manoeuvre of the ascent programme: thrust turned out of the launch plane.
+
+    The programme's thrust direction ``u = (cos θ, sin θ, 0)`` (pitch θ in the launch x-y plane)
+    becomes ``u = (cos θ cos ψ, sin θ, cos θ sin ψ)``: the yaw angle ψ turns the horizontal part
+    of the thrust from the launch azimuth (x) towards +z, i.e. to the right of the launch azimuth
+    seen from above (a *positive* ψ is an increase of heading; note that
+    :func:`gspnav.experiments.scenarios.yawed_flight` turns x towards −z for a positive angle).  The yaw
+    angle is a **raised cosine** in and out,
+
+        ψ(t) = A · ½ (1 − cos(2π (t − t₀)/D))   for t₀ ≤ t ≤ t₀ + D,   0 otherwise,
+
+    so the yaw angle and its rate are continuous (a real vehicle cannot step its attitude; a
+    constant yaw over the window would need one), the peak yaw rate is ``π A / D`` and the
+    thrust returns to the launch plane: the manoeuvre leaves an out-of-plane velocity of about
+    ``A · ½ ∫ |ẇ| dt`` over the window and changes the in-plane components only to second
+    order in A (the thrust lost in the plane is ``1 − cos ψ``).  The pitch programme is flown
+    unchanged (open loop); the cut-off is still at the target semi-major axis.
+
+    Attributes
+    ----------
+    amplitude_deg : float
+        Peak yaw angle A, deg, in [−20, 20] (larger dog-legs exhaust the Blok I propellant
+        margin of this vehicle before the target orbit; the generator reports it).
+    start_s : float
+        Start t₀ of the window, s from lift-off, in [0, 480].
+    duration_s : float
+        Duration D of the window, s, in [1, 300]; the window must end by 500 s
+        (``start_s + duration_s <= 500``, before the third-stage cut-off, ~528 s on the
+        reference flight).
+
+    Raises
+    ------
+    ValueError
+        Naming the field (``YawManoeuvre.amplitude_deg: must be a finite real number in [-20, 20], got 30``).
+    """
+
+    amplitude_deg: float = 0.0
+    start_s: float = 150.0
+    duration_s: float = 40.0
+
+    def __post_init__(self):
+        a = checks.real(self.amplitude_deg, "YawManoeuvre.amplitude_deg",
+                        lo=-YAW_AMPLITUDE_MAX_DEG, hi=YAW_AMPLITUDE_MAX_DEG)
+        t0 = checks.real(self.start_s, "YawManoeuvre.start_s", lo=0.0, hi=YAW_START_MAX_S)
+        d = checks.real(self.duration_s, "YawManoeuvre.duration_s", *YAW_DURATION_RANGE_S)
+        if t0 + d > YAW_END_MAX_S:
+            raise ValueError(f"YawManoeuvre.duration_s: the window must end by {YAW_END_MAX_S:g} s "
+                             f"(start_s + duration_s <= {YAW_END_MAX_S:g}), got {t0:g} + {d:g} = {t0 + d:g} s")
+        object.__setattr__(self, "amplitude_deg", a)
+        object.__setattr__(self, "start_s", t0)
+        object.__setattr__(self, "duration_s", d)
+
+    @property
+    def active(self):
+        """True when the amplitude is not zero (a zero manoeuvre is the planar programme)."""
+        return self.amplitude_deg != 0.0
+
+    @property
+    def end_s(self):
+        """End of the window, s."""
+        return self.start_s + self.duration_s
+
+    def yaw_deg(self, t_s):
+        """The yaw angle ψ(t), deg, at times ``t_s`` (array_like, any shape; same shape out)."""
+        return np.rad2deg(yaw_rad(np.asarray(t_s, float), np.deg2rad(self.amplitude_deg), self.start_s,
+                                   self.duration_s))
+
+
+def yaw_rad(t, amp_rad, start_s, duration_s):
+    """Raised-cosine yaw angle (rad), broadcast over ``t`` and the parameters (arrays or scalars)."""
+    phase = (t - start_s) / duration_s
+    inside = (phase > 0.0) & (phase < 1.0)
+    return np.where(inside, amp_rad * 0.5 * (1.0 - np.cos(2.0 * np.pi * np.clip(phase, 0.0, 1.0))), 0.0)
+
+
+def check_manoeuvre(manoeuvre, name="manoeuvre"):
+    """``None`` for no (or a zero) manoeuvre, else the :class:`YawManoeuvre`; one ValueError otherwise."""
+    if manoeuvre is None:
+        return None
+    if not isinstance(manoeuvre, YawManoeuvre):
+        raise ValueError(f"{name}: must be a gspnav.model.vehicle.YawManoeuvre or None, "
+                         f"got {type(manoeuvre).__name__}")
+    return manoeuvre if manoeuvre.active else None

@@ -14,10 +14,19 @@ import numpy as np
 
 from gspnav.base import checks, io
 from gspnav.base.readonly import freeze as _freeze
-from gspnav.model import earth, navigation, trajectory, vehicle
+from gspnav.model import ascent, earth, navigation, trajectory, vehicle
 from gspnav.model.flight import Flight
-from gspnav.model.telemetry import (EXAMPLE_CSV, EXAMPLE_JSON, FORMS, TIME_COLUMN, csv_text, example_files,
-                                    increments, sidecar_text, wdot_from_increments)
+from gspnav.model.telemetry import (
+    EXAMPLE_CSV,
+    EXAMPLE_JSON,
+    FORMS,
+    TIME_COLUMN,
+    csv_text,
+    example_files,
+    increments,
+    sidecar_text,
+    wdot_from_increments,
+)
 
 #: Vostochny 1S: 51°53′03″ N, 128°20′05″ E, 278 m (SpaceBallistics GeoLocations.hpp, in the
 #: workbook's reference notes soyuz-facts §1.9).
@@ -63,7 +72,7 @@ def tune_example_azimuth(x0=347.6, x1=345.6, iterations=8, verbose=False):
     def f(az):
         s, veh = _example_inputs(az)
         g = trajectory.generate(site=s, vehicle=veh, grid=False)
-        o = trajectory.orbit_elements(g.cutoff_r, g.cutoff_v, s)
+        o = ascent.orbit_elements(g.cutoff_r, g.cutoff_v, s)
         res = o["inclination_deg"] - sso_inclination_deg(o["a_m"], o["e"])
         if verbose:
             print(repr(az), res, flush=True)
@@ -92,7 +101,7 @@ def build_example():
     flight = Flight(t=gen.t, wdot=wdot, r=r, v=v, dt=gen.dt, site=site, events=gen.events)
     text = csv_text(flight, "dW")
     rec = wdot_from_increments(increments(flight), flight.dt)
-    o = trajectory.orbit_elements(gen.cutoff_r, gen.cutoff_v, site)
+    o = ascent.orbit_elements(gen.cutoff_r, gen.cutoff_v, site)
     prov = {
         "kind": "synthetic: the workbook's 3-DOF generator, not flight telemetry",
         "generator": {"module": "gspnav.model.trajectory.generate", "version": trajectory.GENERATOR_VERSION,

@@ -18,11 +18,10 @@ from gspnav.base import io
 from gspnav.base.readonly import freeze as _freeze
 from gspnav.base.readonly import thaw
 from gspnav.model import earth, navigation
+from gspnav.model.ascent import _norm, checkpoints, orbit_elements
 from gspnav.model.flight import COLUMN_NAMES, COLUMNS, CSV_NAME, JSON_NAME, reference_files
-from gspnav.model.trajectory import (GENERATOR_VERSION, _norm, checkpoints, generate,
-                                     orbit_elements)
+from gspnav.model.trajectory import GENERATOR_VERSION, generate
 from gspnav.model.vehicle import EVENT_SOURCES, PITCH_TABLE, VEHICLE_SOURCES, Programme, Vehicle
-
 
 #: Targets of the shooting in :func:`tune_parameters`.
 TUNING_TARGETS = _freeze({

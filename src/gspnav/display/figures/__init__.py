@@ -36,56 +36,164 @@ from types import MappingProxyType
 import numpy as np
 
 from gspnav.base import cli, io
-from gspnav.display import workbench
 from gspnav.base.tables import markdown_table
-from gspnav.display.figures import (aiding, dashboard, derivation, errata, error_model, injection_correction,
-                            kalman_estimation, manoeuvre_observability, montecarlo, observability,
-                            own_flight, reference_flight, thesis_figures)
-from gspnav.display.figures._base import (CHAPTERS, KINDS, MC_RUNS, MC_SEED, NOISE_R_M, NOISE_V_MPS, WORKERS,  # noqa: F401
-                                  Context, Entry, _ctx, _flight, slider_default)
-from gspnav.display.figures.reference_flight import (  # noqa: F401
-    G_LOAD_LIMIT, reference_flight_apparent_acceleration, reference_flight_checkpoints,
-    reference_flight_g_load, reference_flight_integrator_residual, reference_flight_profile)
-from gspnav.display.figures.error_model import (  # noqa: F401
-    error_model_bias, error_model_groups, error_model_misprint, error_model_presets)
-from gspnav.display.figures.derivation import (  # noqa: F401
-    G0_COLUMNS, derivation_closed_form_table, derivation_closed_forms, derivation_g0_error, derivation_g0_relative_difference)
-from gspnav.display.figures.injection_correction import (  # noqa: F401
-    YAW_DEG, injection_correction_factors, injection_correction_injected, injection_correction_listing_fixes,
-    injection_correction_reduction, injection_correction_scenario,
-    injection_correction_thesis_comparison, injection_correction_yawed)
-from gspnav.display.figures.kalman_estimation import (  # noqa: F401
-    GNSS_NOISE_LEVELS, GNSS_SEED, kalman_estimation_all_estimates,
-    kalman_estimation_attitude_estimates, kalman_estimation_attitude_gains,
-    kalman_estimation_attitude_gains_beta_gamma, kalman_estimation_estimates_table, kalman_estimation_gain_criterion,
-    kalman_estimation_misalignment_estimates, kalman_estimation_misalignment_gains,
-    kalman_estimation_misalignment_gains_delta1_delta3, kalman_estimation_nis, kalman_estimation_poor_directions, kalman_estimation_noisy_estimates)
-from gspnav.display.figures.observability import (  # noqa: F401
-    observability_analysis, observability_degree, observability_directions, observability_families,
-    observability_groups, observability_spectrum_table,
-    observability_information, observability_prediction, observability_predictions,
-    observability_similarity, observability_spectrum)
-from gspnav.display.figures.manoeuvre_observability import (  # noqa: F401
-    manoeuvre_observability_bars, manoeuvre_observability_cost, manoeuvre_observability_count,
-    manoeuvre_observability_experiment_rows, manoeuvre_observability_experiments, manoeuvre_observability_frame,
-    manoeuvre_observability_ratio, manoeuvre_observability_ratios, manoeuvre_observability_smallest,
-    manoeuvre_observability_wdot_z, manoeuvre_sweep)
-from gspnav.display.figures.montecarlo import (  # noqa: F401
-    montecarlo_consistency, montecarlo_consistency_runs, montecarlo_end_dr,
-    montecarlo_end_dr_listing, montecarlo_experiments, montecarlo_nees, montecarlo_nis,
-    montecarlo_reduction, montecarlo_summary)
+from gspnav.display import workbench
+from gspnav.display.figures import (
+    aiding,
+    dashboard,
+    derivation,
+    errata,
+    error_model,
+    injection_correction,
+    kalman_estimation,
+    manoeuvre_observability,
+    montecarlo,
+    observability,
+    own_flight,
+    reference_flight,
+    thesis_figures,
+)
+from gspnav.display.figures._base import (  # noqa: F401
+    CHAPTERS,
+    KINDS,
+    MC_RUNS,
+    MC_SEED,
+    NOISE_R_M,
+    NOISE_V_MPS,
+    WORKERS,
+    Context,
+    Entry,
+    _ctx,
+    _flight,
+    slider_default,
+)
 from gspnav.display.figures.aiding import (  # noqa: F401
-    aiding_consistency, aiding_consistency_runs, aiding_curves, aiding_fd, aiding_fd_check, aiding_grid,
-    aiding_nees, aiding_noise, aiding_noise_runs, aiding_period, aiding_period_outage_grid)
-from gspnav.display.figures.thesis_figures import thesis_figures_misalignment, thesis_figures_rotations  # noqa: F401
-from gspnav.display.figures.own_flight import (  # noqa: F401
-    own_flight_acceleration, own_flight_comparison, own_flight_experiment, own_flight_flights, own_flight_influence,
-    own_flight_observability, own_flight_observability_figure, own_flight_observability_table, own_flight_prepared,
-    own_flight_reduction, own_flight_rows, own_flight_schema_columns, own_flight_schema_sidecar)
+    aiding_consistency,
+    aiding_consistency_runs,
+    aiding_curves,
+    aiding_fd,
+    aiding_fd_check,
+    aiding_grid,
+    aiding_nees,
+    aiding_noise,
+    aiding_noise_runs,
+    aiding_period,
+    aiding_period_outage_grid,
+)
+from gspnav.display.figures.derivation import (  # noqa: F401
+    G0_COLUMNS,
+    derivation_closed_form_table,
+    derivation_closed_forms,
+    derivation_g0_error,
+    derivation_g0_relative_difference,
+)
 from gspnav.display.figures.errata import (  # noqa: F401
-    DRIFT_FORMULAS, GRADIENT_TIMES_S, NORMALIZATION_LABELS, errata_categories,
-    errata_drift_formulas, errata_gradient, errata_gradient_table, errata_normalization,
-    errata_normalization_estimates, errata_printed_h, errata_summary, errata_table_vs_listing)
+    DRIFT_FORMULAS,
+    GRADIENT_TIMES_S,
+    NORMALIZATION_LABELS,
+    errata_categories,
+    errata_drift_formulas,
+    errata_gradient,
+    errata_gradient_table,
+    errata_normalization,
+    errata_normalization_estimates,
+    errata_printed_h,
+    errata_summary,
+    errata_table_vs_listing,
+)
+from gspnav.display.figures.error_model import (  # noqa: F401
+    error_model_bias,
+    error_model_groups,
+    error_model_misprint,
+    error_model_presets,
+)
+from gspnav.display.figures.injection_correction import (  # noqa: F401
+    YAW_DEG,
+    injection_correction_factors,
+    injection_correction_injected,
+    injection_correction_listing_fixes,
+    injection_correction_reduction,
+    injection_correction_scenario,
+    injection_correction_thesis_comparison,
+    injection_correction_yawed,
+)
+from gspnav.display.figures.kalman_estimation import (  # noqa: F401
+    GNSS_NOISE_LEVELS,
+    GNSS_SEED,
+    kalman_estimation_all_estimates,
+    kalman_estimation_attitude_estimates,
+    kalman_estimation_attitude_gains,
+    kalman_estimation_attitude_gains_beta_gamma,
+    kalman_estimation_estimates_table,
+    kalman_estimation_gain_criterion,
+    kalman_estimation_misalignment_estimates,
+    kalman_estimation_misalignment_gains,
+    kalman_estimation_misalignment_gains_delta1_delta3,
+    kalman_estimation_nis,
+    kalman_estimation_noisy_estimates,
+    kalman_estimation_poor_directions,
+)
+from gspnav.display.figures.manoeuvre_observability import (  # noqa: F401
+    manoeuvre_observability_bars,
+    manoeuvre_observability_cost,
+    manoeuvre_observability_count,
+    manoeuvre_observability_experiment_rows,
+    manoeuvre_observability_experiments,
+    manoeuvre_observability_frame,
+    manoeuvre_observability_ratio,
+    manoeuvre_observability_ratios,
+    manoeuvre_observability_smallest,
+    manoeuvre_observability_wdot_z,
+    manoeuvre_sweep,
+)
+from gspnav.display.figures.montecarlo import (  # noqa: F401
+    montecarlo_consistency,
+    montecarlo_consistency_runs,
+    montecarlo_end_dr,
+    montecarlo_end_dr_listing,
+    montecarlo_experiments,
+    montecarlo_nees,
+    montecarlo_nis,
+    montecarlo_reduction,
+    montecarlo_summary,
+)
+from gspnav.display.figures.observability import (  # noqa: F401
+    observability_analysis,
+    observability_degree,
+    observability_directions,
+    observability_families,
+    observability_groups,
+    observability_information,
+    observability_prediction,
+    observability_predictions,
+    observability_similarity,
+    observability_spectrum,
+    observability_spectrum_table,
+)
+from gspnav.display.figures.own_flight import (  # noqa: F401
+    own_flight_acceleration,
+    own_flight_comparison,
+    own_flight_experiment,
+    own_flight_flights,
+    own_flight_influence,
+    own_flight_observability,
+    own_flight_observability_figure,
+    own_flight_observability_table,
+    own_flight_prepared,
+    own_flight_reduction,
+    own_flight_rows,
+    own_flight_schema_columns,
+    own_flight_schema_sidecar,
+)
+from gspnav.display.figures.reference_flight import (  # noqa: F401
+    G_LOAD_LIMIT,
+    reference_flight_apparent_acceleration,
+    reference_flight_checkpoints,
+    reference_flight_g_load,
+    reference_flight_integrator_residual,
+    reference_flight_profile,
+)
+from gspnav.display.figures.thesis_figures import thesis_figures_misalignment, thesis_figures_rotations  # noqa: F401
 
 #: The chapter modules, in the order of the book.
 CHAPTER_MODULES = MappingProxyType({

@@ -6,8 +6,9 @@ run the same ones: a finite-difference check of the reset algebra, the grid of a
 white GNSS noise, and the three filters under Gauss–Markov GNSS errors.
 """
 
-from gspnav.experiments import aiding, montecarlo, scenarios
+from gspnav.display import tables
 from gspnav.display.figures._base import _ctx, entry
+from gspnav.experiments import aiding, montecarlo, scenarios
 
 #: The finite-difference check: corrections at these times (s), one GNSS outage (s, s), the step.
 FD_CORRECTIONS_S, FD_OUTAGES_S, FD_STEP = (295.5, 415.5), ((430.0, 470.0),), 1e-2
@@ -37,7 +38,7 @@ def aiding_fd_check(flight=None):
 
 
 def aiding_fd(flight=None, *, fd=None):
-    return aiding.fd_markdown(aiding_fd_check(flight) if fd is None else fd)
+    return tables.aiding_fd_markdown(aiding_fd_check(flight) if fd is None else fd)
 
 
 def aiding_period_outage_grid(flight=None):
@@ -47,7 +48,7 @@ def aiding_period_outage_grid(flight=None):
 
 
 def aiding_grid(flight=None, *, grid=None):
-    return aiding.grid_markdown(aiding_period_outage_grid(flight) if grid is None else grid)
+    return tables.aiding_grid_markdown(aiding_period_outage_grid(flight) if grid is None else grid)
 
 
 def aiding_period(flight=None, *, grid=None):
@@ -72,7 +73,7 @@ def aiding_noise_runs(flight=None):
 
 
 def aiding_noise(flight=None, *, runs=None):
-    return aiding.noise_markdown(aiding_noise_runs(flight) if runs is None else runs)
+    return tables.aiding_noise_markdown(aiding_noise_runs(flight) if runs is None else runs)
 
 
 def aiding_consistency_runs(flight=None):
@@ -90,7 +91,7 @@ def aiding_consistency_runs(flight=None):
 
 def aiding_consistency(flight=None, *, runs=None):
     runs = aiding_consistency_runs(flight) if runs is None else runs
-    return aiding.consistency_markdown(aiding.consistency_summary(runs))
+    return tables.aiding_consistency_markdown(aiding.consistency_summary(runs))
 
 
 def aiding_nees(flight=None, *, runs=None):

@@ -1,11 +1,10 @@
 """Figures and tables of the chapter on the derivation (``notebooks/derivation.ipynb``)."""
 
 
-from gspnav.model import closed_forms, errors, influence
-from gspnav.estimation import correction
-from gspnav.display import plots
+from gspnav.display import plots, tables
 from gspnav.display.figures._base import _flight, entry
-
+from gspnav.estimation import correction
+from gspnav.model import closed_forms, errors, influence
 
 #: Columns of the G0-approximation figure.
 G0_COLUMNS = ("alpha0", "omega_tau_x", "tau_y", "dv0_z")
@@ -63,7 +62,7 @@ def derivation_closed_form_table(flight=None, *, rows=None):
         rows = closed_forms.compare(flight, influence.influence_functions(flight),
                                     influence.influence_functions(flight, gravity=False),
                                     (correction.T_CORRECTION_S, flight.t[-1]))
-    return closed_forms.compare_markdown(rows)
+    return tables.closed_forms_markdown(rows)
 
 
 def _g0_summary(flight, summary):
@@ -106,7 +105,7 @@ def derivation_g0_error(flight=None, *, summary=None):
     str
         Markdown table.
     """
-    return influence.g0_error_markdown(_g0_summary(flight, summary))
+    return tables.g0_error_markdown(_g0_summary(flight, summary))
 
 
 #: The chapter's entries, in the order of the chapter.

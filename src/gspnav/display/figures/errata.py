@@ -5,9 +5,9 @@ import functools
 import numpy as np
 
 from gspnav import errata
+from gspnav.base.readonly import freeze as _freeze_constant
 from gspnav.display import plots
 from gspnav.display.figures._base import _flight, _markdown, entry
-from gspnav.base.readonly import freeze as _freeze_constant
 
 
 def _verdicts(flight=None, *, group):

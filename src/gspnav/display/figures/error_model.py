@@ -1,20 +1,20 @@
 """Figures and tables of the chapter on the error model (``notebooks/error_model.ipynb``)."""
 
 
-from gspnav.estimation import correction
 from gspnav import errata
-from gspnav.model import errors
+from gspnav.display import tables
 from gspnav.display.figures._base import entry
+from gspnav.estimation import correction
 
 
 def error_model_groups(flight=None):
-    """:func:`gspnav.model.errors.groups_markdown` (the flight is not used)."""
-    return errors.groups_markdown()
+    """:func:`gspnav.display.tables.error_groups_markdown` (the flight is not used)."""
+    return tables.error_groups_markdown()
 
 
 def error_model_presets(flight=None):
-    """:func:`gspnav.model.errors.presets_markdown` (the flight is not used)."""
-    return errors.presets_markdown()
+    """:func:`gspnav.display.tables.presets_markdown` (the flight is not used)."""
+    return tables.presets_markdown()
 
 
 def error_model_misprint(flight=None):

@@ -4,11 +4,12 @@ import functools
 
 import numpy as np
 
-from gspnav.estimation import correction
-from gspnav.model import errors
-from gspnav.display import plots
-from gspnav.experiments import scenarios
+from gspnav.base.tables import markdown_table
+from gspnav.display import plots, tables
 from gspnav.display.figures._base import _flight, _run, _source, entry, slider_entries
+from gspnav.estimation import correction
+from gspnav.experiments import scenarios
+from gspnav.model import errors
 
 
 def injection_correction_injected(flight=None):
@@ -24,10 +25,10 @@ def injection_correction_injected(flight=None):
     for name, names in scenarios.THESIS_SCENARIOS.items():
         groups = sorted({errors.GROUP_OF[n] for n in names}, key=list(errors.GROUPS).index)
         rows.append((f"`{name}`", len(names), "; ".join(errors.GROUPS[g]["title"] for g in groups)))
-    first = errors.markdown_table(("scenario", "parameters", "error groups"), rows)
+    first = markdown_table(("scenario", "parameters", "error groups"), rows)
     values = [(f"`{n}`", f"${errors.PARAMETER_LATEX[n]}$", f"{val:.6g} {unit}")
               for n, g, val, unit in errors.table(errors.LISTING_3SIGMA, system="engineering")]
-    return first + "\n\n" + errors.markdown_table(("parameter", "symbol", "3σ (listing, as injected)"), values)
+    return first + "\n\n" + markdown_table(("parameter", "symbol", "3σ (listing, as injected)"), values)
 
 
 def injection_correction_scenario(flight=None, scenario="attitude", quantity="dr", *, results=None):
@@ -114,25 +115,25 @@ def injection_correction_factors(flight=None, *, results=None):
     what = {"dr": "position δr", "dv": "velocity δv"}
     rows = [(what[r["quantity"]], r["axis"] if r["axis"] != "norm" else "norm of the vector",
              f"{r['end']:.1f}", f"{r['peak']:.1f}") for r in correction_factors(res)]
-    return errors.markdown_table(("quantity", "axis", "at the end of the flight",
+    return markdown_table(("quantity", "axis", "at the end of the flight",
                                   "largest after the correction"), rows)
 
 
 def injection_correction_reduction(flight=None, *, rows=None):
-    """:func:`~gspnav.experiments.scenarios.reduction_markdown` of :func:`gspnav.experiments.scenarios.reduction_table` (``rows`` if given)."""
-    return scenarios.reduction_markdown(scenarios.reduction_table(_source(flight)) if rows is None else rows)
+    """:func:`~gspnav.display.tables.reduction_markdown` of :func:`gspnav.experiments.scenarios.reduction_table` (``rows`` if given)."""
+    return tables.reduction_markdown(scenarios.reduction_table(_source(flight)) if rows is None else rows)
 
 
 def injection_correction_thesis_comparison(flight=None, *, rows=None):
-    """:func:`~gspnav.experiments.scenarios.comparison_markdown` of :func:`gspnav.experiments.scenarios.reduction_table` (``rows`` if given)."""
-    return scenarios.comparison_markdown(scenarios.reduction_table(_source(flight)) if rows is None else rows)
+    """:func:`~gspnav.display.tables.thesis_comparison_markdown` of :func:`gspnav.experiments.scenarios.reduction_table` (``rows`` if given)."""
+    return tables.thesis_comparison_markdown(scenarios.reduction_table(_source(flight)) if rows is None else rows)
 
 
 def injection_correction_listing_fixes(flight=None, *, rows=None):
     """The reduction table over :func:`gspnav.estimation.correction.listing_fixes`, compensated curve only (Markdown)."""
     if rows is None:
         rows = scenarios.reduction_table(_source(flight), variants=correction.listing_fixes())
-    return scenarios.reduction_markdown(rows, curves=("compensated",))
+    return tables.reduction_markdown(rows, curves=("compensated",))
 
 
 #: Yaw of the flight of the δ1-sign experiment, deg.
@@ -149,7 +150,7 @@ def yawed_rows(flight=None):
 
 def injection_correction_yawed(flight=None, *, rows=None):
     """The reduction table on :func:`gspnav.experiments.scenarios.yawed_flight` for three variants (Markdown)."""
-    return scenarios.reduction_markdown(yawed_rows(flight) if rows is None else rows, curves=("correction", "compensated"))
+    return tables.reduction_markdown(yawed_rows(flight) if rows is None else rows, curves=("correction", "compensated"))
 
 
 #: The chapter's entries, in the order of the chapter.

@@ -2,11 +2,12 @@
 
 import numpy as np
 
-from gspnav.estimation import correction
-from gspnav.model import errors
+from gspnav.base.tables import markdown_table
 from gspnav.display import plots
-from gspnav.experiments import scenarios
 from gspnav.display.figures._base import _run, _source, entry, slider_entries
+from gspnav.estimation import correction
+from gspnav.experiments import scenarios
+from gspnav.model import errors
 
 
 def kalman_estimation_attitude_estimates(flight=None, *, result=None):
@@ -74,7 +75,7 @@ def kalman_estimation_gain_criterion(flight=None, *, gains=None):
             rows.append((f"${errors.PARAMETER_LATEX[n]}$ ({kind})", f"{d['peak_r']:.3g} at {d['t_peak_s']:.0f} s",
                          f"{d['end_r']:.3g}", f"{100 * d['decay_r']:.1f}", f"{d['peak_v']:.3g}", f"{d['end_v']:.3g}",
                          f"{d['sigma_end']:.3f}"))
-    return errors.markdown_table(("parameter", "peak position gain, 1/m", "at the correction, 1/m",
+    return markdown_table(("parameter", "peak position gain, 1/m", "at the correction, 1/m",
                                   "at the correction / peak, %", "peak velocity gain, s/m",
                                   "at the correction, s/m", "posterior σ / prior σ"), rows)
 
@@ -98,7 +99,7 @@ def kalman_estimation_estimates_table(flight=None, *, result=None):
         s = res.sigma_history[-1, i]
         rows.append((f"${errors.PARAMETER_LATEX[n]}$", f"{res.estimate[i]:.3f}", f"{res.truth[i]:.3f}", f"{s:.4f}",
                      f"{1 / s:.1f}"))
-    return errors.markdown_table(("parameter", "estimate", "truth", "√P", "√P₀ / √P"), rows)
+    return markdown_table(("parameter", "estimate", "truth", "√P", "√P₀ / √P"), rows)
 
 
 def kalman_estimation_poor_directions(flight=None, *, prediction=None):
@@ -116,13 +117,13 @@ def kalman_estimation_poor_directions(flight=None, *, prediction=None):
     str
         Markdown table.
     """
-    from gspnav.experiments import observability
     from gspnav.display.figures.observability import observability_analysis
+    from gspnav.experiments import observability
     if prediction is None:
         _, p_all = scenarios.scenario_errors("all")
         prediction = observability.linear_prediction(_source(flight), p_all, observability_analysis(flight))
     poor = sorted((d for d in prediction["contributions"] if d["ratio"] ** 2 > 0.5), key=lambda d: -d["ratio"])
-    return errors.markdown_table(("variance", "share of ‖δr‖ at the end, m", "direction (normalized parameters)"),
+    return markdown_table(("variance", "share of ‖δr‖ at the end, m", "direction (normalized parameters)"),
                                  [(f"{d['ratio'] ** 2:.5f}", f"{d['end_m']:.3f}", d["combination"].replace("_", "\\_"))
                                   for d in poor])
 
@@ -149,7 +150,7 @@ def kalman_estimation_nis(flight=None):
             r = {row["curve"]: row for row in res.table}
             rows.append((f"{sr:.1f} m, {sv:.2f} m/s", v, f"{np.mean(res.nis):.2f}",
                          f"{r['correction']['reduction_r_pct']:.2f}", f"{r['compensated']['reduction_r_pct']:.2f}"))
-    return errors.markdown_table(("GNSS noise σ per axis", "variant", "mean NIS", "reduction of ‖δr‖ at the end, "
+    return markdown_table(("GNSS noise σ per axis", "variant", "mean NIS", "reduction of ‖δr‖ at the end, "
                                   "correction only, %", "the same, compensated, %"), rows)
 
 

@@ -7,9 +7,10 @@ The builders share one :func:`gspnav.experiments.manoeuvre.sweep` through the :c
 
 import numpy as np
 
-from gspnav.model import errors
-from gspnav.experiments import manoeuvre, observability
+from gspnav.display import tables
 from gspnav.display.figures._base import _ctx, entry
+from gspnav.experiments import manoeuvre, observability
+from gspnav.model import errors
 
 #: The manoeuvre of the chapter's experiments and of the slider's default frame: peak yaw, deg, and start, s.
 EXPERIMENT_AMPLITUDE_DEG, EXPERIMENT_START_S = 10.0, 180.0
@@ -157,17 +158,17 @@ def manoeuvre_observability_bars(flight=None, *, sweep=None):
 
 def manoeuvre_observability_ratios(flight=None, *, sweep=None, start_s=EXPERIMENT_START_S):
     sw = manoeuvre_sweep(flight) if sweep is None else sweep
-    return manoeuvre.ratio_markdown(sw, start_s, manoeuvre.NEVER_LEARNT + ALSO_DRAWN)
+    return tables.manoeuvre_ratio_markdown(sw, start_s, manoeuvre.NEVER_LEARNT + ALSO_DRAWN)
 
 
 def manoeuvre_observability_cost(flight=None, *, sweep=None, start_s=EXPERIMENT_START_S):
     sw = manoeuvre_sweep(flight) if sweep is None else sweep
-    return manoeuvre.cost_markdown(sw, start_s)
+    return tables.manoeuvre_cost_markdown(sw, start_s)
 
 
 def manoeuvre_observability_smallest(flight=None, *, sweep=None):
     sw = manoeuvre_sweep(flight) if sweep is None else sweep
-    return manoeuvre.smallest_markdown(manoeuvre.smallest_observable(sw))
+    return tables.smallest_manoeuvre_markdown(manoeuvre.smallest_observable(sw))
 
 
 def manoeuvre_observability_experiment_rows(flight=None, *, sweep=None):
@@ -183,7 +184,7 @@ def manoeuvre_observability_experiment_rows(flight=None, *, sweep=None):
 
 def manoeuvre_observability_experiments(flight=None, *, sweep=None, rows=None):
     rows = manoeuvre_observability_experiment_rows(flight, sweep=sweep) if rows is None else rows
-    return manoeuvre.experiments_markdown(rows)
+    return tables.manoeuvre_experiments_markdown(rows)
 
 
 #: The chapter's entries, in the order of the chapter.

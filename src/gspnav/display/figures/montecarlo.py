@@ -1,9 +1,9 @@
 """Figures and tables of the chapter on Monte Carlo (``notebooks/montecarlo.ipynb``)."""
 
 
-from gspnav.experiments import montecarlo
-from gspnav.display import plots
+from gspnav.display import plots, tables
 from gspnav.display.figures._base import _ctx, entry
+from gspnav.experiments import montecarlo
 
 
 def montecarlo_experiments(flight=None):
@@ -17,7 +17,7 @@ def montecarlo_consistency_runs(flight=None):
 
 
 def montecarlo_summary(flight=None, *, results=None):
-    return montecarlo.summary_markdown(montecarlo_experiments(flight) if results is None else results)
+    return tables.montecarlo_summary_markdown(montecarlo_experiments(flight) if results is None else results)
 
 
 def montecarlo_end_dr(flight=None, *, results=None, variant="consistent"):
@@ -34,7 +34,7 @@ def montecarlo_reduction(flight=None, *, results=None):
 
 
 def montecarlo_consistency(flight=None, *, runs=None):
-    return montecarlo.consistency_markdown(montecarlo_consistency_runs(flight) if runs is None else runs)
+    return tables.montecarlo_consistency_markdown(montecarlo_consistency_runs(flight) if runs is None else runs)
 
 
 def _consistency_plot(flight, runs, key):

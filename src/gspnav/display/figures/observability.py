@@ -1,10 +1,11 @@
 """Figures and tables of the chapter on observability (``notebooks/observability.ipynb``)."""
 
 
-from gspnav.model import errors
-from gspnav.experiments import observability, scenarios
-from gspnav.display import plots
+from gspnav.base.tables import markdown_table
+from gspnav.display import plots, tables
 from gspnav.display.figures._base import NOISE_R_M, NOISE_V_MPS, _ctx, entry
+from gspnav.experiments import observability, scenarios
+from gspnav.model import errors
 
 
 def observability_analysis(flight=None, *, noisy=False):
@@ -43,7 +44,7 @@ def observability_spectrum_table(flight=None, *, obs=None):
         resolved = w[w > (30 * np.finfo(float).eps) ** 2 * w[0]]
         rows.append((f"{obs.t_s[k]:.2f}", int(np.sum(w > 1)), int(np.sum(w > 1e4)), int(np.sum(resolved < 1e-3)),
                      f"{w[0]:.1e}", f"{resolved.min():.1e}"))
-    return errors.markdown_table(("t, s", "eigenvalues above the prior's 1", "above 1e4", "below 1e-3",
+    return markdown_table(("t, s", "eigenvalues above the prior's 1", "above 1e4", "below 1e-3",
                                   "largest", "smallest resolved"), rows)
 
 
@@ -51,7 +52,7 @@ def observability_families(flight=None, *, obs=None):
     """The two families of :func:`gspnav.experiments.observability.family_similarity` (Markdown table)."""
     obs = observability_analysis(flight) if obs is None else obs
     fam = observability.family_similarity(obs.setup)
-    return errors.markdown_table(("family", "parameters"), [
+    return markdown_table(("family", "parameters"), [
         (label, ", ".join(f"${errors.PARAMETER_LATEX[n]}$" for n in fam[key]))
         for label, key in (("out of plane", "out_of_plane"), ("in plane", "in_plane"))])
 
@@ -69,7 +70,7 @@ def observability_groups(flight=None, *, obs=None, obs_noisy=None):
     b = observability.group_observability(obs_noisy.P[-1], obs_noisy.P0)
     rows = [[x["title"], f"{x['rms_ratio']:.3f}", f"{x['best_ratio']:.3f}", f"{x['worst_ratio']:.3f}",
              f"{y['rms_ratio']:.3f}", f"{y['worst_ratio']:.3f}"] for x, y in zip(a, b)]
-    return errors.markdown_table(
+    return markdown_table(
         ["group", "RMS σ ratio, R = 1e-4·I", "best direction", "worst direction",
          f"RMS, GNSS {NOISE_R_M:g} m / {NOISE_V_MPS:g} m/s", "worst"], rows)
 
@@ -82,14 +83,14 @@ def observability_similarity(flight=None, *, obs=None):
 
 def observability_directions(flight=None, *, obs=None):
     obs = observability_analysis(flight) if obs is None else obs
-    return observability.directions_markdown(observability.poor_directions(obs.P[-1], obs.P0), obs.setup)
+    return tables.poor_directions_markdown(observability.poor_directions(obs.P[-1], obs.P0), obs.setup)
 
 
 def observability_information(flight=None, *, obs=None):
     obs = observability_analysis(flight) if obs is None else obs
     ratio = obs.ratio[-1]
     rows = sorted(observability.parameter_information(obs.setup), key=lambda r: -ratio[errors.INDEX[r["name"]]])
-    return observability.information_markdown(rows, ratio)
+    return tables.information_markdown(rows, ratio)
 
 
 def observability_predictions(flight=None, *, obs=None):
@@ -107,7 +108,7 @@ def observability_predictions(flight=None, *, obs=None):
 
 
 def observability_prediction(flight=None, *, rows=None):
-    return observability.prediction_markdown(observability_predictions(flight) if rows is None else rows)
+    return tables.prediction_markdown(observability_predictions(flight) if rows is None else rows)
 
 
 #: The chapter's entries, in the order of the chapter.

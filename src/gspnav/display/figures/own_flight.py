@@ -10,10 +10,12 @@ Markdown text, for ``python -m gspnav own-flight FILE.csv``.
 
 import numpy as np
 
-from gspnav.estimation import correction
-from gspnav.model import errors, influence, telemetry, trajectory
-from gspnav.experiments import observability, scenarios
+from gspnav.base.tables import markdown_table
+from gspnav.display import tables
 from gspnav.display.figures._base import _ctx, entry
+from gspnav.estimation import correction
+from gspnav.experiments import observability, scenarios
+from gspnav.model import ascent, errors, influence, telemetry
 
 #: σ ratio below which a parameter counts as observable (issue 16).
 OBSERVABLE_RATIO = 0.5
@@ -68,7 +70,7 @@ def own_flight_schema_columns(flight=None):
                         ("dW", "apparent-velocity increment over the cycle (`t_s` − Δt, `t_s`]; 0 in the first row")):
         for c, a in zip(telemetry.FORMS[form], "xyz"):
             rows.append((f"`{c}`", telemetry.UNITS[c], axis[a], words))
-    return errors.markdown_table(("column", "unit", "launch-inertial axis", "meaning"), rows)
+    return markdown_table(("column", "unit", "launch-inertial axis", "meaning"), rows)
 
 
 def own_flight_schema_sidecar(flight=None):
@@ -82,7 +84,7 @@ def own_flight_schema_sidecar(flight=None):
         ("`csv_sha256`", "optional", "sha256 of the CSV file; checked if given"),
         ("`provenance`", "optional", "object, free form: where the data come from"),
     ]
-    return errors.markdown_table(("key", "", "value"), rows) + (
+    return markdown_table(("key", "", "value"), rows) + (
         "\n¹ or passed to `read_telemetry(..., site=gspnav.model.earth.Site(...))` instead (not both).\n")
 
 
@@ -95,11 +97,11 @@ def flight_summary(f):
     dict
         ``site`` (:class:`gspnav.model.earth.Site`), ``n``, ``dt_s``, ``t_end_s``, ``height_end_km``,
         ``speed_end_mps``, ``perigee_km``, ``apogee_km``, ``inclination_deg`` (osculating orbit at
-        the last sample, :func:`gspnav.model.trajectory.orbit_elements`), ``max_wdot_mps2``,
+        the last sample, :func:`gspnav.model.ascent.orbit_elements`), ``max_wdot_mps2``,
         ``max_wdot_z_mps2`` (largest out-of-plane apparent acceleration).
     """
     from gspnav.model import earth
-    o = trajectory.orbit_elements(f.r[-1], f.v[-1], f.site)
+    o = ascent.orbit_elements(f.r[-1], f.v[-1], f.site)
     w = np.asarray(f.wdot)
     return {"site": f.site, "n": f.n, "dt_s": f.dt, "t_end_s": float(f.t[-1]),
             "height_end_km": float(earth.geodetic_height(f.r[-1], f.site)) / 1e3,
@@ -129,15 +131,15 @@ def own_flight_flights(flight=None, *, own=None):
         ("largest out-of-plane apparent acceleration", f"{a['max_wdot_z_mps2']:.2e} m/s²",
          f"{b['max_wdot_z_mps2']:.2e} m/s²"),
     ]
-    return errors.markdown_table(("", OWN_LABEL, REFERENCE_LABEL), rows, align="lrr")
+    return markdown_table(("", OWN_LABEL, REFERENCE_LABEL), rows, align="lrr")
 
 
 def own_flight_acceleration(flight=None, *, own=None):
     """|Ẇ| and the out-of-plane Ẇ_z of both flights against time (two panels)."""
     import matplotlib.pyplot as plt
 
-    from gspnav.model.flight import EVENT_SHORT_LABELS
     from gspnav.display.plots import mark_events
+    from gspnav.model.flight import EVENT_SHORT_LABELS
     ctx = _ctx(flight)
     mine, ref = _own(ctx, own), ctx.flight
     fig, axes = plt.subplots(2, 1, figsize=(8.0, 6.0), sharex=True)
@@ -216,7 +218,7 @@ def own_flight_influence(flight=None, *, own=None, H_own=None, H_ref=None):
 def own_flight_reduction(flight=None, *, own=None, rows=None):
     """End-of-flight table of the four experiments × two variants on the own flight (Markdown)."""
     rows = own_flight_rows(flight, own=own) if rows is None else rows
-    return scenarios.reduction_markdown(rows)
+    return tables.reduction_markdown(rows)
 
 
 def own_flight_experiment(flight=None, *, own=None, results=None, scenario="all"):
@@ -245,7 +247,7 @@ def own_flight_comparison(flight=None, *, own=None, rows=None, reference_rows=No
             cells.append(f"{a[s, variant, curve]['reduction_r_pct']:.2f} % / {b[s, variant, curve]['reduction_r_pct']:.2f} %")
         cells.append(f"{a[s, 'consistent', 'compensated']['end_dr_m']:.3f} / {b[s, 'consistent', 'compensated']['end_dr_m']:.3f}")
         out.append(cells)
-    return errors.markdown_table(("experiment", "correction only", "compensated, listing", "compensated, consistent",
+    return markdown_table(("experiment", "correction only", "compensated, listing", "compensated, consistent",
                                   "compensated \\|δr\\| end, m (consistent)"), out, align="lrrrr") + (
         f"\nEach cell: {OWN_LABEL} / {REFERENCE_LABEL}; reductions of the end-of-flight \\|δr\\| against the "
         "inertial curve.\n")
@@ -291,7 +293,7 @@ def own_flight_observability_table(flight=None, *, own=None, obs=None, reference
             ("known to 10 % of the prior (σ ratio < 0.1)", a["well"], b["well"]),
             ("not learnt at all (σ ratio > 0.999)", len(a["never"]), len(b["never"])),
             ("the parameters not learnt", names(a), names(b))]
-    return errors.markdown_table(("of the 30 parameters", OWN_LABEL, REFERENCE_LABEL), rows, align="lrr")
+    return markdown_table(("of the 30 parameters", OWN_LABEL, REFERENCE_LABEL), rows, align="lrr")
 
 
 # ============================================================================ the chain as text (command line)

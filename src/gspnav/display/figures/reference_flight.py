@@ -1,12 +1,11 @@
 """Figures and tables of the chapter on the reference flight (``notebooks/reference_flight.ipynb``)."""
 
 
-from gspnav.display import plots
-from gspnav.model import trajectory
 from gspnav.base.tables import markdown_table
-from gspnav.model.flight import EVENT_SHORT_LABELS, flight_profile
+from gspnav.display import plots
 from gspnav.display.figures._base import _ctx, _flight, entry
-
+from gspnav.model import ascent
+from gspnav.model.flight import EVENT_SHORT_LABELS, flight_profile
 
 #: Load-factor limit drawn on the load figure, g (Arianespace, the checkpoints' accepted range).
 G_LOAD_LIMIT = 4.3
@@ -64,7 +63,7 @@ def checkpoint_markdown(rows):
 
 
 def reference_flight_checkpoints(flight=None, *, generated=None):
-    """The checkpoint table (:func:`gspnav.model.trajectory.checkpoints`) of the generator's ascent.
+    """The checkpoint table (:func:`gspnav.model.ascent.checkpoints`) of the generator's ascent.
 
     Parameters
     ----------
@@ -79,7 +78,7 @@ def reference_flight_checkpoints(flight=None, *, generated=None):
         Markdown table.
     """
     gen = _ctx(flight).generated() if generated is None else generated
-    return checkpoint_markdown(trajectory.checkpoints(gen))
+    return checkpoint_markdown(ascent.checkpoints(gen))
 
 
 def reference_flight_integrator_residual(flight=None, *, generated=None):

@@ -8,16 +8,34 @@ come in; engineering units (km, km/s, deg, g) appear only on the axes.  Modules:
 module of its chapter, with units on every axis.
 """
 
-from gspnav.display.plots._common import (  # noqa: F401
-    mark_events, FIGSIZE)
-from gspnav.display.plots.foundations import (  # noqa: F401
-    plot_flight_profile, plot_apparent_acceleration, plot_g_load, plot_integrator_residual,
-    plot_relative_difference, plot_closed_form_examples, misaligned_axes, plot_misaligned_axes,
-    plot_rotation_sequence)
-from gspnav.display.plots.experiments import (  # noqa: F401
-    ScenarioCurves, scenario_title, scenario_figure, estimates_figure, gains_figure,
-    SCENARIO_FIGSIZE, SCENARIO_WORDS)
+from gspnav.display.plots._common import FIGSIZE, mark_events  # noqa: F401
 from gspnav.display.plots.analysis import (  # noqa: F401
-    plot_errata_gradient, plot_errata_estimates, plot_information_spectrum,
-    plot_observability_degree, plot_column_similarity, plot_end_error_histograms,
-    plot_reduction_histograms, plot_consistency)
+    plot_column_similarity,
+    plot_consistency,
+    plot_end_error_histograms,
+    plot_errata_estimates,
+    plot_errata_gradient,
+    plot_information_spectrum,
+    plot_observability_degree,
+    plot_reduction_histograms,
+)
+from gspnav.display.plots.experiments import (  # noqa: F401
+    SCENARIO_FIGSIZE,
+    SCENARIO_WORDS,
+    ScenarioCurves,
+    estimates_figure,
+    gains_figure,
+    scenario_figure,
+    scenario_title,
+)
+from gspnav.display.plots.foundations import (  # noqa: F401
+    misaligned_axes,
+    plot_apparent_acceleration,
+    plot_closed_form_examples,
+    plot_flight_profile,
+    plot_g_load,
+    plot_integrator_residual,
+    plot_misaligned_axes,
+    plot_relative_difference,
+    plot_rotation_sequence,
+)

@@ -4,7 +4,7 @@
 import numpy as np
 
 from gspnav.display.plots._common import FIGSIZE, _finish, _finish_titled
-from gspnav.display.plots.experiments import SCENARIO_WORDS, _CURVE_STYLE
+from gspnav.display.plots.experiments import _CURVE_STYLE, SCENARIO_WORDS
 
 
 # --- chapter "Errata" --------------------------------------------------------------------------
@@ -166,6 +166,7 @@ def plot_column_similarity(C, names, groups_of=None):
         Group key per parameter; group boundaries are drawn.
     """
     import matplotlib.pyplot as plt
+
     from gspnav.model.errors import PARAMETER_LATEX
     C = np.abs(np.asarray(C, float))
     n = len(names)
@@ -195,6 +196,7 @@ def plot_end_error_histograms(results, quantity="r"):
     quantity : {"r", "v"}
     """
     import matplotlib.pyplot as plt
+
     from gspnav.estimation.correction import CURVES
     k = len(results)
     ncols = min(k, 2)

@@ -77,8 +77,7 @@ from gspnav.experiments.aiding.model import (  # noqa: F401
 from gspnav.experiments.aiding.fdcheck import (  # noqa: F401
     FD_BOUNDS, FD_EFFECT_FLOOR_M, finite_difference_check)
 from gspnav.experiments.aiding.experiments import (  # noqa: F401
-    PERIODS_S, OUTAGES_S, period_label, schedule_for, period_outage_grid, grid_markdown,
-    noise_montecarlo, median_interval, noise_markdown, consistency_runs, consistency_summary,
-    consistency_markdown, fd_markdown)
+    PERIODS_S, OUTAGES_S, period_label, schedule_for, period_outage_grid,
+    noise_montecarlo, median_interval, consistency_runs, consistency_summary)
 from gspnav.experiments.aiding.figures import (  # noqa: F401
     end_error_figure, curves_figure, nees_figure, frame)

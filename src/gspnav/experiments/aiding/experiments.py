@@ -5,11 +5,8 @@ import numpy as np
 
 from gspnav.base import checks as _checks
 from gspnav.estimation import correction as _correction
-from gspnav.model import errors as _errors
 from gspnav.base.readonly import freeze as _freeze
-from gspnav.base.tables import below
 from gspnav.experiments.aiding._common import FILTERS
-from gspnav.experiments.aiding.fdcheck import FD_BOUNDS, FD_EFFECT_FLOOR_M
 from gspnav.experiments.aiding.model import filter_model, run_aiding, run_montecarlo
 from gspnav.experiments.aiding.schedules import schedule
 
@@ -75,20 +72,6 @@ def period_outage_grid(source, scenario="all", periods_s=PERIODS_S, outages_s=OU
                     for per in periods_s for L in outages_s})
 
 
-def grid_markdown(grid, what="end_dr_m"):
-    """Markdown table of a :func:`period_outage_grid`: end-of-flight |δr| (m) or |δv| (m/s) of the aided curve."""
-    _checks.option(what, "what", ("end_dr_m", "end_dv_mps"))
-    periods = list(dict.fromkeys(k[0] for k in grid))
-    outages = list(dict.fromkeys(k[1] for k in grid))
-    fmt = "{:.3g}" if what == "end_dr_m" else "{:.3g}"
-    first = grid[(periods[0], outages[0])]
-    head = ["aiding"] + [("no outage" if L == 0 else f"last {L:g} s without GNSS") for L in outages]
-    rows = [[period_label(per)] + [fmt.format(float(getattr(grid[(per, L)], what)[1])) for L in outages]
-            for per in periods]
-    rows.append(["no aiding (inertial)"] + [fmt.format(float(getattr(first, what)[0]))] * len(outages))
-    return _errors.markdown_table(head, rows)
-
-
 def noise_montecarlo(source, scenario="all", periods_s=PERIODS_S, outage_s=0.0, n_runs=20, seed=1, workers=1):
     """Monte Carlo of the aiding periods with the prepared (white) GNSS noise.
 
@@ -115,20 +98,6 @@ def median_interval(values, prob=0.95):
         j += 1
     cover = 1 - 2 * stats.binom.cdf(j - 1, n, 0.5)
     return float(x[j - 1]), float(x[n - j]), float(cover)
-
-
-def noise_markdown(runs):
-    """Markdown table: median end-of-flight |δr| per aiding period, with its order-statistics interval."""
-    rows = []
-    any_mc = next(iter(runs.values()))
-    cover = None
-    for per, mc in list(runs.items()) + [("inertial", any_mc)]:
-        e = np.asarray(mc.end_dr_m)[:, 0 if per == "inertial" else 1]
-        lo, hi, cover = median_interval(e)
-        rows.append(["no aiding (inertial)" if per == "inertial" else period_label(per), f"{np.median(e):.3g}",
-                     f"{lo:.3g} … {hi:.3g}"])
-    return _errors.markdown_table(["aiding", f"median end \\|δr\\|, m ({any_mc.n_runs} runs)",
-                                   f"{cover:.1%} interval of the median, m"], rows)
 
 
 def consistency_runs(source, gm, sched, n_runs=100, seed=1, workers=1, kinds=FILTERS):
@@ -169,33 +138,3 @@ _KIND_TEXT = {"white": "white R (σ² of the GNSS error)", "inflated": "R inflat
               "augmented": "Gauss–Markov states (augmented)"}
 
 
-def consistency_markdown(rows):
-    """Markdown table of :func:`consistency_summary`."""
-    return _errors.markdown_table(
-        ["filter", "average NEES, last update", "average NEES, mean over updates", "95 % band",
-         "updates inside", "mean NIS (6 expected)", "median end \\|δr\\|, m", "median reduction"],
-        [[_KIND_TEXT[r["kind"]], f"{r['anees_end']:.1f}", f"{r['anees_mean']:.1f}",
-          f"{r['band'][0]:.2f} … {r['band'][1]:.2f}", f"{r['inside']:.0%}", f"{r['anis']:.2f}",
-          f"{r['median_end_dr_m']:.1f}", f"{r['reduction_pct']:.1f} %"] for r in rows])
-
-
-def fd_markdown(fd):
-    """Markdown table of :func:`~gspnav.experiments.aiding.fdcheck.finite_difference_check`.
-
-    The differences are round-off and the finite-difference step's truncation, so they are given
-    as the bounds of :data:`~gspnav.experiments.aiding.fdcheck.FD_BOUNDS` (checked: :func:`gspnav.base.tables.below`), not as digits
-    that differ from one machine to another."""
-    big = np.asarray(fd["effect_m"]) >= FD_EFFECT_FLOOR_M
-    comp = np.asarray(fd["comp_rel"])[:, big]
-    b = FD_BOUNDS
-    return _errors.markdown_table(
-        ["quantity", "compared with", "largest difference"],
-        [["∂(telemetry − reference)/∂p after the resets", f"T_k, {int(big.sum())} columns with ≥ 1 mm of effect",
-          below(np.max(np.asarray(fd["T_rel"])[big]), b["T_rel"], "relative", "T_rel")],
-         ["the same, the other columns", "T_k (position, for a 3σ error)",
-          below(np.max(np.asarray(fd["T_err_m"])[~big]), b["T_err_m"], "m", "T_err_m")],
-         ["∂/∂(compensated estimate), every reset", "−σ (T_k − C_k), then −σ C_{k+1}",
-          below(comp.max(), b["comp_rel"], "relative", "comp_rel")],
-         ["the same, two resets later", "0 (first order)",
-          below(np.max(fd["comp_leak"]), b["comp_leak"], "m per 3σ", "comp_leak")],
-         ["∂/∂(reset error)", "Φ(t, t_k)", below(np.max(fd["Phi_rel"]), b["Phi_rel"], "relative", "Phi_rel")]])
