@@ -131,14 +131,45 @@ def test_the_layer_test_sees_a_violation(tmp_path):
     assert LAYERS.index(_layer("display.workbench")) > LAYERS.index("model")
 
 
-#: Third-party packages each allowed in one module only: the front end stays in its room.
-FENCED = {"ipywidgets": {"display.dashboard"}}
+#: Third-party packages and the rooms they may be imported in (module names, or a layer's prefix
+#: ``"display."``): the front end, the cluster, the drawing, the command lines and the symbolic
+#: algebra each stay in their room (``gspnav.__main__``, the command line, may import anything).
+FENCED = {
+    "ipywidgets": ("display.dashboard",),
+    "dask": ("base.parallel",),
+    "distributed": ("base.parallel",),
+    "matplotlib": ("display.",),
+    "argparse": ("base.cli", "regen."),
+    "sympy": ("model.derivation", "regen.", "errata."),
+}
+
+
+def _allowed(name, rooms):
+    return any(name == r or (r.endswith(".") and name.startswith(r)) for r in rooms)
 
 
 @pytest.mark.parametrize("package", sorted(FENCED))
-def test_fenced_packages_are_imported_in_their_module_only(package):
-    users = {name for name, (_, others) in IMPORTS.items() if package in others}
-    assert users == FENCED[package], f"{package} imported by {sorted(users)}, allowed in {sorted(FENCED[package])}"
+def test_fenced_packages_are_imported_in_their_rooms_only(package):
+    users = sorted(name for name, (_, others) in IMPORTS.items() if package in others)
+    outside = [u for u in users if not _allowed(u, FENCED[package])]
+    assert users, f"nothing imports {package}: the fence guards nothing (update FENCED)"
+    assert outside == [], f"{package} imported by {outside}, allowed in {FENCED[package]}"
+
+
+#: Where Markdown tables may be made: the display layer, the errata (its register is a table),
+#: and the one helper itself.
+MARKDOWN_ROOMS = ("display.", "errata.", "errata", "base.tables")
+
+
+def test_tables_are_formatted_in_the_display_layer_only():
+    import re
+    bad = []
+    for name, path in MODULES.items():
+        if name == "__main__" or _allowed(name, MARKDOWN_ROOMS):
+            continue
+        text = path.read_text(encoding="utf-8")
+        bad += [f"{name}: {m}" for m in re.findall(r"def \w+_markdown\b|markdown_table\(", text)]
+    assert bad == [], f"Markdown formatted outside display/, errata/ and base/tables.py: {bad}"
 
 
 def test_public_module_constants_are_read_only():

@@ -9,8 +9,9 @@ import matplotlib
 import pytest
 from matplotlib.figure import Figure
 
-from gspnav.display import figures
+from gspnav.__main__ import main as gspnav_main
 from gspnav.base import io
+from gspnav.display import figures
 from gspnav.experiments import scenarios
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -159,14 +160,14 @@ def test_precomputed_result_of_the_wrong_run_is_refused(flight):
 
 
 def test_list_prints_the_registry(capsys):
-    assert figures.main(["--list"]) == 0
+    assert gspnav_main(["figures", "--list"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert [ln.split()[0] for ln in lines] == list(figures.FIGURES)
 
 
 def test_help_exits_zero_and_describes_the_output(capsys):
     with pytest.raises(SystemExit) as ex:
-        figures.main(["--help"])
+        gspnav_main(["figures", "--help"])
     assert ex.value.code == 0
     text = capsys.readouterr().out
     for word in ("--out", "--only", "--list", "--dpi", ".png", ".md", "index.md"):
@@ -174,13 +175,13 @@ def test_help_exits_zero_and_describes_the_output(capsys):
 
 
 def test_command_line_writes_with_agg(tmp_path, capsys):
-    assert figures.main(["--out", str(tmp_path), "--only", "error_model.bias", "errata.gradient", "--dpi", "40"]) == 0
+    assert gspnav_main(["figures", "--out", str(tmp_path), "--only", "error_model.bias", "errata.gradient", "--dpi", "40"]) == 0
     assert matplotlib.get_backend().lower() == "agg"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["errata.gradient.png", "error_model.bias.md", "index.md",
                                                            "manifest.json"]
     with pytest.raises(SystemExit) as ex:
-        figures.main(["--only", "error_model.bias"])          # --out missing
+        gspnav_main(["figures", "--only", "error_model.bias"])          # --out missing
     assert ex.value.code == 2
     with pytest.raises(SystemExit) as ex:
-        figures.main(["--out", str(tmp_path), "--only", "bogus"])
+        gspnav_main(["figures", "--out", str(tmp_path), "--only", "bogus"])
     assert ex.value.code == 2 and "bogus" in capsys.readouterr().err

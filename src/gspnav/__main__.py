@@ -15,6 +15,7 @@ import argparse
 import math
 import sys
 import time
+from pathlib import Path
 
 from gspnav.base import cli
 
@@ -368,6 +369,86 @@ def _in_memory(args, flight, out):
     return 0
 
 
+def _figures(argv):
+    """The ``figures`` command line (``python -m gspnav figures --help``): the registry
+    :data:`gspnav.display.figures.FIGURES` written to a folder, or listed.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Arguments after ``figures``.
+
+    Returns
+    -------
+    int
+        Exit status 0; a bad option is one line on stderr and status 2 (argparse's own errors
+        raise :class:`SystemExit` with status 2); 130 on Ctrl-C, 143 on SIGTERM
+        (:func:`gspnav.base.cli.run`).
+    """
+    from gspnav.display.figures import FIGURES, check_out_dir, registry_text, select, write, write_settings
+    p = cli.figures_parser(len(FIGURES))
+
+    def command():
+        args = p.parse_args(argv)
+        if args.list:
+            try:
+                entries = select(args.only) if args.only else None
+            except ValueError as exc:
+                p.error("--only: " + str(exc).split(": ", 1)[-1])
+            print(registry_text(entries))
+            return 0
+        if args.out is None:
+            p.error("--out DIR is required (or use --list)")
+        try:
+            select(args.only)
+            out = cli.check_out_dir(args.out, "--out", create=False)
+            check_out_dir(out, write_settings(None, args.dpi), "--out")
+            out = cli.check_out_dir(args.out, "--out")
+        except ValueError as exc:
+            msg = str(exc)
+            p.error("--only: " + msg.split(": ", 1)[1] if msg.startswith("names: ") else msg)
+        import matplotlib
+        matplotlib.use("Agg")   # the command line never needs a display; notebooks keep their backend
+        t0 = time.perf_counter()
+
+        def report(k, n, entry, path, seconds):
+            if not args.quiet:
+                print(f"[{k:{len(str(n))}d}/{n}] {path} ({seconds:.2f} s)", flush=True)
+
+        paths = write(out, args.only, dpi=args.dpi, progress=report)
+        print(f"wrote {len(paths) - 2} files, {paths[-2]} and {paths[-1]} in {time.perf_counter() - t0:.1f} s",
+              file=sys.stderr)
+        return 0
+
+    return cli.run(p.prog, command)
+
+
+def _own_flight(argv):
+    """``python -m gspnav own-flight FILE.csv [--json FILE.json]``: print :func:`report` of a telemetry file."""
+    from gspnav.display.figures.own_flight import report
+    from gspnav.model import telemetry
+    p = cli.Parser(prog="python -m gspnav own-flight",
+                   description="Read a telemetry file (schema gspnav-telemetry/1: t_s and wdot_{x,y,z}_mps2 or "
+                               "dW_{x,y,z}_mps, see gspnav.model.telemetry) and print, as Markdown, the flight beside the "
+                               "reference flight, the end-of-flight table of the four experiments and the "
+                               "observability summary.",
+                   formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("csv", metavar="FILE.csv", help="the telemetry CSV")
+    p.add_argument("--json", metavar="FILE.json", default=None,
+                   help="the sidecar with the site (default: FILE.json beside the CSV, if it exists)")
+
+    def command():
+        args = p.parse_args(argv)
+        js = args.json
+        if js is None and Path(args.csv).with_suffix(".json").is_file():
+            js = str(Path(args.csv).with_suffix(".json"))
+        own = telemetry.read_telemetry(args.csv, js)
+        print(report(own))
+        return 0
+
+    return cli.run(p.prog, command)
+
+
 def main(argv=None):
     """``python -m gspnav {figures,montecarlo} ...``; returns the exit code (see :mod:`gspnav.base.cli`)."""
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -382,11 +463,9 @@ def main(argv=None):
             code = cli.run("python -m gspnav figures", precheck)
             if code:
                 return code
-        from gspnav.display import figures
-        return figures.main(argv[1:])
+        return _figures(argv[1:])
     if argv and argv[0] == "own-flight":        # the chain on a telemetry file (gspnav.display.figures.own_flight)
-        from gspnav.display.figures import own_flight
-        return own_flight.main(argv[1:])
+        return _own_flight(argv[1:])
     prog = "python -m gspnav" + (" montecarlo" if argv and argv[0] == "montecarlo" else "")
 
     def command():

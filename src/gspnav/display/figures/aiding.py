@@ -8,6 +8,7 @@ white GNSS noise, and the three filters under Gauss–Markov GNSS errors.
 
 from gspnav.display import tables
 from gspnav.display.figures._base import _ctx, entry
+from gspnav.display.plots import aiding as aiding_plots
 from gspnav.experiments import aiding, montecarlo, scenarios
 
 #: The finite-difference check: corrections at these times (s), one GNSS outage (s, s), the step.
@@ -18,7 +19,8 @@ NOISE_R_M, NOISE_V_MPS, NOISE_RUNS, NOISE_SEED = 5.0, 0.2, 20, 1
 NOISE_PERIODS_S = aiding.PERIODS_S[:4]
 #: The white part the filters assume under correlated GNSS errors (m, m/s).
 CORRELATED_R_M, CORRELATED_V_MPS = 0.5, 0.01
-#: The correlated GNSS errors: a first-order Gauss–Markov model (:func:`gspnav.experiments.aiding.gauss_markov` keywords).
+#: The correlated GNSS errors: a first-order Gauss–Markov model (:func:`gspnav.experiments.aiding.gauss_markov`
+#: keywords).
 GAUSS_MARKOV = (("sigma_r_m", 5.0), ("sigma_v_mps", 0.1), ("tau_r_s", 60.0), ("tau_v_s", 20.0))
 #: Runs, seed and the single correction time of the consistency runs.
 CONSISTENCY_RUNS, CONSISTENCY_SEED, CONSISTENCY_CORRECTIONS_S = 100, 1, (295.5,)
@@ -28,7 +30,8 @@ CURVES = (((60.0, 40.0), "every 60 s, last 40 s without GNSS"),
 
 
 def aiding_fd_check(flight=None):
-    """:func:`gspnav.experiments.aiding.finite_difference_check` at :data:`~gspnav.display.figures.aiding.FD_CORRECTIONS_S` with :data:`~gspnav.display.figures.aiding.FD_OUTAGES_S`."""
+    """:func:`gspnav.experiments.aiding.finite_difference_check` at
+    :data:`~gspnav.display.figures.aiding.FD_CORRECTIONS_S` with :data:`~gspnav.display.figures.aiding.FD_OUTAGES_S`."""
     ctx = _ctx(flight)
 
     def make():
@@ -52,16 +55,17 @@ def aiding_grid(flight=None, *, grid=None):
 
 
 def aiding_period(flight=None, *, grid=None):
-    return aiding.end_error_figure(aiding_period_outage_grid(flight) if grid is None else grid)
+    return aiding_plots.end_error_figure(aiding_period_outage_grid(flight) if grid is None else grid)
 
 
 def aiding_curves(flight=None, *, grid=None):
     grid = aiding_period_outage_grid(flight) if grid is None else grid
-    return aiding.curves_figure([grid[key] for key, _ in CURVES], [label for _, label in CURVES])
+    return aiding_plots.curves_figure([grid[key] for key, _ in CURVES], [label for _, label in CURVES])
 
 
 def aiding_noise_runs(flight=None):
-    """:func:`gspnav.experiments.aiding.noise_montecarlo` with :data:`~gspnav.display.figures.aiding.NOISE_R_M`, :data:`~gspnav.display.figures.aiding.NOISE_V_MPS` (R and P0 matched)."""
+    """:func:`gspnav.experiments.aiding.noise_montecarlo` with :data:`~gspnav.display.figures.aiding.NOISE_R_M`,
+    :data:`~gspnav.display.figures.aiding.NOISE_V_MPS` (R and P0 matched)."""
     ctx = _ctx(flight)
 
     def make():
@@ -77,7 +81,8 @@ def aiding_noise(flight=None, *, runs=None):
 
 
 def aiding_consistency_runs(flight=None):
-    """:func:`gspnav.experiments.aiding.consistency_runs` under the Gauss–Markov errors :data:`~gspnav.display.figures.aiding.GAUSS_MARKOV`."""
+    """:func:`gspnav.experiments.aiding.consistency_runs` under the Gauss–Markov errors
+    :data:`~gspnav.display.figures.aiding.GAUSS_MARKOV`."""
     ctx = _ctx(flight)
 
     def make():
@@ -95,7 +100,7 @@ def aiding_consistency(flight=None, *, runs=None):
 
 
 def aiding_nees(flight=None, *, runs=None):
-    return aiding.nees_figure(aiding_consistency_runs(flight) if runs is None else runs)
+    return aiding_plots.nees_figure(aiding_consistency_runs(flight) if runs is None else runs)
 
 
 #: The chapter's entries, in the order of the chapter.

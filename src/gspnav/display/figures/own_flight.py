@@ -324,34 +324,6 @@ def report(own, reference=None):
         "## Observability at the correction", "", own_flight_observability_table(ctx, obs=obs), ""])
 
 
-def main(argv=None):
-    """``python -m gspnav own-flight FILE.csv [--json FILE.json]``: print :func:`report` of a telemetry file."""
-    import argparse
-
-    from gspnav.base import cli
-    p = cli.Parser(prog="python -m gspnav own-flight",
-                   description="Read a telemetry file (schema gspnav-telemetry/1: t_s and wdot_{x,y,z}_mps2 or "
-                               "dW_{x,y,z}_mps, see gspnav.model.telemetry) and print, as Markdown, the flight beside the "
-                               "reference flight, the end-of-flight table of the four experiments and the "
-                               "observability summary.",
-                   formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("csv", metavar="FILE.csv", help="the telemetry CSV")
-    p.add_argument("--json", metavar="FILE.json", default=None,
-                   help="the sidecar with the site (default: FILE.json beside the CSV, if it exists)")
-
-    def command():
-        from pathlib import Path
-        args = p.parse_args(argv)
-        js = args.json
-        if js is None and Path(args.csv).with_suffix(".json").is_file():
-            js = str(Path(args.csv).with_suffix(".json"))
-        own = telemetry.read_telemetry(args.csv, js)
-        print(report(own))
-        return 0
-
-    return cli.run(p.prog, command)
-
-
 ENTRIES = (
     entry("own_flight.schema_columns", "markdown", "the CSV columns of the telemetry schema", own_flight_schema_columns),
     entry("own_flight.schema_sidecar", "markdown", "the keys of the telemetry sidecar JSON", own_flight_schema_sidecar),

@@ -63,21 +63,33 @@ The white filters take the reset error as a fresh draw with their own ``R``.
 Modules: :mod:`~gspnav.experiments.aiding.schedules` (schedules, Gauss–Markov errors),
 :mod:`~gspnav.experiments.aiding.model` (the after-reset model, the filters, the runs, Monte Carlo),
 :mod:`~gspnav.experiments.aiding.fdcheck` (the finite-difference check), :mod:`~gspnav.experiments.aiding.experiments`
-(the chapter's experiments and tables), :mod:`~gspnav.experiments.aiding.figures` (its figures); every
-public name is available here.
+(the chapter's experiments); its figures are drawn by :mod:`gspnav.display.plots.aiding` and its
+tables by :mod:`gspnav.display.tables`.  Every public name of the computing modules is available here.
 """
 
-from gspnav.experiments.aiding._common import (  # noqa: F401
-    FILTERS, CURVES, TAU_MAX_S)
-from gspnav.experiments.aiding.schedules import (  # noqa: F401
-    Schedule, schedule, GaussMarkov, gauss_markov, draw_gnss)
-from gspnav.experiments.aiding.model import (  # noqa: F401
-    ResetInfluence, reset_influence, FilterModel, filter_model, AidingRun, simulate, AidingResult,
-    run_aiding, AidingMonteCarlo, run_montecarlo)
-from gspnav.experiments.aiding.fdcheck import (  # noqa: F401
-    FD_BOUNDS, FD_EFFECT_FLOOR_M, finite_difference_check)
+from gspnav.experiments.aiding._common import CURVES, FILTERS, TAU_MAX_S  # noqa: F401
 from gspnav.experiments.aiding.experiments import (  # noqa: F401
-    PERIODS_S, OUTAGES_S, period_label, schedule_for, period_outage_grid,
-    noise_montecarlo, median_interval, consistency_runs, consistency_summary)
-from gspnav.experiments.aiding.figures import (  # noqa: F401
-    end_error_figure, curves_figure, nees_figure, frame)
+    OUTAGES_S,
+    PERIODS_S,
+    consistency_runs,
+    consistency_summary,
+    median_interval,
+    noise_montecarlo,
+    period_label,
+    period_outage_grid,
+    schedule_for,
+)
+from gspnav.experiments.aiding.fdcheck import FD_BOUNDS, FD_EFFECT_FLOOR_M, finite_difference_check  # noqa: F401
+from gspnav.experiments.aiding.model import (  # noqa: F401
+    AidingMonteCarlo,
+    AidingResult,
+    AidingRun,
+    FilterModel,
+    ResetInfluence,
+    filter_model,
+    reset_influence,
+    run_aiding,
+    run_montecarlo,
+    simulate,
+)
+from gspnav.experiments.aiding.schedules import GaussMarkov, Schedule, draw_gnss, gauss_markov, schedule  # noqa: F401

@@ -1,4 +1,4 @@
-"""The chapter's figures and the frames of its kernel-free sliders."""
+"""The repeated-aiding chapter's figures and the frames of its kernel-free sliders (:mod:`gspnav.experiments.aiding`)."""
 
 
 import numpy as np
@@ -6,7 +6,6 @@ import numpy as np
 from gspnav.base import checks as _checks
 from gspnav.experiments.aiding.experiments import _KIND_TEXT, period_label, schedule_for
 from gspnav.experiments.aiding.model import run_aiding
-
 
 
 # ----------------------------------------------------------------------------- figures
