@@ -39,16 +39,15 @@ from gspnav.model.flight import Flight
 from gspnav.model.generated import gravity_gradient as _gg
 from gspnav.model.generated import influence_integrands as _ii
 from gspnav.model.generated import navigation_step as _ns
+from gspnav.model.platform import TIMINGS  # the drift-angle timing: one definition, the platform model's
 
-TIMINGS = ("listing", "trapezoid")
 #: Row order of the influence functions (axis 1 of ``H``, shape (N, 6, 30)): position, velocity.
 ROWS = ("r_x", "r_y", "r_z", "v_x", "v_y", "v_z")
 _DV0 = [INDEX["dv0_x"], INDEX["dv0_y"], INDEX["dv0_z"]]
 
 
 def _check_timing(timing):
-    if timing not in TIMINGS:
-        raise ValueError(f"timing: must be one of {TIMINGS}, got {timing!r}")
+    checks.option(timing, "timing", TIMINGS)
 
 
 def cumtrapz(f, dt, axis=0):
