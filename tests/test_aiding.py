@@ -1,4 +1,5 @@
-"""Repeated GNSS aiding (gspnav.experiments.aiding): the special case, the after-reset model, consistency, outages, bad input."""
+"""Repeated GNSS aiding (gspnav.experiments.aiding): the special case, the after-reset model, consistency, outages,
+bad input."""
 
 import numpy as np
 import pytest

@@ -54,7 +54,8 @@ def test_check_names_the_differing_file(tmp_path, capsys):
     assert derive.check(tmp_path) == [f"DIFFERS {target}: first difference at line {n + 1} "
                                       f"({n + 1} lines stored, {n} regenerated)"]
     (tmp_path / "navigation_step.py").unlink()
-    assert sorted(derive.check(tmp_path)) == sorted([derive.check(tmp_path)[0], f"MISSING {tmp_path / 'navigation_step.py'}"])
+    assert sorted(derive.check(tmp_path)) == sorted([derive.check(tmp_path)[0],
+                                                     f"MISSING {tmp_path / 'navigation_step.py'}"])
     assert regen_main(["--check", "--only", "derive", "--dir", str(tmp_path)]) == 1
     err = capsys.readouterr().err
     assert f"DIFFERS {target}" in err and "MISSING" in err

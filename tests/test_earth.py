@@ -52,7 +52,8 @@ def test_initial_state_listing_block():
     np.testing.assert_allclose(v0, np.cross(earth.earth_rate_vector(s), r0), rtol=0, atol=1e-9)
     # Listing: Vp(1,:) = -C3'.*(Om_z*xi0m); xi0m = (Sm + H0) cos(phi)
     sm = earth.A_M / np.sqrt(1 - earth.E2 * np.sin(s.latitude_rad) ** 2)
-    assert np.linalg.norm(v0) == pytest.approx(earth.OMEGA_RADPS * (sm + s.height_m) * np.cos(s.latitude_rad), rel=1e-15)
+    assert np.linalg.norm(v0) == pytest.approx(earth.OMEGA_RADPS * (sm + s.height_m) * np.cos(s.latitude_rad),
+                                               rel=1e-15)
     # the geocentric radius at 46 deg lies between the polar and the equatorial radius
     assert 6356e3 < np.linalg.norm(r0) - s.height_m < earth.A_M
     # dV0 is added

@@ -175,7 +175,8 @@ def test_help_exits_zero_and_describes_the_output(capsys):
 
 
 def test_command_line_writes_with_agg(tmp_path, capsys):
-    assert gspnav_main(["figures", "--out", str(tmp_path), "--only", "error_model.bias", "errata.gradient", "--dpi", "40"]) == 0
+    assert gspnav_main(["figures", "--out", str(tmp_path), "--only", "error_model.bias", "errata.gradient",
+                        "--dpi", "40"]) == 0
     assert matplotlib.get_backend().lower() == "agg"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["errata.gradient.png", "error_model.bias.md", "index.md",
                                                            "manifest.json"]

@@ -33,10 +33,10 @@ def test_bias_closed_form_gravity_off(flight):
 
 def test_scale_factor_and_dv0_gravity_off(flight):
     Hn = influence.influence_functions(flight, gravity=False)
-    I = influence.running_integrals(flight)
+    integrals = influence.running_integrals(flight)
     for k in range(3):
-        np.testing.assert_allclose(Hn[:, 3 + k, 21 + k], I["W"][:, k], rtol=1e-12, atol=1e-9)
-        np.testing.assert_allclose(Hn[:, k, 21 + k], I["S"][:, k], rtol=1e-12, atol=1e-7)
+        np.testing.assert_allclose(Hn[:, 3 + k, 21 + k], integrals["W"][:, k], rtol=1e-12, atol=1e-9)
+        np.testing.assert_allclose(Hn[:, k, 21 + k], integrals["S"][:, k], rtol=1e-12, atol=1e-7)
         np.testing.assert_allclose(Hn[:, 3 + k, 27 + k], 1.0, rtol=0, atol=1e-15)
         np.testing.assert_allclose(Hn[:, k, 27 + k], flight.t, rtol=1e-12, atol=1e-12)
 

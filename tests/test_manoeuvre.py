@@ -108,5 +108,6 @@ def test_experiments_pair_the_two_reduction_tables(sw, ref):
     b = scenarios.reduction_table(man, scenarios=["attitude"], variants=["consistent"])
     assert len(rows) == len(a) == 3
     for r, x, y in zip(rows, a, b):
-        assert r["curve"] == x["curve"] and r["planar_end_dr_m"] == x["end_dr_m"] and r["manoeuvre_end_dr_m"] == y["end_dr_m"]
+        assert (r["curve"] == x["curve"] and r["planar_end_dr_m"] == x["end_dr_m"]
+                and r["manoeuvre_end_dr_m"] == y["end_dr_m"])
     assert "manoeuvre" in tables.manoeuvre_experiments_markdown(rows)

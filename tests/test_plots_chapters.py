@@ -65,7 +65,8 @@ def test_correction_factors_norm_row_is_the_table_ratio(result):
     assert len(rows) == 8
     table = {r["curve"]: r for r in result.table}
     assert rows["dr", "norm"]["end"] == pytest.approx(table["inertial"]["end_dr_m"] / table["correction"]["end_dr_m"])
-    assert rows["dv", "norm"]["end"] == pytest.approx(table["inertial"]["end_dv_mps"] / table["correction"]["end_dv_mps"])
+    assert rows["dv", "norm"]["end"] == pytest.approx(table["inertial"]["end_dv_mps"]
+                                                      / table["correction"]["end_dv_mps"])
     # the peak after t_c of the inertial curve bounds its end value, so the peak ratio is finite and positive
     assert all(r["peak"] > 0 and r["end"] > 0 for r in rows.values())
 

@@ -112,10 +112,12 @@ def test_example_regeneration_check_passes():
 
 def test_regeneration_check_names_a_differing_file(tmp_path, capsys, monkeypatch):
     (tmp_path / telemetry.EXAMPLE_CSV).write_text("t_s,dW_x_mps\n", encoding="utf-8")
-    monkeypatch.setattr(example_flight, "render", lambda: {telemetry.EXAMPLE_CSV: "t_s\n0.0\n", telemetry.EXAMPLE_JSON: "{}\n"})
+    monkeypatch.setattr(example_flight, "render",
+                        lambda: {telemetry.EXAMPLE_CSV: "t_s\n0.0\n", telemetry.EXAMPLE_JSON: "{}\n"})
     assert regen_main(["--check", "--only", "example_flight", "--dir", str(tmp_path)]) == 1
     err = capsys.readouterr().err
-    assert f"DIFFERS {tmp_path / telemetry.EXAMPLE_CSV}" in err and f"MISSING {tmp_path / telemetry.EXAMPLE_JSON}" in err
+    assert (f"DIFFERS {tmp_path / telemetry.EXAMPLE_CSV}" in err
+            and f"MISSING {tmp_path / telemetry.EXAMPLE_JSON}" in err)
 
 
 # ============================================================================ bad inputs
@@ -145,7 +147,8 @@ def _add_column(lines, name):
 CSV_CASES = {
     "missing column": ("wdot", lambda L: [",".join(L[0].split(",")[:3])] + [",".join(x.split(",")[:3]) for x in L[1:]],
                        1, "wdot_z_mps2", r"required column missing"),
-    "missing time column": ("dW", lambda L: [",".join(x.split(",")[1:]) for x in L], 1, "t_s", r"required time column missing"),
+    "missing time column": ("dW", lambda L: [",".join(x.split(",")[1:]) for x in L], 1, "t_s",
+                            r"required time column missing"),
     "no accelerometer columns": ("wdot", lambda L: [x.split(",")[0] for x in L], 1, "-", r"no accelerometer columns"),
     "both column sets": ("wdot", lambda L: _add_column(L, "dW_x_mps"), 1, "dW_x_mps", r"both apparent-acceleration"),
     "duplicated column": ("wdot", lambda L: _add_column(L, "wdot_x_mps2"), 1, "wdot_x_mps2", r"duplicated column"),
@@ -164,7 +167,8 @@ CSV_CASES = {
     "infinite": ("dW", lambda L: _set_cell(L, 9, "dW_x_mps", "-inf"), 9, "dW_x_mps", r"value '-inf' is not finite"),
     "non-numeric cell": ("dW", lambda L: _set_cell(L, 5, "dW_y_mps", "0.8x"), 5, "dW_y_mps", r"not a number: '0\.8x'"),
     "empty cell": ("wdot", lambda L: _set_cell(L, 6, "wdot_z_mps2", ""), 6, "wdot_z_mps2", r"not a number: ''"),
-    "short row": ("wdot", lambda L: L[:20] + [",".join(L[20].split(",")[:3])] + L[21:], 21, "-", r"3 fields, expected 4"),
+    "short row": ("wdot", lambda L: L[:20] + [",".join(L[20].split(",")[:3])] + L[21:], 21, "-",
+                  r"3 fields, expected 4"),
     "empty file": ("wdot", lambda L: [], 1, "-", r"empty file \(no header\)"),
     "header only": ("wdot", lambda L: L[:1], 2, "-", r"0 data rows: a flight needs at least 2"),
     "first increment not zero": ("dW", lambda L: _set_cell(L, 2, "dW_y_mps", "0.5"), 2, "dW_y_mps",
@@ -232,7 +236,8 @@ _DELETE = object()
 JSON_CASES = {
     "site latitude out of range": (("site.latitude_deg", 95.0), "site.latitude_deg",
                                    r"must be a finite real number in \[-90, 90\], got 95"),
-    "site azimuth not a number": (("site.azimuth_deg", "east"), "site.azimuth_deg", r"must be a finite number, got 'east'"),
+    "site azimuth not a number": (("site.azimuth_deg", "east"), "site.azimuth_deg",
+                                  r"must be a finite number, got 'east'"),
     "site field missing": (("site.height_m", _DELETE), "site.height_m", r"required field missing"),
     "site unknown field": (("site.altitude_m", 3.0), "site.altitude_m", r"unknown field"),
     "site not an object": (("site", [51.9, 128.3]), "site", r"must be an object"),

@@ -174,7 +174,8 @@ def test_generator_deterministic():
 def test_regeneration_check_mode():
     """``python -m gspnav.regen --check`` regenerates both files within their tolerances and
     says by how much they differ."""
-    p = subprocess.run([sys.executable, "-m", "gspnav.regen", "--check", "--only", "reference_flight"], capture_output=True, text=True)
+    p = subprocess.run([sys.executable, "-m", "gspnav.regen", "--check", "--only", "reference_flight"],
+                       capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
     assert "wdot largest difference" in p.stdout and "csv_sha256 names the committed" in p.stdout
 
@@ -185,8 +186,8 @@ def test_check_mode_detects_a_difference(tmp_path):
     lines = (tmp_path / fl.CSV_NAME).read_text().splitlines(True)
     lines[100] = lines[100].replace(",", ",1", 1)
     (tmp_path / fl.CSV_NAME).write_text("".join(lines))
-    p = subprocess.run([sys.executable, "-m", "gspnav.regen", "--check", "--only", "reference_flight", "--dir", str(tmp_path)],
-                       capture_output=True, text=True)
+    p = subprocess.run([sys.executable, "-m", "gspnav.regen", "--check", "--only", "reference_flight",
+                        "--dir", str(tmp_path)], capture_output=True, text=True)
     assert p.returncode == 1 and "line 101" in p.stderr
 
 
@@ -219,8 +220,8 @@ def test_check_mode_tolerance_is_the_stated_one(tmp_path, change):
         row[1] = row[1] + "0" if "e" not in row[1] else row[1].replace("e", "0e", 1)
         lines[200] = ",".join(row) + "\n"
         csv.write_text("".join(lines))
-    p = subprocess.run([sys.executable, "-m", "gspnav.regen", "--check", "--only", "reference_flight", "--dir", str(tmp_path)],
-                       capture_output=True, text=True)
+    p = subprocess.run([sys.executable, "-m", "gspnav.regen", "--check", "--only", "reference_flight",
+                        "--dir", str(tmp_path)], capture_output=True, text=True)
     assert p.returncode == (0 if change == "r below tolerance" else 1), (p.stdout, p.stderr)
     assert "Traceback" not in p.stderr
     if change == "sha of the pair":

@@ -39,8 +39,8 @@ def closed_forms_markdown(rows):
     """Markdown table of :func:`~gspnav.model.closed_forms.compare` (one line per example, one column group per time).
 
     H₀ marks the examples compared with the influence functions without gravity.  A relative
-    difference below :data:`~gspnav.model.closed_forms.EXACT_REL` (an exact closed form, equal to round-off) is printed as
-    that bound.
+    difference below :data:`~gspnav.model.closed_forms.EXACT_REL` (an exact closed form, equal to round-off) is
+    printed as that bound.
     """
     header = ["example", "column", "closed form"]
     for ts in rows[0]["t_s"]:
@@ -83,7 +83,8 @@ def error_groups_markdown():
 # ---------------------------------------------------------------------------------------------
 # from model/influence.py
 def g0_error_markdown(summary, names=None):
-    """Markdown table of :func:`~gspnav.model.influence.g0_error_summary`: max relative error of G0 and of G = 0 per column."""
+    """Markdown table of :func:`~gspnav.model.influence.g0_error_summary`: max relative error of G0 and of G = 0 per
+    column."""
     hz = summary["horizons"]
     header = ["parameter"]
     for label in hz:
@@ -143,7 +144,8 @@ def manoeuvre_cost_markdown(result, start_s):
 
 
 def manoeuvre_experiments_markdown(rows, curves=("correction", "compensated")):
-    """Markdown table of :func:`~gspnav.experiments.manoeuvre.experiments` rows: reductions, planar against manoeuvring."""
+    """Markdown table of :func:`~gspnav.experiments.manoeuvre.experiments` rows: reductions, planar against
+    manoeuvring."""
     out = [(f"`{r['scenario']}`", r["variant"], r["curve"],
             f"{r['planar_end_dr_m']:.3f}", f"{r['manoeuvre_end_dr_m']:.3f}",
             f"{r['planar_reduction_r_pct']:.2f} %", f"{r['manoeuvre_reduction_r_pct']:.2f} %",
@@ -180,7 +182,8 @@ def reduction_markdown(rows, curves=None):
 
 
 def thesis_comparison_markdown(rows):
-    """The reductions of :func:`~gspnav.experiments.scenarios.reduction_table` rows beside the thesis's claims, one row per scenario (Markdown).
+    """The reductions of :func:`~gspnav.experiments.scenarios.reduction_table` rows beside the thesis's claims, one
+    row per scenario (Markdown).
 
     Parameters
     ----------
@@ -211,7 +214,8 @@ def thesis_comparison_markdown(rows):
 # ---------------------------------------------------------------------------------------------
 # from experiments/aiding/experiments.py
 def aiding_grid_markdown(grid, what="end_dr_m"):
-    """Markdown table of a :func:`~gspnav.experiments.aiding.experiments.period_outage_grid`: end-of-flight |δr| (m) or |δv| (m/s) of the aided curve."""
+    """Markdown table of a :func:`~gspnav.experiments.aiding.experiments.period_outage_grid`: end-of-flight |δr| (m)
+    or |δv| (m/s) of the aided curve."""
     _checks.option(what, "what", ("end_dr_m", "end_dv_mps"))
     periods = list(dict.fromkeys(k[0] for k in grid))
     outages = list(dict.fromkeys(k[1] for k in grid))
@@ -252,8 +256,8 @@ def aiding_fd_markdown(fd):
     """Markdown table of :func:`~gspnav.experiments.aiding.fdcheck.finite_difference_check`.
 
     The differences are round-off and the finite-difference step's truncation, so they are given
-    as the bounds of :data:`~gspnav.experiments.aiding.fdcheck.FD_BOUNDS` (checked: :func:`gspnav.base.tables.below`), not as digits
-    that differ from one machine to another."""
+    as the bounds of :data:`~gspnav.experiments.aiding.fdcheck.FD_BOUNDS` (checked: :func:`gspnav.base.tables.below`),
+    not as digits that differ from one machine to another."""
     big = np.asarray(fd["effect_m"]) >= FD_EFFECT_FLOOR_M
     comp = np.asarray(fd["comp_rel"])[:, big]
     b = FD_BOUNDS
@@ -282,7 +286,8 @@ def observability_groups_markdown(rows):
 
 
 def poor_directions_markdown(directions, setup):
-    """Markdown table of :func:`~gspnav.experiments.observability.poor_directions`, their :func:`~gspnav.experiments.observability.direction_information` and
+    """Markdown table of :func:`~gspnav.experiments.observability.poor_directions`, their
+    :func:`~gspnav.experiments.observability.direction_information` and
     :func:`~gspnav.experiments.observability.column_cancellation`."""
     return markdown_table(
         ["σ ratio", "direction (normalized parameters)", "groups", "information vᵀYv", "‖W v‖ / Σⱼ abs(vⱼ) ‖Wⱼ‖"],
@@ -292,7 +297,8 @@ def poor_directions_markdown(directions, setup):
 
 
 def information_markdown(rows, ratio):
-    """Markdown table of :func:`~gspnav.experiments.observability.parameter_information` rows beside the filter's σ ``ratio`` (30,)."""
+    """Markdown table of :func:`~gspnav.experiments.observability.parameter_information` rows beside the filter's σ
+    ``ratio`` (30,)."""
     out = []
     for r in rows:
         out.append([r["name"].replace("_", r"\_"), f"{r['information']:.3g}", f"{r['ratio_alone']:.3f}",
@@ -306,8 +312,8 @@ def information_markdown(rows, ratio):
 def prediction_markdown(rows):
     """Markdown table: linear prediction against the nonlinear experiment, per scenario.
 
-    ``rows``: dicts with ``scenario``, ``prediction`` (:func:`~gspnav.experiments.observability.linear_prediction`), ``nonlinear``
-    (the three end-of-flight |δr| of :func:`gspnav.experiments.scenarios.run_scenario`, m).
+    ``rows``: dicts with ``scenario``, ``prediction`` (:func:`~gspnav.experiments.observability.linear_prediction`),
+    ``nonlinear`` (the three end-of-flight |δr| of :func:`gspnav.experiments.scenarios.run_scenario`, m).
     """
     out = []
     for r in rows:

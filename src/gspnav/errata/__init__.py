@@ -21,8 +21,8 @@ holds only
 ``{name}``, filled from a computation by :func:`register_values` (:mod:`~gspnav.errata.values`
 names the source of every placeholder), or a literal marked ``{=text}``: a quotation of the
 thesis or of the listing, or an exact mathematical constant, shown without the braces.  Any other
-digit there is a typed measured number and an error (:func:`~gspnav.errata.register.measured_numbers`, checked by the tests),
-except digits that belong to names (δ1, G0, r_r0, Xp(4), Del(1,3), diag(−1, 2, −1)), references
+digit there is a typed measured number and an error (:func:`~gspnav.errata.register.measured_numbers`, checked by the
+tests), except digits that belong to names (δ1, G0, r_r0, Xp(4), Del(1,3), diag(−1, 2, −1)), references
 (§2.4, (2.1.8), Fig. 3.13, item 74, rows 13-24, Table 1.5.1, Г.2, [20]) and "3σ"-style labels.
 ``title``, ``text`` and ``listing`` are quotations and labels, not findings, and are not checked.
 

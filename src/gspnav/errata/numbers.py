@@ -328,7 +328,7 @@ def citation_check():
     """Citations beyond the bibliography and mismatched numbers (§1.1, §1.4)."""
     return dict(entries=BIBLIOGRAPHY_ENTRIES, highest_cited=HIGHEST_CITATION,
                 beyond=HIGHEST_CITATION - BIBLIOGRAPHY_ENTRIES,
-                mismatched=[k for k, (c, l) in MISMATCHED_CITATIONS.items() if c != l])
+                mismatched=[k for k, (cited, listed) in MISMATCHED_CITATIONS.items() if cited != listed])
 
 
 def parameter_counts():

@@ -79,14 +79,16 @@ def _values_for(templates, values, flight):
 
 # ---------------------------------------------------------------------------- the register
 def item(n, values=None):
-    """The verdict of item ``n``: the template, or filled from ``values`` (:func:`~gspnav.errata.values.register_values`)."""
+    """The verdict of item ``n``: the template, or filled from ``values``
+    (:func:`~gspnav.errata.values.register_values`)."""
     if n not in _BY_N:
         raise ValueError(f"n: no item {n!r}; items are {min(_BY_N)}..{max(_BY_N)}")
     return _BY_N[n] if values is None else _filled(_BY_N[n], values)
 
 
 def items(group=None, values=None):
-    """Items of one group (a key of :data:`~gspnav.errata.register.ITEM_GROUPS`), or all; filled when ``values`` is given."""
+    """Items of one group (a key of :data:`~gspnav.errata.register.ITEM_GROUPS`), or all; filled when ``values`` is
+    given."""
     keys = [k for k, _ in ITEM_GROUPS]
     if group is not None and group not in keys:
         raise ValueError(f"group: must be one of {keys}, got {group!r}")
@@ -95,7 +97,8 @@ def items(group=None, values=None):
 
 
 def category_counts():
-    """``{category: number of items}`` over :data:`~gspnav.errata.register.ITEMS`, in the order of :data:`~gspnav.errata.register.CATEGORIES`."""
+    """``{category: number of items}`` over :data:`~gspnav.errata.register.ITEMS`, in the order of
+    :data:`~gspnav.errata.register.CATEGORIES`."""
     return {c: sum(1 for it in ITEMS if it["category"] == c) for c in CATEGORIES}
 
 

@@ -91,7 +91,8 @@ def _tau(_):
 
 def _g(_):
     g = num.g_constants()
-    return dict(item13_standard=_f(g["standard"], ".5f"), item13_listing_above_pct=_f(100 * g["listing_rel_standard"], ".3f"),
+    return dict(item13_standard=_f(g["standard"], ".5f"),
+                item13_listing_above_pct=_f(100 * g["listing_rel_standard"], ".3f"),
                 item13_launch_point=_f(g["launch_point_gravitation"], ".4f"))
 
 
@@ -155,7 +156,8 @@ def _listing_filter(flight):
     ne = fc.normalization_experiment(flight)
     est = {k: float(np.mean(v)) for k, v in ne["estimates"].items()}
     s = lst.listing_filter_schedule(len(flight.t))
-    return dict(item14_est_3sigma=_f(est[("3σ", "ETM − TMS")], ".0f"), item14_est_1sigma=_f(est[("1σ", "ETM − TMS")], ".0f"),
+    return dict(item14_est_3sigma=_f(est[("3σ", "ETM − TMS")], ".0f"),
+                item14_est_1sigma=_f(est[("1σ", "ETM − TMS")], ".0f"),
                 item15_est_listing_sign=_f(est[("3σ", "ETM − TMS")], "+.0f"),
                 item15_est_text_sign=_f(est[("3σ", "TMS − ETM")], "+.0f"),
                 item18_first_update_s=_f(s["t_updates"][0], ".2f"), item19_updates=str(s["updates"]),
@@ -210,7 +212,8 @@ def _gain_criterion(flight):
                 item75_decay_obs_max=_f(100 * max(g[n]["decay_r"] for n in obs), ".1f"),
                 item75_decay_unobs_min=_f(100 * min(g[n]["decay_r"] for n in unobs), ".0f"),
                 item75_decay_unobs_max=_f(100 * max(g[n]["decay_r"] for n in unobs), ".0f"),
-                item75_sigma_a0=_f(g["alpha0"]["sigma_end"], ".3f"), item75_sigma_d2=_f(g["delta2"]["sigma_end"], ".3f"),
+                item75_sigma_a0=_f(g["alpha0"]["sigma_end"], ".3f"),
+                item75_sigma_d2=_f(g["delta2"]["sigma_end"], ".3f"),
                 item75_sigma_d13=_f(min(g[n]["sigma_end"] for n in unobs), ".3f"))
 
 

@@ -1,1 +1,2 @@
-"""Experiments built on the model and the estimators: scenarios, observability, manoeuvres, Monte Carlo, campaigns, repeated aiding."""
+"""Experiments built on the model and the estimators: scenarios, observability, manoeuvres, Monte Carlo, campaigns, \
+repeated aiding."""

@@ -441,7 +441,7 @@ def family_similarity(setup, names=_errors.PARAMETER_NAMES):
     f = out_of_plane_fraction(setup)
     out = [i for i in range(len(names)) if f[i] > 0.5]
     inp = [i for i in range(len(names)) if f[i] <= 0.5]
-    pairs = lambda I: C[np.ix_(I, I)][np.triu_indices(len(I), 1)]  # noqa: E731
+    pairs = lambda idx: C[np.ix_(idx, idx)][np.triu_indices(len(idx), 1)]  # noqa: E731
     return dict(out_of_plane=[names[i] for i in out], in_plane=[names[i] for i in inp],
                 median_out=float(np.median(pairs(out))), min_out=float(np.min(pairs(out))),
                 median_in=float(np.median(pairs(inp))), max_between=float(np.max(C[np.ix_(out, inp)])))

@@ -60,8 +60,8 @@ def to_flight(gen):
     """A :class:`gspnav.model.flight.Flight` of a generated flight, as the reference flight is stored.
 
     ``r``, ``v`` are the listing's navigation integrator applied to ``gen.wdot`` from the
-    pad's initial state (what :func:`gspnav.regen.reference_flight.build_files` stores, so that an error-free injection gives
-    ETM − TMS = 0); events are the generator's; ``meta`` records the manoeuvre.  For the
+    pad's initial state (what :func:`gspnav.regen.reference_flight.build_files` stores, so that an error-free
+    injection gives ETM − TMS = 0); events are the generator's; ``meta`` records the manoeuvre.  For the
     reference programme this is :func:`gspnav.model.flight.reference` array for array (tested).
 
     Parameters

@@ -16,9 +16,9 @@ Gravity enters to first order (Euler, at the previous point), the apparent veloc
 position by the trapezoidal rule.  Two details differ from the printed code only in rounding:
 the increment ``dW_n`` is used directly instead of the difference ``Wp(n) - Wp(n-1)`` of the
 accumulated apparent velocity, and the step is the constant ``flight.dt`` instead of
-``Wp(n,1) - Wp(n-1,1)`` (the grid is uniform: :func:`gspnav.model.flight.read_flight` checks it).  The scheme is the on-board algorithm, not an accurate ODE
-solver: it differs from the continuous trajectory by its own truncation error (see
-:func:`gspnav.model.trajectory.generate`), which cancels in the listing's ETM − TMS differences
+``Wp(n,1) - Wp(n-1,1)`` (the grid is uniform: :func:`gspnav.model.flight.read_flight` checks it).  The scheme is
+the on-board algorithm, not an accurate ODE solver: it differs from the continuous trajectory by its own truncation
+error (see :func:`gspnav.model.trajectory.generate`), which cancels in the listing's ETM − TMS differences
 because both are produced by this same integrator.
 """
 

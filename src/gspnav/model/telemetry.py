@@ -1,4 +1,5 @@
-"""Bring your own flight: read telemetry (time and apparent acceleration or its increments) into a :class:`~gspnav.model.flight.Flight`.
+"""Bring your own flight: read telemetry (time and apparent acceleration or its increments) into a
+:class:`~gspnav.model.flight.Flight`.
 
 Real telemetry gives time and the accelerometers' output — the apparent acceleration (specific
 force) or the apparent-velocity increments per navigation cycle — not positions.  This module

@@ -158,8 +158,8 @@ class Programme:
     cutoff_a_m: float = 6586000.0
 
 
-#: The tuned programme of the reference flight: output of :func:`~gspnav.regen.reference_flight.tune_parameters` (residuals
-#: 0.4 m in perigee, 0.2 m in apogee, 5e-8 deg in inclination, 3e-6 deg in flight-path angle).
+#: The tuned programme of the reference flight: output of :func:`~gspnav.regen.reference_flight.tune_parameters`
+#: (residuals 0.4 m in perigee, 0.2 m in apogee, 5e-8 deg in inclination, 3e-6 deg in flight-path angle).
 REFERENCE_PROGRAMME = Programme(scale=1.0355395443141477, rate1_deg=27.06211112406325,
                                 rate2_deg=-18.98345408636109, cutoff_a_m=6585211.871560625)
 

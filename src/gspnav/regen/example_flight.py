@@ -34,7 +34,8 @@ VOSTOCHNY_1S = _freeze(dict(name="Vostochny 1S", latitude_deg=51.0 + 53.0 / 60.0
                     longitude_deg=128.0 + 20.0 / 60.0 + 5.0 / 3600.0, height_m=278.0))
 VOSTOCHNY_SOURCE = ("SpaceBallistics GeoLocations.hpp via the workbook's reference notes (soyuz-facts §1.9): "
                     "51°53′03″ N, 128°20′05″ E, 278 m; azimuth from the shooting "
-                    "(gspnav.regen.example_flight.tune_example_azimuth) for the sun-synchronous inclination with zero yaw")
+                    "(gspnav.regen.example_flight.tune_example_azimuth) for the sun-synchronous inclination "
+                    "with zero yaw")
 #: Payload of the example, kg.  CHOICE: with the reference 7000 kg the Blok I of this 3-DOF model
 #: is depleted before the target energy on the retrograde ascent; 5000 kg reaches it with margin.
 #: Not a published figure.
@@ -112,7 +113,8 @@ def build_example():
                                       "energy on this retrograde ascent; 5000 kg is not a published figure"},
         "command": "python -m gspnav.regen --write",
         "written_by": "gspnav.model.telemetry.csv_text(flight, 'dW'): dW[n] = (wdot[n-1] + wdot[n]) dt / 2",
-        "target": "sun-synchronous inclination for the cut-off orbit's a and e (gspnav.regen.example_flight.sso_inclination_deg)",
+        "target": "sun-synchronous inclination for the cut-off orbit's a and e "
+                  "(gspnav.regen.example_flight.sso_inclination_deg)",
         "sso_inclination_deg": sso_inclination_deg(o["a_m"], o["e"]),
         "orbit_at_cutoff": {k: float(val) for k, val in o.items()},
         "orbit_note": "reached as flown: the reference programme cuts off at the reference energy, so perigee "

@@ -129,9 +129,9 @@ def build_files():
                       "model": "3-DOF point mass, launch-inertial axes, PZ-90 J2 gravity, rotating ISA/GOST 4401-81 "
                                "atmosphere, zero-lift drag, thrust along the programme pitch in the launch x-y plane",
                       "solver": "scipy.integrate.solve_ivp DOP853 rtol=1e-11, atol r 1e-5 m, v 1e-8 m/s, m 1e-6 kg; "
-                                "restarted at every model discontinuity (time nodes; Mach 0.8 and 1.068; the atmosphere's "
-                                "layer bases, as terminal events with the model's pieces held fixed); dense output "
-                                "sampled on the grid",
+                                "restarted at every model discontinuity (time nodes; Mach 0.8 and 1.068; the "
+                                "atmosphere's layer bases, as terminal events with the model's pieces held fixed); "
+                                "dense output sampled on the grid",
                       "csv_float_format": "Python repr (shortest round-trip, exact)"},
         "site": {**asdict(site), "source": "SpaceBallistics GeoLocations.hpp (45°59′46″ N, 63°33′50″ E, ~104 m); "
                  "azimuth from the shooting (tune_parameters) for i = 51.6 deg with zero yaw"},
@@ -141,8 +141,8 @@ def build_files():
         "n_samples": int(len(gen.t)),
         "columns": {name: unit for name, unit in COLUMNS},
         "csv_sha256": sha,
-        "stored_rv": "the listing's navigation integrator (gspnav.model.navigation.integrate) applied to the stored wdot "
-                     "from the listing's initial state (block Г.3), i.e. the ETM RV of the listing",
+        "stored_rv": "the listing's navigation integrator (gspnav.model.navigation.integrate) applied to the stored "
+                     "wdot from the listing's initial state (block Г.3), i.e. the ETM RV of the listing",
         "integrator_truncation": {
             "description": "stored r, v minus the continuous solution of the generator on the grid",
             "max_position_m": float(dr.max()), "max_velocity_mps": float(dv.max()),
@@ -157,7 +157,8 @@ def build_files():
                       "pitch_table_source": "Orbitlab vehicles.ts crewed Soyuz-2.1a fit (shape from Starsem Fig 2-4), "
                                             "here read as pitch in the launch-inertial frame and scaled",
                       "tuning_targets": TUNING_TARGETS,
-                      "tuning": "gspnav.regen.reference_flight.tune_parameters (damped Newton, run once; values stored in the code)"},
+                      "tuning": "gspnav.regen.reference_flight.tune_parameters (damped Newton, run once; "
+                                "values stored in the code)"},
         "orbit_at_cutoff": {k: float(val) for k, val in o.items()},
         "checkpoints": checkpoints(gen),
         "conflicts": [
@@ -168,9 +169,9 @@ def build_files():
             "2.1a strap-on times 112.0/117.45/117.85 s; crewed flights jettison the fairing at 153.3 s",
             "orbit heights: geodetic heights of perigee/apogee above the PZ-90 ellipsoid; r - A_M (catalogue "
             "convention) is ~12 km lower, see orbit_at_cutoff",
-            f"azimuth: {site.azimuth_deg:.3f} deg instead of the 63.3-63.4 deg inertial heading of the 51.6 deg plane: with zero yaw "
-            "the pad's eastward velocity across the launch plane and the geodetic offset of the launch plane from "
-            "the Earth's centre tilt the orbit plane by about 2 deg",
+            f"azimuth: {site.azimuth_deg:.3f} deg instead of the 63.3-63.4 deg inertial heading of the 51.6 deg plane: "
+            "with zero yaw the pad's eastward velocity across the launch plane and the geodetic offset of the launch "
+            "plane from the Earth's centre tilt the orbit plane by about 2 deg",
         ],
     }
     json_text = json.dumps(thaw(meta), indent=1, ensure_ascii=False) + "\n"

@@ -58,8 +58,10 @@ def errata_normalization(flight=None, *, experiment=None):
 
 
 #: Legend labels of the four normalization/sign runs.
-NORMALIZATION_LABELS = _freeze_constant({("3σ", "ETM − TMS"): "3σ, ETM − TMS (listing)", ("3σ", "TMS − ETM"): "3σ, TMS − ETM ((1.3.3))",
-                        ("1σ", "ETM − TMS"): "1σ ((1.3.10)), ETM − TMS", ("1σ", "TMS − ETM"): "1σ, TMS − ETM"})
+NORMALIZATION_LABELS = _freeze_constant({("3σ", "ETM − TMS"): "3σ, ETM − TMS (listing)",
+                                         ("3σ", "TMS − ETM"): "3σ, TMS − ETM ((1.3.3))",
+                                         ("1σ", "ETM − TMS"): "1σ ((1.3.10)), ETM − TMS",
+                                         ("1σ", "TMS − ETM"): "1σ, TMS − ETM"})
 
 
 def errata_normalization_estimates(flight=None, *, experiment=None):
@@ -71,7 +73,8 @@ def errata_normalization_estimates(flight=None, *, experiment=None):
     matplotlib.figure.Figure
     """
     ne = _experiment(flight, experiment)
-    return plots.plot_errata_estimates(ne["t_updates"], {NORMALIZATION_LABELS[k]: v for k, v in ne["histories"].items()},
+    return plots.plot_errata_estimates(ne["t_updates"],
+                                       {NORMALIZATION_LABELS[k]: v for k, v in ne["histories"].items()},
                                        ne["names"], title="The listing's filter with two normalizations and two "
                                                           "signs of the measurement")
 

@@ -99,7 +99,8 @@ def correction_factors(result):
 
 
 def injection_correction_factors(flight=None, *, results=None):
-    """:func:`~gspnav.display.figures.injection_correction.correction_factors` of the initial-attitude scenario (consistent variant), Markdown.
+    """:func:`~gspnav.display.figures.injection_correction.correction_factors` of the initial-attitude scenario
+    (consistent variant), Markdown.
 
     Parameters
     ----------
@@ -120,17 +121,20 @@ def injection_correction_factors(flight=None, *, results=None):
 
 
 def injection_correction_reduction(flight=None, *, rows=None):
-    """:func:`~gspnav.display.tables.reduction_markdown` of :func:`gspnav.experiments.scenarios.reduction_table` (``rows`` if given)."""
+    """:func:`~gspnav.display.tables.reduction_markdown` of :func:`gspnav.experiments.scenarios.reduction_table`
+    (``rows`` if given)."""
     return tables.reduction_markdown(scenarios.reduction_table(_source(flight)) if rows is None else rows)
 
 
 def injection_correction_thesis_comparison(flight=None, *, rows=None):
-    """:func:`~gspnav.display.tables.thesis_comparison_markdown` of :func:`gspnav.experiments.scenarios.reduction_table` (``rows`` if given)."""
+    """:func:`~gspnav.display.tables.thesis_comparison_markdown` of
+    :func:`gspnav.experiments.scenarios.reduction_table` (``rows`` if given)."""
     return tables.thesis_comparison_markdown(scenarios.reduction_table(_source(flight)) if rows is None else rows)
 
 
 def injection_correction_listing_fixes(flight=None, *, rows=None):
-    """The reduction table over :func:`gspnav.estimation.correction.listing_fixes`, compensated curve only (Markdown)."""
+    """The reduction table over :func:`gspnav.estimation.correction.listing_fixes`, compensated curve only
+    (Markdown)."""
     if rows is None:
         rows = scenarios.reduction_table(_source(flight), variants=correction.listing_fixes())
     return tables.reduction_markdown(rows, curves=("compensated",))

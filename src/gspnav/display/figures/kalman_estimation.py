@@ -32,7 +32,8 @@ def kalman_estimation_attitude_gains(flight=None, *, result=None):
 
 
 def kalman_estimation_attitude_gains_beta_gamma(flight=None, *, result=None):
-    """Gains of β₀ and γ₀ (thesis Figs. 3.17, 3.18, 3.20, 3.21); ``result`` as in :func:`kalman_estimation_attitude_estimates`."""
+    """Gains of β₀ and γ₀ (thesis Figs. 3.17, 3.18, 3.20, 3.21); ``result`` as in
+    :func:`kalman_estimation_attitude_estimates`."""
     return plots.gains_figure(_run(flight, result, "attitude", "listing"), ["beta0", "gamma0"])
 
 
@@ -48,7 +49,8 @@ def kalman_estimation_misalignment_gains(flight=None, *, result=None):
 
 
 def kalman_estimation_misalignment_gains_delta1_delta3(flight=None, *, result=None):
-    """Gains of δ₁ and δ₃ (thesis Figs. 3.23, 3.24, 3.29, 3.30); ``result`` as in :func:`kalman_estimation_misalignment_estimates`."""
+    """Gains of δ₁ and δ₃ (thesis Figs. 3.23, 3.24, 3.29, 3.30); ``result`` as in
+    :func:`kalman_estimation_misalignment_estimates`."""
     return plots.gains_figure(_run(flight, result, "attitude+misalignment", "listing"), ["delta1", "delta3"])
 
 
@@ -134,7 +136,8 @@ GNSS_SEED = 1
 
 
 def kalman_estimation_nis(flight=None):
-    """Mean NIS and % reduction (correction, compensated) for :data:`~gspnav.display.figures.kalman_estimation.GNSS_NOISE_LEVELS`, all errors.
+    """Mean NIS and % reduction (correction, compensated) for
+    :data:`~gspnav.display.figures.kalman_estimation.GNSS_NOISE_LEVELS`, all errors.
 
     Returns
     -------
@@ -155,7 +158,8 @@ def kalman_estimation_nis(flight=None):
 
 
 def kalman_estimation_noisy_estimates(flight=None, *, result=None):
-    """Estimates of α₀, γ₀, δ₂, ρ_x, ρ_y, dv0_x under the largest GNSS noise of :data:`~gspnav.display.figures.kalman_estimation.GNSS_NOISE_LEVELS`.
+    """Estimates of α₀, γ₀, δ₂, ρ_x, ρ_y, dv0_x under the largest GNSS noise of
+    :data:`~gspnav.display.figures.kalman_estimation.GNSS_NOISE_LEVELS`.
 
     Parameters
     ----------
@@ -174,18 +178,22 @@ def kalman_estimation_noisy_estimates(flight=None, *, result=None):
 
 #: The chapter's entries, in the order of the chapter.
 ENTRIES = (
-    entry('kalman_estimation.attitude_estimates', 'figure', 'estimates of α₀, β₀, γ₀ (listing variant, Figs. 3.13–3.21)',
+    entry('kalman_estimation.attitude_estimates', 'figure',
+          'estimates of α₀, β₀, γ₀ (listing variant, Figs. 3.13–3.21)',
           kalman_estimation_attitude_estimates),
     entry('kalman_estimation.attitude_gains', 'figure', 'Kalman gains of α₀ (Figs. 3.14, 3.15)',
           kalman_estimation_attitude_gains),
-    entry('kalman_estimation.attitude_gains_beta_gamma', 'figure', 'Kalman gains of β₀ and γ₀ (Figs. 3.17, 3.18, 3.20, 3.21)',
+    entry('kalman_estimation.attitude_gains_beta_gamma', 'figure',
+          'Kalman gains of β₀ and γ₀ (Figs. 3.17, 3.18, 3.20, 3.21)',
           kalman_estimation_attitude_gains_beta_gamma),
-    entry('kalman_estimation.misalignment_estimates', 'figure', 'estimates of δ₁, δ₂, δ₃ (listing variant, Figs. 3.22–3.30)',
+    entry('kalman_estimation.misalignment_estimates', 'figure',
+          'estimates of δ₁, δ₂, δ₃ (listing variant, Figs. 3.22–3.30)',
           kalman_estimation_misalignment_estimates),
     entry('kalman_estimation.misalignment_gains', 'figure', 'Kalman gains of δ₂ (Figs. 3.26, 3.27)',
           kalman_estimation_misalignment_gains),
     entry('kalman_estimation.misalignment_gains_delta1_delta3', 'figure',
-          'Kalman gains of δ₁ and δ₃ (Figs. 3.23, 3.24, 3.29, 3.30)', kalman_estimation_misalignment_gains_delta1_delta3),
+          'Kalman gains of δ₁ and δ₃ (Figs. 3.23, 3.24, 3.29, 3.30)',
+          kalman_estimation_misalignment_gains_delta1_delta3),
     entry('kalman_estimation.gain_criterion', 'markdown', "§3.2's gain test: peak and final gains of α₀, δ₂, δ₁, δ₃",
           kalman_estimation_gain_criterion),
     entry('kalman_estimation.all_estimates', 'figure', 'estimates of all 30 parameters (consistent variant)',

@@ -1,8 +1,8 @@
 """Figures and tables of the chapter on observability against a yaw manoeuvre
 (``notebooks/manoeuvre_observability.ipynb``).
 
-The builders share one :func:`gspnav.experiments.manoeuvre.sweep` through the :class:`~gspnav.display.figures._base.Context`
-(or take it by keyword, as the chapter passes what it has computed).
+The builders share one :func:`gspnav.experiments.manoeuvre.sweep` through the
+:class:`~gspnav.display.figures._base.Context` (or take it by keyword, as the chapter passes what it has computed).
 """
 
 import numpy as np
@@ -19,7 +19,8 @@ ALSO_DRAWN = ("tau_x", "tau_y")
 
 
 def manoeuvre_sweep(flight=None):
-    """:func:`gspnav.experiments.manoeuvre.sweep` with its defaults, computed once per :class:`~gspnav.display.figures._base.Context`."""
+    """:func:`gspnav.experiments.manoeuvre.sweep` with its defaults, computed once per
+    :class:`~gspnav.display.figures._base.Context`."""
     return _ctx(flight)._get("manoeuvre_sweep", manoeuvre.sweep)
 
 
@@ -122,7 +123,8 @@ def manoeuvre_observability_frame(sweep, amplitude_deg, start_s):
     fig, ax = plt.subplots(figsize=(8, 3.4))
     x = np.arange(len(sw.names))
     ax.bar(x - 0.2, sw.planar_ratio, 0.4, color="0.7", label="planar")
-    ax.bar(x + 0.2, r, 0.4, color="C0", label=f"A = {amplitude_deg:g}°, window {start_s:g}–{start_s + sw.duration_s:g} s")
+    ax.bar(x + 0.2, r, 0.4, color="C0",
+           label=f"A = {amplitude_deg:g}°, window {start_s:g}–{start_s + sw.duration_s:g} s")
     ax.axhline(observability.POOR_RATIO, color="k", lw=0.8, ls=":")
     ax.set_xticks(x)
     ax.set_xticklabels([_sym(n) for n in sw.names], rotation=90, fontsize=9)
@@ -189,20 +191,26 @@ def manoeuvre_observability_experiments(flight=None, *, sweep=None, rows=None):
 
 #: The chapter's entries, in the order of the chapter.
 ENTRIES = (
-    entry("manoeuvre_observability.wdot_z", "figure", "out-of-plane apparent acceleration of the planar and manoeuvring flights",
+    entry("manoeuvre_observability.wdot_z", "figure",
+          "out-of-plane apparent acceleration of the planar and manoeuvring flights",
           manoeuvre_observability_wdot_z),
     entry("manoeuvre_observability.cost", "markdown", "the manoeuvre's cost and the orbit reached, per amplitude",
           manoeuvre_observability_cost),
-    entry("manoeuvre_observability.ratio", "figure", "σ ratio at the correction of the never-learnt parameters against the yaw amplitude",
+    entry("manoeuvre_observability.ratio", "figure",
+          "σ ratio at the correction of the never-learnt parameters against the yaw amplitude",
           manoeuvre_observability_ratio),
-    entry("manoeuvre_observability.ratios", "markdown", "σ ratio at the correction per parameter and amplitude (window from 180 s)",
+    entry("manoeuvre_observability.ratios", "markdown",
+          "σ ratio at the correction per parameter and amplitude (window from 180 s)",
           manoeuvre_observability_ratios),
     entry("manoeuvre_observability.count", "figure", "number of observable parameters against amplitude and timing",
           manoeuvre_observability_count),
-    entry("manoeuvre_observability.smallest", "markdown", "the smallest manoeuvre of the grid that makes each never-learnt parameter observable",
+    entry("manoeuvre_observability.smallest", "markdown",
+          "the smallest manoeuvre of the grid that makes each never-learnt parameter observable",
           manoeuvre_observability_smallest),
-    entry("manoeuvre_observability.bars", "figure", "σ ratio of every parameter, planar against 10° (the sliders' default frame)",
+    entry("manoeuvre_observability.bars", "figure",
+          "σ ratio of every parameter, planar against 10° (the sliders' default frame)",
           manoeuvre_observability_bars),
-    entry("manoeuvre_observability.experiments", "markdown", "the four experiments' end-of-flight reductions, planar against manoeuvring",
+    entry("manoeuvre_observability.experiments", "markdown",
+          "the four experiments' end-of-flight reductions, planar against manoeuvring",
           manoeuvre_observability_experiments),
 )

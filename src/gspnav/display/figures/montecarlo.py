@@ -7,12 +7,14 @@ from gspnav.experiments import montecarlo
 
 
 def montecarlo_experiments(flight=None):
-    """The chapter's runs: every scenario × variant, ``MC_RUNS`` nonlinear runs (:meth:`~gspnav.display.figures._base.Context.mc_experiments`)."""
+    """The chapter's runs: every scenario × variant, ``MC_RUNS`` nonlinear runs
+    (:meth:`~gspnav.display.figures._base.Context.mc_experiments`)."""
     return _ctx(flight).mc_experiments()
 
 
 def montecarlo_consistency_runs(flight=None):
-    """The chapter's consistency runs (scenario ``all``; :meth:`~gspnav.display.figures._base.Context.mc_consistency`)."""
+    """The chapter's consistency runs (scenario ``all``;
+    :meth:`~gspnav.display.figures._base.Context.mc_consistency`)."""
     return _ctx(flight).mc_consistency()
 
 
@@ -48,7 +50,8 @@ def _consistency_plot(flight, runs, key):
                                       f"NEES averaged over {first.n_runs} runs (χ²(30) per run)")
     series = {k: s["anis"] for k, s in stats.items()}
     return plots.plot_consistency(first.t_updates_s, series, stats[next(iter(stats))]["nis_band"],
-                                  "average NIS (dimensionless)", f"NIS averaged over {first.n_runs} runs (χ²(6) per run)")
+                                  "average NIS (dimensionless)",
+                                  f"NIS averaged over {first.n_runs} runs (χ²(6) per run)")
 
 
 def montecarlo_nees(flight=None, *, runs=None):

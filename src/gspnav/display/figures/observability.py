@@ -9,10 +9,12 @@ from gspnav.model import errors
 
 
 def observability_analysis(flight=None, *, noisy=False):
-    """:func:`gspnav.experiments.observability.analyze` of the consistent set-up (:meth:`~gspnav.display.figures._base.Context.observability`).
+    """:func:`gspnav.experiments.observability.analyze` of the consistent set-up
+    (:meth:`~gspnav.display.figures._base.Context.observability`).
 
     ``noisy``: R for GNSS noise of ``NOISE_R_M``, ``NOISE_V_MPS`` instead of ``1e-4·I``.
-    ``flight``: a flight or a :class:`~gspnav.display.figures._base.Context` (which keeps the analysis for its other builders).
+    ``flight``: a flight or a :class:`~gspnav.display.figures._base.Context` (which keeps the analysis for its other
+    builders).
     """
     return _ctx(flight).observability(bool(noisy))
 
@@ -27,7 +29,8 @@ SPECTRUM_TIMES_S = (30.0, 60.0, 120.0, 200.0, None)
 
 
 def observability_spectrum_table(flight=None, *, obs=None):
-    """Counts of eigenvalues of Y above 1, above 1e4, resolved below 1e-3, and the extremes, at :data:`~gspnav.display.figures.observability.SPECTRUM_TIMES_S`.
+    """Counts of eigenvalues of Y above 1, above 1e4, resolved below 1e-3, and the extremes, at
+    :data:`~gspnav.display.figures.observability.SPECTRUM_TIMES_S`.
 
     Returns
     -------
@@ -127,8 +130,10 @@ ENTRIES = (
           observability_families),
     entry('observability.directions', 'markdown', 'the poorly observable directions at the correction',
           observability_directions),
-    entry('observability.information', 'markdown', "information per parameter: alone, the filter's σ ratio, and what other columns leave to it",
+    entry('observability.information', 'markdown',
+          "information per parameter: alone, the filter's σ ratio, and what other columns leave to it",
           observability_information),
-    entry('observability.prediction', 'markdown', 'compensated end-of-flight error: linear theory (x̂ − x = −P P0⁻¹ x) against the experiments',
+    entry('observability.prediction', 'markdown',
+          'compensated end-of-flight error: linear theory (x̂ − x = −P P0⁻¹ x) against the experiments',
           observability_prediction),
 )

@@ -112,6 +112,7 @@ ENTRIES = (
           reference_flight_g_load),
     entry('reference_flight.checkpoints', 'markdown', 'checkpoints of the generated ascent beside published values',
           reference_flight_checkpoints),
-    entry('reference_flight.integrator_residual', 'figure', 'stored (listing integrator) minus continuous trajectory, position and velocity',
+    entry('reference_flight.integrator_residual', 'figure',
+          'stored (listing integrator) minus continuous trajectory, position and velocity',
           reference_flight_integrator_residual),
 )

@@ -12,12 +12,14 @@ ROTATION_DEG = 15.0
 
 
 def thesis_figures_misalignment(flight=None):
-    """Thesis Fig. 2.1.1: the sensitive axes misaligned by δ₁, δ₂, δ₃ = :data:`~gspnav.display.figures.thesis_figures.MISALIGNMENT_DEG`."""
+    """Thesis Fig. 2.1.1: the sensitive axes misaligned by δ₁, δ₂, δ₃ =
+    :data:`~gspnav.display.figures.thesis_figures.MISALIGNMENT_DEG`."""
     return plots.plot_misaligned_axes(*np.radians([MISALIGNMENT_DEG] * 3))
 
 
 def thesis_figures_rotations(flight=None):
-    """Thesis Fig. 2.1.2: the three rotations (α), (β), (γ) at :data:`~gspnav.display.figures.thesis_figures.ROTATION_DEG`."""
+    """Thesis Fig. 2.1.2: the three rotations (α), (β), (γ) at
+    :data:`~gspnav.display.figures.thesis_figures.ROTATION_DEG`."""
     return plots.plot_rotation_sequence(*np.radians([ROTATION_DEG] * 3))
 
 

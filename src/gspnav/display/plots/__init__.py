@@ -2,7 +2,8 @@
 
 Every function takes results (arrays, dicts, result objects) and returns a
 :class:`matplotlib.figure.Figure`; none of them computes navigation quantities.  SI arrays
-come in; engineering units (km, km/s, deg, g) appear only on the axes.  Modules: :mod:`~gspnav.display.plots.foundations` (reference flight, derivation, geometry),
+come in; engineering units (km, km/s, deg, g) appear only on the axes.  Modules:
+:mod:`~gspnav.display.plots.foundations` (reference flight, derivation, geometry),
 :mod:`~gspnav.display.plots.experiments` (three-curve figure, estimates, gains), :mod:`~gspnav.display.plots.analysis`
 (observability, Monte Carlo, errata); every function is available here.  Add a new figure to the
 module of its chapter, with units on every axis.

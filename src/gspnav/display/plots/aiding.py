@@ -1,4 +1,5 @@
-"""The repeated-aiding chapter's figures and the frames of its kernel-free sliders (:mod:`gspnav.experiments.aiding`)."""
+"""The repeated-aiding chapter's figures and the frames of its kernel-free sliders
+(:mod:`gspnav.experiments.aiding`)."""
 
 
 import numpy as np

@@ -1,4 +1,5 @@
-"""Figures of the foundations: the reference flight, the derivation, its worked examples, the thesis's geometry figures."""
+"""Figures of the foundations: the reference flight, the derivation, its worked examples, the thesis's geometry
+figures."""
 
 
 import numpy as np

@@ -36,8 +36,8 @@ input::
 so the estimate goes on converging to ``p/σ`` and the next compensation applies only the
 increment ``σ (x̂_{k+1} − x̂_k)``.  ``d_k`` is a filter state (6, m and m/s), renewed at every
 reset.  Before the first reset the filter is exactly the one of
-:func:`gspnav.experiments.scenarios.run_scenario` (the same gains, from the :class:`~gspnav.estimation.prepared.Prepared`
-sequence), so a single correction at 295.5 s reproduces it bit for bit.
+:func:`gspnav.experiments.scenarios.run_scenario` (the same gains, from the
+:class:`~gspnav.estimation.prepared.Prepared` sequence), so a single correction at 295.5 s reproduces it bit for bit.
 
 Time-correlated GNSS errors
 ---------------------------

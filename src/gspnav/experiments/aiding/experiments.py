@@ -59,7 +59,8 @@ def period_outage_grid(source, scenario="all", periods_s=PERIODS_S, outages_s=OU
     scenario
         As :func:`~gspnav.experiments.aiding.model.run_aiding` (default: every error at +3σ).
     periods_s, outages_s : sequence
-        See :data:`~gspnav.experiments.aiding.experiments.PERIODS_S`, :data:`~gspnav.experiments.aiding.experiments.OUTAGES_S`.
+        See :data:`~gspnav.experiments.aiding.experiments.PERIODS_S`,
+        :data:`~gspnav.experiments.aiding.experiments.OUTAGES_S`.
     **options
         Of :func:`~gspnav.experiments.aiding.model.run_aiding`.
 
