@@ -11,7 +11,6 @@ import argparse
 import time
 
 import numpy as np
-
 from timing import best_and_median
 
 

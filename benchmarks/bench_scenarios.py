@@ -11,7 +11,6 @@ timed separately.  For context the script times one elementwise pass over an (N,
 import argparse
 
 import numpy as np
-
 from timing import best_and_median
 
 

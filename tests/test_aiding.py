@@ -4,8 +4,8 @@ bad input."""
 import numpy as np
 import pytest
 
-from gspnav.experiments import aiding, montecarlo, scenarios
 from gspnav.estimation import kalman
+from gspnav.experiments import aiding, montecarlo, scenarios
 from gspnav.model.flight import load_reference
 
 

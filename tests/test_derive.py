@@ -11,12 +11,12 @@ import pytest
 import sympy as sp
 
 from gspnav.model import derivation as D
-from gspnav.regen import derive
-from gspnav.regen.__main__ import main as regen_main
 from gspnav.model import earth, gravity
 from gspnav.model.generated import gravity_gradient as GG
 from gspnav.model.generated import influence_integrands as II
 from gspnav.model.generated import navigation_step as NS
+from gspnav.regen import derive
+from gspnav.regen.__main__ import main as regen_main
 
 
 def test_generated_files_up_to_date():

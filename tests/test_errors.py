@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from gspnav.model import errors as E
 from gspnav.base import units
+from gspnav.model import errors as E
 
 EXPECTED = ("alpha0, beta0, gamma0, delta1, delta2, delta3, omega_eps_x, omega_eps_y, omega_eps_z, "
             "omega_h_x, omega_h_y, omega_h_z, omega_nu_x, omega_nu_y, omega_nu_z, omega_rho_x, "

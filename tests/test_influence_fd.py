@@ -20,7 +20,8 @@ largest: worst ω_εx, 4.4e-4 with ``h = 1e-3·3σ``, 4.4e-5 with ``1e-2·3σ``,
 import numpy as np
 import pytest
 
-from gspnav.model import errors, influence, injection as inj
+from gspnav.model import errors, influence
+from gspnav.model import injection as inj
 
 TOL = 1e-3
 STEP = 1e-2

@@ -7,10 +7,10 @@ import json
 import numpy as np
 import pytest
 
-from gspnav.estimation import correction
-from gspnav.model import errors, influence
 from gspnav.display import linear_export
+from gspnav.estimation import correction
 from gspnav.experiments import observability, scenarios
+from gspnav.model import errors, influence
 
 
 @pytest.fixture(scope="module")

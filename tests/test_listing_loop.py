@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gspnav.model import influence
 from gspnav.experiments import scenarios
+from gspnav.model import influence
 from gspnav.model.flight import load_reference
 
 _PATH = Path(__file__).resolve().parent / "oracles" / "listing_loop.py"

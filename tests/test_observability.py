@@ -3,9 +3,10 @@
 import numpy as np
 import pytest
 
-from gspnav.model import errors
 from gspnav.estimation import kalman
-from gspnav.experiments import observability as ob, scenarios
+from gspnav.experiments import observability as ob
+from gspnav.experiments import scenarios
+from gspnav.model import errors
 
 
 @pytest.fixture(scope="module")

@@ -39,8 +39,24 @@ from gspnav.errata.flight_checks import *  # noqa: F401,F403
 from gspnav.errata.listing import *  # noqa: F401,F403
 from gspnav.errata.numbers import *  # noqa: F401,F403
 from gspnav.errata.printed import *  # noqa: F401,F403
-from gspnav.errata.register import (CATEGORIES, CATEGORY_LABELS, CHECKED_FIELDS, CHECKED_TEXTS, ITEM_GROUPS, ITEMS,  # noqa: F401
-                                    KIND_LABELS, TEXTS, Table, category_counts, drift_unit_decision, fill, item,
-                                    items, measured_numbers, placeholders, summary_table,
-                                    verdict_table)
+from gspnav.errata.register import (  # noqa: F401
+                                    CATEGORIES,
+                                    CATEGORY_LABELS,
+                                    CHECKED_FIELDS,
+                                    CHECKED_TEXTS,
+                                    ITEM_GROUPS,
+                                    ITEMS,
+                                    KIND_LABELS,
+                                    TEXTS,
+                                    Table,
+                                    category_counts,
+                                    drift_unit_decision,
+                                    fill,
+                                    item,
+                                    items,
+                                    measured_numbers,
+                                    placeholders,
+                                    summary_table,
+                                    verdict_table,
+)
 from gspnav.errata.values import SOURCE_OF, SOURCES, register_values  # noqa: F401

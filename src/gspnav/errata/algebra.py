@@ -9,13 +9,30 @@ dimension of ``r + g``.  The derivation itself is :mod:`gspnav.model.derivation`
 import numpy as np
 import sympy as sp
 
-from gspnav.model import derivation
-from gspnav.model.derivation import AXES, B2, W, WDOT, p, t
-from gspnav.model.errors import PARAMETER_NAMES
 from gspnav.base.tables import markdown_table
 from gspnav.errata._data import COMPARISON_NOTES, fill
-from gspnav.errata.printed import (D1, D2, D3, DD1, DD2, DD3, D_RHO, D_TAU, DT_OP, DW_F, RHO_F, RHO_P,
-                                   TAU_F, TAU_P, TEXT_DM_2_1_10, TEXT_M_2_1_9, W_INT)
+from gspnav.errata.printed import (
+    D1,
+    D2,
+    D3,
+    D_RHO,
+    D_TAU,
+    DD1,
+    DD2,
+    DD3,
+    DT_OP,
+    DW_F,
+    RHO_F,
+    RHO_P,
+    TAU_F,
+    TAU_P,
+    TEXT_DM_2_1_10,
+    TEXT_M_2_1_9,
+    W_INT,
+)
+from gspnav.model import derivation
+from gspnav.model.derivation import AXES, B2, WDOT, W, p, t
+from gspnav.model.errors import PARAMETER_NAMES
 
 __all__ = ["scale_factor_algebra", "dropped_term_ratio", "misalignment_linearization", "del_compensation",
            "attitude_product", "text_comparisons", "comparisons_markdown", "phi_kernels", "dimension_r_plus_g"]
@@ -294,8 +311,8 @@ def phi_kernels():
 
 def dimension_r_plus_g():
     """(2.3.2)/(2.4.3) ``r_q = r_см + g``: are length and acceleration the same dimension?"""
+    from sympy.physics.units import acceleration, length
     from sympy.physics.units.systems.si import dimsys_SI
-    from sympy.physics.units import length, acceleration
     return dict(length=length, acceleration=acceleration,
                 equivalent=bool(dimsys_SI.equivalent_dims(length, acceleration)),
                 length_deps=dimsys_SI.get_dimensional_dependencies(length),

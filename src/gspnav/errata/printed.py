@@ -11,8 +11,8 @@ import numpy as np
 import sympy as sp
 
 from gspnav.base import listing_constants as _listing
-from gspnav.base.readonly import freeze_array
 from gspnav.base.readonly import freeze as _freeze_constant
+from gspnav.base.readonly import freeze_array
 
 # =============================================================================================
 # Constants of the listing and of the text (as printed)

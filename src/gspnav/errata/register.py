@@ -11,7 +11,8 @@ import re
 from types import MappingProxyType
 
 from gspnav.base import tables as _tables
-from gspnav.errata._data import COMPARISON_NOTES, MARK, REGISTER as _DATA, fill, placeholders
+from gspnav.errata._data import COMPARISON_NOTES, MARK, fill, placeholders
+from gspnav.errata._data import REGISTER as _DATA
 from gspnav.errata.values import register_values
 
 #: Verdict categories (key -> label), in the order of the summary.

@@ -13,13 +13,13 @@ from typing import Callable, NamedTuple
 
 import numpy as np
 
-from gspnav.model import errors
 from gspnav.base import units
 from gspnav.errata import flight_checks as fc
 from gspnav.errata import listing as lst
 from gspnav.errata import numbers as num
 from gspnav.errata.algebra import del_compensation, dropped_term_ratio
-from gspnav.errata.printed import (LISTING_TKOR_S, MISMATCHED_CITATIONS, TEXT_F_PRINTED, TEXT_H_PRINTED)
+from gspnav.errata.printed import LISTING_TKOR_S, MISMATCHED_CITATIONS, TEXT_F_PRINTED, TEXT_H_PRINTED
+from gspnav.model import errors
 
 _SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
 

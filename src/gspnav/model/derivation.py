@@ -35,8 +35,8 @@ from types import MappingProxyType
 
 import sympy as sp
 
-from gspnav.model.errors import GROUPS, PARAMETER_LATEX, PARAMETER_NAMES
 from gspnav.base.readonly import freeze as _freeze_constant
+from gspnav.model.errors import GROUPS, PARAMETER_LATEX, PARAMETER_NAMES
 
 AXES = ("x", "y", "z")
 #: time and a dummy integration variable

@@ -43,9 +43,9 @@ symmetric and trace-free (Laplace) outside the masses.  The central part is the 
 import numba
 import numpy as np
 
+from gspnav.base.readonly import freeze as _freeze_constant
 from gspnav.model import earth
 from gspnav.model.generated import gravity_gradient as _generated
-from gspnav.base.readonly import freeze as _freeze_constant
 
 #: Earth's spin axis in the launch axes of the reference site (listing ``C2``), shape (3,).
 SPIN_AXIS_REF = _freeze_constant(earth.spin_axis(earth.REFERENCE_SITE))

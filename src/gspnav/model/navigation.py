@@ -25,7 +25,8 @@ because both are produced by this same integrator.
 import numpy as np
 
 from gspnav.base import checks
-from gspnav.model import earth, gravity as _gravity
+from gspnav.model import earth
+from gspnav.model import gravity as _gravity
 
 
 def check_acceleration(a, n, name):

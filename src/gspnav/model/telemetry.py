@@ -70,11 +70,20 @@ from pathlib import Path
 import numpy as np
 
 from gspnav.base import checks, io
-from gspnav.model import earth, navigation
-from gspnav.model.flight import TIME_TOL, Flight, reference_files
-# the file checks read_flight makes, shared (one error per bad file, naming it as the caller wrote it)
-from gspnav.model.flight import _fail, _is_real, _numeric_rows, _read_json_object, _read_text
 from gspnav.base.readonly import freeze as _freeze_constant
+from gspnav.model import earth, navigation
+
+# the file checks read_flight makes, shared (one error per bad file, naming it as the caller wrote it)
+from gspnav.model.flight import (
+    TIME_TOL,
+    Flight,
+    _fail,
+    _is_real,
+    _numeric_rows,
+    _read_json_object,
+    _read_text,
+    reference_files,
+)
 
 #: Name and version of the schema (the sidecar's optional ``format``).
 FORMAT = "gspnav-telemetry/1"

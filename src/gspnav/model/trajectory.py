@@ -40,13 +40,13 @@ from gspnav.model.vehicle import (
     Programme,
     Vehicle,
     YawManoeuvre,
-    check_manoeuvre,
-    yaw_rad,
     atmosphere,
     atmosphere_layer,
+    check_manoeuvre,
     drag_coefficient,
     geopotential_height,
     mach_regime,
+    yaw_rad,
 )
 
 #: Version of the generator; bump when the model or its integration changes (stored in the JSON).

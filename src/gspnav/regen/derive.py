@@ -16,11 +16,11 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.numpy import NumPyPrinter
 
-from gspnav.model import derivation as D
-from gspnav.model.errors import PARAMETER_NAMES
 from gspnav.base import io
 from gspnav.base.io import atomic_write_text
 from gspnav.base.readonly import freeze as _freeze
+from gspnav.model import derivation as D
+from gspnav.model.errors import PARAMETER_NAMES
 
 GENERATED_DIR = Path(__file__).resolve().parents[1] / "model" / "generated"
 

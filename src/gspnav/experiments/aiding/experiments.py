@@ -4,12 +4,11 @@
 import numpy as np
 
 from gspnav.base import checks as _checks
-from gspnav.estimation import correction as _correction
 from gspnav.base.readonly import freeze as _freeze
+from gspnav.estimation import correction as _correction
 from gspnav.experiments.aiding._common import FILTERS
 from gspnav.experiments.aiding.model import filter_model, run_aiding, run_montecarlo
 from gspnav.experiments.aiding.schedules import schedule
-
 
 # ----------------------------------------------------------------------------- the chapter's experiments
 #: Aiding periods of the chapter, s (``None``: the thesis's single correction; 0.96 s: every update).

@@ -5,9 +5,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from gspnav.base import checks as _checks
+from gspnav.base.readonly import freeze as _freeze
 from gspnav.estimation import correction as _correction
 from gspnav.experiments import scenarios as _scenarios
-from gspnav.base.readonly import freeze as _freeze
 from gspnav.experiments.aiding._common import TAU_MAX_S
 
 
