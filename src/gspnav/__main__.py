@@ -429,9 +429,9 @@ def _own_flight(argv):
     from gspnav.model import telemetry
     p = cli.Parser(prog="python -m gspnav own-flight",
                    description="Read a telemetry file (schema gspnav-telemetry/1: t_s and wdot_{x,y,z}_mps2 or "
-                               "dW_{x,y,z}_mps, see gspnav.model.telemetry) and print, as Markdown, the flight beside the "
-                               "reference flight, the end-of-flight table of the four experiments and the "
-                               "observability summary.",
+                               "dW_{x,y,z}_mps, see gspnav.model.telemetry) and print, as Markdown, the flight "
+                               "beside the reference flight, the end-of-flight table of the four experiments "
+                               "and the observability summary.",
                    formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("csv", metavar="FILE.csv", help="the telemetry CSV")
     p.add_argument("--json", metavar="FILE.json", default=None,

@@ -28,7 +28,6 @@ This package is the last of the package's one-way data flow: it imports any modu
 notebooks import it.
 """
 
-import sys
 import time
 from pathlib import Path
 from types import MappingProxyType

@@ -31,7 +31,8 @@ def _own(ctx, own):
 
 
 def own_flight_prepared(flight=None, *, own=None):
-    """:func:`gspnav.experiments.scenarios.prepare` of the own flight (kept by a :class:`~gspnav.display.figures._base.Context`)."""
+    """:func:`gspnav.experiments.scenarios.prepare` of the own flight (kept by a
+    :class:`~gspnav.display.figures._base.Context`)."""
     ctx = _ctx(flight)
     if own is not None:
         return scenarios.prepare(own)
@@ -39,7 +40,8 @@ def own_flight_prepared(flight=None, *, own=None):
 
 
 def own_flight_observability(flight=None, *, own=None, prepared=None):
-    """:func:`gspnav.experiments.observability.analyze` of the own flight (consistent set-up, as the observability chapter)."""
+    """:func:`gspnav.experiments.observability.analyze` of the own flight (consistent set-up, as the
+    observability chapter)."""
     ctx = _ctx(flight)
     if own is None and prepared is None:
         return ctx._get("own_flight.observability",
@@ -189,7 +191,8 @@ def _parameter_axis(ax):
 
 
 def own_flight_influence(flight=None, *, own=None, H_own=None, H_ref=None):
-    """End-of-flight position and velocity error caused by each parameter alone at 3σ, both flights (bars, log scale)."""
+    """End-of-flight position and velocity error caused by each parameter alone at 3σ, both flights
+    (bars, log scale)."""
     import matplotlib.pyplot as plt
     ctx = _ctx(flight)
     mine, ref = _own(ctx, own), ctx.flight
@@ -197,7 +200,8 @@ def own_flight_influence(flight=None, *, own=None, H_own=None, H_ref=None):
     b = influence_at(ref, H=scenarios.influence_of(ctx.prepared) if H_ref is None else H_ref)
     x = np.arange(len(errors.PARAMETER_NAMES))
     fig, axes = plt.subplots(2, 1, figsize=(8.0, 6.4), sharex=True)
-    for ax, i, unit in ((axes[0], 0, r"$|\delta\mathbf{r}|$ at the end, m"), (axes[1], 1, r"$|\delta\mathbf{v}|$ at the end, m/s")):
+    for ax, i, unit in ((axes[0], 0, r"$|\delta\mathbf{r}|$ at the end, m"),
+                        (axes[1], 1, r"$|\delta\mathbf{v}|$ at the end, m/s")):
         ax.bar(x - 0.2, np.maximum(a[i], 1e-12), 0.4, label=OWN_LABEL, color="C0")
         ax.bar(x + 0.2, np.maximum(b[i], 1e-12), 0.4, label=REFERENCE_LABEL, color="C1")
         ax.set_yscale("log")
@@ -244,8 +248,10 @@ def own_flight_comparison(flight=None, *, own=None, rows=None, reference_rows=No
     for s in scenarios.THESIS_SCENARIOS:
         cells = [f"`{s}`"]
         for variant, curve in (("consistent", "correction"), ("listing", "compensated"), ("consistent", "compensated")):
-            cells.append(f"{a[s, variant, curve]['reduction_r_pct']:.2f} % / {b[s, variant, curve]['reduction_r_pct']:.2f} %")
-        cells.append(f"{a[s, 'consistent', 'compensated']['end_dr_m']:.3f} / {b[s, 'consistent', 'compensated']['end_dr_m']:.3f}")
+            cells.append(f"{a[s, variant, curve]['reduction_r_pct']:.2f} % / "
+                         f"{b[s, variant, curve]['reduction_r_pct']:.2f} %")
+        cells.append(f"{a[s, 'consistent', 'compensated']['end_dr_m']:.3f} / "
+                     f"{b[s, 'consistent', 'compensated']['end_dr_m']:.3f}")
         out.append(cells)
     return markdown_table(("experiment", "correction only", "compensated, listing", "compensated, consistent",
                                   "compensated \\|δr\\| end, m (consistent)"), out, align="lrrrr") + (
@@ -277,7 +283,8 @@ def own_flight_observability_figure(flight=None, *, own=None, obs=None, referenc
 
 
 def observability_counts(obs):
-    """Counts of parameters by σ ratio at the correction: ``observable`` (< 0.5), ``well`` (< 0.1), ``never`` (> 0.999) and the names of the never-learnt ones."""
+    """Counts of parameters by σ ratio at the correction: ``observable`` (< 0.5), ``well`` (< 0.1),
+    ``never`` (> 0.999) and the names of the never-learnt ones."""
     r = dict(zip(errors.PARAMETER_NAMES, obs.ratio[-1]))
     return {"observable": sum(v < OBSERVABLE_RATIO for v in r.values()), "well": sum(v < 0.1 for v in r.values()),
             "never": [n for n, v in r.items() if v > 0.999], "ratio": r}
@@ -325,10 +332,13 @@ def report(own, reference=None):
 
 
 ENTRIES = (
-    entry("own_flight.schema_columns", "markdown", "the CSV columns of the telemetry schema", own_flight_schema_columns),
+    entry("own_flight.schema_columns", "markdown", "the CSV columns of the telemetry schema",
+          own_flight_schema_columns),
     entry("own_flight.schema_sidecar", "markdown", "the keys of the telemetry sidecar JSON", own_flight_schema_sidecar),
-    entry("own_flight.flights", "markdown", "the example telemetry flight beside the reference flight", own_flight_flights),
-    entry("own_flight.acceleration", "figure", "apparent acceleration |Ẇ| and Ẇ_z of the example and the reference flight",
+    entry("own_flight.flights", "markdown", "the example telemetry flight beside the reference flight",
+          own_flight_flights),
+    entry("own_flight.acceleration", "figure",
+          "apparent acceleration |Ẇ| and Ẇ_z of the example and the reference flight",
           own_flight_acceleration),
     entry("own_flight.influence", "figure", "end-of-flight error of each parameter alone at 3σ, both flights",
           own_flight_influence),
@@ -336,7 +346,8 @@ ENTRIES = (
           own_flight_reduction),
     entry("own_flight.experiment", "figure", "three curves of the experiment with all 30 errors on the example flight",
           own_flight_experiment),
-    entry("own_flight.comparison", "markdown", "δr reductions of the four experiments: example against reference flight",
+    entry("own_flight.comparison", "markdown",
+          "δr reductions of the four experiments: example against reference flight",
           own_flight_comparison),
     entry("own_flight.observability", "figure", "σ ratio at the correction of every parameter, both flights",
           own_flight_observability_figure),
