@@ -18,7 +18,7 @@ Three ways to run, chosen by ``workers`` and ``scheduler``:
 
 What every job shares (``shared``) is sent to each worker once and unpickled there once; the
 jobs themselves should be small (they travel with each task).  Everything sent is pickled
-with the standard :mod:`pickle`: the package's read-only containers
+with the standard ``pickle``: the package's read-only containers
 (:class:`gspnav.base.readonly.FrozenDict`, read-only arrays) pickle as they are.  A job's result
 does not depend on where it runs: the caller makes each job draw its own inputs.
 """
@@ -266,7 +266,7 @@ def map_tasks(fn, shared, jobs, *, workers=1, scheduler=None, sizes=None, progre
     fn : callable
         A module-level function (workers import it by name), ``fn(shared, *job)``.
     shared : object
-        What every job shares; picklable with :mod:`pickle`.
+        What every job shares; picklable with ``pickle``.
     jobs : iterable of tuple
         The further arguments of each call; small (they are sent with each task).
     workers : int

@@ -12,7 +12,7 @@ raises instead of silently changing a later result (issue "no hidden state").
   frozen values; numbers, strings, ``None`` and already-immutable objects (frozen dataclasses,
   named tuples) are returned as they are.
 
-Everything :func:`freeze` returns pickles with the standard :mod:`pickle` (a
+Everything :func:`freeze` returns pickles with the standard ``pickle`` (a
 :class:`types.MappingProxyType` would not), so frozen results and constants can be sent to worker
 processes (:mod:`gspnav.base.parallel`) as they are.
 """
@@ -53,15 +53,19 @@ class FrozenDict(Mapping):
         return key in self._data
 
     def get(self, key, default=None):
+        """The value of ``key``, or ``default`` when it is absent."""
         return self._data.get(key, default)
 
     def keys(self):
+        """A view of the keys (read-only, as the mapping)."""
         return self._data.keys()
 
     def values(self):
+        """A view of the values."""
         return self._data.values()
 
     def items(self):
+        """A view of the ``(key, value)`` pairs."""
         return self._data.items()
 
     def __eq__(self, other):
@@ -147,7 +151,7 @@ def freeze(value):
     -------
     object
         ndarray → :func:`freeze_array`; mapping (``dict``, :class:`FrozenDict`,
-        ``types.MappingProxyType``, any :class:`collections.abc.Mapping`) → :class:`FrozenDict`
+        ``types.MappingProxyType``, any ``collections.abc.Mapping``) → :class:`FrozenDict`
         of frozen values; list / tuple (not a named tuple) → tuple of frozen items; anything
         else unchanged.
     """

@@ -89,7 +89,7 @@ def write_results(result, out_dir, stem=None, *, figures=None, manifest=True):
 
     Files, in this order: ``<stem>.csv`` (:func:`results_csv`, one row per run), ``<stem>.json``
     (:func:`summary`), ``<stem>_<name>.png`` for each of ``figures``, and
-    ``<stem>.manifest.json`` (:func:`gspnav.base._io.write_manifest`: the settings, the versions, the
+    ``<stem>.manifest.json`` (:func:`gspnav.base.io.write_manifest`: the settings, the versions, the
     sha256 of each file).  A set without its manifest is incomplete: an existing manifest of the
     same stem is removed before anything is written, and the new one is written only after the
     last file.

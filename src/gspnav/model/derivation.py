@@ -60,10 +60,11 @@ def _f(name):
     return sp.Function(name, real=True)(t)
 
 
+_RUNNING_INTEGRALS = {}
 #: Running integrals of the listing (Г.1), as functions of t with their defining
 #: derivative (all vanish at t = 0).  Listing columns are 1-based: ``B1(:,1)`` is ``B1_1``.
-_RUNNING_INTEGRALS = {}
-RUNNING_INTEGRALS = MappingProxyType(_RUNNING_INTEGRALS)      # read-only view, filled by _def below
+#: A read-only view of the registry that the definitions below fill.
+RUNNING_INTEGRALS = MappingProxyType(_RUNNING_INTEGRALS)
 
 
 def _def(name, integrand, comment):

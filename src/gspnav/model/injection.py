@@ -20,8 +20,8 @@ correction's reset — in one compiled pass per error set without the (B, N, 3) 
 same numbers bit for bit (the platform's steps of one sample are those of
 :mod:`gspnav.model.platform`, whose array path is written in the same order).
 
-Conventions
------------
+Conventions of the injection
+----------------------------
 * Parameters in SI, in :data:`gspnav.model.errors.PARAMETER_NAMES` order; a value is *actual minus
   nominal* (what the on-board algorithm ignores): it is *added* to the instrument output.  The
   platform's axes, angles and timing are those of :mod:`gspnav.model.platform`.

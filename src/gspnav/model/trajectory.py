@@ -298,7 +298,7 @@ def generate(site=None, programme=None, vehicle=None, dt=DT_S, events=None, grid
     ``dm/dt = -sum mdot``; ``g`` = :func:`gspnav.model.gravity.gravity` (PZ-90, J2), drag
     ``D = -q S c_D(M) v_air/|v_air|`` on the air velocity ``v_air = v - omega x r`` in the
     standard atmosphere, thrust along ``u = (cos pitch, sin pitch, 0)`` — or, with a yaw
-    ``manoeuvre``, ``u = (cos pitch cos ψ, sin pitch, cos pitch sin ψ)`` (:class:`YawManoeuvre`).
+    ``manoeuvre``, ``u = (cos pitch cos ψ, sin pitch, cos pitch sin ψ)`` (:class:`~gspnav.model.vehicle.YawManoeuvre`).
 
     DOP853 (rtol 1e-11) is restarted at every kink and jump of the model, so the 8th-order
     method never steps across one: at the time nodes (throttle and programme nodes, separations,

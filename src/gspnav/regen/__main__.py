@@ -2,10 +2,12 @@
 
 Usage::
 
-    python -m gspnav.regen --check                  # regenerate in memory, compare, exit 1 on a difference
-    python -m gspnav.regen --write                  # (re)write the committed files
-    python -m gspnav.regen --check --only derive    # one artefact (derive, reference_flight, example_flight)
-    python -m gspnav.regen --check --only reference_flight --dir DIR   # files in another folder
+    python -m gspnav.regen --check        # regenerate, compare; exit 1 on a difference
+    python -m gspnav.regen --write        # (re)write the committed files
+    python -m gspnav.regen --check --only derive
+    python -m gspnav.regen --check --only reference_flight --dir DIR
+
+(``--only`` takes derive, reference_flight or example_flight.)
 
 The emitted code (:mod:`gspnav.regen.derive`) is compared byte for byte: it is text, no floating
 point is involved.  The flights (:mod:`gspnav.regen.reference_flight`,

@@ -115,7 +115,8 @@ def _influence_integrands_source():
         """
     Jacobian of the telemetry apparent acceleration w.r.t. the 30 parameters at zero.
 
-    gspnav.model.derivation.acceleration_jacobian (thesis §2.1 M matrices, listing Г.3 model).
+    gspnav.model.derivation.acceleration_jacobian (thesis §2.1 M matrices,
+    listing Г.3 model).
 
     Parameters
     ----------

@@ -54,7 +54,7 @@ def tune_parameters(x0=(61.118, 1.0355, 27.05, -18.98, 6585.2), iterations=20,
     Damped Newton iteration with a forward-difference Jacobian on the five unknowns
     (azimuth deg, ``scale``, ``rate1_deg``, ``rate2_deg``, cut-off semi-major axis km) for the
     five :data:`TUNING_TARGETS`.  The depletion check is relaxed while iterating (intermediate
-    programmes may need more propellant); :func:`generate` checks the final one.
+    programmes may need more propellant); :func:`gspnav.model.trajectory.generate` checks the final one.
 
     Returns
     -------

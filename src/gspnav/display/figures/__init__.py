@@ -11,7 +11,8 @@ twice), so the book and the shell cannot drift apart.
 
 :func:`write` builds a selection and writes it to a folder — figures as ``<name>.png``
 (byte-deterministic, :func:`gspnav.display.workbench.figure_png`), tables as ``<name>.md`` — atomically,
-with an ``index.md``; :func:`main` is the ``figures`` command line (``python -m gspnav figures``).
+with an ``index.md``; the ``figures`` command line (``python -m gspnav figures``) is in
+:mod:`gspnav.__main__`.
 
 For the pages with precomputed (kernel-free) sliders the registry holds the figure and the table
 of the slider's default state (correction at 295.5 s, every parameter at 1 × 3σ), not every frame.

@@ -92,7 +92,7 @@ def derivation_g0_relative_difference(flight=None, *, summary=None):
 
 
 def derivation_g0_error(flight=None, *, summary=None):
-    """:func:`gspnav.model.influence.g0_error_markdown` (flight and up to 295.5 s).
+    """:func:`gspnav.display.tables.g0_error_markdown` (flight and up to 295.5 s).
 
     Parameters
     ----------

@@ -53,7 +53,7 @@ def reference_flight_g_load(flight=None):
 
 
 def checkpoint_markdown(rows):
-    """Format :func:`checkpoints` as a Markdown table (deterministic text)."""
+    """Format :func:`gspnav.model.ascent.checkpoints` as a Markdown table (deterministic text)."""
     out = []
     for r in rows:
         rng = "—" if r["lo"] is None else f"{r['lo']:g} – {r['hi']:g}"

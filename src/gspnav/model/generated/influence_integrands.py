@@ -8,7 +8,8 @@ import numpy as np
 def acceleration_jacobian(wdot, int_1, int_wdot, int_wdot_xy, int_wdot_yz):
     """Jacobian of the telemetry apparent acceleration w.r.t. the 30 parameters at zero.
 
-    gspnav.model.derivation.acceleration_jacobian (thesis §2.1 M matrices, listing Г.3 model).
+    gspnav.model.derivation.acceleration_jacobian (thesis §2.1 M matrices,
+    listing Г.3 model).
 
     Parameters
     ----------
