@@ -180,20 +180,34 @@ def test_regeneration_check_mode():
     assert "wdot largest difference" in p.stdout and "csv_sha256 names the committed" in p.stdout
 
 
-def test_check_mode_detects_a_difference(tmp_path):
+@pytest.fixture(scope="module")
+def rendered():
+    """The files as the generator writes them now (one generation for the check tests below)."""
+    return rf.render()
+
+
+def _check_in(tmp_path, rendered, monkeypatch, capsys):
+    """``python -m gspnav.regen --check --only reference_flight --dir tmp_path``, in this process,
+    against the module's one generation; returns (exit status, stdout, stderr)."""
+    monkeypatch.setattr(rf, "render", lambda: dict(rendered))
+    code = regen_main(["--check", "--only", "reference_flight", "--dir", str(tmp_path)])
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_check_mode_detects_a_difference(tmp_path, rendered, monkeypatch, capsys):
     for name in (fl.CSV_NAME, fl.JSON_NAME):
         shutil.copy(DATA / name, tmp_path / name)
     lines = (tmp_path / fl.CSV_NAME).read_text().splitlines(True)
     lines[100] = lines[100].replace(",", ",1", 1)
     (tmp_path / fl.CSV_NAME).write_text("".join(lines))
-    p = subprocess.run([sys.executable, "-m", "gspnav.regen", "--check", "--only", "reference_flight",
-                        "--dir", str(tmp_path)], capture_output=True, text=True)
-    assert p.returncode == 1 and "line 101" in p.stderr
+    code, _, err = _check_in(tmp_path, rendered, monkeypatch, capsys)
+    assert code == 1 and "line 101" in err
 
 
 @pytest.mark.parametrize("change", ["r below tolerance", "r above tolerance", "json number", "json text",
                                     "sha of the pair"])
-def test_check_mode_tolerance_is_the_stated_one(tmp_path, change):
+def test_check_mode_tolerance_is_the_stated_one(tmp_path, change, rendered, monkeypatch, capsys):
     """The check accepts a difference inside the stated tolerance and refuses one outside it."""
     for name in (fl.CSV_NAME, fl.JSON_NAME):
         shutil.copy(DATA / name, tmp_path / name)
@@ -220,12 +234,10 @@ def test_check_mode_tolerance_is_the_stated_one(tmp_path, change):
         row[1] = row[1] + "0" if "e" not in row[1] else row[1].replace("e", "0e", 1)
         lines[200] = ",".join(row) + "\n"
         csv.write_text("".join(lines))
-    p = subprocess.run([sys.executable, "-m", "gspnav.regen", "--check", "--only", "reference_flight",
-                        "--dir", str(tmp_path)], capture_output=True, text=True)
-    assert p.returncode == (0 if change == "r below tolerance" else 1), (p.stdout, p.stderr)
-    assert "Traceback" not in p.stderr
+    code, out, err = _check_in(tmp_path, rendered, monkeypatch, capsys)
+    assert code == (0 if change == "r below tolerance" else 1), (out, err)
     if change == "sha of the pair":
-        assert "csv_sha256 does not name the bytes" in p.stderr
+        assert "csv_sha256 does not name the bytes" in err
 
 
 def test_generator_provenance_in_the_metadata(flight):

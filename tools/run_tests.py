@@ -115,7 +115,8 @@ NBVAL = ["--nbval", "--nbval-sanitize-with", "tools/nbval_sanitize.cfg", "--nbva
 SLOW_FIRST = ["tests/test_figures.py", "tests/test_cli.py", "notebooks/montecarlo.ipynb",
               "notebooks/derivation.ipynb", "tests/test_workbench.py", "notebooks/aiding.ipynb",
               "notebooks/dashboard.ipynb", "notebooks/errata.ipynb", "notebooks/kalman_estimation.ipynb",
-              "tests/test_dashboard.py", "tests/test_derive.py", "tests/test_listing_loop.py"]
+              "tests/test_dashboard.py", "tests/test_trajectory.py", "tests/test_derive.py",
+              "tests/test_listing_loop.py"]
 
 
 def _slow_first(paths):
