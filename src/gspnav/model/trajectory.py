@@ -437,6 +437,8 @@ def _integrate(model, y0, breaks, jumps, finals, K, grid, describe):
                 raise RuntimeError(f"generator: integration failed at t={sol.t[-1]:.3f} s: {sol.message}")
             t_ev = sol.t_events[len(guards):]
             y_ev = sol.y_events[len(guards):]
+            if last:                             # cut-offs and depletions, in every piece of the last segment
+                _record_cutoffs(t_ev, y_ev, K, cut, describe)
             hit = [i for i in range(len(guards)) if sol.t_events[i].size]
             if sol.status == 1 and hit:          # a flight left its pieces: new mode, go on
                 i = hit[-1]
@@ -461,21 +463,24 @@ def _integrate(model, y0, breaks, jumps, finals, K, grid, describe):
             y[6::7] -= jumps.get(t_end, 0.0)
             t_start = t_end
             continue
-        for k in range(K):
-            if t_ev[1 + K + k].size:
-                raise ValueError(f"{describe(k)}: third stage depleted at {t_ev[1 + K + k][0]:.2f} s "
-                                 "before reaching the target orbit")
-            if cut[k] is None and t_ev[1 + k].size:
-                cut[k] = (float(t_ev[1 + k][0]), y_ev[1 + k][0][7 * k:7 * k + 7].copy())
         if not t_ev[0].size:
             k = next(k for k in range(K) if cut[k] is None)
             raise ValueError(f"{describe(k)}: target orbit not reached by {t_end} s")
-        if sol.status == 1 and hit:
-            continue
         cut = [c if c is not None else (float(t_ev[0][0]), y_ev[0][0][7 * k:7 * k + 7].copy())
                for k, c in enumerate(cut)]
         segments.append((t_start, max(c[0] for c in cut), sol.sol, mode))
         return segments, states, cut
+
+
+def _record_cutoffs(t_ev, y_ev, K, cut, describe):
+    """Note each flight's first cut-off in ``cut`` (in place) from the final events of one piece of
+    the last segment (:func:`_final_events` order); a depletion before the cut-off is an error."""
+    for k in range(K):
+        if t_ev[1 + K + k].size:
+            raise ValueError(f"{describe(k)}: third stage depleted at {t_ev[1 + K + k][0]:.2f} s "
+                             "before reaching the target orbit")
+        if cut[k] is None and t_ev[1 + k].size:
+            cut[k] = (float(t_ev[1 + k][0]), y_ev[1 + k][0][7 * k:7 * k + 7].copy())
 
 
 def _on_grid(segments, K, k, t):
