@@ -9,8 +9,9 @@ The chapters' figure modules (:mod:`gspnav.display.figures`) and the command lin
 import numpy as np
 
 from gspnav.base import checks as _checks
+from gspnav.base.readonly import freeze
 from gspnav.base.tables import below, markdown_table
-from gspnav.experiments.aiding.experiments import _KIND_TEXT, median_interval, period_label
+from gspnav.experiments.aiding.experiments import median_interval, period_label
 from gspnav.experiments.aiding.fdcheck import FD_BOUNDS, FD_EFFECT_FLOOR_M
 from gspnav.experiments.manoeuvre import NEVER_LEARNT
 from gspnav.experiments.montecarlo import consistency, model_match, proportion_text, worse_than_correction
@@ -31,6 +32,12 @@ from gspnav.model.errors import (
     TABLE_3SIGMA_VECTOR,
     to_units,
 )
+
+#: What each filter of the repeated-aiding chapter does with the correlated GNSS error, as the
+#: chapter's tables and figures label it (:mod:`gspnav.experiments.aiding`).
+AIDING_FILTER_LABELS = freeze({"white": "white R (σ² of the GNSS error)",
+                               "inflated": "R inflated by (1 + a)/(1 − a)",
+                               "augmented": "Gauss–Markov states (augmented)"})
 
 
 # ---------------------------------------------------------------------------------------------
@@ -247,7 +254,7 @@ def aiding_consistency_markdown(rows):
     return markdown_table(
         ["filter", "average NEES, last update", "average NEES, mean over updates", "95 % band",
          "updates inside", "mean NIS (6 expected)", "median end \\|δr\\|, m", "median reduction"],
-        [[_KIND_TEXT[r["kind"]], f"{r['anees_end']:.1f}", f"{r['anees_mean']:.1f}",
+        [[AIDING_FILTER_LABELS[r["kind"]], f"{r['anees_end']:.1f}", f"{r['anees_mean']:.1f}",
           f"{r['band'][0]:.2f} … {r['band'][1]:.2f}", f"{r['inside']:.0%}", f"{r['anis']:.2f}",
           f"{r['median_end_dr_m']:.1f}", f"{r['reduction_pct']:.1f} %"] for r in rows])
 

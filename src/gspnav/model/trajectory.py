@@ -196,8 +196,8 @@ class _Model:
     def _mach_and_height(self, y, layer):
         """Mach number and geopotential height of each flight (the last state asked is remembered:
         solve_ivp calls every guard at the same point in turn)."""
-        t_key, y_key, out = self._memo
-        if y_key is None or layer is not t_key or not np.array_equal(y, y_key):
+        layer_key, y_key, out = self._memo
+        if y_key is None or layer is not layer_key or not np.array_equal(y, y_key):
             Y = y.reshape(-1, 7)
             h, (_, _, _, a), _, s_air = self.air(Y[:, 0:3], Y[:, 3:6], layer)
             out = (s_air / a, geopotential_height(h))

@@ -5,7 +5,8 @@
 import numpy as np
 
 from gspnav.base import checks as _checks
-from gspnav.experiments.aiding.experiments import _KIND_TEXT, period_label, schedule_for
+from gspnav.display.tables import AIDING_FILTER_LABELS
+from gspnav.experiments.aiding.experiments import period_label, schedule_for
 from gspnav.experiments.aiding.model import run_aiding
 
 
@@ -114,7 +115,7 @@ def nees_figure(runs, prob=0.95):
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(8.0, 4.0), layout="constrained")
     for kind, mc in runs.items():
-        ax.semilogy(mc.t_updates_s, mc.anees()[1:], lw=1.2, label=_KIND_TEXT[kind])
+        ax.semilogy(mc.t_updates_s, mc.anees()[1:], lw=1.2, label=AIDING_FILTER_LABELS[kind])
     lo, hi = next(iter(runs.values())).band(prob)
     ax.axhspan(lo, hi, color="0.7", alpha=0.5, label=f"{prob:.0%} band of the average (χ²(30))")
     ax.set_ylabel("average NEES (30 errors)")

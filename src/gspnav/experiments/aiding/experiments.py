@@ -134,7 +134,3 @@ def consistency_summary(runs, prob=0.95):
     return out
 
 
-_KIND_TEXT = {"white": "white R (σ² of the GNSS error)", "inflated": "R inflated by (1 + a)/(1 − a)",
-              "augmented": "Gauss–Markov states (augmented)"}
-
-
