@@ -40,4 +40,13 @@ parts:
       - file: book/sources
       - file: book/glossary
       - file: book/api
+        sections:
+          - file: book/api/base
+          - file: book/api/model
+          - file: book/api/estimation
+          - file: book/api/experiments
+          - file: book/api/errata
+          - file: book/api/display
+          - file: book/api/commands
+          - file: book/api/regen
       - file: book/bibliography

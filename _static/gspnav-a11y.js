@@ -7,6 +7,8 @@
      the titles "Light", "Dark", "System Settings" that axe reads as the button's text, also once
      Font Awesome has made them <svg>); the toggles
      of folded cells are named by their visible text ("Show code cell source"), not a generic label.
+   - The navigation's chevrons that fold a chapter's sections (summary-name) are named after the
+     chapter.
    - The bibliography: docutils marks its list role="list" with entries role="doc-biblioentry"
      (deprecated in DPUB-ARIA 1.1, and not list items): they become list items.
    - The kernel-free sliders: values announced with their units, end-of-flight numbers in a polite
@@ -32,6 +34,14 @@
       .forEach(function (el) { el.removeAttribute('aria-label'); });
     document.querySelectorAll('[role="list"] > [role="doc-biblioentry"]')
       .forEach(function (el) { el.setAttribute('role', 'listitem'); });
+    // the navigation's chevron that folds a chapter's sections has no text (summary-name): it
+    // is named after its chapter ("Sections of API reference")
+    document.querySelectorAll('li.has-children > details > summary').forEach(function (el) {
+      var link = el.parentElement.parentElement.querySelector(':scope > a');
+      if (link && !el.textContent.trim() && !el.hasAttribute('aria-label')) {
+        el.setAttribute('aria-label', 'Sections of ' + link.textContent.trim());
+      }
+    });
   }
 
   var SCROLLERS = '.pst-scrollable-table-container, .cell_output, .cell_output .output, ' +

@@ -36,9 +36,11 @@ ROLE = re.compile(r"\{[\w:-]+\}`")
 
 
 def toc_pages():
-    """Every document of the table of contents but its root, in order, with its part's caption."""
+    """Every document of the table of contents but its root (a chapter's sections after it), in order,
+    with its part's caption."""
     toc = yaml.safe_load((ROOT / "_toc.yml").read_text("utf-8"))
-    return [(ch["file"], part["caption"]) for part in toc["parts"] for ch in part["chapters"]]
+    return [(doc["file"], part["caption"]) for part in toc["parts"] for ch in part["chapters"]
+            for doc in (ch, *ch.get("sections", ()))]
 
 
 def doc_links(text, base):

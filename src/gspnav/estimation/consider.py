@@ -8,7 +8,7 @@ estimates stay at the prior (zero), but their covariance and their cross-covaria
 propagated, so that the gain of ``s`` accounts for them.  With the optimal gain
 ``K = P⁻Hᵀ S⁻¹`` and ``E`` the selection of the estimated rows::
 
-    K_c = E K,        P⁺ = (I − K_c H) P⁻ (I − K_c H)ᵀ + K_c R K_cᵀ      (Joseph form, any gain)
+    K_c = E K,   P⁺ = (I − K_c H) P⁻ (I − K_c H)ᵀ + K_c R K_cᵀ   (Joseph form, any gain)
 
 The time update is the model's (``P⁻ = F P Fᵀ + Q``).  The covariance is then the true error
 covariance of this suboptimal filter under the model: its NEES is χ² when the model is the truth,
