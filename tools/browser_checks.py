@@ -9,8 +9,8 @@ counts every check into its summary.
 render
     :func:`check_offline_render.render_check` (every page of the built book against
     ``tools/render_baseline.json``) and :func:`check_offline_render.render_self_test`;
-    :func:`check_accessibility.axe_check` (axe-core over every page: 0 critical, 0 serious) and
-    :func:`check_accessibility.axe_self_test`.
+    :func:`check_accessibility.axe_check` (axe-core over every page: 0 critical, 0 serious; on the
+    pages the render check loads, in the same load) and :func:`check_accessibility.axe_self_test`.
 explorer
     the explorer module's algebra under Node's test runner, :func:`check_linear_explorer.explorer_checks`
     (the page against the package's linear chain, and its self-test), and
@@ -39,8 +39,9 @@ def _explorer():
 
 #: The checks of each step, made when the step runs.
 STEPS = {
-    "render": lambda: [check_offline_render.render_check(), check_offline_render.render_self_test(),
-                       check_accessibility.axe_check(), check_accessibility.axe_self_test()],
+    "render": lambda: [check_offline_render.render_check(axe=check_accessibility.TAGS),
+                       check_offline_render.render_self_test(),
+                       check_accessibility.axe_check(with_render="render"), check_accessibility.axe_self_test()],
     "explorer": _explorer,
     "e2e": lambda: [check_dashboard.dashboard_check(), check_dashboard.dashboard_self_test()],
 }

@@ -9,11 +9,15 @@ and ``wcag21aa``.
 ``axe audit``
     fails when any page has a violation of impact ``critical`` or ``serious``; prints the table of
     violations by rule (rule, impact, failing elements, pages) and writes the report to
-    ``_build/axe/axe.json``.  Minor and moderate violations are listed, not failed.
+    ``_build/axe/axe.json``.  Minor and moderate violations are listed, not failed.  In ``make
+    test`` the pages the render check loads are audited in that same load
+    (``render_check(axe=TAGS)``, ``axe_check(with_render="render")``); only Sphinx's index pages
+    are loaded for the audit alone.
 ``axe self-test``
     one violation of each kind the book had (:data:`PLANTED`: the kinds of the audit's first
-    table, and an image without alternative text) is planted into its own copy of a built page; the
-    audit must report that rule, as critical or serious, on that copy and on no clean copy.
+    table, and an image without alternative text) is planted into a copy of a built page, each as
+    its own element; the audit must report every one of those rules, as critical or serious, on
+    that copy, and none on the page as built.
 
 ``keyboard walk`` (step ``explorer``)
     :func:`keyboard_check`: the explorer and a page of kernel-free sliders, keyboard only.
@@ -35,6 +39,7 @@ import sys
 from collections import Counter, defaultdict
 from pathlib import Path
 
+import check_offline_render
 from browser_env import HTML, ROOT, Check, CheckFailed, linked_tree, run_checks
 
 OUT = ROOT / "_build" / "axe"
@@ -66,7 +71,7 @@ PLANTED = {
 
 def pages_of(html):
     """The pages of the build at ``html`` audited: every book page and chapter, and Sphinx's index pages."""
-    own = sorted(str(p.relative_to(html)) for d in ("book", "notebooks") for p in (html / d).glob("*.html"))
+    own = sorted(str(p.relative_to(html)) for d in ("book", "notebooks") for p in (html / d).rglob("*.html"))
     return own + [p for p in EXTRA_PAGES if (html / p).exists()]
 
 
@@ -102,18 +107,34 @@ def failures(report):
     return dict(out)
 
 
-def axe_check(html=HTML):
-    """The audit of every page of the build at ``html``: 0 critical and 0 serious violations."""
+def axe_check(html=HTML, with_render=None):
+    """The audit of every page of the build at ``html``: 0 critical and 0 serious violations.
+
+    ``with_render``: the label of a render-check job (:func:`check_offline_render.render_check`
+    with ``axe=TAGS``, on the same build) whose pages carry their audit: that one load of a page
+    serves both checks, and the audit's own job loads only the pages the render check does not
+    (Sphinx's index pages).  Either way every page of :func:`pages_of` must have been audited.
+    """
+    def own_pages():
+        covered = set(check_offline_render.all_pages()) if with_render else set()
+        return [p for p in pages_of(html) if p not in covered]
+
     def prepare(session):
         if not (html / SELF_TEST_PAGE).exists():
             raise CheckFailed(f"{html} has no {SELF_TEST_PAGE}: build the book first")
-        return [dict(label="axe", check="axe", args=dict(root=str(html), pages=pages_of(html), tags=list(TAGS)))]
+        return [dict(label="axe", check="axe", args=dict(root=str(html), pages=own_pages(), tags=list(TAGS)))]
 
     def judge(results):
         res = results["axe"]
-        report = res.get("report") or {}
-        if res["code"] != 0 or not report:
-            return False, f"the audit did not run on every page ({res.get('message')})"
+        report = dict(res.get("report") or {})
+        if with_render:
+            rendered = results[with_render].get("report") or {}
+            report.update({p: {"violations": e["violations"]} for p, e in rendered.items() if "violations" in e})
+        missing = [p for p in pages_of(html) if p not in report]
+        if res["code"] != 0 or not report or missing:
+            return False, (f"the audit did not run on every page ({res.get('message')}"
+                           f"{'; not audited: ' + ', '.join(missing) if missing else ''})")
+        report = {p: report[p] for p in pages_of(html)}
         OUT.mkdir(parents=True, exist_ok=True)
         (OUT / "axe.json").write_text(json.dumps(report, indent=1) + "\n")
         print("axe audit: violations by rule (WCAG 2.0/2.1 A and AA)\n" + table(report), flush=True)
@@ -129,12 +150,13 @@ def axe_check(html=HTML):
 
 
 def _planted_pages():
-    """``{rule or "clean": page}`` of the self-test's copies."""
-    return {"clean": "book/self-test-axe-clean.html", **{r: f"book/self-test-axe-{r}.html" for r in PLANTED}}
+    """``{"clean" or "planted": page}`` of the self-test's two copies."""
+    return {"clean": "book/self-test-axe-clean.html", "planted": "book/self-test-axe-planted.html"}
 
 
 def axe_self_test(html=HTML):
-    """Each violation of :data:`PLANTED`, put into its own copy of a built page, must fail the audit."""
+    """Every violation of :data:`PLANTED`, put into a copy of a built page (each its own element after
+    the title: one page audited, not one per rule), must fail the audit; the page as built must not."""
     pages = _planted_pages()
 
     def prepare(session):
@@ -150,9 +172,8 @@ def axe_self_test(html=HTML):
         root = linked_tree(session.tmp("axe-self-test-"), html=html, folder="book")
         (root / pages["clean"]).write_text(text, encoding="utf-8")
         image = min(p.name for p in (html / "_images").glob("*.png"))
-        for rule, snippet in PLANTED.items():
-            snippet = snippet.replace("{image}", image)
-            (root / pages[rule]).write_text(text[:anchor] + snippet + text[anchor:], encoding="utf-8")
+        planted = "".join(snippet.replace("{image}", image) for snippet in PLANTED.values())
+        (root / pages["planted"]).write_text(text[:anchor] + planted + text[anchor:], encoding="utf-8")
         return [dict(label="axe-self-test", check="axe",
                      args=dict(root=str(root), pages=list(pages.values()), tags=list(TAGS)))]
 
@@ -160,13 +181,13 @@ def axe_self_test(html=HTML):
         res = results["axe-self-test"]
         report = res.get("report") or {}
         if res["code"] != 0 or len(report) != len(pages):
-            return False, f"the audit did not run on every copy ({res.get('message')})"
+            return False, f"the audit did not run on both copies ({res.get('message')})"
         bad = failures(report)
+        found = bad.get(pages["planted"], [])
         missed = []
         for rule in PLANTED:
-            found = bad.get(pages[rule], [])
-            print(f"axe self-test: {'ok  ' if rule in found else 'FAIL'} {rule} planted → audit fails for "
-                  f"{', '.join(found) or 'nothing'}", flush=True)
+            print(f"axe self-test: {'ok  ' if rule in found else 'FAIL'} {rule} planted → the audit "
+                  f"{'fails for it' if rule in found else 'does not see it'}", flush=True)
             if rule not in found:
                 missed.append(rule)
         if pages["clean"] in bad:

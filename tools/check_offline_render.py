@@ -136,15 +136,18 @@ def write_baseline(report, path=BASELINE):
     path.write_text(json.dumps(doc, indent=1, ensure_ascii=False, sort_keys=False) + "\n")
 
 
-def _all_pages():
-    others = sorted(str(p.relative_to(HTML)) for d in ("book", "notebooks") for p in (HTML / d).glob("*.html"))
+def all_pages():
+    """The pages the check loads: :data:`PAGES`, then every other page of the book and its chapters."""
+    others = sorted(str(p.relative_to(HTML)) for d in ("book", "notebooks") for p in (HTML / d).rglob("*.html"))
     return PAGES + [p for p in others if p not in PAGES]
 
 
-def render_check(write=False, screenshots="faults"):
+def render_check(write=False, screenshots="faults", axe=None):
     """The check of every page against the baseline (or, with ``write``, recording the baseline).
 
     ``screenshots``: of every page (``"all"``) or of those with a problem or a fault (``"faults"``).
+    ``axe``: axe-core's rule tags; each loaded page is then audited as well, its entry of the
+    report carrying its ``violations`` for :func:`check_accessibility.axe_check` (``with_render``).
     """
     def prepare(session):
         missing = [p for p in ["index.html"] + PAGES if not (HTML / p).exists()]
@@ -154,7 +157,8 @@ def render_check(write=False, screenshots="faults"):
         for old in OUT.glob("*.png"):          # no screenshot of an earlier run is taken for this one's
             old.unlink()
         return [dict(label="render", check="render",
-                     args=dict(root=str(HTML), pages=_all_pages(), out=str(OUT), screenshots=screenshots))]
+                     args=dict(root=str(HTML), pages=all_pages(), out=str(OUT), screenshots=screenshots,
+                                axe=list(axe) if axe else None))]
 
     def judge(results):
         res = results["render"]
@@ -185,15 +189,18 @@ def render_check(write=False, screenshots="faults"):
 
 
 def _self_test_pages():
-    """``{kind or "clean": page}`` of the self-test's copies."""
-    return {"clean": "notebooks/self-test-clean.html", **{k: f"notebooks/self-test-{k}.html" for k in KINDS}}
+    """``{"clean" or "faults": page}`` of the self-test's two copies."""
+    return {"clean": "notebooks/self-test-clean.html", "faults": "notebooks/self-test-faults.html"}
 
 
 def render_self_test():
     """Each fault kind, put once into a copy of a built chapter page, must make the check fail.
 
-    The copies live in a temporary tree that links everything else of the build; the clean
-    copy's counts are the ceilings, so a copy fails exactly when its fault is detected.
+    One copy holds one fault of every kind (each its own element after the page's title, so that
+    each detector has exactly its own fault to find: one page loaded, not one per kind), the other
+    is the page as built.  They live in a temporary tree that links everything else of the build;
+    the clean copy's counts are the ceilings, so the check must fail the faulty copy for every kind,
+    each counted by its own detector.
     """
     pages = _self_test_pages()
 
@@ -210,8 +217,8 @@ def render_self_test():
             raise CheckFailed(f"no <article> with an <h1> in {SELF_TEST_PAGE}")
         root = linked_tree(session.tmp("render-self-test-"))
         shutil.copyfile(src, root / pages["clean"])
-        for kind, snip in snippets.items():
-            (root / pages[kind]).write_text(text[:anchor.end()] + snip + text[anchor.end():])
+        planted = "".join(snippets[kind] for kind in KINDS)
+        (root / pages["faults"]).write_text(text[:anchor.end()] + planted + text[anchor.end():])
         return [dict(label="render-self-test", check="render",
                      args=dict(root=str(root), pages=list(pages.values()), out=str(OUT), screenshots="none"))]
 
@@ -220,22 +227,20 @@ def render_self_test():
         report = res.get("report") or {}
         (OUT / "self-test.json").write_text(json.dumps(report, indent=1) + "\n")
         if res["code"] not in (0, 1) or len(report) != len(pages):
-            return False, f"the check did not run on every copy (code {res['code']}: {res.get('message')})"
-        clean = report[pages["clean"]]["counts"]
+            return False, f"the check did not run on both copies (code {res['code']}: {res.get('message')})"
+        clean, faulty = report[pages["clean"]]["counts"], report[pages["faults"]]["counts"]
         missed = []
         for kind in KINDS:
-            page = pages[kind]
-            over, _ = compare({page: report[page]}, {page: clean})
-            kinds = sorted({k for _, k, _, _ in over})
-            others = [k for k in kinds if k != kind and not (kind == "wide_math" and k == "page_overflow")]
-            print(f"render self-test: {'ok  ' if kind in kinds else 'FAIL'} {kind} put in → check fails for "
-                  f"{', '.join(kinds) or 'nothing'}{' (also ' + ', '.join(others) + ')' if others else ''}",
-                  flush=True)
-            if kind not in kinds:
+            found = faulty[kind] > clean[kind]
+            print(f"render self-test: {'ok  ' if found else 'FAIL'} {kind} put in → {kind} "
+                  f"{clean[kind]} → {faulty[kind]}, the check {'fails' if found else 'does not fail'}", flush=True)
+            if not found:
                 missed.append(kind)
-        return not missed, (f"undetected: {', '.join(missed)}" if missed
-                            else f"each of the {len(KINDS)} fault kinds, put into a copy of {SELF_TEST_PAGE}, "
-                                 "fails the check")
+        over, _ = compare({pages["faults"]: report[pages["faults"]]}, {pages["faults"]: clean})
+        if missed or {k for _, k, _, _ in over} != set(KINDS):
+            return False, f"undetected: {', '.join(missed) or 'the comparison with the ceilings'}"
+        return True, (f"each of the {len(KINDS)} fault kinds, put into a copy of {SELF_TEST_PAGE}, "
+                      "fails the check")
 
     return Check("render self-test", prepare, judge)
 

@@ -42,6 +42,12 @@ async function audit({ tags, keep }) {
     targets: v.nodes.slice(0, keep).map((n) => n.target.join(' ')) }));
 }
 
+/** axe-core over `page`, loaded and settled (the render check's pages too): its violations. */
+export async function auditLoaded(page, tags) {
+  await page.addScriptTag({ path: AXE_SOURCE });
+  return page.evaluate(audit, { tags, keep: TARGETS });
+}
+
 async function auditPage(ctx, base, p, tags, tabs) {
   const tab = tabs.pop() || await ctx.openPage(VIEWPORT);
   const { page, seen } = tab;
@@ -50,9 +56,8 @@ async function auditPage(ctx, base, p, tags, tabs) {
   page.setDefaultTimeout(TIMEOUT_MS);
   await page.goto(`${base}/${p}`, { waitUntil: 'load' });
   await page.evaluate(settle);
-  await page.addScriptTag({ path: AXE_SOURCE });
   const t1 = Date.now();
-  const violations = await page.evaluate(audit, { tags, keep: TARGETS });
+  const violations = await auditLoaded(page, tags);
   const t2 = Date.now();
   tabs.push(tab);
   const worst = violations.map((v) => `${v.id} (${v.impact}) ×${v.nodes}`);

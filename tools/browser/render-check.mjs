@@ -1,9 +1,12 @@
 // Offline rendering check of the built book: the check `render` of tools/browser/run-checks.mjs
 // (tools/check_offline_render.py makes its jobs and judges the report).
 //
-//   args { root, pages, out, screenshots }: serves <root> on 127.0.0.1 and opens each of <pages>
-//   in headless Chromium, 1400 px wide, with every other host unresolvable; <screenshots> 'all'
-//   pages, only the pages with a problem or a fault ('faults'), or 'none', into <out>.
+//   args { root, pages, out, screenshots, axe }: serves <root> on 127.0.0.1 and opens each of
+//   <pages> in headless Chromium, 1400 px wide, with every other host unresolvable; <screenshots>
+//   'all' pages, only the pages with a problem or a fault ('faults'), or 'none', into <out>.
+//   With <axe> (axe-core's rule tags), the accessibility audit of axe-check.mjs then runs on the
+//   same loaded page (the page's entry gets its `violations`): one load of each page serves both
+//   checks (tools/check_accessibility.py judges the audit).
 //
 // Hard problems (the page fails, code 1):
 //   * MathJax did not finish or left math untypeset (raw TeX) or reported errors;
@@ -31,6 +34,7 @@
 // that is done with an earlier page of the list (a reader clicking through the book).
 import fs from 'node:fs';
 import path from 'node:path';
+import { auditLoaded } from './axe-check.mjs';
 import { forget, isChromiumFailure } from './common.mjs';
 
 /** Width of the page in the check: a reader's desktop window. */
@@ -161,13 +165,15 @@ async function typeset() {
 
 /** One page, in a tab of `tabs` that is done with its earlier page (or a new one): load,
  *  typeset, measure, maybe photograph; its entry of the report. */
-async function checkPage(ctx, base, p, out, screenshots, tabs) {
+async function checkPage(ctx, base, p, out, screenshots, tabs, axe) {
   const tab = tabs.pop() || await ctx.openPage(VIEWPORT);
   const { page, seen } = tab;
   forget(seen);
   page.setDefaultTimeout(TIMEOUT_MS);   // a loaded two-core machine needs more than the default 30 s
+  const t0 = Date.now();
   await page.goto(`${base}/${p}`, { waitUntil: 'load' });
   const result = await page.evaluate(typeset);
+  const t1 = Date.now();
   const faults = await page.evaluate(measure, { chapter: p.startsWith('notebooks/') });
   const problems = [];
   if (result.maths > 0 && !result.hasMathJax) problems.push('MathJax did not load');
@@ -190,21 +196,26 @@ async function checkPage(ctx, base, p, out, screenshots, tabs) {
       shotNote = ` (no screenshot: ${String(err.message || err).split('\n')[0]})`;
     }
   }
+  const t2 = Date.now();
+  const audited = axe ? { violations: await auditLoaded(page, axe) } : {};
+  const seconds = [t1 - t0, t2 - t1, Date.now() - t2].map((ms) => (ms / 1000).toFixed(1));
   tabs.push(tab);
   const nonzero = Object.entries(faults.counts).filter(([, n]) => n > 0).map(([k, n]) => `${k} ${n}`);
   ctx.log(`${problems.length ? 'FAIL' : 'ok  '} ${p}: ${result.maths} math, ${result.mjx} typeset, ` +
     `${result.images} images, ${result.citations} citation links, ${result.eqrefs} equation links` +
     `${problems.length ? ' — ' + problems.join('; ') : ''}; faults: ${nonzero.join(', ') || 'none'}` +
-    shotNote);
-  return { problems, ...faults, math: result.maths, citations: result.citations, eqrefs: result.eqrefs };
+    shotNote + ` (load ${seconds[0]} s, measure ${seconds[1]} s${axe ? `, audit ${seconds[2]} s` : ''})`);
+  return { problems, ...faults, math: result.maths, citations: result.citations, eqrefs: result.eqrefs,
+    ...audited };
 }
 
 /** The check: every page of `pages` under `root`; code 1 when a page has a hard problem. */
-export default async function renderCheck(ctx, { root, pages, out, screenshots = 'faults' }) {
+export default async function renderCheck(ctx, { root, pages, out, screenshots = 'faults', axe = null }) {
   const base = await ctx.serve(root);
   fs.mkdirSync(out, { recursive: true });
   const tabs = [];
-  const entries = await Promise.all(pages.map((p) => ctx.slot(() => checkPage(ctx, base, p, out, screenshots, tabs))));
+  const entries = await Promise.all(pages.map((p) => ctx.slot(() => checkPage(ctx, base, p, out, screenshots, tabs,
+    axe))));
   const report = Object.fromEntries(pages.map((p, i) => [p, entries[i]]));
   const failed = entries.filter((e) => e.problems.length).length;
   return { code: failed ? 1 : 0, message: `${pages.length} pages, ${failed} with a hard problem`, report };
