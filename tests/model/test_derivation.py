@@ -1,6 +1,8 @@
 """Tests of gspnav.model.derivation: every claimed identity holds (the text comparisons:
 tests/errata/test_errata.py)."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 import sympy as sp
@@ -8,12 +10,26 @@ import sympy as sp
 from gspnav.model import derivation as D
 from gspnav.model.errors import PARAMETER_NAMES
 
-IDS = D.all_identities()
+
+@pytest.fixture(scope="module")
+def identities():
+    """Every identity the derivation claims, derived once for the module (not at collection: the
+    symbolic derivation takes seconds, and every pytest-xdist worker collects every module)."""
+    return D.all_identities()
 
 
-@pytest.mark.parametrize("identity", IDS, ids=[i.name for i in IDS])
-def test_identity_holds(identity):
-    assert identity.holds(), identity.name
+def test_every_identity_holds(identities):
+    assert len(identities) >= 4 * 30 + 5
+    assert len({i.name for i in identities}) == len(identities), "two identities with one name"
+    assert [i.name for i in identities if not i.holds()] == []
+
+
+def test_a_false_identity_is_seen_not_to_hold(identities):
+    """The check above can fail: an identity whose right-hand side is changed does not hold."""
+    planted = sp.Symbol("planted")
+    for i in (identities[0], identities[-1]):
+        shift = planted * sp.ones(*i.rhs.shape) if isinstance(i.rhs, sp.MatrixBase) else planted
+        assert not replace(i, rhs=i.rhs + shift).holds(), i.name
 
 
 def test_every_parameter_has_four_closed_form_identities():
