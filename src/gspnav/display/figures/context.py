@@ -99,8 +99,11 @@ def _converted(fn, convert):
 NOISE_R_M, NOISE_V_MPS = 5.0, 0.2
 #: Runs and seed of the Monte Carlo chapter.
 MC_RUNS, MC_SEED = 1000, 0
-#: Worker processes of the chapter's Monte Carlo runs.
-WORKERS = 2
+#: Worker processes of the chapters' Monte Carlo runs: none, this process.  Measured on a two-core
+#: machine, the Monte Carlo chapter's 8 experiments of 1000 runs take 7.1 s here against 8.0 s on a
+#: LocalCluster of 2 workers (10 against 18 s of CPU: starting the workers costs more than they save
+#: at this size); campaigns (``python -m gspnav montecarlo --campaign --workers N``) are for more.
+WORKERS = 1
 
 
 def _markdown(table):
