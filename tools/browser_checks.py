@@ -1,6 +1,6 @@
 """The browser steps of ``make test`` — ``render``, ``explorer``, ``e2e`` — through one harness.
 
-``python tools/browser_checks.py [--verdicts FILE] [step ...]`` (default: all three) runs the checks of the steps
+``python tools/browser_checks.py [step ...]`` (default: all three) runs the checks of the steps
 together, in one Chromium (:func:`browser_env.run_checks`: Voilà's kernels and the dashboard's
 waits beside the book's pages), and prints one line per check; the exit code is 0 when every check
 passed.  ``tools/run_tests.py`` calls :func:`run_steps` with the browser steps it was asked for and
@@ -21,10 +21,8 @@ e2e
     kernel-free sliders) and :func:`check_dashboard.dashboard_self_test`.
 """
 
-import json
 import shutil
 import sys
-from pathlib import Path
 
 import check_accessibility
 import check_dashboard
@@ -56,17 +54,11 @@ def run_steps(names):
 
 
 def main(argv):
-    verdicts = None
-    if argv[:1] == ["--verdicts"]:            # [[check, passed], ...] as JSON, for tools/run_tests.py
-        verdicts, argv = Path(argv[1]), argv[2:]
     names = argv or list(STEPS)
     unknown = [n for n in names if n not in STEPS]
     if unknown:
         sys.exit(f"unknown step(s) {unknown}; allowed: {list(STEPS)}")
-    results = run_steps(names)
-    if verdicts is not None:
-        verdicts.write_text(json.dumps(results) + "\n", encoding="utf-8")
-    return 0 if all(ok for _, ok in results) else 1
+    return 0 if all(ok for _, ok in run_steps(names)) else 1
 
 
 if __name__ == "__main__":

@@ -34,18 +34,11 @@ by side in one Chromium, one line and one count each)
 
 ``unit`` and ``nbval`` asked together run as one pytest run (:func:`step_unit_nbval`), and so do
 ``render``, ``explorer`` and ``e2e`` as one harness run (:func:`_browser_step`).
-``python tools/run_tests.py [step ...]`` runs some steps only.  ``lint``, ``regen`` and ``wheel`` run
-beside the book's build (:data:`BESIDE`).  With the tests and the book both asked (``make test``),
-every other step runs in a lane beside the tests: the book (and its side steps), then the browser
-steps on the built book; each step of the lane writes its output to
-``_build/test-reports/<step>.log``, printed after the tests' own output.  (The machine's two
-cores are otherwise idle for part of each step: the book's build is one process, the tests' last
-files and the browser's waits for Voilà leave a core free.)  The step table gives each step's start
-and wall time.  The last line printed is ``summary: N passed, N failed`` over all pytest tests plus
-one per check command or browser check.
+``python tools/run_tests.py [step ...]`` runs some steps only.  ``regen`` and ``wheel`` run beside the
+book's build (:data:`BESIDE`), their output interleaved with its.  The last line printed is
+``summary: N passed, N failed`` over all pytest tests plus one per check command or browser check.
 """
 
-import json
 import os
 import shutil
 import subprocess
@@ -87,21 +80,8 @@ def _count(key, n=1):
         counts[key] += n
 
 
-#: Where a step's output goes: its thread's log (``_out.log``, a step of the lane beside the tests,
-#: :func:`main`), or this process's standard output.
-_out = threading.local()
-
-
-def _say(*args):
-    print(*args, file=getattr(_out, "log", None) or sys.stdout, flush=True)
-
-
 def _run(cmd, **kw):
-    _say("+", " ".join(str(c) for c in cmd))
-    log = getattr(_out, "log", None)
-    if log is not None:
-        kw.setdefault("stdout", log)
-        kw.setdefault("stderr", subprocess.STDOUT)
+    print("+", " ".join(str(c) for c in cmd), flush=True)
     return subprocess.run(cmd, cwd=ROOT, **kw).returncode
 
 
@@ -110,7 +90,7 @@ def _pytest(name, args):
     xml = REPORTS / f"{name}.xml"
     rc = _run([PY, "-m", "pytest", "-p", "no:cacheprovider", f"--junitxml={xml}", *args])
     if rc == 5:
-        _say(f"{name}: pytest collected no tests — that is a failure here")
+        print(f"{name}: pytest collected no tests — that is a failure here", flush=True)
         _count("failed", 1)
         return False
     if xml.exists():
@@ -159,7 +139,7 @@ def _unit_files():
 def _notebooks():
     notebooks = [str(p.relative_to(ROOT)) for p in (ROOT / "notebooks").glob("*.ipynb")]
     if not notebooks:
-        _say("nbval: no notebooks found")
+        print("nbval: no notebooks found", flush=True)
         _count("failed", 1)
     return notebooks
 
@@ -242,10 +222,8 @@ def step_wheel():
         (purelib / "_gspnav_test_deps.pth").write_text(sysconfig.get_paths()["purelib"] + "\n")
         run_dir = tmp / "elsewhere"
         run_dir.mkdir()
-        _say("+", vpy, "-c WHEEL_SMOKE  (in", run_dir, ")")
-        log = getattr(_out, "log", None)
-        ok = subprocess.run([str(vpy), "-c", WHEEL_SMOKE], cwd=run_dir, env=env, stdout=log,
-                            stderr=subprocess.STDOUT if log else None).returncode == 0
+        print("+", vpy, "-c WHEEL_SMOKE  (in", run_dir, ")", flush=True)
+        ok = subprocess.run([str(vpy), "-c", WHEEL_SMOKE], cwd=run_dir, env=env).returncode == 0
         _count("passed" if ok else "failed")
         return ok
 
@@ -258,15 +236,8 @@ def step_book():
 def _browser_step(*names):
     """Browser steps: their checks run together by the one harness (tools/browser_checks.py: one
     Chromium, every page at once, Voilà's kernels and waits beside the book's pages), each counted
-    as one test.  In a thread with a log (the lane beside the tests) the harness runs as a process
-    of its own, its output in the log, its verdicts read from ``--verdicts``."""
-    if getattr(_out, "log", None) is None:
-        results = browser_checks.run_steps(list(names))
-    else:
-        verdicts = REPORTS / f"{'+'.join(names)}-verdicts.json"
-        verdicts.unlink(missing_ok=True)
-        _run([PY, str(ROOT / "tools" / "browser_checks.py"), "--verdicts", str(verdicts), *names])
-        results = json.loads(verdicts.read_text(encoding="utf-8")) if verdicts.exists() else [["harness", False]]
+    as one test."""
+    results = browser_checks.run_steps(list(names))
     for _, ok in results:
         _count("passed" if ok else "failed")
     return all(ok for _, ok in results)
@@ -324,65 +295,38 @@ def main(argv):
         names[names.index(browser[0])] = "+".join(browser)
     beside = {main: [n for n in names if n in side] for main, side in BESIDE.items() if main in names}
     aside = {n for side in beside.values() for n in side}
-    # the lane: with the tests and the book both asked, every step but the tests runs in a thread
-    # beside them, in order (the book, then the browser steps on it), each with its log
-    lane = ([n for n in names if n != "unit+nbval" and n not in aside]
-            if "unit+nbval" in names and "book" in names else [])
-    done, took, started, logs = {}, {}, {}, []
+    done, took = {}, {}
     t_start = time.monotonic()
 
-    def run(n, logged=False):
+    def run(n):
         t0 = time.monotonic()
-        started[n] = t0 - t_start
-        if logged:
-            REPORTS.mkdir(parents=True, exist_ok=True)
-            _out.log = open(REPORTS / f"{n}.log", "w", encoding="utf-8")
-            logs.append(n)
         try:
             passed = _runner(n)()
         except Exception:                       # a step that raises is a failed step, not a lost one
-            traceback.print_exc(file=getattr(_out, "log", None) or sys.stderr)
+            traceback.print_exc()
             _count("failed")
             passed = False
-        finally:
-            if logged:
-                _out.log.close()
-                _out.log = None
         took[n] = time.monotonic() - t0
-        _say(f"== step {n}: {'ok' if passed else 'FAILED'} ({took[n]:.1f} s)")
+        print(f"== step {n}: {'ok' if passed else 'FAILED'} ({took[n]:.1f} s)", flush=True)
         done[n] = passed
 
-    def run_with_side(n, logged=False):
+    for n in names:
+        if n in aside:
+            continue
         if beside.get(n):
-            side = threading.Thread(target=lambda steps=beside[n]: [run(b, logged) for b in steps],
-                                    name=f"beside-{n}")
+            side = threading.Thread(target=lambda steps=beside[n]: [run(b) for b in steps], name=f"beside-{n}")
             side.start()
-            run(n, logged)
+            run(n)
             side.join()
         else:
-            run(n, logged)
-
-    lane_thread = threading.Thread(target=lambda: [run_with_side(n, True) for n in lane], name="lane")
-    if lane:
-        lane_thread.start()
-    for n in names:
-        if n not in aside and n not in lane:
-            run_with_side(n)
-    if lane:
-        lane_thread.join()
-        for n in logs:                          # the lane's output, step by step, after the tests'
-            print(f"== output of step {n} (beside unit+nbval; {REPORTS.relative_to(ROOT) / (n + '.log')}):",
-                  flush=True)
-            sys.stdout.write((REPORTS / f"{n}.log").read_text(encoding="utf-8", errors="replace"))
+            run(n)
     ok = all(done.get(n, False) for n in names)
-    notes = [f"{b} beside {m}" for m, side in beside.items() for b in side]
-    notes += [f"{n} beside unit+nbval" for n in lane]
-    print("steps (start and wall time" + (f"; {', '.join(notes)}" if notes else "") + "):")
+    print("steps (wall time; " + ", ".join(f"{b} beside {m}" for m, side in beside.items() for b in side)
+          + "):" if aside else "steps (wall time):")
     width = max(12, *map(len, names))
     for n in names:
-        print(f"  {n:<{width}} {'ok' if done.get(n) else 'FAILED':<7} at {started.get(n, 0.0):6.1f} s "
-              f"{took.get(n, 0.0):7.1f} s")
-    print(f"  {'total':<{width}} {'':<7} {'':>11} {time.monotonic() - t_start:7.1f} s", flush=True)
+        print(f"  {n:<{width}} {'ok' if done.get(n) else 'FAILED':<7} {took.get(n, 0.0):7.1f} s")
+    print(f"  {'total':<{width}} {'':<7} {time.monotonic() - t_start:7.1f} s", flush=True)
     print(f"summary: {counts['passed']} passed, {counts['failed']} failed", flush=True)
     return 0 if ok else 1
 
