@@ -18,7 +18,7 @@ def identities():
     return D.all_identities()
 
 
-def test_every_identity_holds(identities):
+def test_identity_holds(identities):
     assert len(identities) >= 4 * 30 + 5
     assert len({i.name for i in identities}) == len(identities), "two identities with one name"
     assert [i.name for i in identities if not i.holds()] == []
