@@ -1,10 +1,13 @@
 """Tests of gspnav.display.static_widgets: the kernel-free sliders embedded in the static book."""
 
 import base64
+import io
 import json
 import re
 
+import matplotlib.image as mpimg
 import matplotlib.pyplot as plt
+import numpy as np
 import pytest
 
 from gspnav.display import static_widgets, workbench
@@ -66,6 +69,32 @@ def test_frames_are_ordered_time_major(flight, grid):
                                                           sigma_multiplier=k), flight)
             plt.close(fig)
             assert grid.tables[i * len(K_GRID) + j] == table
+
+
+def _pixels(png):
+    return (mpimg.imread(io.BytesIO(png)) * 255).astype(np.uint8)
+
+
+def test_frames_differ_in_their_curves_only(grid):
+    """One figure redrawn for every frame, its limits those of all frames' curves: the tick labels
+    and the axis labels (the figure's left margin, 12 % of its width) are the same pixels in every
+    frame; the curves (inside the axes) are not."""
+    frames = [_pixels(png) for png in grid.pngs]
+    margin = int(0.12 * frames[0].shape[1])
+    assert all(f.shape == frames[0].shape for f in frames)
+    assert all(np.array_equal(f[:, :margin], frames[0][:, :margin]) for f in frames[1:])
+    assert all(not np.array_equal(f[:, margin:], frames[0][:, margin:]) for f in frames[1:])
+
+
+def test_shared_envelope_holds_every_curve(flight):
+    results = [workbench.compute(workbench.State(groups=("initial_attitude",), t_correction_s=t,
+                                                 sigma_multiplier=k), flight) for t, k in ((200.0, 0.5), (295.5, 2.0))]
+    env = static_widgets.shared_envelope(results, "dr")
+    assert env.shape == (3, 2)
+    for r in results:
+        assert np.all(r.dr.min(axis=(0, 1)) >= env[:, 0]) and np.all(r.dr.max(axis=(0, 1)) <= env[:, 1])
+    big = results[1].dr
+    assert np.allclose(env[:, 1], np.maximum(big.max(axis=(0, 1)), results[0].dr.max(axis=(0, 1))))
 
 
 def test_frames_share_the_y_limits():

@@ -1,9 +1,9 @@
 """Kernel-free sliders for the static book: precomputed frames behind two HTML range sliders.
 
 The static HTML book has no kernel, so an ipywidgets slider there cannot recompute
-anything.  This module precomputes the dashboard's three-curve figure and reduction table
-(:func:`gspnav.display.workbench.curves`, the drawing half of the live dashboard's
-:func:`gspnav.display.workbench.update`) over a grid of
+anything.  This module precomputes the dashboard's three-curve figure and reduction table (the live
+dashboard's own figure, :meth:`gspnav.display.workbench.Workbench.curves_figure`, redrawn by
+blitting: one background for every frame) over a grid of
 two parameters — the correction time and the error magnitude — and embeds them as base64
 PNGs with two ``<input type="range">`` sliders and a few lines of vanilla JavaScript that
 swap the image and the table.  No external asset, no network request.
@@ -12,8 +12,9 @@ The HTML is deterministic (PNG without software/date metadata at a fixed dpi, el
 from a hash of the content), so nbval's comparison of the stored ``text/html`` output holds
 on re-execution.
 
-All frames share each subplot's y-limits (the union over the grid), so moving the magnitude
-slider shows the curves grow instead of only relabelling the axis.
+All frames share their axis limits (those of every frame's curves together,
+:func:`shared_envelope`), so moving the magnitude slider shows the curves grow instead of only
+relabelling the axis, and nothing but the curves moves from one frame to the next.
 """
 
 import base64
@@ -23,9 +24,11 @@ import json
 import os
 from dataclasses import dataclass, replace
 
+import numpy as np
 from IPython.display import HTML
 
 from gspnav.display import workbench as _workbench
+from gspnav.experiments import scenarios as _scenarios
 from gspnav.model import errors as _errors
 
 #: Default grid of correction times, s (the thesis's 295.5 s included).
@@ -112,8 +115,6 @@ def frames(flight=None, *, scenario="all", t_corrections_s=T_CORRECTIONS_S,
     ValueError
         A grid value outside its control's range, or more than :data:`MAX_FRAMES` frames.
     """
-    import matplotlib
-    import matplotlib.pyplot as plt
     bench = flight if isinstance(flight, _workbench.Workbench) else _workbench.Workbench(flight)
     flight = bench.flight
     base = state if state is not None else _workbench.State(groups=_workbench.groups_of(scenario))
@@ -124,21 +125,34 @@ def frames(flight=None, *, scenario="all", t_corrections_s=T_CORRECTIONS_S,
     if len(ts) * len(ks) > MAX_FRAMES:
         raise ValueError(f"t_corrections_s × sigma_multipliers: {len(ts) * len(ks)} frames, "
                          f"at most {MAX_FRAMES} allowed")
-    figs, tables = [], []
-    # all frames stay open until their y-limits are shared (then each is saved and closed)
-    with matplotlib.rc_context({"figure.max_open_warning": 0}):
-        try:
-            for t in ts:
-                for k in ks:
-                    fig, table = _workbench.curves(replace(base, t_correction_s=t, sigma_multiplier=k), bench)
-                    figs.append(fig)
-                    tables.append(table)
-            _share_ylim(figs)
-            pngs = tuple(_workbench.figure_png(f, dpi) for f in figs)
-        finally:
-            for f in figs:
-                plt.close(f)
-    return FrameGrid(ts, ks, pngs, tuple(tables), _workbench.validate(base, flight))
+    base = _workbench.validate(base, flight)
+    results = [bench.compute(replace(base, t_correction_s=t, sigma_multiplier=k)) for t in ts for k in ks]
+    # one figure for every frame (the live dashboard's: fixed layout, redrawn by blitting), its
+    # axes limits those of every frame's curves together: the frames differ in their curves only
+    figure = bench.curves_figure(base.quantity, dpi)
+    envelope = shared_envelope(results, base.quantity)
+    pngs = tuple(_workbench.encode(figure.draw_rgba(r, envelope)) for r in results)
+    tables = tuple(_scenarios.format_table(r) for r in results)
+    return FrameGrid(ts, ks, pngs, tables, base)
+
+
+def shared_envelope(results, quantity):
+    """Per launch axis, the range ``(low, high)`` of ``quantity`` over the three curves of every result.
+
+    Parameters
+    ----------
+    results : sequence of gspnav.experiments.scenarios.ScenarioResult
+    quantity : {"dr", "dv"}
+
+    Returns
+    -------
+    ndarray, shape (3, 2)
+        Given as the ``envelope`` of :meth:`gspnav.display.plots.experiments.ScenarioCurves.update`,
+        it gives every frame the same axis limits.
+    """
+    data = [getattr(r, quantity) for r in results]
+    return np.stack([np.min([d.min(axis=(0, 1)) for d in data], axis=0),
+                     np.max([d.max(axis=(0, 1)) for d in data], axis=0)], axis=1)
 
 
 def _share_ylim(figs):
