@@ -7,6 +7,7 @@ connects; a TLS address needs credentials; the LocalCluster speaks TLS with its 
 credentials and refuses a client without them (a plain client, another cluster's credentials, a
 TLS handshake without a certificate)."""
 
+import contextlib
 import operator
 import os
 import signal
@@ -15,6 +16,7 @@ import ssl
 import subprocess
 import sys
 import textwrap
+import threading
 import time
 
 import numpy as np
@@ -233,6 +235,29 @@ def test_a_lost_worker_stops_the_map_in_one_error():
         with pytest.raises(parallel.ClusterLost, match=r"^worker lost \(.+\)$"):
             parallel.map_tasks(os._exit, 17, [()], scheduler=client)
         assert parallel.map_tasks(operator.add, 1, [(2,), (3,)], scheduler=client) == [3, 4]
+
+
+def _sleep_then(shared, i):
+    time.sleep(0.5)
+    return i
+
+
+def test_a_lost_scheduler_stops_the_map_in_one_error_naming_the_scheduler():
+    """The scheduler closed while jobs run (an external cluster's scheduler stopped): the client
+    reconnects in vain and Dask cancels the futures; the call raises ClusterLost naming the
+    scheduler, not a worker (the command line: "scheduler lost; N of M chunks stored; …")."""
+    distributed = pytest.importorskip("distributed")
+    cluster = distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None)
+    client = distributed.Client(cluster)
+    try:
+        threading.Timer(1.0, lambda: client.sync(cluster.scheduler.close)).start()
+        with pytest.raises(parallel.ClusterLost, match=r"^scheduler lost") as info:
+            parallel.map_tasks(_sleep_then, None, [(i,) for i in range(40)], scheduler=client)
+        assert info.value.lost == "scheduler"
+    finally:
+        for close in (client.close, cluster.close):     # the scheduler is gone: do not wait for it
+            with contextlib.suppress(Exception):
+                close(timeout=0.5)
 
 
 def test_the_command_line_says_a_lost_worker_in_its_one_line(capsys):

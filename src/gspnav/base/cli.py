@@ -11,6 +11,8 @@ Ctrl-C (SIGINT)            130         ``<prog>: interrupted``
 SIGTERM                    143         ``<prog>: terminated``
 a Dask worker lost         1           ``<prog>: worker lost; N of M chunks stored; run the same command
                                        again to resume`` (a campaign; :class:`gspnav.base.parallel.ClusterLost`)
+the Dask scheduler lost    1           ``<prog>: scheduler lost; N of M chunks stored; run the same command
+                                       again to resume once it is back``
 internal error (a bug)     1           ``<prog>: internal error: <type>: <message>``
 =========================  ==========  ===========================================================
 

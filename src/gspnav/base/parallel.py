@@ -88,11 +88,12 @@ PLAINTEXT = ("tcp", "ucx", "ws")
 
 
 class ClusterLost(RuntimeError):
-    """A worker lost with a job on it; ``detail``: what Dask said; message: ``"worker lost (<detail>)"``."""
+    """A worker lost with a job on it, or the scheduler; ``detail``: what Dask said; ``lost``:
+    ``"worker"`` or ``"scheduler"``; message: ``"<lost> lost (<detail>)"``."""
 
-    def __init__(self, detail, message=None):
-        super().__init__(message or f"worker lost ({detail})")
-        self.detail = detail
+    def __init__(self, detail, message=None, lost="worker"):
+        super().__init__(message or f"{lost} lost ({detail})")
+        self.detail, self.lost = detail, lost
 
 
 def default_workers(at_most=8):
@@ -328,7 +329,10 @@ def connect(address, *, security=None, insecure=False, timeout=None, name="sched
         security = Security(require_encryption=True)               # Dask's configuration (checked above)
     timeout = SCHEDULER_TIMEOUT_S if timeout is None else timeout
     try:
-        return distributed.Client(address, timeout=timeout, security=security)
+        client = distributed.Client(address, timeout=timeout, security=security)
+        if quiet:        # a scheduler lost later is the command line's one line, not the client's log
+            logging.getLogger("distributed.client").setLevel(logging.CRITICAL)
+        return client
     except (OSError, TimeoutError, ValueError) as exc:
         if quiet:
             logging.getLogger("distributed").setLevel(logging.CRITICAL)
@@ -556,7 +560,10 @@ def _map_on(client, fn, shared, jobs, done):
             try:
                 res = fut.result()
             except (distributed.KilledWorker, concurrent.futures.CancelledError) as exc:
-                raise ClusterLost(str(exc).splitlines()[0]) from None   # a cancel: the scheduler's, not ours
+                # a cancel is the scheduler's, not ours; with the client no longer "running" (it
+                # is reconnecting, or closed), the scheduler is gone
+                lost = "worker" if client.status == "running" else "scheduler"
+                raise ClusterLost(str(exc).splitlines()[0], lost=lost) from None
             i, _ = pending.pop(fut.key)
             fut.release()
             done(i, res)

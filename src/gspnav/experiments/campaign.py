@@ -247,7 +247,8 @@ def run_campaign(source, out_dir, scenario="all", variant="consistent", n_runs=1
         another format, ``scheduler`` refused or unreachable.
     gspnav.base.parallel.ClusterLost
         A worker lost with a chunk on it: ``"worker lost; N of M chunks stored; run the same command
-        again to resume"`` (the chunks stored stay; the next call computes the others).
+        again to resume"`` (the chunks stored stay; the next call computes the others); the
+        scheduler lost: ``"scheduler lost; …; run the same command again to resume once it is back"``.
     """
     allowed = {"injection", "preset", "t_correction", "gnss_sigma_r_m", "gnss_sigma_v_mps", "R_scale", "P0_scale",
                "update_interval_s"}
@@ -288,8 +289,9 @@ def run_campaign(source, out_dir, scenario="all", variant="consistent", n_runs=1
                                 desc=f"{scenario}/{exp['variant']}/{exp['injection']}", on_result=store)
     except _parallel.ClusterLost as exc:
         done = sum((folder / chunk_name(i)).exists() for i in range(n_chunks))
-        raise _parallel.ClusterLost(exc.detail, f"worker lost; {done} of {n_chunks} chunks stored; run the same "
-                                                "command again to resume") from None
+        again = "run the same command again to resume" + (" once it is back" if exc.lost == "scheduler" else "")
+        raise _parallel.ClusterLost(exc.detail, f"{exc.lost} lost; {done} of {n_chunks} chunks stored; {again}",
+                                    lost=exc.lost) from None
     done = sum((folder / chunk_name(i)).exists() for i in range(n_chunks))
     summ = None
     if done == n_chunks:
@@ -373,7 +375,7 @@ def run_sweep(source, out_dir, sweep, *, n_runs=100_000, seed=0, chunk=CHUNK_RUN
                                       scheduler=scheduler, security=security, insecure=insecure, progress=progress,
                                       max_chunks=max_chunks, manifest=manifest, **kw)
         except _parallel.ClusterLost as exc:
-            raise _parallel.ClusterLost(exc.detail, f"{exc} (sweep point {label})") from None
+            raise _parallel.ClusterLost(exc.detail, f"{exc} (sweep point {label})", lost=exc.lost) from None
     return out
 
 
