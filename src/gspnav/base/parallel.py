@@ -33,17 +33,16 @@ results.  Hence:
   connection is tried (:func:`check_scheduler`), unless ``insecure=True`` says that the network
   is trusted; a loopback one (127.0.0.0/8, ::1, ``localhost``) is accepted.
 
-**Faults.**  A job whose worker is lost (killed, out of memory) stops the call with
-:class:`ClusterLost` (the LocalCluster runs no job twice; another cluster after its own
+**Faults.**  A job whose worker is lost (killed, out of memory), or a scheduler that stops, ends the
+call with :class:`ClusterLost` (the LocalCluster runs no job twice; another cluster after its own
 ``allowed-failures``): a campaign resumes from the chunks it stored.  A terminal's Ctrl-C reaches
 this process only: the LocalCluster's workers start with SIGINT blocked, and print nothing.
 
-What every job shares (``shared``) is sent to each worker once and unpickled there once; the
-jobs themselves should be small (they travel with each task).  Everything sent is pickled
-with the standard ``pickle``: the package's read-only containers
-(:class:`gspnav.base.readonly.FrozenDict`, read-only arrays) pickle as they are.  These are
-in-memory messages between the processes of one cluster, never files a user hands in.  A job's
-result does not depend on where it runs: the caller makes each job draw its own inputs.
+What every job shares (``shared``) is sent to each worker once and unpickled there once; the jobs
+themselves should be small (they travel with each task).  Everything sent is pickled with the
+standard ``pickle`` (the package's read-only containers pickle as they are): in-memory messages
+between the processes of one cluster, never files a user hands in.  A job's result does not depend
+on where it runs: the caller makes each job draw its own inputs.
 """
 
 import concurrent.futures
@@ -88,8 +87,7 @@ PLAINTEXT = ("tcp", "ucx", "ws")
 
 
 class ClusterLost(RuntimeError):
-    """A worker lost with a job on it, or the scheduler; ``detail``: what Dask said; ``lost``:
-    ``"worker"`` or ``"scheduler"``; message: ``"<lost> lost (<detail>)"``."""
+    """A worker lost with a job on it, or the scheduler (``lost``); ``detail``: what Dask said."""
 
     def __init__(self, detail, message=None, lost="worker"):
         super().__init__(message or f"{lost} lost ({detail})")
@@ -97,8 +95,7 @@ class ClusterLost(RuntimeError):
 
 
 def default_workers(at_most=8):
-    """Worker processes for the command line: ``max(1, min(at_most, os.cpu_count()))``, ``at_most``
-    in 1 … :data:`MAX_WORKERS`."""
+    """Worker processes for the command line: ``max(1, min(at_most, os.cpu_count()))`` (:data:`MAX_WORKERS`)."""
     at_most = _checks.integer(at_most, "at_most", 1, MAX_WORKERS)
     return max(1, min(at_most, os.cpu_count() or 1))
 
@@ -118,14 +115,12 @@ def is_loopback(host):
     Parameters
     ----------
     host : str
-        An IP address (``[::1]`` with or without its brackets) or a host name (``localhost``:
-        resolved here, before anything connects).
+        An IP address (``[::1]`` with or without brackets) or a host name (resolved here, first).
 
     Returns
     -------
     bool
-        ``False`` for ``0.0.0.0`` (every interface), for another address and for a name that
-        does not resolve or resolves to any address that is not loopback.
+        ``False`` for ``0.0.0.0``, another address, or a name that does not resolve only to loopback.
     """
     h = host[1:-1] if host.startswith("[") and host.endswith("]") else host
 
@@ -560,10 +555,8 @@ def _map_on(client, fn, shared, jobs, done):
             try:
                 res = fut.result()
             except (distributed.KilledWorker, concurrent.futures.CancelledError) as exc:
-                # a cancel is the scheduler's, not ours; with the client no longer "running" (it
-                # is reconnecting, or closed), the scheduler is gone
-                lost = "worker" if client.status == "running" else "scheduler"
-                raise ClusterLost(str(exc).splitlines()[0], lost=lost) from None
+                lost = "worker" if client.status == "running" else "scheduler"   # reconnecting: gone
+                raise ClusterLost((str(exc).splitlines() or [type(exc).__name__])[0], lost=lost) from None
             i, _ = pending.pop(fut.key)
             fut.release()
             done(i, res)
