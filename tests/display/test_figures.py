@@ -9,6 +9,7 @@ from pathlib import Path
 import matplotlib
 import pytest
 from matplotlib.figure import Figure
+from matplotlib.text import Text
 
 from gspnav.__main__ import main as gspnav_main
 from gspnav.base import io
@@ -118,6 +119,38 @@ def test_every_figure_is_readable_with_protanopia_and_deuteranopia(built):
     apart for a protanope and a deuteranope, in every figure of the registry (issue 31, item 4)."""
     close = {n: colour_vision.close_pairs(v) for n, v in built.items() if isinstance(v, Figure)}
     assert {n: pairs for n, pairs in close.items() if pairs} == {}
+
+
+#: The book's column at the reference window (px) and the smallest text legible in it (px, issue 30).
+COLUMN_PX, MIN_TEXT_PX = 784, 9.0
+
+
+def smallest_text_px(fig, column_px=COLUMN_PX):
+    """The smallest text of ``fig`` in pixels as the book shows it: its size in points at the
+    figure's dpi (the chapters' PNGs), scaled down to the column when the PNG is wider than it."""
+    fig.draw_without_rendering()                  # the tick labels get their text
+    sizes = [t.get_fontsize() for t in fig.findobj(Text) if t.get_visible() and t.get_text().strip()]
+    return min(sizes) * fig.dpi / 72.0 * min(1.0, column_px / (fig.get_figwidth() * fig.dpi))
+
+
+def test_every_figure_s_smallest_text_is_legible_at_the_column_width(built):
+    """Issue 30, item 7: no text of a figure (labels, ticks, legends, annotations) under 9 px as
+    displayed in the book's 784-px column."""
+    small = {n: round(px, 2) for n, v in built.items() if isinstance(v, Figure)
+             and (px := smallest_text_px(v)) < MIN_TEXT_PX}
+    assert small == {}
+
+
+def test_the_font_measure_sees_a_small_text_and_the_column_s_scale():
+    fig = Figure(figsize=(7.0, 3.0), dpi=100)
+    ax = fig.subplots()
+    ax.plot([0, 1], [0, 1])
+    ax.set_title("title", fontsize=12)
+    assert smallest_text_px(fig) >= MIN_TEXT_PX                            # 700 px: shown as it is
+    ax.text(0.5, 0.5, "a note", fontsize=6)
+    assert smallest_text_px(fig) == pytest.approx(6 * 100 / 72) and 6 * 100 / 72 < MIN_TEXT_PX
+    fig.set_figwidth(15.68)                                                  # 1568 px: shown at half
+    assert smallest_text_px(fig) == pytest.approx(6 * 100 / 72 / 2)
 
 
 def test_write_subset_atomic_valid_and_deterministic(tmp_path, flight, monkeypatch):

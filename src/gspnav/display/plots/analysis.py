@@ -138,7 +138,7 @@ def plot_observability_degree(t_s, ratio, groups, names, latex=None):
         ax.set_title(groups[key]["title"], fontsize=8)
         ax.set_ylim(-0.03, 1.05)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="lower left")
+        ax.legend(fontsize=7.5, loc="lower left")
     for ax in axes.flat[len(keys):]:
         ax.set_visible(False)
     for ax in axes.flat[len(keys) - ncols:len(keys)]:

@@ -156,7 +156,7 @@ def plot_relative_difference(t_s, H_ref, approximations, columns, names, t_mark_
         ax.grid(alpha=0.3, which="both")
         if t_mark_s is not None:
             ax.axvline(t_mark_s, color="0.4", lw=0.8, ls="--")
-    axes[1].legend(fontsize=6.5, loc="lower right", ncol=1)
+    axes[1].legend(fontsize=7.5, loc="lower right", ncol=1)
     return _finish(fig)
 
 # --- chapter "Derivation": worked examples (gspnav.model.closed_forms) ----------------------------------
