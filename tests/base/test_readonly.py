@@ -26,6 +26,15 @@ def test_freeze_is_deep_and_read_only():
     assert f == {"a": (1, 2, f["a"][2]), "c": {"d": (4, (5,))}, "e": {"f": 6}}
 
 
+def test_freezing_a_frozen_value_again_returns_it_and_a_bare_frozen_dict_is_frozen_inside():
+    f = freeze({"a": [1, {"b": np.arange(2.0)}]})
+    assert freeze(f) is f and freeze({"x": f})["x"] is f          # nothing rebuilt: frozen all the way
+    bare = FrozenDict({"a": [1, 2], "p": np.zeros(2)})            # its values as given
+    g = freeze(bare)
+    assert g is not bare and g["a"] == (1, 2) and not g["p"].flags.writeable and freeze(g) is g
+    assert freeze(pickle.loads(pickle.dumps(f)))["a"][0] == 1          # an unpickled one: frozen again
+
+
 def test_frozen_dict_is_a_plain_read_only_mapping():
     d = FrozenDict({"b": 1, "a": 2})
     assert list(d) == ["b", "a"] and list(d.items()) == [("b", 1), ("a", 2)] and len(d) == 2

@@ -35,10 +35,11 @@ class FrozenDict(Mapping):
         As for ``dict(data)``.
     """
 
-    __slots__ = ("_data",)
+    __slots__ = ("_data", "_deep")
 
     def __init__(self, data=()):
         object.__setattr__(self, "_data", dict(data))
+        object.__setattr__(self, "_deep", False)      # True when freeze() made it: its values are frozen
 
     def __getitem__(self, key):
         return self._data[key]
@@ -153,12 +154,16 @@ def freeze(value):
         ndarray → :func:`freeze_array`; mapping (``dict``, :class:`FrozenDict`,
         ``types.MappingProxyType``, any ``collections.abc.Mapping``) → :class:`FrozenDict`
         of frozen values; list / tuple (not a named tuple) → tuple of frozen items; anything
-        else unchanged.
+        else unchanged.  A :class:`FrozenDict` that ``freeze`` made is returned as it is.
     """
     if isinstance(value, np.ndarray):
         return freeze_array(value)
+    if isinstance(value, FrozenDict) and value._deep:
+        return value                                 # made by freeze: frozen all the way down
     if isinstance(value, Mapping):
-        return FrozenDict({k: freeze(v) for k, v in value.items()})
+        out = FrozenDict({k: freeze(v) for k, v in value.items()})
+        object.__setattr__(out, "_deep", True)
+        return out
     if isinstance(value, (list, tuple)) and not hasattr(value, "_fields"):
         return tuple(freeze(v) for v in value)
     return value
