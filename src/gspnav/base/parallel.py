@@ -95,7 +95,7 @@ class ClusterLost(RuntimeError):
 
 
 def default_workers(at_most=8):
-    """Worker processes for the command line: ``max(1, min(at_most, os.cpu_count()))`` (:data:`MAX_WORKERS`)."""
+    """Worker processes for the command line: ``max(1, min(at_most, os.cpu_count()))``; at_most ≤ MAX_WORKERS."""
     at_most = _checks.integer(at_most, "at_most", 1, MAX_WORKERS)
     return max(1, min(at_most, os.cpu_count() or 1))
 
