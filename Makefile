@@ -11,7 +11,7 @@ STAMP  := $(VENV)/.installed
 # time (45 s against 220 s for a fresh .venv here); bytecode compiled at install, as pip does.
 UV     := uv==0.13.8
 
-.PHONY: book pdf test unit nbval lint regen wheel strict-book render-check explorer e2e notebooks dashboard benchmarks lab clean env
+.PHONY: book pdf test unit nbval lint regen wheel strict-book render-check explorer e2e sliders notebooks dashboard benchmarks lab clean env
 
 env: $(STAMP)
 
@@ -64,6 +64,8 @@ explorer: $(STAMP)
 	$(PY) tools/run_tests.py explorer
 e2e: $(STAMP)
 	$(PY) tools/run_tests.py e2e
+sliders: $(STAMP)
+	$(PY) tools/run_tests.py sliders
 
 # Re-execute every chapter notebook in place (after a change in the package)
 notebooks: $(STAMP)

@@ -67,6 +67,10 @@ sphinx:
     # The API page (book/api.md): members in the order of the source, types from the docstrings
     autodoc_member_order: bysource
     autodoc_typehints: none
+    # The API pages' functions and classes are not entries of the table of contents: their
+    # modules are (the "On this page" list stays a list of modules).  With them, every page's
+    # sidebar copied a tree of ~4000 entries: the strict build took 75 s here against 48 s.
+    toc_object_entries: false
     # Citations numbered, in the text as in the bibliography ("[3]"); the bibliography lists
     # the cited works only, sorted by author (pybtex's plain style)
     bibtex_reference_style: label

@@ -1,6 +1,6 @@
-"""The browser steps of ``make test`` — ``render``, ``explorer``, ``e2e`` — through one harness.
+"""The browser steps of ``make test`` — ``render``, ``explorer``, ``e2e``, ``sliders`` — through one harness.
 
-``python tools/browser_checks.py [step ...]`` (default: all three) runs the checks of the steps
+``python tools/browser_checks.py [step ...]`` (default: all four) runs the checks of the steps
 together, in one Chromium (:func:`browser_env.run_checks`: Voilà's kernels and the dashboard's
 waits beside the book's pages), and prints one line per check; the exit code is 0 when every check
 passed.  ``tools/run_tests.py`` calls :func:`run_steps` with the browser steps it was asked for and
@@ -17,8 +17,11 @@ explorer
     :func:`check_accessibility.keyboard_check` (a keyboard-only walk of the explorer and of a page of
     kernel-free sliders).
 e2e
-    :func:`check_dashboard.dashboard_check` (the live dashboard served by Voilà, the book's
-    kernel-free sliders) and :func:`check_dashboard.dashboard_self_test`.
+    :func:`check_dashboard.dashboard_check` (the live dashboard served by Voilà) and
+    :func:`check_dashboard.dashboard_self_test`; they need no built book.
+sliders
+    :func:`check_dashboard.sliders_check` (the book's kernel-free sliders) and
+    :func:`check_dashboard.sliders_self_test`.
 """
 
 import shutil
@@ -44,6 +47,7 @@ STEPS = {
                        check_accessibility.axe_check(with_render="render"), check_accessibility.axe_self_test()],
     "explorer": _explorer,
     "e2e": lambda: [check_dashboard.dashboard_check(), check_dashboard.dashboard_self_test()],
+    "sliders": lambda: [check_dashboard.sliders_check(), check_dashboard.sliders_self_test()],
 }
 
 

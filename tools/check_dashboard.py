@@ -1,7 +1,10 @@
-"""End-to-end browser test of the dashboard (step ``e2e`` of ``make test``).
+"""End-to-end browser tests of the dashboard (steps ``e2e`` and ``sliders`` of ``make test``).
 
-Two checks of the browser harness (``tools/browser_env.py``; step ``e2e`` of
-``tools/browser_checks.py`` runs them together: one Voilà server, one Chromium, every page at once).
+Four checks of the browser harness (``tools/browser_env.py``): step ``e2e`` of
+``tools/browser_checks.py`` runs the live dashboard's two (:func:`dashboard_check`,
+:func:`dashboard_self_test`: one Voilà server, one Chromium, every page at once; they need no built
+book, so ``make test`` runs them beside the book's build), step ``sliders`` the kernel-free
+sliders' two (:func:`sliders_check`, :func:`sliders_self_test`, on the built book).
 
 ``python tools/check_dashboard.py``
     1. One Voilà server (the venv of ``sys.executable``, directory mode on the repository, on a
@@ -145,41 +148,35 @@ def _static_built():
     return False
 
 
-def dashboard_check(live_only=False):
-    """The live dashboard (step 1) and, unless ``live_only``, the kernel-free sliders (step 2)."""
-    statics = []
-
+def dashboard_check():
+    """The live dashboard (step 1): its slider changes the figure and the table; refused without
+    its token."""
     def prepare(session):
-        jobs = [_live_job(session, "live", NOTEBOOK), _refused_job(session, "no-token", NOTEBOOK)]
-        if not live_only and _static_built():
-            for p in static_pages():
-                statics.append(f"sliders-{p.stem}")
-                jobs.append(_static_job(statics[-1], HTML, f"notebooks/{p.name}", OUT / "static" / p.stem))
-        return jobs
+        return [_live_job(session, "live", NOTEBOOK), _refused_job(session, "no-token", NOTEBOOK)]
 
     def judge(results):
         live, refused = results["dashboard-live"], results["dashboard-no-token"]
         if live.get("external_requests"):
             print(f"dashboard check: requests off the machine (blocked): {live['external_requests']}", flush=True)
-        bad = [label for label in statics if results[label]["code"] != 0]
         summary = (f"live: figure and table changed {live['update_s']:.1f} s after the slider moved"
                    if live["code"] == 0 else f"live: FAILED (code {live['code']}, stage {live.get('stage')!r}: "
                                              f"{live['message']})")
         summary += (f"; without its token: refused ({refused['message']})" if refused["code"] == 0 else
                     f"; without its token: NOT refused (code {refused['code']}: {refused['message']})")
-        if statics:
-            summary += (f"; kernel-free sliders: {len(statics) - len(bad)} of {len(statics)} pages respond"
-                        + (f" (failed: {', '.join(bad)})" if bad else ""))
-        return live["code"] == 0 and refused["code"] == 0 and not bad, summary
+        return live["code"] == 0 and refused["code"] == 0, summary
 
     return Check("dashboard check", prepare, judge)
 
 
-def dashboard_self_test(live_only=False):
-    """The live check must fail with each fault of :data:`FAULT_CELLS` and with Voilà's stock
-    template; unless ``live_only``, the static check with a slider's listener removed."""
-    static = []
+def _verdict(what, expected, detail):
+    print(f"{what}: the check {'failed as required' if expected else 'did NOT fail as required'} {detail}",
+          flush=True)
+    return expected
 
+
+def dashboard_self_test():
+    """The live check must fail with each fault of :data:`FAULT_CELLS`, with Voilà's stock
+    template, and the refusal check with a Voilà that requires no token."""
     def prepare(session):
         jobs = [_live_job(session, f"self-test-{fault}", _served_copy(f"dashboard-{fault}", fault),
                           changeMs=FAULT_CHANGE_MS) for fault in SELF_TEST_FAULTS]
@@ -187,62 +184,94 @@ def dashboard_self_test(live_only=False):
         jobs.append(_live_job(session, "self-test-cdn", _served_copy("dashboard-stock-template"), "template=lab"))
         # A Voilà without the token requirement: the refusal check must see the page served.
         jobs.append(_refused_job(session, "self-test-no-token", _open_notebook(), token=False))
-        if not live_only and _static_built():
-            text = STATIC_PAGE.read_text(encoding="utf-8")
-            if STATIC_HOOK not in text:
-                raise CheckFailed(f"static slider self-test: {STATIC_HOOK!r} not found in the page")
-            root = linked_tree(session.tmp("static-self-test-"))
-            page = root / "notebooks" / STATIC_PAGE.name
-            page.unlink()
-            page.write_text(text.replace(STATIC_HOOK, ""), encoding="utf-8")
-            static.append("sliders-self-test")
-            jobs.append(_static_job(static[-1], root, f"notebooks/{page.name}", OUT / "self-test-static"))
         return jobs
 
     def judge(results):
         verdicts = []
         for fault in SELF_TEST_FAULTS:
             r = results[f"dashboard-self-test-{fault}"]
-            expected = r["code"] == NO_CHANGE and r.get("stage") == "change"
-            print(f"dashboard self-test (fault: {fault}): the check "
-                  f"{'failed as required' if expected else 'did NOT fail as required'} "
-                  f"(code {r['code']}, stage {r.get('stage')!r}: {r.get('message')})", flush=True)
-            verdicts.append((f"fault {fault}", expected))
+            verdicts.append((f"fault {fault}", _verdict(
+                f"dashboard self-test (fault: {fault})", r["code"] == NO_CHANGE and r.get("stage") == "change",
+                f"(code {r['code']}, stage {r.get('stage')!r}: {r.get('message')})")))
         r = results["dashboard-self-test-cdn"]
-        expected = r["code"] == 1 and "requests left the machine" in (r.get("message") or "")
-        print(f"dashboard self-test (Voilà's stock template, with its CDN links): the check "
-              f"{'failed as required' if expected else 'did NOT fail as required'} "
-              f"(code {r['code']}: {r.get('message')})", flush=True)
-        verdicts.append(("stock template", expected))
+        verdicts.append(("stock template", _verdict(
+            "dashboard self-test (Voilà's stock template, with its CDN links)",
+            r["code"] == 1 and "requests left the machine" in (r.get("message") or ""),
+            f"(code {r['code']}: {r.get('message')})")))
         r = results["dashboard-self-test-no-token"]
-        expected = r["code"] == SERVED
-        print(f"dashboard self-test (Voilà without a token): the refusal check "
-              f"{'failed as required' if expected else 'did NOT fail as required'} "
-              f"(code {r['code']}: {r.get('message')})", flush=True)
-        verdicts.append(("no token required", expected))
-        for label in static:
-            r = results[label]
-            expected = r["code"] != 0 and any("slider gspnav-static-t" in p and "image did not change" in p
-                                              for p in r.get("problems", []))
-            print(f"static slider self-test (correction-time slider's listener removed): the check "
-                  f"{'failed as required' if expected else 'did NOT fail as required'} (code {r['code']})",
-                  flush=True)
-            verdicts.append(("static listener removed", expected))
-        missed = [what for what, ok in verdicts if not ok]
-        return not missed, (f"did not fail for: {', '.join(missed)}" if missed else
-                            "the checks fail for " + ", ".join(what for what, _ in verdicts))
+        verdicts.append(("no token required", _verdict(
+            "dashboard self-test (Voilà without a token): the refusal check", r["code"] == SERVED,
+            f"(code {r['code']}: {r.get('message')})")))
+        return _self_test_summary(verdicts)
 
     return Check("dashboard self-test", prepare, judge)
+
+
+def _self_test_summary(verdicts):
+    missed = [what for what, ok in verdicts if not ok]
+    return not missed, (f"did not fail for: {', '.join(missed)}" if missed else
+                        "the checks fail for " + ", ".join(what for what, _ in verdicts))
+
+
+def sliders_check():
+    """The book's kernel-free sliders (step 2): on every built chapter with slider blocks, moving
+    either slider swaps the embedded PNG and the table."""
+    statics = []
+
+    def prepare(session):
+        if not _static_built():
+            return []
+        for p in static_pages():
+            statics.append(f"sliders-{p.stem}")
+        return [_static_job(label, HTML, f"notebooks/{p.name}", OUT / "static" / p.stem)
+                for label, p in zip(statics, static_pages())]
+
+    def judge(results):
+        bad = [label for label in statics if results[label]["code"] != 0]
+        return not bad, (f"kernel-free sliders: {len(statics) - len(bad)} of {len(statics)} pages respond"
+                         + (f" (failed: {', '.join(bad)})" if bad else ""))
+
+    return Check("kernel-free sliders check", prepare, judge)
+
+
+def sliders_self_test():
+    """The sliders check must fail with the correction-time slider's listener removed from a copy
+    of the book's dashboard page (in a tree that links the rest of the build)."""
+    def prepare(session):
+        if not _static_built():
+            return []
+        text = STATIC_PAGE.read_text(encoding="utf-8")
+        if STATIC_HOOK not in text:
+            raise CheckFailed(f"static slider self-test: {STATIC_HOOK!r} not found in the page")
+        root = linked_tree(session.tmp("static-self-test-"))
+        page = root / "notebooks" / STATIC_PAGE.name
+        page.unlink()
+        page.write_text(text.replace(STATIC_HOOK, ""), encoding="utf-8")
+        return [_static_job("sliders-self-test", root, f"notebooks/{page.name}", OUT / "self-test-static")]
+
+    def judge(results):
+        if "sliders-self-test" not in results:          # the book is not built and not in _toc.yml
+            return True, "skipped: the book's dashboard page is not built"
+        r = results["sliders-self-test"]
+        expected = r["code"] != 0 and any("slider gspnav-static-t" in p and "image did not change" in p
+                                          for p in r.get("problems", []))
+        return _self_test_summary([("static listener removed", _verdict(
+            "static slider self-test (correction-time slider's listener removed)", expected,
+            f"(code {r['code']})"))])
+
+    return Check("kernel-free sliders self-test", prepare, judge)
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--self-test", action="store_true",
                     help="require the live check to fail with the dashboard broken on purpose")
-    ap.add_argument("--live-only", action="store_true", help="skip the static book check")
+    ap.add_argument("--live-only", action="store_true", help="skip the kernel-free sliders of the book")
     args = ap.parse_args(argv)
-    check = dashboard_self_test(args.live_only) if args.self_test else dashboard_check(args.live_only)
-    return 0 if all(ok for _, ok in run_checks([check], "e2e")) else 1
+    checks = [dashboard_self_test()] if args.self_test else [dashboard_check()]
+    if not args.live_only:
+        checks.append(sliders_self_test() if args.self_test else sliders_check())
+    return 0 if all(ok for _, ok in run_checks(checks, "e2e")) else 1
 
 
 if __name__ == "__main__":

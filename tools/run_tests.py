@@ -26,16 +26,17 @@ wheel   the package as a user gets it: a wheel built from a clean copy of the so
         checkout it loads the reference flight from the package data and runs one scenario
 e2e     the dashboard served by Voilà: a slider moved in headless Chromium must change the
         figure and the table (and must not, in the self-test, with the callback or the kernel
-        broken, nor pass with Voilà's stock template and its CDN links); the book's kernel-free
-        sliders must change their image (and must not with a slider's listener removed)
-(render, explorer and e2e are skipped with a message when Chromium is absent, unless CI is set;
-they are checks of one browser harness, tools/browser_checks.py: their checks and self-tests side
-by side in one Chromium, one line and one count each)
+        broken, nor pass with Voilà's stock template and its CDN links); it needs no built book
+sliders the book's kernel-free sliders must change their image (and must not with a slider's
+        listener removed)
+(render, explorer, e2e and sliders are skipped with a message when Chromium is absent, unless CI
+is set; they are checks of one browser harness, tools/browser_checks.py: their checks and
+self-tests side by side in one Chromium, one line and one count each)
 
 ``unit`` and ``nbval`` asked together run as one pytest run (:func:`step_unit_nbval`), and so do
-``render``, ``explorer`` and ``e2e`` as one harness run (:func:`_browser_step`).
-``python tools/run_tests.py [step ...]`` runs some steps only.  ``regen`` and ``wheel`` run beside the
-book's build (:data:`BESIDE`), their output interleaved with its.  The last line printed is
+``render``, ``explorer`` and ``sliders`` as one harness run (:func:`_browser_step`).
+``python tools/run_tests.py [step ...]`` runs some steps only.  ``lint``, ``regen``, ``wheel`` and
+``e2e`` run beside the book's build (:data:`BESIDE`), their output interleaved with its.  The last line printed is
 ``summary: N passed, N failed`` over all pytest tests plus one per check command or browser check.
 """
 
@@ -65,14 +66,17 @@ REGEN_CHECKS = [
 
 counts = {"passed": 0, "failed": 0}
 _counts_lock = threading.Lock()
-#: Steps that run in a thread beside another one: ``lint``, ``regen`` and ``wheel`` beside the book's build
-#: (none needs the book, and the build is one process: the two cores are otherwise half idle;
-#: measured here 81 s for the three against 146 s in a row).
-BESIDE = {"book": ("lint", "regen", "wheel")}
+#: Steps that run beside another one, in lanes (a thread each, its steps one after the other):
+#: beside the book's build, the live dashboard's browser checks in one lane, ``lint``, ``regen`` and
+#: ``wheel`` in another.  None needs the book, and the build is one process: the second core is
+#: otherwise idle, and the dashboard's checks mostly wait (for Voilà's kernels, and 10 s for each
+#: broken dashboard not to change).  Measured here: the book with its side lanes 76 s (the
+#: dashboard checks 56 s of it), the browser step after it 80 s instead of 125–137 s.
+BESIDE = {"book": (("e2e",), ("lint", "regen", "wheel"))}
 #: Steps of the browser harness: asked together, they run as one step (:func:`_browser_step`), their
 #: pages beside each other in one Chromium (measured here 28–39 s together against 41–53 s one after
 #: the other; 78–82 s before the harness).
-BROWSER_STEPS = ("render", "explorer", "e2e")
+BROWSER_STEPS = ("render", "explorer", "e2e", "sliders")
 
 
 def _count(key, n=1):
@@ -256,17 +260,23 @@ def step_explorer():
 
 
 def step_e2e():
-    # the live dashboard in headless Chromium (+ the static book's kernel-free sliders), and the
-    # self-test that the same check fails with the callback or the kernel broken
+    # the live dashboard in headless Chromium, and the self-test that the same check fails with
+    # the callback or the kernel broken
     return _browser_step("e2e")
 
 
+def step_sliders():
+    # the built book's kernel-free sliders, and the self-test with a slider's listener removed
+    return _browser_step("sliders")
+
+
 STEPS = {"unit": step_unit, "nbval": step_nbval, "lint": step_lint, "regen": step_regen, "wheel": step_wheel,
-         "book": step_book, "render": step_render, "explorer": step_explorer, "e2e": step_e2e}
+         "book": step_book, "render": step_render, "explorer": step_explorer, "e2e": step_e2e,
+         "sliders": step_sliders}
 
 
 def _runner(n):
-    """The function of step ``n``, or of the steps run as one (``unit+nbval``, ``render+explorer+e2e``)."""
+    """The function of step ``n``, or of the steps run as one (``unit+nbval``, ``render+explorer+sliders``)."""
     if n == "unit+nbval":
         return step_unit_nbval
     if "+" in n:
@@ -289,12 +299,15 @@ def main(argv):
     if "unit" in names and "nbval" in names:          # one pytest run for both (step_unit_nbval)
         names = [n for n in names if n != "nbval"]
         names[names.index("unit")] = "unit+nbval"
-    browser = [n for n in names if n in BROWSER_STEPS]
+    aside = {n for main, lanes in BESIDE.items() if main in names for lane in lanes for n in lane}
+    browser = [n for n in names if n in BROWSER_STEPS and n not in aside]
     if len(browser) > 1:                              # one harness run for them (_browser_step)
         names = [n for n in names if n not in browser[1:]]
         names[names.index(browser[0])] = "+".join(browser)
-    beside = {main: [n for n in names if n in side] for main, side in BESIDE.items() if main in names}
-    aside = {n for side in beside.values() for n in side}
+    beside = {main: [[n for n in lane if n in names] for lane in lanes] for main, lanes in BESIDE.items()
+              if main in names}
+    beside = {main: [lane for lane in lanes if lane] for main, lanes in beside.items()}
+    aside = {n for lanes in beside.values() for lane in lanes for n in lane}
     done, took = {}, {}
     t_start = time.monotonic()
 
@@ -314,14 +327,18 @@ def main(argv):
         if n in aside:
             continue
         if beside.get(n):
-            side = threading.Thread(target=lambda steps=beside[n]: [run(b) for b in steps], name=f"beside-{n}")
-            side.start()
+            lanes = [threading.Thread(target=lambda steps=lane: [run(b) for b in steps], name=f"beside-{n}-{i}")
+                     for i, lane in enumerate(beside[n])]
+            for lane in lanes:
+                lane.start()
             run(n)
-            side.join()
+            for lane in lanes:
+                lane.join()
         else:
             run(n)
     ok = all(done.get(n, False) for n in names)
-    print("steps (wall time; " + ", ".join(f"{b} beside {m}" for m, side in beside.items() for b in side)
+    print("steps (wall time; " + ", ".join(f"{b} beside {m}" for m, lanes in beside.items() for lane in lanes
+                                           for b in lane)
           + "):" if aside else "steps (wall time):")
     width = max(12, *map(len, names))
     for n in names:
