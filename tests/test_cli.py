@@ -380,11 +380,11 @@ def _check_manifest(path, settings=None):
 
 
 @pytest.mark.slow
-def test_two_settings_keep_separate_output_sets_with_manifests(tmp_path):
+def test_two_settings_keep_separate_output_sets_with_manifests(tmp_path, capsys):
     common = ["montecarlo", "--runs", "3", "--seed", "5", "--scenario", "attitude", "--workers", "1", "--quiet",
               "--out", str(tmp_path)]
-    a = _cli(*common, "--no-figures")
-    b = _cli(*common, "--t-correction", "200")
+    a = _main(capsys, *common, "--no-figures")
+    b = _main(capsys, *common, "--t-correction", "200")
     assert a.returncode == 0, a.stderr
     assert b.returncode == 0, b.stderr
     manifests = sorted(tmp_path.glob("*.manifest.json"))
@@ -416,33 +416,33 @@ def test_two_settings_keep_separate_output_sets_with_manifests(tmp_path):
 
 
 @pytest.mark.slow
-def test_figures_write_a_manifest_and_refuse_to_mix_dpi(tmp_path):
-    ok = _cli("figures", "--only", "error_model.bias", "reference_flight.g_load", "--dpi", "40", "--quiet",
-              "--out", str(tmp_path))
+def test_figures_write_a_manifest_and_refuse_to_mix_dpi(tmp_path, capsys):
+    ok = _main(capsys, "figures", "--only", "error_model.bias", "reference_flight.g_load", "--dpi", "40",
+               "--quiet", "--out", str(tmp_path))
     assert ok.returncode == 0, ok.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["error_model.bias.md", "index.md", "manifest.json",
                                                            "reference_flight.g_load.png"]
     data = _check_manifest(tmp_path / "manifest.json", {"dpi": 40.0})
     assert sorted(data["files"]) == ["error_model.bias.md", "index.md", "reference_flight.g_load.png"]
     before = {p.name: p.read_bytes() for p in tmp_path.iterdir()}
-    mixed = _cli("figures", "--only", "reference_flight.g_load", "--dpi", "80", "--out", str(tmp_path))
+    mixed = _main(capsys, "figures", "--only", "reference_flight.g_load", "--dpi", "80", "--out", str(tmp_path))
     line = _assert_one_line_error(mixed, "--out")
     assert "dpi" in line
     assert {p.name: p.read_bytes() for p in tmp_path.iterdir()} == before, "a refused run changes nothing"
 
 
 @pytest.mark.slow
-def test_campaign_streams_chunks_resumes_and_refuses_other_settings(tmp_path):
+def test_campaign_streams_chunks_resumes_and_refuses_other_settings(tmp_path, capsys):
     """--campaign: Parquet chunk files, stop after --max-chunks, resume, summary; other settings: one line."""
     out = tmp_path / "camp"
     common = ["montecarlo", "--campaign", "--runs", "5", "--chunk", "2", "--seed", "3", "--scenario", "attitude",
               "--workers", "1", "--quiet", "--out", str(out)]
-    first = _cli(*common, "--max-chunks", "2")
+    first = _main(capsys, *common, "--max-chunks", "2")
     assert first.returncode == 0, first.stderr
     assert "2 of 3 stored" in first.stdout and "incomplete" in first.stdout
     stored = {p.name: p.read_bytes() for p in (out / "chunks").iterdir()}
     assert sorted(stored) == ["chunk-000000.parquet", "chunk-000001.parquet"]
-    second = _cli(*common)
+    second = _main(capsys, *common)
     assert second.returncode == 0, second.stderr
     assert "1 chunks computed" in second.stdout and "3 of 3 stored" in second.stdout
     assert "Wilson" in second.stdout and "average NEES" in second.stdout and "on flight csv-" in second.stdout
@@ -455,22 +455,22 @@ def test_campaign_streams_chunks_resumes_and_refuses_other_settings(tmp_path):
     assert summary["n_runs"] == 5 and summary["settings"]["seed"] == 3
     data = _check_manifest(out / "manifest.json")
     assert data["settings"]["settings"] == summary["settings"] and set(figures) < set(data["files"])
-    other = _cli(*[a if a != "3" else "4" for a in common])
+    other = _main(capsys, *[a if a != "3" else "4" for a in common])
     line = _assert_one_line_error(other, "--out")
     assert "other settings" in line and "seed 3 (asked 4)" in line
 
 
 @pytest.mark.slow
-def test_sweep_is_one_campaign_per_value_with_a_table(tmp_path):
+def test_sweep_is_one_campaign_per_value_with_a_table(tmp_path, capsys):
     """--sweep t-correction=A,B: the campaigns of --t-correction A and B in sub-folders, sweep.csv from them."""
     common = ["montecarlo", "--runs", "4", "--chunk", "2", "--seed", "2", "--scenario", "attitude",
               "--workers", "1", "--quiet"]
     out = tmp_path / "sweep"
-    first = _cli(*common, "--sweep", "t-correction=250,320.5", "--max-chunks", "1", "--out", str(out))
+    first = _main(capsys, *common, "--sweep", "t-correction=250,320.5", "--max-chunks", "1", "--out", str(out))
     assert first.returncode == 0, first.stderr
     assert "incomplete" in first.stdout and not (out / "sweep.csv").exists()
     assert not list(out.rglob("manifest.json")), "an incomplete sweep has no manifest"
-    done = _cli(*common, "--sweep", "t-correction=250,320.5", "--no-figures", "--out", str(out))
+    done = _main(capsys, *common, "--sweep", "t-correction=250,320.5", "--no-figures", "--out", str(out))
     assert done.returncode == 0, done.stderr
     assert sorted(p.name for p in out.iterdir()) == ["manifest.json", "sweep.csv", "t-correction-250",
                                                      "t-correction-320.5"]
