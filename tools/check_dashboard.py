@@ -3,8 +3,8 @@
 Four checks of the browser harness (``tools/browser_env.py``): step ``e2e`` of
 ``tools/browser_checks.py`` runs the live dashboard's two (:func:`dashboard_check`,
 :func:`dashboard_self_test`: one Voilà server, one Chromium, every page at once; they need no built
-book, so ``make test`` runs them beside the book's build), step ``sliders`` the kernel-free
-sliders' two (:func:`sliders_check`, :func:`sliders_self_test`, on the built book).
+book), step ``sliders`` the kernel-free sliders' two (:func:`sliders_check`,
+:func:`sliders_self_test`, on the built book).
 
 ``python tools/check_dashboard.py``
     1. One Voilà server (the venv of ``sys.executable``, directory mode on the repository, on a

@@ -26,7 +26,7 @@ wheel   the package as a user gets it: a wheel built from a clean copy of the so
         checkout it loads the reference flight from the package data and runs one scenario
 e2e     the dashboard served by Voilà: a slider moved in headless Chromium must change the
         figure and the table (and must not, in the self-test, with the callback or the kernel
-        broken, nor pass with Voilà's stock template and its CDN links); it needs no built book
+        broken, nor pass with Voilà's stock template and its CDN links)
 sliders the book's kernel-free sliders must change their image (and must not with a slider's
         listener removed)
 (render, explorer, e2e and sliders are skipped with a message when Chromium is absent, unless CI
@@ -34,9 +34,9 @@ is set; they are checks of one browser harness, tools/browser_checks.py: their c
 self-tests side by side in one Chromium, one line and one count each)
 
 ``unit`` and ``nbval`` asked together run as one pytest run (:func:`step_unit_nbval`), and so do
-``render``, ``explorer`` and ``sliders`` as one harness run (:func:`_browser_step`).
-``python tools/run_tests.py [step ...]`` runs some steps only.  ``lint``, ``regen``, ``wheel`` and
-``e2e`` run beside the book's build (:data:`BESIDE`), their output interleaved with its.  The last line printed is
+``render``, ``explorer``, ``e2e`` and ``sliders`` as one harness run (:func:`_browser_step`).
+``python tools/run_tests.py [step ...]`` runs some steps only.  ``lint``, ``regen`` and ``wheel`` run
+beside the book's build (:data:`BESIDE`), their output interleaved with its.  The last line printed is
 ``summary: N passed, N failed`` over all pytest tests plus one per check command or browser check.
 """
 
@@ -66,13 +66,13 @@ REGEN_CHECKS = [
 
 counts = {"passed": 0, "failed": 0}
 _counts_lock = threading.Lock()
-#: Steps that run beside another one, in lanes (a thread each, its steps one after the other):
-#: beside the book's build, the live dashboard's browser checks in one lane, ``lint``, ``regen`` and
-#: ``wheel`` in another.  None needs the book, and the build is one process: the second core is
-#: otherwise idle, and the dashboard's checks mostly wait (for Voilà's kernels, and 10 s for each
-#: broken dashboard not to change).  Measured here: the book with its side lanes 76 s (the
-#: dashboard checks 56 s of it), the browser step after it 80 s instead of 125–137 s.
-BESIDE = {"book": (("e2e",), ("lint", "regen", "wheel"))}
+#: Steps that run in a thread beside another one: ``lint``, ``regen`` and ``wheel`` beside the book's build
+#: (none needs the book, and the build is one process: the two cores are otherwise half idle).
+#: The live dashboard's checks (``e2e``) need no book either, but they stay in the browser harness:
+#: beside the book they took 74 s of the book's 39 s lane (mostly waits: Voilà's kernels, 10 s for
+#: each broken dashboard not to change), and saved only 21 s of the harness, where those waits
+#: overlap the other pages' work (measured here, one after the other: 74 + 90 s against 39 + 112 s).
+BESIDE = {"book": ("lint", "regen", "wheel")}
 #: Steps of the browser harness: asked together, they run as one step (:func:`_browser_step`), their
 #: pages beside each other in one Chromium (measured here 28–39 s together against 41–53 s one after
 #: the other; 78–82 s before the harness).
@@ -276,7 +276,7 @@ STEPS = {"unit": step_unit, "nbval": step_nbval, "lint": step_lint, "regen": ste
 
 
 def _runner(n):
-    """The function of step ``n``, or of the steps run as one (``unit+nbval``, ``render+explorer+sliders``)."""
+    """The function of step ``n``, or of the steps run as one (``unit+nbval``, ``render+explorer+e2e+sliders``)."""
     if n == "unit+nbval":
         return step_unit_nbval
     if "+" in n:
@@ -299,15 +299,12 @@ def main(argv):
     if "unit" in names and "nbval" in names:          # one pytest run for both (step_unit_nbval)
         names = [n for n in names if n != "nbval"]
         names[names.index("unit")] = "unit+nbval"
-    aside = {n for main, lanes in BESIDE.items() if main in names for lane in lanes for n in lane}
-    browser = [n for n in names if n in BROWSER_STEPS and n not in aside]
+    browser = [n for n in names if n in BROWSER_STEPS]
     if len(browser) > 1:                              # one harness run for them (_browser_step)
         names = [n for n in names if n not in browser[1:]]
         names[names.index(browser[0])] = "+".join(browser)
-    beside = {main: [[n for n in lane if n in names] for lane in lanes] for main, lanes in BESIDE.items()
-              if main in names}
-    beside = {main: [lane for lane in lanes if lane] for main, lanes in beside.items()}
-    aside = {n for lanes in beside.values() for lane in lanes for n in lane}
+    beside = {main: [n for n in side if n in names] for main, side in BESIDE.items() if main in names}
+    aside = {n for side in beside.values() for n in side}
     done, took = {}, {}
     t_start = time.monotonic()
 
@@ -327,18 +324,14 @@ def main(argv):
         if n in aside:
             continue
         if beside.get(n):
-            lanes = [threading.Thread(target=lambda steps=lane: [run(b) for b in steps], name=f"beside-{n}-{i}")
-                     for i, lane in enumerate(beside[n])]
-            for lane in lanes:
-                lane.start()
+            side = threading.Thread(target=lambda steps=beside[n]: [run(b) for b in steps], name=f"beside-{n}")
+            side.start()
             run(n)
-            for lane in lanes:
-                lane.join()
+            side.join()
         else:
             run(n)
     ok = all(done.get(n, False) for n in names)
-    print("steps (wall time; " + ", ".join(f"{b} beside {m}" for m, lanes in beside.items() for lane in lanes
-                                           for b in lane)
+    print("steps (wall time; " + ", ".join(f"{b} beside {m}" for m, side in beside.items() for b in side)
           + "):" if aside else "steps (wall time):")
     width = max(12, *map(len, names))
     for n in names:
