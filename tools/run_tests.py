@@ -40,6 +40,7 @@ beside the book's build (:data:`BESIDE`), their output interleaved with its.  Th
 ``summary: N passed, N failed`` over all pytest tests plus one per check command or browser check.
 """
 
+import compileall
 import os
 import shutil
 import subprocess
@@ -284,6 +285,19 @@ def _runner(n):
     return STEPS[n]
 
 
+def _compile_sources():
+    """The bytecode of the package, the tests and the tools, written once before the steps start.
+
+    With ``PYTHONDONTWRITEBYTECODE`` set (as on this machine) no process writes it, and every one
+    of the ~60 processes of a run (test workers, notebook kernels, the command-line tests'
+    subprocesses, Voilà's kernels) compiled every module of the package it imported from source:
+    6.8 s of CPU in the unit and nbval step alone, measured by sampling (py-spy).  The dependencies'
+    bytecode is compiled at install (``make env``).
+    """
+    for folder in ("src", "tests", "tools"):
+        compileall.compile_dir(str(ROOT / folder), quiet=1, workers=1)
+
+
 def main(argv):
     names = argv or list(STEPS)
     unknown = [n for n in names if n not in STEPS]
@@ -296,6 +310,7 @@ def main(argv):
     # 1872×30 QR 30× slower (4 ms against 120 ms measured on this machine under load).
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")
+    _compile_sources()
     if "unit" in names and "nbval" in names:          # one pytest run for both (step_unit_nbval)
         names = [n for n in names if n != "nbval"]
         names[names.index("unit")] = "unit+nbval"
