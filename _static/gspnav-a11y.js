@@ -85,7 +85,7 @@
     if (!pre) return '';
     var lines = pre.textContent.trim().split('\n');
     var head = lines[0].trim().split(/\s{2,}/).slice(1);
-    // a column head "|dr| end, m" reads "|dr| 1162.863 m"
+    // a column head "|δr| end, m" reads "|δr| 1162.863 m"
     var unit = head.map(function (h) { var m = /^(.*?) end, (.*)$/.exec(h); return m ? [m[1], ' ' + m[2]] : [h, '']; });
     return lines.slice(1).map(function (line) {
       var cells = line.trim().split(/\s{2,}/);

@@ -146,6 +146,30 @@ def test_every_figure_s_smallest_text_is_legible_at_the_column_width(built):
     assert small == {}
 
 
+#: The registry's default frames of the kernel-free sliders, and what they need (issue 30, item 7:
+#: read while a slider moves, ≥ 760 px wide in the page and no text under 12 px).
+SLIDER_FRAMES = ("dashboard.curves", "injection_correction.slider", "kalman_estimation.slider",
+                 "manoeuvre_observability.bars", "aiding.slider_frame")
+FRAME_MIN_WIDTH_PX, FRAME_MIN_TEXT_PX = 760, 12.0
+
+
+def test_the_sliders_frames_are_column_wide_with_a_larger_type(built):
+    """The frames are drawn at ``static_widgets.STATIC_DPI``: as wide as the column (shown at that
+    size, not scaled down) and every text at least 12 px high."""
+    from gspnav.display import static_widgets
+    dpi = static_widgets.STATIC_DPI
+    for name in SLIDER_FRAMES:
+        fig = built[name]
+        width_px = fig.get_figwidth() * dpi
+        assert FRAME_MIN_WIDTH_PX <= width_px <= COLUMN_PX, (name, width_px)
+        shown = fig.dpi
+        try:
+            fig.set_dpi(dpi)
+            assert smallest_text_px(fig) >= FRAME_MIN_TEXT_PX, (name, smallest_text_px(fig))
+        finally:
+            fig.set_dpi(shown)
+
+
 def test_the_font_measure_sees_a_small_text_and_the_column_s_scale():
     fig = Figure(figsize=(7.0, 3.0), dpi=100)
     ax = fig.subplots()

@@ -49,8 +49,9 @@ def test_scenario_figure_titles_are_words(result):
 def test_static_frames_keep_ticks_readable():
     from gspnav.display import static_widgets
     fig = ScenarioCurves("dr").figure
-    # a frame is shown at its natural size (max-width 100 %)
-    assert _tick_px(fig, static_widgets.STATIC_DPI) >= MIN_TICK_PX
+    # a frame is shown at its natural size (max-width 100 %); read while a slider moves, its
+    # ticks are larger than the other figures' (issue 30: 12 px)
+    assert _tick_px(fig, static_widgets.STATIC_DPI) >= 12.0
 
 
 @pytest.mark.parametrize("name", ["profile", "apparent_acceleration", "g_load", "integrator_residual"])

@@ -42,6 +42,25 @@ def test_html_contains_every_frame_and_both_sliders(grid):
     assert data["b"] == len(K_GRID)
 
 
+def test_frames_are_column_wide_palette_pngs_of_the_drawn_pixels(flight, grid):
+    """Each frame is a palette PNG (colour type 3) 768 px wide; decoded, it is the full-colour
+    drawing of its state within 8 levels on 99.5 % of the pixels (anti-aliased edges aside)."""
+    bench = workbench.Workbench(flight)
+    state = workbench.validate(grid.state, flight)
+    from dataclasses import replace
+    results = [bench.compute(replace(state, t_correction_s=t, sigma_multiplier=k)) for t in T_GRID for k in K_GRID]
+    figure = bench.curves_figure(state.quantity, static_widgets.STATIC_DPI)
+    envelope = static_widgets.shared_envelope(results, state.quantity)
+    for png, result in zip(grid.pngs, results):
+        assert png[25] == 3, "colour type 3: a palette"
+        drawn = figure.draw_rgba(result, envelope)[..., :3].astype(int)
+        got = _pixels(png)[..., :3].astype(int)
+        assert got.shape == drawn.shape and got.shape[1] >= 760
+        off = np.abs(got - drawn).max(axis=2)
+        assert np.mean(off > 8) < 0.005 and off.max() <= 64
+    assert grid.png_bytes / grid.n_frames < 30_000
+
+
 def test_no_external_urls_or_assets(grid):
     html = static_widgets.slider_html(grid)
     assert not re.search(r"https?://|//cdn|<link|\bsrc=\"(?!data:image/png;base64,)", html)

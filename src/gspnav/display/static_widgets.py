@@ -10,7 +10,9 @@ swap the image and the table.  No external asset, no network request.
 
 The HTML is deterministic (PNG without software/date metadata at a fixed dpi, element ids
 from a hash of the content), so nbval's comparison of the stored ``text/html`` output holds
-on re-execution.
+on re-execution.  The frames are drawn at :data:`STATIC_DPI` (an 8-inch figure 768 pixels wide,
+its 10-point labels 13 pixels high: they are read while a slider moves) and stored as palette
+PNGs (:func:`frame_pngs`: a third of the bytes of the full-colour image).
 
 All frames share their axis limits (those of every frame's curves together,
 :func:`shared_envelope`), so moving the magnitude slider shows the curves grow instead of only
@@ -20,6 +22,7 @@ relabelling the axis, and nothing but the curves moves from one frame to the nex
 import base64
 import hashlib
 import html
+import io
 import json
 import os
 from dataclasses import dataclass, replace
@@ -35,8 +38,12 @@ from gspnav.model import errors as _errors
 T_CORRECTIONS_S = (100.0, 150.0, 200.0, 250.0, 295.5, 350.0, 400.0, 450.0)
 #: Default grid of error magnitudes, × 3σ of the listing preset.
 SIGMA_MULTIPLIERS = (0.5, 1.0, 1.5, 2.0, 3.0)
-#: Resolution of the embedded frames, dpi (72: the 10-pt tick labels are 10 pixels high).
-STATIC_DPI = 72
+#: Resolution of the embedded frames, dpi: the frames' 8-inch figures are 768 pixels wide, at
+#: least 760 as the book's column shows them (issue 30: read while a slider moves, they need a
+#: larger type than the book's other figures); their smallest text, 9 points, is 12 pixels high.
+STATIC_DPI = 96
+#: Colours of the frames' palette (:func:`frame_pngs`).
+FRAME_COLOURS = 256
 #: Upper bounds of the embedded content.
 MAX_FRAMES = 40
 #: Upper bound of the size of the embedded content, bytes.
@@ -73,6 +80,40 @@ class FrameGrid:
     def png_bytes(self):
         """Total size of the PNG frames, bytes (base64 adds a third)."""
         return sum(len(p) for p in self.pngs)
+
+
+def frame_pngs(images):
+    """PNG bytes of precomputed frames, their colours reduced to one palette.
+
+    A frame of the three-curve figure has about 1800 colours, nearly all of them the
+    anti-aliased edges of its lines and letters.  Pillow's median cut, over all the frames
+    together, chooses :data:`FRAME_COLOURS` of them; every frame is mapped onto that one palette
+    without dithering, so that a pixel that is the same in two frames (an axis label, a tick) is
+    the same in their PNGs, and each PNG is about a third as large (16 kB against 50 kB at
+    576 × 460 pixels): a page carries 40 frames at the book's column width.  Deterministic: the
+    same pixels give the same bytes.
+
+    Parameters
+    ----------
+    images : sequence of ndarray of shape (H, W, 3 or 4), uint8, or of bytes
+        The frames' pixels (RGB or opaque RGBA), or PNGs of them; all of one size.
+
+    Returns
+    -------
+    tuple of bytes
+    """
+    from PIL import Image
+    rgb = [np.asarray(Image.open(io.BytesIO(im)).convert("RGB")) if isinstance(im, (bytes, bytearray))
+           else np.ascontiguousarray(np.asarray(im, dtype=np.uint8)[..., :3]) for im in images]
+    palette = Image.fromarray(np.concatenate(rgb, axis=0), "RGB").quantize(
+        colors=FRAME_COLOURS, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+    out = []
+    for frame in rgb:
+        buf = io.BytesIO()
+        Image.fromarray(frame, "RGB").quantize(palette=palette, dither=Image.Dither.NONE).save(
+            buf, format="PNG", optimize=True)
+        out.append(buf.getvalue())
+    return tuple(out)
 
 
 def _check_grid(name, values, lo, hi):
@@ -131,7 +172,7 @@ def frames(flight=None, *, scenario="all", t_corrections_s=T_CORRECTIONS_S,
     # axes limits those of every frame's curves together: the frames differ in their curves only
     figure = bench.curves_figure(base.quantity, dpi)
     envelope = shared_envelope(results, base.quantity)
-    pngs = tuple(_workbench.encode(figure.draw_rgba(r, envelope)) for r in results)
+    pngs = frame_pngs([figure.draw_rgba(r, envelope).copy() for r in results])
     tables = tuple(_scenarios.format_table(r) for r in results)
     return FrameGrid(ts, ks, pngs, tables, base)
 
@@ -350,7 +391,7 @@ def frames_html(frame, a_values, b_values, *, a_labels, b_labels, a_name, b_name
                     figs.append(fig)
                     tables.append(table)
             _share_ylim(figs)
-            pngs = tuple(_workbench.figure_png(f, dpi) for f in figs)
+            pngs = frame_pngs([_workbench.figure_png(f, dpi, close=False) for f in figs])
         finally:
             for f in figs:
                 plt.close(f)

@@ -415,8 +415,8 @@ def end_of_flight_table(dr, dv):
 
 
 def format_table(result):
-    """Plain-text table of :attr:`ScenarioResult.table`."""
-    lines = [f"{'curve':<12} {'|dr| end, m':>13} {'|dv| end, m/s':>14} {'dr reduction':>13} {'dv reduction':>13}"]
+    """Plain-text table of :attr:`ScenarioResult.table`, its heads in the book's symbols (δr, δv)."""
+    lines = [f"{'curve':<12} {'|δr| end, m':>13} {'|δv| end, m/s':>14} {'δr reduction':>13} {'δv reduction':>13}"]
     for row in result.table:
         lines.append(f"{row['curve']:<12} {row['end_dr_m']:13.3f} {row['end_dv_mps']:14.4f} "
                      f"{row['reduction_r_pct']:12.2f}% {row['reduction_v_pct']:12.2f}%")
