@@ -1,15 +1,17 @@
-"""Readability of the chapter figures of the reference-flight and injection chapters.
+"""Readability of the chapter figures (the reference-flight, injection and observability chapters').
 
 At the book's content width (about 800 pixels) every tick label must be at least 9 pixels high,
 and titles and labels must be words and symbols, not the package's internal names.
 """
 
 import matplotlib
+import numpy as np
 import pytest
 
 from gspnav.display import figures
 from gspnav.display.plots.experiments import ScenarioCurves, scenario_figure
 from gspnav.experiments import scenarios
+from gspnav.model import errors
 
 #: The book's content width, pixels, and the dpi at which the notebooks store their figures.
 CONTENT_WIDTH_PX = 800
@@ -82,3 +84,33 @@ def test_reduction_markdown_is_a_table_with_one_row_per_input_row(result):
     # escaped pipes in the header do not split cells: every line has the same number of cells
     assert all(line.replace("\\|", "").count("|") == n_cols + 1 for line in md)
     assert len(reduction_markdown(rows, curves=("compensated",)).splitlines()) == 3
+
+
+def _points_under_legends(fig):
+    """Per axes with a legend, the vertices of its lines (display pixels) inside the legend's box."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    renderer = canvas.get_renderer()
+    out = {}
+    for k, ax in enumerate(fig.axes):
+        leg = ax.get_legend()
+        if leg is None or not ax.get_visible():
+            continue
+        box = leg.get_window_extent(renderer)
+        pts = np.concatenate([line.get_transform().transform(line.get_xydata()) for line in ax.get_lines()])
+        inside = (pts[:, 0] > box.x0) & (pts[:, 0] < box.x1) & (pts[:, 1] > box.y0) & (pts[:, 1] < box.y1)
+        out[k] = int(inside.sum())
+    return out
+
+
+def test_observability_degree_legends_cover_no_curve():
+    """Issue 30, item 7: no legend over data.  Ratios over their whole range [0, 1] — curves at 1
+    throughout, falling at once to 0, falling slowly — and no vertex of any curve under a legend."""
+    from gspnav.display.plots.analysis import plot_observability_degree
+    t = np.linspace(0.0, 528.0, 400)
+    shapes = [np.ones_like(t), np.where(t > 1.0, 0.0, 1.0), 1.0 - t / t[-1], np.exp(-t / 30.0)]
+    ratio = np.stack([shapes[i % len(shapes)] for i in range(len(errors.PARAMETER_NAMES))], axis=1)
+    fig = plot_observability_degree(t, ratio, errors.GROUPS, errors.PARAMETER_NAMES, errors.PARAMETER_LATEX)
+    covered = _points_under_legends(fig)
+    assert len(covered) == len(errors.GROUPS) and not any(covered.values()), covered

@@ -89,9 +89,11 @@ def frame_pngs(images):
     anti-aliased edges of its lines and letters.  Pillow's median cut, over all the frames
     together, chooses :data:`FRAME_COLOURS` of them; every frame is mapped onto that one palette
     without dithering, so that a pixel that is the same in two frames (an axis label, a tick) is
-    the same in their PNGs, and each PNG is about a third as large (16 kB against 50 kB at
-    576 × 460 pixels): a page carries 40 frames at the book's column width.  Deterministic: the
-    same pixels give the same bytes.
+    the same in their PNGs, and each PNG is well under half as large (19 kB against 50 kB for
+    the RGBA PNG at 576 × 460 pixels): a page carries 40 frames at the book's column width.
+    Deflated at zlib's default level (Pillow's ``optimize`` would save 12 % of the bytes for
+    twice the time: 1.5 s against 0.75 s for the dashboard's 40 frames).  Deterministic: the same
+    pixels give the same bytes.
 
     Parameters
     ----------
@@ -110,8 +112,7 @@ def frame_pngs(images):
     out = []
     for frame in rgb:
         buf = io.BytesIO()
-        Image.fromarray(frame, "RGB").quantize(palette=palette, dither=Image.Dither.NONE).save(
-            buf, format="PNG", optimize=True)
+        Image.fromarray(frame, "RGB").quantize(palette=palette, dither=Image.Dither.NONE).save(buf, format="PNG")
         out.append(buf.getvalue())
     return tuple(out)
 

@@ -111,6 +111,11 @@ def plot_information_spectrum(t_s, eigenvalues, t_mark_s=None):
     return _finish(fig)
 
 
+#: Top of the degree-of-observability panels' y-axis: the ratios end at 1, the band above holds
+#: the legend.
+RATIO_TOP = 1.32
+
+
 def plot_observability_degree(t_s, ratio, groups, names, latex=None):
     """Posterior σ / prior σ against time, one panel per error group.
 
@@ -136,9 +141,13 @@ def plot_observability_degree(t_s, ratio, groups, names, latex=None):
             lab = f"${latex[nm]}$" if latex and nm in latex else nm
             ax.plot(t, ratio[:, idx[nm]], lw=1.1, label=lab)
         ax.set_title(groups[key]["title"], fontsize=8)
-        ax.set_ylim(-0.03, 1.05)
+        # a ratio is at most 1 (a posterior σ never exceeds its prior): the legend, one row
+        # above 1, never covers a curve (in "lower left" it covered the early drop of some)
+        ax.set_ylim(-0.03, RATIO_TOP)
+        ax.set_yticks([0.0, 0.25, 0.5, 0.75, 1.0])
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7.5, loc="lower left")
+        ax.legend(fontsize=7.5, loc="upper center", ncol=len(groups[key]["names"]), frameon=False,
+                  borderaxespad=0.1, columnspacing=1.2, handlelength=1.5)
     for ax in axes.flat[len(keys):]:
         ax.set_visible(False)
     for ax in axes.flat[len(keys) - ncols:len(keys)]:
