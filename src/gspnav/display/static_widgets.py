@@ -12,7 +12,7 @@ The HTML is deterministic (PNG without software/date metadata at a fixed dpi, el
 from a hash of the content), so nbval's comparison of the stored ``text/html`` output holds
 on re-execution.  The frames are drawn at :data:`STATIC_DPI` (an 8-inch figure 768 pixels wide,
 its 10-point labels 13 pixels high: they are read while a slider moves) and stored as palette
-PNGs (:func:`frame_pngs`: a third of the bytes of the full-colour image).
+PNGs (:func:`frame_pngs`: under half the bytes of the full-colour image).
 
 All frames share their axis limits (those of every frame's curves together,
 :func:`shared_envelope`), so moving the magnitude slider shows the curves grow instead of only
