@@ -200,7 +200,7 @@ def dashboard_self_test():
             f"(code {r['code']}: {r.get('message')})")))
         r = results["dashboard-self-test-no-token"]
         verdicts.append(("no token required", _verdict(
-            "dashboard self-test (Voilà without a token): the refusal check", r["code"] == SERVED,
+            "dashboard self-test (Voilà without a token, the refusal check)", r["code"] == SERVED,
             f"(code {r['code']}: {r.get('message')})")))
         return _self_test_summary(verdicts)
 
@@ -221,10 +221,10 @@ def sliders_check():
     def prepare(session):
         if not _static_built():
             return []
-        for p in static_pages():
-            statics.append(f"sliders-{p.stem}")
+        pages = static_pages()
+        statics.extend(f"sliders-{p.stem}" for p in pages)
         return [_static_job(label, HTML, f"notebooks/{p.name}", OUT / "static" / p.stem)
-                for label, p in zip(statics, static_pages())]
+                for label, p in zip(statics, pages)]
 
     def judge(results):
         bad = [label for label in statics if results[label]["code"] != 0]
