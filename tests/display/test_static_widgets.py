@@ -4,6 +4,7 @@ import base64
 import io
 import json
 import re
+from dataclasses import replace
 
 import matplotlib.image as mpimg
 import matplotlib.pyplot as plt
@@ -47,7 +48,6 @@ def test_frames_are_column_wide_palette_pngs_of_the_drawn_pixels(flight, grid):
     drawing of its state within 8 levels on 99.5 % of the pixels (anti-aliased edges aside)."""
     bench = workbench.Workbench(flight)
     state = workbench.validate(grid.state, flight)
-    from dataclasses import replace
     results = [bench.compute(replace(state, t_correction_s=t, sigma_multiplier=k)) for t in T_GRID for k in K_GRID]
     figure = bench.curves_figure(state.quantity, static_widgets.STATIC_DPI)
     envelope = static_widgets.shared_envelope(results, state.quantity)

@@ -12,7 +12,7 @@ The HTML is deterministic (PNG without software/date metadata at a fixed dpi, el
 from a hash of the content), so nbval's comparison of the stored ``text/html`` output holds
 on re-execution.  The frames are drawn at :data:`STATIC_DPI` (an 8-inch figure 768 pixels wide,
 its 10-point labels 13 pixels high: they are read while a slider moves) and stored as palette
-PNGs (:func:`frame_pngs`: under half the bytes of the full-colour image).
+PNGs (:func:`frame_pngs`: a third of the bytes of the full-colour image).
 
 All frames share their axis limits (those of every frame's curves together,
 :func:`shared_envelope`), so moving the magnitude slider shows the curves grow instead of only
@@ -89,8 +89,8 @@ def frame_pngs(images):
     anti-aliased edges of its lines and letters.  Pillow's median cut, over all the frames
     together, chooses :data:`FRAME_COLOURS` of them; every frame is mapped onto that one palette
     without dithering, so that a pixel that is the same in two frames (an axis label, a tick) is
-    the same in their PNGs, and each PNG is well under half as large (19 kB against 50 kB for
-    the RGBA PNG at 576 × 460 pixels): a page carries 40 frames at the book's column width.
+    the same in their PNGs, and each PNG is a third as large (19 kB against 61 kB for the RGBA
+    PNG of the same 768 × 614 pixels): a page carries 40 frames at the book's column width.
     Deflated at zlib's default level (Pillow's ``optimize`` would save 12 % of the bytes for
     twice the time: 1.5 s against 0.75 s for the dashboard's 40 frames).  Deterministic: the same
     pixels give the same bytes.
