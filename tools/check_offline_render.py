@@ -13,8 +13,12 @@ Besides, the faults a reader sees are counted page by page (see ``render-check.m
 its column), ``page_overflow`` (the page scrolls sideways), ``pipe_paragraph`` (a ``|`` table
 left as a paragraph), ``doubled_number`` ("4.1. 1. …"), and on chapter pages
 (``notebooks/*``) ``uncaptioned_image`` (an image outside a numbered, captioned figure) and
-``harness_word`` (nbval, self-test, make test, byte for byte, assert), and ``wide_code`` (a code
-cell that scrolls sideways: a source line wider than the cell's box).  The counts of the
+``harness_word`` (nbval, self-test, make test, byte for byte, assert), ``wide_code`` (a code
+cell that scrolls sideways: a source line wider than the cell's box), and ``small_font`` (a
+figure whose smallest text is shown under 9 px, a slider's frames under 12 px: the size the
+figure registry records for the figure, ``data/figures/text_sizes.json``
+(:mod:`gspnav.display.figures.legibility`), at its dpi and at the scale the page shows its image;
+on a chapter page, a figure with no record fails too).  The counts of the
 chapters as they were when the check was introduced are ceilings in
 :data:`BASELINE` (``tools/render_baseline.json``): a page fails when a count exceeds its ceiling
 (a missing entry is a ceiling of 0), and the check says which counts dropped below theirs so
@@ -57,7 +61,19 @@ PAGES = [
 
 #: The fault kinds render-check.mjs counts, in the order they are reported.
 KINDS = ("wide_math", "wide_output", "page_overflow", "pipe_paragraph", "doubled_number",
-         "uncaptioned_image", "harness_word", "wide_code")
+         "uncaptioned_image", "harness_word", "wide_code", "small_font")
+
+#: The figure registry's record of each figure's smallest text (gspnav.display.figures.legibility).
+TEXT_SIZES = ROOT / "data" / "figures" / "text_sizes.json"
+#: The figure the self-test plants: recorded at 7 pt and 100 dpi (9.7 px in its PNG), shown at a
+#: fifth of its width.
+SMALL_FONT_LABEL, SMALL_FONT_SHOWN_PX = "self-test-small-font", 160
+
+
+def text_sizes(path=TEXT_SIZES):
+    """``{"min_text_px": {kind: px}, "figures": {label: record}}`` of the committed record."""
+    doc = json.loads(path.read_text(encoding="utf-8"))
+    return {"min_text_px": doc["min_text_px"], "figures": doc["figures"]}
 
 #: The page the self-test copies and breaks (a chapter: every kind applies to it).
 SELF_TEST_PAGE = "notebooks/reference_flight.html"
@@ -79,6 +95,11 @@ def _fault_snippets(image_src):
                            "</h2></section>"),
         "uncaptioned_image": f'<p><img alt="a plot without a caption" src="{image_src}"></p>',
         "harness_word": "<p>This page is tested by nbval.</p>",
+        "small_font": (f'<figure class="align-default" id="{SMALL_FONT_LABEL}"><img alt="a figure shown too small '
+                       f'to read" src="{image_src}" style="width: {SMALL_FONT_SHOWN_PX}px">'
+                       '<figcaption><p><span class="caption-number">Fig. 99 </span>'
+                       '<span class="caption-text">A figure shown at a fifth of its width.</span></p>'
+                       '</figcaption></figure>'),
         "wide_code": ('<div class="cell docutils container"><div class="cell_input docutils container">'
                       '<div class="highlight-ipython3 notranslate"><div class="highlight"><pre><span></span>'
                       "x = [" + ", ".join(str(i) for i in range(80)) + "]</pre></div></div></div></div>"),
@@ -158,7 +179,7 @@ def render_check(write=False, screenshots="faults", axe=None):
             old.unlink()
         return [dict(label="render", check="render",
                      args=dict(root=str(HTML), pages=all_pages(), out=str(OUT), screenshots=screenshots,
-                                axe=list(axe) if axe else None))]
+                                axe=list(axe) if axe else None, fonts=text_sizes()))]
 
     def judge(results):
         res = results["render"]
@@ -167,8 +188,11 @@ def render_check(write=False, screenshots="faults", axe=None):
             return False, f"no report from render-check.mjs ({res.get('message')})"
         (OUT / "render-check.json").write_text(json.dumps(report, indent=1) + "\n")
         totals, images, captioned = summary(report)
+        shown = sorted((px, label, page) for page, r in report.items() for label, px in r.get("fonts", []))
+        least = f"{shown[0][0]:.1f} px ({shown[0][1]}, {shown[0][2]})" if shown else "none"
         print("render check: faults " + ", ".join(f"{k} {totals[k]}" for k in KINDS)
-              + f"; chapter images in captioned figures {captioned}/{images}", flush=True)
+              + f"; chapter images in captioned figures {captioned}/{images}; figures' text measured "
+              f"{len(shown)}, the smallest shown {least}", flush=True)
         hard = [p for p, r in report.items() if r["problems"]]
         if write:
             write_baseline(report)
@@ -209,7 +233,7 @@ def render_self_test():
         if not src.exists():
             raise CheckFailed(f"{SELF_TEST_PAGE} missing from the build")
         text = src.read_text()
-        img = re.search(r'<img[^>]+src="([^"]+)"', text)
+        img = re.search(r'<figure[^>]*>\s*<img[^>]+src="([^"]+)"', text)
         snippets = _fault_snippets(img.group(1) if img else "../_static/images/logo_binder.svg")
         article = text.find("<article")
         anchor = re.compile(r"</h1>").search(text, article) if article >= 0 else None
@@ -219,8 +243,12 @@ def render_self_test():
         shutil.copyfile(src, root / pages["clean"])
         planted = "".join(snippets[kind] for kind in KINDS)
         (root / pages["faults"]).write_text(text[:anchor.end()] + planted + text[anchor.end():])
+        fonts = text_sizes()
+        fonts["figures"][SMALL_FONT_LABEL] = {"entry": "self-test", "kind": "figure", "smallest_pt": 7.0,
+                                              "dpi": 100.0, "width_px": 800}
         return [dict(label="render-self-test", check="render",
-                     args=dict(root=str(root), pages=list(pages.values()), out=str(OUT), screenshots="none"))]
+                     args=dict(root=str(root), pages=list(pages.values()), out=str(OUT), screenshots="none",
+                               fonts=fonts))]
 
     def judge(results):
         res = results["render-self-test"]

@@ -29,14 +29,24 @@ def _words(text):
     return re.findall(r"\w+", text.lower())
 
 
+#: A figure directive of a Markdown cell (``{figure}`` or ``{glue:figure}``): its options, its caption.
+_FIGURE_DIRECTIVE = re.compile(r"```\{(?:glue:)?figure\}[^\n]*\n((?::[^\n]*\n)*)(.*?)```", re.S)
+
+
 def _book_figures():
-    """``{label: caption}`` of every figure cell of the chapters (``mystnb.figure.name``)."""
+    """``{label: caption}`` of every figure of the chapters: a code cell's (``mystnb.figure.name``)
+    and a Markdown cell's figure directive with a ``:name:``."""
     out = {}
     for nb in sorted((ROOT / "notebooks").glob("*.ipynb")):
         for cell in json.loads(nb.read_text(encoding="utf-8"))["cells"]:
             fig = cell.get("metadata", {}).get("mystnb", {}).get("figure")
             if fig and fig.get("name"):
                 out[fig["name"]] = fig.get("caption", "")
+            if cell["cell_type"] == "markdown":
+                for options, caption in _FIGURE_DIRECTIVE.findall("".join(cell["source"])):
+                    name = re.search(r"^:name:\s*(\S+)", options, re.M)
+                    if name:
+                        out[name.group(1)] = " ".join(caption.split())
     return out
 
 

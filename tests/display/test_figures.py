@@ -9,12 +9,11 @@ from pathlib import Path
 import matplotlib
 import pytest
 from matplotlib.figure import Figure
-from matplotlib.text import Text
 
 from gspnav.__main__ import main as gspnav_main
 from gspnav.base import io
 from gspnav.display import figures
-from gspnav.display.figures import context, kalman_estimation
+from gspnav.display.figures import context, kalman_estimation, legibility
 from gspnav.experiments import scenarios
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -121,21 +120,17 @@ def test_every_figure_is_readable_with_protanopia_and_deuteranopia(built):
     assert {n: pairs for n, pairs in close.items() if pairs} == {}
 
 
-#: The book's column at the reference window (px) and the smallest text legible in it (px, issue 30).
-COLUMN_PX, MIN_TEXT_PX = 784, 9.0
+#: The book's column at the reference window (px).
+COLUMN_PX = 784
+MIN_TEXT_PX, FRAME_MIN_TEXT_PX = legibility.MIN_TEXT_PX, legibility.FRAME_MIN_TEXT_PX
 
 
 def smallest_text_px(fig, column_px=COLUMN_PX):
-    """The smallest text of ``fig`` in pixels as the book shows it: its size in points at the
-    figure's dpi (the chapters' PNGs), scaled down to the column when the PNG is wider than it.
-    The tick labels count by their first tick's size (their text is set only when drawn: drawing
-    every figure took 7.3 s, this 0.5 s, with the same smallest size for each figure)."""
-    sizes = [t.get_fontsize() for t in fig.findobj(Text) if t.get_visible() and t.get_text().strip()]
-    for ax in fig.axes:
-        for axis in (ax.xaxis, ax.yaxis):
-            sizes += [lab.get_fontsize() for tick in axis.get_major_ticks()[:1]
-                      for lab in (tick.label1, tick.label2) if lab.get_visible()]
-    return min(sizes) * fig.dpi / 72.0 * min(1.0, column_px / (fig.get_figwidth() * fig.dpi))
+    """The smallest text of ``fig`` in pixels as the book shows it: its size in points
+    (:func:`~gspnav.display.figures.legibility.smallest_text_pt`) at the figure's dpi (the
+    chapters' PNGs), scaled down to the column when the PNG is wider than it."""
+    return (legibility.smallest_text_pt(fig) * fig.dpi / 72.0
+            * min(1.0, column_px / (fig.get_figwidth() * fig.dpi)))
 
 
 def test_every_figure_s_smallest_text_is_legible_at_the_column_width(built):
@@ -146,11 +141,45 @@ def test_every_figure_s_smallest_text_is_legible_at_the_column_width(built):
     assert small == {}
 
 
+def test_the_recorded_text_sizes_are_the_registry_s(built):
+    """``data/figures/text_sizes.json`` (what the render check reads) is the record of the
+    registry's figures as they are built now: every figure, its label, smallest size, dpi and width
+    (regenerate it with ``python tools/record_figure_text.py``)."""
+    committed = legibility.load()
+    mine = legibility.record_of(built)
+    assert {k: dict(v) for k, v in committed["figures"].items()} == mine
+    assert dict(committed["min_text_px"]) == {"figure": MIN_TEXT_PX, "frames": FRAME_MIN_TEXT_PX}
+    assert json.loads(legibility.render(built))["figures"] == mine
+    assert len(mine) == sum(e.kind == "figure" for e in figures.FIGURES.values())
+
+
+def test_no_legend_hides_a_curve(built):
+    """Issue 30, item 7: no legend over data.  Every figure of the registry laid out as the book
+    draws it; no vertex of any curve lies under a legend (an axes' own, or the figure's)."""
+    hidden = {n: legibility.points_under_legends(v) for n, v in built.items() if isinstance(v, Figure)}
+    assert {n: h for n, h in hidden.items() if h} == {}
+
+
+def test_the_legend_measure_sees_a_legend_over_a_curve():
+    fig = Figure(figsize=(6.0, 3.0), dpi=100)
+    ax = fig.subplots()
+    ax.plot([0.0, 1.0], [0.0, 1.0], label="rising")
+    ax.plot([0.0, 1.0], [1.0, 1.0], label="flat at the top")
+    ax.legend(loc="upper right")
+    assert legibility.points_under_legends(fig) == {"axes 0": 2}       # both ends at (1, 1)
+    ax.get_legend().remove()
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    assert legibility.points_under_legends(fig) == {}
+    fig.legend(loc="center")
+    assert legibility.points_under_legends(fig) == {}                  # the centre: no vertex there
+    ax.plot([0.5], [0.5], "o", label="a point in the middle")
+    assert legibility.points_under_legends(fig) == {"figure legend 0": 1}
+
+
 #: The registry's default frames of the kernel-free sliders, and what they need (issue 30, item 7:
 #: read while a slider moves, ≥ 760 px wide in the page and no text under 12 px).
-SLIDER_FRAMES = ("dashboard.curves", "injection_correction.slider", "kalman_estimation.slider",
-                 "manoeuvre_observability.bars", "aiding.slider_frame")
-FRAME_MIN_WIDTH_PX, FRAME_MIN_TEXT_PX = 760, 12.0
+SLIDER_FRAMES = legibility.SLIDER_FRAMES
+FRAME_MIN_WIDTH_PX = 760
 
 
 def test_the_sliders_frames_are_column_wide_with_a_larger_type(built):
@@ -162,12 +191,7 @@ def test_the_sliders_frames_are_column_wide_with_a_larger_type(built):
         fig = built[name]
         width_px = fig.get_figwidth() * dpi
         assert FRAME_MIN_WIDTH_PX <= width_px <= COLUMN_PX, (name, width_px)
-        shown = fig.dpi
-        try:
-            fig.set_dpi(dpi)
-            assert smallest_text_px(fig) >= FRAME_MIN_TEXT_PX, (name, smallest_text_px(fig))
-        finally:
-            fig.set_dpi(shown)
+        assert legibility.smallest_text_pt(fig) * dpi / 72.0 >= FRAME_MIN_TEXT_PX, name
 
 
 def test_the_font_measure_sees_a_small_text_and_the_column_s_scale():

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from gspnav.display import figures
+from gspnav.display.figures import legibility
 from gspnav.display.plots.experiments import ScenarioCurves, scenario_figure
 from gspnav.experiments import scenarios
 from gspnav.model import errors
@@ -86,24 +87,6 @@ def test_reduction_markdown_is_a_table_with_one_row_per_input_row(result):
     assert len(reduction_markdown(rows, curves=("compensated",)).splitlines()) == 3
 
 
-def _points_under_legends(fig):
-    """Per axes with a legend, the vertices of its lines (display pixels) inside the legend's box."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    canvas = FigureCanvasAgg(fig)
-    canvas.draw()
-    renderer = canvas.get_renderer()
-    out = {}
-    for k, ax in enumerate(fig.axes):
-        leg = ax.get_legend()
-        if leg is None or not ax.get_visible():
-            continue
-        box = leg.get_window_extent(renderer)
-        pts = np.concatenate([line.get_transform().transform(line.get_xydata()) for line in ax.get_lines()])
-        inside = (pts[:, 0] > box.x0) & (pts[:, 0] < box.x1) & (pts[:, 1] > box.y0) & (pts[:, 1] < box.y1)
-        out[k] = int(inside.sum())
-    return out
-
-
 def test_observability_degree_legends_cover_no_curve():
     """Issue 30, item 7: no legend over data.  Ratios over their whole range [0, 1] — curves at 1
     throughout, falling at once to 0, falling slowly — and no vertex of any curve under a legend."""
@@ -112,5 +95,5 @@ def test_observability_degree_legends_cover_no_curve():
     shapes = [np.ones_like(t), np.where(t > 1.0, 0.0, 1.0), 1.0 - t / t[-1], np.exp(-t / 30.0)]
     ratio = np.stack([shapes[i % len(shapes)] for i in range(len(errors.PARAMETER_NAMES))], axis=1)
     fig = plot_observability_degree(t, ratio, errors.GROUPS, errors.PARAMETER_NAMES, errors.PARAMETER_LATEX)
-    covered = _points_under_legends(fig)
-    assert len(covered) == len(errors.GROUPS) and not any(covered.values()), covered
+    assert sum(ax.get_legend() is not None for ax in fig.axes) == len(errors.GROUPS)
+    assert legibility.points_under_legends(fig) == {}

@@ -1,7 +1,7 @@
 // Offline rendering check of the built book: the check `render` of tools/browser/run-checks.mjs
 // (tools/check_offline_render.py makes its jobs and judges the report).
 //
-//   args { root, pages, out, screenshots, axe }: serves <root> on 127.0.0.1 and opens each of
+//   args { root, pages, out, screenshots, axe, fonts }: serves <root> on 127.0.0.1 and opens each of
 //   <pages> in headless Chromium, 1400 px wide, with every other host unresolvable; <screenshots>
 //   'all' pages, only the pages with a problem or a fault ('faults'), or 'none', into <out>.
 //   With <axe> (axe-core's rule tags), the accessibility audit of axe-check.mjs then runs on the
@@ -29,7 +29,15 @@
 //                      cell is opened to be measured);
 //   harness_word       (chapter pages) a visible "nbval", "self-test", "make test",
 //                      "byte for byte" / "byte-for-byte" or "assert" (folded or hidden cells do
-//                      not count: only rendered text is read).
+//                      not count: only rendered text is read);
+//   small_font         a figure whose smallest text is shown under the least size its record allows
+//                      (<fonts>: the figure registry's record by figure label, from
+//                      data/figures/text_sizes.json: smallest size in points, the dpi of its PNG):
+//                      size_pt × dpi / 72 × the scale at which the page shows the image (its width
+//                      on the page over its natural width); also a recorded figure whose PNG is
+//                      far wider than the figure at that dpi (the record would not hold), whose kind
+//                      (slider frames or a PNG) is not what the page shows, and, on a chapter
+//                      page, a figure with an image and no record (it could not be measured).
 // Pages load side by side, each in one of the runner's slots (common.mjs runJobs), each in a tab
 // that is done with an earlier page of the list (a reader clicking through the book).
 import fs from 'node:fs';
@@ -45,11 +53,11 @@ const SHOT_MAX_PX = 12000;
 const TIMEOUT_MS = 120000;
 
 /** Runs in the page: the counts of every fault kind, with a few examples of each. */
-function measure({ chapter }) {
+function measure({ chapter, fonts }) {
   const EXAMPLES = 5;
   const article = document.querySelector('article.bd-article') || document.querySelector('main') || document.body;
   const counts = { wide_math: 0, wide_output: 0, page_overflow: 0, pipe_paragraph: 0,
-    doubled_number: 0, uncaptioned_image: 0, harness_word: 0, wide_code: 0 };
+    doubled_number: 0, uncaptioned_image: 0, harness_word: 0, wide_code: 0, small_font: 0 };
   const examples = Object.fromEntries(Object.keys(counts).map((k) => [k, []]));
   const add = (kind, what) => {
     counts[kind] += 1;
@@ -138,7 +146,40 @@ function measure({ chapter }) {
       for (const m of line.matchAll(words)) add('harness_word', `${m[0]}: ${line}`);
     }
   }
-  return { counts, examples, images, captioned };
+  // the smallest text of each figure as shown: its record (points, dpi) times the image's scale
+  const shown = [];
+  // A PNG cropped to its content (the chapters': bbox "tight") can be a little wider than its
+  // figure, where a label sticks out; one drawn at another dpi than the record's is far wider.
+  const WIDER = 1.25;
+  const records = (fonts && fonts.figures) || {};
+  for (const fig of article.querySelectorAll('figure')) {
+    const frame = fig.querySelector('img.gspnav-static-figure');
+    const img = frame || fig.querySelector('img');
+    if (!img) continue;
+    const id = fig.id || (fig.closest('[id]') || {}).id || '';
+    const rec = records[fig.id];
+    if (!rec) {
+      if (chapter) add('small_font', `${id || img.getAttribute('alt')}: no text-size record (not measured)`);
+      continue;
+    }
+    const least = fonts.min_text_px[rec.kind];
+    if ((rec.kind === 'frames') !== !!frame) {
+      add('small_font', `${fig.id}: recorded as ${rec.kind}, the page shows ${frame ? 'slider frames' : 'a PNG'}`);
+      continue;
+    }
+    if (img.naturalWidth > WIDER * rec.width_px) {
+      add('small_font', `${fig.id}: its PNG is ${img.naturalWidth} px wide, the figure ${rec.width_px} px at `
+        + `${rec.dpi} dpi (drawn at another dpi?)`);
+      continue;
+    }
+    const scale = img.getBoundingClientRect().width / img.naturalWidth;
+    const px = rec.smallest_pt * rec.dpi / 72 * scale;
+    shown.push([fig.id, Math.round(px * 100) / 100]);
+    if (px < least - 0.005) {
+      add('small_font', `${fig.id}: ${rec.smallest_pt} pt shown at ${px.toFixed(1)} px (scale ${scale.toFixed(2)}) < ${least} px`);
+    }
+  }
+  return { counts, examples, images, captioned, fonts: shown };
 }
 
 /** Runs in the page after its load: MathJax finished, every image settled; what they did. */
@@ -165,7 +206,7 @@ async function typeset() {
 
 /** One page, in a tab of `tabs` that is done with its earlier page (or a new one): load,
  *  typeset, measure, maybe photograph; its entry of the report. */
-async function checkPage(ctx, base, p, out, screenshots, tabs, axe) {
+async function checkPage(ctx, base, p, out, screenshots, tabs, axe, fonts) {
   const tab = tabs.pop() || await ctx.openPage(VIEWPORT);
   const { page, seen } = tab;
   forget(seen);
@@ -174,7 +215,7 @@ async function checkPage(ctx, base, p, out, screenshots, tabs, axe) {
   await page.goto(`${base}/${p}`, { waitUntil: 'load' });
   const result = await page.evaluate(typeset);
   const t1 = Date.now();
-  const faults = await page.evaluate(measure, { chapter: p.startsWith('notebooks/') });
+  const faults = await page.evaluate(measure, { chapter: p.startsWith('notebooks/'), fonts });
   const problems = [];
   if (result.maths > 0 && !result.hasMathJax) problems.push('MathJax did not load');
   if (result.untypeset > 0) problems.push(`${result.untypeset} math element(s) not typeset`);
@@ -210,12 +251,13 @@ async function checkPage(ctx, base, p, out, screenshots, tabs, axe) {
 }
 
 /** The check: every page of `pages` under `root`; code 1 when a page has a hard problem. */
-export default async function renderCheck(ctx, { root, pages, out, screenshots = 'faults', axe = null }) {
+export default async function renderCheck(ctx, { root, pages, out, screenshots = 'faults', axe = null,
+  fonts = null }) {
   const base = await ctx.serve(root);
   fs.mkdirSync(out, { recursive: true });
   const tabs = [];
   const entries = await Promise.all(pages.map((p) => ctx.slot(() => checkPage(ctx, base, p, out, screenshots, tabs,
-    axe))));
+    axe, fonts))));
   const report = Object.fromEntries(pages.map((p, i) => [p, entries[i]]));
   const failed = entries.filter((e) => e.problems.length).length;
   return { code: failed ? 1 : 0, message: `${pages.length} pages, ${failed} with a hard problem`, report };

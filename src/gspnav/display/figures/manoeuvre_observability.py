@@ -315,7 +315,9 @@ ENTRIES = (
           bars,
           alt=('Bars of the posterior over prior sigma at the correction for every parameter, the planar flight '
                'beside a flight with a 10 degree yaw manoeuvre, showing which parameters the manoeuvre makes '
-               'better observed.')),
+               'better observed. The two sliders above change the amplitude and the window of the '
+               'manoeuvre; the text below counts the parameters gained and lost.'),
+          label="fig-manoeuvre-observability-slider"),
     entry("manoeuvre_observability.experiments", "markdown",
           "the four experiments' end-of-flight reductions, planar against manoeuvring",
           experiments),

@@ -154,9 +154,9 @@ def acceleration(flight=None, *, own=None):
     axes[1].set_ylabel(r"$\dot W_z$, mm/s²")
     axes[1].set_xlabel("time from lift-off, s")
     axes[0].set_title("Apparent acceleration: magnitude (top) and out-of-plane component (bottom)", fontsize=10)
+    axes[0].legend(loc="upper left", fontsize=9)      # one legend: both panels draw the same two flights
     for k, ax in enumerate(axes):
         ax.grid(alpha=0.3)
-        ax.legend(loc="upper left", fontsize=9)
         mark_events(ax, dict(mine.events), EVENT_SHORT_LABELS, annotate=(k == 0))
     fig.tight_layout()
     plt.close(fig)

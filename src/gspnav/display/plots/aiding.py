@@ -96,7 +96,8 @@ def curves_figure(results, labels=None, stride=4, velocity=True):
     axes[0].set_ylim(1e-2, None)
     if velocity:
         axes[1].set_ylim(1e-4, None)
-    axes[0].legend(fontsize=9, ncol=2)
+    fig.legend(*axes[0].get_legend_handles_labels(), loc="outside lower center", ncol=3, fontsize=9,
+               frameon=False)      # under the panels: the curves fill every corner of the axes
     plt.close(fig)                 # returned, not shown twice by the inline backend
     return fig
 

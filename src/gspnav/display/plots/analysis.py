@@ -3,7 +3,7 @@
 
 import numpy as np
 
-from gspnav.display.plots.common import FIGSIZE, PALETTE, _finish, _finish_titled, subplots
+from gspnav.display.plots.common import FIGSIZE, PALETTE, _finish, _finish_titled, legend_below, subplots
 from gspnav.display.plots.experiments import _CURVE_STYLE, SCENARIO_WORDS
 from gspnav.estimation.correction import CURVES
 from gspnav.model.errors import PARAMETER_LATEX
@@ -67,11 +67,11 @@ def plot_errata_estimates(t_updates_s, histories, names, title=None):
         ax.set_xlabel("t, s")
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("normalized estimate")
-    axes[-1].legend(fontsize=8)
+    bottom_in = legend_below(fig, axes[-1], ncol=2)
     if title:
         fig.suptitle(title, fontsize=10)
-        return _finish_titled(fig)
-    return _finish(fig)
+        return _finish_titled(fig, bottom_in=bottom_in)
+    return _finish(fig, bottom_in=bottom_in)
 
 # --- chapter "Observability" -------------------------------------------------------------------
 def plot_information_spectrum(t_s, eigenvalues, t_mark_s=None):

@@ -40,6 +40,33 @@ def subplots(*args, **kwargs):
     return fig, axes
 
 
+def legend_beside(ax, **kwargs):
+    """The legend of ``ax`` outside its plotting area, to its right, top-aligned: it covers no curve.
+
+    For axes whose curves fill every corner (a legend inside would hide data wherever it went);
+    ``tight_layout`` and the constrained layout leave room for it.  ``kwargs`` go to
+    :meth:`matplotlib.axes.Axes.legend`.
+    """
+    return ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, **kwargs)
+
+
+def legend_below(fig, ax, ncol, fontsize=8):
+    """The entries of ``ax``'s legend as one legend of the figure, under its panels in rows of
+    ``ncol``: it covers no curve of any panel.
+
+    Returns
+    -------
+    float
+        The height the legend takes at the bottom of the figure, inches (leave it free:
+        ``_finish_titled(fig, bottom_in=...)``).
+    """
+    handles, labels = ax.get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", bbox_to_anchor=(0.5, 0.0), ncol=ncol, fontsize=fontsize,
+               frameon=False, borderaxespad=0.2)
+    rows = -(-len(labels) // ncol)
+    return rows * 1.5 * fontsize / 72.0 + 0.1
+
+
 def mark_events(ax, events_s, labels=None, annotate=True, merge_s=15.0):
     """Draw a dashed vertical line at each event time, with labels.
 
@@ -72,16 +99,16 @@ def mark_events(ax, events_s, labels=None, annotate=True, merge_s=15.0):
                     color="0.35", transform=ax.get_xaxis_transform(), clip_on=True)
 
 
-def _finish(fig):
+def _finish(fig, bottom_in=0.0):
     import matplotlib.pyplot as plt
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, bottom_in / fig.get_figheight(), 1, 1))
     plt.close(fig)   # returned, not shown twice by the inline backend
     return fig
 
 
-def _finish_titled(fig):
-    """Like :func:`_finish`, leaving room for a suptitle."""
+def _finish_titled(fig, bottom_in=0.0):
+    """Like :func:`_finish`, leaving room for a suptitle (and ``bottom_in`` inches at the bottom)."""
     import matplotlib.pyplot as plt
-    fig.tight_layout(rect=(0, 0, 1, 1 - 0.35 / fig.get_figheight()))
+    fig.tight_layout(rect=(0, bottom_in / fig.get_figheight(), 1, 1 - 0.35 / fig.get_figheight()))
     plt.close(fig)
     return fig

@@ -5,7 +5,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from gspnav.display.plots.common import PALETTE, _finish, _finish_titled, subplots
+from gspnav.display.plots.common import PALETTE, _finish, _finish_titled, legend_below, legend_beside, subplots
 from gspnav.estimation.correction import CURVES
 from gspnav.model.errors import INDEX, PARAMETER_LATEX, PARAMETER_NAMES
 
@@ -295,7 +295,7 @@ class ScenarioCurves:
             return self.figure
         labels = tuple(line.get_label() for line in self.axes[0].get_lines())
         if self.axes[0].get_legend() is None or labels != self._legend_labels:
-            self.axes[0].legend(fontsize=9, loc="best").set_animated(self.blit)   # placed when drawn
+            legend_beside(self.axes[0], fontsize=9).set_animated(self.blit)   # beside: the curves fill the axes
             self._legend_labels = labels
         self._title.set_text(scenario_title(result, self.quantity))
         return self.figure
@@ -434,9 +434,9 @@ def estimates_figure(result, names=None, *, ncols=3, title=None):
         ax.set_visible(False)
     for ax in axs[-1]:
         ax.set_xlabel("t, s")
-    axs.flat[0].legend(fontsize=8)
+    bottom_in = legend_below(fig, axs.flat[0], ncol=3)
     fig.suptitle(title or f"Normalized Kalman estimates: {_run_words(result)}", fontsize=10)
-    return _finish_titled(fig)
+    return _finish_titled(fig, bottom_in=bottom_in)
 
 
 def gains_figure(result, names):

@@ -4,7 +4,7 @@ figures."""
 
 import numpy as np
 
-from gspnav.display.plots.common import FIGSIZE, PALETTE, _finish, _finish_titled, mark_events, subplots
+from gspnav.display.plots.common import FIGSIZE, PALETTE, _finish, _finish_titled, legend_beside, mark_events, subplots
 
 
 # --- chapter "The reference flight" ------------------------------------------------------------
@@ -60,7 +60,7 @@ def plot_apparent_acceleration(t_s, wdot_mps2, events_s=None, labels=None):
     ax.set_xlabel("time from lift-off, s")
     ax.set_ylabel(r"apparent acceleration $\dot W$, m/s$^2$")
     ax.grid(alpha=0.3)
-    ax.legend(loc="center left", fontsize=9)
+    legend_beside(ax, fontsize=9)
     if events_s:
         mark_events(ax, events_s, labels)
     return _finish(fig)
@@ -156,7 +156,7 @@ def plot_relative_difference(t_s, H_ref, approximations, columns, names, t_mark_
         ax.grid(alpha=0.3, which="both")
         if t_mark_s is not None:
             ax.axvline(t_mark_s, color="0.4", lw=0.8, ls="--")
-    axes[1].legend(fontsize=7.5, loc="lower right", ncol=1)
+    axes[1].legend(fontsize=8, loc="lower right", ncol=1)
     return _finish(fig)
 
 # --- chapter "Derivation": worked examples (gspnav.model.closed_forms) ----------------------------------
