@@ -50,6 +50,8 @@ sphinx:
     gspnav_linear: book/_ext
     # every figure's alternative text from the figure registry (gspnav.display.figures)
     gspnav_alt: book/_ext
+    # a {numref} reads the doctree of the page it points to once a build, not once a reference
+    gspnav_numref: book/_ext
     # the single-page HTML build that `make pdf` prints gets the HTML visitors of every node
     gspnav_singlehtml: tools/pdf
   config:

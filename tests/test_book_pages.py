@@ -14,6 +14,7 @@
 import io
 import json
 import re
+import sys
 from pathlib import Path
 
 import jinja2
@@ -177,3 +178,31 @@ def test_the_voila_page_shows_no_raw_myst_and_no_solution():
             assert hide, "a directive shown raw in Voilà"
     index = (VOILA_TEMPLATE / "index.html.j2").read_text("utf-8")
     assert "import 'myst.j2'" in index and index.count("'voila-hide' not in cell.metadata") == 2
+
+
+def test_a_numref_target_page_is_unpickled_once_while_its_bytes_stay():
+    """book/_ext/gspnav_numref.py: the numref lookups unpickle a page once a build; a page whose
+    cached bytes Sphinx replaced is unpickled again; other pages are their own."""
+    import pickle
+    sys.path.insert(0, str(ROOT / "book" / "_ext"))
+    try:
+        import gspnav_numref
+    finally:
+        sys.path.remove(str(ROOT / "book" / "_ext"))
+
+    class Env:
+        def __init__(self):
+            self._pickled_doctree_cache, self.loads = {}, []
+
+        def get_doctree(self, docname):
+            self._pickled_doctree_cache.setdefault(docname, pickle.dumps({"page": docname}))
+            self.loads.append(docname)
+            return pickle.loads(self._pickled_doctree_cache[docname])
+
+    env, memo = Env(), {}
+    first = gspnav_numref.doctree_for_numref(env, memo, "a")
+    assert gspnav_numref.doctree_for_numref(env, memo, "a") is first and env.loads == ["a"]
+    assert gspnav_numref.doctree_for_numref(env, memo, "b") == {"page": "b"} and env.loads == ["a", "b"]
+    env._pickled_doctree_cache["a"] = pickle.dumps({"page": "a", "changed": True})
+    assert gspnav_numref.doctree_for_numref(env, memo, "a") == {"page": "a", "changed": True}
+    assert env.loads == ["a", "b", "a"]
