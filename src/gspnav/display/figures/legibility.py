@@ -42,7 +42,7 @@ COMMAND = "python tools/record_figure_text.py"
 def smallest_text_pt(fig):
     """The size of the smallest visible text of ``fig``, points.
 
-    Every visible, non-empty :class:`~matplotlib.text.Text` (titles, labels, legends,
+    Every visible, non-empty matplotlib ``Text`` (titles, labels, legends,
     annotations) counts, and each axis's tick labels by the size of its first major tick (their
     text is set only when the figure is drawn; drawing every figure of the registry took 7.3 s,
     this 0.5 s, with the same smallest size for each figure).
@@ -109,7 +109,7 @@ def load():
 def points_under_legends(fig):
     """How many vertices of the curves each legend of ``fig`` hides (display pixels).
 
-    The figure is laid out without rendering (:meth:`matplotlib.figure.Figure.draw_without_rendering`);
+    The figure is laid out without rendering (matplotlib's ``Figure.draw_without_rendering``);
     an axes' legend is compared with that axes' lines, a figure's legend with the lines of every
     axes.  Only the vertices drawn count: inside their axes (lines are clipped to it), on a visible
     axes.

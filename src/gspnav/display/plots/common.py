@@ -45,7 +45,7 @@ def legend_beside(ax, **kwargs):
 
     For axes whose curves fill every corner (a legend inside would hide data wherever it went);
     ``tight_layout`` and the constrained layout leave room for it.  ``kwargs`` go to
-    :meth:`matplotlib.axes.Axes.legend`.
+    matplotlib's ``Axes.legend``.
     """
     return ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, **kwargs)
 
