@@ -153,27 +153,35 @@ def test_the_recorded_text_sizes_are_the_registry_s(built):
     assert len(mine) == sum(e.kind == "figure" for e in figures.FIGURES.values())
 
 
-def test_no_legend_hides_a_curve(built):
-    """Issue 30, item 7: no legend over data.  Every figure of the registry laid out as the book
-    draws it; no vertex of any curve lies under a legend (an axes' own, or the figure's)."""
-    hidden = {n: legibility.points_under_legends(v) for n, v in built.items() if isinstance(v, Figure)}
-    assert {n: h for n, h in hidden.items() if h} == {}
+def test_no_legend_hides_a_curve_and_no_text_overlaps_another(built):
+    """Issue 30, item 7: no legend over data, no overlapping labels.  Every figure of the registry
+    laid out as the book draws it: no vertex of any curve under a legend (an axes' own or the
+    figure's), no two drawn texts (labels, ticks, titles, legends, annotations) over each other."""
+    faults = {n: legibility.layout_faults(v) for n, v in built.items() if isinstance(v, Figure)}
+    assert {n: f for n, f in faults.items() if f["hidden_points"] or f["overlapping_texts"]} == {}
 
 
-def test_the_legend_measure_sees_a_legend_over_a_curve():
+def test_the_layout_measure_sees_a_legend_over_a_curve_and_texts_over_each_other():
     fig = Figure(figsize=(6.0, 3.0), dpi=100)
     ax = fig.subplots()
     ax.plot([0.0, 1.0], [0.0, 1.0], label="rising")
     ax.plot([0.0, 1.0], [1.0, 1.0], label="flat at the top")
     ax.legend(loc="upper right")
-    assert legibility.points_under_legends(fig) == {"axes 0": 2}       # both ends at (1, 1)
+    assert legibility.layout_faults(fig) == {"hidden_points": {"axes 0": 2}, "overlapping_texts": []}
     ax.get_legend().remove()
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    assert legibility.points_under_legends(fig) == {}
-    fig.legend(loc="center")
-    assert legibility.points_under_legends(fig) == {}                  # the centre: no vertex there
+    fig.legend(loc="center")                                            # the centre: no vertex there
+    assert legibility.layout_faults(fig) == {"hidden_points": {}, "overlapping_texts": []}
     ax.plot([0.5], [0.5], "o", label="a point in the middle")
-    assert legibility.points_under_legends(fig) == {"figure legend 0": 1}
+    assert legibility.layout_faults(fig)["hidden_points"] == {"figure legend 0": 1}
+    ax.text(0.1, 0.8, "a note")
+    ax.text(0.12, 0.8, "another note")
+    assert [(a, b) for a, b, _, _ in legibility.layout_faults(fig)["overlapping_texts"]] == [("a note", "another note")]
+    # a tick beyond the limits keeps a label that is not drawn: a text in its place overlaps nothing
+    ax.set_yticks([0.0, 0.5, 1.0, 1.08])
+    ax.set_ylim(0.0, 1.0)
+    ax.text(-0.03, 1.08, "1.08", transform=ax.get_yaxis_transform(), ha="right", va="center")
+    assert len(legibility.layout_faults(fig)["overlapping_texts"]) == 1
 
 
 #: The registry's default frames of the kernel-free sliders, and what they need (issue 30, item 7:

@@ -96,4 +96,4 @@ def test_observability_degree_legends_cover_no_curve():
     ratio = np.stack([shapes[i % len(shapes)] for i in range(len(errors.PARAMETER_NAMES))], axis=1)
     fig = plot_observability_degree(t, ratio, errors.GROUPS, errors.PARAMETER_NAMES, errors.PARAMETER_LATEX)
     assert sum(ax.get_legend() is not None for ax in fig.axes) == len(errors.GROUPS)
-    assert legibility.points_under_legends(fig) == {}
+    assert legibility.layout_faults(fig)["hidden_points"] == {}

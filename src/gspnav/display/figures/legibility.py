@@ -106,13 +106,29 @@ def load():
                              "figures": MappingProxyType({k: MappingProxyType(v) for k, v in doc["figures"].items()})})
 
 
-def points_under_legends(fig):
-    """How many vertices of the curves each legend of ``fig`` hides (display pixels).
+def _drawn_texts(fig):
+    """The texts of ``fig`` a reader sees: visible, not empty, on a visible axes, and of the tick
+    labels only those of ticks inside the axis's view interval (matplotlib keeps labels for ticks
+    beyond the limits, and does not draw them)."""
+    hidden = set()
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            lo, hi = sorted(axis.get_view_interval())
+            eps = 1e-9 * (hi - lo)
+            for tick in axis.get_major_ticks() + axis.get_minor_ticks():
+                if not lo - eps <= tick.get_loc() <= hi + eps:
+                    hidden.update((id(tick.label1), id(tick.label2)))
+    return [t for t in fig.findobj(Text) if t.get_visible() and t.get_text().strip() and id(t) not in hidden
+            and (t.axes is None or t.axes.get_visible())]
 
-    The figure is laid out without rendering (matplotlib's ``Figure.draw_without_rendering``);
-    an axes' legend is compared with that axes' lines, a figure's legend with the lines of every
-    axes.  Only the vertices drawn count: inside their axes (lines are clipped to it), on a visible
-    axes.
+
+def layout_faults(fig):
+    """What a reader of ``fig`` cannot read: curves hidden by a legend, texts over other texts.
+
+    The figure is laid out without rendering (matplotlib's ``Figure.draw_without_rendering``).
+    An axes' legend is compared with that axes' lines, a figure's legend with the lines of every
+    axes; only the vertices drawn count (inside their axes: lines are clipped to it; on a visible
+    axes).  Two texts overlap when their boxes share more than a pixel each way.
 
     Parameters
     ----------
@@ -121,8 +137,10 @@ def points_under_legends(fig):
     Returns
     -------
     dict
-        ``{where: count}`` with a count above 0 only: ``where`` is ``"axes <k>"`` (its index in
-        ``fig.axes``) or ``"figure legend <k>"``.
+        ``"hidden_points"``: ``{where: count}`` of the legends that hide vertices (``where`` is
+        ``"axes <k>"``, its index in ``fig.axes``, or ``"figure legend <k>"``); ``"overlapping_texts"``:
+        ``[(text, text, width_px, height_px), ...]`` of the overlapping pairs.  Both empty for a
+        readable figure.
     """
     if not hasattr(fig.canvas, "get_renderer"):
         FigureCanvasAgg(fig)
@@ -130,7 +148,6 @@ def points_under_legends(fig):
     renderer = fig.canvas.get_renderer()
 
     def vertices(axes):
-        # the vertices drawn: inside their axes (a line is clipped to it)
         pts = []
         for ax in axes:
             if not ax.get_visible():
@@ -148,11 +165,20 @@ def points_under_legends(fig):
         inside = (pts[:, 0] > box.x0) & (pts[:, 0] < box.x1) & (pts[:, 1] > box.y0) & (pts[:, 1] < box.y1)
         return int(inside.sum())
 
-    out = {}
+    hidden = {}
     for k, ax in enumerate(fig.axes):
         if ax.get_visible() and ax.get_legend() is not None:
-            out[f"axes {k}"] = under(ax.get_legend(), vertices([ax]))
+            hidden[f"axes {k}"] = under(ax.get_legend(), vertices([ax]))
     everything = vertices(fig.axes)
     for k, legend in enumerate(fig.legends):
-        out[f"figure legend {k}"] = under(legend, everything)
-    return {where: n for where, n in out.items() if n}
+        hidden[f"figure legend {k}"] = under(legend, everything)
+
+    boxes = [(t.get_text(), t.get_window_extent(renderer)) for t in _drawn_texts(fig)]
+    boxes = [(text, b) for text, b in boxes if b.width > 0 and b.height > 0]
+    overlapping = []
+    for i, (ta, a) in enumerate(boxes):
+        for tb, b in boxes[i + 1:]:
+            w, h = min(a.x1, b.x1) - max(a.x0, b.x0), min(a.y1, b.y1) - max(a.y0, b.y0)
+            if w > 1 and h > 1:
+                overlapping.append((ta, tb, round(w), round(h)))
+    return {"hidden_points": {where: n for where, n in hidden.items() if n}, "overlapping_texts": overlapping}
