@@ -15,7 +15,8 @@ left as a paragraph), ``doubled_number`` ("4.1. 1. …"), and on chapter pages
 (``notebooks/*``) ``uncaptioned_image`` (an image outside a numbered, captioned figure) and
 ``harness_word`` (nbval, self-test, make test, byte for byte, assert), ``wide_code`` (a code
 cell that scrolls sideways: a source line wider than the cell's box), and ``small_font`` (a
-figure whose smallest text is shown under 9 px, a slider's frames under 12 px: the size the
+figure whose smallest text is shown under 9 px, a slider's frames under 12 px or narrower than
+760 px: the size the
 figure registry records for the figure, ``data/figures/text_sizes.json``
 (:mod:`gspnav.display.figures.legibility`), at its dpi and at the scale the page shows its image;
 on a chapter page, a figure with no record fails too).  The counts of the
@@ -73,7 +74,8 @@ SMALL_FONT_LABEL, SMALL_FONT_SHOWN_PX = "self-test-small-font", 160
 def text_sizes(path=TEXT_SIZES):
     """``{"min_text_px": {kind: px}, "figures": {label: record}}`` of the committed record."""
     doc = json.loads(path.read_text(encoding="utf-8"))
-    return {"min_text_px": doc["min_text_px"], "figures": doc["figures"]}
+    return {"min_text_px": doc["min_text_px"], "min_frame_width_px": doc["min_frame_width_px"],
+            "figures": doc["figures"]}
 
 #: The page the self-test copies and breaks (a chapter: every kind applies to it).
 SELF_TEST_PAGE = "notebooks/reference_flight.html"

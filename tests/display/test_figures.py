@@ -149,6 +149,7 @@ def test_the_recorded_text_sizes_are_the_registry_s(built):
     mine = legibility.record_of(built)
     assert {k: dict(v) for k, v in committed["figures"].items()} == mine
     assert dict(committed["min_text_px"]) == {"figure": MIN_TEXT_PX, "frames": FRAME_MIN_TEXT_PX}
+    assert committed["min_frame_width_px"] == FRAME_MIN_WIDTH_PX
     assert json.loads(legibility.render(built))["figures"] == mine
     assert len(mine) == sum(e.kind == "figure" for e in figures.FIGURES.values())
 
@@ -187,7 +188,7 @@ def test_the_layout_measure_sees_a_legend_over_a_curve_and_texts_over_each_other
 #: The registry's default frames of the kernel-free sliders, and what they need (issue 30, item 7:
 #: read while a slider moves, ≥ 760 px wide in the page and no text under 12 px).
 SLIDER_FRAMES = legibility.SLIDER_FRAMES
-FRAME_MIN_WIDTH_PX = 760
+FRAME_MIN_WIDTH_PX = legibility.FRAME_MIN_WIDTH_PX
 
 
 def test_the_sliders_frames_are_column_wide_with_a_larger_type(built):

@@ -36,7 +36,8 @@
 //                      size_pt × dpi / 72 × the scale at which the page shows the image (its width
 //                      on the page over its natural width); also a recorded figure whose PNG is
 //                      far wider than the figure at that dpi (the record would not hold), whose kind
-//                      (slider frames or a PNG) is not what the page shows, and, on a chapter
+//                      (slider frames or a PNG) is not what the page shows, slider frames shown
+//                      narrower than the record's min_frame_width_px, and, on a chapter
 //                      page, a figure with an image and no record (it could not be measured).
 // Pages load side by side, each in one of the runner's slots (common.mjs runJobs), each in a tab
 // that is done with an earlier page of the list (a reader clicking through the book).
@@ -172,7 +173,11 @@ function measure({ chapter, fonts }) {
         + `${rec.dpi} dpi (drawn at another dpi?)`);
       continue;
     }
-    const scale = img.getBoundingClientRect().width / img.naturalWidth;
+    const width = img.getBoundingClientRect().width;
+    const scale = width / img.naturalWidth;
+    if (frame && width < fonts.min_frame_width_px - SLACK) {
+      add('small_font', `${fig.id}: slider frames shown ${Math.round(width)} px wide < ${fonts.min_frame_width_px} px`);
+    }
     const px = rec.smallest_pt * rec.dpi / 72 * scale;
     shown.push([fig.id, Math.round(px * 100) / 100]);
     if (px < least - 0.005) {

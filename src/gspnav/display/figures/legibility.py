@@ -6,7 +6,8 @@ the figure (this module measures them on the registry's figures and records them
 ``data/figures/text_sizes.json``, :data:`RECORD`); the scale belongs to the page (the render
 check, ``tools/check_offline_render.py``, measures each figure's image as the built book shows
 it, finds the figure's record by its label and fails a figure whose smallest text is shown under
-:data:`MIN_TEXT_PX`, or under :data:`FRAME_MIN_TEXT_PX` for the frames of a kernel-free slider).
+:data:`MIN_TEXT_PX`, or under :data:`FRAME_MIN_TEXT_PX` for the frames of a kernel-free slider,
+whose image must also be shown at least :data:`FRAME_MIN_WIDTH_PX` wide).
 
 The record is generated (``python tools/record_figure_text.py``) and compared with the registry's
 figures by ``tests/display/test_figures.py``, which builds them all anyway.
@@ -29,6 +30,8 @@ MIN_TEXT_PX = 9.0
 #: The smallest text of a kernel-free slider's frames, px as displayed: they are read while the
 #: slider moves.
 FRAME_MIN_TEXT_PX = 12.0
+#: The narrowest a slider's frames may be shown, px: about the column's width (784 px).
+FRAME_MIN_WIDTH_PX = 760.0
 #: The registry's entries whose figure is the default frame of a page's kernel-free sliders: the
 #: book shows frames drawn at :data:`gspnav.display.static_widgets.STATIC_DPI`.
 SLIDER_FRAMES = ("dashboard.curves", "injection_correction.slider", "kalman_estimation.slider",
@@ -94,6 +97,7 @@ def render(built):
                        "tools/check_offline_render.py reads it."),
            "command": COMMAND,
            "min_text_px": {"figure": MIN_TEXT_PX, "frames": FRAME_MIN_TEXT_PX},
+           "min_frame_width_px": FRAME_MIN_WIDTH_PX,
            "figures": record_of(built)}
     return json.dumps(doc, indent=1, ensure_ascii=False) + "\n"
 
@@ -103,6 +107,7 @@ def load():
     text = resources.files("gspnav.data").joinpath(*RECORD).read_text(encoding="utf-8")
     doc = json.loads(text)
     return MappingProxyType({"min_text_px": MappingProxyType(doc["min_text_px"]),
+                             "min_frame_width_px": doc["min_frame_width_px"],
                              "figures": MappingProxyType({k: MappingProxyType(v) for k, v in doc["figures"].items()})})
 
 
