@@ -223,8 +223,7 @@ def _check_inputs(source, sched, p, at_updates, at_resets, model):
 
 def _recompensate(flight, p_after, A_before, applied, n_c):
     """The consistent rule at a later reset: instruments ``+= applied``, attitude minus the estimated one."""
-    head = replace(flight, t=flight.t[:n_c + 1], wdot=flight.wdot[:n_c + 1], r=flight.r[:n_c + 1], v=flight.v[:n_c + 1])
-    A_hat = _platform.platform_matrix(head, -applied)[..., n_c, :, :]
+    A_hat = _platform.platform_matrix(flight, -applied, stop=n_c + 1, last_only=True)
     out = p_after.copy()
     out[..., COMPENSATED] += applied[..., COMPENSATED]
     return out, A_before - (A_hat - np.eye(3))
@@ -360,7 +359,8 @@ def _navigation_after_reset(flight, p_after, A_after, n_k, stop, last_segment, d
     dw = _platform.measured_wdot(seg, p_after, start=n_k, attitude0=A_after) - wdot_true[n_k:stop + 1]
     A_before = dw_last = None
     if not last_segment:
-        A_before = _platform.platform_matrix(seg, p_after, start=n_k, attitude0=A_after)[:, -1]
+        A_before = _platform.platform_matrix(flight, p_after, start=n_k, attitude0=A_after, stop=stop + 1,
+                                             last_only=True)
         dw_last = dw[:, -1].copy()
     # the listing compensates after sample n_k was measured: its trapezoid still uses it
     dw[:, 0] = dw_first
