@@ -401,6 +401,34 @@ def _symbol(name):
     return f"${errors.PARAMETER_LATEX[name]}$"
 
 
+#: Plain-text letters of the parameters' LaTeX symbols (:data:`gspnav.model.errors.PARAMETER_LATEX`).
+_GREEK = {r"\alpha": "α", r"\beta": "β", r"\gamma": "γ", r"\delta": "δ", r"\omega": "ω",
+          r"\varepsilon": "ε", r"\nu": "ν", r"\rho": "ρ", r"\tau": "τ"}
+_SUBSCRIPT_DIGITS = str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉")
+
+
+def plain_symbol(name):
+    """A parameter's symbol in plain text, for text that cannot hold mathematics (a slider's
+    table, a screen reader's announcement): ``δ₁``, ``ω_ρz``, ``ρ_z``, ``δV_0x``.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`gspnav.model.errors.PARAMETER_NAMES`.
+
+    Returns
+    -------
+    str
+        The letters of its LaTeX symbol; a subscript of digits only in subscript digits.
+    """
+    tex = errors.PARAMETER_LATEX[name]
+    for command, letter in sorted(_GREEK.items(), key=lambda kv: -len(kv[0])):
+        tex = tex.replace(command + " ", letter).replace(command, letter)
+    base, _, sub = tex.partition("_")
+    sub = sub.strip("{}")
+    return base + (sub.translate(_SUBSCRIPT_DIGITS) if sub.isdigit() else f"_{sub}") if sub else base
+
+
 # ---------------------------------------------------------------------------------------------
 # from experiments/montecarlo.py
 # ----------------------------------------------------------------------------- tables

@@ -145,8 +145,8 @@ def frame_text(sweep, amplitude_deg, start_s):
     i, j = sw.index(amplitude_deg, start_s)
     r, r0 = sw.ratio[i, j], sw.planar_ratio
     th = observability.POOR_RATIO
-    gained = [n for n, a, b in zip(sw.names, r, r0) if a < th <= b]
-    lost = [n for n, a, b in zip(sw.names, r, r0) if b < th <= a]
+    gained = [tables.plain_symbol(n) for n, a, b in zip(sw.names, r, r0) if a < th <= b]
+    lost = [tables.plain_symbol(n) for n, a, b in zip(sw.names, r, r0) if b < th <= a]
     c = {k: float(v[i, j]) for k, v in sw.cost.items()}
     return (f"observable (σ ratio < {th:g}): {int(sw.n_observable[i, j])} of 30 (planar {int(np.sum(r0 < th))})\n"
             f"gained: {', '.join(gained) or 'none'}; lost: {', '.join(lost) or 'none'}\n"
