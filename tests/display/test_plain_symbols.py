@@ -1,4 +1,4 @@
-"""The display layer's tables (gspnav.display.tables): the parameters' symbols in plain text."""
+"""The parameters' symbols in plain text (gspnav.display.tables.plain_symbol) and where the book uses them."""
 
 import re
 
