@@ -11,7 +11,7 @@ STAMP  := $(VENV)/.installed
 # time (45 s against 220 s for a fresh .venv here); bytecode compiled at install, as pip does.
 UV     := uv==0.13.8
 
-.PHONY: book pdf test unit nbval lint regen wheel strict-book render-check explorer e2e sliders notebooks dashboard benchmarks lab clean env
+.PHONY: book pdf test unit nbval lint regen wheel strict-book render-check explorer e2e sliders notebooks figure-text dashboard benchmarks lab clean env
 
 env: $(STAMP)
 
@@ -70,6 +70,11 @@ sliders: $(STAMP)
 # Re-execute every chapter notebook in place (after a change in the package)
 notebooks: $(STAMP)
 	$(PY) tools/execute_notebooks.py
+
+# The figure registry's record of each figure's smallest text, which the render check reads
+# (data/figures/text_sizes.json; the unit tests compare it with the registry's figures)
+figure-text: $(STAMP)
+	$(PY) tools/record_figure_text.py
 
 benchmarks: $(STAMP)
 	for b in benchmarks/bench_*.py; do $(PY) $$b || exit 1; done
