@@ -3,6 +3,7 @@
 import re
 
 import numpy as np
+import pytest
 
 from gspnav.display import tables
 from gspnav.model import errors
@@ -14,6 +15,8 @@ def test_every_parameter_has_a_distinct_plain_symbol_without_latex():
     assert not [s for s in symbols if re.search(r"[\\{}$]|[a-z]{3}", s)], symbols
     assert [tables.plain_symbol(n) for n in ("alpha0", "delta1", "omega_rho_z", "omega_eps_x", "rho_z", "dv0_y")] \
         == ["α₀", "δ₁", "ω_ρz", "ω_εx", "ρ_z", "δV_0y"]
+    with pytest.raises(ValueError, match=r"^name: must be one of the 30 parameter names, got 'delta4'$"):
+        tables.plain_symbol("delta4")
 
 
 def test_the_manoeuvre_slider_names_parameters_by_their_symbols():

@@ -420,7 +420,14 @@ def plain_symbol(name):
     -------
     str
         The letters of its LaTeX symbol; a subscript of digits only in subscript digits.
+
+    Raises
+    ------
+    ValueError
+        ``name`` is not a parameter's name.
     """
+    if name not in errors.PARAMETER_LATEX:
+        raise ValueError(f"name: must be one of the 30 parameter names, got {name!r}")
     tex = errors.PARAMETER_LATEX[name]
     for command, letter in sorted(_GREEK.items(), key=lambda kv: -len(kv[0])):
         tex = tex.replace(command + " ", letter).replace(command, letter)
