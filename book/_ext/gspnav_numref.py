@@ -13,14 +13,15 @@ still gets a fresh copy.
 from sphinx.domains.std import StandardDomain
 
 
-def doctree_for_numref(env, memo, docname):
+def doctree_for_numref(env, memo, docname, get_doctree=None):
     """The doctree of ``docname`` for reading one of its nodes: ``memo``'s copy while Sphinx's cached
-    bytes of that page are the ones it was unpickled from, else ``env.get_doctree(docname)`` (kept)."""
+    bytes of that page are the ones it was unpickled from, else ``get_doctree(docname)`` (default
+    ``env.get_doctree``; kept)."""
     held = memo.get(docname)
     serialised = env._pickled_doctree_cache.get(docname)
     if held is not None and serialised is not None and held[0] is serialised:
         return held[1]
-    doctree = env.get_doctree(docname)                 # reads the file into the cache if needed
+    doctree = (get_doctree or env.get_doctree)(docname)     # reads the file into the cache if needed
     memo[docname] = (env._pickled_doctree_cache.get(docname), doctree)
     return doctree
 
@@ -31,19 +32,11 @@ class NumrefOnceDomain(StandardDomain):
     def _resolve_numref_xref(self, env, fromdocname, builder, typ, target, node, contnode):
         memo = self.__dict__.setdefault("_gspnav_numref_doctrees", {})   # this build's domain object
         plain = env.get_doctree
-        env.get_doctree = lambda docname: doctree_for_numref(_Plain(env, plain), memo, docname)
+        env.get_doctree = lambda docname: doctree_for_numref(env, memo, docname, plain)
         try:
             return super()._resolve_numref_xref(env, fromdocname, builder, typ, target, node, contnode)
         finally:
             del env.get_doctree                           # the class's method again
-
-
-class _Plain:
-    """``env`` as :func:`doctree_for_numref` sees it: its cache, and its own ``get_doctree``."""
-
-    def __init__(self, env, get_doctree):
-        self._pickled_doctree_cache = env._pickled_doctree_cache
-        self.get_doctree = get_doctree
 
 
 def setup(app):

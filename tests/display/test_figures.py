@@ -122,7 +122,6 @@ def test_every_figure_is_readable_with_protanopia_and_deuteranopia(built):
 
 #: The book's column at the reference window (px).
 COLUMN_PX = 784
-MIN_TEXT_PX, FRAME_MIN_TEXT_PX = legibility.MIN_TEXT_PX, legibility.FRAME_MIN_TEXT_PX
 
 
 def smallest_text_px(fig, column_px=COLUMN_PX):
@@ -137,7 +136,7 @@ def test_every_figure_s_smallest_text_is_legible_at_the_column_width(built):
     """Issue 30, item 7: no text of a figure (labels, ticks, legends, annotations) under 9 px as
     displayed in the book's 784-px column."""
     small = {n: round(px, 2) for n, v in built.items() if isinstance(v, Figure)
-             and (px := smallest_text_px(v)) < MIN_TEXT_PX}
+             and (px := smallest_text_px(v)) < legibility.MIN_TEXT_PX}
     assert small == {}
 
 
@@ -148,8 +147,9 @@ def test_the_recorded_text_sizes_are_the_registry_s(built):
     committed = legibility.load()
     mine = legibility.record_of(built)
     assert {k: dict(v) for k, v in committed["figures"].items()} == mine
-    assert dict(committed["min_text_px"]) == {"figure": MIN_TEXT_PX, "frames": FRAME_MIN_TEXT_PX}
-    assert committed["min_frame_width_px"] == FRAME_MIN_WIDTH_PX
+    assert dict(committed["min_text_px"]) == {"figure": legibility.MIN_TEXT_PX,
+                                              "frames": legibility.FRAME_MIN_TEXT_PX}
+    assert committed["min_frame_width_px"] == legibility.FRAME_MIN_WIDTH_PX
     assert json.loads(legibility.render(built))["figures"] == mine
     assert len(mine) == sum(e.kind == "figure" for e in figures.FIGURES.values())
 
@@ -185,22 +185,16 @@ def test_the_layout_measure_sees_a_legend_over_a_curve_and_texts_over_each_other
     assert len(legibility.layout_faults(fig)["overlapping_texts"]) == 1
 
 
-#: The registry's default frames of the kernel-free sliders, and what they need (issue 30, item 7:
-#: read while a slider moves, ≥ 760 px wide in the page and no text under 12 px).
-SLIDER_FRAMES = legibility.SLIDER_FRAMES
-FRAME_MIN_WIDTH_PX = legibility.FRAME_MIN_WIDTH_PX
-
-
 def test_the_sliders_frames_are_column_wide_with_a_larger_type(built):
     """The frames are drawn at ``static_widgets.STATIC_DPI``: as wide as the column (shown at that
     size, not scaled down) and every text at least 12 px high."""
     from gspnav.display import static_widgets
     dpi = static_widgets.STATIC_DPI
-    for name in SLIDER_FRAMES:
+    for name in legibility.SLIDER_FRAMES:
         fig = built[name]
         width_px = fig.get_figwidth() * dpi
-        assert FRAME_MIN_WIDTH_PX <= width_px <= COLUMN_PX, (name, width_px)
-        assert legibility.smallest_text_pt(fig) * dpi / 72.0 >= FRAME_MIN_TEXT_PX, name
+        assert legibility.FRAME_MIN_WIDTH_PX <= width_px <= COLUMN_PX, (name, width_px)
+        assert legibility.smallest_text_pt(fig) * dpi / 72.0 >= legibility.FRAME_MIN_TEXT_PX, name
 
 
 def test_the_font_measure_sees_a_small_text_and_the_column_s_scale():
@@ -208,9 +202,9 @@ def test_the_font_measure_sees_a_small_text_and_the_column_s_scale():
     ax = fig.subplots()
     ax.plot([0, 1], [0, 1])
     ax.set_title("title", fontsize=12)
-    assert smallest_text_px(fig) >= MIN_TEXT_PX                            # 700 px: shown as it is
+    assert smallest_text_px(fig) >= legibility.MIN_TEXT_PX                 # 700 px: shown as it is
     ax.text(0.5, 0.5, "a note", fontsize=6)
-    assert smallest_text_px(fig) == pytest.approx(6 * 100 / 72) and 6 * 100 / 72 < MIN_TEXT_PX
+    assert smallest_text_px(fig) == pytest.approx(6 * 100 / 72) and 6 * 100 / 72 < legibility.MIN_TEXT_PX
     fig.set_figwidth(15.68)                                                  # 1568 px: shown at half
     assert smallest_text_px(fig) == pytest.approx(6 * 100 / 72 / 2)
 
