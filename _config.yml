@@ -52,6 +52,8 @@ sphinx:
     gspnav_alt: book/_ext
     # a {numref} reads the doctree of the page it points to once a build, not once a reference
     gspnav_numref: book/_ext
+    # a page's doctree is pickled without the build environment (nested parses of autodoc)
+    gspnav_doctree: book/_ext
     # the single-page HTML build that `make pdf` prints gets the HTML visitors of every node
     gspnav_singlehtml: tools/pdf
   config:

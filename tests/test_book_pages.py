@@ -206,3 +206,31 @@ def test_a_numref_target_page_is_unpickled_once_while_its_bytes_stay():
     env._pickled_doctree_cache["a"] = pickle.dumps({"page": "a", "changed": True})
     assert gspnav_numref.doctree_for_numref(env, memo, "a") == {"page": "a", "changed": True}
     assert env.loads == ["a", "b", "a"]
+
+
+def test_a_page_is_pickled_without_the_document_of_a_nested_parse():
+    """book/_ext/gspnav_doctree.py: a node that kept the document of a nested parse (whose settings
+    hold the build environment) belongs to the page's document after ``doctree-read``, and the
+    page pickles without what that other document held."""
+    import pickle
+
+    from docutils import frontend, nodes, utils
+    from docutils.parsers.rst import Parser
+    sys.path.insert(0, str(ROOT / "book" / "_ext"))
+    try:
+        import gspnav_doctree
+    finally:
+        sys.path.remove(str(ROOT / "book" / "_ext"))
+
+    def document():
+        return utils.new_document("page", frontend.get_default_settings(Parser))
+
+    page, nested = document(), document()
+    nested.settings.env = {"environment": "x" * 100_000}      # what the build environment stands for
+    para = nodes.paragraph(text="from a docstring")
+    page += para
+    para.document = nested                          # as MyST's nested parse leaves it
+    assert para.document is nested and len(pickle.dumps(page)) > 100_000
+    assert gspnav_doctree.rehome(None, page) == 1
+    assert para.document is page and len(pickle.dumps(page)) < 10_000
+    assert gspnav_doctree.rehome(None, page) == 0
