@@ -29,18 +29,14 @@ book: $(STAMP)
 	@echo "book: $(CURDIR)/_build/html/index.html"
 
 # The printable edition: the whole book as one PDF (A4, numbered chapters, typeset math, page
-# numbers), offline.  jupyter-book's single-page HTML build, printed by Debian's Chromium
-# (tools/browser/print-pdf.mjs; the interactive elements keep their default frame, _static/
-# gspnav-print.css), then checked: every chapter of _toc.yml with a page of its own
-# (tools/check_pdf.py).  Not a step of `make test`: it takes several minutes.  The build goes
-# under $(PDF_BUILD)/_build: singlehtml/ and pdf/gspnav-workbook.pdf.
+# numbers), offline: jupyter-book's single-page HTML build (reusing the HTML build's environment),
+# printed by Debian's Chromium (tools/browser/print-pdf.mjs; the interactive elements keep their
+# default frame, _static/gspnav-print.css), then checked: every chapter of _toc.yml with a page of
+# its own (tools/check_pdf.py).  All three in tools/make_pdf.py, which `make test` runs as its check
+# `pdf`.  The build goes under $(PDF_BUILD)/_build: singlehtml/ and pdf/gspnav-workbook.pdf.
 PDF_BUILD ?= .
-PDF_FILE  := $(abspath $(PDF_BUILD))/_build/pdf/gspnav-workbook.pdf
 pdf: $(STAMP)
-	$(VENV)/bin/jupyter-book build . --builder singlehtml --path-output $(PDF_BUILD)
-	test -d tools/browser/node_modules/playwright-core || (cd tools/browser && npm ci --no-audit --no-fund)
-	cd tools/browser && node print-pdf.mjs $(abspath $(PDF_BUILD))/_build/singlehtml $(PDF_FILE)
-	$(PY) tools/check_pdf.py $(PDF_FILE)
+	$(PY) tools/make_pdf.py --build $(PDF_BUILD)
 
 test: $(STAMP)
 	$(PY) tools/run_tests.py

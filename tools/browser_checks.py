@@ -1,6 +1,6 @@
-"""The browser steps of ``make test`` — ``render``, ``explorer``, ``e2e``, ``sliders`` — through one harness.
+"""The browser steps of ``make test`` — ``render``, ``explorer``, ``e2e``, ``sliders``, ``pdf`` — through one harness.
 
-``python tools/browser_checks.py [step ...]`` (default: all four) runs the checks of the steps
+``python tools/browser_checks.py [step ...]`` (default: all five) runs the checks of the steps
 together, in one Chromium (:func:`browser_env.run_checks`: Voilà's kernels and the dashboard's
 waits beside the book's pages), and prints one line per check; the exit code is 0 when every check
 passed.  ``tools/run_tests.py`` calls :func:`run_steps` with the browser steps it was asked for and
@@ -22,6 +22,11 @@ e2e
 sliders
     :func:`check_dashboard.sliders_check` (the book's kernel-free sliders) and
     :func:`check_dashboard.sliders_self_test`.
+pdf
+    the printed edition, as ``make pdf`` makes it (``tools/make_pdf.py``: the single-page build,
+    reusing the strict build's environment, printed by its own Chromium, then
+    ``tools/check_pdf.py``), a command beside the other steps' pages: the two cores are shared,
+    the single-page build's one process and Chromium's printing fill what the pages leave.
 """
 
 import shutil
@@ -48,6 +53,8 @@ STEPS = {
     "explorer": _explorer,
     "e2e": lambda: [check_dashboard.dashboard_check(), check_dashboard.dashboard_self_test()],
     "sliders": lambda: [check_dashboard.sliders_check(), check_dashboard.sliders_self_test()],
+    "pdf": lambda: [Check("PDF edition (make pdf)", command=[sys.executable, "tools/make_pdf.py"],
+                          summary_line=True)],
 }
 
 

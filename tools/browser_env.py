@@ -142,12 +142,15 @@ class Check:
     command : list of str, optional
         Instead of jobs: a command run beside the browser, passed when it exits with 0
         (``prepare`` and ``judge`` unused).
+    summary_line : bool, optional
+        For a ``command``: its summary is the last line it prints (default: the command).
     """
 
     name: str
     prepare: Callable = None
     judge: Callable = None
     command: list = None
+    summary_line: bool = False
 
 
 @dataclass
@@ -235,11 +238,14 @@ def _run_jobs(node, jobs, title):
     return results
 
 
-def _run_command(cmd, into):
-    """Run a check's own command, its output printed whole when it ends; ``into[0]``: passed."""
-    run = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
-    print("+", " ".join(cmd), f"\n{run.stdout}{run.stderr}", end="", flush=True)
-    into.append(run.returncode == 0)
+def _run_command(check, into):
+    """Run a check's own command, its output printed whole when it ends; ``into``: [passed, its
+    summary (the command, or with ``summary_line`` the last line it printed)]."""
+    run = subprocess.run(check.command, cwd=ROOT, capture_output=True, text=True)
+    print("+", " ".join(check.command), f"\n{run.stdout}{run.stderr}", end="", flush=True)
+    lines = [ln for ln in run.stdout.splitlines() if ln.strip()]
+    summary = lines[-1] if check.summary_line and lines else " ".join(check.command[1:])
+    into += [run.returncode == 0, summary]
 
 
 def _judged(check, results):
@@ -281,7 +287,7 @@ def run_checks(checks, title):
             jobs += mine
             owners[c.name] = [j["label"] for j in mine]
         commands = {c.name: [] for c in checks if c.command}
-        threads = [threading.Thread(target=_run_command, args=(c.command, commands[c.name])) for c in checks
+        threads = [threading.Thread(target=_run_command, args=(c, commands[c.name])) for c in checks
                    if c.command]
         for t in threads:
             t.start()
@@ -290,7 +296,8 @@ def run_checks(checks, title):
             t.join()
         for c in checks:
             if c.command:
-                verdicts[c.name] = (bool(commands[c.name]) and commands[c.name][0], " ".join(c.command[1:]))
+                ran = commands[c.name] or [False, "did not run"]
+                verdicts[c.name] = (ran[0], ran[1])
             elif c.name not in verdicts:
                 missing = [label for label in owners[c.name] if label not in results]
                 verdicts[c.name] = (False, f"no result from {', '.join(missing)}") if missing else _judged(c, results)

@@ -151,25 +151,31 @@ def check(pdf=PDF, toc=TOC):
     return rows, problems, len(reader.pages)
 
 
-def main(argv=None):
-    """The command line: print the chapters' pages, exit 1 on a problem."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("pdf", nargs="?", default=str(PDF), help="the printed book (default %(default)s)")
-    parser.add_argument("--toc", default=str(TOC), help="the table of contents (default %(default)s)")
-    args = parser.parse_args(argv)
-    if not Path(args.pdf).is_file():
-        print(f"check_pdf: no {args.pdf} (make pdf prints it)")
-        return 1
-    rows, problems, n_pages = check(args.pdf, args.toc)
+def report(pdf=PDF, toc=TOC):
+    """Check ``pdf`` against ``toc``, printing one line per chapter and one per problem: (exit code,
+    the summary line: pages and chapters found)."""
+    if not Path(pdf).is_file():
+        return 1, f"check_pdf: no {pdf} (make pdf prints it)"
+    rows, problems, n_pages = check(pdf, toc)
     for title, start, pages in rows:
         where = "missing" if start is None else f"page {start + 1:4d}, {pages:3d} pages"
         print(f"  {where:>22}  {title}")
     for line in problems:
         print(f"check_pdf: {line}")
     found = sum(start is not None for _, start, _ in rows)
-    print(f"check_pdf: {args.pdf}: {n_pages} pages, {found} of {len(rows)} chapters found"
-          f"{'' if problems else ', each with a page of its own'}")
-    return 1 if problems else 0
+    return (1 if problems else 0), (f"check_pdf: {pdf}: {n_pages} pages, {found} of {len(rows)} chapters found"
+                                    f"{'' if problems else ', each with a page of its own'}")
+
+
+def main(argv=None):
+    """The command line: print the chapters' pages, exit 1 on a problem."""
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("pdf", nargs="?", default=str(PDF), help="the printed book (default %(default)s)")
+    parser.add_argument("--toc", default=str(TOC), help="the table of contents (default %(default)s)")
+    args = parser.parse_args(argv)
+    code, summary = report(args.pdf, args.toc)
+    print(summary)
+    return code
 
 
 if __name__ == "__main__":

@@ -29,12 +29,15 @@ e2e     the dashboard served by Voilà: a slider moved in headless Chromium must
         broken, nor pass with Voilà's stock template and its CDN links)
 sliders the book's kernel-free sliders must change their image (and must not with a slider's
         listener removed)
-(render, explorer, e2e and sliders are skipped with a message when Chromium is absent, unless CI
+pdf     the printed edition (tools/make_pdf.py, as make pdf): the single-page build, reusing the
+        book step's environment, printed by Chromium; every chapter of _toc.yml in the PDF's
+        outline and on the page it points to, each with a page of its own (tools/check_pdf.py)
+(render, explorer, e2e, sliders and pdf are skipped with a message when Chromium is absent, unless CI
 is set; they are checks of one browser harness, tools/browser_checks.py: their checks and
 self-tests side by side in one Chromium, one line and one count each)
 
 ``unit`` and ``nbval`` asked together run as one pytest run (:func:`step_unit_nbval`), and so do
-``render``, ``explorer``, ``e2e`` and ``sliders`` as one harness run (:func:`_browser_step`).
+``render``, ``explorer``, ``e2e``, ``sliders`` and ``pdf`` as one harness run (:func:`_browser_step`).
 ``python tools/run_tests.py [step ...]`` runs some steps only.  ``lint``, ``regen`` and ``wheel`` run
 beside the book's build (:data:`BESIDE`), their output interleaved with its.  The last line printed is
 ``summary: N passed, N failed`` over all pytest tests plus one per check command or browser check.
@@ -77,7 +80,7 @@ BESIDE = {"book": ("lint", "regen", "wheel")}
 #: Steps of the browser harness: asked together, they run as one step (:func:`_browser_step`), their
 #: pages beside each other in one Chromium (measured here 28–39 s together against 41–53 s one after
 #: the other; 78–82 s before the harness).
-BROWSER_STEPS = ("render", "explorer", "e2e", "sliders")
+BROWSER_STEPS = ("render", "explorer", "e2e", "sliders", "pdf")
 
 
 def _count(key, n=1):
@@ -271,9 +274,15 @@ def step_sliders():
     return _browser_step("sliders")
 
 
+def step_pdf():
+    # the printed edition (make pdf: the single-page build, printed by Chromium, checked), after
+    # the book's build (it reuses its environment), beside the other browser checks
+    return _browser_step("pdf")
+
+
 STEPS = {"unit": step_unit, "nbval": step_nbval, "lint": step_lint, "regen": step_regen, "wheel": step_wheel,
          "book": step_book, "render": step_render, "explorer": step_explorer, "e2e": step_e2e,
-         "sliders": step_sliders}
+         "sliders": step_sliders, "pdf": step_pdf}
 
 
 def _runner(n):
