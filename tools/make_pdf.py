@@ -43,13 +43,14 @@ def commands(build, node):
 
 
 def main(argv=None):
+    """The command line: build, print, check; 0 when the PDF has every chapter."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--build", default=str(ROOT),
                         help="the folder whose _build/ gets singlehtml/ and pdf/ (default: the repository)")
     args = parser.parse_args(argv)
     node = browser_env.find_node("make pdf")
     if node is None:
-        print("make pdf: the PDF is printed by Chromium through Node.js; neither can be skipped here")
+        print("make pdf: no PDF: Chromium prints it, through Node.js")
         return 1
     took = []
     for name, cmd in commands(args.build, node):
