@@ -71,6 +71,8 @@ sphinx:
     # The API page (book/api.md): members in the order of the source, types from the docstrings
     autodoc_member_order: bysource
     autodoc_typehints: none
+    # a default shown as the source writes it (GENERATED, not the build machine's path)
+    autodoc_preserve_defaults: true
     # The API pages' functions and classes are not entries of the table of contents: their
     # modules are (the "On this page" list stays a list of modules).  With them, every page's
     # sidebar copied a tree of ~4000 entries: the strict build took 75 s here against 48 s.

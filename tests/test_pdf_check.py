@@ -19,15 +19,15 @@ check_pdf = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(check_pdf)
 
 
-def make_pdf(path, pages, outline):
-    """A PDF with one page per list of text lines of ``pages`` and the (title, page index) entries
-    of ``outline`` as its bookmarks."""
+def make_pdf(path, pages, outline, size_pt=10):
+    """A PDF with one page per list of text lines of ``pages`` (at ``size_pt``) and the (title, page
+    index) entries of ``outline`` as its bookmarks."""
     plain = path.with_suffix(".plain.pdf")
     with matplotlib.rc_context({"pdf.use14corefonts": True}), PdfPages(plain) as out:
         for lines in pages:
             fig = Figure(figsize=(8.27, 11.69))
             for k, line in enumerate(lines):
-                fig.text(0.1, 0.9 - 0.05 * k, line)
+                fig.text(0.1, 0.9 - 0.05 * k, line, fontsize=size_pt)
             out.savefig(fig)
     writer = pypdf.PdfWriter(clone_from=str(plain))
     for title, page in outline:
@@ -117,3 +117,18 @@ def test_a_chapter_missing_or_without_a_page_of_its_own_fails(tmp_path, case, ca
 def test_no_pdf_is_a_failure_that_says_how_to_make_it(tmp_path, capsys):
     assert check_pdf.main([str(tmp_path / "none.pdf")]) == 1
     assert "make pdf" in capsys.readouterr().out
+
+
+def test_a_book_printed_small_fails(tmp_path, capsys):
+    """A book shrunk to fit (Chromium prints every page small when one line is wider than the
+    page) fails; printed at its size it passes."""
+    toc = write_book(tmp_path)
+    pages = [["The book"], ["1. The first flight"], ["2. The thesis's figures"], ["API reference"]]
+    outline = [("The book", 0), ("1. The first flight", 1), ("2. The thesis's figures", 2), ("API reference", 3)]
+    for size_pt, passes in ((9.5, True), (8.8, False)):
+        pdf = make_pdf(tmp_path / f"book-{size_pt}.pdf", pages, outline, size_pt=size_pt)
+        rows, problems, _ = check_pdf.check(pdf, toc)
+        assert all(start is not None for _, start, _ in rows)
+        assert (problems == []) is passes, problems
+    assert problems == [f"the text is printed at 8.8 pt, under {check_pdf.MIN_TEXT_PT} pt: the pages were "
+                        "shrunk (something wider than the page?)"]

@@ -9,6 +9,8 @@ The titles come from the sources: a Markdown page's first ``# `` heading, a note
 first Markdown cell.  Texts are compared after Unicode NFKC (the ligatures "ﬂ" and "ﬁ" of the
 PDF's text), with typographic quotes and dashes as their ASCII forms (Sphinx's smart quotes),
 and without their spaces (the outline's titles lose the space where a heading breaks its line).
+Most of the text of the pages read must be printed at 9.5 pt or more (``MIN_TEXT_PT``): the book
+prints at 10 pt, and a document shrunk to fit something wider than its pages would print small.
 
 Usage: ``python tools/check_pdf.py [PDF] [--toc _toc.yml]`` (the PDF defaults to
 ``_build/pdf/gspnav-workbook.pdf``).  Prints one line per chapter (first page, pages) and exits
@@ -20,6 +22,7 @@ import json
 import re
 import sys
 import unicodedata
+from collections import Counter
 from pathlib import Path
 
 import pypdf
@@ -137,17 +140,39 @@ def find_chapters(titles, outline, page_text, n_pages):
     return rows, problems
 
 
+#: The least size of the text (pt): the size most of the characters of the chapters' first pages
+#: have.  The book prints at 10 pt; Chromium shrinks every page of a document that has something
+#: wider than the page (a wide table or signature printed the whole book at 8.8 pt).
+MIN_TEXT_PT = 9.5
+
+
+def text_size_pt(sizes):
+    """The size (pt, to 0.1) most characters have, from a ``Counter`` of characters by size."""
+    return max(sizes, key=sizes.get) if sizes else None
+
+
 def check(pdf=PDF, toc=TOC):
-    """Read ``pdf`` and match the chapters of ``toc``: (rows, problems, number of pages)."""
+    """Read ``pdf`` and match the chapters of ``toc``: (rows, problems, number of pages).  The
+    pages read (those the outline points to) must show most of their text at ``MIN_TEXT_PT`` or
+    more."""
     reader = pypdf.PdfReader(str(pdf))
-    texts = {}
+    texts, sizes = {}, Counter()
+
+    def count(text, cm, tm, font, size):
+        # the size on the page: the font's size times the text and the page matrices' scale
+        if text.strip():
+            sizes[round(size * tm[0] * cm[0], 1)] += len(text.strip())
 
     def page_text(index):
         if index not in texts:
-            texts[index] = normalize(reader.pages[index].extract_text() or "")
+            texts[index] = normalize(reader.pages[index].extract_text(visitor_text=count) or "")
         return texts[index]
 
     rows, problems = find_chapters(toc_titles(toc), outline_pages(reader), page_text, len(reader.pages))
+    size = text_size_pt(sizes)
+    if size is not None and size < MIN_TEXT_PT:
+        problems.append(f"the text is printed at {size} pt, under {MIN_TEXT_PT} pt: the pages were shrunk "
+                        "(something wider than the page?)")
     return rows, problems, len(reader.pages)
 
 
