@@ -56,20 +56,27 @@ function fitTables({ width, least }) {
  *  small; a box that scrolls on screen (overflow other than visible) would cut its text off. */
 function overflow({ width, examples }) {
   const SLACK = 2;
-  const clipped = (el) => getComputedStyle(el).overflowX !== 'visible';
   const name = (el) => `${el.tagName.toLowerCase()}${el.className ? '.' + String(el.className).split(' ')[0] : ''}`
     + ` "${el.textContent.replace(/\s+/g, ' ').trim().slice(0, 60)}"`;
   const wide = [];
   const cut = [];
-  for (const el of document.querySelectorAll('body *')) {
+  // in document order, each element after its parent: whether it lies inside a box that clips
+  const inside = new Map([[document.body, false]]);
+  // MathJax's own boxes (its extenders clip by design) are skipped: an equation is measured whole
+  const walker = document.createTreeWalker(document.body, NodeFilter.SHOW_ELEMENT, {
+    acceptNode: (el) => (el.parentElement.tagName === 'MJX-CONTAINER' ? NodeFilter.FILTER_REJECT : NodeFilter.FILTER_ACCEPT),
+  });
+  for (let el = walker.nextNode(); el; el = walker.nextNode()) {
+    const parent = el.parentElement;
+    const clips = getComputedStyle(el).overflowX !== 'visible';
+    const within = inside.get(parent);
+    inside.set(el, within || clips);
     const box = el.getBoundingClientRect();
-    // MathJax's own boxes (its extenders clip by design): an equation is measured as a whole
-    if (box.width === 0 || (el.parentElement.closest('mjx-container'))) continue;
-    if (clipped(el) && el.scrollWidth > el.clientWidth + SLACK && el.clientWidth > 0) cut.push(name(el));
-    let inside = false;
-    for (let p = el.parentElement; p && !inside; p = p.parentElement) inside = clipped(p);
-    const parent = el.parentElement.getBoundingClientRect();
-    if (!inside && box.right > width + SLACK && parent.right <= width + SLACK) wide.push(`${name(el)} to ${Math.round(box.right)} px`);
+    if (box.width === 0) continue;
+    if (clips && el.clientWidth > 0 && el.scrollWidth > el.clientWidth + SLACK) cut.push(name(el));
+    if (!within && box.right > width + SLACK && parent.getBoundingClientRect().right <= width + SLACK) {
+      wide.push(`${name(el)} to ${Math.round(box.right)} px`);
+    }
   }
   return { wide: wide.length, wideExamples: wide.slice(0, examples), cut: cut.length, cutExamples: cut.slice(0, examples),
     scrollWidth: document.documentElement.scrollWidth };
@@ -114,6 +121,7 @@ try {
   if (broken.length) throw new Error(`${broken.length} images did not load: ${broken.slice(0, 3).join(', ')}`);
   if (external.size) throw new Error(`requests off the machine: ${[...external].slice(0, 3).join(', ')}`);
   // laid out at the text's width, nothing may stick out or be cut off (the PDF would print small)
+  const t1 = Date.now();
   await page.setViewportSize({ width: TEXT_WIDTH_PX, height: 1000 });
   const scaled = await page.evaluate(fitTables, { width: TEXT_WIDTH_PX, least: TABLE_MIN_SCALE });
   const fit = await page.evaluate(overflow, { width: TEXT_WIDTH_PX, examples: EXAMPLES });
@@ -122,6 +130,7 @@ try {
       + `${fit.scrollWidth} px: Chromium would shrink every page to fit): ${fit.wideExamples.join('; ')}; `
       + `${fit.cut} box(es) that would cut their content off: ${fit.cutExamples.join('; ')}`);
   }
+  const t2 = Date.now();
   fs.mkdirSync(path.dirname(path.resolve(out)), { recursive: true });
   await page.pdf({
     path: out, format: PAPER.format, printBackground: true, tagged: true, outline: true, displayHeaderFooter: true,
@@ -131,8 +140,9 @@ try {
   const bytes = fs.statSync(out).size;
   const tables = scaled.length ? `, ${scaled.length} wide table(s) scaled to fit (the least to `
     + `${Math.round(Math.min(...scaled) * 100)} %)` : '';
+  const s = (a, b) => ((b - a) / 1000).toFixed(1);
   console.log(`print-pdf: ${out} (${(bytes / 1e6).toFixed(1)} MB, ${math.typeset} equations typeset${tables}) `
-    + `in ${((Date.now() - t0) / 1000).toFixed(1)} s`);
+    + `in ${s(t0, Date.now())} s: loaded and typeset ${s(t0, t1)} s, fitted ${s(t1, t2)} s, printed ${s(t2, Date.now())} s`);
 } catch (err) {
   console.error(`print-pdf: ${String((err && err.message) || err).split('\n')[0]}`);
   code = 1;
