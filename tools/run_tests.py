@@ -120,17 +120,14 @@ def _check(cmd):
     return ok
 
 
-#: pytest-xdist workers: one more than the machine's two cores, because a worker often waits (for
-#: a command-line test's subprocess, a Dask cluster starting, a notebook's kernel): paired runs of
-#: unit+nbval here took 219 and 230 s with three workers against 250 and 244 s with two, the cores
-#: idle 10–13 core-s against 27–28.  A module's tests stay on one worker, so its module-scoped
-#: fixtures are built once; a notebook's cells stay together, in order.
-XDIST = ["-n", os.environ.get("GSPNAV_TEST_WORKERS", "3")]
+#: pytest-xdist workers: the machine's two cores (a module's tests stay on one worker, so its
+#: module-scoped fixtures are built once; a notebook's cells stay together, in order).
+XDIST = ["-n", os.environ.get("GSPNAV_TEST_WORKERS", "2")]
 
 
 NBVAL = ["--nbval", "--nbval-sanitize-with", "tools/nbval_sanitize.cfg", "--nbval-current-env"]
 #: The files that take longest (seconds of one worker in a clean-clone run), handed out first so
-#: that the workers end together; the rest follow in name order.  Only the order depends on it.
+#: that the two workers end together; the rest follow in name order.  Only the order depends on it.
 SLOW_FIRST = ["tests/display/test_figures.py", "tests/test_cli.py", "notebooks/montecarlo.ipynb",
               "notebooks/derivation.ipynb", "tests/display/test_workbench.py", "notebooks/aiding.ipynb",
               "notebooks/dashboard.ipynb", "notebooks/errata.ipynb", "notebooks/kalman_estimation.ipynb",
@@ -169,7 +166,7 @@ def step_nbval():
 
 
 def step_unit_nbval():
-    """``unit`` and ``nbval`` in one pytest run: the workers fill each other's tail (one run of
+    """``unit`` and ``nbval`` in one pytest run: the two workers fill each other's tail (one run of
     both took 455 s here against 548 s, 320 + 228, for the two in a row)."""
     notebooks = _notebooks()
     return bool(notebooks) and _pytest("unit+nbval", [*NBVAL, "-q", *DIST,
