@@ -121,7 +121,9 @@ def _check(cmd):
 
 
 #: pytest-xdist workers: the machine's two cores (a module's tests stay on one worker, so its
-#: module-scoped fixtures are built once; a notebook's cells stay together, in order).
+#: module-scoped fixtures are built once; a notebook's cells stay together, in order).  A third
+#: worker filled the waits of warm runs here (219/230 s against 250/244 s paired) but not a fresh
+#: clone's, where every worker compiles the numba kernels at once (272 s against 240 s).
 XDIST = ["-n", os.environ.get("GSPNAV_TEST_WORKERS", "2")]
 
 
